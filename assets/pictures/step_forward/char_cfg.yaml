@@ -1,0 +1,83 @@
+height: 640
+skeleton:
+- loc:
+  - 256
+  - 396
+  name: root
+  parent: null
+- loc:
+  - 256
+  - 396
+  name: hip
+  parent: root
+- loc:
+  - 256
+  - 292
+  name: torso
+  parent: hip
+- loc:
+  - 256
+  - 176
+  name: neck
+  parent: torso
+- loc:
+  - 207
+  - 210
+  name: right_shoulder
+  parent: torso
+- loc:
+  - 170
+  - 300
+  name: right_elbow
+  parent: right_shoulder
+- loc:
+  - 158
+  - 386
+  name: right_hand
+  parent: right_elbow
+- loc:
+  - 305
+  - 210
+  name: left_shoulder
+  parent: torso
+- loc:
+  - 342
+  - 300
+  name: left_elbow
+  parent: left_shoulder
+- loc:
+  - 354
+  - 386
+  name: left_hand
+  parent: left_elbow
+- loc:
+  - 233
+  - 402
+  name: right_hip
+  parent: root
+- loc:
+  - 229
+  - 490
+  name: right_knee
+  parent: right_hip
+- loc:
+  - 225
+  - 576
+  name: right_foot
+  parent: right_knee
+- loc:
+  - 280
+  - 402
+  name: left_hip
+  parent: root
+- loc:
+  - 300
+  - 484
+  name: left_knee
+  parent: left_hip
+- loc:
+  - 320
+  - 592
+  name: left_foot
+  parent: left_knee
+width: 512

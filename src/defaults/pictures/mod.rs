@@ -1,0 +1,130 @@
+//! The generated pictures: two characters (each as a cut-out with alpha, and as an opaque
+//! drawing on paper with a separate mask, with AnimatedDrawings-style joint annotations) and a
+//! room scene with a character standing on a stack of books.
+
+mod canvas;
+mod characters;
+mod scene;
+
+use super::GeneratedFile;
+use canvas::{Canvas, Colour};
+use characters::Character;
+use image::{ExtendedColorType, ImageEncoder, codecs::png};
+use std::fmt::Write;
+
+/// Every picture file, with its path under `assets/`.
+pub fn pictures() -> Vec<GeneratedFile> {
+    let mut files = Vec::new();
+    for (name, character) in [
+        ("arms_out", characters::arms_out()),
+        ("step_forward", characters::step_forward()),
+    ] {
+        let mut cutout = Canvas::transparent(characters::WIDTH, characters::HEIGHT);
+        cutout.draw(&character.layers);
+        let drawing = cutout.over_background(&paper(characters::WIDTH, characters::HEIGHT));
+        let dir = format!("pictures/{name}");
+        files.push(GeneratedFile::new(
+            format!("{dir}/cutout.png"),
+            png_rgba(&cutout),
+        ));
+        files.push(GeneratedFile::new(
+            format!("{dir}/texture.png"),
+            png_rgba(&drawing),
+        ));
+        files.push(GeneratedFile::new(
+            format!("{dir}/mask.png"),
+            png_mask(&cutout),
+        ));
+        files.push(GeneratedFile::new(
+            format!("{dir}/char_cfg.yaml"),
+            annotation(&character, cutout.width, cutout.height).into_bytes(),
+        ));
+    }
+
+    let scene = scene::scene();
+    let mut picture = Canvas::transparent(scene::WIDTH, scene::HEIGHT);
+    let mut masks = Vec::new();
+    for (part, layers) in [
+        ("books", &scene.books),
+        ("character", &scene.character.layers),
+    ] {
+        let mut alone = Canvas::transparent(scene::WIDTH, scene::HEIGHT);
+        alone.draw(layers);
+        masks.push((part, alone));
+    }
+    picture.draw(&scene.room);
+    picture.draw(&scene.books);
+    picture.draw(&scene.character.layers);
+    let dir = "pictures/room_scene";
+    files.push(GeneratedFile::new(
+        format!("{dir}/picture.png"),
+        png_rgba(&picture),
+    ));
+    for (part, alone) in masks {
+        files.push(GeneratedFile::new(
+            format!("{dir}/{part}_mask.png"),
+            png_mask(&alone),
+        ));
+    }
+    files.push(GeneratedFile::new(
+        format!("{dir}/char_cfg.yaml"),
+        annotation(&scene.character, scene::WIDTH, scene::HEIGHT).into_bytes(),
+    ));
+    files
+}
+
+/// Off-white drawing paper with a faint grain, lit a little from the top left.
+fn paper(width: u32, height: u32) -> Canvas {
+    Canvas::from_fn(width, height, |x, y| {
+        // A small integer hash gives the same grain on every run.
+        let mut h = x.wrapping_mul(0x9E37_79B1) ^ y.wrapping_mul(0x85EB_CA77);
+        h ^= h >> 15;
+        h = h.wrapping_mul(0x2C1B_3C6D);
+        h ^= h >> 12;
+        let grain = (h & 0xFF) as f32 / 255.0 - 0.5;
+        let light = 1.0 - 0.05 * (x + y) as f32 / (width + height) as f32;
+        let base: Colour = [0.96, 0.94, 0.89, 1.0];
+        [
+            base[0] * light + grain * 0.02,
+            base[1] * light + grain * 0.02,
+            base[2] * light + grain * 0.02,
+            1.0,
+        ]
+    })
+}
+
+fn png_rgba(canvas: &Canvas) -> Vec<u8> {
+    encode_png(canvas.to_rgba().as_raw(), canvas, ExtendedColorType::Rgba8)
+}
+
+fn png_mask(canvas: &Canvas) -> Vec<u8> {
+    encode_png(canvas.alpha_mask().as_raw(), canvas, ExtendedColorType::L8)
+}
+
+fn encode_png(raw: &[u8], canvas: &Canvas, colour: ExtendedColorType) -> Vec<u8> {
+    let mut bytes = Vec::new();
+    png::PngEncoder::new_with_quality(
+        &mut bytes,
+        png::CompressionType::Best,
+        png::FilterType::Adaptive,
+    )
+    .write_image(raw, canvas.width, canvas.height, colour)
+    .expect("encoding a PNG into memory cannot fail");
+    bytes
+}
+
+/// The joints in the YAML layout of AnimatedDrawings' `char_cfg.yaml`.
+fn annotation(character: &Character, width: u32, height: u32) -> String {
+    let mut yaml = format!("height: {height}\nskeleton:\n");
+    for (name, parent, p) in &character.joints {
+        let parent = parent.unwrap_or("null");
+        let (x, y) = (p.x.round() as i32, p.y.round() as i32);
+        writeln!(
+            yaml,
+            "- loc:\n  - {x}\n  - {y}\n  name: {name}\n  parent: {parent}"
+        )
+        .expect("writing to a String cannot fail");
+    }
+    writeln!(yaml, "width: {width}").expect("writing to a String cannot fail");
+    yaml
+}

@@ -1,0 +1,558 @@
+//! Writing glTF binary (`.glb`) files with the `gltf` crate's JSON types.
+//!
+//! [`GlbModel`] is the plain description of one (optionally skinned) triangle mesh with its
+//! material and joint hierarchy; [`write_glb`] lays it out as a single binary buffer and a
+//! glTF 2.0 JSON document. The output is deterministic: the same model gives the same bytes.
+
+use bevy::math::{Mat4, Quat, Vec2, Vec3};
+use gltf::json::{
+    self, Index,
+    accessor::{ComponentType, GenericComponentType, Type},
+    buffer::Target,
+    validation::{Checked, USize64},
+};
+use std::collections::BTreeMap;
+use thiserror::Error;
+
+/// A mesh, its material and (for a character) its skeleton and skin, ready to be written.
+#[derive(Clone, Debug)]
+pub struct GlbModel {
+    /// Name of the scene's root node.
+    pub name: String,
+    pub mesh: GlbMesh,
+    pub material: GlbMaterial,
+    /// Joints and per-vertex influences; `None` for a rigid model.
+    pub skin: Option<GlbSkin>,
+}
+
+/// Vertex and index data of one triangle mesh, in metres, Y up.
+#[derive(Clone, Debug, Default)]
+pub struct GlbMesh {
+    pub name: String,
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    pub uvs: Vec<Vec2>,
+    /// Counter-clockwise triangles (glTF's front face).
+    pub indices: Vec<u32>,
+}
+
+/// A metallic-roughness material without textures.
+#[derive(Clone, Debug)]
+pub struct GlbMaterial {
+    pub name: String,
+    /// Linear RGBA.
+    pub base_color: [f32; 4],
+    pub metallic: f32,
+    pub roughness: f32,
+}
+
+/// One joint of a skeleton, in its rest (bind) pose relative to its parent.
+#[derive(Clone, Debug)]
+pub struct GlbJoint {
+    pub name: String,
+    /// Index of the parent joint in [`GlbSkin::joints`]; parents come before children.
+    pub parent: Option<usize>,
+    pub translation: Vec3,
+    pub rotation: Quat,
+}
+
+/// A skeleton and the influences of its joints on each vertex of the mesh.
+#[derive(Clone, Debug)]
+pub struct GlbSkin {
+    pub joints: Vec<GlbJoint>,
+    /// Up to four joint indices per vertex (`JOINTS_0`).
+    pub joint_indices: Vec<[u16; 4]>,
+    /// The matching weights, summing to one (`WEIGHTS_0`).
+    pub weights: Vec<[f32; 4]>,
+}
+
+impl GlbSkin {
+    /// Each joint's rest transform in model space, parents before children.
+    pub fn global_rest_transforms(&self) -> Vec<Mat4> {
+        let mut globals: Vec<Mat4> = Vec::with_capacity(self.joints.len());
+        for joint in &self.joints {
+            let local = Mat4::from_rotation_translation(joint.rotation, joint.translation);
+            let global = match joint.parent {
+                Some(parent) => globals[parent] * local,
+                None => local,
+            };
+            globals.push(global);
+        }
+        globals
+    }
+}
+
+/// Why a model could not be written.
+#[derive(Debug, Error)]
+pub enum GlbExportError {
+    #[error(
+        "mesh '{mesh}' has {positions} positions but {other} {attribute}: every vertex attribute needs one value per vertex"
+    )]
+    AttributeLength {
+        mesh: String,
+        attribute: &'static str,
+        positions: usize,
+        other: usize,
+    },
+    #[error("mesh '{mesh}' has an index {index} past its {vertices} vertices")]
+    IndexOutOfRange {
+        mesh: String,
+        index: u32,
+        vertices: usize,
+    },
+    #[error(
+        "joint {joint} of '{model}' names parent {parent}, which does not come before it: list parents first"
+    )]
+    JointOrder {
+        model: String,
+        joint: usize,
+        parent: usize,
+    },
+    #[error("could not encode the glTF document: {0}")]
+    Encode(String),
+}
+
+/// Lays `model` out as a `.glb` file.
+pub fn write_glb(model: &GlbModel) -> Result<Vec<u8>, GlbExportError> {
+    validate(model)?;
+    let mut root = json::Root {
+        asset: json::Asset {
+            generator: Some(concat!("bevy_picture_character ", env!("CARGO_PKG_VERSION")).into()),
+            version: "2.0".into(),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let mut bin = BinaryChunk::default();
+    let mesh = &model.mesh;
+
+    let mut attributes = BTreeMap::new();
+    let (min, max) = bounds(&mesh.positions);
+    let position = bin.push_accessor(
+        &mut root,
+        Array::floats(&mesh.positions, Type::Vec3, |p| p.to_array()),
+        Some(Target::ArrayBuffer),
+        Some((min.to_array().into(), max.to_array().into())),
+    );
+    attributes.insert(Checked::Valid(json::mesh::Semantic::Positions), position);
+    let normal = bin.push_accessor(
+        &mut root,
+        Array::floats(&mesh.normals, Type::Vec3, |n| n.to_array()),
+        Some(Target::ArrayBuffer),
+        None,
+    );
+    attributes.insert(Checked::Valid(json::mesh::Semantic::Normals), normal);
+    let uv = bin.push_accessor(
+        &mut root,
+        Array::floats(&mesh.uvs, Type::Vec2, |uv| uv.to_array()),
+        Some(Target::ArrayBuffer),
+        None,
+    );
+    attributes.insert(Checked::Valid(json::mesh::Semantic::TexCoords(0)), uv);
+
+    if let Some(skin) = &model.skin {
+        let joints = bin.push_accessor(
+            &mut root,
+            Array::joints(&skin.joint_indices),
+            Some(Target::ArrayBuffer),
+            None,
+        );
+        attributes.insert(Checked::Valid(json::mesh::Semantic::Joints(0)), joints);
+        let weights = bin.push_accessor(
+            &mut root,
+            Array::floats(&skin.weights, Type::Vec4, |w| *w),
+            Some(Target::ArrayBuffer),
+            None,
+        );
+        attributes.insert(Checked::Valid(json::mesh::Semantic::Weights(0)), weights);
+    }
+
+    let indices = bin.push_accessor(
+        &mut root,
+        Array::indices(&mesh.indices),
+        Some(Target::ElementArrayBuffer),
+        None,
+    );
+
+    let material = root.push(material_json(&model.material));
+    let mesh_index = root.push(json::Mesh {
+        extensions: None,
+        extras: Default::default(),
+        name: Some(mesh.name.clone()),
+        primitives: vec![json::mesh::Primitive {
+            attributes,
+            extensions: None,
+            extras: Default::default(),
+            indices: Some(indices),
+            material: Some(material),
+            mode: Checked::Valid(json::mesh::Mode::Triangles),
+            targets: None,
+        }],
+        weights: None,
+    });
+
+    let mut scene_nodes = Vec::new();
+    let mut mesh_node = json::Node {
+        mesh: Some(mesh_index),
+        name: Some(mesh.name.clone()),
+        ..Default::default()
+    };
+    if let Some(skin) = &model.skin {
+        let (skin_index, skeleton_roots) = push_skin(&mut root, &mut bin, skin);
+        mesh_node.skin = Some(skin_index);
+        scene_nodes.extend(skeleton_roots);
+    }
+    scene_nodes.insert(0, root.push(mesh_node));
+    let model_node = root.push(json::Node {
+        name: Some(model.name.clone()),
+        children: Some(scene_nodes),
+        ..Default::default()
+    });
+    let scene = root.push(json::Scene {
+        extensions: None,
+        extras: Default::default(),
+        name: Some(model.name.clone()),
+        nodes: vec![model_node],
+    });
+    root.scene = Some(scene);
+
+    root.push(json::Buffer {
+        byte_length: USize64::from(bin.bytes.len()),
+        extensions: None,
+        extras: Default::default(),
+        name: None,
+        uri: None,
+    });
+    let json_bytes =
+        json::serialize::to_vec(&root).map_err(|e| GlbExportError::Encode(e.to_string()))?;
+    let glb = gltf::binary::Glb {
+        header: gltf::binary::Header {
+            magic: *b"glTF",
+            version: 2,
+            // `to_vec` computes the real length.
+            length: 0,
+        },
+        json: json_bytes.into(),
+        bin: Some(bin.bytes.into()),
+    };
+    glb.to_vec()
+        .map_err(|e| GlbExportError::Encode(e.to_string()))
+}
+
+fn validate(model: &GlbModel) -> Result<(), GlbExportError> {
+    let mesh = &model.mesh;
+    let vertices = mesh.positions.len();
+    let mut lengths = vec![("normals", mesh.normals.len()), ("UVs", mesh.uvs.len())];
+    if let Some(skin) = &model.skin {
+        lengths.push(("joint indices", skin.joint_indices.len()));
+        lengths.push(("weights", skin.weights.len()));
+        for (joint_index, joint) in skin.joints.iter().enumerate() {
+            if let Some(parent) = joint.parent.filter(|&p| p >= joint_index) {
+                return Err(GlbExportError::JointOrder {
+                    model: model.name.clone(),
+                    joint: joint_index,
+                    parent,
+                });
+            }
+        }
+    }
+    if let Some((attribute, other)) = lengths.into_iter().find(|&(_, n)| n != vertices) {
+        return Err(GlbExportError::AttributeLength {
+            mesh: mesh.name.clone(),
+            attribute,
+            positions: vertices,
+            other,
+        });
+    }
+    if let Some(&index) = mesh.indices.iter().find(|&&i| i as usize >= vertices) {
+        return Err(GlbExportError::IndexOutOfRange {
+            mesh: mesh.name.clone(),
+            index,
+            vertices,
+        });
+    }
+    Ok(())
+}
+
+/// Adds the joint nodes and the skin; returns the skin and the skeleton's root nodes.
+fn push_skin(
+    root: &mut json::Root,
+    bin: &mut BinaryChunk,
+    skin: &GlbSkin,
+) -> (Index<json::Skin>, Vec<Index<json::Node>>) {
+    // Nodes are pushed in joint order, so joint `j` is node `first + j`.
+    let first = root.nodes.len() as u32;
+    for (joint_index, joint) in skin.joints.iter().enumerate() {
+        let children: Vec<Index<json::Node>> = skin
+            .joints
+            .iter()
+            .enumerate()
+            .filter(|(_, child)| child.parent == Some(joint_index))
+            .map(|(child_index, _)| Index::new(first + child_index as u32))
+            .collect();
+        root.push(json::Node {
+            name: Some(joint.name.clone()),
+            translation: Some(joint.translation.to_array()),
+            rotation: (joint.rotation != Quat::IDENTITY)
+                .then(|| json::scene::UnitQuaternion(joint.rotation.to_array())),
+            children: (!children.is_empty()).then_some(children),
+            ..Default::default()
+        });
+    }
+    let inverse_binds: Vec<Mat4> = skin
+        .global_rest_transforms()
+        .iter()
+        .map(Mat4::inverse)
+        .collect();
+    let inverse_bind_matrices = bin.push_accessor(
+        root,
+        Array::floats(&inverse_binds, Type::Mat4, |m| m.to_cols_array()),
+        None,
+        None,
+    );
+    let joints: Vec<Index<json::Node>> = (0..skin.joints.len() as u32)
+        .map(|j| Index::new(first + j))
+        .collect();
+    let roots: Vec<Index<json::Node>> = skin
+        .joints
+        .iter()
+        .enumerate()
+        .filter(|(_, joint)| joint.parent.is_none())
+        .map(|(j, _)| Index::new(first + j as u32))
+        .collect();
+    let skin_index = root.push(json::Skin {
+        extensions: None,
+        extras: Default::default(),
+        inverse_bind_matrices: Some(inverse_bind_matrices),
+        joints,
+        name: Some("Armature".into()),
+        skeleton: roots.first().copied(),
+    });
+    (skin_index, roots)
+}
+
+fn material_json(material: &GlbMaterial) -> json::Material {
+    json::Material {
+        name: Some(material.name.clone()),
+        pbr_metallic_roughness: json::material::PbrMetallicRoughness {
+            base_color_factor: json::material::PbrBaseColorFactor(material.base_color),
+            metallic_factor: json::material::StrengthFactor(material.metallic),
+            roughness_factor: json::material::StrengthFactor(material.roughness),
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
+fn bounds(points: &[Vec3]) -> (Vec3, Vec3) {
+    points.iter().fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(lo, hi), &p| (lo.min(p), hi.max(p)),
+    )
+}
+
+/// One array of vertex, index or matrix data, as little-endian bytes.
+struct Array {
+    bytes: Vec<u8>,
+    count: usize,
+    component_type: ComponentType,
+    type_: Type,
+}
+
+impl Array {
+    /// The `N` floats that `components` gives for each item.
+    fn floats<T, const N: usize>(
+        items: &[T],
+        type_: Type,
+        components: impl Fn(&T) -> [f32; N],
+    ) -> Self {
+        Array {
+            bytes: items
+                .iter()
+                .flat_map(|item| components(item).into_iter().flat_map(f32::to_le_bytes))
+                .collect(),
+            count: items.len(),
+            component_type: ComponentType::F32,
+            type_,
+        }
+    }
+
+    fn joints(joints: &[[u16; 4]]) -> Self {
+        Array {
+            bytes: joints
+                .iter()
+                .flatten()
+                .flat_map(|i| i.to_le_bytes())
+                .collect(),
+            count: joints.len(),
+            component_type: ComponentType::U16,
+            type_: Type::Vec4,
+        }
+    }
+
+    fn indices(indices: &[u32]) -> Self {
+        Array {
+            bytes: indices.iter().flat_map(|i| i.to_le_bytes()).collect(),
+            count: indices.len(),
+            component_type: ComponentType::U32,
+            type_: Type::Scalar,
+        }
+    }
+}
+
+/// The GLB's one binary chunk, with a buffer view and an accessor for each array.
+#[derive(Default)]
+struct BinaryChunk {
+    bytes: Vec<u8>,
+}
+
+impl BinaryChunk {
+    fn push_accessor(
+        &mut self,
+        root: &mut json::Root,
+        array: Array,
+        target: Option<Target>,
+        min_max: Option<(json::Value, json::Value)>,
+    ) -> Index<json::Accessor> {
+        // Every accessor starts on a 4-byte boundary (glTF 2.0 §3.6.2.4).
+        while !self.bytes.len().is_multiple_of(4) {
+            self.bytes.push(0);
+        }
+        let view = root.push(json::buffer::View {
+            buffer: Index::new(0),
+            byte_length: USize64::from(array.bytes.len()),
+            byte_offset: Some(USize64::from(self.bytes.len())),
+            byte_stride: None,
+            name: None,
+            target: target.map(Checked::Valid),
+            extensions: None,
+            extras: Default::default(),
+        });
+        self.bytes.extend_from_slice(&array.bytes);
+        let (min, max) = min_max.unzip();
+        root.push(json::Accessor {
+            buffer_view: Some(view),
+            byte_offset: None,
+            count: USize64::from(array.count),
+            component_type: Checked::Valid(GenericComponentType(array.component_type)),
+            extensions: None,
+            extras: Default::default(),
+            type_: Checked::Valid(array.type_),
+            min,
+            max,
+            name: None,
+            normalized: false,
+            sparse: None,
+        })
+    }
+}
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn triangle() -> GlbModel {
+        GlbModel {
+            name: "Triangle".into(),
+            mesh: GlbMesh {
+                name: "Tri".into(),
+                positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+                normals: vec![Vec3::Z; 3],
+                uvs: vec![Vec2::ZERO, Vec2::X, Vec2::Y],
+                indices: vec![0, 1, 2],
+            },
+            material: GlbMaterial {
+                name: "Plain".into(),
+                base_color: [1.0, 0.5, 0.25, 1.0],
+                metallic: 0.0,
+                roughness: 0.5,
+            },
+            skin: Some(GlbSkin {
+                joints: vec![
+                    GlbJoint {
+                        name: "Root".into(),
+                        parent: None,
+                        translation: Vec3::new(0.0, 1.0, 0.0),
+                        rotation: Quat::IDENTITY,
+                    },
+                    GlbJoint {
+                        name: "Tip".into(),
+                        parent: Some(0),
+                        translation: Vec3::new(0.5, 0.0, 0.0),
+                        rotation: Quat::from_rotation_z(0.3),
+                    },
+                ],
+                joint_indices: vec![[0, 0, 0, 0], [0, 1, 0, 0], [1, 0, 0, 0]],
+                weights: vec![
+                    [1.0, 0.0, 0.0, 0.0],
+                    [0.5, 0.5, 0.0, 0.0],
+                    [1.0, 0.0, 0.0, 0.0],
+                ],
+            }),
+        }
+    }
+
+    #[test]
+    fn written_model_reads_back() {
+        let bytes = write_glb(&triangle()).unwrap();
+        let (document, buffers, _) = gltf::import_slice(&bytes).unwrap();
+        let skin = document.skins().next().unwrap();
+        let names: Vec<_> = skin
+            .joints()
+            .map(|j| j.name().unwrap().to_string())
+            .collect();
+        assert_eq!(names, ["Root", "Tip"]);
+        let reader = skin.reader(|b| Some(&buffers[b.index()]));
+        let inverse_binds: Vec<Mat4> = reader
+            .read_inverse_bind_matrices()
+            .unwrap()
+            .map(|m| Mat4::from_cols_array_2d(&m))
+            .collect();
+        // The inverse bind matrix undoes the joint's rest transform.
+        let tip_rest = Mat4::from_translation(Vec3::Y)
+            * Mat4::from_rotation_translation(Quat::from_rotation_z(0.3), Vec3::new(0.5, 0.0, 0.0));
+        assert!((inverse_binds[1] * tip_rest).abs_diff_eq(Mat4::IDENTITY, 1e-5));
+        let primitive = document
+            .meshes()
+            .next()
+            .unwrap()
+            .primitives()
+            .next()
+            .unwrap();
+        let reader = primitive.reader(|b| Some(&buffers[b.index()]));
+        let weights: Vec<[f32; 4]> = reader.read_weights(0).unwrap().into_f32().collect();
+        assert_eq!(weights[1], [0.5, 0.5, 0.0, 0.0]);
+        assert_eq!(write_glb(&triangle()).unwrap(), bytes, "deterministic");
+    }
+
+    #[test]
+    fn mismatched_attributes_are_refused_with_the_reason() {
+        let mut model = triangle();
+        model.mesh.uvs.pop();
+        let error = write_glb(&model).unwrap_err();
+        assert!(matches!(
+            error,
+            GlbExportError::AttributeLength {
+                attribute: "UVs",
+                ..
+            }
+        ));
+        assert!(
+            error.to_string().contains("3 positions but 2 UVs"),
+            "{error}"
+        );
+
+        let mut model = triangle();
+        model.mesh.indices[2] = 7;
+        assert!(matches!(
+            write_glb(&model),
+            Err(GlbExportError::IndexOutOfRange { index: 7, .. })
+        ));
+
+        let mut model = triangle();
+        model.skin.as_mut().unwrap().joints[0].parent = Some(1);
+        assert!(matches!(
+            write_glb(&model),
+            Err(GlbExportError::JointOrder { joint: 0, .. })
+        ));
+    }
+}

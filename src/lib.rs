@@ -1,0 +1,37 @@
+//! # bevy_picture_character
+//!
+//! Turns a character in a picture into a rigged, textured 3D character and animates it with
+//! motion capture in Bevy, after Chen, Dai, Hsiao and Nishita, "Creating and Animating 3D
+//! Characters From an Image".
+//!
+//! What exists so far:
+//!
+//! * [`defaults`]: the project's default assets (a skinned humanoid mannequin template, a box
+//!   template, generated pictures and BVH motions) and the deterministic generator that makes
+//!   them; the files live under `assets/`.
+//! * [`export::glb`]: writing a (skinned) mesh as a `.glb` file with the `gltf` crate.
+//! * [`render`]: a headless renderer that draws a Bevy scene into a PNG with no window, used
+//!   by the tests and examples (on Mesa's lavapipe where there is no GPU).
+//! * [`PictureCharacterPlugin`]: the plugin that the fitting, texturing and animation systems
+//!   will join.
+//!
+//! ```no_run
+//! use bevy::prelude::*;
+//! use bevy_picture_character::PictureCharacterPlugin;
+//!
+//! App::new()
+//!     .add_plugins((DefaultPlugins, PictureCharacterPlugin))
+//!     .run();
+//! ```
+
+pub mod defaults;
+pub mod export;
+mod plugin;
+pub mod render;
+
+pub use plugin::PictureCharacterPlugin;
+
+/// The types most apps need.
+pub mod prelude {
+    pub use crate::PictureCharacterPlugin;
+}

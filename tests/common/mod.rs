@@ -1,0 +1,41 @@
+//! What the integration tests share: where the assets and the real test data are, where
+//! pictures go, and whether render tests can run.
+
+use bevy_picture_character::render::gpu_adapter;
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+/// The project's asset folder.
+pub fn asset_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets")
+}
+
+/// Where tests save the pictures they make, for a person to look at.
+pub fn output_dir() -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/test-output");
+    std::fs::create_dir_all(&dir).expect("create target/test-output");
+    dir
+}
+
+/// Render tests take this lock: each starts a renderer, and lavapipe is best used by one.
+pub static RENDER_LOCK: Mutex<()> = Mutex::new(());
+
+/// Whether a render test should run: yes where a GPU adapter (or lavapipe) exists. Where
+/// none does, the test is skipped with a notice, unless `PICCHAR_REQUIRE_GPU` is set: then
+/// the missing adapter is a failure.
+pub fn gpu_or_skip(test: &str) -> bool {
+    if let Some(adapter) = gpu_adapter() {
+        eprintln!(
+            "{test}: rendering on {} ({})",
+            adapter.name, adapter.backend
+        );
+        return true;
+    }
+    if std::env::var_os("PICCHAR_REQUIRE_GPU").is_some_and(|v| !v.is_empty()) {
+        panic!(
+            "{test}: PICCHAR_REQUIRE_GPU is set but no GPU adapter was found; install mesa-vulkan-drivers and set WGPU_BACKEND=vulkan"
+        );
+    }
+    eprintln!("{test}: skipped: no GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+    false
+}
