@@ -24,6 +24,7 @@
 //!     .run();
 //! ```
 
+pub mod core;
 pub mod defaults;
 pub mod export;
 mod plugin;

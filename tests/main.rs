@@ -1,5 +1,9 @@
 //! The one integration-test binary (each `tests/*.rs` file would link Bevy again).
 
 mod common;
+mod core_contour;
+mod core_fit;
+mod core_silhouette;
+mod core_template;
 mod default_assets;
 mod render_mannequin;

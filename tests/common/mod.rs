@@ -39,3 +39,19 @@ pub fn gpu_or_skip(test: &str) -> bool {
     eprintln!("{test}: skipped: no GPU adapter (install mesa-vulkan-drivers for lavapipe)");
     false
 }
+
+/// The real third-party test files (`PICCHAR_TESTDATA`), or `None` with a printed notice
+/// where the variable is unset (a fresh clone). Where it is set, the folder must exist.
+pub fn testdata(test: &str) -> Option<PathBuf> {
+    let Some(dir) = std::env::var_os("PICCHAR_TESTDATA").filter(|v| !v.is_empty()) else {
+        eprintln!("{test}: skipped: PICCHAR_TESTDATA is not set");
+        return None;
+    };
+    let dir = PathBuf::from(dir);
+    assert!(
+        dir.is_dir(),
+        "PICCHAR_TESTDATA={} is not a folder",
+        dir.display()
+    );
+    Some(dir)
+}

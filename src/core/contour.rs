@@ -1,0 +1,468 @@
+//! The contour loop C (§3): the outline of the character cut out of the picture, as a closed,
+//! evenly resampled polygon with sub-pixel accuracy.
+//!
+//! The mask's coverage (alpha, or a separate mask) is thresholded at one half to find the
+//! character's largest connected region; its holes are filled, and its boundary is traced by
+//! marching squares on the coverage itself, so edge pixels place the outline between pixel
+//! centres. Loops run counter-clockwise as seen on screen (x right, y down).
+
+use bevy::math::Vec2;
+use image::{GrayImage, RgbaImage};
+use std::collections::{HashMap, HashSet, VecDeque};
+use thiserror::Error;
+
+/// Coverage of the character at each pixel, 0 (background) to 1 (character).
+#[derive(Clone, Debug)]
+pub struct CoverageMask {
+    pub width: u32,
+    pub height: u32,
+    values: Vec<f32>,
+}
+
+/// Coverage at or above this counts as the character.
+pub const THRESHOLD: f32 = 0.5;
+
+impl CoverageMask {
+    /// The picture's alpha channel.
+    pub fn from_alpha(picture: &RgbaImage) -> Self {
+        CoverageMask {
+            width: picture.width(),
+            height: picture.height(),
+            values: picture.pixels().map(|p| p.0[3] as f32 / 255.0).collect(),
+        }
+    }
+
+    /// A separate grey mask: white is the character.
+    pub fn from_gray(mask: &GrayImage) -> Self {
+        CoverageMask {
+            width: mask.width(),
+            height: mask.height(),
+            values: mask.pixels().map(|p| p.0[0] as f32 / 255.0).collect(),
+        }
+    }
+
+    /// A mask from coverage values, row by row.
+    pub fn from_values(width: u32, height: u32, values: Vec<f32>) -> Self {
+        assert_eq!(
+            values.len(),
+            (width * height) as usize,
+            "one value per pixel"
+        );
+        CoverageMask {
+            width,
+            height,
+            values,
+        }
+    }
+
+    /// Coverage at pixel `(x, y)`; zero outside the picture.
+    pub fn get(&self, x: i64, y: i64) -> f32 {
+        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 {
+            0.0
+        } else {
+            self.values[(y * self.width as i64 + x) as usize]
+        }
+    }
+
+    fn inside(&self, x: i64, y: i64) -> bool {
+        self.get(x, y) >= THRESHOLD
+    }
+}
+
+/// A closed polygon in picture pixels; the last point connects back to the first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContourLoop {
+    pub points: Vec<Vec2>,
+}
+
+impl ContourLoop {
+    /// The signed area (shoelace) in picture coordinates: negative for a loop that runs
+    /// counter-clockwise on screen, since y points down.
+    pub fn signed_area(&self) -> f32 {
+        let n = self.points.len();
+        (0..n)
+            .map(|i| self.points[i].perp_dot(self.points[(i + 1) % n]))
+            .sum::<f32>()
+            * 0.5
+    }
+
+    pub fn perimeter(&self) -> f32 {
+        let n = self.points.len();
+        (0..n)
+            .map(|i| self.points[i].distance(self.points[(i + 1) % n]))
+            .sum()
+    }
+
+    /// The same outline with points every `spacing` pixels of arc length (the last gap takes
+    /// the remainder), starting at the first point.
+    pub fn resampled(&self, spacing: f32) -> ContourLoop {
+        let perimeter = self.perimeter();
+        let count = ((perimeter / spacing).round() as usize).max(3);
+        let step = perimeter / count as f32;
+        let n = self.points.len();
+        let mut points = Vec::with_capacity(count);
+        let (mut edge, mut along) = (0, 0.0);
+        for k in 0..count {
+            let target = k as f32 * step;
+            // Walk to the edge holding `target`, then interpolate on it.
+            loop {
+                let (a, b) = (self.points[edge % n], self.points[(edge + 1) % n]);
+                let length = a.distance(b);
+                if along + length >= target || edge >= n {
+                    let t = if length > 0.0 {
+                        (target - along) / length
+                    } else {
+                        0.0
+                    };
+                    points.push(a.lerp(b, t.clamp(0.0, 1.0)));
+                    break;
+                }
+                along += length;
+                edge += 1;
+            }
+        }
+        ContourLoop { points }
+    }
+
+    /// The arc length from the first point to each point.
+    pub fn arc_lengths(&self) -> Vec<f32> {
+        let mut along = 0.0;
+        let mut lengths = Vec::with_capacity(self.points.len());
+        for (i, p) in self.points.iter().enumerate() {
+            if i > 0 {
+                along += self.points[i - 1].distance(*p);
+            }
+            lengths.push(along);
+        }
+        lengths
+    }
+
+    /// The point at arc length `s` from the first point (taken round the loop).
+    pub fn point_at(&self, s: f32) -> Vec2 {
+        let n = self.points.len();
+        let mut s = s.rem_euclid(self.perimeter());
+        for i in 0..n {
+            let (a, b) = (self.points[i], self.points[(i + 1) % n]);
+            let length = a.distance(b);
+            if s <= length {
+                return if length > 0.0 {
+                    a.lerp(b, s / length)
+                } else {
+                    a
+                };
+            }
+            s -= length;
+        }
+        self.points[0]
+    }
+
+    /// The arc length of the point of the loop nearest to `p`.
+    pub fn arc_position(&self, p: Vec2) -> f32 {
+        let n = self.points.len();
+        let (mut best, mut best_s, mut along) = (f32::INFINITY, 0.0, 0.0);
+        for i in 0..n {
+            let (a, b) = (self.points[i], self.points[(i + 1) % n]);
+            let ab = b - a;
+            let length = ab.length();
+            let t = if length > 0.0 {
+                ((p - a).dot(ab) / (length * length)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let d = p.distance_squared(a + ab * t);
+            if d < best {
+                best = d;
+                best_s = along + t * length;
+            }
+            along += length;
+        }
+        best_s
+    }
+
+    /// The bounding box's corners (least and greatest coordinates).
+    pub fn bounds(&self) -> (Vec2, Vec2) {
+        self.points.iter().fold(
+            (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY)),
+            |(lo, hi), &p| (lo.min(p), hi.max(p)),
+        )
+    }
+}
+
+/// What was wrong with a mask.
+#[derive(Debug, Error, PartialEq)]
+pub enum ContourError {
+    #[error(
+        "the mask is empty: no pixel reaches half coverage; give the picture an alpha channel with the character opaque, or a mask with the character white"
+    )]
+    Empty,
+    #[error(
+        "the mask covers the whole picture: nothing is cut out; make the background transparent (or black in a separate mask) so the character's outline can be found"
+    )]
+    Full,
+}
+
+/// Default spacing of contour points, in pixels.
+pub const DEFAULT_SPACING: f32 = 2.0;
+
+/// The contour loop of the character's largest region, resampled every `spacing` pixels.
+pub fn contour_loop(mask: &CoverageMask, spacing: f32) -> Result<ContourLoop, ContourError> {
+    let mut parts = part_contours(mask, spacing, 0)?;
+    Ok(parts.swap_remove(0))
+}
+
+/// One contour loop for each separate region of at least `min_pixels` pixels (occluding parts
+/// drawn apart, §3), largest first. The largest region is always returned.
+pub fn part_contours(
+    mask: &CoverageMask,
+    spacing: f32,
+    min_pixels: usize,
+) -> Result<Vec<ContourLoop>, ContourError> {
+    let regions = regions(mask);
+    let covered: usize = regions.iter().map(Vec::len).sum();
+    if covered == 0 {
+        return Err(ContourError::Empty);
+    }
+    if covered == (mask.width * mask.height) as usize {
+        return Err(ContourError::Full);
+    }
+    let mut loops = Vec::new();
+    for (rank, region) in regions.iter().enumerate() {
+        if rank > 0 && region.len() < min_pixels {
+            break;
+        }
+        let field = filled_region_field(mask, region);
+        loops.push(outer_boundary(&field).resampled(spacing));
+    }
+    Ok(loops)
+}
+
+/// The 4-connected regions of covered pixels, largest first, as pixel lists.
+fn regions(mask: &CoverageMask) -> Vec<Vec<(i64, i64)>> {
+    let (w, h) = (mask.width as i64, mask.height as i64);
+    let mut seen = vec![false; (w * h) as usize];
+    let mut regions = Vec::new();
+    for start in 0..(w * h) {
+        let (sx, sy) = (start % w, start / w);
+        if seen[start as usize] || !mask.inside(sx, sy) {
+            continue;
+        }
+        let mut region = Vec::new();
+        let mut queue = VecDeque::from([(sx, sy)]);
+        seen[start as usize] = true;
+        while let Some((x, y)) = queue.pop_front() {
+            region.push((x, y));
+            for (nx, ny) in [(x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)] {
+                if mask.inside(nx, ny) && !seen[(ny * w + nx) as usize] {
+                    seen[(ny * w + nx) as usize] = true;
+                    queue.push_back((nx, ny));
+                }
+            }
+        }
+        regions.push(region);
+    }
+    // Stable: equal sizes keep their scan order, so the result is deterministic.
+    regions.sort_by_key(|r| std::cmp::Reverse(r.len()));
+    regions
+}
+
+/// The coverage of one region with its holes filled, on a grid padded by one empty pixel on
+/// each side (so every boundary closes). Pixels of other regions count as background, but
+/// the region's own soft edge pixels keep their coverage.
+struct Field {
+    width: i64,
+    height: i64,
+    values: Vec<f32>,
+}
+
+impl Field {
+    fn get(&self, x: i64, y: i64) -> f32 {
+        self.values[(y * self.width + x) as usize]
+    }
+}
+
+/// The largest coverage that still counts as background.
+const BELOW_THRESHOLD: f32 = THRESHOLD * 0.999;
+
+fn filled_region_field(mask: &CoverageMask, region: &[(i64, i64)]) -> Field {
+    let (w, h) = (mask.width as i64 + 2, mask.height as i64 + 2);
+    let mut member = vec![false; (w * h) as usize];
+    for &(x, y) in region {
+        member[((y + 1) * w + x + 1) as usize] = true;
+    }
+    // Background reachable from the border; what is neither that nor the region is a hole.
+    let mut outside = vec![false; (w * h) as usize];
+    let mut queue = VecDeque::from([(0i64, 0i64)]);
+    outside[0] = true;
+    while let Some((x, y)) = queue.pop_front() {
+        for (nx, ny) in [(x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)] {
+            if nx < 0 || ny < 0 || nx >= w || ny >= h {
+                continue;
+            }
+            let i = (ny * w + nx) as usize;
+            if !outside[i] && !member[i] {
+                outside[i] = true;
+                queue.push_back((nx, ny));
+            }
+        }
+    }
+    let values = (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w - 1, i / w - 1);
+            let index = i as usize;
+            if member[index] {
+                mask.get(x, y)
+            } else if !outside[index] {
+                // A hole in the region: filled.
+                1.0
+            } else if touches(&member, w, h, i) {
+                // Background beside the region keeps its soft coverage, so that the edge is
+                // placed between pixel centres; another region's pixels stay background.
+                mask.get(x, y).min(BELOW_THRESHOLD)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    Field {
+        width: w,
+        height: h,
+        values,
+    }
+}
+
+fn touches(member: &[bool], w: i64, h: i64, i: i64) -> bool {
+    let (x, y) = (i % w, i / w);
+    [(x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)]
+        .iter()
+        .any(|&(nx, ny)| nx >= 0 && ny >= 0 && nx < w && ny < h && member[(ny * w + nx) as usize])
+}
+
+/// A point where the boundary crosses a grid edge: the edge from pixel centre `(x, y)` to its
+/// right (`horizontal`) or lower neighbour.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct EdgeId {
+    x: i64,
+    y: i64,
+    horizontal: bool,
+}
+
+/// Marching squares over the field at [`THRESHOLD`]; returns the longest loop, oriented
+/// counter-clockwise on screen, in the picture's pixel coordinates (pixel centres at +0.5).
+fn outer_boundary(field: &Field) -> ContourLoop {
+    let mut crossing: HashMap<EdgeId, Vec2> = HashMap::new();
+    let mut neighbours: HashMap<EdgeId, Vec<EdgeId>> = HashMap::new();
+    let point = |e: EdgeId| -> Vec2 {
+        let (x1, y1) = if e.horizontal {
+            (e.x + 1, e.y)
+        } else {
+            (e.x, e.y + 1)
+        };
+        let (a, b) = (field.get(e.x, e.y), field.get(x1, y1));
+        let t = ((THRESHOLD - a) / (b - a)).clamp(0.0, 1.0);
+        // The padding shifts the grid by one pixel; pixel centres sit at +0.5.
+        Vec2::new(
+            e.x as f32 + (x1 - e.x) as f32 * t - 0.5,
+            e.y as f32 + (y1 - e.y) as f32 * t - 0.5,
+        )
+    };
+    for y in 0..field.height - 1 {
+        for x in 0..field.width - 1 {
+            let inside = |dx: i64, dy: i64| field.get(x + dx, y + dy) >= THRESHOLD;
+            let (tl, tr, br, bl) = (inside(0, 0), inside(1, 0), inside(1, 1), inside(0, 1));
+            let top = EdgeId {
+                x,
+                y,
+                horizontal: true,
+            };
+            let bottom = EdgeId {
+                x,
+                y: y + 1,
+                horizontal: true,
+            };
+            let left = EdgeId {
+                x,
+                y,
+                horizontal: false,
+            };
+            let right = EdgeId {
+                x: x + 1,
+                y,
+                horizontal: false,
+            };
+            let mut crossed: Vec<EdgeId> = Vec::with_capacity(4);
+            if tl != tr {
+                crossed.push(top);
+            }
+            if tr != br {
+                crossed.push(right);
+            }
+            if br != bl {
+                crossed.push(bottom);
+            }
+            if bl != tl {
+                crossed.push(left);
+            }
+            let pairs: Vec<(EdgeId, EdgeId)> = match crossed.len() {
+                2 => vec![(crossed[0], crossed[1])],
+                4 => {
+                    // A saddle: the centre's mean decides whether the diagonal inside pixels
+                    // connect; connect them (keeps the region in one piece) when it is inside.
+                    let centre = [(0, 0), (1, 0), (1, 1), (0, 1)]
+                        .iter()
+                        .map(|&(dx, dy)| field.get(x + dx, y + dy))
+                        .sum::<f32>()
+                        / 4.0;
+                    if (centre >= THRESHOLD) == tl {
+                        vec![(top, right), (bottom, left)]
+                    } else {
+                        vec![(top, left), (bottom, right)]
+                    }
+                }
+                _ => vec![],
+            };
+            for (a, b) in pairs {
+                for e in [a, b] {
+                    crossing.entry(e).or_insert_with(|| point(e));
+                }
+                neighbours.entry(a).or_default().push(b);
+                neighbours.entry(b).or_default().push(a);
+            }
+        }
+    }
+
+    // Walk each loop through the crossing points; keep the longest.
+    let mut visited: HashSet<EdgeId> = HashSet::new();
+    let mut best: Vec<Vec2> = Vec::new();
+    let mut starts: Vec<EdgeId> = neighbours.keys().copied().collect();
+    starts.sort_by_key(|e| (e.y, e.x, e.horizontal));
+    for start in starts {
+        if visited.contains(&start) {
+            continue;
+        }
+        let mut ring = vec![crossing[&start]];
+        visited.insert(start);
+        let (mut previous, mut current) = (start, neighbours[&start][0]);
+        while current != start {
+            visited.insert(current);
+            ring.push(crossing[&current]);
+            let next = neighbours[&current]
+                .iter()
+                .copied()
+                .find(|&n| n != previous)
+                .unwrap_or(previous);
+            previous = current;
+            current = next;
+            if ring.len() > crossing.len() {
+                break;
+            }
+        }
+        if ring.len() > best.len() {
+            best = ring;
+        }
+    }
+    let mut contour = ContourLoop { points: best };
+    if contour.signed_area() > 0.0 {
+        contour.points.reverse();
+    }
+    contour
+}

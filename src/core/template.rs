@@ -1,0 +1,680 @@
+//! Template characters: a triangle mesh, its skeleton and skin weights, read from glTF with
+//! the `gltf` crate.
+//!
+//! A template is taken as it stands in its scene's rest pose: each vertex is skinned once with
+//! the joints' rest transforms (so a hierarchy above the skin, such as the Khronos models'
+//! `Z_UP` node, is applied), then the whole model is brought to Y-up metres. Coincident
+//! vertices are welded, and pieces that only touch (a mannequin made of separate closed parts)
+//! are tied together by bridge edges, so that the fit deforms the model as one surface.
+
+use bevy::math::{Mat4, Vec3};
+use gltf::mesh::Mode;
+use std::collections::HashMap;
+use std::path::Path;
+use thiserror::Error;
+
+/// The most joints a Bevy skin can have.
+pub const MAX_JOINTS: usize = 256;
+
+/// A triangle mesh with welded vertices.
+#[derive(Clone, Debug, Default)]
+pub struct TriMesh {
+    pub positions: Vec<Vec3>,
+    /// Counter-clockwise seen from outside.
+    pub triangles: Vec<[u32; 3]>,
+    /// Extra edges tying together pieces of the mesh that touch without sharing vertices.
+    pub bridges: Vec<[u32; 2]>,
+}
+
+/// One joint of a template's skeleton.
+#[derive(Clone, Debug)]
+pub struct Joint {
+    pub name: String,
+    /// The nearest ancestor that is also a joint of the skin.
+    pub parent: Option<usize>,
+    /// Rest transform in model space (Y-up metres), the inverse of its new bind matrix.
+    pub rest: Mat4,
+}
+
+/// A skeleton: joints in the skin's order.
+#[derive(Clone, Debug, Default)]
+pub struct Skeleton {
+    pub joints: Vec<Joint>,
+}
+
+impl Skeleton {
+    /// The rest position of each joint in model space.
+    pub fn rest_positions(&self) -> Vec<Vec3> {
+        self.joints
+            .iter()
+            .map(|j| j.rest.w_axis.truncate())
+            .collect()
+    }
+
+    /// Index of the joint called `name`.
+    pub fn find(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j.name == name)
+    }
+}
+
+/// Up to four joint influences per vertex, weights summing to one.
+#[derive(Clone, Debug, Default)]
+pub struct SkinWeights {
+    pub joints: Vec<[u16; 4]>,
+    pub weights: Vec<[f32; 4]>,
+}
+
+/// A template model: a rigged character, or a rigid object (no skeleton).
+#[derive(Clone, Debug)]
+pub struct TemplateModel {
+    pub mesh: TriMesh,
+    /// `None` for a rigid template.
+    pub skeleton: Option<Skeleton>,
+    /// One entry per mesh vertex; `None` for a rigid template.
+    pub skin: Option<SkinWeights>,
+}
+
+/// Which way is up in the file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum UpAxis {
+    /// As glTF specifies (Y up), unless the model is plainly lying along Z.
+    #[default]
+    Auto,
+    Y,
+    Z,
+}
+
+/// The file's unit of length.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Units {
+    /// Metres, unless the model is taller than [`CENTIMETRE_GUESS`] units: then centimetres.
+    #[default]
+    Auto,
+    Metres,
+    Centimetres,
+}
+
+/// A model taller than this many units is taken to be in centimetres.
+pub const CENTIMETRE_GUESS: f32 = 20.0;
+
+/// How to read a template.
+#[derive(Clone, Debug, Default)]
+pub struct TemplateOptions {
+    /// Which skin to use, by name, where the file has several.
+    pub skin: Option<String>,
+    pub up: UpAxis,
+    pub units: Units,
+}
+
+/// What was wrong with a template file.
+#[derive(Debug, Error)]
+pub enum TemplateError {
+    #[error("{path}: could not read it as glTF: {source}")]
+    Gltf { path: String, source: gltf::Error },
+    #[error("{path}: has no triangle mesh; a template needs at least one mesh of triangles")]
+    NoMesh { path: String },
+    #[error(
+        "{path}: has {count} skins ({names}) and none was chosen; name one in TemplateOptions::skin"
+    )]
+    SeveralSkins {
+        path: String,
+        count: usize,
+        names: String,
+    },
+    #[error("{path}: has no skin named '{name}'; its skins are {names}")]
+    NoSuchSkin {
+        path: String,
+        name: String,
+        names: String,
+    },
+    #[error(
+        "{path}: skin '{skin}' has {count} joints, but Bevy skins at most {MAX_JOINTS}; remove unused bones in your modelling tool"
+    )]
+    TooManyJoints {
+        path: String,
+        skin: String,
+        count: usize,
+    },
+    #[error("{path}: mesh '{mesh}' is skinned but lacks {attribute}; export it with skin weights")]
+    MissingSkinAttribute {
+        path: String,
+        mesh: String,
+        attribute: &'static str,
+    },
+    #[error(
+        "{path}: vertex {vertex} of mesh '{mesh}' has skin weights summing to {sum}, not 1; normalise the weights in your modelling tool"
+    )]
+    WeightsDoNotSumToOne {
+        path: String,
+        mesh: String,
+        vertex: usize,
+        sum: f32,
+    },
+    #[error("{path}: mesh '{mesh}' refers to joint {joint}, but its skin has only {count}")]
+    JointOutOfRange {
+        path: String,
+        mesh: String,
+        joint: u16,
+        count: usize,
+    },
+}
+
+/// Weights may be off by this much before they are an error; within it they are normalised.
+const WEIGHT_SUM_TOLERANCE: f32 = 0.01;
+
+/// Reads a template from a `.glb` or `.gltf` file (with its buffers beside it).
+pub fn load_template(
+    path: &Path,
+    options: &TemplateOptions,
+) -> Result<TemplateModel, TemplateError> {
+    let shown = path.display().to_string();
+    let gltf = gltf::Gltf::open(path).map_err(|source| TemplateError::Gltf {
+        path: shown.clone(),
+        source,
+    })?;
+    let buffers = gltf::import_buffers(&gltf.document, path.parent(), gltf.blob.clone()).map_err(
+        |source| TemplateError::Gltf {
+            path: shown.clone(),
+            source,
+        },
+    )?;
+    read_template(&shown, &gltf.document, &buffers, options)
+}
+
+/// Reads a template from the bytes of a `.glb` (or a self-contained `.gltf`); `name` is how
+/// errors refer to it.
+pub fn template_from_slice(
+    name: &str,
+    bytes: &[u8],
+    options: &TemplateOptions,
+) -> Result<TemplateModel, TemplateError> {
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|source| TemplateError::Gltf {
+        path: name.into(),
+        source,
+    })?;
+    let buffers =
+        gltf::import_buffers(&gltf.document, None, gltf.blob.clone()).map_err(|source| {
+            TemplateError::Gltf {
+                path: name.into(),
+                source,
+            }
+        })?;
+    read_template(name, &gltf.document, &buffers, options)
+}
+
+/// A mesh-carrying node found in the scene, with its world transform.
+struct MeshInstance<'a> {
+    node: gltf::Node<'a>,
+    world: Mat4,
+}
+
+fn read_template(
+    path: &str,
+    document: &gltf::Document,
+    buffers: &[gltf::buffer::Data],
+    options: &TemplateOptions,
+) -> Result<TemplateModel, TemplateError> {
+    let world = world_transforms(document);
+    let skin = choose_skin(path, document, options)?;
+    let instances: Vec<MeshInstance> = document
+        .nodes()
+        .filter(|n| n.mesh().is_some())
+        .filter(|n| match &skin {
+            Some(skin) => n.skin().is_some_and(|s| s.index() == skin.index()),
+            None => true,
+        })
+        .map(|node| MeshInstance {
+            world: world[node.index()],
+            node,
+        })
+        .collect();
+
+    let skeleton = skin
+        .as_ref()
+        .map(|skin| read_skeleton(document, skin, &world));
+    let skinning: Option<Vec<Mat4>> = skin.as_ref().map(|skin| {
+        let inverse_binds: Vec<Mat4> = skin
+            .reader(|b| Some(&buffers[b.index()]))
+            .read_inverse_bind_matrices()
+            .map(|m| m.map(|m| Mat4::from_cols_array_2d(&m)).collect())
+            .unwrap_or_else(|| vec![Mat4::IDENTITY; skin.joints().count()]);
+        skin.joints()
+            .zip(inverse_binds)
+            .map(|(joint, inverse_bind)| world[joint.index()] * inverse_bind)
+            .collect()
+    });
+
+    let mut soup = TriangleSoup::default();
+    for instance in &instances {
+        let mesh = instance.node.mesh().expect("filtered to mesh nodes");
+        let mesh_name = mesh.name().unwrap_or("unnamed").to_string();
+        for primitive in mesh.primitives().filter(|p| p.mode() == Mode::Triangles) {
+            let reader = primitive.reader(|b| Some(&buffers[b.index()]));
+            let Some(positions) = reader.read_positions() else {
+                continue;
+            };
+            let positions: Vec<Vec3> = positions.map(Vec3::from).collect();
+            let first = soup.positions.len() as u32;
+            match &skinning {
+                Some(joint_matrices) => {
+                    let influences = read_influences(
+                        path,
+                        &mesh_name,
+                        &reader,
+                        positions.len(),
+                        joint_matrices.len(),
+                    )?;
+                    for (p, (joints, weights)) in positions.iter().zip(influences) {
+                        let skinned: Mat4 = joints
+                            .iter()
+                            .zip(weights)
+                            .filter(|(_, w)| *w > 0.0)
+                            .map(|(&j, w)| joint_matrices[j as usize] * w)
+                            .fold(Mat4::ZERO, |a, b| a + b);
+                        soup.positions.push(skinned.transform_point3(*p));
+                        soup.joints.push(joints);
+                        soup.weights.push(weights);
+                    }
+                }
+                None => soup.positions.extend(
+                    positions
+                        .iter()
+                        .map(|p| instance.world.transform_point3(*p)),
+                ),
+            }
+            let count = positions.len() as u32;
+            let indices: Vec<u32> = match reader.read_indices() {
+                Some(indices) => indices.into_u32().collect(),
+                None => (0..count).collect(),
+            };
+            // A mirrored instance flips the winding; restore counter-clockwise.
+            let flip = skinning.is_none() && instance.world.determinant() < 0.0;
+            for t in indices.chunks_exact(3) {
+                if t.iter().any(|&i| i >= count) {
+                    continue;
+                }
+                let tri = [first + t[0], first + t[1], first + t[2]];
+                soup.triangles
+                    .push(if flip { [tri[0], tri[2], tri[1]] } else { tri });
+            }
+        }
+    }
+    if soup.triangles.is_empty() {
+        return Err(TemplateError::NoMesh { path: path.into() });
+    }
+
+    let normalise = normalisation(&soup.positions, options);
+    for p in &mut soup.positions {
+        *p = normalise.transform_point3(*p);
+    }
+    let skeleton = skeleton.map(|mut skeleton| {
+        for joint in &mut skeleton.joints {
+            joint.rest = normalise * joint.rest;
+        }
+        skeleton
+    });
+    let (mesh, welded_from) = soup.weld();
+    let skin = skeleton.as_ref().map(|_| SkinWeights {
+        joints: welded_from.iter().map(|&i| soup.joints[i]).collect(),
+        weights: welded_from.iter().map(|&i| soup.weights[i]).collect(),
+    });
+    Ok(TemplateModel {
+        mesh,
+        skeleton,
+        skin,
+    })
+}
+
+/// Every node's transform in the scene's world space, parents applied.
+fn world_transforms(document: &gltf::Document) -> Vec<Mat4> {
+    let mut world = vec![Mat4::IDENTITY; document.nodes().count()];
+    fn visit(node: gltf::Node, parent: Mat4, world: &mut [Mat4]) {
+        let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+        let global = parent * local;
+        world[node.index()] = global;
+        for child in node.children() {
+            visit(child, global, world);
+        }
+    }
+    let mut is_child = vec![false; world.len()];
+    for node in document.nodes() {
+        for child in node.children() {
+            is_child[child.index()] = true;
+        }
+    }
+    for node in document.nodes().filter(|n| !is_child[n.index()]) {
+        visit(node, Mat4::IDENTITY, &mut world);
+    }
+    world
+}
+
+fn choose_skin<'a>(
+    path: &str,
+    document: &'a gltf::Document,
+    options: &TemplateOptions,
+) -> Result<Option<gltf::Skin<'a>>, TemplateError> {
+    let skins: Vec<gltf::Skin> = document.skins().collect();
+    let names = || {
+        skins
+            .iter()
+            .map(|s| format!("'{}'", s.name().unwrap_or("unnamed")))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let skin = match (&options.skin, skins.len()) {
+        (Some(name), _) => Some(
+            skins
+                .iter()
+                .find(|s| s.name() == Some(name.as_str()))
+                .cloned()
+                .ok_or_else(|| TemplateError::NoSuchSkin {
+                    path: path.into(),
+                    name: name.clone(),
+                    names: names(),
+                })?,
+        ),
+        (None, 0) => None,
+        (None, 1) => Some(skins[0].clone()),
+        (None, count) => {
+            return Err(TemplateError::SeveralSkins {
+                path: path.into(),
+                count,
+                names: names(),
+            });
+        }
+    };
+    if let Some(skin) = &skin {
+        let count = skin.joints().count();
+        if count > MAX_JOINTS {
+            return Err(TemplateError::TooManyJoints {
+                path: path.into(),
+                skin: skin.name().unwrap_or("unnamed").into(),
+                count,
+            });
+        }
+    }
+    Ok(skin)
+}
+
+fn read_skeleton(document: &gltf::Document, skin: &gltf::Skin, world: &[Mat4]) -> Skeleton {
+    let mut parent_of = vec![None; world.len()];
+    for node in document.nodes() {
+        for child in node.children() {
+            parent_of[child.index()] = Some(node.index());
+        }
+    }
+    let joint_of_node: HashMap<usize, usize> = skin
+        .joints()
+        .enumerate()
+        .map(|(j, n)| (n.index(), j))
+        .collect();
+    let joints = skin
+        .joints()
+        .map(|node| {
+            // The nearest ancestor that is a joint: nodes between joints are skipped.
+            let mut up = parent_of[node.index()];
+            let parent = loop {
+                match up {
+                    None => break None,
+                    Some(n) => match joint_of_node.get(&n) {
+                        Some(&joint) => break Some(joint),
+                        None => up = parent_of[n],
+                    },
+                }
+            };
+            Joint {
+                name: node
+                    .name()
+                    .map(str::to_string)
+                    .unwrap_or_else(|| format!("joint{}", node.index())),
+                parent,
+                rest: world[node.index()],
+            }
+        })
+        .collect();
+    Skeleton { joints }
+}
+
+/// One vertex's joints and their weights.
+type Influences = ([u16; 4], [f32; 4]);
+
+/// Each vertex's joints and weights, checked and normalised.
+fn read_influences<'a, 's, F>(
+    path: &str,
+    mesh: &str,
+    reader: &gltf::mesh::Reader<'a, 's, F>,
+    vertices: usize,
+    joint_count: usize,
+) -> Result<Vec<Influences>, TemplateError>
+where
+    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
+{
+    let missing = |attribute| TemplateError::MissingSkinAttribute {
+        path: path.into(),
+        mesh: mesh.into(),
+        attribute,
+    };
+    let joints: Vec<[u16; 4]> = reader
+        .read_joints(0)
+        .ok_or_else(|| missing("JOINTS_0"))?
+        .into_u16()
+        .collect();
+    let weights: Vec<[f32; 4]> = reader
+        .read_weights(0)
+        .ok_or_else(|| missing("WEIGHTS_0"))?
+        .into_f32()
+        .collect();
+    if joints.len() < vertices {
+        return Err(missing("JOINTS_0 for every vertex"));
+    }
+    if weights.len() < vertices {
+        return Err(missing("WEIGHTS_0 for every vertex"));
+    }
+    (0..vertices)
+        .map(|vertex| {
+            let (j, w) = (joints[vertex], weights[vertex]);
+            if let Some(&joint) = j
+                .iter()
+                .zip(&w)
+                .find(|(j, w)| **w > 0.0 && **j as usize >= joint_count)
+                .map(|(j, _)| j)
+            {
+                return Err(TemplateError::JointOutOfRange {
+                    path: path.into(),
+                    mesh: mesh.into(),
+                    joint,
+                    count: joint_count,
+                });
+            }
+            let sum: f32 = w.iter().sum();
+            if (sum - 1.0).abs() > WEIGHT_SUM_TOLERANCE {
+                return Err(TemplateError::WeightsDoNotSumToOne {
+                    path: path.into(),
+                    mesh: mesh.into(),
+                    vertex,
+                    sum,
+                });
+            }
+            Ok((j, w.map(|x| x / sum)))
+        })
+        .collect()
+}
+
+/// The rotation and scale that bring the model to Y-up metres.
+fn normalisation(positions: &[Vec3], options: &TemplateOptions) -> Mat4 {
+    let (lo, hi) = bounds(positions);
+    let extent = hi - lo;
+    let z_up = match options.up {
+        UpAxis::Y => false,
+        UpAxis::Z => true,
+        // Standing along Z and flat in Y: a Z-up model that glTF's convention was not applied to.
+        UpAxis::Auto => extent.z > 2.0 * extent.y && extent.z > extent.x,
+    };
+    let rotation = if z_up {
+        Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2)
+    } else {
+        Mat4::IDENTITY
+    };
+    let height = if z_up { extent.z } else { extent.y };
+    let scale = match options.units {
+        Units::Metres => 1.0,
+        Units::Centimetres => 0.01,
+        Units::Auto if height > CENTIMETRE_GUESS => 0.01,
+        Units::Auto => 1.0,
+    };
+    Mat4::from_scale(Vec3::splat(scale)) * rotation
+}
+
+fn bounds(points: &[Vec3]) -> (Vec3, Vec3) {
+    points.iter().fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(lo, hi), &p| (lo.min(p), hi.max(p)),
+    )
+}
+
+/// All primitives' triangles before welding.
+#[derive(Default)]
+struct TriangleSoup {
+    positions: Vec<Vec3>,
+    triangles: Vec<[u32; 3]>,
+    joints: Vec<[u16; 4]>,
+    weights: Vec<[f32; 4]>,
+}
+
+/// Vertices closer than this fraction of the model's size are one vertex.
+const WELD_TOLERANCE: f32 = 1e-5;
+/// Pieces closer than this fraction of the model's size touch, and are bridged.
+const TOUCH_TOLERANCE: f32 = 2e-3;
+
+impl TriangleSoup {
+    /// Merges coincident vertices, drops triangles that collapse, and bridges touching pieces.
+    /// Returns the mesh and, for each welded vertex, the soup vertex it was taken from.
+    fn weld(&self) -> (TriMesh, Vec<usize>) {
+        let (lo, hi) = bounds(&self.positions);
+        let size = (hi - lo).length().max(f32::MIN_POSITIVE);
+        let cell = size * WELD_TOLERANCE;
+        let mut welded_of_key: HashMap<[i64; 3], u32> = HashMap::new();
+        let mut welded_from = Vec::new();
+        let mut positions = Vec::new();
+        let remap: Vec<u32> = self
+            .positions
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let key = ((*p - lo) / cell).round().as_i64vec3().to_array();
+                *welded_of_key.entry(key).or_insert_with(|| {
+                    welded_from.push(i);
+                    positions.push(*p);
+                    positions.len() as u32 - 1
+                })
+            })
+            .collect();
+        let triangles: Vec<[u32; 3]> = self
+            .triangles
+            .iter()
+            .map(|t| t.map(|i| remap[i as usize]))
+            .filter(|[a, b, c]| a != b && b != c && a != c)
+            .collect();
+        let mut bridges = bridges(&positions, &triangles, size * TOUCH_TOLERANCE);
+        tie_remaining_pieces(&positions, &triangles, &mut bridges);
+        (
+            TriMesh {
+                positions,
+                triangles,
+                bridges,
+            },
+            welded_from,
+        )
+    }
+}
+
+/// Edges between the nearest vertices of different connected pieces that come within `reach`
+/// of each other.
+fn bridges(positions: &[Vec3], triangles: &[[u32; 3]], reach: f32) -> Vec<[u32; 2]> {
+    let piece = connected_pieces(positions.len(), triangles);
+    let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
+    let key = |p: Vec3| (p / reach).floor().as_i64vec3().to_array();
+    for (i, p) in positions.iter().enumerate() {
+        grid.entry(key(*p)).or_default().push(i as u32);
+    }
+    let mut bridges = Vec::new();
+    for (i, p) in positions.iter().enumerate() {
+        let [x, y, z] = key(*p);
+        let mut nearest: Option<(f32, u32)> = None;
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    for &j in grid.get(&[x + dx, y + dy, z + dz]).into_iter().flatten() {
+                        // Each pair once, from its lower index, and only across pieces.
+                        if j as usize <= i || piece[j as usize] == piece[i] {
+                            continue;
+                        }
+                        let d = p.distance(positions[j as usize]);
+                        if d <= reach && nearest.is_none_or(|(best, _)| d < best) {
+                            nearest = Some((d, j));
+                        }
+                    }
+                }
+            }
+        }
+        if let Some((_, j)) = nearest {
+            bridges.push([i as u32, j]);
+        }
+    }
+    bridges
+}
+
+/// Ties pieces that still float apart (parts a little apart, eyes inside a head) to their
+/// nearest neighbour: the smallest piece gets an edge from its vertex nearest another piece,
+/// until the mesh is one piece.
+fn tie_remaining_pieces(positions: &[Vec3], triangles: &[[u32; 3]], bridges: &mut Vec<[u32; 2]>) {
+    loop {
+        let mut linked = triangles.to_vec();
+        linked.extend(bridges.iter().map(|&[a, b]| [a, b, b]));
+        let piece = connected_pieces(positions.len(), &linked);
+        let mut sizes: HashMap<u32, usize> = HashMap::new();
+        for &p in &piece {
+            *sizes.entry(p).or_default() += 1;
+        }
+        if sizes.len() <= 1 {
+            return;
+        }
+        let (&smallest, _) = sizes
+            .iter()
+            .min_by_key(|&(label, size)| (*size, *label))
+            .expect("at least two pieces");
+        let (inside, outside): (Vec<usize>, Vec<usize>) =
+            (0..positions.len()).partition(|&v| piece[v] == smallest);
+        let (a, b) = inside
+            .iter()
+            .flat_map(|&a| outside.iter().map(move |&b| (a, b)))
+            .min_by(|&(a1, b1), &(a2, b2)| {
+                positions[a1]
+                    .distance_squared(positions[b1])
+                    .total_cmp(&positions[a2].distance_squared(positions[b2]))
+            })
+            .expect("both sides have vertices");
+        bridges.push([a as u32, b as u32]);
+    }
+}
+
+/// The connected piece (a label) of each vertex, through the triangles' edges.
+pub fn connected_pieces(vertex_count: usize, triangles: &[[u32; 3]]) -> Vec<u32> {
+    let mut parent: Vec<u32> = (0..vertex_count as u32).collect();
+    fn root(parent: &mut [u32], mut i: u32) -> u32 {
+        while parent[i as usize] != i {
+            parent[i as usize] = parent[parent[i as usize] as usize];
+            i = parent[i as usize];
+        }
+        i
+    }
+    for t in triangles {
+        for e in 0..3 {
+            let (a, b) = (root(&mut parent, t[e]), root(&mut parent, t[(e + 1) % 3]));
+            parent[a as usize] = b;
+        }
+    }
+    (0..vertex_count as u32)
+        .map(|i| root(&mut parent, i))
+        .collect()
+}

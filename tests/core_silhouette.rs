@@ -1,0 +1,128 @@
+//! The silhouette loop S of templates in the fitting view: it runs round the outer boundary
+//! of the projection, vertex by vertex, the same way round as the contour loop.
+
+use crate::common::{asset_dir, testdata};
+use bevy::math::{Vec2, Vec3};
+use bevy_picture_character::{
+    core::{
+        contour::{ContourLoop, contour_loop},
+        raster::triangle_coverage,
+        silhouette::silhouette_loop,
+        template::{TemplateModel, TemplateOptions, load_template},
+        view::FittingView,
+    },
+    defaults::paths,
+};
+use std::collections::HashSet;
+use std::path::Path;
+
+/// A view that draws the template 800 px tall on a picture with room around it.
+fn view_of(model: &TemplateModel) -> (FittingView, u32, u32) {
+    let (lo, hi) = model.mesh.positions.iter().fold(
+        (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+        |(lo, hi), &p| (lo.min(p), hi.max(p)),
+    );
+    let scale = 800.0 / (hi.y - lo.y);
+    let width = ((hi.x - lo.x) * scale + 100.0).ceil() as u32;
+    let view = FittingView {
+        scale,
+        origin: Vec2::new(50.0 - lo.x * scale, 50.0 + hi.y * scale),
+    };
+    (view, width, 900)
+}
+
+fn check_silhouette(name: &str, model: &TemplateModel) {
+    let (view, width, height) = view_of(model);
+    let silhouette = silhouette_loop(&model.mesh, &view).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let vertices = &silhouette.vertices;
+    let unique: HashSet<&u32> = vertices.iter().collect();
+    assert_eq!(
+        unique.len(),
+        vertices.len(),
+        "{name}: a vertex appears twice in the loop"
+    );
+
+    // The projection's own outline, traced from its coverage.
+    let triangles: Vec<[Vec2; 3]> = model
+        .mesh
+        .triangles
+        .iter()
+        .map(|t| t.map(|i| view.project_xy(model.mesh.positions[i as usize])))
+        .collect();
+    let coverage = triangle_coverage(width, height, &triangles);
+    let outline = contour_loop(&coverage, 1.0).unwrap();
+    let polygon = ContourLoop {
+        points: vertices
+            .iter()
+            .map(|&v| view.project_xy(model.mesh.positions[v as usize]))
+            .collect(),
+    };
+    eprintln!(
+        "{name}: {} silhouette vertices of {}, loop area {:.0} px, projection {:.0} px",
+        vertices.len(),
+        model.mesh.positions.len(),
+        -polygon.signed_area(),
+        -outline.signed_area()
+    );
+    assert!(
+        polygon.signed_area() < 0.0,
+        "{name}: the loop runs clockwise on screen"
+    );
+    let ratio = polygon.signed_area() / outline.signed_area();
+    assert!(
+        (0.97..1.02).contains(&ratio),
+        "{name}: loop area / projection area = {ratio}"
+    );
+    // Every silhouette vertex lies on the outline: within two pixels at 800 px tall for a
+    // fine mesh, within 1% of the height for a coarse one (RiggedFigure has 130 vertices).
+    let tolerance = if model.mesh.positions.len() < 1_000 {
+        8.0
+    } else {
+        2.0
+    };
+    for p in &polygon.points {
+        let d = outline
+            .points
+            .iter()
+            .map(|q| q.distance(*p))
+            .fold(f32::MAX, f32::min);
+        assert!(
+            d < tolerance,
+            "{name}: silhouette vertex at {p} is {d} px from the outline"
+        );
+    }
+    // The extremes of the outline (head top, hands, feet) are reached by the loop.
+    let (o_lo, o_hi) = outline.bounds();
+    let (p_lo, p_hi) = polygon.bounds();
+    assert!(
+        (o_lo - p_lo).abs().max_element() < 2.0 && (o_hi - p_hi).abs().max_element() < 2.0,
+        "{name}: loop bounds {p_lo}..{p_hi}, outline {o_lo}..{o_hi}"
+    );
+}
+
+fn load(path: &Path) -> TemplateModel {
+    load_template(path, &TemplateOptions::default()).unwrap()
+}
+
+#[test]
+fn the_mannequin_silhouette_runs_round_its_outline() {
+    check_silhouette("mannequin", &load(&asset_dir().join(paths::MANNEQUIN)));
+    check_silhouette("box", &load(&asset_dir().join(paths::BOX)));
+}
+
+#[test]
+fn real_templates_have_silhouette_loops() {
+    let Some(data) = testdata("real_templates_have_silhouette_loops") else {
+        return;
+    };
+    for file in [
+        "khronos/RiggedFigure.glb",
+        "khronos/CesiumMan.glb",
+        "khronos/Fox.glb",
+        "cc0-humanoids/quaternius_ual2_mannequin_female.glb",
+        "cc0-humanoids/quaternius_ubc_superhero_male.glb",
+        "cc0-humanoids/kaykit_adventurers_rogue_body.glb",
+    ] {
+        check_silhouette(file, &load(&data.join("gltf").join(file)));
+    }
+}

@@ -1,0 +1,258 @@
+//! Reading templates: the project's own, the Khronos sample models and artist-made humanoids,
+//! and the errors bad files get.
+
+use crate::common::{asset_dir, testdata};
+use bevy::math::{Quat, Vec2, Vec3};
+use bevy_picture_character::{
+    core::template::{
+        TemplateError, TemplateModel, TemplateOptions, connected_pieces, load_template,
+        template_from_slice,
+    },
+    defaults::paths,
+    export::glb::{GlbJoint, GlbMaterial, GlbMesh, GlbModel, GlbSkin, write_glb},
+};
+use std::collections::HashSet;
+use std::path::Path;
+
+fn load(path: &Path) -> TemplateModel {
+    load_template(path, &TemplateOptions::default())
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn extent(model: &TemplateModel) -> Vec3 {
+    let (lo, hi) = model.mesh.positions.iter().fold(
+        (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+        |(lo, hi), &p| (lo.min(p), hi.max(p)),
+    );
+    hi - lo
+}
+
+/// How many pieces the mesh is in, counting bridges as connections.
+fn pieces_with_bridges(model: &TemplateModel) -> usize {
+    let mut triangles = model.mesh.triangles.clone();
+    triangles.extend(model.mesh.bridges.iter().map(|&[a, b]| [a, b, b]));
+    connected_pieces(model.mesh.positions.len(), &triangles)
+        .into_iter()
+        .collect::<HashSet<_>>()
+        .len()
+}
+
+/// The skin is sound: one influence set per vertex, weights summing to one, joints in range.
+fn assert_sound_skin(name: &str, model: &TemplateModel) {
+    let skeleton = model
+        .skeleton
+        .as_ref()
+        .unwrap_or_else(|| panic!("{name}: no skeleton"));
+    let skin = model.skin.as_ref().unwrap();
+    assert_eq!(skin.joints.len(), model.mesh.positions.len(), "{name}");
+    for (joints, weights) in skin.joints.iter().zip(&skin.weights) {
+        let sum: f32 = weights.iter().sum();
+        assert!((sum - 1.0).abs() < 1e-4, "{name}: weights sum to {sum}");
+        for (&j, &w) in joints.iter().zip(weights) {
+            assert!(
+                w == 0.0 || (j as usize) < skeleton.joints.len(),
+                "{name}: joint {j}"
+            );
+        }
+    }
+    for joint in &skeleton.joints {
+        assert!(
+            joint.rest.is_finite(),
+            "{name}: joint {} has a non-finite rest",
+            joint.name
+        );
+    }
+}
+
+#[test]
+fn the_mannequin_loads_as_one_welded_surface() {
+    let model = load(&asset_dir().join(paths::MANNEQUIN));
+    assert_sound_skin("mannequin", &model);
+    let skeleton = model.skeleton.as_ref().unwrap();
+    assert_eq!(skeleton.joints.len(), 22);
+    let hips = skeleton.find("Hips").unwrap();
+    assert_eq!(skeleton.joints[hips].parent, None);
+    let hand = skeleton.find("LeftHand").unwrap();
+    let fore_arm = skeleton.find("LeftForeArm").unwrap();
+    assert_eq!(skeleton.joints[hand].parent, Some(fore_arm));
+    assert!(
+        model.mesh.bridges.is_empty(),
+        "one closed surface needs no bridges"
+    );
+    assert_eq!(pieces_with_bridges(&model), 1);
+    let size = extent(&model);
+    assert!((1.7..1.85).contains(&size.y), "height {}", size.y);
+    // The rest pose is the bind pose: vertices are where the file has them.
+    let (document, buffers, _) = gltf::import(asset_dir().join(paths::MANNEQUIN)).unwrap();
+    let primitive = document
+        .meshes()
+        .next()
+        .unwrap()
+        .primitives()
+        .next()
+        .unwrap();
+    let reader = primitive.reader(|b| Some(&buffers[b.index()]));
+    let first = Vec3::from(reader.read_positions().unwrap().next().unwrap());
+    assert!(model.mesh.positions[0].abs_diff_eq(first, 1e-6));
+}
+
+#[test]
+fn the_box_is_a_rigid_template() {
+    let model = load(&asset_dir().join(paths::BOX));
+    assert!(model.skeleton.is_none() && model.skin.is_none());
+    // Faces had their own vertices; welded, a subdivided cube's surface is one closed piece.
+    let n = 9usize;
+    assert_eq!(model.mesh.positions.len(), 6 * n * n - 12 * n + 8);
+    assert_eq!(pieces_with_bridges(&model), 1);
+}
+
+#[test]
+fn khronos_models_load_y_up_in_metres() {
+    let Some(data) = testdata("khronos_models_load_y_up_in_metres") else {
+        return;
+    };
+    let dir = data.join("gltf/khronos");
+    for (file, joints) in [
+        ("RiggedFigure.glb", 19),
+        ("CesiumMan.glb", 19),
+        ("RiggedSimple.glb", 2),
+        ("SimpleSkin.gltf", 2),
+        ("Fox.glb", 24),
+    ] {
+        let model = load(&dir.join(file));
+        assert_sound_skin(file, &model);
+        assert_eq!(
+            model.skeleton.as_ref().unwrap().joints.len(),
+            joints,
+            "{file}"
+        );
+        let size = extent(&model);
+        eprintln!(
+            "{file}: {} vertices, extent {size}",
+            model.mesh.positions.len()
+        );
+        // RiggedSimple is an abstract 9-unit cylinder; the others are figures in metres.
+        if file != "RiggedSimple.glb" {
+            assert!(size.max_element() < 3.0, "{file}: {size} is not in metres");
+        }
+    }
+    // CesiumMan and RiggedFigure are authored Z-up under a Z_UP node: they stand along Y.
+    for file in ["CesiumMan.glb", "RiggedFigure.glb"] {
+        let size = extent(&load(&dir.join(file)));
+        assert!(size.y > 2.0 * size.z, "{file} does not stand up: {size}");
+    }
+    // The fox is in centimetres (about 79 units long): brought to metres.
+    let fox = extent(&load(&dir.join("Fox.glb")));
+    assert!(
+        fox.max_element() > 0.3 && fox.max_element() < 2.0,
+        "fox {fox}"
+    );
+}
+
+#[test]
+fn artist_made_humanoids_load_as_one_connected_surface() {
+    let Some(data) = testdata("artist_made_humanoids_load_as_one_connected_surface") else {
+        return;
+    };
+    let dir = data.join("gltf/cc0-humanoids");
+    for (file, joints) in [
+        ("quaternius_ual2_mannequin_female.glb", 65),
+        ("quaternius_ubc_superhero_male.glb", 65),
+        ("kaykit_adventurers_rogue_body.glb", 41),
+    ] {
+        let model = load(&dir.join(file));
+        assert_sound_skin(file, &model);
+        assert_eq!(
+            model.skeleton.as_ref().unwrap().joints.len(),
+            joints,
+            "{file}"
+        );
+        let size = extent(&model);
+        let pieces = connected_pieces(model.mesh.positions.len(), &model.mesh.triangles)
+            .into_iter()
+            .collect::<HashSet<_>>()
+            .len();
+        eprintln!(
+            "{file}: {} vertices, {pieces} pieces, {} bridges, extent {size}",
+            model.mesh.positions.len(),
+            model.mesh.bridges.len()
+        );
+        assert!((0.5..2.5).contains(&size.y), "{file}: height {}", size.y);
+        assert!(size.y > size.z, "{file} stands along Y");
+        assert_eq!(
+            pieces_with_bridges(&model),
+            1,
+            "{file}: pieces are not all tied together"
+        );
+    }
+}
+
+fn small_model(joint_count: usize, weights: [f32; 4]) -> GlbModel {
+    GlbModel {
+        name: "Test".into(),
+        mesh: GlbMesh {
+            name: "Tri".into(),
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            normals: vec![Vec3::Z; 3],
+            uvs: vec![Vec2::ZERO; 3],
+            indices: vec![0, 1, 2],
+        },
+        material: GlbMaterial {
+            name: "M".into(),
+            base_color: [1.0; 4],
+            metallic: 0.0,
+            roughness: 1.0,
+        },
+        skin: Some(GlbSkin {
+            joints: (0..joint_count)
+                .map(|j| GlbJoint {
+                    name: format!("j{j}"),
+                    parent: j.checked_sub(1),
+                    translation: Vec3::Y * 0.01,
+                    rotation: Quat::IDENTITY,
+                })
+                .collect(),
+            joint_indices: vec![[0, 0, 0, 0]; 3],
+            weights: vec![weights; 3],
+        }),
+    }
+}
+
+#[test]
+fn bad_templates_get_errors_that_name_the_problem() {
+    let options = TemplateOptions::default();
+    let bytes = write_glb(&small_model(2, [0.6, 0.0, 0.0, 0.0])).unwrap();
+    let error = template_from_slice("light.glb", &bytes, &options).unwrap_err();
+    assert!(
+        matches!(error, TemplateError::WeightsDoNotSumToOne { .. }),
+        "{error}"
+    );
+    assert!(
+        error.to_string().contains("light.glb") && error.to_string().contains("0.6"),
+        "{error}"
+    );
+
+    let bytes = write_glb(&small_model(300, [1.0, 0.0, 0.0, 0.0])).unwrap();
+    let error = template_from_slice("big.glb", &bytes, &options).unwrap_err();
+    assert!(
+        matches!(error, TemplateError::TooManyJoints { count: 300, .. }),
+        "{error}"
+    );
+
+    let error = template_from_slice("junk.glb", b"glTF not really", &options).unwrap_err();
+    assert!(matches!(error, TemplateError::Gltf { .. }), "{error}");
+
+    let empty =
+        br#"{"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"nodes":[{"name":"empty"}]}"#;
+    let error = template_from_slice("empty.gltf", empty, &options).unwrap_err();
+    assert!(matches!(error, TemplateError::NoMesh { .. }), "{error}");
+
+    let named = TemplateOptions {
+        skin: Some("Nope".into()),
+        ..Default::default()
+    };
+    let bytes = write_glb(&small_model(2, [1.0, 0.0, 0.0, 0.0])).unwrap();
+    let error = template_from_slice("named.glb", &bytes, &named).unwrap_err();
+    assert!(matches!(error, TemplateError::NoSuchSkin { .. }), "{error}");
+    assert!(template_from_slice("ok.glb", &bytes, &options).is_ok());
+}
