@@ -6,6 +6,10 @@
 //!
 //! What exists so far:
 //!
+//! * [`core`]: the fitting pipeline without the ECS, one module a stage of the paper:
+//!   templates from glTF, the contour loop C, the fitting view, the silhouette loop S,
+//!   correspondences, silhouette, skin, skeleton and thickness fitting (§4.1–4.4), metrics;
+//!   [`core::fit()`] runs them all.
 //! * [`defaults`]: the project's default assets (a skinned humanoid mannequin template, a box
 //!   template, generated pictures and BVH motions) and the deterministic generator that makes
 //!   them; the files live under `assets/`.

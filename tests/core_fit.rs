@@ -5,7 +5,9 @@ use crate::common::asset_dir;
 use bevy::math::{Vec2, Vec3};
 use bevy_picture_character::{
     core::{
-        Correspondence, FitRequest, fit,
+        Correspondence, FitRequest, FittedCharacter,
+        contour::CoverageMask,
+        fit,
         metrics::{folded_triangles, joints_inside_mask, polygon_iou, silhouette_iou},
         raster::triangle_coverage,
         silhouette::silhouette_loop,
@@ -32,11 +34,7 @@ fn view() -> FittingView {
 }
 
 /// The template's own silhouette, with `x` stretched by `widen` about the picture's centre.
-fn silhouette_mask(
-    model: &TemplateModel,
-    view: &FittingView,
-    widen: f32,
-) -> bevy_picture_character::core::contour::CoverageMask {
+fn silhouette_mask(model: &TemplateModel, view: &FittingView, widen: f32) -> CoverageMask {
     let project = |p: Vec3| {
         let q = view.project_xy(p);
         Vec2::new(400.0 + (q.x - 400.0) * widen, q.y)
@@ -70,33 +68,47 @@ fn even_correspondences(
         .collect()
 }
 
+fn projected_positions(model: &TemplateModel, view: &FittingView) -> Vec<Vec2> {
+    model
+        .mesh
+        .positions
+        .iter()
+        .map(|&p| view.project_xy(p))
+        .collect()
+}
+
+/// Fits `model` to `mask` in `view`; returns the fit and its vertices in the picture.
+fn fit_in_view(
+    model: &TemplateModel,
+    view: &FittingView,
+    mask: &CoverageMask,
+    correspondences: Vec<Correspondence>,
+) -> (FittedCharacter, Vec<Vec2>) {
+    let request = FitRequest {
+        correspondences,
+        template: model.clone(),
+        mask: mask.clone(),
+        view: Some(*view),
+    };
+    let fitted = fit(&request).unwrap();
+    let projected = projected_positions(&fitted.model, view);
+    (fitted, projected)
+}
+
 #[test]
 fn a_template_fitted_to_its_own_silhouette_stays_where_it_was() {
     let model = mannequin();
     let view = view();
     let mask = silhouette_mask(&model, &view, 1.0);
-    let request = FitRequest {
-        correspondences: even_correspondences(&model, &view, 24, |p| p),
-        template: model.clone(),
-        mask: mask.clone(),
-        view: Some(view),
-    };
-    let fitted = fit(&request).unwrap();
-    let projected: Vec<Vec2> = fitted
-        .model
-        .mesh
-        .positions
-        .iter()
-        .map(|&p| view.project_xy(p))
-        .collect();
+    let (fitted, projected) = fit_in_view(
+        &model,
+        &view,
+        &mask,
+        even_correspondences(&model, &view, 24, |p| p),
+    );
     let iou = silhouette_iou(&mask, &projected, &fitted.model.mesh.triangles);
     let bound = polygon_iou(&mask, &fitted.silhouette_targets);
-    let before: Vec<Vec2> = model
-        .mesh
-        .positions
-        .iter()
-        .map(|&p| view.project_xy(p))
-        .collect();
+    let before = projected_positions(&model, &view);
     let (folded, fraction) = folded_triangles(&before, &projected, &model.mesh.triangles);
     eprintln!(
         "round trip: IoU {iou:.4}, bound IoU {bound:.4}, folded {folded} ({:.2}%), {:?}",
@@ -142,20 +154,12 @@ fn a_widened_silhouette_widens_the_character_and_its_depth() {
     let widen = 1.3;
     let mask = silhouette_mask(&model, &view, widen);
     let place = |p: Vec2| Vec2::new(400.0 + (p.x - 400.0) * widen, p.y);
-    let request = FitRequest {
-        correspondences: even_correspondences(&model, &view, 16, place),
-        template: model.clone(),
-        mask: mask.clone(),
-        view: Some(view),
-    };
-    let fitted = fit(&request).unwrap();
-    let projected: Vec<Vec2> = fitted
-        .model
-        .mesh
-        .positions
-        .iter()
-        .map(|&p| view.project_xy(p))
-        .collect();
+    let (fitted, projected) = fit_in_view(
+        &model,
+        &view,
+        &mask,
+        even_correspondences(&model, &view, 16, place),
+    );
     let iou = silhouette_iou(&mask, &projected, &fitted.model.mesh.triangles);
     eprintln!("widened ×{widen}: IoU {iou:.4}");
     assert!(iou > 0.97, "IoU {iou}");

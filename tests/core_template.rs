@@ -1,12 +1,12 @@
 //! Reading templates: the project's own, the Khronos sample models and artist-made humanoids,
 //! and the errors bad files get.
 
-use crate::common::{asset_dir, testdata};
+use crate::common::{asset_dir, first_primitive, testdata};
 use bevy::math::{Quat, Vec2, Vec3};
 use bevy_picture_character::{
     core::template::{
-        TemplateError, TemplateModel, TemplateOptions, connected_pieces, load_template,
-        template_from_slice,
+        TemplateError, TemplateModel, TemplateOptions, Units, UpAxis, connected_pieces,
+        load_template, template_from_slice,
     },
     defaults::paths,
     export::glb::{GlbJoint, GlbMaterial, GlbMesh, GlbModel, GlbSkin, write_glb},
@@ -83,17 +83,27 @@ fn the_mannequin_loads_as_one_welded_surface() {
     let size = extent(&model);
     assert!((1.7..1.85).contains(&size.y), "height {}", size.y);
     // The rest pose is the bind pose: vertices are where the file has them.
-    let (document, buffers, _) = gltf::import(asset_dir().join(paths::MANNEQUIN)).unwrap();
-    let primitive = document
-        .meshes()
-        .next()
-        .unwrap()
-        .primitives()
-        .next()
-        .unwrap();
-    let reader = primitive.reader(|b| Some(&buffers[b.index()]));
-    let first = Vec3::from(reader.read_positions().unwrap().next().unwrap());
+    let (positions, _) = first_primitive(&asset_dir().join(paths::MANNEQUIN));
+    let first = positions[0];
     assert!(model.mesh.positions[0].abs_diff_eq(first, 1e-6));
+}
+
+#[test]
+fn up_axis_and_units_can_be_given() {
+    let path = asset_dir().join(paths::MANNEQUIN);
+    // Read as if authored Z-up, the standing mannequin lies along Z.
+    let z_up = TemplateOptions {
+        up: UpAxis::Z,
+        ..Default::default()
+    };
+    let lying = extent(&load_template(&path, &z_up).unwrap());
+    assert!((1.7..1.85).contains(&lying.z) && lying.y < 0.5, "{lying}");
+    let centimetres = TemplateOptions {
+        units: Units::Centimetres,
+        ..Default::default()
+    };
+    let tiny = extent(&load_template(&path, &centimetres).unwrap());
+    assert!((tiny.y - 0.0178).abs() < 1e-3, "{tiny}");
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! The default assets under `assets/` are what the generator makes, and are what they promise:
 //! loaded back with the `gltf` crate, Bevy's glTF loader and `bvh_anim`.
 
-use crate::common::asset_dir;
+use crate::common::{asset_dir, first_primitive};
 use bevy::{
     gltf::{Gltf, GltfMesh, GltfNode, GltfSkin},
     math::Vec3,
@@ -270,17 +270,9 @@ fn mannequin_skeleton_and_skin_weights_are_sound() {
 
 #[test]
 fn box_template_is_a_rigid_unit_box() {
-    let (document, buffers, _) = gltf::import(asset_dir().join(paths::BOX)).expect("read box.glb");
+    let (document, _, _) = gltf::import(asset_dir().join(paths::BOX)).expect("read box.glb");
     assert_eq!(document.skins().count(), 0, "the box is rigid");
-    let primitive = document
-        .meshes()
-        .next()
-        .unwrap()
-        .primitives()
-        .next()
-        .unwrap();
-    let reader = primitive.reader(|b| Some(&buffers[b.index()]));
-    let positions: Vec<Vec3> = reader.read_positions().unwrap().map(Vec3::from).collect();
+    let (positions, indices) = first_primitive(&asset_dir().join(paths::BOX));
     let (lo, hi) = positions.iter().fold(
         (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
         |(lo, hi), &p| (lo.min(p), hi.max(p)),
@@ -288,7 +280,6 @@ fn box_template_is_a_rigid_unit_box() {
     assert!(lo.abs_diff_eq(Vec3::new(-0.5, 0.0, -0.5), 1e-6), "{lo}");
     assert!(hi.abs_diff_eq(Vec3::new(0.5, 1.0, 0.5), 1e-6), "{hi}");
     // Outward faces: each triangle's normal points away from the centre.
-    let indices: Vec<u32> = reader.read_indices().unwrap().into_u32().collect();
     let centre = Vec3::new(0.0, 0.5, 0.0);
     for tri in indices.chunks_exact(3) {
         let [a, b, c] = [0, 1, 2].map(|k| positions[tri[k] as usize]);

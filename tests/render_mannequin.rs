@@ -1,7 +1,7 @@
 //! The mannequin, loaded by Bevy's glTF loader, rendered headless on a lit stage: its pixels
 //! cover what its projection predicts, and its shadow darkens the ground where the sun puts it.
 
-use crate::common::{RENDER_LOCK, asset_dir, gpu_or_skip, output_dir};
+use crate::common::{RENDER_LOCK, asset_dir, first_primitive, gpu_or_skip, output_dir};
 use bevy::{mesh::skinning::SkinnedMesh, prelude::*, world_serialization::WorldAssetRoot};
 use bevy_picture_character::{
     defaults::paths,
@@ -149,17 +149,7 @@ fn ground_finder(stage: &Stage) -> impl Fn(u32, u32) -> bool {
 
 /// The mannequin's triangles in its rest pose, from the file.
 fn mannequin_triangles() -> Vec<[Vec3; 3]> {
-    let (document, buffers, _) = gltf::import(asset_dir().join(paths::MANNEQUIN)).unwrap();
-    let primitive = document
-        .meshes()
-        .next()
-        .unwrap()
-        .primitives()
-        .next()
-        .unwrap();
-    let reader = primitive.reader(|b| Some(&buffers[b.index()]));
-    let positions: Vec<Vec3> = reader.read_positions().unwrap().map(Vec3::from).collect();
-    let indices: Vec<u32> = reader.read_indices().unwrap().into_u32().collect();
+    let (positions, indices) = first_primitive(&asset_dir().join(paths::MANNEQUIN));
     indices
         .chunks_exact(3)
         .map(|t| [0, 1, 2].map(|k| positions[t[k] as usize]))

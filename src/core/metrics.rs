@@ -5,23 +5,29 @@ use super::contour::CoverageMask;
 use super::raster::triangle_coverage;
 use bevy::math::{Vec2, Vec3};
 
-/// Intersection over union of two coverages on a canvas that holds both: `shape`'s triangles
-/// (picture pixels, possibly past the picture's edges) against the mask.
-pub fn coverage_iou(mask: &CoverageMask, triangles: &[[Vec2; 3]]) -> f64 {
-    let (lo, hi) = triangles.iter().flatten().fold(
+/// The frame that holds the mask and `points` (pixels): the shift that brings everything to
+/// non-negative coordinates, and the frame's size.
+fn frame_holding(mask: &CoverageMask, points: impl Iterator<Item = Vec2>) -> (Vec2, Vec2) {
+    let (lo, hi) = points.fold(
         (Vec2::ZERO, Vec2::new(mask.width as f32, mask.height as f32)),
-        |(lo, hi), &p| (lo.min(p), hi.max(p)),
+        |(lo, hi), p| (lo.min(p), hi.max(p)),
     );
-    // Shift so that nothing falls off the canvas.
     let shift = (-lo).max(Vec2::ZERO).ceil();
-    let size = (hi + shift).ceil();
-    let moved: Vec<[Vec2; 3]> = triangles.iter().map(|t| t.map(|p| p + shift)).collect();
-    let shape = triangle_coverage(size.x as u32, size.y as u32, &moved);
+    (shift, (hi + shift).ceil())
+}
+
+/// Intersection over union of `coverage(x, y)` (in the shifted frame) against the mask.
+fn iou_in_frame(
+    mask: &CoverageMask,
+    shift: Vec2,
+    size: Vec2,
+    coverage: impl Fn(i64, i64) -> f32,
+) -> f64 {
     let (sx, sy) = (shift.x as i64, shift.y as i64);
     let (mut intersection, mut union) = (0.0f64, 0.0f64);
     for y in 0..size.y as i64 {
         for x in 0..size.x as i64 {
-            let a = shape.get(x, y) as f64;
+            let a = coverage(x, y) as f64;
             let b = mask.get(x - sx, y - sy) as f64;
             intersection += a.min(b);
             union += a.max(b);
@@ -32,6 +38,15 @@ pub fn coverage_iou(mask: &CoverageMask, triangles: &[[Vec2; 3]]) -> f64 {
     } else {
         intersection / union
     }
+}
+
+/// Intersection over union of the union of `triangles` (picture pixels, possibly past the
+/// picture's edges) against the mask, on a frame that holds both.
+pub fn coverage_iou(mask: &CoverageMask, triangles: &[[Vec2; 3]]) -> f64 {
+    let (shift, size) = frame_holding(mask, triangles.iter().flatten().copied());
+    let moved: Vec<[Vec2; 3]> = triangles.iter().map(|t| t.map(|p| p + shift)).collect();
+    let shape = triangle_coverage(size.x as u32, size.y as u32, &moved);
+    iou_in_frame(mask, shift, size, |x, y| shape.get(x, y))
 }
 
 /// The silhouette IoU: the fitted mesh's projection (`projected` vertex positions, pixels)
@@ -44,25 +59,20 @@ pub fn silhouette_iou(mask: &CoverageMask, projected: &[Vec2], triangles: &[[u32
     coverage_iou(mask, &tris)
 }
 
+/// Samples per pixel along each axis for [`polygon_iou`].
+const POLYGON_SAMPLES: usize = 4;
+
 /// The bound IoU: the polygon of the fitted silhouette loop against the mask, what the skin
 /// fit could reach at best. The polygon is filled by the even-odd rule on 4×4 samples a
 /// pixel, so concave outlines are right.
 pub fn polygon_iou(mask: &CoverageMask, polygon: &[Vec2]) -> f64 {
-    let (lo, hi) = polygon.iter().fold(
-        (Vec2::ZERO, Vec2::new(mask.width as f32, mask.height as f32)),
-        |(lo, hi), &p| (lo.min(p), hi.max(p)),
-    );
-    let shift = (-lo).max(Vec2::ZERO).ceil();
-    let size = (hi + shift).ceil();
-    let (sx, sy) = (shift.x as i64, shift.y as i64);
-    let samples = 4;
-    let (mut intersection, mut union) = (0.0f64, 0.0f64);
+    let (shift, size) = frame_holding(mask, polygon.iter().copied());
     let n = polygon.len();
-    for y in 0..size.y as i64 {
-        // Crossings of each sub-row with the polygon's edges.
-        let mut rows: Vec<Vec<f32>> = Vec::with_capacity(samples);
-        for s in 0..samples {
-            let py = y as f32 + (s as f32 + 0.5) / samples as f32 - shift.y;
+    let samples = POLYGON_SAMPLES;
+    // Where each sample row crosses the polygon's edges, sorted; filled for each row once.
+    let rows: Vec<Vec<f32>> = (0..size.y as usize * samples)
+        .map(|row| {
+            let py = (row as f32 + 0.5) / samples as f32 - shift.y;
             let mut xs: Vec<f32> = (0..n)
                 .filter_map(|i| {
                     let (a, b) = (polygon[i], polygon[(i + 1) % n]);
@@ -71,27 +81,19 @@ pub fn polygon_iou(mask: &CoverageMask, polygon: &[Vec2]) -> f64 {
                 })
                 .collect();
             xs.sort_by(f32::total_cmp);
-            rows.push(xs);
-        }
-        for x in 0..size.x as i64 {
-            let mut covered = 0;
-            for xs in &rows {
-                for s in 0..samples {
-                    let px = x as f32 + (s as f32 + 0.5) / samples as f32;
-                    covered += (xs.iter().filter(|&&c| c < px).count() % 2) as u32;
-                }
+            xs
+        })
+        .collect();
+    iou_in_frame(mask, shift, size, |x, y| {
+        let mut covered = 0;
+        for row in &rows[y as usize * samples..(y as usize + 1) * samples] {
+            for s in 0..samples {
+                let px = x as f32 + (s as f32 + 0.5) / samples as f32;
+                covered += row.partition_point(|&c| c < px) % 2;
             }
-            let a = covered as f64 / (samples * samples) as f64;
-            let b = mask.get(x - sx, y - sy) as f64;
-            intersection += a.min(b);
-            union += a.max(b);
         }
-    }
-    if union == 0.0 {
-        0.0
-    } else {
-        intersection / union
-    }
+        covered as f32 / (samples * samples) as f32
+    })
 }
 
 /// Front-facing triangles (in the template's view) whose projected orientation flipped in the

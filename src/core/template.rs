@@ -77,10 +77,11 @@ pub struct TemplateModel {
 /// Which way is up in the file.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum UpAxis {
-    /// As glTF specifies (Y up), unless the model is plainly lying along Z.
+    /// Y up, as glTF specifies (a Z-up model under a rotating root node, as the Khronos
+    /// samples are, is Y-up once its hierarchy is applied).
     #[default]
-    Auto,
     Y,
+    /// Z up: for files exported without the conversion to glTF's convention.
     Z,
 }
 
@@ -504,12 +505,7 @@ where
 fn normalisation(positions: &[Vec3], options: &TemplateOptions) -> Mat4 {
     let (lo, hi) = bounds(positions);
     let extent = hi - lo;
-    let z_up = match options.up {
-        UpAxis::Y => false,
-        UpAxis::Z => true,
-        // Standing along Z and flat in Y: a Z-up model that glTF's convention was not applied to.
-        UpAxis::Auto => extent.z > 2.0 * extent.y && extent.z > extent.x,
-    };
+    let z_up = options.up == UpAxis::Z;
     let rotation = if z_up {
         Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2)
     } else {

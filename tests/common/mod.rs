@@ -1,8 +1,9 @@
 //! What the integration tests share: where the assets and the real test data are, where
 //! pictures go, and whether render tests can run.
 
+use bevy::math::Vec3;
 use bevy_picture_character::render::gpu_adapter;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 /// The project's asset folder.
@@ -54,4 +55,21 @@ pub fn testdata(test: &str) -> Option<PathBuf> {
         dir.display()
     );
     Some(dir)
+}
+
+/// The positions and triangle indices of the first primitive of the first mesh of a glTF
+/// file, as the `gltf` crate reads them.
+pub fn first_primitive(path: &Path) -> (Vec<Vec3>, Vec<u32>) {
+    let (document, buffers, _) =
+        gltf::import(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mesh = document.meshes().next().expect("a mesh");
+    let primitive = mesh.primitives().next().expect("a primitive");
+    let reader = primitive.reader(|b| Some(&buffers[b.index()]));
+    let positions = reader
+        .read_positions()
+        .expect("positions")
+        .map(Vec3::from)
+        .collect();
+    let indices = reader.read_indices().expect("indices").into_u32().collect();
+    (positions, indices)
 }
