@@ -64,6 +64,25 @@ fn assert_sound_skin(name: &str, model: &TemplateModel) {
     }
 }
 
+/// Loads a rigged template, checks its skin and its joint count, and returns it with its
+/// extent.
+fn load_rigged(path: &Path, joints: usize) -> (TemplateModel, Vec3) {
+    let name = path.display().to_string();
+    let model = load(path);
+    assert_sound_skin(&name, &model);
+    assert_eq!(
+        model.skeleton.as_ref().unwrap().joints.len(),
+        joints,
+        "{name}"
+    );
+    let size = extent(&model);
+    eprintln!(
+        "{name}: {} vertices, extent {size}",
+        model.mesh.positions.len()
+    );
+    (model, size)
+}
+
 #[test]
 fn the_mannequin_loads_as_one_welded_surface() {
     let model = load(&asset_dir().join(paths::MANNEQUIN));
@@ -129,18 +148,7 @@ fn khronos_models_load_y_up_in_metres() {
         ("SimpleSkin.gltf", 2),
         ("Fox.glb", 24),
     ] {
-        let model = load(&dir.join(file));
-        assert_sound_skin(file, &model);
-        assert_eq!(
-            model.skeleton.as_ref().unwrap().joints.len(),
-            joints,
-            "{file}"
-        );
-        let size = extent(&model);
-        eprintln!(
-            "{file}: {} vertices, extent {size}",
-            model.mesh.positions.len()
-        );
+        let (_, size) = load_rigged(&dir.join(file), joints);
         // RiggedSimple is an abstract 9-unit cylinder; the others are figures in metres.
         if file != "RiggedSimple.glb" {
             assert!(size.max_element() < 3.0, "{file}: {size} is not in metres");
@@ -170,14 +178,7 @@ fn artist_made_humanoids_load_as_one_connected_surface() {
         ("quaternius_ubc_superhero_male.glb", 65),
         ("kaykit_adventurers_rogue_body.glb", 41),
     ] {
-        let model = load(&dir.join(file));
-        assert_sound_skin(file, &model);
-        assert_eq!(
-            model.skeleton.as_ref().unwrap().joints.len(),
-            joints,
-            "{file}"
-        );
-        let size = extent(&model);
+        let (model, size) = load_rigged(&dir.join(file), joints);
         let pieces = connected_pieces(model.mesh.positions.len(), &model.mesh.triangles)
             .into_iter()
             .collect::<HashSet<_>>()
