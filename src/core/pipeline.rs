@@ -92,13 +92,9 @@ pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
     timings.contour = milliseconds(stage);
 
     let stage = Instant::now();
-    let view = request.view.unwrap_or_else(|| {
-        let (lo, hi) = mesh.positions.iter().fold(
-            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
-            |(lo, hi), &p| (lo.min(p), hi.max(p)),
-        );
-        FittingView::over_contour(contour.bounds(), (lo, hi))
-    });
+    let view = request
+        .view
+        .unwrap_or_else(|| FittingView::over_contour(contour.bounds(), mesh.bounds()));
     let silhouette = silhouette_loop(mesh, &view)?;
     timings.silhouette = milliseconds(stage);
 

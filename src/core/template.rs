@@ -26,6 +26,13 @@ pub struct TriMesh {
     pub bridges: Vec<[u32; 2]>,
 }
 
+impl TriMesh {
+    /// The least and greatest corners of the vertices' bounding box.
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        bounds(&self.positions)
+    }
+}
+
 /// One joint of a template's skeleton.
 #[derive(Clone, Debug)]
 pub struct Joint {
