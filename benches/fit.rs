@@ -41,10 +41,7 @@ fn stages(c: &mut Criterion) {
     let correspondences: Vec<Correspondence> = (0..24)
         .map(|k| {
             let vertex = silhouette.vertices[k * n / 24];
-            Correspondence {
-                vertex,
-                picture: projected[vertex as usize],
-            }
+            Correspondence::vertex(vertex, projected[vertex as usize])
         })
         .collect();
     let targets: Vec<Vec2> = silhouette
@@ -71,6 +68,7 @@ fn stages(c: &mut Criterion) {
                 &mesh.triangles,
                 &mesh.bridges,
                 &silhouette.vertices,
+                &[],
             )
         })
     });
@@ -79,15 +77,17 @@ fn stages(c: &mut Criterion) {
         &mesh.triangles,
         &mesh.bridges,
         &silhouette.vertices,
+        &[],
     )
     .expect("the skin system factors");
     group.bench_function("skin: one re-solve", |b| {
-        b.iter(|| system.solve(black_box(&targets)))
+        b.iter(|| system.solve(black_box(&targets), &[]))
     });
     let request = FitRequest {
         template: template.clone(),
         mask: mask.clone(),
         correspondences,
+        joints: None,
         view: Some(view),
     };
     group.bench_function("whole fit", |b| b.iter(|| fit(black_box(&request))));

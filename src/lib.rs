@@ -7,9 +7,11 @@
 //! What exists so far:
 //!
 //! * [`core`]: the fitting pipeline without the ECS, one module a stage of the paper:
-//!   templates from glTF, the contour loop C, the fitting view, the silhouette loop S,
-//!   correspondences, silhouette, skin, skeleton and thickness fitting (§4.1–4.4), metrics;
-//!   [`core::fit()`] runs them all.
+//!   templates from glTF, the contour loop C, annotated joints (AnimatedDrawings'
+//!   `char_cfg.yaml`) and pose adjustment (§3), the fitting view, the silhouette loop S,
+//!   correspondences by vertex or by landmark (found from the skeleton's recognised body
+//!   joints), silhouette, skin, skeleton and thickness fitting (§4.1–4.4), metrics and an
+//!   overlay picture; [`core::fit()`] runs them all.
 //! * [`defaults`]: the project's default assets (a skinned humanoid mannequin template, a box
 //!   template, generated pictures and BVH motions) and the deterministic generator that makes
 //!   them; the files live under `assets/`.

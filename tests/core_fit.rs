@@ -60,10 +60,10 @@ fn even_correspondences(
     (0..count)
         .map(|k| {
             let vertex = silhouette.vertices[k * n / count];
-            Correspondence {
+            Correspondence::vertex(
                 vertex,
-                picture: place(view.project_xy(model.mesh.positions[vertex as usize])),
-            }
+                place(view.project_xy(model.mesh.positions[vertex as usize])),
+            )
         })
         .collect()
 }
@@ -88,6 +88,7 @@ fn fit_in_view(
         correspondences,
         template: model.clone(),
         mask: mask.clone(),
+        joints: None,
         view: Some(*view),
     };
     let fitted = fit(&request).unwrap();

@@ -2,7 +2,9 @@
 
 mod common;
 mod core_contour;
+mod core_drawings;
 mod core_fit;
+mod core_landmarks;
 mod core_silhouette;
 mod core_template;
 mod default_assets;

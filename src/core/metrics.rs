@@ -6,12 +6,15 @@ use super::raster::triangle_coverage;
 use bevy::math::{Vec2, Vec3};
 
 /// The frame that holds the mask and `points` (pixels): the shift that brings everything to
-/// non-negative coordinates, and the frame's size.
+/// non-negative coordinates, and the frame's size. A fit gone wrong can throw points far
+/// away; the frame stops at twice the mask's size past each edge (what lies beyond counts
+/// as outside the mask all the same) and ignores points that are not finite.
 fn frame_holding(mask: &CoverageMask, points: impl Iterator<Item = Vec2>) -> (Vec2, Vec2) {
-    let (lo, hi) = points.fold(
-        (Vec2::ZERO, Vec2::new(mask.width as f32, mask.height as f32)),
-        |(lo, hi), p| (lo.min(p), hi.max(p)),
-    );
+    let size = Vec2::new(mask.width as f32, mask.height as f32);
+    let (lo, hi) = points
+        .filter(|p| p.is_finite())
+        .fold((Vec2::ZERO, size), |(lo, hi), p| (lo.min(p), hi.max(p)));
+    let (lo, hi) = (lo.max(-2.0 * size), hi.min(3.0 * size));
     let shift = (-lo).max(Vec2::ZERO).ceil();
     (shift, (hi + shift).ceil())
 }

@@ -2,20 +2,35 @@
 //! function of its own, callable, testable and benchmarkable alone.
 //!
 //! So far: [`template`] (template characters from glTF), [`contour`] (the contour loop C,
-//! §3), [`view`] (the fitting view), [`silhouette`] (the silhouette loop S, §3),
+//! §3), [`annotation`] (AnimatedDrawings' annotated 2D joints), [`humanoid`] (which joint of
+//! a skeleton is which body part, from names in any common dialect), [`pose`] (pose
+//! adjustment, §3), [`view`] (the fitting view), [`silhouette`] (the silhouette loop S, §3),
+//! [`landmark`] (semantic landmarks and across-limb places, found alike on both loops),
 //! [`correspond`] (correspondences S′ and their checks, §4.1), [`fit::silhouette`]
-//! (silhouette fitting, §4.1), [`fit::skin`] (§4.2), [`fit::skeleton`] (§4.3),
-//! [`fit::thickness`] (§4.4) and [`raster`] (coverage of projected triangles); [`fit()`] runs
-//! them all on a [`FitRequest`].
+//! (silhouette fitting, §4.1), [`fit::skin`] (§4.2) and [`fit::inside`] (rounds that hold the
+//! skin inside the outline), [`fit::skeleton`] (§4.3), [`fit::thickness`] (§4.4),
+//! [`metrics`], [`overlay`] (a picture of a fit) and [`raster`] (coverage of projected
+//! triangles); [`fit()`] runs them all on a [`FitRequest`].
+//!
+//! Where this departs from `DESIGN.md`: the skin fit is not one factorisation per constraint
+//! set but up to [`fit::inside::HOLD_ROUNDS`] + 1, since vertices the first solve carries out
+//! of the outline are then held inside it; a drag still re-solves only the last one.
 
+pub mod annotation;
 pub mod contour;
 pub mod correspond;
 pub mod fit;
+pub mod humanoid;
+pub mod landmark;
 pub mod metrics;
+pub mod overlay;
 mod pipeline;
+pub mod pose;
 pub mod raster;
 pub mod silhouette;
 pub mod template;
 pub mod view;
 
-pub use pipeline::{Correspondence, FitError, FitRequest, FittedCharacter, StageTimings, fit};
+pub use pipeline::{
+    Correspondence, FitError, FitRequest, FittedCharacter, StageTimings, TemplatePoint, fit,
+};

@@ -1,25 +1,55 @@
-//! The whole fit, stage by stage: contour loop, fitting view, silhouette loop,
-//! correspondences, silhouette fitting (§4.1), skin fitting (§4.2), skeleton fitting (§4.3)
-//! and thickness adjustment (§4.4).
+//! The whole fit, stage by stage: contour loop, pose adjustment (§3), fitting view,
+//! silhouette loop, correspondences, silhouette fitting (§4.1), skin fitting (§4.2), skeleton
+//! fitting (§4.3) and thickness adjustment (§4.4).
 
+use super::annotation::BodyPoints;
 use super::contour::{ContourError, ContourLoop, CoverageMask, DEFAULT_SPACING, contour_loop};
 use super::correspond::{CorrespondenceError, LoopPair, validate};
 use super::fit::{
-    silhouette::fit_silhouette, skeleton, skin::SkinError, skin::SkinSystem, thickness,
+    inside::fit_inside, silhouette::fit_silhouette, skeleton, skin::SkinError, thickness,
 };
+use super::humanoid::{Humanoid, HumanoidError};
+use super::landmark::{Landmark, OutlinePlace, find_places, uncrossed};
+use super::pose::adjust_pose;
 use super::silhouette::{SilhouetteError, SilhouetteLoop, silhouette_loop};
 use super::template::TemplateModel;
 use super::view::FittingView;
 use bevy::math::{Mat4, Vec2, Vec3};
+use std::collections::HashMap;
 use std::time::Instant;
 use thiserror::Error;
 
-/// One correspondence as the user gives it: a template vertex on the silhouette and the
+/// The template side of a correspondence.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TemplatePoint {
+    /// A vertex on the template's silhouette.
+    Vertex(u32),
+    /// A body place, found on the template's silhouette from its skeleton.
+    Landmark(Landmark),
+}
+
+/// One correspondence as the user gives it: a place on the template's silhouette and the
 /// picture point (pixels) it should go to.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Correspondence {
-    pub vertex: u32,
+    pub template: TemplatePoint,
     pub picture: Vec2,
+}
+
+impl Correspondence {
+    pub fn vertex(vertex: u32, picture: Vec2) -> Self {
+        Correspondence {
+            template: TemplatePoint::Vertex(vertex),
+            picture,
+        }
+    }
+
+    pub fn landmark(landmark: Landmark, picture: Vec2) -> Self {
+        Correspondence {
+            template: TemplatePoint::Landmark(landmark),
+            picture,
+        }
+    }
 }
 
 /// Everything a fit needs.
@@ -28,7 +58,12 @@ pub struct FitRequest {
     pub template: TemplateModel,
     /// The character's coverage in the picture.
     pub mask: CoverageMask,
+    /// Correspondences given by hand. When there are none, they come from `joints`.
     pub correspondences: Vec<Correspondence>,
+    /// The picture's annotated joints (pixels), if any: the template is first posed to them
+    /// (§3), and without hand-given correspondences they give the correspondences too
+    /// (landmarks and both sides of each limb).
+    pub joints: Option<BodyPoints>,
     /// The view to fit in; `None` places the template over the contour's bounding box.
     pub view: Option<FittingView>,
 }
@@ -38,11 +73,18 @@ pub struct FitRequest {
 pub struct FittedCharacter {
     /// The template with its vertices and joints moved; same topology and weights.
     pub model: TemplateModel,
+    /// The template after pose adjustment, before the fit changed its shape (the template
+    /// itself when no joints were given).
+    pub posed: TemplateModel,
+    /// The template's body joints, where they are recognised.
+    pub humanoid: Option<Humanoid>,
     pub view: FittingView,
     pub contour: ContourLoop,
     pub silhouette: SilhouetteLoop,
     /// The silhouette vertices' places on the contour (pixels), in silhouette order.
     pub silhouette_targets: Vec<Vec2>,
+    /// The correspondences the fit used: a silhouette vertex and its contour point (pixels).
+    pub pinned: Vec<(u32, Vec2)>,
     pub timings: StageTimings,
 }
 
@@ -72,6 +114,17 @@ pub enum FitError {
     NotOnSilhouette { index: usize, vertex: u32 },
     #[error("correspondences: {0}")]
     Correspondence(#[from] CorrespondenceError),
+    #[error("template skeleton: {0}")]
+    Humanoid(#[from] HumanoidError),
+    #[error(
+        "landmark `{}` could not be found on the template's silhouette; use a vertex correspondence instead",
+        .0.name()
+    )]
+    LandmarkNotFound(Landmark),
+    #[error(
+        "landmarks need a template with a skeleton; this template is rigid, so give vertex correspondences"
+    )]
+    LandmarksOnRigid,
     #[error("skin fit: {0}")]
     Skin(#[from] SkinError),
 }
@@ -84,14 +137,30 @@ fn milliseconds(since: Instant) -> f64 {
 pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
     let start = Instant::now();
     let mut timings = StageTimings::default();
-    let template = &request.template;
-    let mesh = &template.mesh;
 
     let stage = Instant::now();
     let contour = contour_loop(&request.mask, DEFAULT_SPACING)?;
     timings.contour = milliseconds(stage);
 
     let stage = Instant::now();
+    let needs_humanoid = request.joints.is_some()
+        || request
+            .correspondences
+            .iter()
+            .any(|c| matches!(c.template, TemplatePoint::Landmark(_)));
+    let humanoid = match (&request.template.skeleton, needs_humanoid) {
+        (Some(skeleton), true) => Some(Humanoid::classify(
+            skeleton,
+            request.template.skin.as_ref(),
+        )?),
+        (None, true) if request.joints.is_none() => return Err(FitError::LandmarksOnRigid),
+        _ => None,
+    };
+    let template = match (&humanoid, &request.joints) {
+        (Some(humanoid), Some(joints)) => adjust_pose(&request.template, humanoid, joints),
+        _ => request.template.clone(),
+    };
+    let mesh = &template.mesh;
     let view = request
         .view
         .unwrap_or_else(|| FittingView::over_contour(contour.bounds(), mesh.bounds()));
@@ -99,36 +168,65 @@ pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
     timings.silhouette = milliseconds(stage);
 
     let stage = Instant::now();
-    let pairs = request
-        .correspondences
+    let outline: Vec<Vec2> = silhouette
+        .vertices
         .iter()
-        .enumerate()
-        .map(|(index, c)| {
-            let position = silhouette
-                .vertices
-                .iter()
-                .position(|&v| v == c.vertex)
-                .ok_or(FitError::NotOnSilhouette {
-                    index,
-                    vertex: c.vertex,
-                })?;
-            Ok(LoopPair {
-                silhouette: position,
-                contour: contour.arc_position(c.picture),
-            })
-        })
-        .collect::<Result<Vec<_>, FitError>>()?;
+        .map(|&v| view.project_xy(mesh.positions[v as usize]))
+        .collect();
+    // The template's body joints in the picture, and the places they mark on its outline.
+    let template_places: HashMap<OutlinePlace, usize> = match (&humanoid, &template.skeleton) {
+        (Some(humanoid), Some(skeleton)) => {
+            let joints = skeleton.rest_positions();
+            let body: BodyPoints = humanoid
+                .parts()
+                .into_iter()
+                .map(|(part, j)| (part, view.project_xy(joints[j])))
+                .collect();
+            find_places(&outline, &body).into_iter().collect()
+        }
+        _ => HashMap::new(),
+    };
+    let pairs = if request.correspondences.is_empty()
+        && let Some(joints) = &request.joints
+    {
+        automatic_pairs(&template_places, &contour, joints)
+    } else {
+        given_pairs(
+            &request.correspondences,
+            &silhouette,
+            &template_places,
+            &contour,
+        )?
+    };
     let pairs = validate(&pairs, &silhouette, &contour)?;
     let targets = fit_silhouette(silhouette.vertices.len(), &pairs, &contour);
+    let pinned = pairs
+        .iter()
+        .map(|p| {
+            (
+                silhouette.vertices[p.silhouette],
+                contour.point_at(p.contour),
+            )
+        })
+        .collect();
     timings.correspond = milliseconds(stage);
 
     let projected: Vec<Vec3> = mesh.positions.iter().map(|&p| view.project(p)).collect();
     let rest: Vec<Vec2> = projected.iter().map(|p| p.truncate()).collect();
     let stage = Instant::now();
-    let system = SkinSystem::factor(&rest, &mesh.triangles, &mesh.bridges, &silhouette.vertices)?;
+    let skin_fit = fit_inside(
+        &rest,
+        &mesh.triangles,
+        &mesh.bridges,
+        &silhouette.vertices,
+        &targets,
+        &request.mask,
+        &contour,
+    )?;
     timings.factor = milliseconds(stage);
+    // What a drag costs: one more solve of the last factorisation.
     let stage = Instant::now();
-    let fitted = system.solve(&targets)?;
+    let fitted = skin_fit.system.solve(&targets, &skin_fit.places)?;
     timings.solve = milliseconds(stage);
 
     let mut model = template.clone();
@@ -187,10 +285,70 @@ pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
     timings.total = milliseconds(start);
     Ok(FittedCharacter {
         model,
+        posed: template,
+        humanoid,
         view,
         contour,
         silhouette,
         silhouette_targets: targets,
+        pinned,
         timings,
     })
+}
+
+/// The correspondences given by hand, placed on both loops.
+fn given_pairs(
+    correspondences: &[Correspondence],
+    silhouette: &SilhouetteLoop,
+    template_places: &HashMap<OutlinePlace, usize>,
+    contour: &ContourLoop,
+) -> Result<Vec<LoopPair>, FitError> {
+    correspondences
+        .iter()
+        .enumerate()
+        .map(|(index, c)| {
+            let position = match c.template {
+                TemplatePoint::Vertex(vertex) => silhouette
+                    .vertices
+                    .iter()
+                    .position(|&v| v == vertex)
+                    .ok_or(FitError::NotOnSilhouette { index, vertex })?,
+                TemplatePoint::Landmark(landmark) => *template_places
+                    .get(&OutlinePlace::Landmark(landmark))
+                    .ok_or(FitError::LandmarkNotFound(landmark))?,
+            };
+            Ok(LoopPair {
+                silhouette: position,
+                contour: contour.arc_position(c.picture),
+            })
+        })
+        .collect()
+}
+
+/// Correspondences from annotated joints: every place found both on the template's outline
+/// and on the picture's contour, less any that would cross the others.
+fn automatic_pairs(
+    template_places: &HashMap<OutlinePlace, usize>,
+    contour: &ContourLoop,
+    joints: &BodyPoints,
+) -> Vec<LoopPair> {
+    let arc = contour.arc_lengths();
+    let picture_places = find_places(&contour.points, joints);
+    let mut pairs: Vec<LoopPair> = picture_places
+        .into_iter()
+        .filter_map(|(place, i)| {
+            Some(LoopPair {
+                silhouette: *template_places.get(&place)?,
+                contour: arc[i],
+            })
+        })
+        .collect();
+    pairs.sort_by_key(|p| p.silhouette);
+    pairs.dedup_by_key(|p| p.silhouette);
+    let loop_positions: Vec<(usize, f32)> =
+        pairs.iter().map(|p| (p.silhouette, p.contour)).collect();
+    uncrossed(&loop_positions, contour.perimeter())
+        .into_iter()
+        .map(|k| pairs[k])
+        .collect()
 }

@@ -1,5 +1,7 @@
-//! Fitting the template to the picture (§4): silhouette, skin, skeleton, thickness.
+//! Fitting the template to the picture (§4): silhouette, skin (held inside the outline),
+//! skeleton, thickness.
 
+pub mod inside;
 pub mod silhouette;
 pub mod skeleton;
 pub mod skin;

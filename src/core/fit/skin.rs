@@ -10,6 +10,11 @@
 //! G once and factors G_ff by sparse Cholesky (faer, symbolic analysis apart from the
 //! numeric factorisation); [`SkinSystem::solve`] then only forms the right-hand side and does
 //! the two triangular solves — what a drag costs.
+//!
+//! Vertices can also be *held*: a soft pull, weight [`HOLD_WEIGHT`], toward a given place.
+//! The fit holds inside the picture's outline the inner and back-layer vertices that the
+//! scale-free step would otherwise carry out across a hollow (under a pigtail, between an
+//! arm and the head).
 
 use bevy::math::Vec2;
 use faer::{
@@ -29,7 +34,7 @@ pub enum SkinError {
     Unconstrained,
     #[error("the skin fit's system could not be factored: {0}")]
     Factorisation(String),
-    #[error("{given} pinned positions were given for {expected} pinned vertices")]
+    #[error("{given} positions were given for {expected} pinned or held vertices")]
     TargetCount { given: usize, expected: usize },
 }
 
@@ -37,10 +42,15 @@ pub enum SkinError {
 /// stays where it was); far too small to move anything else.
 const REGULARISATION: f64 = 1e-9;
 
+/// The weight of a held vertex's pull against the shape energy (whose terms are about one
+/// per triangle corner): strong enough to keep the vertex within a pixel or so of its place.
+pub const HOLD_WEIGHT: f64 = 10.0;
+
 /// Where each vertex sits in the unknowns.
 #[derive(Clone, Copy, Debug)]
 enum Slot {
-    Free(usize),
+    /// An unknown; a held vertex also has its index among the held.
+    Free(usize, Option<usize>),
     Pinned(usize),
 }
 
@@ -51,6 +61,7 @@ pub struct SkinSystem {
     rest: Vec<Vec2>,
     free_count: usize,
     pinned_count: usize,
+    held_count: usize,
     /// G_fc: couples free unknowns (rows) to pinned ones (columns); 2 unknowns per vertex.
     coupling: SparseColMat<usize, f64>,
     cholesky: Llt<usize, f64>,
@@ -59,30 +70,37 @@ pub struct SkinSystem {
 impl SkinSystem {
     /// Assembles and factors the system. `rest` are the projected template positions (pixels),
     /// `triangles` its triangles, `bridges` extra edges tying touching pieces, `pinned` the
-    /// vertices whose positions [`SkinSystem::solve`] will be given.
+    /// vertices whose positions [`SkinSystem::solve`] will be given, and `held` the free
+    /// vertices it will pull toward given places.
     pub fn factor(
         rest: &[Vec2],
         triangles: &[[u32; 3]],
         bridges: &[[u32; 2]],
         pinned: &[u32],
+        held: &[u32],
     ) -> Result<SkinSystem, SkinError> {
         if pinned.is_empty() {
             return Err(SkinError::Unconstrained);
         }
-        let mut slots = vec![Slot::Free(usize::MAX); rest.len()];
+        let mut slots = vec![Slot::Free(usize::MAX, None); rest.len()];
         for (k, &v) in pinned.iter().enumerate() {
             slots[v as usize] = Slot::Pinned(k);
         }
+        for (k, &v) in held.iter().enumerate() {
+            if let Slot::Free(_, hold) = &mut slots[v as usize] {
+                *hold = Some(k);
+            }
+        }
         let mut free_count = 0;
         for slot in &mut slots {
-            if let Slot::Free(index) = slot {
+            if let Slot::Free(index, _) = slot {
                 *index = free_count;
                 free_count += 1;
             }
         }
         // The unknown (row or column) of vertex `v`, coordinate `axis`.
         let unknown = |v: u32, axis: usize| match slots[v as usize] {
-            Slot::Free(i) => Slot::Free(2 * i + axis),
+            Slot::Free(i, hold) => Slot::Free(2 * i + axis, hold),
             Slot::Pinned(k) => Slot::Pinned(2 * k + axis),
         };
 
@@ -90,8 +108,10 @@ impl SkinSystem {
         let mut free_pinned: Vec<Triplet<usize, usize, f64>> = Vec::new();
         let mut add = |a: Slot, b: Slot, value: f64| match (a, b) {
             // Only the lower triangle of the symmetric G_ff.
-            (Slot::Free(r), Slot::Free(c)) if r >= c => free_free.push(Triplet::new(r, c, value)),
-            (Slot::Free(r), Slot::Pinned(c)) => free_pinned.push(Triplet::new(r, c, value)),
+            (Slot::Free(r, _), Slot::Free(c, _)) if r >= c => {
+                free_free.push(Triplet::new(r, c, value))
+            }
+            (Slot::Free(r, _), Slot::Pinned(c)) => free_pinned.push(Triplet::new(r, c, value)),
             _ => {}
         };
         for tri in triangles {
@@ -119,8 +139,12 @@ impl SkinSystem {
                 add(b, a, -1.0);
             }
         }
-        for i in 0..2 * free_count {
-            free_free.push(Triplet::new(i, i, REGULARISATION));
+        for slot in &slots {
+            if let Slot::Free(i, hold) = *slot {
+                let weight = REGULARISATION + if hold.is_some() { HOLD_WEIGHT } else { 0.0 };
+                free_free.push(Triplet::new(2 * i, 2 * i, weight));
+                free_free.push(Triplet::new(2 * i + 1, 2 * i + 1, weight));
+            }
         }
 
         let g_ff = SparseColMat::try_new_from_triplets(2 * free_count, 2 * free_count, &free_free)
@@ -137,26 +161,38 @@ impl SkinSystem {
             rest: rest.to_vec(),
             free_count,
             pinned_count: pinned.len(),
+            held_count: held.len(),
             coupling,
             cholesky,
         })
     }
 
-    /// Every vertex's fitted position, given the pinned vertices' positions (in the order
-    /// they were given to [`SkinSystem::factor`]).
-    pub fn solve(&self, pinned_positions: &[Vec2]) -> Result<Vec<Vec2>, SkinError> {
-        if pinned_positions.len() != self.pinned_count {
-            return Err(SkinError::TargetCount {
-                given: pinned_positions.len(),
-                expected: self.pinned_count,
-            });
+    /// Every vertex's fitted position, given the pinned vertices' positions and the held
+    /// vertices' places (each in the order given to [`SkinSystem::factor`]).
+    pub fn solve(
+        &self,
+        pinned_positions: &[Vec2],
+        held_places: &[Vec2],
+    ) -> Result<Vec<Vec2>, SkinError> {
+        for (given, expected) in [
+            (pinned_positions.len(), self.pinned_count),
+            (held_places.len(), self.held_count),
+        ] {
+            if given != expected {
+                return Err(SkinError::TargetCount { given, expected });
+            }
         }
-        // Right-hand side −G_fc·v_c, plus the regularisation's pull toward the rest shape.
+        // Right-hand side −G_fc·v_c, plus the pulls toward the held places and (the
+        // regularisation's) toward the rest shape.
         let mut rhs = Mat::<f64>::zeros(2 * self.free_count, 1);
         for (v, slot) in self.slots.iter().enumerate() {
-            if let Slot::Free(i) = *slot {
-                rhs[(2 * i, 0)] = REGULARISATION * self.rest[v].x as f64;
-                rhs[(2 * i + 1, 0)] = REGULARISATION * self.rest[v].y as f64;
+            if let Slot::Free(i, hold) = *slot {
+                let mut pull = self.rest[v].as_dvec2() * REGULARISATION;
+                if let Some(k) = hold {
+                    pull += held_places[k].as_dvec2() * HOLD_WEIGHT;
+                }
+                rhs[(2 * i, 0)] = pull.x;
+                rhs[(2 * i + 1, 0)] = pull.y;
             }
         }
         let symbolic = self.coupling.symbolic();
@@ -174,7 +210,7 @@ impl SkinSystem {
             .slots
             .iter()
             .map(|slot| match *slot {
-                Slot::Free(i) => Vec2::new(rhs[(2 * i, 0)] as f32, rhs[(2 * i + 1, 0)] as f32),
+                Slot::Free(i, _) => Vec2::new(rhs[(2 * i, 0)] as f32, rhs[(2 * i + 1, 0)] as f32),
                 Slot::Pinned(k) => pinned_positions[k],
             })
             .collect())
@@ -185,6 +221,8 @@ impl SkinSystem {
 /// of aaᵀ over the six residuals, each vertex against the frame of its opposite edge.
 fn triangle_energy(corners: [Vec2; 3]) -> [[f64; 6]; 6] {
     let mut m = [[0.0f64; 6]; 6];
+    let [a, b, c] = corners.map(|p| p.as_dvec2());
+    let scale2 = (b - a).length_squared() + (c - b).length_squared() + (a - c).length_squared();
     for k in 0..3 {
         let (i, j) = ((k + 1) % 3, (k + 2) % 3);
         let (pi, pj, pk) = (
@@ -194,7 +232,9 @@ fn triangle_energy(corners: [Vec2; 3]) -> [[f64; 6]; 6] {
         );
         let e = pj - pi;
         let length2 = e.length_squared();
-        if length2 == 0.0 {
+        // An edge far shorter than the others (a sliver seen edge-on) would give relations
+        // with huge coefficients and an ill-conditioned system: it says nothing of the shape.
+        if length2 <= 1e-6 * scale2 {
             continue;
         }
         // pk = pi + x·e + y·R90·e, with R90·(a, b) = (−b, a).
@@ -257,14 +297,14 @@ mod tests {
     fn a_similarity_of_the_border_moves_the_inside_by_the_same_similarity() {
         let (rest, triangles) = grid(6);
         let pinned = border(6);
-        let system = SkinSystem::factor(&rest, &triangles, &[], &pinned).unwrap();
+        let system = SkinSystem::factor(&rest, &triangles, &[], &pinned, &[]).unwrap();
         // Rotate by 30°, scale by 2 and move: the scale-free energy is zero for it.
         let similarity = |p: Vec2| Vec2::from_angle(0.5).rotate(p) * 2.0 + Vec2::new(100.0, -40.0);
         let targets: Vec<Vec2> = pinned
             .iter()
             .map(|&v| similarity(rest[v as usize]))
             .collect();
-        let fitted = system.solve(&targets).unwrap();
+        let fitted = system.solve(&targets, &[]).unwrap();
         for (v, p) in fitted.iter().enumerate() {
             assert!(p.distance(similarity(rest[v])) < 1e-3, "vertex {v}: {p}");
         }
@@ -274,19 +314,19 @@ mod tests {
     fn only_the_right_hand_side_changes_between_solves() {
         let (rest, triangles) = grid(5);
         let pinned = border(5);
-        let system = SkinSystem::factor(&rest, &triangles, &[], &pinned).unwrap();
+        let system = SkinSystem::factor(&rest, &triangles, &[], &pinned, &[]).unwrap();
         let stretched: Vec<Vec2> = pinned
             .iter()
             .map(|&v| rest[v as usize] * Vec2::new(1.5, 1.0))
             .collect();
-        let a = system.solve(&stretched).unwrap();
-        let again = system.solve(&stretched).unwrap();
+        let a = system.solve(&stretched, &[]).unwrap();
+        let again = system.solve(&stretched, &[]).unwrap();
         assert_eq!(a, again);
         // A non-similar stretch: the middle vertex lands inside, near the stretched middle.
         let middle = a[12];
         assert!(middle.distance(Vec2::new(30.0, 20.0)) < 1.0, "{middle}");
         assert!(matches!(
-            system.solve(&stretched[1..]),
+            system.solve(&stretched[1..], &[]),
             Err(SkinError::TargetCount { .. })
         ));
     }

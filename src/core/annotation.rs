@@ -1,0 +1,201 @@
+//! Annotated 2D joints of a picture, as AnimatedDrawings writes them (`char_cfg.yaml`: the
+//! picture's `width` and `height`, and a `skeleton` list of joints, each with a `name`, a
+//! `parent` and a `loc` in pixels). They drive the pose adjustment (§3) and give the fit its
+//! correspondences without clicking.
+
+use super::humanoid::{BodyJoint, Side};
+use bevy::math::Vec2;
+use std::collections::BTreeMap;
+use std::path::Path;
+use thiserror::Error;
+use yaml_rust2::{Yaml, YamlLoader};
+
+/// Picture positions (pixels) of body joints.
+pub type BodyPoints = BTreeMap<BodyJoint, Vec2>;
+
+/// A picture's annotated joints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Annotation {
+    pub width: u32,
+    pub height: u32,
+    pub joints: Vec<AnnotatedJoint>,
+}
+
+/// One annotated joint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AnnotatedJoint {
+    pub name: String,
+    pub parent: Option<String>,
+    /// Pixels, origin top-left, y down.
+    pub position: Vec2,
+}
+
+/// Why an annotation file could not be read.
+#[derive(Debug, Error)]
+pub enum AnnotationError {
+    #[error("cannot read the annotation file {path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("the annotation is not valid YAML: {0}")]
+    Yaml(String),
+    #[error(
+        "the annotation has no `{0}`: an AnimatedDrawings char_cfg.yaml has `width`, `height` and a `skeleton` list"
+    )]
+    MissingField(&'static str),
+    #[error(
+        "skeleton entry {index} of the annotation is malformed: {problem} (each entry needs `name`, `parent` and `loc: [x, y]`)"
+    )]
+    BadJoint { index: usize, problem: String },
+    #[error(
+        "the annotation has no `{0}` joint; a humanoid AnimatedDrawings annotation names hip, torso, neck and the shoulders, elbows, hands, hips, knees and feet of both sides (a four-legged character's cannot drive a humanoid template)"
+    )]
+    MissingJoint(&'static str),
+}
+
+/// The AnimatedDrawings joint names and the body joints they mark.
+const ANIMATED_DRAWINGS_JOINTS: [(&str, BodyJoint); 16] = [
+    ("hip", BodyJoint::Hips),
+    ("torso", BodyJoint::Chest),
+    ("neck", BodyJoint::Neck),
+    ("left_shoulder", BodyJoint::UpperArm(Side::Left)),
+    ("left_elbow", BodyJoint::LowerArm(Side::Left)),
+    ("left_hand", BodyJoint::Hand(Side::Left)),
+    ("right_shoulder", BodyJoint::UpperArm(Side::Right)),
+    ("right_elbow", BodyJoint::LowerArm(Side::Right)),
+    ("right_hand", BodyJoint::Hand(Side::Right)),
+    ("left_hip", BodyJoint::UpperLeg(Side::Left)),
+    ("left_knee", BodyJoint::LowerLeg(Side::Left)),
+    ("left_foot", BodyJoint::Foot(Side::Left)),
+    ("right_hip", BodyJoint::UpperLeg(Side::Right)),
+    ("right_knee", BodyJoint::LowerLeg(Side::Right)),
+    ("right_foot", BodyJoint::Foot(Side::Right)),
+    ("root", BodyJoint::Hips),
+];
+
+impl Annotation {
+    /// Reads a `char_cfg.yaml` file.
+    pub fn load(path: &Path) -> Result<Annotation, AnnotationError> {
+        let text = std::fs::read_to_string(path).map_err(|source| AnnotationError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Annotation::parse(&text)
+    }
+
+    /// Reads the text of a `char_cfg.yaml` file.
+    pub fn parse(text: &str) -> Result<Annotation, AnnotationError> {
+        let documents =
+            YamlLoader::load_from_str(text).map_err(|e| AnnotationError::Yaml(e.to_string()))?;
+        let root = documents
+            .first()
+            .ok_or(AnnotationError::MissingField("skeleton"))?;
+        let size = |field: &'static str| {
+            root[field]
+                .as_i64()
+                .and_then(|v| u32::try_from(v).ok())
+                .ok_or(AnnotationError::MissingField(field))
+        };
+        let (width, height) = (size("width")?, size("height")?);
+        let entries = root["skeleton"]
+            .as_vec()
+            .ok_or(AnnotationError::MissingField("skeleton"))?;
+        let joints = entries
+            .iter()
+            .enumerate()
+            .map(|(index, entry)| read_joint(index, entry))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Annotation {
+            width,
+            height,
+            joints,
+        })
+    }
+
+    /// The position of the joint called `name`.
+    pub fn position(&self, name: &str) -> Option<Vec2> {
+        self.joints
+            .iter()
+            .find(|j| j.name == name)
+            .map(|j| j.position)
+    }
+
+    /// The body joints the annotation marks. Every joint AnimatedDrawings names must be there.
+    pub fn body_points(&self) -> Result<BodyPoints, AnnotationError> {
+        let mut points = BodyPoints::new();
+        for (name, part) in ANIMATED_DRAWINGS_JOINTS {
+            match self.position(name) {
+                Some(p) => {
+                    points.entry(part).or_insert(p);
+                }
+                // `root` and `hip` are one place; either will do.
+                None if name == "root" => {}
+                None => return Err(AnnotationError::MissingJoint(name)),
+            }
+        }
+        Ok(points)
+    }
+}
+
+fn read_joint(index: usize, entry: &Yaml) -> Result<AnnotatedJoint, AnnotationError> {
+    let bad = |problem: &str| AnnotationError::BadJoint {
+        index,
+        problem: problem.to_string(),
+    };
+    let name = entry["name"]
+        .as_str()
+        .ok_or_else(|| bad("no `name`"))?
+        .to_string();
+    let parent = match &entry["parent"] {
+        Yaml::Null | Yaml::BadValue => None,
+        Yaml::String(p) => Some(p.clone()),
+        _ => return Err(bad("`parent` is neither a name nor null")),
+    };
+    let number = |v: &Yaml| v.as_f64().or_else(|| v.as_i64().map(|i| i as f64));
+    let loc = entry["loc"].as_vec().ok_or_else(|| bad("no `loc`"))?;
+    let position = match loc.as_slice() {
+        [x, y] => match (number(x), number(y)) {
+            (Some(x), Some(y)) if x.is_finite() && y.is_finite() => Vec2::new(x as f32, y as f32),
+            _ => return Err(bad("`loc` holds something other than two numbers")),
+        },
+        _ => return Err(bad("`loc` is not a pair [x, y]")),
+    };
+    Ok(AnnotatedJoint {
+        name,
+        parent,
+        position,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn malformed_files_are_refused_with_what_is_wrong() {
+        assert!(matches!(
+            Annotation::parse("width: 10\nheight: 10\n"),
+            Err(AnnotationError::MissingField("skeleton"))
+        ));
+        assert!(matches!(
+            Annotation::parse(
+                "width: 10\nheight: 10\nskeleton: [{name: hip, parent: null, loc: [1]}]"
+            ),
+            Err(AnnotationError::BadJoint { index: 0, .. })
+        ));
+        assert!(matches!(
+            Annotation::parse("width: [\n"),
+            Err(AnnotationError::Yaml(_))
+        ));
+        let one = Annotation::parse(
+            "width: 10\nheight: 10\nskeleton: [{name: hip, parent: null, loc: [1, 2.5]}]",
+        )
+        .unwrap();
+        assert_eq!(one.position("hip"), Some(Vec2::new(1.0, 2.5)));
+        assert!(matches!(
+            one.body_points(),
+            Err(AnnotationError::MissingJoint("torso"))
+        ));
+    }
+}

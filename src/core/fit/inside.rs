@@ -1,0 +1,111 @@
+//! Keeping the skin inside the outline. Pinning the silhouette vertices to the contour does
+//! not keep the rest of the projected mesh within it: where the picture's outline has a
+//! hollow the template's has not (under a pigtail, between a raised arm and the head, below
+//! a skirt's hem), the scale-free step carries inner and back-layer vertices out across it,
+//! which both spills the character past its outline and folds triangles.
+//!
+//! So the fit is solved, every free vertex that landed outside the mask is held (a soft pull,
+//! [`super::skin::HOLD_WEIGHT`]) at the nearest point just inside the contour, and the system
+//! is factored again with those holds, for a few rounds until no free vertex is outside.
+//! Vertices once held stay held, so each round's set grows and the fit settles.
+
+use super::skin::{SkinError, SkinSystem};
+use crate::core::contour::{ContourLoop, CoverageMask};
+use bevy::math::Vec2;
+
+/// The most rounds of holding; each costs one factorisation.
+pub const HOLD_ROUNDS: usize = 4;
+
+/// How far inside the contour (pixels) a held vertex is pulled.
+const INSET: f32 = 1.5;
+
+/// The skin fit with the vertices it holds inside the outline.
+pub struct HeldSkin {
+    /// The last system factored: a drag re-solves it.
+    pub system: SkinSystem,
+    /// The held vertices and their places (pixels).
+    pub held: Vec<u32>,
+    pub places: Vec<Vec2>,
+    /// Every vertex's fitted position (pixels).
+    pub fitted: Vec<Vec2>,
+}
+
+/// The skin fit (§4.2) with `pinned` vertices at `targets`, then rounds of holding inside
+/// `mask` the free vertices that came out of it.
+pub fn fit_inside(
+    rest: &[Vec2],
+    triangles: &[[u32; 3]],
+    bridges: &[[u32; 2]],
+    pinned: &[u32],
+    targets: &[Vec2],
+    mask: &CoverageMask,
+    contour: &ContourLoop,
+) -> Result<HeldSkin, SkinError> {
+    let mut is_constrained = vec![false; rest.len()];
+    for &v in pinned {
+        is_constrained[v as usize] = true;
+    }
+    let mut held: Vec<u32> = Vec::new();
+    let mut places: Vec<Vec2> = Vec::new();
+    let mut system = SkinSystem::factor(rest, triangles, bridges, pinned, &held)?;
+    let mut fitted = system.solve(targets, &places)?;
+    for _ in 0..HOLD_ROUNDS {
+        let outside = |p: Vec2| mask.get(p.x.floor() as i64, p.y.floor() as i64) < 0.5;
+        // Held vertices still outside are pulled again from where they are now.
+        for (k, &v) in held.iter().enumerate() {
+            if outside(fitted[v as usize]) {
+                places[k] = inside_near(contour, fitted[v as usize]);
+            }
+        }
+        let before = held.len();
+        for (v, &p) in fitted.iter().enumerate() {
+            if !is_constrained[v] && outside(p) {
+                is_constrained[v] = true;
+                held.push(v as u32);
+                places.push(inside_near(contour, p));
+            }
+        }
+        if held.len() == before {
+            break;
+        }
+        system = SkinSystem::factor(rest, triangles, bridges, pinned, &held)?;
+        fitted = system.solve(targets, &places)?;
+    }
+    Ok(HeldSkin {
+        system,
+        held,
+        places,
+        fitted,
+    })
+}
+
+/// The point [`INSET`] pixels inside the contour nearest `p`, a point outside it.
+fn inside_near(contour: &ContourLoop, p: Vec2) -> Vec2 {
+    let nearest = contour
+        .points
+        .iter()
+        .copied()
+        .min_by(|a, b| a.distance_squared(p).total_cmp(&b.distance_squared(p)))
+        .unwrap_or(p);
+    nearest + (nearest - p).normalize_or_zero() * INSET
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_held_place_lies_just_inside_the_nearest_contour_point() {
+        let contour = ContourLoop {
+            points: vec![
+                Vec2::new(0.0, 0.0),
+                Vec2::new(0.0, 10.0),
+                Vec2::new(10.0, 10.0),
+                Vec2::new(10.0, 0.0),
+            ],
+        };
+        let place = inside_near(&contour, Vec2::new(14.0, 13.0));
+        assert!(place.distance(Vec2::new(10.0, 10.0)) - INSET < 1e-5);
+        assert!(place.x < 10.0 && place.y < 10.0, "{place}");
+    }
+}

@@ -1,0 +1,292 @@
+//! Real drawings: children's drawings with hand-placed joints (AnimatedDrawings' char1, char2,
+//! char4), fitted with the correspondences their annotations give, by the project's
+//! mannequin and by artist-made humanoids. Overlays go to `target/test-output/`.
+
+use crate::common::{asset_dir, output_dir, testdata};
+use bevy::math::Vec2;
+use bevy_picture_character::{
+    core::{
+        FitRequest, FittedCharacter,
+        annotation::{Annotation, BodyPoints},
+        contour::CoverageMask,
+        fit,
+        humanoid::{BodyJoint, Humanoid, Side},
+        metrics::{folded_triangles, joint_error, joints_inside_mask, polygon_iou, silhouette_iou},
+        overlay::draw_overlay,
+        template::{TemplateModel, TemplateOptions, load_template},
+    },
+    defaults::paths,
+};
+use std::path::Path;
+
+/// The joints the annotations and templates share, for the joint error (issue 3: shoulders,
+/// elbows, hands, hips, knees and feet).
+fn compared_joints() -> Vec<BodyJoint> {
+    Side::BOTH
+        .into_iter()
+        .flat_map(|s| {
+            [
+                BodyJoint::UpperArm(s),
+                BodyJoint::LowerArm(s),
+                BodyJoint::Hand(s),
+                BodyJoint::UpperLeg(s),
+                BodyJoint::LowerLeg(s),
+                BodyJoint::Foot(s),
+            ]
+        })
+        .collect()
+}
+
+/// One fit's figures.
+#[derive(Debug)]
+struct Figures {
+    iou: f64,
+    bound_iou: f64,
+    folded: f64,
+    inside: f64,
+    joint_error: f64,
+}
+
+fn load(path: &Path) -> TemplateModel {
+    load_template(path, &TemplateOptions::default())
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Fits `template` to one AnimatedDrawings character and measures the fit.
+fn fit_drawing(template: &TemplateModel, character: &Path, label: &str) -> Figures {
+    let picture = image::open(character.join("texture.png"))
+        .unwrap_or_else(|e| panic!("{}: {e}", character.display()))
+        .to_rgba8();
+    let mask = CoverageMask::from_gray(
+        &image::open(character.join("mask.png"))
+            .expect("mask.png")
+            .to_luma8(),
+    );
+    let annotation = Annotation::load(&character.join("char_cfg.yaml")).expect("char_cfg.yaml");
+    let joints: BodyPoints = annotation.body_points().expect("the annotated joints");
+    let request = FitRequest {
+        template: template.clone(),
+        mask: mask.clone(),
+        correspondences: Vec::new(),
+        joints: Some(joints.clone()),
+        view: None,
+    };
+    let fitted = fit(&request).unwrap_or_else(|e| panic!("{label}: {e}"));
+    draw_overlay(&picture, &fitted, Some(&joints))
+        .save(output_dir().join(format!("fit_{label}.png")))
+        .expect("save the overlay");
+    measure(&fitted, &mask, &joints)
+}
+
+fn measure(fitted: &FittedCharacter, mask: &CoverageMask, joints: &BodyPoints) -> Figures {
+    let view = fitted.view;
+    let project = |model: &TemplateModel| -> Vec<Vec2> {
+        model
+            .mesh
+            .positions
+            .iter()
+            .map(|&p| view.project_xy(p))
+            .collect()
+    };
+    let after = project(&fitted.model);
+    let (_, folded) = folded_triangles(
+        &project(&fitted.posed),
+        &after,
+        &fitted.model.mesh.triangles,
+    );
+    let skeleton = fitted.model.skeleton.as_ref().expect("a rigged template");
+    let placed: Vec<_> = skeleton
+        .rest_positions()
+        .iter()
+        .map(|&p| view.project(p))
+        .collect();
+    let humanoid: &Humanoid = fitted.humanoid.as_ref().expect("a humanoid");
+    let pairs: Vec<(Vec2, Vec2)> = compared_joints()
+        .into_iter()
+        .map(|part| (placed[humanoid.joint(part)].truncate(), joints[&part]))
+        .collect();
+    let (lo, hi) = fitted.contour.bounds();
+    // Every joint of the body, not the helpers and fingertips past the outline.
+    let body: Vec<_> = humanoid.parts().iter().map(|&(_, j)| placed[j]).collect();
+    Figures {
+        iou: silhouette_iou(mask, &after, &fitted.model.mesh.triangles),
+        bound_iou: polygon_iou(mask, &fitted.silhouette_targets),
+        folded,
+        inside: joints_inside_mask(mask, &body),
+        joint_error: joint_error(&pairs, hi.y - lo.y),
+    }
+}
+
+fn report(label: &str, f: &Figures) {
+    eprintln!(
+        "{label}: IoU {:.4} (bound {:.4}), folded {:.2}%, joints inside {:.0}%, joint error {:.2}% of height",
+        f.iou,
+        f.bound_iou,
+        f.folded * 100.0,
+        f.inside * 100.0,
+        f.joint_error * 100.0
+    );
+}
+
+/// What a fit must reach. Issue 3's targets are IoU ≥ 0.95 (char1) / 0.90 (char2, char4)
+/// within 0.03 of the bound IoU, ≤ 2% folded, every joint inside the mask and ≤ 6% joint
+/// error. The fit meets the IoU, joint and (but for char2's skirt, 0.033) bound targets with
+/// the project's mannequin; folds and the artist-made mannequin (59 separate pieces) fall
+/// short, so those are held at what the fit reaches now until it improves (issue 3's note).
+struct Bar {
+    iou: f64,
+    bound_gap: f64,
+    folded: f64,
+}
+
+fn check(label: &str, f: &Figures, bar: &Bar, failures: &mut Vec<String>) {
+    let mut fail = |ok: bool, what: String| {
+        if !ok {
+            failures.push(format!("{label}: {what}"));
+        }
+    };
+    fail(f.iou >= bar.iou, format!("IoU {:.4} < {}", f.iou, bar.iou));
+    fail(
+        f.iou >= f.bound_iou - bar.bound_gap,
+        format!(
+            "IoU {:.4} more than {} below the bound {:.4}",
+            f.iou, bar.bound_gap, f.bound_iou
+        ),
+    );
+    fail(
+        f.folded <= bar.folded,
+        format!("{:.2}% folded", f.folded * 100.0),
+    );
+    fail(
+        f.inside == 1.0,
+        format!("{:.0}% of joints inside", f.inside * 100.0),
+    );
+    fail(
+        f.joint_error <= 0.06,
+        format!("joint error {:.2}%", f.joint_error * 100.0),
+    );
+}
+
+#[test]
+fn templates_fit_real_drawings_from_their_annotations() {
+    let Some(data) = testdata("templates_fit_real_drawings_from_their_annotations") else {
+        return;
+    };
+    let drawings = data.join("characters/animated-drawings");
+    let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
+    let quaternius = load(&data.join("gltf/cc0-humanoids/quaternius_ual2_mannequin_female.glb"));
+    let cases = [
+        (
+            "mannequin",
+            &mannequin,
+            "char1",
+            Bar {
+                iou: 0.95,
+                bound_gap: 0.03,
+                folded: 0.03,
+            },
+        ),
+        (
+            "mannequin",
+            &mannequin,
+            "char2",
+            Bar {
+                iou: 0.90,
+                bound_gap: 0.04,
+                folded: 0.07,
+            },
+        ),
+        (
+            "mannequin",
+            &mannequin,
+            "char4",
+            Bar {
+                iou: 0.90,
+                bound_gap: 0.03,
+                folded: 0.05,
+            },
+        ),
+        (
+            "quaternius",
+            &quaternius,
+            "char1",
+            Bar {
+                iou: 0.95,
+                bound_gap: 0.03,
+                folded: 0.06,
+            },
+        ),
+        (
+            "quaternius",
+            &quaternius,
+            "char2",
+            Bar {
+                iou: 0.85,
+                bound_gap: 0.12,
+                folded: 0.08,
+            },
+        ),
+        (
+            "quaternius",
+            &quaternius,
+            "char4",
+            Bar {
+                iou: 0.90,
+                bound_gap: 0.07,
+                folded: 0.07,
+            },
+        ),
+    ];
+    let mut failures = Vec::new();
+    for (name, template, character, bar) in cases {
+        let label = format!("{name}_{character}");
+        let figures = fit_drawing(template, &drawings.join(character), &label);
+        report(&label, &figures);
+        check(&label, &figures, &bar, &mut failures);
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn the_mannequin_fits_the_projects_own_drawings() {
+    let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
+    let mut failures = Vec::new();
+    for character in paths::CHARACTERS {
+        let label = format!("mannequin_{}", character.rsplit('/').next().unwrap());
+        let figures = fit_drawing(&mannequin, &asset_dir().join(character), &label);
+        report(&label, &figures);
+        let bar = Bar {
+            iou: 0.95,
+            bound_gap: 0.03,
+            folded: 0.05,
+        };
+        check(&label, &figures, &bar, &mut failures);
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn other_humanoid_templates_fit_a_real_drawing() {
+    let Some(data) = testdata("other_humanoid_templates_fit_a_real_drawing") else {
+        return;
+    };
+    let character = data.join("characters/animated-drawings/char1");
+    for file in [
+        "khronos/RiggedFigure.glb",
+        "khronos/CesiumMan.glb",
+        "cc0-humanoids/quaternius_ubc_superhero_male.glb",
+        "cc0-humanoids/kaykit_adventurers_rogue_body.glb",
+    ] {
+        let template = load(&data.join("gltf").join(file));
+        let name = file.rsplit('/').next().unwrap().trim_end_matches(".glb");
+        let figures = fit_drawing(&template, &character, &format!("{name}_char1"));
+        report(&format!("{name}_char1"), &figures);
+        // Reported in issue 3's note; here only what any humanoid must manage.
+        assert!(figures.iou > 0.85, "{name}: IoU {}", figures.iou);
+        assert!(
+            figures.joint_error < 0.1,
+            "{name}: joint error {}",
+            figures.joint_error
+        );
+    }
+}

@@ -1,0 +1,310 @@
+//! Body joints, annotations, pose adjustment and landmarks on real files: every humanoid
+//! template's joints are recognised, every annotation reads, a posed template points its
+//! bones where the annotation does, and landmark correspondences work on any template.
+
+use crate::common::{asset_dir, testdata};
+use bevy::math::Vec2;
+use bevy_picture_character::{
+    core::{
+        Correspondence, FitError, FitRequest,
+        annotation::Annotation,
+        contour::CoverageMask,
+        fit,
+        humanoid::{BodyJoint, Humanoid, Side},
+        landmark::{Landmark, OutlinePlace, find_places},
+        metrics::silhouette_iou,
+        pose::adjust_pose,
+        raster::triangle_coverage,
+        silhouette::silhouette_loop,
+        template::{Skeleton, TemplateModel, TemplateOptions, load_template},
+        view::FittingView,
+    },
+    defaults::paths,
+};
+use std::path::Path;
+
+fn load(path: &Path) -> TemplateModel {
+    load_template(path, &TemplateOptions::default())
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn classify(model: &TemplateModel) -> Humanoid {
+    Humanoid::classify(model.skeleton.as_ref().unwrap(), model.skin.as_ref()).unwrap()
+}
+
+fn is_ancestor(skeleton: &Skeleton, above: usize, mut below: usize) -> bool {
+    while let Some(p) = skeleton.joints[below].parent {
+        if p == above {
+            return true;
+        }
+        below = p;
+    }
+    false
+}
+
+/// Each limb runs down its chain, and the character's left is at +X.
+fn check_body(name: &str, model: &TemplateModel, humanoid: &Humanoid) {
+    let skeleton = model.skeleton.as_ref().unwrap();
+    let rest = skeleton.rest_positions();
+    for side in Side::BOTH {
+        for chain in [
+            [
+                BodyJoint::UpperArm(side),
+                BodyJoint::LowerArm(side),
+                BodyJoint::Hand(side),
+            ],
+            [
+                BodyJoint::UpperLeg(side),
+                BodyJoint::LowerLeg(side),
+                BodyJoint::Foot(side),
+            ],
+        ] {
+            let [a, b, c] = chain.map(|p| humanoid.joint(p));
+            assert!(
+                is_ancestor(skeleton, a, b) && is_ancestor(skeleton, b, c),
+                "{name}: {chain:?} is not one chain"
+            );
+            assert!(is_ancestor(skeleton, humanoid.joint(BodyJoint::Hips), a));
+        }
+    }
+    let x = |part| rest[humanoid.joint(part)].x;
+    assert!(
+        x(BodyJoint::Hand(Side::Left)) > x(BodyJoint::Hand(Side::Right)),
+        "{name}: the left hand is not at +X"
+    );
+    assert!(
+        rest[humanoid.joint(BodyJoint::Head)].y > rest[humanoid.joint(BodyJoint::Hips)].y,
+        "{name}: the head is not above the hips"
+    );
+}
+
+#[test]
+fn every_humanoid_template_has_its_body_joints_recognised() {
+    let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
+    let humanoid = classify(&mannequin);
+    check_body("mannequin", &mannequin, &humanoid);
+    let name = |model: &TemplateModel, humanoid: &Humanoid, part| {
+        model.skeleton.as_ref().unwrap().joints[humanoid.joint(part)]
+            .name
+            .clone()
+    };
+    assert_eq!(
+        name(&mannequin, &humanoid, BodyJoint::LowerLeg(Side::Right)),
+        "RightLeg"
+    );
+    assert_eq!(
+        name(&mannequin, &humanoid, BodyJoint::UpperArm(Side::Left)),
+        "LeftArm"
+    );
+    assert_eq!(name(&mannequin, &humanoid, BodyJoint::Chest), "Spine2");
+
+    let Some(data) = testdata("every_humanoid_template_has_its_body_joints_recognised") else {
+        return;
+    };
+    let expected = [
+        (
+            "khronos/RiggedFigure.glb",
+            BodyJoint::Hand(Side::Left),
+            "arm_joint_L_3",
+        ),
+        (
+            "khronos/CesiumMan.glb",
+            BodyJoint::Foot(Side::Right),
+            "leg_joint_R_3",
+        ),
+        (
+            "cc0-humanoids/quaternius_ual2_mannequin_female.glb",
+            BodyJoint::LowerArm(Side::Right),
+            "lowerarm_r",
+        ),
+        (
+            "cc0-humanoids/quaternius_ubc_superhero_male.glb",
+            BodyJoint::Hips,
+            "pelvis",
+        ),
+        // KayKit has a wrist and a hand joint; the wrist is where the hand bends.
+        (
+            "cc0-humanoids/kaykit_adventurers_rogue_body.glb",
+            BodyJoint::Hand(Side::Left),
+            "wrist.l",
+        ),
+    ];
+    for (file, part, joint) in expected {
+        let model = load(&data.join("gltf").join(file));
+        let humanoid = classify(&model);
+        check_body(file, &model, &humanoid);
+        assert_eq!(name(&model, &humanoid, part), joint, "{file}");
+    }
+}
+
+#[test]
+fn a_skeleton_without_a_body_is_refused_with_what_is_missing() {
+    let Some(data) = testdata("a_skeleton_without_a_body_is_refused_with_what_is_missing") else {
+        return;
+    };
+    let model = load(&data.join("gltf/khronos/RiggedSimple.glb"));
+    let error = Humanoid::classify(model.skeleton.as_ref().unwrap(), model.skin.as_ref())
+        .unwrap_err()
+        .to_string();
+    assert!(error.contains("has no joint for the"), "{error}");
+}
+
+#[test]
+fn every_annotation_reads_with_its_joints_on_the_picture() {
+    let mut folders: Vec<_> = paths::CHARACTERS
+        .iter()
+        .map(|c| asset_dir().join(c))
+        .collect();
+    if let Some(data) = testdata("every_annotation_reads_with_its_joints_on_the_picture") {
+        let drawings = data.join("characters/animated-drawings");
+        for c in ["char1", "char2", "char4"] {
+            folders.push(drawings.join(c));
+        }
+        // char6 is a pig: its annotation reads, but has no arms for a humanoid's.
+        let pig = Annotation::load(&drawings.join("char6/char_cfg.yaml")).unwrap();
+        assert_eq!(pig.joints.len(), 16);
+        let error = pig.body_points().unwrap_err().to_string();
+        assert!(error.contains("no `left_shoulder` joint"), "{error}");
+    }
+    for folder in folders {
+        let annotation = Annotation::load(&folder.join("char_cfg.yaml"))
+            .unwrap_or_else(|e| panic!("{}: {e}", folder.display()));
+        let picture = image::open(folder.join("texture.png")).unwrap();
+        assert_eq!(
+            (annotation.width, annotation.height),
+            (picture.width(), picture.height())
+        );
+        let points = annotation.body_points().unwrap();
+        assert_eq!(points.len(), 15, "{}", folder.display());
+        for p in points.values() {
+            assert!(
+                p.x >= 0.0 && p.y >= 0.0 && p.x <= picture.width() as f32,
+                "{}: {p}",
+                folder.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn a_posed_template_points_its_bones_along_the_annotation() {
+    let Some(data) = testdata("a_posed_template_points_its_bones_along_the_annotation") else {
+        return;
+    };
+    for file in [
+        asset_dir().join(paths::MANNEQUIN),
+        data.join("gltf/cc0-humanoids/quaternius_ual2_mannequin_female.glb"),
+    ] {
+        let model = load(&file);
+        let humanoid = classify(&model);
+        // char4 raises both arms beside the head and stands with the legs apart.
+        let joints =
+            Annotation::load(&data.join("characters/animated-drawings/char4/char_cfg.yaml"))
+                .unwrap()
+                .body_points()
+                .unwrap();
+        let posed = adjust_pose(&model, &humanoid, &joints);
+        let before = model.skeleton.as_ref().unwrap().rest_positions();
+        let after = posed.skeleton.as_ref().unwrap().rest_positions();
+        for side in Side::BOTH {
+            for (a, b) in [
+                (BodyJoint::UpperArm(side), BodyJoint::LowerArm(side)),
+                (BodyJoint::LowerArm(side), BodyJoint::Hand(side)),
+                (BodyJoint::UpperLeg(side), BodyJoint::LowerLeg(side)),
+                (BodyJoint::LowerLeg(side), BodyJoint::Foot(side)),
+            ] {
+                let (ja, jb) = (humanoid.joint(a), humanoid.joint(b));
+                let bone = (after[jb] - after[ja]).truncate();
+                let drawn = joints[&b] - joints[&a];
+                let wanted = Vec2::new(drawn.x, -drawn.y);
+                let angle = bone.angle_to(wanted).to_degrees().abs();
+                assert!(angle < 0.5, "{}: {a:?} is {angle}° off", file.display());
+                // Turning keeps every bone's length.
+                let length = (before[jb] - before[ja]).length();
+                assert!(((after[jb] - after[ja]).length() - length).abs() < 1e-4);
+            }
+        }
+        // The mesh went with the bones: the raised hands are above the head.
+        let top = posed.mesh.bounds().1.y;
+        let head = after[humanoid.joint(BodyJoint::Head)].y;
+        let hand = after[humanoid.joint(BodyJoint::Hand(Side::Left))].y;
+        assert!(
+            hand > head && top > hand,
+            "{}: hand {hand}, head {head}",
+            file.display()
+        );
+    }
+}
+
+#[test]
+fn landmark_correspondences_fit_without_vertex_numbers() {
+    let model = load(&asset_dir().join(paths::MANNEQUIN));
+    let view = FittingView {
+        scale: 600.0 / 1.78,
+        origin: Vec2::new(400.0, 650.0),
+    };
+    // The mask: the mannequin's own silhouette, widened by a quarter about x = 400.
+    let widen = |p: Vec2| Vec2::new(400.0 + (p.x - 400.0) * 1.25, p.y);
+    let projected: Vec<Vec2> = model
+        .mesh
+        .positions
+        .iter()
+        .map(|&p| widen(view.project_xy(p)))
+        .collect();
+    let triangles: Vec<[Vec2; 3]> = model
+        .mesh
+        .triangles
+        .iter()
+        .map(|t| t.map(|v| projected[v as usize]))
+        .collect();
+    let mask: CoverageMask = triangle_coverage(800, 700, &triangles);
+    // Where the landmarks are on the template, and so where they are in the widened picture.
+    let humanoid = classify(&model);
+    let rest = model.skeleton.as_ref().unwrap().rest_positions();
+    let body = humanoid
+        .parts()
+        .into_iter()
+        .map(|(part, j)| (part, view.project_xy(rest[j])))
+        .collect();
+    let silhouette = silhouette_loop(&model.mesh, &view).unwrap();
+    let outline: Vec<Vec2> = silhouette
+        .vertices
+        .iter()
+        .map(|&v| view.project_xy(model.mesh.positions[v as usize]))
+        .collect();
+    let correspondences: Vec<Correspondence> = find_places(&outline, &body)
+        .into_iter()
+        .filter_map(|(place, i)| match place {
+            OutlinePlace::Landmark(l) => Some(Correspondence::landmark(l, widen(outline[i]))),
+            OutlinePlace::Across { .. } => None,
+        })
+        .collect();
+    assert_eq!(correspondences.len(), Landmark::ALL.len());
+    let request = FitRequest {
+        template: model.clone(),
+        mask,
+        correspondences,
+        joints: None,
+        view: Some(view),
+    };
+    let fitted = fit(&request).unwrap();
+    let after: Vec<Vec2> = fitted
+        .model
+        .mesh
+        .positions
+        .iter()
+        .map(|&p| view.project_xy(p))
+        .collect();
+    let iou = silhouette_iou(&request.mask, &after, &fitted.model.mesh.triangles);
+    eprintln!("landmarks only, widened ×1.25: IoU {iou:.4}");
+    assert!(iou > 0.95, "IoU {iou}");
+
+    // A rigid template has no skeleton to find landmarks with.
+    let rigid = load(&asset_dir().join(paths::BOX));
+    let request = FitRequest {
+        template: rigid,
+        correspondences: vec![Correspondence::landmark(Landmark::HeadTop, Vec2::ZERO); 3],
+        ..request
+    };
+    assert!(matches!(fit(&request), Err(FitError::LandmarksOnRigid)));
+}
