@@ -6,7 +6,7 @@ use crate::common::{asset_dir, output_dir, testdata};
 use bevy::math::Vec2;
 use bevy_picture_character::{
     core::{
-        FitRequest, FittedCharacter,
+        FitRequest, FittedCharacter, StageTimings,
         annotation::{Annotation, BodyPoints},
         contour::CoverageMask,
         fit,
@@ -45,6 +45,7 @@ struct Figures {
     folded: f64,
     inside: f64,
     joint_error: f64,
+    timings: StageTimings,
 }
 
 fn load(path: &Path) -> TemplateModel {
@@ -114,17 +115,20 @@ fn measure(fitted: &FittedCharacter, mask: &CoverageMask, joints: &BodyPoints) -
         folded,
         inside: joints_inside_mask(mask, &body),
         joint_error: joint_error(&pairs, hi.y - lo.y),
+        timings: fitted.timings,
     }
 }
 
 fn report(label: &str, f: &Figures) {
     eprintln!(
-        "{label}: IoU {:.4} (bound {:.4}), folded {:.2}%, joints inside {:.0}%, joint error {:.2}% of height",
+        "{label}: IoU {:.4} (bound {:.4}), folded {:.2}%, joints inside {:.0}%, joint error {:.2}% of height; {:.0} ms, of which skin {:.0} ms (dev profile)",
         f.iou,
         f.bound_iou,
         f.folded * 100.0,
         f.inside * 100.0,
-        f.joint_error * 100.0
+        f.joint_error * 100.0,
+        f.timings.total,
+        f.timings.factor
     );
 }
 

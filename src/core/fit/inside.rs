@@ -19,6 +19,10 @@ pub const HOLD_ROUNDS: usize = 4;
 /// How far inside the contour (pixels) a held vertex is pulled.
 const INSET: f32 = 1.5;
 
+/// How far outside the contour (pixels) a vertex may lie before it is held: the silhouette
+/// itself is drawn with straight edges between contour points, so less is not a spill.
+const TOLERANCE: f32 = 1.0;
+
 /// The skin fit with the vertices it holds inside the outline.
 pub struct HeldSkin {
     /// The last system factored: a drag re-solves it.
@@ -50,19 +54,30 @@ pub fn fit_inside(
     let mut system = SkinSystem::factor(rest, triangles, bridges, pinned, &held)?;
     let mut fitted = system.solve(targets, &places)?;
     for _ in 0..HOLD_ROUNDS {
-        let outside = |p: Vec2| mask.get(p.x.floor() as i64, p.y.floor() as i64) < 0.5;
+        // The place to hold a vertex at, if it is out past the tolerance.
+        let hold_at = |p: Vec2| {
+            if mask.get(p.x.floor() as i64, p.y.floor() as i64) >= 0.5 {
+                return None;
+            }
+            let nearest = nearest_point(contour, p);
+            (nearest.distance(p) > TOLERANCE)
+                .then(|| nearest + (nearest - p).normalize_or_zero() * INSET)
+        };
         // Held vertices still outside are pulled again from where they are now.
         for (k, &v) in held.iter().enumerate() {
-            if outside(fitted[v as usize]) {
-                places[k] = inside_near(contour, fitted[v as usize]);
+            if let Some(place) = hold_at(fitted[v as usize]) {
+                places[k] = place;
             }
         }
         let before = held.len();
         for (v, &p) in fitted.iter().enumerate() {
-            if !is_constrained[v] && outside(p) {
+            if is_constrained[v] {
+                continue;
+            }
+            if let Some(place) = hold_at(p) {
                 is_constrained[v] = true;
                 held.push(v as u32);
-                places.push(inside_near(contour, p));
+                places.push(place);
             }
         }
         if held.len() == before {
@@ -79,15 +94,14 @@ pub fn fit_inside(
     })
 }
 
-/// The point [`INSET`] pixels inside the contour nearest `p`, a point outside it.
-fn inside_near(contour: &ContourLoop, p: Vec2) -> Vec2 {
-    let nearest = contour
+/// The contour point nearest `p`.
+fn nearest_point(contour: &ContourLoop, p: Vec2) -> Vec2 {
+    contour
         .points
         .iter()
         .copied()
         .min_by(|a, b| a.distance_squared(p).total_cmp(&b.distance_squared(p)))
-        .unwrap_or(p);
-    nearest + (nearest - p).normalize_or_zero() * INSET
+        .unwrap_or(p)
 }
 
 #[cfg(test)]
@@ -95,7 +109,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_held_place_lies_just_inside_the_nearest_contour_point() {
+    fn the_nearest_contour_point_is_found() {
         let contour = ContourLoop {
             points: vec![
                 Vec2::new(0.0, 0.0),
@@ -104,8 +118,9 @@ mod tests {
                 Vec2::new(10.0, 0.0),
             ],
         };
-        let place = inside_near(&contour, Vec2::new(14.0, 13.0));
-        assert!(place.distance(Vec2::new(10.0, 10.0)) - INSET < 1e-5);
-        assert!(place.x < 10.0 && place.y < 10.0, "{place}");
+        assert_eq!(
+            nearest_point(&contour, Vec2::new(14.0, 13.0)),
+            Vec2::new(10.0, 10.0)
+        );
     }
 }
