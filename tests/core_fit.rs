@@ -1,14 +1,15 @@
 //! The whole fit on pictures whose answer is known: a template fitted to its own silhouette
 //! comes back where it was, and to a widened silhouette it widens.
 
-use crate::common::asset_dir;
+use crate::common::{asset_dir, output_dir};
 use bevy::math::{Vec2, Vec3};
 use bevy_picture_character::{
     core::{
         Correspondence, FitRequest, FittedCharacter,
-        contour::CoverageMask,
+        contour::{CoverageMask, DEFAULT_SPACING, contour_loop},
         fit,
         metrics::{folded_triangles, joints_inside_mask, polygon_iou, silhouette_iou},
+        overlay::draw_overlay,
         raster::triangle_coverage,
         silhouette::silhouette_loop,
         template::{TemplateModel, TemplateOptions, load_template},
@@ -179,4 +180,69 @@ fn a_widened_silhouette_widens_the_character_and_its_depth() {
     let ratio = depth(&fitted.model) / depth(&model);
     eprintln!("torso depth ratio {ratio:.3}");
     assert!(ratio > 1.1, "torso depth ×{ratio}");
+}
+
+#[test]
+fn a_rigid_box_fits_the_stack_of_books_without_a_skeleton() {
+    let model = load_template(&asset_dir().join(paths::BOX), &TemplateOptions::default()).unwrap();
+    let scene = asset_dir().join(paths::ROOM_SCENE);
+    let mask = CoverageMask::from_gray(
+        &image::open(scene.join("books_mask.png"))
+            .expect("books_mask.png")
+            .to_luma8(),
+    );
+    let contour = contour_loop(&mask, DEFAULT_SPACING).unwrap();
+    let (lo, hi) = contour.bounds();
+    let view = FittingView::over_contour((lo, hi), model.mesh.bounds());
+    // The box's four outline corners go to the contour points nearest the books' box corners.
+    let silhouette = silhouette_loop(&model.mesh, &view).unwrap();
+    let nearest = |points: &mut dyn Iterator<Item = (u32, Vec2)>, to: Vec2| {
+        points
+            .min_by(|a, b| a.1.distance(to).total_cmp(&b.1.distance(to)))
+            .unwrap()
+    };
+    let corners = [
+        Vec2::new(lo.x, lo.y),
+        Vec2::new(lo.x, hi.y),
+        Vec2::new(hi.x, hi.y),
+        Vec2::new(hi.x, lo.y),
+    ];
+    let correspondences: Vec<Correspondence> = corners
+        .iter()
+        .map(|&corner| {
+            let (vertex, _) = nearest(
+                &mut silhouette
+                    .vertices
+                    .iter()
+                    .map(|&v| (v, view.project_xy(model.mesh.positions[v as usize]))),
+                corner,
+            );
+            let (_, picture) = nearest(&mut contour.points.iter().map(|&p| (0, p)), corner);
+            Correspondence::vertex(vertex, picture)
+        })
+        .collect();
+    let (fitted, projected) = fit_in_view(&model, &view, &mask, correspondences);
+    let iou = silhouette_iou(&mask, &projected, &fitted.model.mesh.triangles);
+    let bound = polygon_iou(&mask, &fitted.silhouette_targets);
+    eprintln!(
+        "box on the books: IoU {iou:.4} (bound {bound:.4}, {} silhouette vertices)",
+        fitted.silhouette.vertices.len()
+    );
+    let picture = image::open(scene.join("picture.png")).unwrap().to_rgba8();
+    draw_overlay(&picture, &fitted, None)
+        .save(output_dir().join("fit_box_books.png"))
+        .unwrap();
+    // The box's outline has few vertices, so its straight edges cut across the books' steps:
+    // the bound is what it can reach, and the skin fit must reach it.
+    assert!(
+        bound > 0.93 && iou > bound - 0.01,
+        "IoU {iou}, bound {bound}"
+    );
+    assert!(fitted.model.skeleton.is_none() && fitted.humanoid.is_none());
+    // No thickness adjustment for a rigid template: the depth stays the box's.
+    let depth = |m: &TemplateModel| {
+        let (lo, hi) = m.mesh.bounds();
+        hi.z - lo.z
+    };
+    assert!((depth(&fitted.model) - depth(&model)).abs() < 1e-4);
 }
