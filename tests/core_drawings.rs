@@ -2,7 +2,7 @@
 //! char4), fitted with the correspondences their annotations give, by the project's
 //! mannequin and by artist-made humanoids. Overlays go to `target/test-output/`.
 
-use crate::common::{asset_dir, output_dir, testdata};
+use crate::common::{asset_dir, load, output_dir, projected_positions, testdata};
 use bevy::math::Vec2;
 use bevy_picture_character::{
     core::{
@@ -13,7 +13,7 @@ use bevy_picture_character::{
         humanoid::{BodyJoint, Humanoid, Side},
         metrics::{folded_triangles, joint_error, joints_inside_mask, polygon_iou, silhouette_iou},
         overlay::draw_overlay,
-        template::{TemplateModel, TemplateOptions, load_template},
+        template::TemplateModel,
     },
     defaults::paths,
 };
@@ -48,11 +48,6 @@ struct Figures {
     timings: StageTimings,
 }
 
-fn load(path: &Path) -> TemplateModel {
-    load_template(path, &TemplateOptions::default())
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
-
 /// Fits `template` to one AnimatedDrawings character and measures the fit.
 fn fit_drawing(template: &TemplateModel, character: &Path, label: &str) -> Figures {
     let picture = image::open(character.join("texture.png"))
@@ -81,14 +76,7 @@ fn fit_drawing(template: &TemplateModel, character: &Path, label: &str) -> Figur
 
 fn measure(fitted: &FittedCharacter, mask: &CoverageMask, joints: &BodyPoints) -> Figures {
     let view = fitted.view;
-    let project = |model: &TemplateModel| -> Vec<Vec2> {
-        model
-            .mesh
-            .positions
-            .iter()
-            .map(|&p| view.project_xy(p))
-            .collect()
-    };
+    let project = |model: &TemplateModel| projected_positions(model, &view);
     let after = project(&fitted.model);
     let (_, folded) = folded_triangles(
         &project(&fitted.posed),

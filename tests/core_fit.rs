@@ -1,7 +1,7 @@
 //! The whole fit on pictures whose answer is known: a template fitted to its own silhouette
 //! comes back where it was, and to a widened silhouette it widens.
 
-use crate::common::{asset_dir, output_dir};
+use crate::common::{asset_dir, output_dir, projected_positions};
 use bevy::math::{Vec2, Vec3};
 use bevy_picture_character::{
     core::{
@@ -66,15 +66,6 @@ fn even_correspondences(
                 place(view.project_xy(model.mesh.positions[vertex as usize])),
             )
         })
-        .collect()
-}
-
-fn projected_positions(model: &TemplateModel, view: &FittingView) -> Vec<Vec2> {
-    model
-        .mesh
-        .positions
-        .iter()
-        .map(|&p| view.project_xy(p))
         .collect()
 }
 

@@ -2,7 +2,7 @@
 //! template's joints are recognised, every annotation reads, a posed template points its
 //! bones where the annotation does, and landmark correspondences work on any template.
 
-use crate::common::{asset_dir, testdata};
+use crate::common::{asset_dir, load, testdata};
 use bevy::math::Vec2;
 use bevy_picture_character::{
     core::{
@@ -16,17 +16,11 @@ use bevy_picture_character::{
         pose::adjust_pose,
         raster::triangle_coverage,
         silhouette::silhouette_loop,
-        template::{Skeleton, TemplateModel, TemplateOptions, load_template},
+        template::{Skeleton, TemplateModel},
         view::FittingView,
     },
     defaults::paths,
 };
-use std::path::Path;
-
-fn load(path: &Path) -> TemplateModel {
-    load_template(path, &TemplateOptions::default())
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
 
 fn classify(model: &TemplateModel) -> Humanoid {
     Humanoid::classify(model.skeleton.as_ref().unwrap(), model.skin.as_ref()).unwrap()

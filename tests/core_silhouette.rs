@@ -1,20 +1,19 @@
 //! The silhouette loop S of templates in the fitting view: it runs round the outer boundary
 //! of the projection, vertex by vertex, the same way round as the contour loop.
 
-use crate::common::{asset_dir, testdata};
+use crate::common::{asset_dir, load, testdata};
 use bevy::math::{Vec2, Vec3};
 use bevy_picture_character::{
     core::{
         contour::{ContourLoop, contour_loop},
         raster::triangle_coverage,
         silhouette::silhouette_loop,
-        template::{TemplateModel, TemplateOptions, load_template},
+        template::TemplateModel,
         view::FittingView,
     },
     defaults::paths,
 };
 use std::collections::HashSet;
-use std::path::Path;
 
 /// A view that draws the template 800 px tall on a picture with room around it.
 fn view_of(model: &TemplateModel) -> (FittingView, u32, u32) {
@@ -96,10 +95,6 @@ fn check_silhouette(name: &str, model: &TemplateModel, tolerance: f32) {
         (o_lo - p_lo).abs().max_element() < 2.0 && (o_hi - p_hi).abs().max_element() < 2.0,
         "{name}: loop bounds {p_lo}..{p_hi}, outline {o_lo}..{o_hi}"
     );
-}
-
-fn load(path: &Path) -> TemplateModel {
-    load_template(path, &TemplateOptions::default()).unwrap()
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! Reading templates: the project's own, the Khronos sample models and artist-made humanoids,
 //! and the errors bad files get.
 
-use crate::common::{asset_dir, first_primitive, testdata};
+use crate::common::{asset_dir, first_primitive, load, testdata};
 use bevy::math::{Quat, Vec2, Vec3};
 use bevy_picture_character::{
     core::template::{
@@ -13,11 +13,6 @@ use bevy_picture_character::{
 };
 use std::collections::HashSet;
 use std::path::Path;
-
-fn load(path: &Path) -> TemplateModel {
-    load_template(path, &TemplateOptions::default())
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
 
 fn extent(model: &TemplateModel) -> Vec3 {
     let (lo, hi) = model.mesh.positions.iter().fold(

@@ -244,14 +244,6 @@ impl Humanoid {
         skin: Option<&SkinWeights>,
     ) -> Result<Humanoid, HumanoidError> {
         let weighted = weighted_joints(skeleton, skin);
-        let depth = |mut j: usize| {
-            let mut d = 0;
-            while let Some(p) = skeleton.joints[j].parent {
-                j = p;
-                d += 1;
-            }
-            d
-        };
         let mut joints = HashMap::new();
         let mut generic: HashMap<(Side, bool), Vec<usize>> = HashMap::new();
         let mut spine = Vec::new();
@@ -259,7 +251,7 @@ impl Humanoid {
         let mut by_depth: Vec<usize> = (0..skeleton.joints.len())
             .filter(|&j| weighted[j])
             .collect();
-        by_depth.sort_by_key(|&j| (depth(j), j));
+        by_depth.sort_by_key(|&j| (skeleton.depth(j), j));
         for &j in &by_depth {
             match read_name(&skeleton.joints[j].name) {
                 NameSays::Part(part) => {

@@ -77,15 +77,7 @@ pub fn adjust_pose(
 
     // Joints in an order where each parent comes before its children.
     let mut order: Vec<usize> = (0..n).collect();
-    let depth = |mut j: usize| {
-        let mut d = 0;
-        while let Some(p) = skeleton.joints[j].parent {
-            j = p;
-            d += 1;
-        }
-        d
-    };
-    order.sort_by_key(|&j| depth(j));
+    order.sort_by_key(|&j| skeleton.depth(j));
     let mut rotation = vec![Quat::IDENTITY; n];
     let mut placed = rest.clone();
     for &j in &order {

@@ -58,6 +58,16 @@ impl Skeleton {
             .collect()
     }
 
+    /// How many ancestors joint `j` has (the root has none).
+    pub fn depth(&self, mut j: usize) -> usize {
+        let mut depth = 0;
+        while let Some(p) = self.joints[j].parent {
+            j = p;
+            depth += 1;
+        }
+        depth
+    }
+
     /// Index of the joint called `name`.
     pub fn find(&self, name: &str) -> Option<usize> {
         self.joints.iter().position(|j| j.name == name)

@@ -1,8 +1,14 @@
 //! What the integration tests share: where the assets and the real test data are, where
 //! pictures go, and whether render tests can run.
 
-use bevy::math::Vec3;
-use bevy_picture_character::render::gpu_adapter;
+use bevy::math::{Vec2, Vec3};
+use bevy_picture_character::{
+    core::{
+        template::{TemplateModel, TemplateOptions, load_template},
+        view::FittingView,
+    },
+    render::gpu_adapter,
+};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -72,4 +78,20 @@ pub fn first_primitive(path: &Path) -> (Vec<Vec3>, Vec<u32>) {
         .collect();
     let indices = reader.read_indices().expect("indices").into_u32().collect();
     (positions, indices)
+}
+
+/// A template read with the default options; a failure names the file.
+pub fn load(path: &Path) -> TemplateModel {
+    load_template(path, &TemplateOptions::default())
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The template's vertices in the picture.
+pub fn projected_positions(model: &TemplateModel, view: &FittingView) -> Vec<Vec2> {
+    model
+        .mesh
+        .positions
+        .iter()
+        .map(|&p| view.project_xy(p))
+        .collect()
 }
