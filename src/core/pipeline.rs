@@ -143,17 +143,16 @@ pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
     timings.contour = milliseconds(stage);
 
     let stage = Instant::now();
-    let needs_humanoid = request.joints.is_some()
-        || request
-            .correspondences
-            .iter()
-            .any(|c| matches!(c.template, TemplatePoint::Landmark(_)));
-    let humanoid = match (&request.template.skeleton, needs_humanoid) {
-        (Some(skeleton), true) => Some(Humanoid::classify(
+    let names_landmarks = request
+        .correspondences
+        .iter()
+        .any(|c| matches!(c.template, TemplatePoint::Landmark(_)));
+    let humanoid = match &request.template.skeleton {
+        Some(skeleton) if names_landmarks || request.joints.is_some() => Some(Humanoid::classify(
             skeleton,
             request.template.skin.as_ref(),
         )?),
-        (None, true) if request.joints.is_none() => return Err(FitError::LandmarksOnRigid),
+        None if names_landmarks => return Err(FitError::LandmarksOnRigid),
         _ => None,
     };
     let template = match (&humanoid, &request.joints) {
