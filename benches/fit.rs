@@ -1,97 +1,108 @@
-//! The fitting stages on the mannequin, fitted back to its own silhouette: contour loop,
-//! silhouette loop, skin factorisation and one re-solve (the cost of a drag), and the whole
-//! fit.
+//! The fitting stages on the mannequin fitted back to its own silhouette, at its own density
+//! and subdivided to about 100k and 1M vertices: contour loop, silhouette loop, the skin
+//! system's factorisation and one re-solve (the cost of a drag) for each energy, and the
+//! whole fit (not at 1M vertices, where one fit takes many seconds).
 //!
 //! ```text
 //! cargo bench --bench fit
 //! ```
 
-use bevy::math::Vec2;
+use bevy::math::{Vec2, Vec3};
 use bevy_picture_character::core::{
-    Correspondence, FitRequest,
-    contour::{DEFAULT_SPACING, contour_loop},
+    Correspondence, FitOptions, FitRequest,
+    contour::{CoverageMask, DEFAULT_SPACING, contour_loop},
     fit,
-    fit::skin::SkinSystem,
+    fit::skin::{SkinEnergy, SkinMesh, SkinSystem},
     raster::triangle_coverage,
     silhouette::silhouette_loop,
-    template::{TemplateOptions, load_template},
+    subdivide::subdivide,
+    template::{TemplateModel, TemplateOptions, load_template},
     view::FittingView,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::path::Path;
 
-fn stages(c: &mut Criterion) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/templates/mannequin.glb");
-    let template = load_template(&path, &TemplateOptions::default()).expect("the mannequin");
+/// The mannequin drawn 600 px tall on an 800 × 700 picture.
+const VIEW: FittingView = FittingView {
+    scale: 600.0 / 1.78,
+    origin: Vec2::new(400.0, 650.0),
+};
+
+/// The most vertices at which the whole fit is timed.
+const WHOLE_FIT_LIMIT: usize = 200_000;
+
+fn stages_at(c: &mut Criterion, template: &TemplateModel) {
     let mesh = &template.mesh;
-    let view = FittingView {
-        scale: 600.0 / 1.78,
-        origin: Vec2::new(400.0, 650.0),
-    };
-    let projected: Vec<Vec2> = mesh.positions.iter().map(|&p| view.project_xy(p)).collect();
+    let projected: Vec<Vec3> = mesh.positions.iter().map(|&p| VIEW.project(p)).collect();
     let triangles: Vec<[Vec2; 3]> = mesh
         .triangles
         .iter()
-        .map(|t| t.map(|v| projected[v as usize]))
+        .map(|t| t.map(|v| projected[v as usize].truncate()))
         .collect();
-    let mask = triangle_coverage(800, 700, &triangles);
-    let silhouette = silhouette_loop(mesh, &view).expect("a silhouette");
+    let mask: CoverageMask = triangle_coverage(800, 700, &triangles);
+    let silhouette = silhouette_loop(mesh, &VIEW).expect("a silhouette");
     let n = silhouette.vertices.len();
-    let correspondences: Vec<Correspondence> = (0..24)
-        .map(|k| {
-            let vertex = silhouette.vertices[k * n / 24];
-            Correspondence::vertex(vertex, projected[vertex as usize])
-        })
-        .collect();
     let targets: Vec<Vec2> = silhouette
         .vertices
         .iter()
-        .map(|&v| projected[v as usize])
+        .map(|&v| projected[v as usize].truncate())
         .collect();
 
-    let mut group = c.benchmark_group(format!(
-        "fit, mannequin ({} vertices)",
-        mesh.positions.len()
-    ));
+    let mut group = c.benchmark_group(format!("fit, mannequin, {} vertices", mesh.positions.len()));
     group.sample_size(10);
     group.bench_function("contour loop", |b| {
         b.iter(|| contour_loop(black_box(&mask), DEFAULT_SPACING))
     });
     group.bench_function("silhouette loop", |b| {
-        b.iter(|| silhouette_loop(black_box(mesh), &view))
+        b.iter(|| silhouette_loop(black_box(mesh), &VIEW))
     });
-    group.bench_function("skin: factor", |b| {
-        b.iter(|| {
-            SkinSystem::factor(
-                &projected,
-                &mesh.triangles,
-                &mesh.bridges,
-                &silhouette.vertices,
-                &[],
-            )
-        })
-    });
-    let system = SkinSystem::factor(
-        &projected,
-        &mesh.triangles,
-        &mesh.bridges,
-        &silhouette.vertices,
-        &[],
-    )
-    .expect("the skin system factors");
-    group.bench_function("skin: one re-solve", |b| {
-        b.iter(|| system.solve(black_box(&targets), &[]))
-    });
-    let request = FitRequest {
-        template: template.clone(),
-        mask: mask.clone(),
-        correspondences,
-        joints: None,
-        view: Some(view),
+    let skin_mesh = SkinMesh {
+        positions: &projected,
+        triangles: &mesh.triangles,
+        bridges: &mesh.bridges,
     };
-    group.bench_function("whole fit", |b| b.iter(|| fit(black_box(&request))));
+    for energy in SkinEnergy::ALL {
+        let factor = || SkinSystem::factor(&skin_mesh, energy, &silhouette.vertices);
+        group.bench_function(format!("skin, {}: factor", energy.name()), |b| {
+            b.iter(factor)
+        });
+        let system = factor().expect("the skin system factors");
+        group.bench_function(format!("skin, {}: one re-solve", energy.name()), |b| {
+            b.iter(|| system.solve(black_box(&targets), &[]))
+        });
+    }
+    if mesh.positions.len() <= WHOLE_FIT_LIMIT {
+        let correspondences: Vec<Correspondence> = (0..24)
+            .map(|k| {
+                let vertex = silhouette.vertices[k * n / 24];
+                Correspondence::vertex(vertex, projected[vertex as usize].truncate())
+            })
+            .collect();
+        let request = FitRequest {
+            template: template.clone(),
+            mask,
+            correspondences,
+            joints: None,
+            view: Some(VIEW),
+            options: FitOptions::default(),
+        };
+        group.bench_function("whole fit", |b| b.iter(|| fit(black_box(&request))));
+    }
     group.finish();
+}
+
+fn stages(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/templates/mannequin.glb");
+    let mut template = load_template(&path, &TemplateOptions::default()).expect("the mannequin");
+    stages_at(c, &template);
+    // Each subdivision quadruples the vertices: stop at the level nearest each target.
+    for target in [100_000, 1_000_000] {
+        while template.mesh.positions.len() * 4 <= target * 2 {
+            template = subdivide(&template);
+        }
+        stages_at(c, &template);
+    }
 }
 
 criterion_group!(benches, stages);

@@ -6,10 +6,11 @@ use crate::common::{asset_dir, load, output_dir, projected_positions, testdata};
 use bevy::math::Vec2;
 use bevy_picture_character::{
     core::{
-        FitRequest, FittedCharacter, StageTimings,
+        FitOptions, FitRequest, FittedCharacter, StageTimings,
         annotation::{Annotation, BodyPoints},
         contour::CoverageMask,
         fit,
+        fit::skin::SkinEnergy,
         humanoid::{BodyJoint, Humanoid, Side},
         metrics::{folded_triangles, joint_error, joints_inside_mask, polygon_iou, silhouette_iou},
         overlay::draw_overlay,
@@ -49,7 +50,12 @@ struct Figures {
 }
 
 /// Fits `template` to one AnimatedDrawings character and measures the fit.
-fn fit_drawing(template: &TemplateModel, character: &Path, label: &str) -> Figures {
+fn fit_drawing(
+    template: &TemplateModel,
+    character: &Path,
+    label: &str,
+    options: FitOptions,
+) -> Figures {
     let picture = image::open(character.join("texture.png"))
         .unwrap_or_else(|e| panic!("{}: {e}", character.display()))
         .to_rgba8();
@@ -66,6 +72,7 @@ fn fit_drawing(template: &TemplateModel, character: &Path, label: &str) -> Figur
         correspondences: Vec::new(),
         joints: Some(joints.clone()),
         view: None,
+        options,
     };
     let fitted = fit(&request).unwrap_or_else(|e| panic!("{label}: {e}"));
     draw_overlay(&picture, &fitted, Some(&joints))
@@ -232,7 +239,12 @@ fn templates_fit_real_drawings_from_their_annotations() {
     let mut failures = Vec::new();
     for (name, template, character, bar) in cases {
         let label = format!("{name}_{character}");
-        let figures = fit_drawing(template, &drawings.join(character), &label);
+        let figures = fit_drawing(
+            template,
+            &drawings.join(character),
+            &label,
+            FitOptions::default(),
+        );
         report(&label, &figures);
         check(&label, &figures, &bar, &mut failures);
     }
@@ -245,7 +257,12 @@ fn the_mannequin_fits_the_projects_own_drawings() {
     let mut failures = Vec::new();
     for character in paths::CHARACTERS {
         let label = format!("mannequin_{}", character.rsplit('/').next().unwrap());
-        let figures = fit_drawing(&mannequin, &asset_dir().join(character), &label);
+        let figures = fit_drawing(
+            &mannequin,
+            &asset_dir().join(character),
+            &label,
+            FitOptions::default(),
+        );
         report(&label, &figures);
         let bar = Bar {
             iou: 0.95,
@@ -271,7 +288,12 @@ fn other_humanoid_templates_fit_a_real_drawing() {
     ] {
         let template = load(&data.join("gltf").join(file));
         let name = file.rsplit('/').next().unwrap().trim_end_matches(".glb");
-        let figures = fit_drawing(&template, &character, &format!("{name}_char1"));
+        let figures = fit_drawing(
+            &template,
+            &character,
+            &format!("{name}_char1"),
+            FitOptions::default(),
+        );
         report(&format!("{name}_char1"), &figures);
         // Reported in issue 3's note; here only what any humanoid must manage.
         assert!(figures.iou > 0.85, "{name}: IoU {}", figures.iou);
@@ -279,6 +301,47 @@ fn other_humanoid_templates_fit_a_real_drawing() {
             figures.joint_error < 0.1,
             "{name}: joint error {}",
             figures.joint_error
+        );
+    }
+}
+
+/// The skin fit's energies side by side on the real drawings (issue 3 asks which fits them
+/// best): every one must give a whole fit; the figures go to the note.
+#[test]
+fn skin_energies_compared_on_real_drawings() {
+    let Some(data) = testdata("skin_energies_compared_on_real_drawings") else {
+        return;
+    };
+    let drawings = data.join("characters/animated-drawings");
+    let templates = [
+        ("mannequin", load(&asset_dir().join(paths::MANNEQUIN))),
+        (
+            "quaternius",
+            load(&data.join("gltf/cc0-humanoids/quaternius_ual2_mannequin_female.glb")),
+        ),
+    ];
+    for energy in SkinEnergy::ALL {
+        let mut total = (0.0, 0.0);
+        for (name, template) in &templates {
+            for character in ["char1", "char2", "char4"] {
+                let label = format!("{name}_{character}_{}", energy.name());
+                let figures = fit_drawing(
+                    template,
+                    &drawings.join(character),
+                    &label,
+                    FitOptions { energy },
+                );
+                report(&label, &figures);
+                assert!(figures.iou > 0.8, "{label}: IoU {}", figures.iou);
+                total.0 += figures.iou / 6.0;
+                total.1 += figures.folded / 6.0;
+            }
+        }
+        eprintln!(
+            "{}: mean IoU {:.4}, mean folded {:.2}%",
+            energy.name(),
+            total.0,
+            total.1 * 100.0
         );
     }
 }

@@ -5,7 +5,7 @@ use crate::common::{asset_dir, output_dir, projected_positions};
 use bevy::math::{Vec2, Vec3};
 use bevy_picture_character::{
     core::{
-        Correspondence, FitRequest, FittedCharacter,
+        Correspondence, FitOptions, FitRequest, FittedCharacter,
         contour::{CoverageMask, DEFAULT_SPACING, contour_loop},
         fit,
         metrics::{folded_triangles, joints_inside_mask, polygon_iou, silhouette_iou},
@@ -82,6 +82,7 @@ fn fit_in_view(
         mask: mask.clone(),
         joints: None,
         view: Some(*view),
+        options: FitOptions::default(),
     };
     let fitted = fit(&request).unwrap();
     let projected = projected_positions(&fitted.model, view);

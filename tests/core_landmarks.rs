@@ -6,7 +6,7 @@ use crate::common::{asset_dir, load, testdata};
 use bevy::math::Vec2;
 use bevy_picture_character::{
     core::{
-        Correspondence, FitError, FitRequest,
+        Correspondence, FitError, FitOptions, FitRequest,
         annotation::Annotation,
         contour::CoverageMask,
         fit,
@@ -280,6 +280,7 @@ fn landmark_correspondences_fit_without_vertex_numbers() {
         correspondences,
         joints: None,
         view: Some(view),
+        options: FitOptions::default(),
     };
     let fitted = fit(&request).unwrap();
     let after: Vec<Vec2> = fitted

@@ -5,6 +5,7 @@ mod core_contour;
 mod core_drawings;
 mod core_fit;
 mod core_landmarks;
+mod core_properties;
 mod core_silhouette;
 mod core_template;
 mod default_assets;

@@ -2,13 +2,14 @@
 //! evenly resampled polygon with sub-pixel accuracy.
 //!
 //! The mask's coverage (alpha, or a separate mask) is thresholded at one half to find the
-//! character's largest connected region; its holes are filled, and its boundary is traced by
-//! marching squares on the coverage itself, so edge pixels place the outline between pixel
-//! centres. Loops run counter-clockwise as seen on screen (x right, y down).
+//! character's largest connected region; its outer boundary (the loop enclosing the most
+//! area: holes' loops lie inside it) is traced by marching squares on the coverage itself,
+//! so edge pixels place the outline between pixel centres. Loops run counter-clockwise as
+//! seen on screen (x right, y down).
 
 use bevy::math::Vec2;
 use image::{GrayImage, RgbaImage};
-use std::collections::{HashMap, HashSet, VecDeque};
+use std::collections::{HashMap, HashSet};
 use thiserror::Error;
 
 /// Coverage of the character at each pixel, 0 (background) to 1 (character).
@@ -62,10 +63,6 @@ impl CoverageMask {
         } else {
             self.values[(y * self.width as i64 + x) as usize]
         }
-    }
-
-    fn inside(&self, x: i64, y: i64) -> bool {
-        self.get(x, y) >= THRESHOLD
     }
 }
 
@@ -217,8 +214,8 @@ pub fn part_contours(
     spacing: f32,
     min_pixels: usize,
 ) -> Result<Vec<ContourLoop>, ContourError> {
-    let regions = regions(mask);
-    let covered: usize = regions.iter().map(Vec::len).sum();
+    let regions = Regions::of(mask);
+    let covered: usize = regions.sizes.iter().sum();
     if covered == 0 {
         return Err(ContourError::Empty);
     }
@@ -226,48 +223,72 @@ pub fn part_contours(
         return Err(ContourError::Full);
     }
     let mut loops = Vec::new();
-    for (rank, region) in regions.iter().enumerate() {
-        if rank > 0 && region.len() < min_pixels {
+    for (rank, region) in regions.largest_first().into_iter().enumerate() {
+        if rank > 0 && regions.sizes[region as usize] < min_pixels {
             break;
         }
-        let field = filled_region_field(mask, region);
+        let field = region_field(mask, &regions.labels, region);
         loops.push(outer_boundary(&field).resampled(spacing));
     }
     Ok(loops)
 }
 
-/// The 4-connected regions of covered pixels, largest first, as pixel lists.
-fn regions(mask: &CoverageMask) -> Vec<Vec<(i64, i64)>> {
-    let (w, h) = (mask.width as i64, mask.height as i64);
-    let mut seen = vec![false; (w * h) as usize];
-    let mut regions = Vec::new();
-    for start in 0..(w * h) {
-        let (sx, sy) = (start % w, start / w);
-        if seen[start as usize] || !mask.inside(sx, sy) {
-            continue;
-        }
-        let mut region = Vec::new();
-        let mut queue = VecDeque::from([(sx, sy)]);
-        seen[start as usize] = true;
-        while let Some((x, y)) = queue.pop_front() {
-            region.push((x, y));
-            for (nx, ny) in [(x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)] {
-                if mask.inside(nx, ny) && !seen[(ny * w + nx) as usize] {
-                    seen[(ny * w + nx) as usize] = true;
-                    queue.push_back((nx, ny));
-                }
-            }
-        }
-        regions.push(region);
-    }
-    // Stable: equal sizes keep their scan order, so the result is deterministic.
-    regions.sort_by_key(|r| std::cmp::Reverse(r.len()));
-    regions
+/// The 4-connected regions of covered pixels: each pixel's region number (in scan order of
+/// the regions' first pixels; [`Regions::NONE`] for background) and each region's size.
+struct Regions {
+    labels: Vec<u32>,
+    sizes: Vec<usize>,
 }
 
-/// The coverage of one region with its holes filled, on a grid padded by one empty pixel on
-/// each side (so every boundary closes). Pixels of other regions count as background, but
-/// the region's own soft edge pixels keep their coverage.
+impl Regions {
+    const NONE: u32 = u32::MAX;
+
+    fn of(mask: &CoverageMask) -> Regions {
+        let (w, h) = (mask.width as usize, mask.height as usize);
+        let mut labels = vec![Regions::NONE; w * h];
+        let mut sizes = Vec::new();
+        let mut stack: Vec<usize> = Vec::new();
+        for start in 0..w * h {
+            if labels[start] != Regions::NONE || mask.values[start] < THRESHOLD {
+                continue;
+            }
+            let region = sizes.len() as u32;
+            labels[start] = region;
+            stack.push(start);
+            let mut size = 0;
+            while let Some(i) = stack.pop() {
+                size += 1;
+                let (x, y) = (i % w, i / w);
+                let neighbours = [
+                    (x + 1 < w).then(|| i + 1),
+                    (x > 0).then(|| i - 1),
+                    (y + 1 < h).then(|| i + w),
+                    (y > 0).then(|| i - w),
+                ];
+                for n in neighbours.into_iter().flatten() {
+                    if labels[n] == Regions::NONE && mask.values[n] >= THRESHOLD {
+                        labels[n] = region;
+                        stack.push(n);
+                    }
+                }
+            }
+            sizes.push(size);
+        }
+        Regions { labels, sizes }
+    }
+
+    /// Region numbers, largest first; equal sizes keep their scan order, so the result is
+    /// deterministic.
+    fn largest_first(&self) -> Vec<u32> {
+        let mut order: Vec<u32> = (0..self.sizes.len() as u32).collect();
+        order.sort_by_key(|&r| std::cmp::Reverse(self.sizes[r as usize]));
+        order
+    }
+}
+
+/// The coverage of one region on a grid padded by one empty pixel on each side (so every
+/// boundary closes). Pixels of other regions count as background, but the region's own soft
+/// edge pixels keep their coverage.
 struct Field {
     width: i64,
     height: i64,
@@ -283,58 +304,43 @@ impl Field {
 /// The largest coverage that still counts as background.
 const BELOW_THRESHOLD: f32 = THRESHOLD * 0.999;
 
-fn filled_region_field(mask: &CoverageMask, region: &[(i64, i64)]) -> Field {
-    let (w, h) = (mask.width as i64 + 2, mask.height as i64 + 2);
-    let mut member = vec![false; (w * h) as usize];
-    for &(x, y) in region {
-        member[((y + 1) * w + x + 1) as usize] = true;
-    }
-    // Background reachable from the border; what is neither that nor the region is a hole.
-    let mut outside = vec![false; (w * h) as usize];
-    let mut queue = VecDeque::from([(0i64, 0i64)]);
-    outside[0] = true;
-    while let Some((x, y)) = queue.pop_front() {
-        for (nx, ny) in [(x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)] {
-            if nx < 0 || ny < 0 || nx >= w || ny >= h {
-                continue;
-            }
-            let i = (ny * w + nx) as usize;
-            if !outside[i] && !member[i] {
-                outside[i] = true;
-                queue.push_back((nx, ny));
-            }
+fn region_field(mask: &CoverageMask, labels: &[u32], region: u32) -> Field {
+    let (mw, mh) = (mask.width as usize, mask.height as usize);
+    let (w, h) = (mw + 2, mh + 2);
+    let mut member = vec![false; w * h];
+    for y in 0..mh {
+        for x in 0..mw {
+            member[(y + 1) * w + x + 1] = labels[y * mw + x] == region;
         }
     }
-    let values = (0..w * h)
-        .map(|i| {
-            let (x, y) = (i % w - 1, i / w - 1);
-            let index = i as usize;
-            if member[index] {
-                mask.get(x, y)
-            } else if !outside[index] {
-                // A hole in the region: filled.
-                1.0
-            } else if touches(&member, w, h, i) {
+    let mut values = vec![0.0f32; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            values[i] = if member[i] {
+                mask.values[(y - 1) * mw + x - 1]
+            } else if touches(&member, w, h, x, y) {
                 // Background beside the region keeps its soft coverage, so that the edge is
                 // placed between pixel centres; another region's pixels stay background.
-                mask.get(x, y).min(BELOW_THRESHOLD)
+                mask.get(x as i64 - 1, y as i64 - 1).min(BELOW_THRESHOLD)
             } else {
                 0.0
-            }
-        })
-        .collect();
+            };
+        }
+    }
     Field {
-        width: w,
-        height: h,
+        width: w as i64,
+        height: h as i64,
         values,
     }
 }
 
-fn touches(member: &[bool], w: i64, h: i64, i: i64) -> bool {
-    let (x, y) = (i % w, i / w);
-    [(x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)]
-        .iter()
-        .any(|&(nx, ny)| nx >= 0 && ny >= 0 && nx < w && ny < h && member[(ny * w + nx) as usize])
+fn touches(member: &[bool], w: usize, h: usize, x: usize, y: usize) -> bool {
+    let i = y * w + x;
+    (x + 1 < w && member[i + 1])
+        || (x > 0 && member[i - 1])
+        || (y + 1 < h && member[i + w])
+        || (y > 0 && member[i - w])
 }
 
 /// A point where the boundary crosses a grid edge: the edge from pixel centre `(x, y)` to its
@@ -369,6 +375,9 @@ fn outer_boundary(field: &Field) -> ContourLoop {
         for x in 0..field.width - 1 {
             let inside = |dx: i64, dy: i64| field.get(x + dx, y + dy) >= THRESHOLD;
             let (tl, tr, br, bl) = (inside(0, 0), inside(1, 0), inside(1, 1), inside(0, 1));
+            if tl == tr && tr == br && br == bl {
+                continue;
+            }
             let top = EdgeId {
                 x,
                 y,
@@ -430,9 +439,11 @@ fn outer_boundary(field: &Field) -> ContourLoop {
         }
     }
 
-    // Walk each loop through the crossing points; keep the longest.
+    // Walk each loop through the crossing points; keep the one enclosing the most area, the
+    // outer boundary (the others are holes' boundaries, which it encloses).
     let mut visited: HashSet<EdgeId> = HashSet::new();
-    let mut best: Vec<Vec2> = Vec::new();
+    let mut best = ContourLoop { points: Vec::new() };
+    let mut best_area = 0.0;
     let mut starts: Vec<EdgeId> = neighbours.keys().copied().collect();
     starts.sort_by_key(|e| (e.y, e.x, e.horizontal));
     for start in starts {
@@ -456,11 +467,14 @@ fn outer_boundary(field: &Field) -> ContourLoop {
                 break;
             }
         }
-        if ring.len() > best.len() {
+        let ring = ContourLoop { points: ring };
+        let area = ring.signed_area().abs();
+        if area > best_area {
+            best_area = area;
             best = ring;
         }
     }
-    let mut contour = ContourLoop { points: best };
+    let mut contour = best;
     if contour.signed_area() > 0.0 {
         contour.points.reverse();
     }

@@ -99,20 +99,33 @@ pub fn polygon_iou(mask: &CoverageMask, polygon: &[Vec2]) -> f64 {
     })
 }
 
-/// Front-facing triangles (in the template's view) whose projected orientation flipped in the
-/// fit: the count and the fraction of front-facing triangles.
-pub fn folded_triangles(before: &[Vec2], after: &[Vec2], triangles: &[[u32; 3]]) -> (usize, f64) {
+/// Which triangles face the viewer in `before` (their indices), and of those, which face
+/// away in `after`: the folded ones.
+pub fn folds(before: &[Vec2], after: &[Vec2], triangles: &[[u32; 3]]) -> (Vec<usize>, Vec<usize>) {
     let signed = |p: &[Vec2], t: &[u32; 3]| {
         let [a, b, c] = t.map(|v| p[v as usize]);
         (b - a).perp_dot(c - a)
     };
     // In picture coordinates (y down) a triangle facing the viewer has negative area.
-    let front: Vec<&[u32; 3]> = triangles
-        .iter()
-        .filter(|t| signed(before, t) < 0.0)
+    let front: Vec<usize> = (0..triangles.len())
+        .filter(|&t| signed(before, &triangles[t]) < 0.0)
         .collect();
-    let folded = front.iter().filter(|t| signed(after, t) > 0.0).count();
-    (folded, folded as f64 / front.len().max(1) as f64)
+    let folded = front
+        .iter()
+        .copied()
+        .filter(|&t| signed(after, &triangles[t]) > 0.0)
+        .collect();
+    (front, folded)
+}
+
+/// Front-facing triangles (in the template's view) whose projected orientation flipped in the
+/// fit: the count and the fraction of front-facing triangles.
+pub fn folded_triangles(before: &[Vec2], after: &[Vec2], triangles: &[[u32; 3]]) -> (usize, f64) {
+    let (front, folded) = folds(before, after, triangles);
+    (
+        folded.len(),
+        folded.len() as f64 / front.len().max(1) as f64,
+    )
 }
 
 /// The fraction of joints (picture positions) on covered pixels of the mask.

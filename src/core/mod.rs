@@ -7,14 +7,19 @@
 //! adjustment, §3), [`view`] (the fitting view), [`silhouette`] (the silhouette loop S, §3),
 //! [`landmark`] (semantic landmarks and across-limb places, found alike on both loops),
 //! [`correspond`] (correspondences S′ and their checks, §4.1), [`fit::silhouette`]
-//! (silhouette fitting, §4.1), [`fit::skin`] (§4.2) and [`fit::inside`] (rounds that hold the
-//! skin inside the outline), [`fit::skeleton`] (§4.3), [`fit::thickness`] (§4.4),
-//! [`metrics`], [`overlay`] (a picture of a fit) and [`raster`] (coverage of projected
-//! triangles); [`fit()`] runs them all on a [`FitRequest`].
+//! (silhouette fitting, §4.1), [`fit::skin`] (§4.2: the paper's scale-free energy, the
+//! cotangent Laplacian or as-rigid-as-possible, chosen by [`FitOptions`]) and [`fit::inside`]
+//! (rounds that hold the skin inside the outline), [`fit::skeleton`] (§4.3),
+//! [`fit::thickness`] (§4.4), [`metrics`], [`overlay`] (a picture of a fit), [`raster`]
+//! (coverage of projected triangles) and [`subdivide`] (denser templates); [`fit()`] runs
+//! them all on a [`FitRequest`].
 //!
-//! Where this departs from `DESIGN.md`: the skin fit is not one factorisation per constraint
-//! set but up to [`fit::inside::HOLD_ROUNDS`] + 1, since vertices the first solve carries out
-//! of the outline are then held inside it; a drag still re-solves only the last one.
+//! Where this departs from `DESIGN.md`: the skin system is assembled and analysed once per
+//! constraint set but factored numerically up to [`fit::inside::HOLD_ROUNDS`] + 1 times,
+//! since vertices the first solve carries out of the outline are then held inside it; a drag
+//! still re-solves only the last factorisation. And its unknowns are complex (x + iy, one
+//! per vertex, a Hermitian system) rather than real x and y apart: the same energy at half
+//! the cost.
 
 pub mod annotation;
 pub mod contour;
@@ -28,9 +33,11 @@ mod pipeline;
 pub mod pose;
 pub mod raster;
 pub mod silhouette;
+pub mod subdivide;
 pub mod template;
 pub mod view;
 
 pub use pipeline::{
-    Correspondence, FitError, FitRequest, FittedCharacter, StageTimings, TemplatePoint, fit,
+    Correspondence, FitError, FitOptions, FitRequest, FittedCharacter, StageTimings, TemplatePoint,
+    fit,
 };

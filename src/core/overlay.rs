@@ -1,10 +1,12 @@
-//! A picture of a fit for a person to judge: the picture faded, the contour loop in yellow,
-//! the fitted silhouette in blue, the correspondences as red dots, the fitted skeleton in
-//! green and any annotated joints as magenta rings.
+//! A picture of a fit for a person to judge: the picture faded, folded triangles shaded
+//! orange, the contour loop in yellow, the fitted silhouette in blue, the correspondences as
+//! red dots, the fitted skeleton in green and any annotated joints as magenta rings.
 
 use super::annotation::BodyPoints;
+use super::metrics::folds;
 use super::pipeline::FittedCharacter;
-use bevy::math::Vec2;
+use super::raster::triangle_coverage;
+use bevy::math::{Vec2, Vec3};
 use image::{Rgba, RgbaImage};
 
 const YELLOW: [u8; 3] = [250, 200, 0];
@@ -12,6 +14,7 @@ const BLUE: [u8; 3] = [30, 90, 255];
 const RED: [u8; 3] = [230, 20, 20];
 const GREEN: [u8; 3] = [0, 170, 60];
 const MAGENTA: [u8; 3] = [220, 0, 220];
+const ORANGE: [u8; 3] = [255, 120, 0];
 
 /// Draws the overlay on a faded copy of `picture`.
 pub fn draw_overlay(
@@ -25,16 +28,35 @@ pub fn draw_overlay(
         let fade = |c: u8| (255.0 - (255.0 - c as f32) * 0.45 * p[3] as f32 / 255.0) as u8;
         Rgba([fade(p[0]), fade(p[1]), fade(p[2]), 255])
     });
+    let model = &fitted.model;
+    let project = |positions: &[Vec3]| -> Vec<Vec2> {
+        positions
+            .iter()
+            .map(|&p| fitted.view.project_xy(p))
+            .collect()
+    };
+    let after = project(&model.mesh.positions);
+    let triangles = &model.mesh.triangles;
+    let (_, folded) = folds(&project(&fitted.posed.mesh.positions), &after, triangles);
+    let folded: Vec<[Vec2; 3]> = folded
+        .iter()
+        .map(|&t| triangles[t].map(|v| after[v as usize]))
+        .collect();
+    let shade = triangle_coverage(picture.width(), picture.height(), &folded);
     let mut pen = Pen {
         canvas: &mut canvas,
     };
+    for y in 0..picture.height() as i64 {
+        for x in 0..picture.width() as i64 {
+            pen.blend(x, y, ORANGE, 0.7 * shade.get(x, y));
+        }
+    }
     pen.polyline(&fitted.contour.points, 1.5, YELLOW);
-    let model = &fitted.model;
     let outline: Vec<Vec2> = fitted
         .silhouette
         .vertices
         .iter()
-        .map(|&v| fitted.view.project_xy(model.mesh.positions[v as usize]))
+        .map(|&v| after[v as usize])
         .collect();
     pen.polyline(&outline, 1.0, BLUE);
     if let Some(skeleton) = &model.skeleton {

@@ -6,7 +6,11 @@ use super::annotation::BodyPoints;
 use super::contour::{ContourError, ContourLoop, CoverageMask, DEFAULT_SPACING, contour_loop};
 use super::correspond::{CorrespondenceError, LoopPair, validate};
 use super::fit::{
-    inside::fit_inside, silhouette::fit_silhouette, skeleton, skin::SkinError, thickness,
+    inside::fit_inside,
+    silhouette::fit_silhouette,
+    skeleton,
+    skin::{SkinEnergy, SkinError, SkinMesh},
+    thickness,
 };
 use super::humanoid::{Humanoid, HumanoidError};
 use super::landmark::{Landmark, OutlinePlace, find_places, uncrossed};
@@ -66,6 +70,14 @@ pub struct FitRequest {
     pub joints: Option<BodyPoints>,
     /// The view to fit in; `None` places the template over the contour's bounding box.
     pub view: Option<FittingView>,
+    pub options: FitOptions,
+}
+
+/// How to fit, where there is a choice.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FitOptions {
+    /// The skin fit's shape energy (§4.2).
+    pub energy: SkinEnergy,
 }
 
 /// The fitted character, in template space (Y-up metres), with what the fit went through.
@@ -213,10 +225,14 @@ pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
     let projected: Vec<Vec3> = mesh.positions.iter().map(|&p| view.project(p)).collect();
     let rest: Vec<Vec2> = projected.iter().map(|p| p.truncate()).collect();
     let stage = Instant::now();
+    let skin_mesh = SkinMesh {
+        positions: &projected,
+        triangles: &mesh.triangles,
+        bridges: &mesh.bridges,
+    };
     let skin_fit = fit_inside(
-        &rest,
-        &mesh.triangles,
-        &mesh.bridges,
+        &skin_mesh,
+        request.options.energy,
         &silhouette.vertices,
         &targets,
         &request.mask,

@@ -4,14 +4,30 @@
 use super::contour::CoverageMask;
 use bevy::math::Vec2;
 
-/// Samples per pixel along each axis (a 4×4 grid).
+/// Samples per pixel along each axis for [`triangle_coverage`] (a 4×4 grid).
 const SAMPLES: u32 = 4;
 
 /// The fraction of each pixel's samples covered by the union of `triangles` (pixel
-/// coordinates, either winding), on a `width` × `height` picture.
+/// coordinates, either winding), on a `width` × `height` picture. A sample on a triangle's
+/// edge counts as covered.
 pub fn triangle_coverage(width: u32, height: u32, triangles: &[[Vec2; 3]]) -> CoverageMask {
+    sampled_coverage(width, height, triangles, SAMPLES)
+}
+
+/// Whether each pixel's centre is covered (1) or not (0): a sixteenth of the work of
+/// [`triangle_coverage`], for outlines that only have to be found, not measured.
+pub fn centre_coverage(width: u32, height: u32, triangles: &[[Vec2; 3]]) -> CoverageMask {
+    sampled_coverage(width, height, triangles, 1)
+}
+
+/// Coverage on `n` × `n` samples a pixel (at most 4: the bits of a `u16`).
+///
+/// Each triangle is filled one sample row at a time: the row's covered span is where the
+/// three edges' half-planes overlap, and the samples in it are set a pixel's run at a time.
+fn sampled_coverage(width: u32, height: u32, triangles: &[[Vec2; 3]], n: u32) -> CoverageMask {
     let mut bits = vec![0u16; (width * height) as usize];
     let size = Vec2::new(width as f32, height as f32);
+    let samples = n as f32;
     for &[a, b, c] in triangles {
         let area = (b - a).perp_dot(c - a);
         if !area.is_finite() || area == 0.0 {
@@ -23,26 +39,40 @@ pub fn triangle_coverage(width: u32, height: u32, triangles: &[[Vec2; 3]]) -> Co
             continue;
         }
         let sign = area.signum();
-        let edge = |p: Vec2, q: Vec2, r: Vec2| (q - p).perp_dot(r - p) * sign;
-        for y in lo.y as u32..hi.y as u32 {
-            for x in lo.x as u32..hi.x as u32 {
-                let mut mask = 0u16;
-                for sy in 0..SAMPLES {
-                    for sx in 0..SAMPLES {
-                        let p = Vec2::new(
-                            x as f32 + (sx as f32 + 0.5) / SAMPLES as f32,
-                            y as f32 + (sy as f32 + 0.5) / SAMPLES as f32,
-                        );
-                        if edge(a, b, p) >= 0.0 && edge(b, c, p) >= 0.0 && edge(c, a, p) >= 0.0 {
-                            mask |= 1 << (sy * SAMPLES + sx);
-                        }
-                    }
+        for row in lo.y as u32 * n..hi.y as u32 * n {
+            let y = (row as f32 + 0.5) / samples;
+            // Inside edge p→q: sign·(q − p)×(s − p) ≥ 0, which is k·x + m ≥ 0 along the row.
+            let (mut x0, mut x1) = (lo.x, hi.x);
+            let mut empty = false;
+            for (p, q) in [(a, b), (b, c), (c, a)] {
+                let k = -sign * (q.y - p.y);
+                let m = sign * ((q.x - p.x) * (y - p.y) + (q.y - p.y) * p.x);
+                if k > 0.0 {
+                    x0 = x0.max(-m / k);
+                } else if k < 0.0 {
+                    x1 = x1.min(-m / k);
+                } else if m < 0.0 {
+                    empty = true;
                 }
-                bits[(y * width + x) as usize] |= mask;
+            }
+            // The sample columns whose centres (column + ½)/n lie in [x0, x1].
+            let first = (x0 * samples - 0.5).ceil().max(0.0);
+            let last = (x1 * samples - 0.5).floor().min((width * n) as f32 - 1.0);
+            if empty || first > last {
+                continue;
+            }
+            let (first, last) = (first as u32, last as u32);
+            let shift = (row % n) * n;
+            let line = (row / n * width) as usize;
+            for x in first / n..=last / n {
+                let from = if x == first / n { first % n } else { 0 };
+                let to = if x == last / n { last % n } else { n - 1 };
+                let run = ((1u16 << (to - from + 1)) - 1) << from;
+                bits[line + x as usize] |= run << shift;
             }
         }
     }
-    let full = (SAMPLES * SAMPLES) as f32;
+    let full = (n * n) as f32;
     CoverageMask::from_values(
         width,
         height,
@@ -91,5 +121,19 @@ mod tests {
             (half.get(1, 2) - 0.5).abs() < 0.2,
             "a pixel on the diagonal is partly covered"
         );
+    }
+
+    #[test]
+    fn centre_coverage_counts_pixel_centres() {
+        // The triangle's hypotenuse runs through the centres of the diagonal pixels.
+        let cover = centre_coverage(
+            4,
+            4,
+            &[[Vec2::ZERO, Vec2::new(4.0, 0.0), Vec2::new(0.0, 4.0)]],
+        );
+        assert_eq!(cover.get(0, 0), 1.0);
+        assert_eq!(cover.get(2, 0), 1.0);
+        assert_eq!(cover.get(3, 3), 0.0);
+        assert_eq!(cover.get(2, 2), 0.0);
     }
 }

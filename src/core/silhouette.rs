@@ -1,13 +1,14 @@
 //! The silhouette loop S (§3): the template's vertices along the outer boundary of its
 //! projection in the fitting view, in order.
 //!
-//! The projection is rasterised finely and its outer outline traced (as the contour loop is,
-//! so both loops run the same way round); each outline point is then snapped to the nearest
+//! The projection is rasterised finely (pixel centres only: the outline is snapped to
+//! vertices, so sub-pixel coverage would buy nothing) and its outer outline traced (as the
+//! contour loop is, so both loops run the same way round); each outline point is then snapped to the nearest
 //! vertex on a contour-generator edge (an edge between a triangle facing the viewer and one
 //! facing away, or a border edge), and repeats and back-tracking spurs are removed.
 
 use super::contour::contour_loop;
-use super::raster::triangle_coverage;
+use super::raster::centre_coverage;
 use super::template::TriMesh;
 use super::view::FittingView;
 use bevy::math::Vec2;
@@ -60,7 +61,7 @@ pub fn silhouette_loop(
         .iter()
         .map(|t| t.map(|i| raster[i as usize]))
         .collect();
-    let coverage = triangle_coverage(size.x as u32, size.y as u32, &triangles);
+    let coverage = centre_coverage(size.x as u32, size.y as u32, &triangles);
     let outline = contour_loop(&coverage, 0.5).map_err(|_| SilhouetteError::Degenerate)?;
 
     let candidates = generator_vertices(mesh, &raster);

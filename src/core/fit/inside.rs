@@ -6,10 +6,11 @@
 //!
 //! So the fit is solved, every free vertex that landed outside the mask is held (a soft pull,
 //! [`super::skin::HOLD_WEIGHT`]) at the nearest point just inside the contour, and the system
-//! is factored again with those holds, for a few rounds until no free vertex is outside.
+//! is factored again with those holds (numerically only: the matrix and its analysis stay),
+//! for a few rounds until no free vertex is outside.
 //! Vertices once held stay held, so each round's set grows and the fit settles.
 
-use super::skin::{SkinError, SkinSystem};
+use super::skin::{SkinEnergy, SkinError, SkinMesh, SkinSystem};
 use crate::core::contour::{ContourLoop, CoverageMask};
 use bevy::math::Vec2;
 
@@ -34,24 +35,23 @@ pub struct HeldSkin {
     pub fitted: Vec<Vec2>,
 }
 
-/// The skin fit (§4.2) with `pinned` vertices at `targets`, then rounds of holding inside
-/// `mask` the free vertices that came out of it.
+/// The skin fit (§4.2) of `mesh` with `energy` and `pinned` vertices at `targets`, then
+/// rounds of holding inside `mask` the free vertices that came out of it.
 pub fn fit_inside(
-    rest: &[Vec2],
-    triangles: &[[u32; 3]],
-    bridges: &[[u32; 2]],
+    mesh: &SkinMesh,
+    energy: SkinEnergy,
     pinned: &[u32],
     targets: &[Vec2],
     mask: &CoverageMask,
     contour: &ContourLoop,
 ) -> Result<HeldSkin, SkinError> {
-    let mut is_constrained = vec![false; rest.len()];
+    let mut is_constrained = vec![false; mesh.positions.len()];
     for &v in pinned {
         is_constrained[v as usize] = true;
     }
     let mut held: Vec<u32> = Vec::new();
     let mut places: Vec<Vec2> = Vec::new();
-    let mut system = SkinSystem::factor(rest, triangles, bridges, pinned, &held)?;
+    let mut system = SkinSystem::factor(mesh, energy, pinned)?;
     let mut fitted = system.solve(targets, &places)?;
     for _ in 0..HOLD_ROUNDS {
         // The place to hold a vertex at, if it is out past the tolerance.
@@ -83,7 +83,7 @@ pub fn fit_inside(
         if held.len() == before {
             break;
         }
-        system = SkinSystem::factor(rest, triangles, bridges, pinned, &held)?;
+        system = system.with_holds(&held)?;
         fitted = system.solve(targets, &places)?;
     }
     Ok(HeldSkin {

@@ -2,6 +2,7 @@
 //! skeleton, thickness.
 
 pub mod inside;
+mod quadratic;
 pub mod silhouette;
 pub mod skeleton;
 pub mod skin;

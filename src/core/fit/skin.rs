@@ -1,30 +1,31 @@
-//! Skin fitting (§4.2): the projected template mesh T_xy is deformed, with every silhouette
-//! vertex pinned to its place on the contour, by the first, scale-free step of Igarashi,
-//! Moscovich and Hughes 2005, "As-rigid-as-possible shape manipulation" (T_xy ⇒ I). Depth is
-//! kept.
+//! Skin fitting (§4.2): the projected template mesh T_xy is deformed with every silhouette
+//! vertex pinned to its place on the contour; depth is kept. Three shape energies are offered
+//! ([`SkinEnergy`]), each a quadratic (or a short sequence of quadratics) factored once for a
+//! set of pinned vertices, so that moving a correspondence only re-solves.
 //!
-//! Each triangle expresses each of its vertices in the frame of the opposite edge,
-//! v_k = v_i + x·(v_j − v_i) + y·R90·(v_j − v_i); the fit minimises the squared error of those
-//! relations over all triangles, a quadratic energy vᵀGv. With the pinned vertices c and the
-//! free ones f, the minimiser solves G_ff·v_f = −G_fc·v_c. [`SkinSystem::factor`] assembles
-//! G once and factors G_ff by sparse Cholesky (faer, symbolic analysis apart from the
-//! numeric factorisation); [`SkinSystem::solve`] then only forms the right-hand side and does
-//! the two triangular solves — what a drag costs.
+//! * The paper's: the first, scale-free step of Igarashi, Moscovich and Hughes 2005,
+//!   "As-rigid-as-possible shape manipulation" (T_xy ⇒ I). Each triangle expresses each of
+//!   its vertices in the frame of the opposite edge, v_k = v_i + x·(v_j − v_i) +
+//!   y·R90·(v_j − v_i), and the fit minimises the squared error of those relations: every
+//!   triangle keeps its shape up to a similarity.
+//! * The cotangent Laplacian: every edge keeps its projected vector, weighted by the
+//!   cotangents of the opposite angles on the template's surface (Pinkall and Polthier 1993;
+//!   the harmonic deformation of Laplacian mesh editing).
+//! * As rigid as possible: Igarashi's scale adjustment after the first step — each
+//!   triangle's rest shape fitted to the result by a rotation, then the mesh solved so its
+//!   edges match the fitted triangles' (their steps 2a and 2b), which is one round of the
+//!   local/global iteration of Sorkine and Alexa 2007: triangles keep their size as well as
+//!   their shape.
 //!
 //! Vertices can also be *held*: a soft pull, weight [`HOLD_WEIGHT`], toward a given place.
 //! The fit holds inside the picture's outline the inner and back-layer vertices that the
-//! scale-free step would otherwise carry out across a hollow (under a pigtail, between an
-//! arm and the head).
+//! fit would otherwise carry out across a hollow (under a pigtail, between an arm and the
+//! head).
 
-use bevy::math::Vec2;
-use faer::{
-    Mat, Side,
-    linalg::solvers::Solve,
-    sparse::{
-        SparseColMat, Triplet,
-        linalg::solvers::{Llt, SymbolicLlt},
-    },
-};
+use super::quadratic::{EnergyMatrix, FactoredEnergy, TriangleBlock};
+use bevy::math::{Vec2, Vec3};
+use faer::c64;
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Why the skin system could not be set up.
@@ -38,229 +39,277 @@ pub enum SkinError {
     TargetCount { given: usize, expected: usize },
 }
 
-/// Keeps G_ff positive definite where a piece of the mesh touches no pinned vertex (it then
-/// stays where it was); far too small to move anything else.
-const REGULARISATION: f64 = 1e-9;
-
 /// The weight of a held vertex's pull against the shape energy (whose terms are about one
 /// per triangle corner): strong enough to keep the vertex within a pixel or so of its place.
 pub const HOLD_WEIGHT: f64 = 10.0;
 
-/// Where each vertex sits in the unknowns.
-#[derive(Clone, Copy, Debug)]
-enum Slot {
-    /// An unknown; a held vertex also has its index among the held.
-    Free(usize, Option<usize>),
-    Pinned(usize),
+/// Local/global rounds of the as-rigid-as-possible energy after the scale-free start; each
+/// costs one more solve. One is Igarashi et al.'s method exactly; more did not help on the
+/// real drawings (four: mean IoU 0.9647 and 8.0% folded, against 0.9651 and 7.2% for one).
+pub const RIGID_ROUNDS: usize = 1;
+
+/// The cotangent weights are kept within these bounds: an obtuse angle's negative weight
+/// would make the energy indefinite, and a needle triangle's huge one ill-conditioned.
+const COTANGENT_RANGE: (f64, f64) = (1e-2, 1e2);
+
+/// Which shape energy the skin fit minimises.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum SkinEnergy {
+    /// Igarashi et al.'s scale-free step, as the paper fits: triangles keep their shape up to
+    /// a similarity.
+    #[default]
+    ScaleFree,
+    /// The cotangent Laplacian: edges keep their projected vectors (no rotation).
+    Cotangent,
+    /// Igarashi et al.'s full method ([`RIGID_ROUNDS`] local/global rounds after the first
+    /// step): triangles keep their shape and size, rotating freely.
+    Rigid,
 }
 
-/// The factored skin-fitting system for one mesh and one set of pinned vertices.
+impl SkinEnergy {
+    pub const ALL: [SkinEnergy; 3] = [
+        SkinEnergy::ScaleFree,
+        SkinEnergy::Cotangent,
+        SkinEnergy::Rigid,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            SkinEnergy::ScaleFree => "scale-free",
+            SkinEnergy::Cotangent => "cotangent",
+            SkinEnergy::Rigid => "as-rigid-as-possible",
+        }
+    }
+}
+
+/// The mesh the skin fit deforms, in the fitting view.
+#[derive(Clone, Copy, Debug)]
+pub struct SkinMesh<'a> {
+    /// Projected vertex positions: x, y in pixels (the rest shape) and depth in pixels.
+    pub positions: &'a [Vec3],
+    pub triangles: &'a [[u32; 3]],
+    /// Extra edges tying pieces that touch.
+    pub bridges: &'a [[u32; 2]],
+}
+
+/// The factored skin-fitting system for one mesh, one energy and one set of pinned and held
+/// vertices.
 pub struct SkinSystem {
-    slots: Vec<Slot>,
-    /// Rest positions (the projected template), for the regularisation's pull.
-    rest: Vec<Vec2>,
-    free_count: usize,
-    pinned_count: usize,
-    held_count: usize,
-    /// G_fc: couples free unknowns (rows) to pinned ones (columns); 2 unknowns per vertex.
-    coupling: SparseColMat<usize, f64>,
-    cholesky: Llt<usize, f64>,
+    /// The scale-free step, or the cotangent energy.
+    first: FactoredEnergy,
+    /// The cotangent energy's linear term (its rest edges); empty for the others.
+    linear: Vec<c64>,
+    /// For as-rigid-as-possible: the edge energy of the scale adjustment.
+    rigid: Option<RigidRounds>,
+}
+
+#[derive(Clone)]
+struct RigidRounds {
+    edges: Arc<FactoredEnergy>,
+    rest: Arc<Vec<c64>>,
+    triangles: Arc<Vec<[u32; 3]>>,
 }
 
 impl SkinSystem {
-    /// Assembles and factors the system. `rest` are the projected template positions (pixels),
-    /// `triangles` its triangles, `bridges` extra edges tying touching pieces, `pinned` the
-    /// vertices whose positions [`SkinSystem::solve`] will be given, and `held` the free
-    /// vertices it will pull toward given places.
+    /// Assembles and factors the system; `pinned` are the vertices whose positions
+    /// [`SkinSystem::solve`] will be given.
     pub fn factor(
-        rest: &[Vec2],
-        triangles: &[[u32; 3]],
-        bridges: &[[u32; 2]],
+        mesh: &SkinMesh,
+        energy: SkinEnergy,
         pinned: &[u32],
-        held: &[u32],
     ) -> Result<SkinSystem, SkinError> {
-        if pinned.is_empty() {
-            return Err(SkinError::Unconstrained);
-        }
-        let mut slots = vec![Slot::Free(usize::MAX, None); rest.len()];
-        for (k, &v) in pinned.iter().enumerate() {
-            slots[v as usize] = Slot::Pinned(k);
-        }
-        for (k, &v) in held.iter().enumerate() {
-            if let Slot::Free(_, hold) = &mut slots[v as usize] {
-                *hold = Some(k);
-            }
-        }
-        let mut free_count = 0;
-        for slot in &mut slots {
-            if let Slot::Free(index, _) = slot {
-                *index = free_count;
-                free_count += 1;
-            }
-        }
-        // The unknown (row or column) of vertex `v`, coordinate `axis`.
-        let unknown = |v: u32, axis: usize| match slots[v as usize] {
-            Slot::Free(i, hold) => Slot::Free(2 * i + axis, hold),
-            Slot::Pinned(k) => Slot::Pinned(2 * k + axis),
+        let rest: Vec<Vec2> = mesh.positions.iter().map(|p| p.truncate()).collect();
+        let corners = |t: usize| mesh.triangles[t].map(|v| complex(rest[v as usize]));
+        let assemble = |block: &dyn Fn(usize) -> TriangleBlock| {
+            EnergyMatrix::assemble(&rest, mesh.triangles, block, mesh.bridges, pinned)?.factor(&[])
         };
-
-        let mut free_free: Vec<Triplet<usize, usize, f64>> = Vec::new();
-        let mut free_pinned: Vec<Triplet<usize, usize, f64>> = Vec::new();
-        let mut add = |a: Slot, b: Slot, value: f64| match (a, b) {
-            // Only the lower triangle of the symmetric G_ff.
-            (Slot::Free(r, _), Slot::Free(c, _)) if r >= c => {
-                free_free.push(Triplet::new(r, c, value))
-            }
-            (Slot::Free(r, _), Slot::Pinned(c)) => free_pinned.push(Triplet::new(r, c, value)),
-            _ => {}
-        };
-        for tri in triangles {
-            let local = triangle_energy(tri.map(|v| rest[v as usize]));
-            for (i, &vi) in tri.iter().enumerate() {
-                for (j, &vj) in tri.iter().enumerate() {
-                    for a in 0..2 {
-                        for b in 0..2 {
-                            let value = local[2 * i + a][2 * j + b];
-                            if value != 0.0 {
-                                add(unknown(vi, a), unknown(vj, b), value);
-                            }
-                        }
-                    }
+        Ok(match energy {
+            SkinEnergy::ScaleFree | SkinEnergy::Rigid => SkinSystem {
+                first: assemble(&|t| scale_free_block(corners(t)))?,
+                linear: Vec::new(),
+                rigid: (energy == SkinEnergy::Rigid)
+                    .then(|| {
+                        assemble(&|_| edge_block([1.0; 3])).map(|edges| RigidRounds {
+                            edges: Arc::new(edges),
+                            rest: Arc::new(rest.iter().map(|&p| complex(p)).collect()),
+                            triangles: Arc::new(mesh.triangles.to_vec()),
+                        })
+                    })
+                    .transpose()?,
+            },
+            SkinEnergy::Cotangent => {
+                let weights: Vec<[f64; 3]> = mesh
+                    .triangles
+                    .iter()
+                    .map(|t| cotangent_weights(t.map(|v| mesh.positions[v as usize])))
+                    .collect();
+                let rest_edge = |t: usize, i: usize, j: usize| {
+                    let [a, b] = [i, j].map(|k| corners(t)[k]);
+                    b - a
+                };
+                SkinSystem {
+                    first: assemble(&|t| edge_block(weights[t]))?,
+                    linear: edge_linear_term(rest.len(), mesh.triangles, &weights, rest_edge),
+                    rigid: None,
                 }
             }
-        }
-        // Bridges: ‖v_a − v_b‖², so touching pieces move together.
-        for &[va, vb] in bridges {
-            for axis in 0..2 {
-                let (a, b) = (unknown(va, axis), unknown(vb, axis));
-                add(a, a, 1.0);
-                add(b, b, 1.0);
-                add(a, b, -1.0);
-                add(b, a, -1.0);
-            }
-        }
-        for slot in &slots {
-            if let Slot::Free(i, hold) = *slot {
-                let weight = REGULARISATION + if hold.is_some() { HOLD_WEIGHT } else { 0.0 };
-                free_free.push(Triplet::new(2 * i, 2 * i, weight));
-                free_free.push(Triplet::new(2 * i + 1, 2 * i + 1, weight));
-            }
-        }
+        })
+    }
 
-        let g_ff = SparseColMat::try_new_from_triplets(2 * free_count, 2 * free_count, &free_free)
-            .map_err(|e| SkinError::Factorisation(format!("{e:?}")))?;
-        let coupling =
-            SparseColMat::try_new_from_triplets(2 * free_count, 2 * pinned.len(), &free_pinned)
-                .map_err(|e| SkinError::Factorisation(format!("{e:?}")))?;
-        let symbolic = SymbolicLlt::try_new(g_ff.symbolic(), Side::Lower)
-            .map_err(|e| SkinError::Factorisation(format!("{e:?}")))?;
-        let cholesky = Llt::try_new_with_symbolic(symbolic, g_ff.as_ref(), Side::Lower)
-            .map_err(|e| SkinError::Factorisation(format!("{e:?}")))?;
+    /// The same system with `held` vertices pulled toward places the solve will be given:
+    /// only the numeric factorisation is repeated.
+    pub fn with_holds(&self, held: &[u32]) -> Result<SkinSystem, SkinError> {
+        let rigid = match &self.rigid {
+            Some(rounds) => Some(RigidRounds {
+                edges: Arc::new(rounds.edges.matrix().factor(held)?),
+                ..rounds.clone()
+            }),
+            None => None,
+        };
         Ok(SkinSystem {
-            slots,
-            rest: rest.to_vec(),
-            free_count,
-            pinned_count: pinned.len(),
-            held_count: held.len(),
-            coupling,
-            cholesky,
+            first: self.first.matrix().factor(held)?,
+            linear: self.linear.clone(),
+            rigid,
         })
     }
 
     /// Every vertex's fitted position, given the pinned vertices' positions and the held
-    /// vertices' places (each in the order given to [`SkinSystem::factor`]).
+    /// vertices' places (each in the order given).
     pub fn solve(
         &self,
         pinned_positions: &[Vec2],
         held_places: &[Vec2],
     ) -> Result<Vec<Vec2>, SkinError> {
-        for (given, expected) in [
-            (pinned_positions.len(), self.pinned_count),
-            (held_places.len(), self.held_count),
-        ] {
-            if given != expected {
-                return Err(SkinError::TargetCount { given, expected });
+        let mut fitted = self
+            .first
+            .solve(pinned_positions, held_places, &self.linear)?;
+        if let Some(rigid) = &self.rigid {
+            for _ in 0..RIGID_ROUNDS {
+                fitted = rigid.round(&fitted, pinned_positions, held_places)?;
             }
         }
-        // Right-hand side −G_fc·v_c, plus the pulls toward the held places and (the
-        // regularisation's) toward the rest shape.
-        let mut rhs = Mat::<f64>::zeros(2 * self.free_count, 1);
-        for (v, slot) in self.slots.iter().enumerate() {
-            if let Slot::Free(i, hold) = *slot {
-                let mut pull = self.rest[v].as_dvec2() * REGULARISATION;
-                if let Some(k) = hold {
-                    pull += held_places[k].as_dvec2() * HOLD_WEIGHT;
-                }
-                rhs[(2 * i, 0)] = pull.x;
-                rhs[(2 * i + 1, 0)] = pull.y;
-            }
-        }
-        let symbolic = self.coupling.symbolic();
-        let values = self.coupling.val();
-        for column in 0..2 * self.pinned_count {
-            let p = pinned_positions[column / 2];
-            let c = if column % 2 == 0 { p.x } else { p.y } as f64;
-            let range = symbolic.col_range(column);
-            for (&row, &g) in symbolic.row_idx()[range.clone()].iter().zip(&values[range]) {
-                rhs[(row, 0)] -= g * c;
-            }
-        }
-        self.cholesky.solve_in_place(rhs.as_mut());
-        Ok(self
-            .slots
-            .iter()
-            .map(|slot| match *slot {
-                Slot::Free(i, _) => Vec2::new(rhs[(2 * i, 0)] as f32, rhs[(2 * i + 1, 0)] as f32),
-                Slot::Pinned(k) => pinned_positions[k],
-            })
-            .collect())
+        Ok(fitted)
     }
 }
 
-/// The 6×6 matrix (unknowns x0 y0 x1 y1 x2 y2) of one triangle's scale-free energy: the sum
-/// of aaᵀ over the six residuals, each vertex against the frame of its opposite edge.
-fn triangle_energy(corners: [Vec2; 3]) -> [[f64; 6]; 6] {
-    let mut m = [[0.0f64; 6]; 6];
-    let [a, b, c] = corners.map(|p| p.as_dvec2());
-    let scale2 = (b - a).length_squared() + (c - b).length_squared() + (a - c).length_squared();
-    for k in 0..3 {
-        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-        let (pi, pj, pk) = (
-            corners[i].as_dvec2(),
-            corners[j].as_dvec2(),
-            corners[k].as_dvec2(),
+impl RigidRounds {
+    /// One local/global round: each triangle's rest shape rotated to fit `current` best
+    /// (the rotation of the 2D Procrustes problem over its edges: the phase of Σ conj(e)·f),
+    /// then the positions whose edges match those rotated edges best.
+    fn round(
+        &self,
+        current: &[Vec2],
+        pinned_positions: &[Vec2],
+        held_places: &[Vec2],
+    ) -> Result<Vec<Vec2>, SkinError> {
+        let edge = |p: &dyn Fn(u32) -> c64, t: usize, i: usize, j: usize| {
+            let tri = self.triangles[t];
+            p(tri[j]) - p(tri[i])
+        };
+        let rest = |v: u32| self.rest[v as usize];
+        let now = |v: u32| complex(current[v as usize]);
+        let rotations: Vec<c64> = (0..self.triangles.len())
+            .map(|t| {
+                let turn: c64 = TRIANGLE_EDGES
+                    .iter()
+                    .map(|&(i, j)| edge(&rest, t, i, j).conj() * edge(&now, t, i, j))
+                    .sum();
+                let size = turn.norm();
+                if size > 0.0 {
+                    turn / size
+                } else {
+                    c64::new(1.0, 0.0)
+                }
+            })
+            .collect();
+        let linear = edge_linear_term(
+            self.rest.len(),
+            &self.triangles,
+            &vec![[1.0; 3]; self.triangles.len()],
+            |t, i, j| rotations[t] * edge(&rest, t, i, j),
         );
-        let e = pj - pi;
-        let length2 = e.length_squared();
+        self.edges.solve(pinned_positions, held_places, &linear)
+    }
+}
+
+fn complex(p: Vec2) -> c64 {
+    c64::new(p.x as f64, p.y as f64)
+}
+
+/// A triangle's edges as corner pairs (i, j), the k-th opposite corner k.
+const TRIANGLE_EDGES: [(usize, usize); 3] = [(1, 2), (2, 0), (0, 1)];
+
+/// The block of Σ_edges w·|z_j − z_i − d|² (its quadratic part; the targets d enter the
+/// linear term), with the weight of the edge opposite corner k in `weights[k]`.
+fn edge_block(weights: [f64; 3]) -> TriangleBlock {
+    let mut m = [[c64::new(0.0, 0.0); 3]; 3];
+    for (k, (i, j)) in TRIANGLE_EDGES.into_iter().enumerate() {
+        let w = c64::new(weights[k], 0.0);
+        m[i][i] += w;
+        m[j][j] += w;
+        m[i][j] -= w;
+        m[j][i] -= w;
+    }
+    m
+}
+
+/// The linear term b of Σ_t Σ_edges w·|z_j − z_i − d|², one value per vertex, for the
+/// target edge vectors `target(t, i, j)`.
+fn edge_linear_term(
+    vertex_count: usize,
+    triangles: &[[u32; 3]],
+    weights: &[[f64; 3]],
+    target: impl Fn(usize, usize, usize) -> c64,
+) -> Vec<c64> {
+    let mut linear = vec![c64::new(0.0, 0.0); vertex_count];
+    for (t, tri) in triangles.iter().enumerate() {
+        for (k, (i, j)) in TRIANGLE_EDGES.into_iter().enumerate() {
+            let d = target(t, i, j) * weights[t][k];
+            linear[tri[j] as usize] += d;
+            linear[tri[i] as usize] -= d;
+        }
+    }
+    linear
+}
+
+/// Half the cotangent of each corner's angle on the surface, the weight of the opposite
+/// edge, kept within [`COTANGENT_RANGE`].
+fn cotangent_weights(corners: [Vec3; 3]) -> [f64; 3] {
+    std::array::from_fn(|k| {
+        let (i, j) = TRIANGLE_EDGES[k];
+        let p = corners[k].as_dvec3();
+        let (a, b) = (corners[i].as_dvec3() - p, corners[j].as_dvec3() - p);
+        let cotangent = a.dot(b) / a.cross(b).length().max(f64::MIN_POSITIVE);
+        (0.5 * cotangent).clamp(COTANGENT_RANGE.0, COTANGENT_RANGE.1)
+    })
+}
+
+/// One triangle's scale-free block: each corner k against the frame of its opposite edge,
+/// z_k = z_i + w·(z_j − z_i) at rest, so its residual z_k − (1 − w)·z_i − w·z_j with
+/// coefficients c adds conj(c_a)·c_b to entry (a, b).
+fn scale_free_block(corners: [c64; 3]) -> TriangleBlock {
+    let mut m = [[c64::new(0.0, 0.0); 3]; 3];
+    let size2: f64 = TRIANGLE_EDGES
+        .iter()
+        .map(|&(i, j)| (corners[j] - corners[i]).norm_sqr())
+        .sum();
+    for (k, (i, j)) in TRIANGLE_EDGES.into_iter().enumerate() {
+        let e = corners[j] - corners[i];
         // An edge far shorter than the others (a sliver seen edge-on) would give relations
         // with huge coefficients and an ill-conditioned system: it says nothing of the shape.
-        if length2 <= 1e-6 * scale2 {
+        if e.norm_sqr() <= 1e-6 * size2 {
             continue;
         }
-        // pk = pi + x·e + y·R90·e, with R90·(a, b) = (−b, a).
-        let d = pk - pi;
-        let x = d.dot(e) / length2;
-        let y = d.perp_dot(e) / -length2;
-        // Residual r = vk − (1 − x)·vi − x·vj − y·R90·(vj − vi), per coordinate:
-        // r_x = xk − (1−x)·xi − x·xj + y·(yj − yi)
-        // r_y = yk − (1−x)·yi − x·yj − y·(xj − xi)
-        let mut rx = [0.0f64; 6];
-        rx[2 * k] = 1.0;
-        rx[2 * i] = -(1.0 - x);
-        rx[2 * j] = -x;
-        rx[2 * j + 1] = y;
-        rx[2 * i + 1] = -y;
-        let mut ry = [0.0f64; 6];
-        ry[2 * k + 1] = 1.0;
-        ry[2 * i + 1] = -(1.0 - x);
-        ry[2 * j + 1] = -x;
-        ry[2 * j] = -y;
-        ry[2 * i] = y;
-        for a in [rx, ry] {
-            for r in 0..6 {
-                for c in 0..6 {
-                    m[r][c] += a[r] * a[c];
-                }
+        // w = x + iy with z_k − z_i = x·e + y·(i·e): i·e is e turned by 90°.
+        let w = (corners[k] - corners[i]) / e;
+        let one = c64::new(1.0, 0.0);
+        let mut c = [c64::new(0.0, 0.0); 3];
+        c[k] = one;
+        c[i] = -(one - w);
+        c[j] = -w;
+        for a in 0..3 {
+            for b in 0..3 {
+                m[a][b] += c[a].conj() * c[b];
             }
         }
     }
@@ -272,9 +321,9 @@ mod tests {
     use super::*;
 
     /// A grid of `n`×`n` vertices, 10 px apart, split into triangles.
-    fn grid(n: u32) -> (Vec<Vec2>, Vec<[u32; 3]>) {
+    fn grid(n: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
         let positions = (0..n * n)
-            .map(|i| Vec2::new((i % n) as f32, (i / n) as f32) * 10.0)
+            .map(|i| Vec3::new((i % n) as f32, (i / n) as f32, 0.0) * 10.0)
             .collect();
         let mut triangles = Vec::new();
         for y in 0..n - 1 {
@@ -293,31 +342,94 @@ mod tests {
             .collect()
     }
 
-    #[test]
-    fn a_similarity_of_the_border_moves_the_inside_by_the_same_similarity() {
-        let (rest, triangles) = grid(6);
-        let pinned = border(6);
-        let system = SkinSystem::factor(&rest, &triangles, &[], &pinned, &[]).unwrap();
-        // Rotate by 30°, scale by 2 and move: the scale-free energy is zero for it.
-        let similarity = |p: Vec2| Vec2::from_angle(0.5).rotate(p) * 2.0 + Vec2::new(100.0, -40.0);
+    fn mesh<'a>(positions: &'a [Vec3], triangles: &'a [[u32; 3]]) -> SkinMesh<'a> {
+        SkinMesh {
+            positions,
+            triangles,
+            bridges: &[],
+        }
+    }
+
+    /// Solves with `pinned` moved by `motion` and returns each vertex's distance from where
+    /// `motion` takes it, the worst first.
+    fn worst_miss(
+        energy: SkinEnergy,
+        n: u32,
+        pinned: &[u32],
+        motion: impl Fn(Vec2) -> Vec2,
+    ) -> f32 {
+        let (positions, triangles) = grid(n);
+        let system = SkinSystem::factor(&mesh(&positions, &triangles), energy, pinned).unwrap();
         let targets: Vec<Vec2> = pinned
             .iter()
-            .map(|&v| similarity(rest[v as usize]))
+            .map(|&v| motion(positions[v as usize].truncate()))
             .collect();
         let fitted = system.solve(&targets, &[]).unwrap();
-        for (v, p) in fitted.iter().enumerate() {
-            assert!(p.distance(similarity(rest[v])) < 1e-3, "vertex {v}: {p}");
+        fitted
+            .iter()
+            .zip(&positions)
+            .map(|(p, rest)| p.distance(motion(rest.truncate())))
+            .fold(0.0, f32::max)
+    }
+
+    #[test]
+    fn each_energy_reproduces_the_motions_it_is_blind_to() {
+        let pinned = border(6);
+        let shift = |p: Vec2| p + Vec2::new(100.0, -40.0);
+        let turn = |p: Vec2| Vec2::from_angle(0.5).rotate(p) + Vec2::new(100.0, -40.0);
+        let similarity = |p: Vec2| Vec2::from_angle(0.5).rotate(p) * 2.0 + Vec2::new(100.0, -40.0);
+        for energy in SkinEnergy::ALL {
+            assert!(worst_miss(energy, 6, &pinned, shift) < 1e-3, "{energy:?}");
         }
+        assert!(worst_miss(SkinEnergy::ScaleFree, 6, &pinned, similarity) < 1e-3);
+        assert!(worst_miss(SkinEnergy::Rigid, 6, &pinned, turn) < 1e-3);
+        // The cotangent Laplacian is exact for every affine map of a planar mesh's border
+        // (linear precision); here within the floor put under the right angles' weights.
+        let shear = |p: Vec2| Vec2::new(p.x + 0.5 * p.y, 1.5 * p.y);
+        assert!(worst_miss(SkinEnergy::Cotangent, 6, &pinned, shear) < 0.1);
+    }
+
+    #[test]
+    fn the_rigid_energy_keeps_triangle_sizes_that_the_scale_free_step_lets_grow() {
+        // Two neighbours on one edge pinned twice as far apart: the scale-free step doubles
+        // the whole grid, the rigid energy keeps the far corner near its rest distance.
+        let double = |p: Vec2| p * 2.0;
+        assert!(worst_miss(SkinEnergy::ScaleFree, 5, &[0, 1], double) < 1e-2);
+        let (positions, triangles) = grid(5);
+        let system =
+            SkinSystem::factor(&mesh(&positions, &triangles), SkinEnergy::Rigid, &[0, 1]).unwrap();
+        let fitted = system
+            .solve(&[Vec2::ZERO, Vec2::new(20.0, 0.0)], &[])
+            .unwrap();
+        let reach = fitted[24].distance(fitted[0]);
+        let rest = positions[24].distance(positions[0]);
+        assert!((reach / rest - 1.0).abs() < 0.25, "{reach} against {rest}");
+    }
+
+    #[test]
+    fn cotangent_weights_follow_the_opposite_angles() {
+        // A right isosceles triangle: the right angle's edge gets the floor, the others ½.
+        let w = cotangent_weights([Vec3::ZERO, Vec3::X, Vec3::Y]);
+        assert_eq!(w[0], COTANGENT_RANGE.0);
+        assert!(
+            (w[1] - 0.5).abs() < 1e-9 && (w[2] - 0.5).abs() < 1e-9,
+            "{w:?}"
+        );
     }
 
     #[test]
     fn only_the_right_hand_side_changes_between_solves() {
-        let (rest, triangles) = grid(5);
+        let (positions, triangles) = grid(5);
         let pinned = border(5);
-        let system = SkinSystem::factor(&rest, &triangles, &[], &pinned, &[]).unwrap();
+        let system = SkinSystem::factor(
+            &mesh(&positions, &triangles),
+            SkinEnergy::ScaleFree,
+            &pinned,
+        )
+        .unwrap();
         let stretched: Vec<Vec2> = pinned
             .iter()
-            .map(|&v| rest[v as usize] * Vec2::new(1.5, 1.0))
+            .map(|&v| positions[v as usize].truncate() * Vec2::new(1.5, 1.0))
             .collect();
         let a = system.solve(&stretched, &[]).unwrap();
         let again = system.solve(&stretched, &[]).unwrap();

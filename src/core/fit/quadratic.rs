@@ -1,0 +1,259 @@
+//! A quadratic energy over 2D vertex positions, assembled once for a set of pinned vertices,
+//! factored for any set of held ones, then minimised for any pinned positions, held places
+//! and linear term by one right-hand side and two triangular solves.
+//!
+//! Positions are complex numbers z = x + iy: the shape energies of the skin fit are sums of
+//! |Σ c·z|² with complex coefficients (a rotation by 90° is a product by i), so the energy is
+//! z^H·H·z − 2·Re(b^H·z) with H Hermitian over one unknown per vertex — half the work of the
+//! equivalent real system over x and y apart, whose 2×2 blocks fill the factor four times as
+//! densely. With the pinned vertices c and the free ones f, and held vertices pulled with
+//! weight w toward places h, the minimiser solves (H_ff + W)·z_f = b_f + W·h − H_fc·z_c.
+//!
+//! Holding only adds to the diagonal, which is always stored, so a new set of held vertices
+//! reuses the assembled matrix and its symbolic analysis (the fill-reducing ordering and the
+//! elimination tree) and repeats only the numeric Cholesky factorisation (faer).
+
+use super::skin::{HOLD_WEIGHT, SkinError};
+use bevy::math::Vec2;
+use faer::{
+    Mat, Side, c64,
+    linalg::solvers::Solve,
+    sparse::{
+        SparseColMat, SparseColMatRef, SymbolicSparseColMat, Triplet,
+        linalg::solvers::{Llt, SymbolicLlt},
+    },
+};
+use std::sync::Arc;
+
+/// Keeps H_ff positive definite where a piece of the mesh touches no pinned vertex (it then
+/// stays where it was); far too small to move anything else.
+const REGULARISATION: f64 = 1e-9;
+
+/// One triangle's share of H: a Hermitian 3×3 block over its corners.
+pub type TriangleBlock = [[c64; 3]; 3];
+
+/// Where each vertex sits in the unknowns.
+#[derive(Clone, Copy, Debug)]
+enum Slot {
+    Free(usize),
+    Pinned(usize),
+}
+
+/// The assembled energy for one mesh and one set of pinned vertices.
+pub struct EnergyMatrix {
+    slots: Vec<Slot>,
+    /// Each free unknown's vertex.
+    free: Vec<u32>,
+    pinned_count: usize,
+    /// Rest positions, for the regularisation's pull.
+    rest: Vec<c64>,
+    /// The lower triangle of H_ff (with the regularisation on the diagonal).
+    pattern: SymbolicSparseColMat<usize>,
+    values: Vec<c64>,
+    /// Where each free unknown's diagonal entry is in `values`.
+    diagonal: Vec<usize>,
+    /// H_fc: free unknowns (rows) against pinned ones (columns).
+    coupling: SparseColMat<usize, c64>,
+    analysis: SymbolicLlt<usize>,
+}
+
+impl EnergyMatrix {
+    /// Assembles H from each triangle's block and the bridges (|z_a − z_b|², so touching
+    /// pieces move together), for `pinned` vertices, and analyses its sparsity.
+    pub fn assemble(
+        rest: &[Vec2],
+        triangles: &[[u32; 3]],
+        block: impl Fn(usize) -> TriangleBlock,
+        bridges: &[[u32; 2]],
+        pinned: &[u32],
+    ) -> Result<Arc<EnergyMatrix>, SkinError> {
+        if pinned.is_empty() {
+            return Err(SkinError::Unconstrained);
+        }
+        let mut slots = vec![Slot::Free(usize::MAX); rest.len()];
+        for (k, &v) in pinned.iter().enumerate() {
+            slots[v as usize] = Slot::Pinned(k);
+        }
+        let mut free = Vec::with_capacity(rest.len());
+        for (v, slot) in slots.iter_mut().enumerate() {
+            if let Slot::Free(index) = slot {
+                *index = free.len();
+                free.push(v as u32);
+            }
+        }
+        let n = free.len();
+
+        // The pattern: for each free column, the free rows at or below it that share a
+        // triangle or a bridge with it.
+        let mut rows: Vec<Vec<usize>> = (0..n).map(|c| vec![c]).collect();
+        let mut link = |a: u32, b: u32| {
+            if let (Slot::Free(r), Slot::Free(c)) = (slots[a as usize], slots[b as usize]) {
+                rows[r.min(c)].push(r.max(c));
+            }
+        };
+        for tri in triangles {
+            for (i, j) in [(0, 1), (1, 2), (2, 0)] {
+                link(tri[i], tri[j]);
+            }
+        }
+        for &[a, b] in bridges {
+            link(a, b);
+        }
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut row_idx = Vec::new();
+        col_ptr.push(0);
+        for column in &mut rows {
+            column.sort_unstable();
+            column.dedup();
+            row_idx.extend_from_slice(column);
+            col_ptr.push(row_idx.len());
+        }
+        drop(rows);
+        let mut values = vec![c64::new(0.0, 0.0); row_idx.len()];
+        let position = |r: usize, c: usize| {
+            let range = col_ptr[c]..col_ptr[c + 1];
+            let offset = row_idx[range.clone()]
+                .binary_search(&r)
+                .expect("every linked pair is in the pattern");
+            range.start + offset
+        };
+        let mut coupling: Vec<Triplet<usize, usize, c64>> = Vec::new();
+        let mut add = |a: u32, b: u32, value: c64| match (slots[a as usize], slots[b as usize]) {
+            // Only the lower triangle of the Hermitian H_ff.
+            (Slot::Free(r), Slot::Free(c)) if r >= c => values[position(r, c)] += value,
+            (Slot::Free(r), Slot::Pinned(c)) => coupling.push(Triplet::new(r, c, value)),
+            _ => {}
+        };
+        for (t, tri) in triangles.iter().enumerate() {
+            let local = block(t);
+            for (i, &a) in tri.iter().enumerate() {
+                for (j, &b) in tri.iter().enumerate() {
+                    if local[i][j] != c64::new(0.0, 0.0) {
+                        add(a, b, local[i][j]);
+                    }
+                }
+            }
+        }
+        let one = c64::new(1.0, 0.0);
+        for &[a, b] in bridges {
+            add(a, a, one);
+            add(b, b, one);
+            add(a, b, -one);
+            add(b, a, -one);
+        }
+        let diagonal: Vec<usize> = (0..n).map(|c| position(c, c)).collect();
+        for &d in &diagonal {
+            values[d] += c64::new(REGULARISATION, 0.0);
+        }
+
+        let failed = |e: &dyn std::fmt::Debug| SkinError::Factorisation(format!("{e:?}"));
+        let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        let coupling = SparseColMat::try_new_from_triplets(n, pinned.len(), &coupling)
+            .map_err(|e| failed(&e))?;
+        let analysis =
+            SymbolicLlt::try_new(pattern.as_ref(), Side::Lower).map_err(|e| failed(&e))?;
+        Ok(Arc::new(EnergyMatrix {
+            slots,
+            free,
+            pinned_count: pinned.len(),
+            rest: rest
+                .iter()
+                .map(|p| c64::new(p.x as f64, p.y as f64))
+                .collect(),
+            pattern,
+            values,
+            diagonal,
+            coupling,
+            analysis,
+        }))
+    }
+
+    /// Factors the energy with `held` vertices pulled toward places the solve will be given
+    /// (pinned vertices among them are ignored: they are already where they must be).
+    pub fn factor(self: &Arc<Self>, held: &[u32]) -> Result<FactoredEnergy, SkinError> {
+        let mut hold = vec![None; self.free.len()];
+        let mut values = self.values.clone();
+        for (k, &v) in held.iter().enumerate() {
+            if let Slot::Free(i) = self.slots[v as usize]
+                && hold[i].is_none()
+            {
+                hold[i] = Some(k);
+                values[self.diagonal[i]] += c64::new(HOLD_WEIGHT, 0.0);
+            }
+        }
+        let matrix = SparseColMatRef::new(self.pattern.as_ref(), &values);
+        let cholesky = Llt::try_new_with_symbolic(self.analysis.clone(), matrix, Side::Lower)
+            .map_err(|e| SkinError::Factorisation(format!("{e:?}")))?;
+        Ok(FactoredEnergy {
+            matrix: Arc::clone(self),
+            hold,
+            held_count: held.len(),
+            cholesky,
+        })
+    }
+}
+
+/// The energy factored for one set of held vertices.
+pub struct FactoredEnergy {
+    matrix: Arc<EnergyMatrix>,
+    /// Each free unknown's index among the held, if it is held.
+    hold: Vec<Option<usize>>,
+    held_count: usize,
+    cholesky: Llt<usize, c64>,
+}
+
+impl FactoredEnergy {
+    /// The energy these factors came from, to factor again with other held vertices.
+    pub fn matrix(&self) -> &Arc<EnergyMatrix> {
+        &self.matrix
+    }
+
+    /// Every vertex's position at the minimum, given the pinned vertices' positions, the held
+    /// vertices' places (each in the order given) and the linear term b, one value per vertex
+    /// (or none, for b = 0).
+    pub fn solve(
+        &self,
+        pinned_positions: &[Vec2],
+        held_places: &[Vec2],
+        linear: &[c64],
+    ) -> Result<Vec<Vec2>, SkinError> {
+        let m = &self.matrix;
+        for (given, expected) in [
+            (pinned_positions.len(), m.pinned_count),
+            (held_places.len(), self.held_count),
+        ] {
+            if given != expected {
+                return Err(SkinError::TargetCount { given, expected });
+            }
+        }
+        let complex = |p: Vec2| c64::new(p.x as f64, p.y as f64);
+        let mut rhs = Mat::<c64>::from_fn(m.free.len(), 1, |i, _| {
+            let v = m.free[i] as usize;
+            let mut pull = m.rest[v] * REGULARISATION;
+            if let Some(k) = self.hold[i] {
+                pull += complex(held_places[k]) * HOLD_WEIGHT;
+            }
+            if let Some(b) = linear.get(v) {
+                pull += *b;
+            }
+            pull
+        });
+        let symbolic = m.coupling.symbolic();
+        let values = m.coupling.val();
+        for (column, &p) in pinned_positions.iter().enumerate() {
+            let z = complex(p);
+            let range = symbolic.col_range(column);
+            for (&row, &h) in symbolic.row_idx()[range.clone()].iter().zip(&values[range]) {
+                rhs[(row, 0)] -= h * z;
+            }
+        }
+        self.cholesky.solve_in_place(rhs.as_mut());
+        Ok(m.slots
+            .iter()
+            .map(|slot| match *slot {
+                Slot::Free(i) => Vec2::new(rhs[(i, 0)].re as f32, rhs[(i, 0)].im as f32),
+                Slot::Pinned(k) => pinned_positions[k],
+            })
+            .collect())
+    }
+}
