@@ -15,6 +15,8 @@
 //! * [`defaults`]: the project's default assets (a skinned humanoid mannequin template, a box
 //!   template, generated pictures and BVH motions) and the deterministic generator that makes
 //!   them; the files live under `assets/`.
+//! * [`motion`]: motion capture — [`motion::bvh`] reads BVH files of any common dialect
+//!   (any rotation order, CRLF, centimetres or inches, Z up) into Y-up metres.
 //! * [`export::glb`]: writing a (skinned) mesh as a `.glb` file with the `gltf` crate.
 //! * [`render`]: a headless renderer that draws a Bevy scene into a PNG with no window, used
 //!   by the tests and examples (on Mesa's lavapipe where there is no GPU).
@@ -33,6 +35,7 @@
 pub mod core;
 pub mod defaults;
 pub mod export;
+pub mod motion;
 mod plugin;
 pub mod render;
 

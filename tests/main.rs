@@ -9,4 +9,5 @@ mod core_properties;
 mod core_silhouette;
 mod core_template;
 mod default_assets;
+mod motion_bvh;
 mod render_mannequin;

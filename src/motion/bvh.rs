@@ -1,0 +1,567 @@
+//! BVH motion capture read into a [`Motion`]: the skeleton (names, parents, offsets, end
+//! sites) and, for every frame, each joint's local translation and rotation, in Y-up metres
+//! whatever the file's up axis and unit.
+//!
+//! The file is parsed by `bvh_anim`, behind a checking pass of our own. `bvh_anim` 0.4
+//! panics on some malformed hierarchies (a stray `HIERARCHY`, a `JOINT` without a name, a
+//! closing brace too many), refuses a file whose `Frames:` header disagrees with its data,
+//! and its error messages do not always say where. So the text first has its line endings
+//! made uniform and is checked line by line — every `OFFSET`, `CHANNELS` and data row, the
+//! braces and the header — with errors that name the line; a header frame count that
+//! disagrees with the data is replaced by the data's count, with a warning. Only then does
+//! `bvh_anim` see it.
+//!
+//! Rotations: a joint's channels are applied in the order they are listed (for
+//! `Zrotation Xrotation Yrotation`, R = Rz·Rx·Ry), in degrees. Position channels, where a
+//! joint has them, replace its offset along their axes.
+
+use bevy::math::{Quat, Vec3};
+use std::path::Path;
+use thiserror::Error;
+
+/// What was wrong with a BVH file.
+#[derive(Debug, Error)]
+pub enum MotionError {
+    #[error("could not read {path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("line {line}: {message}")]
+    Syntax { line: usize, message: String },
+    #[error("the file has no skeleton: it must start with HIERARCHY and a ROOT joint")]
+    NoSkeleton,
+    #[error("the BVH reader failed: {0}")]
+    Reader(String),
+}
+
+fn syntax(line: usize, message: impl Into<String>) -> MotionError {
+    MotionError::Syntax {
+        line,
+        message: message.into(),
+    }
+}
+
+/// The unit of the file's lengths.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MotionUnits {
+    /// Guessed from the skeleton's height: over [`CENTIMETRE_GUESS`] units, centimetres;
+    /// under [`METRE_GUESS`], metres; between, inches.
+    #[default]
+    Auto,
+    Metres,
+    Centimetres,
+    Inches,
+}
+
+/// A skeleton taller than this many units is taken to be in centimetres.
+pub const CENTIMETRE_GUESS: f32 = 100.0;
+/// A skeleton shorter than this many units is taken to be in metres.
+pub const METRE_GUESS: f32 = 3.0;
+
+/// Which way the file's skeleton stands.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MotionUp {
+    /// Z up if the rest skeleton is taller along Z than along Y, else Y up.
+    #[default]
+    Auto,
+    Y,
+    Z,
+}
+
+/// How to read a BVH file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MotionOptions {
+    pub units: MotionUnits,
+    pub up: MotionUp,
+}
+
+/// One joint of a motion's skeleton.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionJoint {
+    pub name: String,
+    /// Parents come before their children.
+    pub parent: Option<usize>,
+    /// From the parent (metres, Y up).
+    pub offset: Vec3,
+    /// The end of a chain's last bone, from this joint.
+    pub end_site: Option<Vec3>,
+}
+
+/// A joint's local transform in one frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointPose {
+    pub translation: Vec3,
+    pub rotation: Quat,
+}
+
+/// A motion: a skeleton and its poses over time.
+#[derive(Clone, Debug)]
+pub struct Motion {
+    pub joints: Vec<MotionJoint>,
+    /// Seconds per frame.
+    pub frame_time: f32,
+    /// Frame-major: frame f's poses are `poses[f·joints .. (f+1)·joints]`.
+    poses: Vec<JointPose>,
+    /// Things that were wrong but could be mended (a header frame count that disagreed).
+    pub warnings: Vec<String>,
+}
+
+impl Motion {
+    /// Reads a BVH file.
+    pub fn load(path: &Path, options: &MotionOptions) -> Result<Motion, MotionError> {
+        let bytes = std::fs::read(path).map_err(|source| MotionError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Motion::parse(&bytes, options)
+    }
+
+    /// Reads BVH text.
+    pub fn parse(bytes: &[u8], options: &MotionOptions) -> Result<Motion, MotionError> {
+        let text = String::from_utf8_lossy(bytes);
+        let (checked, warnings) = check(&text)?;
+        // The checks above rule out what makes bvh_anim panic; should it still, the panic
+        // becomes an error rather than taking the program down.
+        let parsed = std::panic::catch_unwind(|| bvh_anim::from_str(&checked))
+            .map_err(|_| MotionError::Reader("it stopped on an unexpected line".into()))?
+            .map_err(|e| match e.line() {
+                Some(line) => syntax(line, e.to_string()),
+                None => MotionError::Reader(e.to_string()),
+            })?;
+        convert(&parsed, options, warnings)
+    }
+
+    pub fn frame_count(&self) -> usize {
+        self.poses.len() / self.joints.len().max(1)
+    }
+
+    /// Each joint's local pose in frame `f`.
+    pub fn frame(&self, f: usize) -> &[JointPose] {
+        let n = self.joints.len();
+        &self.poses[f * n..(f + 1) * n]
+    }
+
+    /// Seconds from the first frame to the last.
+    pub fn duration(&self) -> f32 {
+        self.frame_time * self.frame_count().saturating_sub(1) as f32
+    }
+
+    /// Each joint's position in the rest pose (offsets only, no rotation), metres.
+    pub fn rest_positions(&self) -> Vec<Vec3> {
+        let mut positions: Vec<Vec3> = Vec::with_capacity(self.joints.len());
+        for joint in &self.joints {
+            let base = joint.parent.map_or(Vec3::ZERO, |p| positions[p]);
+            positions.push(base + joint.offset);
+        }
+        positions
+    }
+
+    /// Each joint's model-space rotation and position in frame `f`.
+    pub fn world_pose(&self, f: usize) -> Vec<(Quat, Vec3)> {
+        let mut world: Vec<(Quat, Vec3)> = Vec::with_capacity(self.joints.len());
+        for (joint, pose) in self.joints.iter().zip(self.frame(f)) {
+            world.push(match joint.parent {
+                Some(p) => {
+                    let (rotation, position) = world[p];
+                    (
+                        rotation * pose.rotation,
+                        position + rotation * pose.translation,
+                    )
+                }
+                None => (pose.rotation, pose.translation),
+            });
+        }
+        world
+    }
+}
+
+/// Makes line endings uniform and checks the text line by line (see the module's notes);
+/// returns the text bvh_anim is given and any warnings.
+fn check(text: &str) -> Result<(String, Vec<String>), MotionError> {
+    let lines: Vec<&str> = text.lines().map(|l| l.trim_end_matches('\r')).collect();
+    let mut out: Vec<String> = Vec::with_capacity(lines.len());
+    let mut warnings = Vec::new();
+    let mut depth = 0usize;
+    let mut channels = 0usize;
+    let mut seen_root = false;
+    let mut i = 0;
+    // The hierarchy.
+    while i < lines.len() {
+        let line = lines[i].trim();
+        let number = i + 1;
+        let words: Vec<&str> = line.split_whitespace().collect();
+        i += 1;
+        match words.first().copied() {
+            None => {}
+            Some("HIERARCHY") if !seen_root && depth == 0 => {}
+            Some("ROOT") if !seen_root => {
+                named(&words, number, "ROOT")?;
+                seen_root = true;
+            }
+            Some("JOINT") if depth > 0 => named(&words, number, "JOINT")?,
+            Some("End") if depth > 0 && words.get(1) == Some(&"Site") => {}
+            Some("{") if seen_root => depth += 1,
+            Some("}") if depth > 0 => depth -= 1,
+            Some("OFFSET") if depth > 0 => offset(&words, number)?,
+            Some("CHANNELS") if depth > 0 => channels += channel_list(&words, number)?,
+            Some("MOTION") if seen_root && depth == 0 => {
+                out.push(line.to_owned());
+                break;
+            }
+            Some("MOTION") => {
+                return Err(syntax(number, "MOTION before the hierarchy's braces close"));
+            }
+            Some(_) if !seen_root => return Err(MotionError::NoSkeleton),
+            Some(word) => {
+                return Err(syntax(
+                    number,
+                    format!("unexpected `{word}` in the hierarchy"),
+                ));
+            }
+        }
+        out.push(normalise_numbers(line));
+    }
+    if !seen_root {
+        return Err(MotionError::NoSkeleton);
+    }
+    if out.last().map(String::as_str) != Some("MOTION") {
+        return Err(syntax(
+            lines.len(),
+            "the file ends before its MOTION section",
+        ));
+    }
+    // The header: `Frames: n` and `Frame Time: t`, on the next two lines that are not empty.
+    let mut header = Vec::new();
+    while header.len() < 2 && i < lines.len() {
+        if !lines[i].trim().is_empty() {
+            header.push(i);
+        }
+        i += 1;
+    }
+    let [frames_line, time_line] = header[..] else {
+        return Err(syntax(
+            lines.len(),
+            "MOTION needs `Frames:` and `Frame Time:` lines",
+        ));
+    };
+    let declared = header_value(lines[frames_line], "Frames:")
+        .and_then(|v| v.parse::<usize>().ok())
+        .ok_or_else(|| syntax(frames_line + 1, "expected `Frames: <count>`"))?;
+    let frame_time = header_value(lines[time_line], "Frame Time:")
+        .and_then(|v| v.parse::<f32>().ok())
+        .filter(|t| t.is_finite() && *t > 0.0)
+        .ok_or_else(|| {
+            syntax(
+                time_line + 1,
+                "expected `Frame Time: <seconds>`, above zero",
+            )
+        })?;
+    // The data: one row of `channels` numbers per frame.
+    let mut rows = Vec::new();
+    for (k, line) in lines.iter().enumerate().skip(i) {
+        let line = line.trim();
+        if line.is_empty() {
+            continue;
+        }
+        let values: Vec<&str> = line.split_whitespace().collect();
+        if numbers(&values).is_none() {
+            return Err(syntax(
+                k + 1,
+                "a frame row holds something that is not a number",
+            ));
+        }
+        if values.len() != channels {
+            return Err(syntax(
+                k + 1,
+                format!(
+                    "a frame row has {} values; the hierarchy declares {channels} channels",
+                    values.len()
+                ),
+            ));
+        }
+        rows.push(normalise_numbers(line));
+    }
+    if declared != rows.len() {
+        warnings.push(format!(
+            "the header says {declared} frames but the file has {}; using the {}",
+            rows.len(),
+            rows.len()
+        ));
+    }
+    out.push(format!("Frames: {}", rows.len()));
+    out.push(format!("Frame Time: {frame_time}"));
+    out.extend(rows);
+    out.push(String::new());
+    Ok((out.join("\n"), warnings))
+}
+
+fn named(words: &[&str], line: usize, keyword: &str) -> Result<(), MotionError> {
+    if words.len() < 2 {
+        return Err(syntax(line, format!("{keyword} needs a name")));
+    }
+    Ok(())
+}
+
+fn offset(words: &[&str], line: usize) -> Result<(), MotionError> {
+    if words.len() != 4 || numbers(&words[1..]).is_none() {
+        return Err(syntax(line, "OFFSET needs three numbers"));
+    }
+    Ok(())
+}
+
+/// Checks `CHANNELS n names…` and returns n.
+fn channel_list(words: &[&str], line: usize) -> Result<usize, MotionError> {
+    let count: usize = words
+        .get(1)
+        .and_then(|n| n.parse().ok())
+        .ok_or_else(|| syntax(line, "CHANNELS needs a count"))?;
+    let names = &words[2.min(words.len())..];
+    if names.len() != count {
+        return Err(syntax(
+            line,
+            format!("CHANNELS says {count} but lists {}", names.len()),
+        ));
+    }
+    for (k, name) in names.iter().enumerate() {
+        if !CHANNEL_NAMES.contains(name) {
+            return Err(syntax(
+                line,
+                format!("unknown channel `{name}` (expected X/Y/Z position or rotation)"),
+            ));
+        }
+        if names[..k].contains(name) {
+            return Err(syntax(line, format!("channel `{name}` is listed twice")));
+        }
+    }
+    Ok(count)
+}
+
+const CHANNEL_NAMES: [&str; 6] = [
+    "Xposition",
+    "Yposition",
+    "Zposition",
+    "Xrotation",
+    "Yrotation",
+    "Zrotation",
+];
+
+/// The text after `key` on a header line (`Frames: 10`, `Frame Time:\t.0333`).
+fn header_value<'a>(line: &'a str, key: &str) -> Option<&'a str> {
+    let line = line.trim();
+    let rest = line.strip_prefix(key).or_else(|| {
+        // `Frames 10` and `Frame Time .0333` without the colon.
+        line.strip_prefix(key.trim_end_matches(':'))
+    })?;
+    let value = rest.trim().trim_start_matches(':').trim();
+    (!value.is_empty()).then_some(value)
+}
+
+fn numbers(words: &[&str]) -> Option<Vec<f32>> {
+    words.iter().map(|w| w.parse::<f32>().ok()).collect()
+}
+
+/// Numbers written `.5` or `-.5` become `0.5` and `-0.5`, which every reader accepts.
+fn normalise_numbers(line: &str) -> String {
+    line.split_whitespace()
+        .map(|w| {
+            if let Some(rest) = w.strip_prefix("-.") {
+                format!("-0.{rest}")
+            } else if let Some(rest) = w.strip_prefix('.') {
+                format!("0.{rest}")
+            } else {
+                w.to_owned()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// From bvh_anim's tree to a [`Motion`] in Y-up metres.
+fn convert(
+    bvh: &bvh_anim::Bvh,
+    options: &MotionOptions,
+    warnings: Vec<String>,
+) -> Result<Motion, MotionError> {
+    use bvh_anim::ChannelType;
+    // bvh_anim's vectors are mint's, which turn into arrays.
+    let vector = |v: [f32; 3]| Vec3::from_array(v);
+    let mut joints: Vec<MotionJoint> = Vec::new();
+    let mut channels: Vec<Vec<(ChannelType, usize)>> = Vec::new();
+    for joint in bvh.joints() {
+        let data = joint.data();
+        joints.push(MotionJoint {
+            name: data.name().to_string(),
+            parent: data.parent_index(),
+            offset: vector((*data.offset()).into()),
+            end_site: data.end_site().map(|&e| vector(e.into())),
+        });
+        channels.push(
+            data.channels()
+                .iter()
+                .map(|c| (c.channel_type(), c.motion_index()))
+                .collect(),
+        );
+    }
+    if joints.is_empty() {
+        return Err(MotionError::NoSkeleton);
+    }
+
+    // Units and up axis, from the rest skeleton in the file's own frame.
+    let mut rest: Vec<Vec3> = Vec::with_capacity(joints.len());
+    let mut ends = Vec::new();
+    for joint in &joints {
+        let p = joint.parent.map_or(Vec3::ZERO, |q| rest[q]) + joint.offset;
+        rest.push(p);
+        ends.extend(joint.end_site.map(|e| p + e));
+    }
+    let all: Vec<Vec3> = rest.iter().chain(&ends).copied().collect();
+    let extent = all.iter().fold(Vec3::NEG_INFINITY, |m, p| m.max(*p))
+        - all.iter().fold(Vec3::INFINITY, |m, p| m.min(*p));
+    let z_up = match options.up {
+        MotionUp::Auto => extent.z > extent.y,
+        MotionUp::Y => false,
+        MotionUp::Z => true,
+    };
+    let height = if z_up { extent.z } else { extent.y };
+    let scale = match options.units {
+        MotionUnits::Metres => 1.0,
+        MotionUnits::Centimetres => 0.01,
+        MotionUnits::Inches => 0.0254,
+        MotionUnits::Auto if height > CENTIMETRE_GUESS => 0.01,
+        MotionUnits::Auto if height < METRE_GUESS => 1.0,
+        MotionUnits::Auto => 0.0254,
+    };
+    // Z up to Y up: a quarter turn about X takes +Z to +Y.
+    let to_y_up = if z_up {
+        Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2)
+    } else {
+        Quat::IDENTITY
+    };
+    let length = |v: Vec3| to_y_up * v * scale;
+    for joint in &mut joints {
+        joint.offset = length(joint.offset);
+        joint.end_site = joint.end_site.map(length);
+    }
+
+    let mut poses = Vec::with_capacity(joints.len() * bvh.num_frames());
+    for frame in bvh.frames() {
+        let values = frame.as_slice();
+        for (j, joint_channels) in channels.iter().enumerate() {
+            let mut translation = joints[j].offset;
+            let mut file_translation: Option<Vec3> = None;
+            let mut rotation = Quat::IDENTITY;
+            for &(kind, index) in joint_channels {
+                let value = values[index];
+                let angle = value.to_radians();
+                // Rotations compose in the listed order, each about the joint's own axes.
+                match kind {
+                    ChannelType::RotationX => rotation *= Quat::from_rotation_x(angle),
+                    ChannelType::RotationY => rotation *= Quat::from_rotation_y(angle),
+                    ChannelType::RotationZ => rotation *= Quat::from_rotation_z(angle),
+                    ChannelType::PositionX => {
+                        file_translation.get_or_insert(Vec3::NAN).x = value;
+                    }
+                    ChannelType::PositionY => {
+                        file_translation.get_or_insert(Vec3::NAN).y = value;
+                    }
+                    ChannelType::PositionZ => {
+                        file_translation.get_or_insert(Vec3::NAN).z = value;
+                    }
+                }
+            }
+            if let Some(given) = file_translation {
+                // Axes without a position channel keep the offset's (in the file's frame).
+                let offset = to_y_up.inverse() * translation / scale;
+                let file = Vec3::select(given.is_nan_mask(), offset, given);
+                translation = length(file);
+            }
+            poses.push(JointPose {
+                translation,
+                rotation: (to_y_up * rotation * to_y_up.inverse()).normalize(),
+            });
+        }
+    }
+    Ok(Motion {
+        joints,
+        frame_time: bvh.frame_time().as_secs_f32(),
+        poses,
+        warnings,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A two-joint chain, Z up, in centimetres, with CRLF endings and a header that
+    /// claims three frames for two rows.
+    const CHAIN: &str = "HIERARCHY\r\nROOT Hips\r\n{\r\n\tOFFSET 0 0 0\r\n\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\r\n\tJOINT Spine\r\n\t{\r\n\t\tOFFSET 0 0 150\r\n\t\tCHANNELS 3 Zrotation Xrotation Yrotation\r\n\t\tEnd Site\r\n\t\t{\r\n\t\t\tOFFSET 0 0 20\r\n\t\t}\r\n\t}\r\n}\r\nMOTION\r\nFrames: 3\r\nFrame Time: .05\r\n10 0 100 0 0 0 0 0 0\r\n10 0 100 90 0 0 0 30 0\r\n";
+
+    #[test]
+    fn a_z_up_centimetre_file_reads_as_y_up_metres_with_its_data_frame_count() {
+        let motion = Motion::parse(CHAIN.as_bytes(), &MotionOptions::default()).unwrap();
+        assert_eq!(motion.frame_count(), 2);
+        assert_eq!(motion.warnings.len(), 1, "{:?}", motion.warnings);
+        assert!((motion.frame_time - 0.05).abs() < 1e-6);
+        let spine = &motion.joints[1];
+        assert_eq!((spine.name.as_str(), spine.parent), ("Spine", Some(0)));
+        assert!(spine.offset.abs_diff_eq(Vec3::new(0.0, 1.5, 0.0), 1e-6));
+        assert!(
+            spine
+                .end_site
+                .unwrap()
+                .abs_diff_eq(Vec3::new(0.0, 0.2, 0.0), 1e-6)
+        );
+        // The root's position: x 10 cm, z (up) 100 cm.
+        let root = motion.frame(0)[0].translation;
+        assert!(root.abs_diff_eq(Vec3::new(0.1, 1.0, 0.0), 1e-6), "{root}");
+    }
+
+    #[test]
+    fn rotations_compose_in_the_listed_order_about_the_converted_axes() {
+        let motion = Motion::parse(CHAIN.as_bytes(), &MotionOptions::default()).unwrap();
+        // Frame 1: the root turns 90° about the file's Z (up), so Y up in ours; the spine
+        // then 30° about the file's X, which stays X.
+        let world = motion.world_pose(1);
+        let expected = Quat::from_rotation_y(90f32.to_radians());
+        assert!(world[0].0.abs_diff_eq(expected, 1e-5), "{}", world[0].0);
+        let spine = world[1].0 * Vec3::Y;
+        let tilted = expected * Quat::from_rotation_x(30f32.to_radians()) * Vec3::Y;
+        assert!(spine.abs_diff_eq(tilted, 1e-5), "{spine} against {tilted}");
+        // The spine stands 1.5 m above the hips, which stand 1 m up.
+        assert!(world[1].1.abs_diff_eq(Vec3::new(0.1, 2.5, 0.0), 1e-5));
+    }
+
+    #[test]
+    fn errors_name_the_line() {
+        let bad = |from: &str, to: &str| {
+            let text = CHAIN.replace(from, to);
+            Motion::parse(text.as_bytes(), &MotionOptions::default())
+                .expect_err("a bad file")
+                .to_string()
+        };
+        assert_eq!(
+            bad(
+                "CHANNELS 3 Zrotation Xrotation Yrotation",
+                "CHANNELS 3 Zrotation Xrotation Wrotation"
+            ),
+            "line 9: unknown channel `Wrotation` (expected X/Y/Z position or rotation)"
+        );
+        assert_eq!(
+            bad("OFFSET 0 0 150", "OFFSET 0 zero 150"),
+            "line 8: OFFSET needs three numbers"
+        );
+        assert!(
+            bad("10 0 100 90 0 0 0 30 0", "10 0 100 90 0 0 0 30")
+                .starts_with("line 20: a frame row has 8 values")
+        );
+        assert!(bad("JOINT Spine", "JOINT").starts_with("line 6: JOINT needs a name"));
+        // A brace too many, which would make bvh_anim panic.
+        assert!(bad("MOTION", "}\r\nMOTION").starts_with("line 16: unexpected `}`"));
+        assert!(matches!(
+            Motion::parse(b"not a bvh file", &MotionOptions::default()),
+            Err(MotionError::NoSkeleton)
+        ));
+    }
+}

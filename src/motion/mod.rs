@@ -1,0 +1,4 @@
+//! Motion capture: BVH files read into [`bvh::Motion`]s, to be retargeted onto a fitted
+//! character's skeleton and played through Bevy's animation.
+
+pub mod bvh;

@@ -1,0 +1,96 @@
+//! Every BVH file the project ships and every one in the real test data reads into a motion
+//! with its data's frame count, finite poses and a skeleton of human height standing Y up.
+
+use crate::common::{asset_dir, testdata};
+use bevy::math::Vec3;
+use bevy_picture_character::{
+    defaults::paths,
+    motion::bvh::{Motion, MotionOptions},
+};
+use std::path::{Path, PathBuf};
+
+/// Frames of data in the file: the non-empty lines after `Frame Time`.
+fn data_rows(path: &Path) -> usize {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.lines()
+        .skip_while(|l| !l.trim_start().starts_with("Frame Time"))
+        .skip(1)
+        .filter(|l| !l.trim().is_empty())
+        .count()
+}
+
+fn check(path: &Path) {
+    let motion = Motion::load(path, &MotionOptions::default())
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let name = path.file_name().unwrap().to_string_lossy();
+    assert_eq!(motion.frame_count(), data_rows(path), "{name}");
+    for f in 0..motion.frame_count() {
+        for pose in motion.frame(f) {
+            assert!(
+                pose.translation.is_finite() && pose.rotation.is_finite(),
+                "{name}: frame {f}"
+            );
+            assert!(pose.rotation.is_normalized(), "{name}: frame {f}");
+        }
+    }
+    // Standing up: over the first frame the joints spread more along Y than along Z, and the
+    // highest one is above the root.
+    let rest = motion.rest_positions();
+    let world: Vec<Vec3> = motion.world_pose(0).iter().map(|&(_, p)| p).collect();
+    let extent = |points: &[Vec3]| {
+        points.iter().fold(Vec3::NEG_INFINITY, |m, p| m.max(*p))
+            - points.iter().fold(Vec3::INFINITY, |m, p| m.min(*p))
+    };
+    let (rest_extent, posed_extent) = (extent(&rest), extent(&world));
+    assert!(
+        rest_extent.y > rest_extent.z,
+        "{name}: rest extent {rest_extent}"
+    );
+    assert!(
+        posed_extent.y > posed_extent.z,
+        "{name}: first frame extent {posed_extent}"
+    );
+    let top = rest.iter().map(|p| p.y).fold(f32::MIN, f32::max);
+    assert!(top > rest[0].y, "{name}: nothing above the root");
+    eprintln!(
+        "{name}: {} joints, {} frames of {:.4} s ({:.1} s), rest height {:.2} m{}",
+        motion.joints.len(),
+        motion.frame_count(),
+        motion.frame_time,
+        motion.duration(),
+        rest_extent.y,
+        if motion.warnings.is_empty() {
+            String::new()
+        } else {
+            format!("; {}", motion.warnings.join("; "))
+        }
+    );
+}
+
+#[test]
+fn the_projects_motions_read() {
+    for file in [paths::WALK, paths::WAVE] {
+        check(&asset_dir().join(file));
+    }
+}
+
+#[test]
+fn every_real_bvh_file_reads() {
+    let Some(data) = testdata("every_real_bvh_file_reads") else {
+        return;
+    };
+    let mut files: Vec<PathBuf> = Vec::new();
+    for dialect in std::fs::read_dir(data.join("bvh")).unwrap() {
+        for file in std::fs::read_dir(dialect.unwrap().path()).unwrap() {
+            let path = file.unwrap().path();
+            if path.extension().is_some_and(|e| e == "bvh") {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    assert!(files.len() >= 7, "{files:?}");
+    for path in &files {
+        check(path);
+    }
+}
