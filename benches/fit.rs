@@ -1,7 +1,8 @@
 //! The fitting stages on the mannequin fitted back to its own silhouette, at its own density
 //! and subdivided to about 100k and 1M vertices: contour loop, silhouette loop, the skin
 //! system's factorisation and one re-solve (the cost of a drag) for each energy, and the
-//! whole fit (not at 1M vertices, where one fit takes many seconds).
+//! whole fit. At 1M vertices, where one factorisation takes seconds, only the default
+//! energy's factorisation and re-solve and the silhouette loop are timed.
 //!
 //! ```text
 //! cargo bench --bench fit
@@ -29,8 +30,8 @@ const VIEW: FittingView = FittingView {
     origin: Vec2::new(400.0, 650.0),
 };
 
-/// The most vertices at which the whole fit is timed.
-const WHOLE_FIT_LIMIT: usize = 200_000;
+/// The most vertices at which every energy and the whole fit are timed.
+const FULL_LIMIT: usize = 200_000;
 
 fn stages_at(c: &mut Criterion, template: &TemplateModel) {
     let mesh = &template.mesh;
@@ -62,7 +63,13 @@ fn stages_at(c: &mut Criterion, template: &TemplateModel) {
         triangles: &mesh.triangles,
         bridges: &mesh.bridges,
     };
-    for energy in SkinEnergy::ALL {
+    let full = mesh.positions.len() <= FULL_LIMIT;
+    let energies = if full {
+        SkinEnergy::ALL.to_vec()
+    } else {
+        vec![SkinEnergy::default()]
+    };
+    for energy in energies {
         let factor = || SkinSystem::factor(&skin_mesh, energy, &silhouette.vertices);
         group.bench_function(format!("skin, {}: factor", energy.name()), |b| {
             b.iter(factor)
@@ -72,7 +79,7 @@ fn stages_at(c: &mut Criterion, template: &TemplateModel) {
             b.iter(|| system.solve(black_box(&targets), &[]))
         });
     }
-    if mesh.positions.len() <= WHOLE_FIT_LIMIT {
+    if full {
         let correspondences: Vec<Correspondence> = (0..24)
             .map(|k| {
                 let vertex = silhouette.vertices[k * n / 24];

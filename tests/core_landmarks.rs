@@ -131,6 +131,52 @@ fn every_humanoid_template_has_its_body_joints_recognised() {
     }
 }
 
+/// With every name taken away, a template's body joints are read from its skeleton's shape:
+/// the same limbs as its names give.
+#[test]
+fn nameless_templates_are_read_by_their_shape() {
+    let mut files = vec![asset_dir().join(paths::MANNEQUIN)];
+    if let Some(data) = testdata("nameless_templates_are_read_by_their_shape") {
+        for file in [
+            "khronos/RiggedFigure.glb",
+            "khronos/CesiumMan.glb",
+            "cc0-humanoids/quaternius_ual2_mannequin_female.glb",
+            "cc0-humanoids/kaykit_adventurers_rogue_body.glb",
+        ] {
+            files.push(data.join("gltf").join(file));
+        }
+    }
+    for file in files {
+        let model = load(&file);
+        let by_name = classify(&model);
+        let mut nameless = model.clone();
+        let skeleton = nameless.skeleton.as_mut().unwrap();
+        for (k, joint) in skeleton.joints.iter_mut().enumerate() {
+            joint.name = format!("Bone.{k:03}");
+        }
+        let by_shape = Humanoid::classify(skeleton, model.skin.as_ref())
+            .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        check_body(&file.display().to_string(), &nameless, &by_shape);
+        for side in Side::BOTH {
+            for part in [
+                BodyJoint::UpperArm(side),
+                BodyJoint::LowerArm(side),
+                BodyJoint::Hand(side),
+                BodyJoint::UpperLeg(side),
+                BodyJoint::LowerLeg(side),
+                BodyJoint::Foot(side),
+            ] {
+                assert_eq!(
+                    by_name.get(part),
+                    by_shape.get(part),
+                    "{}: {part:?}",
+                    file.display()
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn a_skeleton_without_a_body_is_refused_with_what_is_missing() {
     let Some(data) = testdata("a_skeleton_without_a_body_is_refused_with_what_is_missing") else {

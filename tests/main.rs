@@ -10,4 +10,5 @@ mod core_silhouette;
 mod core_template;
 mod default_assets;
 mod motion_bvh;
+mod motion_retarget;
 mod render_mannequin;

@@ -4,6 +4,7 @@
 use crate::common::{asset_dir, testdata};
 use bevy::math::Vec3;
 use bevy_picture_character::{
+    core::humanoid::{BodyJoint, Humanoid, Side},
     defaults::paths,
     motion::bvh::{Motion, MotionOptions},
 };
@@ -92,5 +93,65 @@ fn every_real_bvh_file_reads() {
     assert!(files.len() >= 7, "{files:?}");
     for path in &files {
         check(path);
+    }
+}
+
+/// The body parts of every real motion's skeleton are recognised from its names, and — with
+/// the names taken away — from its shape alone, to the same limb joints.
+#[test]
+fn every_real_skeleton_is_read_as_a_humanoid_by_name_and_by_shape() {
+    let Some(data) = testdata("every_real_skeleton_is_read_as_a_humanoid_by_name_and_by_shape")
+    else {
+        return;
+    };
+    let mut files = vec![asset_dir().join(paths::WALK)];
+    for dialect in ["animated-drawings", "bvh-python", "cmu"] {
+        for file in std::fs::read_dir(data.join("bvh").join(dialect)).unwrap() {
+            let path = file.unwrap().path();
+            if path.extension().is_some_and(|e| e == "bvh") {
+                files.push(path);
+            }
+        }
+    }
+    for path in files {
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        let skeleton = Motion::load(&path, &MotionOptions::default())
+            .unwrap()
+            .skeleton();
+        let by_name = Humanoid::classify(&skeleton, None).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let mut nameless = skeleton.clone();
+        for (k, joint) in nameless.joints.iter_mut().enumerate() {
+            joint.name = format!("joint{k}");
+        }
+        let by_shape =
+            Humanoid::classify(&nameless, None).unwrap_or_else(|e| panic!("{name} by shape: {e}"));
+        let label = |h: &Humanoid, part| {
+            h.get(part)
+                .map(|j| skeleton.joints[j].name.as_str())
+                .unwrap_or("-")
+        };
+        for part in BodyJoint::REQUIRED {
+            eprintln!(
+                "{name}: {part:?}: {} / {}",
+                label(&by_name, part),
+                label(&by_shape, part)
+            );
+        }
+        for side in Side::BOTH {
+            for part in [
+                BodyJoint::UpperArm(side),
+                BodyJoint::LowerArm(side),
+                BodyJoint::Hand(side),
+                BodyJoint::UpperLeg(side),
+                BodyJoint::LowerLeg(side),
+                BodyJoint::Foot(side),
+            ] {
+                assert_eq!(
+                    label(&by_name, part),
+                    label(&by_shape, part),
+                    "{name}: {part:?}"
+                );
+            }
+        }
     }
 }

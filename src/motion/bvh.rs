@@ -15,7 +15,8 @@
 //! `Zrotation Xrotation Yrotation`, R = Rz·Rx·Ry), in degrees. Position channels, where a
 //! joint has them, replace its offset along their axes.
 
-use bevy::math::{Quat, Vec3};
+use crate::core::template::{Joint, Skeleton};
+use bevy::math::{Mat4, Quat, Vec3};
 use std::path::Path;
 use thiserror::Error;
 
@@ -155,6 +156,23 @@ impl Motion {
             positions.push(base + joint.offset);
         }
         positions
+    }
+
+    /// The skeleton in its rest pose (offsets, no rotation) as the fitting core's type, so
+    /// that the same classifier reads its body parts.
+    pub fn skeleton(&self) -> Skeleton {
+        Skeleton {
+            joints: self
+                .joints
+                .iter()
+                .zip(self.rest_positions())
+                .map(|(joint, position)| Joint {
+                    name: joint.name.clone(),
+                    parent: joint.parent,
+                    rest: Mat4::from_translation(position),
+                })
+                .collect(),
+        }
     }
 
     /// Each joint's model-space rotation and position in frame `f`.

@@ -2,3 +2,5 @@
 //! character's skeleton and played through Bevy's animation.
 
 pub mod bvh;
+pub mod mapping;
+pub mod retarget;

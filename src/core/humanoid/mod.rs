@@ -4,8 +4,13 @@
 //! side or a body part, and where a name says only "arm" or "leg" the joint takes its part
 //! from its place along the limb's chain.
 //!
+//! Where the names say nothing (`joint1`, `Bone.004`), the parts are read from the
+//! skeleton's shape instead ([`shape`]).
+//!
 //! The landmarks of §4.1 (a hand, a foot, the head top) and the pose adjustment of §3 are
 //! found from this; motion retargeting maps joints with it too.
+
+mod shape;
 
 use super::template::{Skeleton, SkinWeights};
 use std::collections::HashMap;
@@ -225,7 +230,7 @@ fn read_name(name: &str) -> NameSays {
 #[derive(Debug, Error, PartialEq)]
 pub enum HumanoidError {
     #[error(
-        "the template's skeleton has no joint for the {0}: none of its joint names says so (joints are recognised by names such as Mixamo's, Unreal's, Blender's or Poser's); rename the joint or give the fit explicit vertex correspondences"
+        "the skeleton has no joint for the {0}: none of its joint names says so (joints are recognised by names such as Mixamo's, Unreal's, Blender's or Poser's) and its shape is not a standing humanoid's (two legs below the hips, a spine with two arms and a neck); rename the joint, or give a fit vertex correspondences and a motion a joint map"
     )]
     Missing(&'static str),
 }
@@ -254,6 +259,13 @@ impl Humanoid {
         by_depth.sort_by_key(|&j| (skeleton.depth(j), j));
         for &j in &by_depth {
             match read_name(&skeleton.joints[j].name) {
+                // Where a collar comes before it, the "shoulder" is the upper arm
+                // (`RightCollar`, `RightShoulder`, `RightElbow`).
+                NameSays::Part(BodyJoint::Clavicle(side))
+                    if joints.contains_key(&BodyJoint::Clavicle(side)) =>
+                {
+                    joints.entry(BodyJoint::UpperArm(side)).or_insert(j);
+                }
                 NameSays::Part(part) => {
                     joints.entry(part).or_insert(j);
                 }
@@ -307,13 +319,20 @@ impl Humanoid {
                 joints.entry(BodyJoint::Chest).or_insert(last);
             }
         }
-        let humanoid = Humanoid { joints };
-        for part in BodyJoint::REQUIRED {
-            if humanoid.get(part).is_none() {
+        let missing = |joints: &HashMap<BodyJoint, usize>| {
+            BodyJoint::REQUIRED
+                .into_iter()
+                .find(|part| !joints.contains_key(part))
+        };
+        if let Some(part) = missing(&joints) {
+            // The names fall short: the skeleton's shape may still say it all.
+            let by_shape = shape::parts_by_shape(skeleton);
+            if missing(&by_shape).is_some() {
                 return Err(HumanoidError::Missing(describe(part)));
             }
+            joints = by_shape;
         }
-        Ok(humanoid)
+        Ok(Humanoid { joints })
     }
 
     /// The joint of `part`, if the skeleton has one.
