@@ -12,3 +12,4 @@ mod default_assets;
 mod motion_bvh;
 mod motion_retarget;
 mod render_mannequin;
+mod render_playback;

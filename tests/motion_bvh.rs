@@ -155,3 +155,56 @@ fn every_real_skeleton_is_read_as_a_humanoid_by_name_and_by_shape() {
         }
     }
 }
+
+/// `asset_server.load("motions/walk.bvh")` gives the same motion as reading the file, and a
+/// broken file fails to load instead of panicking.
+#[test]
+fn bvh_files_load_as_bevy_assets() {
+    use bevy::{asset::LoadState, prelude::*};
+    use bevy_picture_character::motion::asset::MotionAssetPlugin;
+    let broken = std::env::temp_dir().join("picchar-broken-motion");
+    std::fs::create_dir_all(&broken).unwrap();
+    std::fs::copy(asset_dir().join(paths::WALK), broken.join("walk.bvh")).unwrap();
+    std::fs::write(
+        broken.join("broken.bvh"),
+        "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0\n",
+    )
+    .unwrap();
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        AssetPlugin {
+            file_path: broken.display().to_string(),
+            ..default()
+        },
+        MotionAssetPlugin,
+    ));
+    let server = app.world().resource::<AssetServer>().clone();
+    let walk: Handle<Motion> = server.load("walk.bvh");
+    let bad: Handle<Motion> = server.load("broken.bvh");
+    for _ in 0..500 {
+        app.update();
+        let settled = |h: &Handle<Motion>| {
+            matches!(
+                server.load_state(h),
+                LoadState::Loaded | LoadState::Failed(_)
+            )
+        };
+        if settled(&walk) && settled(&bad) {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let motions = app.world().resource::<Assets<Motion>>();
+    let loaded = motions.get(&walk).expect("the walk loaded");
+    let direct = Motion::load(&asset_dir().join(paths::WALK), &MotionOptions::default()).unwrap();
+    assert_eq!(loaded.frame_count(), direct.frame_count());
+    assert_eq!(loaded.joints, direct.joints);
+    match server.load_state(&bad) {
+        LoadState::Failed(error) => {
+            let message = error.to_string();
+            assert!(message.contains("line 4"), "{message}");
+        }
+        state => panic!("the broken file: {state:?}"),
+    }
+}

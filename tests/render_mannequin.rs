@@ -1,13 +1,14 @@
 //! The mannequin, loaded by Bevy's glTF loader, rendered headless on a lit stage: its pixels
 //! cover what its projection predicts, and its shadow darkens the ground where the sun puts it.
 
-use crate::common::{RENDER_LOCK, asset_dir, first_primitive, gpu_or_skip, output_dir};
+use crate::common::{
+    RENDER_LOCK, asset_dir, first_primitive, gpu_or_skip, is_clay, luminance, output_dir,
+};
 use bevy::{mesh::skinning::SkinnedMesh, prelude::*, world_serialization::WorldAssetRoot};
 use bevy_picture_character::{
     defaults::paths,
     render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget, Stage},
 };
-use image::RgbaImage;
 
 const WIDTH: u32 = 640;
 const HEIGHT: u32 = 480;
@@ -154,18 +155,6 @@ fn mannequin_triangles() -> Vec<[Vec3; 3]> {
         .chunks_exact(3)
         .map(|t| [0, 1, 2].map(|k| positions[t[k] as usize]))
         .collect()
-}
-
-/// Pixels that are mostly clay: red above green and blue. The sky and the ground are bluish
-/// (red lowest), so an edge pixel counts when more than about half of it is clay.
-fn is_clay(picture: &RgbaImage, x: u32, y: u32) -> bool {
-    let [r, g, b, _] = picture.get_pixel(x, y).0.map(i32::from);
-    r > g + 4 && r > b + 4
-}
-
-fn luminance(picture: &RgbaImage, x: u32, y: u32) -> f64 {
-    let [r, g, b, _] = picture.get_pixel(x, y).0.map(f64::from);
-    0.2126 * r + 0.7152 * g + 0.0722 * b
 }
 
 #[test]

@@ -16,7 +16,10 @@
 //! joint has them, replace its offset along their axes.
 
 use crate::core::template::{Joint, Skeleton};
+use bevy::asset::Asset;
 use bevy::math::{Mat4, Quat, Vec3};
+use bevy::reflect::TypePath;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 use thiserror::Error;
 
@@ -44,7 +47,7 @@ fn syntax(line: usize, message: impl Into<String>) -> MotionError {
 }
 
 /// The unit of the file's lengths.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum MotionUnits {
     /// Guessed from the skeleton's height: over [`CENTIMETRE_GUESS`] units, centimetres;
     /// under [`METRE_GUESS`], metres; between, inches.
@@ -61,7 +64,7 @@ pub const CENTIMETRE_GUESS: f32 = 100.0;
 pub const METRE_GUESS: f32 = 3.0;
 
 /// Which way the file's skeleton stands.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum MotionUp {
     /// Z up if the rest skeleton is taller along Z than along Y, else Y up.
     #[default]
@@ -70,8 +73,8 @@ pub enum MotionUp {
     Z,
 }
 
-/// How to read a BVH file.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// How to read a BVH file (and the BVH asset loader's settings).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct MotionOptions {
     pub units: MotionUnits,
     pub up: MotionUp,
@@ -96,8 +99,9 @@ pub struct JointPose {
     pub rotation: Quat,
 }
 
-/// A motion: a skeleton and its poses over time.
-#[derive(Clone, Debug)]
+/// A motion: a skeleton and its poses over time. A Bevy asset, loaded from `.bvh` files by
+/// [`super::asset::MotionLoader`].
+#[derive(Asset, TypePath, Clone, Debug)]
 pub struct Motion {
     pub joints: Vec<MotionJoint>,
     /// Seconds per frame.

@@ -9,6 +9,7 @@ use bevy_picture_character::{
     },
     render::gpu_adapter,
 };
+use image::RgbaImage;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -94,4 +95,16 @@ pub fn projected_positions(model: &TemplateModel, view: &FittingView) -> Vec<Vec
         .iter()
         .map(|&p| view.project_xy(p))
         .collect()
+}
+
+/// Pixels that are mostly clay: red above green and blue. The sky and the ground are bluish
+/// (red lowest), so an edge pixel counts when more than about half of it is clay.
+pub fn is_clay(picture: &RgbaImage, x: u32, y: u32) -> bool {
+    let [r, g, b, _] = picture.get_pixel(x, y).0.map(i32::from);
+    r > g + 4 && r > b + 4
+}
+
+pub fn luminance(picture: &RgbaImage, x: u32, y: u32) -> f64 {
+    let [r, g, b, _] = picture.get_pixel(x, y).0.map(f64::from);
+    0.2126 * r + 0.7152 * g + 0.0722 * b
 }
