@@ -210,3 +210,72 @@ fn a_motion_retargeted_onto_its_own_skeleton_is_unchanged() {
         "a joint is {worst} m from where the walk puts it"
     );
 }
+
+/// A live stream fed the walk's frames poses the joints as the walk's clip does: the same
+/// rotations, and the hips where the clip puts them but for the clip's ground correction.
+#[test]
+fn a_motion_stream_poses_the_joints_as_the_clip_does() {
+    use bevy::prelude::*;
+    use bevy_picture_character::motion::stream::{MotionStream, MotionStreamPlugin};
+    let motion = Motion::load(&asset_dir().join(paths::WALK), &MotionOptions::default()).unwrap();
+    let template = load(&asset_dir().join(paths::MANNEQUIN));
+    let skeleton = template.skeleton.as_ref().unwrap();
+    let map = map_joints(
+        &motion.skeleton(),
+        skeleton,
+        template.skin.as_ref(),
+        &JointMapOverrides::default(),
+    )
+    .unwrap();
+    let moved = retarget(&motion, skeleton, &map).unwrap();
+
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, MotionStreamPlugin));
+    let world = app.world_mut();
+    let character = world
+        .spawn(MotionStream::new(&motion, skeleton, &map).unwrap())
+        .id();
+    let mut entities = Vec::new();
+    for joint in &skeleton.joints {
+        let parent_rest = joint
+            .parent
+            .map_or(Mat4::IDENTITY, |p| skeleton.joints[p].rest);
+        let local = Transform::from_matrix(parent_rest.inverse() * joint.rest);
+        let entity = world.spawn((Name::new(joint.name.clone()), local)).id();
+        entities.push(entity);
+    }
+    for (j, joint) in skeleton.joints.iter().enumerate() {
+        let parent = joint.parent.map_or(character, |p| entities[p]);
+        world.entity_mut(parent).add_child(entities[j]);
+    }
+    let frame = 10;
+    world
+        .get_mut::<MotionStream>(character)
+        .unwrap()
+        .push(motion.frame(frame).to_vec());
+    app.update();
+
+    let world = app.world();
+    for (j, &entity) in entities.iter().enumerate() {
+        let rotation = world.get::<Transform>(entity).unwrap().rotation;
+        let expected = moved.local_rotations(frame)[j];
+        // The same rotation up to rounding (q and −q are one rotation).
+        assert!(
+            rotation.dot(expected).abs() > 1.0 - 1e-6,
+            "{}: {rotation} against {expected}",
+            skeleton.joints[j].name
+        );
+    }
+    let hips = world
+        .get::<Transform>(entities[moved.hips])
+        .unwrap()
+        .translation;
+    let parent = skeleton.joints[moved.hips]
+        .parent
+        .map_or(Mat4::IDENTITY, |p| skeleton.joints[p].rest.inverse());
+    let clip_hips = parent.transform_point3(moved.hips_position(frame));
+    assert!(
+        (hips.x - clip_hips.x).abs() < 1e-4 && (hips.z - clip_hips.z).abs() < 1e-4,
+        "{hips} against {clip_hips}"
+    );
+}

@@ -181,21 +181,27 @@ impl Motion {
 
     /// Each joint's model-space rotation and position in frame `f`.
     pub fn world_pose(&self, f: usize) -> Vec<(Quat, Vec3)> {
-        let mut world: Vec<(Quat, Vec3)> = Vec::with_capacity(self.joints.len());
-        for (joint, pose) in self.joints.iter().zip(self.frame(f)) {
-            world.push(match joint.parent {
-                Some(p) => {
-                    let (rotation, position) = world[p];
-                    (
-                        rotation * pose.rotation,
-                        position + rotation * pose.translation,
-                    )
-                }
-                None => (pose.rotation, pose.translation),
-            });
-        }
-        world
+        world_pose(&self.joints, self.frame(f))
     }
+}
+
+/// Each joint's model-space rotation and position for local `poses` of `joints` (parents
+/// first, as in a BVH file).
+pub fn world_pose(joints: &[MotionJoint], poses: &[JointPose]) -> Vec<(Quat, Vec3)> {
+    let mut world: Vec<(Quat, Vec3)> = Vec::with_capacity(joints.len());
+    for (joint, pose) in joints.iter().zip(poses) {
+        world.push(match joint.parent {
+            Some(p) => {
+                let (rotation, position) = world[p];
+                (
+                    rotation * pose.rotation,
+                    position + rotation * pose.translation,
+                )
+            }
+            None => (pose.rotation, pose.translation),
+        });
+    }
+    world
 }
 
 /// Makes line endings uniform and checks the text line by line (see the module's notes);

@@ -1,5 +1,7 @@
-//! Motion capture: BVH files read into [`bvh::Motion`]s, to be retargeted onto a fitted
-//! character's skeleton and played through Bevy's animation.
+//! Motion capture: BVH files read into [`bvh::Motion`]s ([`asset`]: as Bevy assets), their
+//! joints mapped onto a character's by body part ([`mapping`]), retargeted ([`retarget`]),
+//! made Bevy animation clips ([`clip`]) and played ([`play`]); or fed live, frame by frame
+//! ([`stream`]).
 
 pub mod asset;
 pub mod bvh;
@@ -7,3 +9,4 @@ pub mod clip;
 pub mod mapping;
 pub mod play;
 pub mod retarget;
+pub mod stream;

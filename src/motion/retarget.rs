@@ -214,7 +214,157 @@ impl Mapped<'_> {
     }
 }
 
-/// Retargets `motion` onto `template` through `map`.
+/// Everything about two skeletons a pose needs to go from one to the other: prepared once,
+/// then used for each frame of a clip or of a live stream.
+pub struct Retargeter {
+    target: RestPose,
+    /// The motion's rest joint positions.
+    source_rest: Vec<Vec3>,
+    facing: Quat,
+    drivers: Vec<Option<Drive>>,
+    /// The (motion, template) hips, and each leg's thigh, knee and ankle.
+    hips: (usize, usize),
+    legs: Vec<[(usize, usize); 3]>,
+    /// The template's leg length over the motion's.
+    scale: f32,
+}
+
+/// One retargeted pose: every template joint's world rotation and the hips' position.
+pub struct RetargetedPose {
+    pub world: Vec<Quat>,
+    pub hips_at: Vec3,
+}
+
+impl Retargeter {
+    /// Prepares retargeting from the motion skeleton whose rest joint positions are
+    /// `source_rest` onto `template`, through `map`.
+    pub fn new(
+        source_rest: &[Vec3],
+        template: &Skeleton,
+        map: &JointMap,
+    ) -> Result<Retargeter, RetargetError> {
+        let mapped = Mapped { map };
+        let hips = mapped.require(BodyJoint::Hips, "hips")?;
+        let neck = mapped.require(BodyJoint::Neck, "neck")?;
+        let mut legs = Vec::new();
+        for side in Side::BOTH {
+            legs.push([
+                mapped.require(BodyJoint::UpperLeg(side), "thigh")?,
+                mapped.require(BodyJoint::LowerLeg(side), "knee")?,
+                mapped.require(BodyJoint::Foot(side), "ankle")?,
+            ]);
+        }
+        let target = RestPose::of(template);
+        let frame_of = |positions: &[Vec3], pick: fn((usize, usize)) -> usize| {
+            let at = |pair: (usize, usize)| positions[pick(pair)];
+            body_frame(at(legs[0][0]) - at(legs[1][0]), at(neck) - at(hips))
+        };
+        let source_frame = frame_of(source_rest, |p| p.0);
+        let target_frame = frame_of(&target.positions, |p| p.1);
+        let facing = Quat::from_mat3(&(target_frame * source_frame.transpose())).normalize();
+
+        // A part's bone: its mapped child's motion joint and the template's rest bone.
+        let bone = |part: BodyJoint| -> Option<(usize, Vec3)> {
+            let (_, t) = mapped.get(part)?;
+            let (mc, tc) = mapped.get(child_part(part)?)?;
+            Some((mc, target.positions[tc] - target.positions[t]))
+        };
+        let align = |part: BodyJoint| -> Option<Quat> {
+            let (m, _) = mapped.get(part)?;
+            let (mc, target_bone) = bone(part)?;
+            let source = facing * (source_rest[mc] - source_rest[m]);
+            (source.length() > 0.0 && target_bone.length() > 0.0)
+                .then(|| Quat::from_rotation_arc(target_bone.normalize(), source.normalize()))
+        };
+        let mut drivers: Vec<Option<Drive>> = vec![None; template.joints.len()];
+        for pair in &map.pairs {
+            drivers[pair.template] = Some(Drive {
+                motion: pair.motion,
+                alignment: pair
+                    .part
+                    .and_then(|part| align(part).or_else(|| parent_part(part).and_then(align)))
+                    .unwrap_or(Quat::IDENTITY),
+                aim: pair.part.and_then(bone),
+            });
+        }
+        let leg_length = |positions: &[Vec3], pick: fn((usize, usize)) -> usize| {
+            legs.iter()
+                .map(|[a, b, c]| {
+                    positions[pick(*a)].distance(positions[pick(*b)])
+                        + positions[pick(*b)].distance(positions[pick(*c)])
+                })
+                .sum::<f32>()
+        };
+        let scale = leg_length(&target.positions, |p| p.1)
+            / leg_length(source_rest, |p| p.0).max(f32::MIN_POSITIVE);
+        Ok(Retargeter {
+            target,
+            source_rest: source_rest.to_vec(),
+            facing,
+            drivers,
+            hips,
+            legs,
+            scale,
+        })
+    }
+
+    /// The template's rest pose.
+    pub fn rest(&self) -> &RestPose {
+        &self.target
+    }
+
+    /// The template's hips joint.
+    pub fn hips(&self) -> usize {
+        self.hips.1
+    }
+
+    /// The template pose for one motion pose, `source` being each motion joint's world
+    /// rotation and position. The hips travel as the motion's do, scaled; no ground is
+    /// enforced (see [`retarget`] for that).
+    pub fn pose(&self, source: &[(Quat, Vec3)]) -> RetargetedPose {
+        let target = &self.target;
+        let mut world = vec![Quat::IDENTITY; target.rotations.len()];
+        for &j in &target.order {
+            world[j] = match (self.drivers[j], target.parents[j]) {
+                (Some(drive), _) => drive.world_rotation(source, self.facing, target.rotations[j]),
+                // Unmapped joints keep their rest rotation relative to their parent.
+                (None, Some(p)) => world[p] * target.rotations[p].inverse() * target.rotations[j],
+                (None, None) => target.rotations[j],
+            };
+        }
+        let (m, t) = self.hips;
+        let travel = self.facing * (source[m].1 - self.source_rest[m]) * self.scale;
+        RetargetedPose {
+            world,
+            hips_at: target.positions[t] + travel,
+        }
+    }
+
+    /// Each template joint's rotation relative to its parent joint (the root's relative to
+    /// the model) in `pose`.
+    pub fn local_rotations(&self, pose: &RetargetedPose) -> Vec<Quat> {
+        (0..pose.world.len())
+            .map(|j| match self.target.parents[j] {
+                Some(p) => (pose.world[p].inverse() * pose.world[j]).normalize(),
+                None => pose.world[j],
+            })
+            .collect()
+    }
+
+    /// How far the pose's lowest foot is above the template's rest foot height.
+    fn lowest_foot(&self, pose: &RetargetedPose) -> f32 {
+        let placed = self
+            .target
+            .positions_for(&pose.world, self.hips.1, pose.hips_at);
+        self.legs
+            .iter()
+            .map(|[_, _, (_, foot)]| placed[*foot].y - self.target.positions[*foot].y)
+            .fold(f32::INFINITY, f32::min)
+    }
+}
+
+/// Retargets `motion` onto `template` through `map`, every frame, with the whole motion
+/// lifted or lowered so its lowest foot stands at the template's rest foot height.
 pub fn retarget(
     motion: &Motion,
     template: &Skeleton,
@@ -223,105 +373,25 @@ pub fn retarget(
     if motion.frame_count() == 0 {
         return Err(RetargetError::NoFrames);
     }
-    let mapped = Mapped { map };
-    let hips = mapped.require(BodyJoint::Hips, "hips")?;
-    let neck = mapped.require(BodyJoint::Neck, "neck")?;
-    let mut legs = Vec::new();
-    for side in Side::BOTH {
-        legs.push([
-            mapped.require(BodyJoint::UpperLeg(side), "thigh")?,
-            mapped.require(BodyJoint::LowerLeg(side), "knee")?,
-            mapped.require(BodyJoint::Foot(side), "ankle")?,
-        ]);
-    }
-    let source_rest = motion.rest_positions();
-    let target = RestPose::of(template);
-    let frame_of = |positions: &[Vec3], pick: fn((usize, usize)) -> usize| {
-        let at = |pair: (usize, usize)| positions[pick(pair)];
-        body_frame(at(legs[0][0]) - at(legs[1][0]), at(neck) - at(hips))
-    };
-    let source_frame = frame_of(&source_rest, |p| p.0);
-    let target_frame = frame_of(&target.positions, |p| p.1);
-    let facing = Quat::from_mat3(&(target_frame * source_frame.transpose())).normalize();
-
-    // Each mapped template joint's driver.
-    let n = template.joints.len();
-    let mut driver: Vec<Option<Drive>> = vec![None; n];
-    // A part's bone: its mapped child's motion joint and the template's rest bone.
-    let bone = |part: BodyJoint| -> Option<(usize, Vec3)> {
-        let (_, t) = mapped.get(part)?;
-        let (mc, tc) = mapped.get(child_part(part)?)?;
-        Some((mc, target.positions[tc] - target.positions[t]))
-    };
-    let align = |part: BodyJoint| -> Option<Quat> {
-        let (m, _) = mapped.get(part)?;
-        let (mc, target_bone) = bone(part)?;
-        let source = facing * (source_rest[mc] - source_rest[m]);
-        (source.length() > 0.0 && target_bone.length() > 0.0)
-            .then(|| Quat::from_rotation_arc(target_bone.normalize(), source.normalize()))
-    };
-    for pair in &map.pairs {
-        driver[pair.template] = Some(Drive {
-            motion: pair.motion,
-            alignment: pair
-                .part
-                .and_then(|part| align(part).or_else(|| parent_part(part).and_then(align)))
-                .unwrap_or(Quat::IDENTITY),
-            aim: pair.part.and_then(bone),
-        });
-    }
-
-    // The template's leg length against the motion's, for the hips' travel.
-    let leg_length = |positions: &[Vec3], pick: fn((usize, usize)) -> usize| {
-        legs.iter()
-            .map(|[a, b, c]| {
-                positions[pick(*a)].distance(positions[pick(*b)])
-                    + positions[pick(*b)].distance(positions[pick(*c)])
-            })
-            .sum::<f32>()
-    };
-    let scale = leg_length(&target.positions, |p| p.1)
-        / leg_length(&source_rest, |p| p.0).max(f32::MIN_POSITIVE);
-
+    let retargeter = Retargeter::new(&motion.rest_positions(), template, map)?;
     let frames = motion.frame_count();
-    let mut local = Vec::with_capacity(frames * n);
+    let mut local = Vec::with_capacity(frames * template.joints.len());
     let mut hips_positions = Vec::with_capacity(frames);
     let mut lowest_foot = f32::INFINITY;
-    let mut world = vec![Quat::IDENTITY; n];
     for f in 0..frames {
-        let source = motion.world_pose(f);
-        for &j in &target.order {
-            let parent = template.joints[j].parent;
-            world[j] = match (driver[j], parent) {
-                (Some(drive), _) => drive.world_rotation(&source, facing, target.rotations[j]),
-                // Unmapped joints keep their rest rotation relative to their parent.
-                (None, Some(p)) => world[p] * target.rotations[p].inverse() * target.rotations[j],
-                (None, None) => target.rotations[j],
-            };
-        }
-        for j in 0..n {
-            local.push(match template.joints[j].parent {
-                Some(p) => (world[p].inverse() * world[j]).normalize(),
-                None => world[j],
-            });
-        }
-        let travel = facing * (source[hips.0].1 - source_rest[hips.0]) * scale;
-        let hips_at = target.positions[hips.1] + travel;
-        hips_positions.push(hips_at);
-        let placed = target.positions_for(&world, hips.1, hips_at);
-        for [_, _, foot] in &legs {
-            lowest_foot = lowest_foot.min(placed[foot.1].y - target.positions[foot.1].y);
-        }
+        let pose = retargeter.pose(&motion.world_pose(f));
+        local.extend(retargeter.local_rotations(&pose));
+        lowest_foot = lowest_foot.min(retargeter.lowest_foot(&pose));
+        hips_positions.push(pose.hips_at);
     }
-    // The lowest foot of the whole motion stands where the template's feet stand at rest.
     for p in &mut hips_positions {
         p.y -= lowest_foot;
     }
     Ok(Retargeted {
         frame_time: motion.frame_time,
-        facing,
-        hips: hips.1,
-        joint_count: n,
+        facing: retargeter.facing,
+        hips: retargeter.hips.1,
+        joint_count: template.joints.len(),
         local,
         hips_positions,
     })

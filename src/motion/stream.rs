@@ -1,0 +1,99 @@
+//! Motion capture at run time: a [`MotionStream`] on a character is fed the frames of a live
+//! source (a capture suit, a network feed) as they come, in the source skeleton's joint
+//! order; each update the newest frame is retargeted ([`Retargeter`]) and poses the
+//! character's joints — the same joints, by name, that its clips drive.
+
+use super::bvh::{JointPose, Motion, MotionJoint, world_pose};
+use super::mapping::JointMap;
+use super::retarget::{RetargetError, Retargeter};
+use crate::core::template::Skeleton;
+use bevy::prelude::*;
+
+/// A live source of frames for the character below this entity.
+#[derive(Component)]
+pub struct MotionStream {
+    source: Vec<MotionJoint>,
+    retargeter: Retargeter,
+    /// The template's joint names, in its order.
+    names: Vec<String>,
+    /// From model space to the hips' parent joint's frame (at rest).
+    to_hips_parent: Mat4,
+    newest: Option<Vec<JointPose>>,
+}
+
+impl MotionStream {
+    /// A stream whose frames come on `source`'s skeleton (its poses are not used), to drive
+    /// `template`'s joints through `map`.
+    pub fn new(
+        source: &Motion,
+        template: &Skeleton,
+        map: &JointMap,
+    ) -> Result<Self, RetargetError> {
+        let retargeter = Retargeter::new(&source.rest_positions(), template, map)?;
+        let hips = &template.joints[retargeter.hips()];
+        Ok(MotionStream {
+            source: source.joints.clone(),
+            to_hips_parent: hips
+                .parent
+                .map_or(Mat4::IDENTITY, |p| template.joints[p].rest.inverse()),
+            names: template.joints.iter().map(|j| j.name.clone()).collect(),
+            retargeter,
+            newest: None,
+        })
+    }
+
+    /// Hands the stream a frame: each source joint's local pose, in the source's joint
+    /// order. Frames that arrive faster than updates replace one another: the newest wins.
+    pub fn push(&mut self, frame: Vec<JointPose>) {
+        if frame.len() == self.source.len() {
+            self.newest = Some(frame);
+        } else {
+            warn!(
+                "a motion stream frame has {} joints; its skeleton has {}: dropped",
+                frame.len(),
+                self.source.len()
+            );
+        }
+    }
+}
+
+/// Registers the system that poses streamed characters.
+#[derive(Default)]
+pub struct MotionStreamPlugin;
+
+impl Plugin for MotionStreamPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(Update, drive_streams);
+    }
+}
+
+/// Poses every streamed character from its newest frame.
+fn drive_streams(
+    mut streams: Query<(Entity, &mut MotionStream)>,
+    children: Query<&Children>,
+    names: Query<&Name>,
+    mut transforms: Query<&mut Transform>,
+) {
+    for (character, mut stream) in &mut streams {
+        let Some(frame) = stream.newest.take() else {
+            continue;
+        };
+        let pose = stream.retargeter.pose(&world_pose(&stream.source, &frame));
+        let local = stream.retargeter.local_rotations(&pose);
+        let hips = stream.retargeter.hips();
+        for joint in children.iter_descendants(character) {
+            let Ok(name) = names.get(joint) else {
+                continue;
+            };
+            let Some(j) = stream.names.iter().position(|n| n == name.as_str()) else {
+                continue;
+            };
+            if let Ok(mut transform) = transforms.get_mut(joint) {
+                transform.rotation = local[j];
+                if j == hips {
+                    transform.translation = stream.to_hips_parent.transform_point3(pose.hips_at);
+                }
+            }
+        }
+    }
+}
