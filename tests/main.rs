@@ -10,6 +10,7 @@ mod core_silhouette;
 mod core_template;
 mod default_assets;
 mod motion_bvh;
+mod motion_play;
 mod motion_retarget;
 mod render_mannequin;
 mod render_playback;

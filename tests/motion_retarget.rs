@@ -2,7 +2,7 @@
 //! without a hand-written map: its bones point where the capture's do and its feet do not
 //! sink into the ground.
 
-use crate::common::{asset_dir, load, testdata};
+use crate::common::{asset_dir, load, spawn_joints, testdata};
 use bevy::math::Vec3;
 use bevy_picture_character::{
     core::humanoid::BodyJoint,
@@ -235,19 +235,7 @@ fn a_motion_stream_poses_the_joints_as_the_clip_does() {
     let character = world
         .spawn(MotionStream::new(&motion, skeleton, &map).unwrap())
         .id();
-    let mut entities = Vec::new();
-    for joint in &skeleton.joints {
-        let parent_rest = joint
-            .parent
-            .map_or(Mat4::IDENTITY, |p| skeleton.joints[p].rest);
-        let local = Transform::from_matrix(parent_rest.inverse() * joint.rest);
-        let entity = world.spawn((Name::new(joint.name.clone()), local)).id();
-        entities.push(entity);
-    }
-    for (j, joint) in skeleton.joints.iter().enumerate() {
-        let parent = joint.parent.map_or(character, |p| entities[p]);
-        world.entity_mut(parent).add_child(entities[j]);
-    }
+    let entities = spawn_joints(world, skeleton, character);
     let frame = 10;
     world
         .get_mut::<MotionStream>(character)

@@ -108,3 +108,29 @@ pub fn luminance(picture: &RgbaImage, x: u32, y: u32) -> f64 {
     let [r, g, b, _] = picture.get_pixel(x, y).0.map(f64::from);
     0.2126 * r + 0.7152 * g + 0.0722 * b
 }
+
+/// Spawns `skeleton`'s joints as named entities below `root`, each with its rest transform
+/// relative to its parent, as a character's joints are; returns them in the skeleton's order.
+pub fn spawn_joints(
+    world: &mut bevy::prelude::World,
+    skeleton: &bevy_picture_character::core::template::Skeleton,
+    root: bevy::prelude::Entity,
+) -> Vec<bevy::prelude::Entity> {
+    use bevy::prelude::*;
+    let entities: Vec<Entity> = skeleton
+        .joints
+        .iter()
+        .map(|joint| {
+            let parent_rest = joint
+                .parent
+                .map_or(Mat4::IDENTITY, |p| skeleton.joints[p].rest);
+            let local = Transform::from_matrix(parent_rest.inverse() * joint.rest);
+            world.spawn((Name::new(joint.name.clone()), local)).id()
+        })
+        .collect();
+    for (j, joint) in skeleton.joints.iter().enumerate() {
+        let parent = joint.parent.map_or(root, |p| entities[p]);
+        world.entity_mut(parent).add_child(entities[j]);
+    }
+    entities
+}
