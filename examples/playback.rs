@@ -117,7 +117,13 @@ fn main() -> ExitCode {
     };
     if !args.headless {
         App::new()
-            .add_plugins((DefaultPlugins, MotionPlaybackPlugin))
+            .add_plugins((
+                DefaultPlugins.set(AssetPlugin {
+                    file_path: assets.display().to_string(),
+                    ..default()
+                }),
+                MotionPlaybackPlugin,
+            ))
             .insert_resource(clip)
             .add_systems(Startup, setup)
             .run();

@@ -4,8 +4,8 @@
 
 use crate::common::{RENDER_LOCK, asset_dir, gpu_or_skip, is_clay, load, luminance, output_dir};
 use bevy::{
-    mesh::skinning::SkinnedMesh, prelude::*, time::TimeUpdateStrategy,
-    world_serialization::WorldAssetRoot,
+    camera::visibility::DynamicSkinnedMeshBounds, mesh::skinning::SkinnedMesh, prelude::*,
+    time::TimeUpdateStrategy, world_serialization::WorldAssetRoot,
 };
 use bevy_picture_character::{
     defaults::paths,
@@ -86,6 +86,16 @@ fn a_walk_moves_the_legs_and_the_shadow() {
                 .is_some()
     });
     assert!(ready, "the mannequin never appeared with a player");
+    // Its bounds follow the skinned pose, so a walk away from the bind pose is never culled.
+    let world = renderer.world_mut();
+    assert!(
+        world
+            .query_filtered::<(), (With<SkinnedMesh>, With<DynamicSkinnedMeshBounds>)>()
+            .iter(world)
+            .next()
+            .is_some(),
+        "the skinned mesh has no dynamic bounds"
+    );
     let first = frame_at(&mut renderer, 0.0, "playback_walk_0.png");
     let later = frame_at(&mut renderer, 0.5, "playback_walk_1.png");
 

@@ -562,6 +562,35 @@ mod tests {
     }
 
     #[test]
+    fn a_child_joint_may_have_six_channels_in_any_order() {
+        // The spine slides and turns (Y then X): its position channels replace its offset.
+        let text = CHAIN
+            .replace(
+                "CHANNELS 3 Zrotation Xrotation Yrotation",
+                "CHANNELS 6 Yrotation Zposition Xrotation Xposition Yposition Zrotation",
+            )
+            .replace("10 0 100 0 0 0 0 0 0", "10 0 100 0 0 0 90 5 30 1 2 0")
+            .replace("10 0 100 90 0 0 0 30 0", "10 0 100 0 0 0 0 5 0 1 2 0");
+        let motion = Motion::parse(text.as_bytes(), &MotionOptions::default()).unwrap();
+        let spine = motion.frame(0)[1];
+        // File (x, y, z) = (1, 2, 5) cm, Z up: ours (0.01, 0.05, −0.02) m.
+        assert!(
+            spine
+                .translation
+                .abs_diff_eq(Vec3::new(0.01, 0.05, -0.02), 1e-6),
+            "{}",
+            spine.translation
+        );
+        let expected =
+            Quat::from_rotation_z(-90f32.to_radians()) * Quat::from_rotation_x(30f32.to_radians());
+        assert!(
+            spine.rotation.abs_diff_eq(expected, 1e-5),
+            "{}",
+            spine.rotation
+        );
+    }
+
+    #[test]
     fn errors_name_the_line() {
         let bad = |from: &str, to: &str| {
             let text = CHAIN.replace(from, to);

@@ -493,6 +493,12 @@ mod tests {
                 NameSays::Part(BodyJoint::LowerArm(Side::Left)),
             ),
             ("calf_r", NameSays::Part(BodyJoint::LowerLeg(Side::Right))),
+            // Rokoko.
+            ("LeftThigh", NameSays::Part(BodyJoint::UpperLeg(Side::Left))),
+            (
+                "RightShin",
+                NameSays::Part(BodyJoint::LowerLeg(Side::Right)),
+            ),
             ("wrist.l", NameSays::Part(BodyJoint::Hand(Side::Left))),
             ("lShldr", NameSays::Part(BodyJoint::UpperArm(Side::Left))),
             ("rThigh", NameSays::Part(BodyJoint::UpperLeg(Side::Right))),
