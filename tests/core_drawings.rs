@@ -130,8 +130,9 @@ fn report(label: &str, f: &Figures) {
 /// What a fit must reach. Issue 3's targets are IoU ≥ 0.95 (char1) / 0.90 (char2, char4)
 /// within 0.03 of the bound IoU, ≤ 2% folded, every joint inside the mask and ≤ 6% joint
 /// error. The fit meets the IoU, joint and (but for char2's skirt, 0.033) bound targets with
-/// the project's mannequin; folds and the artist-made mannequin (59 separate pieces) fall
-/// short, so those are held at what the fit reaches now until it improves (issue 3's note).
+/// the project's mannequin, and the fold target on char1; the other folds and the
+/// artist-made mannequin (59 separate pieces) fall short, so those are held at what the fit
+/// reaches now until it improves (issue 3's note).
 struct Bar {
     iou: f64,
     bound_gap: f64,
@@ -182,7 +183,7 @@ fn templates_fit_real_drawings_from_their_annotations() {
             Bar {
                 iou: 0.95,
                 bound_gap: 0.03,
-                folded: 0.03,
+                folded: 0.02,
             },
         ),
         (
@@ -192,7 +193,7 @@ fn templates_fit_real_drawings_from_their_annotations() {
             Bar {
                 iou: 0.90,
                 bound_gap: 0.04,
-                folded: 0.07,
+                folded: 0.06,
             },
         ),
         (
@@ -202,7 +203,7 @@ fn templates_fit_real_drawings_from_their_annotations() {
             Bar {
                 iou: 0.90,
                 bound_gap: 0.03,
-                folded: 0.05,
+                folded: 0.035,
             },
         ),
         (
@@ -212,7 +213,7 @@ fn templates_fit_real_drawings_from_their_annotations() {
             Bar {
                 iou: 0.95,
                 bound_gap: 0.03,
-                folded: 0.06,
+                folded: 0.045,
             },
         ),
         (
@@ -222,7 +223,7 @@ fn templates_fit_real_drawings_from_their_annotations() {
             Bar {
                 iou: 0.85,
                 bound_gap: 0.12,
-                folded: 0.08,
+                folded: 0.06,
             },
         ),
         (
@@ -232,7 +233,7 @@ fn templates_fit_real_drawings_from_their_annotations() {
             Bar {
                 iou: 0.90,
                 bound_gap: 0.07,
-                folded: 0.07,
+                folded: 0.055,
             },
         ),
     ];
@@ -267,7 +268,7 @@ fn the_mannequin_fits_the_projects_own_drawings() {
         let bar = Bar {
             iou: 0.95,
             bound_gap: 0.03,
-            folded: 0.05,
+            folded: 0.04,
         };
         check(&label, &figures, &bar, &mut failures);
     }
@@ -329,7 +330,10 @@ fn skin_energies_compared_on_real_drawings() {
                     template,
                     &drawings.join(character),
                     &label,
-                    FitOptions { energy },
+                    FitOptions {
+                        energy,
+                        ..FitOptions::default()
+                    },
                 );
                 report(&label, &figures);
                 assert!(figures.iou > 0.8, "{label}: IoU {}", figures.iou);

@@ -8,6 +8,7 @@ use bevy_picture_character::{
         Correspondence, FitOptions, FitRequest, FittedCharacter,
         contour::{CoverageMask, DEFAULT_SPACING, contour_loop},
         fit,
+        fit::silhouette::SilhouetteSpacing,
         metrics::{folded_triangles, joints_inside_mask, polygon_iou, silhouette_iou},
         overlay::draw_overlay,
         raster::triangle_coverage,
@@ -75,6 +76,7 @@ fn fit_in_view(
     view: &FittingView,
     mask: &CoverageMask,
     correspondences: Vec<Correspondence>,
+    options: FitOptions,
 ) -> (FittedCharacter, Vec<Vec2>) {
     let request = FitRequest {
         correspondences,
@@ -82,63 +84,78 @@ fn fit_in_view(
         mask: mask.clone(),
         joints: None,
         view: Some(*view),
-        options: FitOptions::default(),
+        options,
     };
     let fitted = fit(&request).unwrap();
     let projected = projected_positions(&fitted.model, view);
     (fitted, projected)
 }
 
+/// Issue 3 asks for joints within 1% of the height. With the template's own spacing of
+/// silhouette vertices the fit gives the template back (0.06%); the paper's equal arc
+/// length slides silhouette vertices along the outline (most at the feet) and reaches 2%.
 #[test]
 fn a_template_fitted_to_its_own_silhouette_stays_where_it_was() {
     let model = mannequin();
     let view = view();
     let mask = silhouette_mask(&model, &view, 1.0);
-    let (fitted, projected) = fit_in_view(
-        &model,
-        &view,
-        &mask,
-        even_correspondences(&model, &view, 24, |p| p),
-    );
-    let iou = silhouette_iou(&mask, &projected, &fitted.model.mesh.triangles);
-    let bound = polygon_iou(&mask, &fitted.silhouette_targets);
-    let before = projected_positions(&model, &view);
-    let (folded, fraction) = folded_triangles(&before, &projected, &model.mesh.triangles);
-    eprintln!(
-        "round trip: IoU {iou:.4}, bound IoU {bound:.4}, folded {folded} ({:.2}%), {:?}",
-        fraction * 100.0,
-        fitted.timings
-    );
-    assert!(iou >= 0.99, "IoU {iou}");
-    let height = 600.0;
-    let joints_before = model.skeleton.as_ref().unwrap().rest_positions();
-    let joints_after = fitted.model.skeleton.as_ref().unwrap().rest_positions();
-    // Issue 3 asks for 1% of the height; the plain §4.1–4.3 fit reaches 2% (the feet, where
-    // the equal-arc-length spreading slides silhouette vertices most). Held at 2% until the
-    // fit improves.
-    let skeleton = &model.skeleton.as_ref().unwrap().joints;
-    let mut worst = (0.0f32, "");
-    for ((a, b), joint) in joints_before.iter().zip(&joints_after).zip(skeleton) {
-        let moved = view.project_xy(*a).distance(view.project_xy(*b));
-        if moved > worst.0 {
-            worst = (moved, &joint.name);
+    for (spacing, joint_bound) in [
+        (SilhouetteSpacing::AsTemplate, 0.01),
+        (SilhouetteSpacing::EqualArc, 0.02),
+    ] {
+        let options = FitOptions {
+            spacing,
+            ..FitOptions::default()
+        };
+        let (fitted, projected) = fit_in_view(
+            &model,
+            &view,
+            &mask,
+            even_correspondences(&model, &view, 24, |p| p),
+            options,
+        );
+        let iou = silhouette_iou(&mask, &projected, &fitted.model.mesh.triangles);
+        let bound = polygon_iou(&mask, &fitted.silhouette_targets);
+        let before = projected_positions(&model, &view);
+        let (folded, fraction) = folded_triangles(&before, &projected, &model.mesh.triangles);
+        eprintln!(
+            "round trip, {spacing:?}: IoU {iou:.4}, bound IoU {bound:.4}, folded {folded} ({:.2}%), {:?}",
+            fraction * 100.0,
+            fitted.timings
+        );
+        assert!(iou >= 0.99, "{spacing:?}: IoU {iou}");
+        let height = 600.0;
+        let joints_before = model.skeleton.as_ref().unwrap().rest_positions();
+        let joints_after = fitted.model.skeleton.as_ref().unwrap().rest_positions();
+        let skeleton = &model.skeleton.as_ref().unwrap().joints;
+        let mut worst = (0.0f32, "");
+        for ((a, b), joint) in joints_before.iter().zip(&joints_after).zip(skeleton) {
+            let moved = view.project_xy(*a).distance(view.project_xy(*b));
+            if moved > worst.0 {
+                worst = (moved, &joint.name);
+            }
         }
+        eprintln!(
+            "round trip, {spacing:?}: the joint that moved most is {} ({:.1} px, {:.2}% of the height)",
+            worst.1,
+            worst.0,
+            worst.0 / height * 100.0
+        );
+        assert!(
+            worst.0 < joint_bound * height,
+            "{spacing:?}: {} moved {} px",
+            worst.1,
+            worst.0
+        );
+        let inside = joints_inside_mask(
+            &mask,
+            &joints_after
+                .iter()
+                .map(|&p| view.project(p))
+                .collect::<Vec<_>>(),
+        );
+        assert_eq!(inside, 1.0);
     }
-    eprintln!(
-        "round trip: the joint that moved most is {} ({:.1} px, {:.2}% of the height)",
-        worst.1,
-        worst.0,
-        worst.0 / height * 100.0
-    );
-    assert!(worst.0 < 0.02 * height, "{} moved {} px", worst.1, worst.0);
-    let inside = joints_inside_mask(
-        &mask,
-        &joints_after
-            .iter()
-            .map(|&p| view.project(p))
-            .collect::<Vec<_>>(),
-    );
-    assert_eq!(inside, 1.0);
 }
 
 #[test]
@@ -153,6 +170,7 @@ fn a_widened_silhouette_widens_the_character_and_its_depth() {
         &view,
         &mask,
         even_correspondences(&model, &view, 16, place),
+        FitOptions::default(),
     );
     let iou = silhouette_iou(&mask, &projected, &fitted.model.mesh.triangles);
     eprintln!("widened ×{widen}: IoU {iou:.4}");
@@ -213,7 +231,8 @@ fn a_rigid_box_fits_the_stack_of_books_without_a_skeleton() {
             Correspondence::vertex(vertex, picture)
         })
         .collect();
-    let (fitted, projected) = fit_in_view(&model, &view, &mask, correspondences);
+    let (fitted, projected) =
+        fit_in_view(&model, &view, &mask, correspondences, FitOptions::default());
     let iou = silhouette_iou(&mask, &projected, &fitted.model.mesh.triangles);
     let bound = polygon_iou(&mask, &fitted.silhouette_targets);
     eprintln!(

@@ -1,6 +1,6 @@
 //! Properties of the whole fit (proptest): any valid set of correspondences — at least three,
 //! on distinct silhouette vertices, in the same cyclic order on both loops — gives a fit
-//! without a panic and without a NaN, with each of the skin energies.
+//! without a panic and without a NaN, with each of the skin energies and spacings.
 
 use crate::common::{asset_dir, load};
 use bevy::math::Vec2;
@@ -9,7 +9,7 @@ use bevy_picture_character::{
         Correspondence, FitOptions, FitRequest,
         contour::{CoverageMask, DEFAULT_SPACING, contour_loop},
         fit,
-        fit::skin::SkinEnergy,
+        fit::{silhouette::SilhouetteSpacing, skin::SkinEnergy},
         silhouette::silhouette_loop,
         view::FittingView,
     },
@@ -32,13 +32,17 @@ fn random_valid_correspondences_never_panic_or_give_nan() {
         proptest::collection::btree_set(0u32..10_000, 12),
         0.0f32..1.0,
         proptest::sample::select(SkinEnergy::ALL.to_vec()),
+        proptest::sample::select(vec![
+            SilhouetteSpacing::EqualArc,
+            SilhouetteSpacing::AsTemplate,
+        ]),
     );
     let mut runner = TestRunner::new(ProptestConfig {
         cases: 12,
         ..ProptestConfig::default()
     });
     runner
-        .run(&strategy, |(positions, arcs, start, energy)| {
+        .run(&strategy, |(positions, arcs, start, energy, spacing)| {
             // The k-th silhouette position goes to the k-th contour place, both in loop order.
             let perimeter = contour.perimeter();
             let correspondences: Vec<Correspondence> = positions
@@ -55,7 +59,7 @@ fn random_valid_correspondences_never_panic_or_give_nan() {
                 correspondences,
                 joints: None,
                 view: Some(view),
-                options: FitOptions { energy },
+                options: FitOptions { energy, spacing },
             };
             let fitted = fit(&request).map_err(|e| TestCaseError::fail(e.to_string()))?;
             let finite = |p: &bevy::math::Vec3| p.is_finite();

@@ -7,7 +7,7 @@ use super::contour::{ContourError, ContourLoop, CoverageMask, DEFAULT_SPACING, c
 use super::correspond::{CorrespondenceError, LoopPair, validate};
 use super::fit::{
     inside::fit_inside,
-    silhouette::fit_silhouette,
+    silhouette::{SilhouetteSpacing, fit_silhouette},
     skeleton,
     skin::{SkinEnergy, SkinError, SkinMesh},
     thickness,
@@ -78,6 +78,8 @@ pub struct FitRequest {
 pub struct FitOptions {
     /// The skin fit's shape energy (§4.2).
     pub energy: SkinEnergy,
+    /// How silhouette vertices are spread between correspondences (§4.1).
+    pub spacing: SilhouetteSpacing,
 }
 
 /// The fitted character, in template space (Y-up metres), with what the fit went through.
@@ -210,7 +212,7 @@ pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
         )?
     };
     let pairs = validate(&pairs, &silhouette, &contour)?;
-    let targets = fit_silhouette(silhouette.vertices.len(), &pairs, &contour);
+    let targets = fit_silhouette(&outline, &pairs, &contour, request.options.spacing);
     let pinned = pairs
         .iter()
         .map(|p| {

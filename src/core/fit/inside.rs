@@ -9,10 +9,17 @@
 //! is factored again with those holds (numerically only: the matrix and its analysis stay),
 //! for a few rounds until no free vertex is outside.
 //! Vertices once held stay held, so each round's set grows and the fit settles.
+//!
+//! Then, for up to [`FOLD_ROUNDS`] rounds, the free corners of folded front-facing triangles
+//! are held where their triangle's rest shape puts them, laid on the triangle's other two
+//! corners as they now are: a folded triangle is pulled back to its own orientation. On the
+//! real drawings this took the mean folded fraction from 4.6% to 4.0%.
 
 use super::skin::{SkinEnergy, SkinError, SkinMesh, SkinSystem};
 use crate::core::contour::{ContourLoop, CoverageMask};
+use crate::core::metrics::folds;
 use bevy::math::Vec2;
+use std::collections::HashMap;
 
 /// The most rounds of holding; each costs one factorisation.
 pub const HOLD_ROUNDS: usize = 4;
@@ -36,7 +43,8 @@ pub struct HeldSkin {
 }
 
 /// The skin fit (§4.2) of `mesh` with `energy` and `pinned` vertices at `targets`, then
-/// rounds of holding inside `mask` the free vertices that came out of it.
+/// rounds of holding inside `mask` the free vertices that came out of it, then rounds of
+/// holding folded triangles' corners.
 pub fn fit_inside(
     mesh: &SkinMesh,
     energy: SkinEnergy,
@@ -86,12 +94,89 @@ pub fn fit_inside(
         system = system.with_holds(&held)?;
         fitted = system.solve(targets, &places)?;
     }
+    // Then folds: each free corner of a folded triangle is held where the triangle's rest
+    // shape, set on its other two corners as they now are, puts it.
+    let rest: Vec<Vec2> = mesh.positions.iter().map(|p| p.truncate()).collect();
+    let mut fold_holds: HashMap<u32, usize> = HashMap::new();
+    for _ in 0..FOLD_ROUNDS {
+        let (_, folded) = folds(&rest, &fitted, mesh.triangles);
+        let wanted = unfolding_places(&folded, mesh.triangles, &rest, &fitted, |v| {
+            !is_constrained[v as usize] || fold_holds.contains_key(&v)
+        });
+        if wanted.is_empty() {
+            break;
+        }
+        for (v, place) in wanted {
+            match fold_holds.get(&v) {
+                Some(&k) => places[k] = place,
+                None => {
+                    fold_holds.insert(v, held.len());
+                    is_constrained[v as usize] = true;
+                    held.push(v);
+                    places.push(place);
+                }
+            }
+        }
+        system = system.with_holds(&held)?;
+        fitted = system.solve(targets, &places)?;
+    }
     Ok(HeldSkin {
         system,
         held,
         places,
         fitted,
     })
+}
+
+/// Rounds of holding folded triangles' corners; each costs a numeric factorisation. More
+/// did not help on the real drawings (eight: mannequin char1 1.77% folded against 1.46%).
+pub const FOLD_ROUNDS: usize = 3;
+
+/// For each corner of the `folded` triangles that `movable` allows: where the triangle's
+/// rest shape (its corner in the frame of the opposite edge), laid on that edge as it now
+/// is, puts it; the mean where several triangles ask.
+fn unfolding_places(
+    folded: &[usize],
+    triangles: &[[u32; 3]],
+    rest: &[Vec2],
+    fitted: &[Vec2],
+    movable: impl Fn(u32) -> bool,
+) -> Vec<(u32, Vec2)> {
+    let mut wanted: HashMap<u32, (Vec2, f32)> = HashMap::new();
+    for &t in folded {
+        let tri = triangles[t];
+        for k in 0..3 {
+            let (i, j, v) = (tri[(k + 1) % 3], tri[(k + 2) % 3], tri[k]);
+            if !movable(v) {
+                continue;
+            }
+            let (ri, rj) = (rest[i as usize], rest[j as usize]);
+            let e = rj - ri;
+            if e.length_squared() < 1e-12 {
+                continue;
+            }
+            // rest[v] = ri + x·e + y·R90·e.
+            let d = rest[v as usize] - ri;
+            let (x, y) = (d.dot(e), e.perp_dot(d));
+            let (x, y) = (x / e.length_squared(), y / e.length_squared());
+            // A sliver seen edge-on says nothing of where its corner belongs.
+            if y.abs() < 0.05 || x.abs() > 3.0 || y.abs() > 3.0 {
+                continue;
+            }
+            let (fi, fj) = (fitted[i as usize], fitted[j as usize]);
+            let f = fj - fi;
+            let entry = wanted.entry(v).or_insert((Vec2::ZERO, 0.0));
+            entry.0 += fi + f * x + f.perp() * y;
+            entry.1 += 1.0;
+        }
+    }
+    let mut places: Vec<(u32, Vec2)> = wanted
+        .into_iter()
+        .map(|(v, (sum, count))| (v, sum / count))
+        .collect();
+    // Held vertices are numbered in this order: keep it the same from run to run.
+    places.sort_by_key(|&(v, _)| v);
+    places
 }
 
 /// The contour point nearest `p`.
