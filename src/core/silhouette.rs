@@ -29,8 +29,9 @@ pub enum SilhouetteError {
 }
 
 /// Height (raster pixels) the projection is traced at: fine enough to pass every silhouette
-/// vertex of a 20k-vertex template.
-const TRACE_HEIGHT: f32 = 1600.0;
+/// vertex of a 20k-vertex template (the mannequin's loop has 965 vertices traced at this
+/// height, 962 at 1600).
+const TRACE_HEIGHT: f32 = 1200.0;
 
 /// The longest back-and-forth (in traced outline points, half a raster pixel apart) treated
 /// as a spur of the outline.

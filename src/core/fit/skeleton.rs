@@ -33,17 +33,31 @@ pub fn anchor_joints(
     joints: &[Vec3],
     parents: &[Option<usize>],
 ) -> Vec<JointAnchor> {
+    // The triangles with a vertex that belongs to each joint, in one pass; a joint's bone
+    // is made of its own and its parent's.
+    let mut carried: Vec<Vec<usize>> = vec![Vec::new(); joints.len()];
+    for (t, tri) in triangles.iter().enumerate() {
+        for &v in tri {
+            let v = v as usize;
+            for (&b, &w) in skin.joints[v].iter().zip(&skin.weights[v]) {
+                if w >= BELONGS
+                    && let Some(list) = carried.get_mut(b as usize)
+                    && list.last() != Some(&t)
+                {
+                    list.push(t);
+                }
+            }
+        }
+    }
     let own_triangles: Vec<Vec<usize>> = (0..joints.len())
         .map(|j| {
-            let bone = |v: u32| {
-                let v = v as usize;
-                skin.joints[v].iter().zip(&skin.weights[v]).any(|(&b, &w)| {
-                    w >= BELONGS && (b as usize == j || Some(b as usize) == parents[j])
-                })
-            };
-            (0..triangles.len())
-                .filter(|&t| triangles[t].iter().any(|&v| bone(v)))
-                .collect()
+            let mut own = carried[j].clone();
+            if let Some(p) = parents[j] {
+                own.extend_from_slice(&carried[p]);
+                own.sort_unstable();
+                own.dedup();
+            }
+            own
         })
         .collect();
     let weighted: Vec<usize> = (0..joints.len())
