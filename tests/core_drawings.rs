@@ -2,14 +2,15 @@
 //! char4), fitted with the correspondences their annotations give, by the project's
 //! mannequin and by artist-made humanoids. Overlays go to `target/test-output/`.
 
-use crate::common::{asset_dir, load, output_dir, projected_positions, testdata};
+use crate::common::{
+    AnnotatedFit, asset_dir, fit_annotated, load, output_dir, projected_positions, testdata,
+};
 use bevy::math::Vec2;
 use bevy_picture_character::{
     core::{
-        FitOptions, FitRequest, FittedCharacter, StageTimings,
-        annotation::{Annotation, BodyPoints},
+        FitOptions, FittedCharacter, StageTimings,
+        annotation::BodyPoints,
         contour::CoverageMask,
-        fit,
         fit::skin::SkinEnergy,
         humanoid::{BodyJoint, Humanoid, Side},
         metrics::{folded_triangles, joint_error, joints_inside_mask, polygon_iou, silhouette_iou},
@@ -56,25 +57,12 @@ fn fit_drawing(
     label: &str,
     options: FitOptions,
 ) -> Figures {
-    let picture = image::open(character.join("texture.png"))
-        .unwrap_or_else(|e| panic!("{}: {e}", character.display()))
-        .to_rgba8();
-    let mask = CoverageMask::from_gray(
-        &image::open(character.join("mask.png"))
-            .expect("mask.png")
-            .to_luma8(),
-    );
-    let annotation = Annotation::load(&character.join("char_cfg.yaml")).expect("char_cfg.yaml");
-    let joints: BodyPoints = annotation.body_points().expect("the annotated joints");
-    let request = FitRequest {
-        template: template.clone(),
-        mask: mask.clone(),
-        correspondences: Vec::new(),
-        joints: Some(joints.clone()),
-        view: None,
-        options,
-    };
-    let fitted = fit(&request).unwrap_or_else(|e| panic!("{label}: {e}"));
+    let AnnotatedFit {
+        picture,
+        mask,
+        joints,
+        fitted,
+    } = fit_annotated(template, character, options).unwrap_or_else(|e| panic!("{label}: {e}"));
     draw_overlay(&picture, &fitted, Some(&joints))
         .save(output_dir().join(format!("fit_{label}.png")))
         .expect("save the overlay");

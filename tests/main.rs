@@ -8,6 +8,7 @@ mod core_landmarks;
 mod core_properties;
 mod core_silhouette;
 mod core_template;
+mod core_texture;
 mod default_assets;
 mod motion_bvh;
 mod motion_play;

@@ -35,6 +35,7 @@ pub mod raster;
 pub mod silhouette;
 pub mod subdivide;
 pub mod template;
+pub mod texture;
 pub mod view;
 
 pub use pipeline::{

@@ -21,14 +21,44 @@ pub fn centre_coverage(width: u32, height: u32, triangles: &[[Vec2; 3]]) -> Cove
 }
 
 /// Coverage on `n` × `n` samples a pixel (at most 4: the bits of a `u16`).
-///
-/// Each triangle is filled one sample row at a time: the row's covered span is where the
-/// three edges' half-planes overlap, and the samples in it are set a pixel's run at a time.
 fn sampled_coverage(width: u32, height: u32, triangles: &[[Vec2; 3]], n: u32) -> CoverageMask {
     let mut bits = vec![0u16; (width * height) as usize];
+    sample_spans(width, height, triangles, n, |_, row, first, last| {
+        let shift = (row % n) * n;
+        let line = (row / n * width) as usize;
+        for x in first / n..=last / n {
+            let from = if x == first / n { first % n } else { 0 };
+            let to = if x == last / n { last % n } else { n - 1 };
+            let run = ((1u16 << (to - from + 1)) - 1) << from;
+            bits[line + x as usize] |= run << shift;
+        }
+    });
+    let full = (n * n) as f32;
+    CoverageMask::from_values(
+        width,
+        height,
+        bits.into_iter()
+            .map(|b| b.count_ones() as f32 / full)
+            .collect(),
+    )
+}
+
+/// Every run of samples each triangle covers, on a grid of `n` × `n` samples a pixel over a
+/// `width` × `height` picture: `span(triangle, sample row, first sample column, last)`.
+/// Sample (column c, row r) sits at ((c + ½)/n, (r + ½)/n); one on an edge is covered.
+///
+/// Each triangle is filled one sample row at a time: the row's covered span is where the
+/// three edges' half-planes overlap.
+pub fn sample_spans(
+    width: u32,
+    height: u32,
+    triangles: &[[Vec2; 3]],
+    n: u32,
+    mut span: impl FnMut(usize, u32, u32, u32),
+) {
     let size = Vec2::new(width as f32, height as f32);
     let samples = n as f32;
-    for &[a, b, c] in triangles {
+    for (t, &[a, b, c]) in triangles.iter().enumerate() {
         let area = (b - a).perp_dot(c - a);
         if !area.is_finite() || area == 0.0 {
             continue;
@@ -58,28 +88,11 @@ fn sampled_coverage(width: u32, height: u32, triangles: &[[Vec2; 3]], n: u32) ->
             // The sample columns whose centres (column + ½)/n lie in [x0, x1].
             let first = (x0 * samples - 0.5).ceil().max(0.0);
             let last = (x1 * samples - 0.5).floor().min((width * n) as f32 - 1.0);
-            if empty || first > last {
-                continue;
-            }
-            let (first, last) = (first as u32, last as u32);
-            let shift = (row % n) * n;
-            let line = (row / n * width) as usize;
-            for x in first / n..=last / n {
-                let from = if x == first / n { first % n } else { 0 };
-                let to = if x == last / n { last % n } else { n - 1 };
-                let run = ((1u16 << (to - from + 1)) - 1) << from;
-                bits[line + x as usize] |= run << shift;
+            if !empty && first <= last {
+                span(t, row, first as u32, last as u32);
             }
         }
     }
-    let full = (n * n) as f32;
-    CoverageMask::from_values(
-        width,
-        height,
-        bits.into_iter()
-            .map(|b| b.count_ones() as f32 / full)
-            .collect(),
-    )
 }
 
 #[cfg(test)]

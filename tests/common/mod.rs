@@ -134,3 +134,47 @@ pub fn spawn_joints(
     }
     entities
 }
+
+/// A character picture fitted from its annotated joints.
+pub struct AnnotatedFit {
+    pub picture: RgbaImage,
+    pub mask: bevy_picture_character::core::contour::CoverageMask,
+    pub joints: bevy_picture_character::core::annotation::BodyPoints,
+    pub fitted: bevy_picture_character::core::FittedCharacter,
+}
+
+/// Fits `template` to the character in `character` (an AnimatedDrawings folder:
+/// `texture.png`, `mask.png`, `char_cfg.yaml`) with the correspondences its joints give.
+pub fn fit_annotated(
+    template: &TemplateModel,
+    character: &Path,
+    options: bevy_picture_character::core::FitOptions,
+) -> Result<AnnotatedFit, bevy_picture_character::core::FitError> {
+    use bevy_picture_character::core::{
+        FitRequest, annotation::Annotation, contour::CoverageMask, fit,
+    };
+    let picture = image::open(character.join("texture.png"))
+        .unwrap_or_else(|e| panic!("{}: {e}", character.display()))
+        .to_rgba8();
+    let mask = CoverageMask::from_gray(
+        &image::open(character.join("mask.png"))
+            .expect("mask.png")
+            .to_luma8(),
+    );
+    let annotation = Annotation::load(&character.join("char_cfg.yaml")).expect("char_cfg.yaml");
+    let joints = annotation.body_points().expect("the annotated joints");
+    let fitted = fit(&FitRequest {
+        template: template.clone(),
+        mask: mask.clone(),
+        correspondences: Vec::new(),
+        joints: Some(joints.clone()),
+        view: None,
+        options,
+    })?;
+    Ok(AnnotatedFit {
+        picture,
+        mask,
+        joints,
+        fitted,
+    })
+}

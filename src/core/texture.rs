@@ -1,0 +1,254 @@
+//! Texture transfer (§4.5): the picture becomes the fitted character's texture.
+//!
+//! The fit is orthographic, so every vertex — front or back — takes its texture coordinates
+//! from where it lands in the picture: the front shows the picture as drawn, and the back,
+//! seen from behind, shows it mirrored, as the paper does. The texture is the picture cropped
+//! to the character with a margin, and the character's colours are carried past its outline
+//! into that margin (each background ring takes the mean of its neighbours already
+//! coloured), so that no texel near the silhouette — where the back meets the front, or
+//! where filtering reaches across the edge — reads the background.
+
+use super::contour::{CoverageMask, THRESHOLD};
+use super::pipeline::FittedCharacter;
+use super::raster::sample_spans;
+use bevy::math::{Vec2, Vec3};
+use image::{Rgba, RgbaImage};
+
+/// How far (pixels) the character's colours are carried past its outline, and the crop's
+/// margin around it.
+pub const PADDING: u32 = 12;
+
+/// A fitted character's texture.
+#[derive(Clone, Debug)]
+pub struct CharacterTexture {
+    /// The picture cropped to the character and padded.
+    pub image: RgbaImage,
+    /// Each vertex's texture coordinates (u right, v down, 0 to 1 over the image).
+    pub uvs: Vec<Vec2>,
+    /// The crop's top-left corner in the picture (pixels).
+    pub origin: (u32, u32),
+}
+
+/// The texture of `fitted` from `picture`, whose character covers `mask`.
+pub fn transfer_texture(
+    picture: &RgbaImage,
+    mask: &CoverageMask,
+    fitted: &FittedCharacter,
+) -> CharacterTexture {
+    let (width, height) = picture.dimensions();
+    let inside = |x: u32, y: u32| mask.get(x as i64, y as i64) >= THRESHOLD;
+    // The crop: the character's pixels and a margin.
+    let (mut lo, mut hi) = ((width, height), (0, 0));
+    for y in 0..height {
+        for x in 0..width {
+            if inside(x, y) {
+                lo = (lo.0.min(x), lo.1.min(y));
+                hi = (hi.0.max(x + 1), hi.1.max(y + 1));
+            }
+        }
+    }
+    if lo.0 >= hi.0 {
+        lo = (0, 0);
+        hi = (width, height);
+    }
+    let origin = (lo.0.saturating_sub(PADDING), lo.1.saturating_sub(PADDING));
+    let end = ((hi.0 + PADDING).min(width), (hi.1 + PADDING).min(height));
+    let size = (end.0 - origin.0, end.1 - origin.1);
+    let mut image = RgbaImage::from_fn(size.0, size.1, |x, y| {
+        let mut p = *picture.get_pixel(x + origin.0, y + origin.1);
+        p.0[3] = 255;
+        p
+    });
+    let known: Vec<bool> = (0..size.0 * size.1)
+        .map(|i| inside(i % size.0 + origin.0, i / size.0 + origin.1))
+        .collect();
+    carry_colours_out(&mut image, known, PADDING);
+
+    let view = fitted.view;
+    let scale = Vec2::new(size.0 as f32, size.1 as f32);
+    let offset = Vec2::new(origin.0 as f32, origin.1 as f32);
+    let uvs = fitted
+        .model
+        .mesh
+        .positions
+        .iter()
+        .map(|&p| (view.project_xy(p) - offset) / scale)
+        .collect();
+    CharacterTexture { image, uvs, origin }
+}
+
+/// Gives `rings` rings of pixels around the `known` ones the mean colour of their known
+/// 8-neighbours, ring by ring.
+fn carry_colours_out(image: &mut RgbaImage, mut known: Vec<bool>, rings: u32) {
+    let (w, h) = (image.width() as i64, image.height() as i64);
+    for _ in 0..rings {
+        let mut next: Vec<(u32, u32, Rgba<u8>)> = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                if known[(y * w + x) as usize] {
+                    continue;
+                }
+                let (mut sum, mut count) = ([0u32; 3], 0u32);
+                for (dx, dy) in NEIGHBOURS {
+                    let (nx, ny) = (x + dx, y + dy);
+                    if nx >= 0 && ny >= 0 && nx < w && ny < h && known[(ny * w + nx) as usize] {
+                        let p = image.get_pixel(nx as u32, ny as u32).0;
+                        for (total, &c) in sum.iter_mut().zip(&p) {
+                            *total += c as u32;
+                        }
+                        count += 1;
+                    }
+                }
+                if count > 0 {
+                    let mean = sum.map(|s| (s / count) as u8);
+                    next.push((x as u32, y as u32, Rgba([mean[0], mean[1], mean[2], 255])));
+                }
+            }
+        }
+        if next.is_empty() {
+            break;
+        }
+        for (x, y, colour) in next {
+            image.put_pixel(x, y, colour);
+            known[(y as i64 * w + x as i64) as usize] = true;
+        }
+    }
+}
+
+const NEIGHBOURS: [(i64, i64); 8] = [
+    (-1, -1),
+    (0, -1),
+    (1, -1),
+    (-1, 0),
+    (1, 0),
+    (-1, 1),
+    (0, 1),
+    (1, 1),
+];
+
+/// The textured fit drawn in the fitting view on a `width` × `height` picture: at each pixel
+/// centre the texture coordinates interpolated in a covering triangle, the texture sampled
+/// bilinearly; pixels no triangle covers stay transparent. (The view is orthographic and
+/// every vertex's coordinates are its picture place, so any covering triangle gives the
+/// same colour.)
+pub fn draw_textured(
+    width: u32,
+    height: u32,
+    fitted: &FittedCharacter,
+    texture: &CharacterTexture,
+) -> RgbaImage {
+    let view = fitted.view;
+    let mesh = &fitted.model.mesh;
+    let projected: Vec<Vec2> = mesh.positions.iter().map(|&p| view.project_xy(p)).collect();
+    let triangles: Vec<[Vec2; 3]> = mesh
+        .triangles
+        .iter()
+        .map(|t| t.map(|v| projected[v as usize]))
+        .collect();
+    let mut drawn = RgbaImage::new(width, height);
+    sample_spans(width, height, &triangles, 1, |t, y, first, last| {
+        let [a, b, c] = triangles[t];
+        let uv = mesh.triangles[t].map(|v| texture.uvs[v as usize]);
+        let area = (b - a).perp_dot(c - a);
+        for x in first..=last {
+            let p = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+            let wa = (b - p).perp_dot(c - p) / area;
+            let wb = (c - p).perp_dot(a - p) / area;
+            let w = Vec3::new(wa, wb, 1.0 - wa - wb);
+            let colour = bilinear(&texture.image, uv[0] * w.x + uv[1] * w.y + uv[2] * w.z);
+            let [r, g, b] = colour.map(|c| c.round().clamp(0.0, 255.0) as u8);
+            drawn.put_pixel(x, y, Rgba([r, g, b, 255]));
+        }
+    });
+    drawn
+}
+
+/// The front's fidelity to the picture: [`draw_textured`] against the picture over the
+/// pixels inside both the mask and the drawn character; PSNR in dB over RGB
+/// (`f64::INFINITY` where they agree exactly).
+pub fn texture_psnr(
+    picture: &RgbaImage,
+    mask: &CoverageMask,
+    fitted: &FittedCharacter,
+    texture: &CharacterTexture,
+) -> f64 {
+    let (width, height) = picture.dimensions();
+    let drawn = draw_textured(width, height, fitted, texture);
+    let (mut error, mut count) = (0.0f64, 0usize);
+    for (x, y, pixel) in drawn.enumerate_pixels() {
+        if pixel.0[3] == 0 || mask.get(x as i64, y as i64) < THRESHOLD {
+            continue;
+        }
+        let original = picture.get_pixel(x, y).0;
+        for (drawn, given) in pixel.0.iter().zip(&original).take(3) {
+            let d = *drawn as f64 - *given as f64;
+            error += d * d;
+        }
+        count += 3;
+    }
+    if count == 0 {
+        return 0.0;
+    }
+    let mse = error / count as f64;
+    if mse == 0.0 {
+        f64::INFINITY
+    } else {
+        10.0 * (255.0f64 * 255.0 / mse).log10()
+    }
+}
+
+/// The image's colour at texture coordinates `uv`, bilinear between texel centres, clamped
+/// at the edges.
+fn bilinear(image: &RgbaImage, uv: Vec2) -> [f32; 3] {
+    let (w, h) = (image.width() as f32, image.height() as f32);
+    let p = Vec2::new(uv.x * w - 0.5, uv.y * h - 0.5);
+    let base = p.floor();
+    let f = p - base;
+    let texel = |dx: f32, dy: f32| {
+        let x = (base.x + dx).clamp(0.0, w - 1.0) as u32;
+        let y = (base.y + dy).clamp(0.0, h - 1.0) as u32;
+        image.get_pixel(x, y).0
+    };
+    let (a, b, c, d) = (
+        texel(0.0, 0.0),
+        texel(1.0, 0.0),
+        texel(0.0, 1.0),
+        texel(1.0, 1.0),
+    );
+    std::array::from_fn(|k| {
+        let top = a[k] as f32 * (1.0 - f.x) + b[k] as f32 * f.x;
+        let bottom = c[k] as f32 * (1.0 - f.x) + d[k] as f32 * f.x;
+        top * (1.0 - f.y) + bottom * f.y
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn colours_are_carried_past_the_outline() {
+        // A red square on blue; only the square is known.
+        let mut image = RgbaImage::from_pixel(9, 9, Rgba([0, 0, 255, 255]));
+        let mut known = vec![false; 81];
+        for y in 3..6 {
+            for x in 3..6 {
+                image.put_pixel(x, y, Rgba([200, 10, 10, 255]));
+                known[(y * 9 + x) as usize] = true;
+            }
+        }
+        carry_colours_out(&mut image, known, 2);
+        // Two rings out are red too; the corner, three rings out, keeps its blue.
+        assert_eq!(image.get_pixel(1, 4).0, [200, 10, 10, 255]);
+        assert_eq!(image.get_pixel(1, 1).0, [200, 10, 10, 255]);
+        assert_eq!(image.get_pixel(0, 0).0, [0, 0, 255, 255]);
+    }
+
+    #[test]
+    fn bilinear_sampling_hits_texel_centres() {
+        let image = RgbaImage::from_fn(2, 1, |x, _| Rgba([x as u8 * 100, 0, 0, 255]));
+        assert_eq!(bilinear(&image, Vec2::new(0.25, 0.5))[0], 0.0);
+        assert_eq!(bilinear(&image, Vec2::new(0.75, 0.5))[0], 100.0);
+        assert_eq!(bilinear(&image, Vec2::new(0.5, 0.5))[0], 50.0);
+    }
+}

@@ -1,0 +1,94 @@
+//! Texture transfer (§4.5) on real drawings and the project's own: the fitted character drawn
+//! in the fitting view with its texture matches the picture, and the texture carries the
+//! character's colours past its outline so nothing samples the background.
+
+use crate::common::{AnnotatedFit, asset_dir, fit_annotated, load, output_dir, testdata};
+use bevy_picture_character::{
+    core::{
+        FitOptions,
+        contour::{CoverageMask, THRESHOLD},
+        template::TemplateModel,
+        texture::{PADDING, draw_textured, texture_psnr, transfer_texture},
+    },
+    defaults::paths,
+};
+use std::path::{Path, PathBuf};
+
+/// The front's PSNR, and the fraction of vertices whose texel lies on the character or in
+/// its carried-over margin.
+fn texture_figures(template: &TemplateModel, character: &Path, label: &str) -> (f64, f64) {
+    let AnnotatedFit {
+        picture,
+        mask,
+        fitted,
+        ..
+    } = fit_annotated(template, character, FitOptions::default()).unwrap();
+    let texture = transfer_texture(&picture, &mask, &fitted);
+    texture
+        .image
+        .save(output_dir().join(format!("texture_{label}.png")))
+        .unwrap();
+    let (w, h) = picture.dimensions();
+    draw_textured(w, h, &fitted, &texture)
+        .save(output_dir().join(format!("textured_{label}.png")))
+        .unwrap();
+    let psnr = texture_psnr(&picture, &mask, &fitted, &texture);
+    // A texel is safe if the character is within PADDING pixels of it in the picture.
+    let near = near_mask(&mask, PADDING as i64);
+    let (tw, th) = texture.image.dimensions();
+    let safe = texture
+        .uvs
+        .iter()
+        .filter(|uv| {
+            let x = (uv.x * tw as f32).floor() as i64 + texture.origin.0 as i64;
+            let y = (uv.y * th as f32).floor() as i64 + texture.origin.1 as i64;
+            near.get(x, y) >= THRESHOLD
+        })
+        .count();
+    (psnr, safe as f64 / texture.uvs.len() as f64)
+}
+
+/// The mask grown by `r` pixels (a square neighbourhood).
+fn near_mask(mask: &CoverageMask, r: i64) -> CoverageMask {
+    let (w, h) = (mask.width as i64, mask.height as i64);
+    let values = (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            let hit = (-r..=r).any(|dy| (-r..=r).any(|dx| mask.get(x + dx, y + dy) >= THRESHOLD));
+            if hit { 1.0 } else { 0.0 }
+        })
+        .collect();
+    CoverageMask::from_values(mask.width, mask.height, values)
+}
+
+#[test]
+fn the_texture_shows_the_picture_and_never_its_background() {
+    let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
+    let mut characters: Vec<(String, PathBuf)> = paths::CHARACTERS
+        .iter()
+        .map(|c| {
+            (
+                c.rsplit('/').next().unwrap().to_owned(),
+                asset_dir().join(c),
+            )
+        })
+        .collect();
+    if let Some(data) = testdata("the_texture_shows_the_picture_and_never_its_background") {
+        for c in ["char1", "char2", "char4"] {
+            characters.push((c.into(), data.join("characters/animated-drawings").join(c)));
+        }
+    }
+    for (name, dir) in &characters {
+        let (psnr, safe) = texture_figures(&mannequin, dir, &format!("mannequin_{name}"));
+        eprintln!(
+            "{name}: front PSNR {psnr:.1} dB; {:.2}% of vertices sample the character or its margin",
+            safe * 100.0
+        );
+        assert!(psnr >= 28.0, "{name}: PSNR {psnr:.1} dB");
+        assert!(
+            safe >= 0.999,
+            "{name}: {:.3}% of vertices sample the background",
+            (1.0 - safe) * 100.0
+        );
+    }
+}
