@@ -15,6 +15,8 @@
 //! * [`defaults`]: the project's default assets (a skinned humanoid mannequin template, a box
 //!   template, generated pictures and BVH motions) and the deterministic generator that makes
 //!   them; the files live under `assets/`.
+//! * [`character`]: a fitted character as Bevy assets (mesh with texture coordinates and
+//!   skin attributes, texture image).
 //! * [`motion`]: motion capture — [`motion::bvh`] reads BVH files of any common dialect
 //!   (any rotation order, CRLF, centimetres or inches, Z up) into Y-up metres.
 //! * [`export::glb`]: writing a (skinned) mesh as a `.glb` file with the `gltf` crate.
@@ -32,6 +34,7 @@
 //!     .run();
 //! ```
 
+pub mod character;
 pub mod core;
 pub mod defaults;
 pub mod export;

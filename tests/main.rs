@@ -15,3 +15,4 @@ mod motion_play;
 mod motion_retarget;
 mod render_mannequin;
 mod render_playback;
+mod render_texture;

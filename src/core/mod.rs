@@ -10,9 +10,10 @@
 //! (silhouette fitting, §4.1), [`fit::skin`] (§4.2: the paper's scale-free energy, the
 //! cotangent Laplacian or as-rigid-as-possible, chosen by [`FitOptions`]) and [`fit::inside`]
 //! (rounds that hold the skin inside the outline), [`fit::skeleton`] (§4.3),
-//! [`fit::thickness`] (§4.4), [`metrics`], [`overlay`] (a picture of a fit), [`raster`]
-//! (coverage of projected triangles) and [`subdivide`] (denser templates); [`fit()`] runs
-//! them all on a [`FitRequest`].
+//! [`fit::thickness`] (§4.4), [`texture`] (§4.5: the picture as the fitted character's
+//! texture), [`metrics`], [`overlay`] (a picture of a fit), [`raster`] (coverage of
+//! projected triangles) and [`subdivide`] (denser templates); [`fit()`] runs the fitting
+//! stages on a [`FitRequest`].
 //!
 //! Where this departs from `DESIGN.md`: the skin system is assembled and analysed once per
 //! constraint set but factored numerically up to [`fit::inside::HOLD_ROUNDS`] + 1 times,

@@ -174,9 +174,21 @@ pub fn texture_psnr(
 ) -> f64 {
     let (width, height) = picture.dimensions();
     let drawn = draw_textured(width, height, fitted, texture);
-    let (mut error, mut count) = (0.0f64, 0usize);
+    masked_psnr(&drawn, picture, mask, |p| p.0[3] != 0).0
+}
+
+/// PSNR (dB, over RGB) of `drawn` against `picture` over the pixels inside `mask` that
+/// `is_character` says are the character's in `drawn`, and how many pixels that was. Zero
+/// when there are none; `f64::INFINITY` where they agree exactly.
+pub fn masked_psnr(
+    drawn: &RgbaImage,
+    picture: &RgbaImage,
+    mask: &CoverageMask,
+    is_character: impl Fn(&Rgba<u8>) -> bool,
+) -> (f64, usize) {
+    let (mut error, mut pixels) = (0.0f64, 0usize);
     for (x, y, pixel) in drawn.enumerate_pixels() {
-        if pixel.0[3] == 0 || mask.get(x as i64, y as i64) < THRESHOLD {
+        if !is_character(pixel) || mask.get(x as i64, y as i64) < THRESHOLD {
             continue;
         }
         let original = picture.get_pixel(x, y).0;
@@ -184,17 +196,14 @@ pub fn texture_psnr(
             let d = *drawn as f64 - *given as f64;
             error += d * d;
         }
-        count += 3;
+        pixels += 1;
     }
-    if count == 0 {
-        return 0.0;
-    }
-    let mse = error / count as f64;
-    if mse == 0.0 {
-        f64::INFINITY
-    } else {
-        10.0 * (255.0f64 * 255.0 / mse).log10()
-    }
+    let psnr = match (pixels, error) {
+        (0, _) => 0.0,
+        (_, 0.0) => f64::INFINITY,
+        _ => 10.0 * (255.0f64 * 255.0 / (error / (3 * pixels) as f64)).log10(),
+    };
+    (psnr, pixels)
 }
 
 /// The image's colour at texture coordinates `uv`, bilinear between texel centres, clamped

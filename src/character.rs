@@ -1,0 +1,74 @@
+//! Bevy assets from a fitted character: its mesh (positions, smooth normals, texture
+//! coordinates, and joint indices and weights where it has a skin) and its texture as an
+//! `Image`.
+
+use crate::core::template::TemplateModel;
+use crate::core::texture::CharacterTexture;
+use bevy::{
+    asset::RenderAssetUsages,
+    image::Image,
+    math::Vec3,
+    mesh::{Indices, Mesh, PrimitiveTopology, VertexAttributeValues},
+};
+
+/// The still mesh of `model` (a fitted character, or any template), with `texture`'s
+/// coordinates when given. Kept in the main world too, so it can be read and deformed later.
+pub fn character_mesh(model: &TemplateModel, texture: Option<&CharacterTexture>) -> Mesh {
+    let mesh = &model.mesh;
+    let mut normals = vec![Vec3::ZERO; mesh.positions.len()];
+    for t in &mesh.triangles {
+        let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
+        // Twice the area, along the normal: larger triangles weigh more.
+        let n = (b - a).cross(c - a);
+        for &v in t {
+            normals[v as usize] += n;
+        }
+    }
+    let normals: Vec<[f32; 3]> = normals
+        .into_iter()
+        .map(|n| n.normalize_or(Vec3::Y).to_array())
+        .collect();
+    let mut built = Mesh::new(PrimitiveTopology::TriangleList, RenderAssetUsages::all())
+        .with_inserted_attribute(
+            Mesh::ATTRIBUTE_POSITION,
+            mesh.positions
+                .iter()
+                .map(|p| p.to_array())
+                .collect::<Vec<_>>(),
+        )
+        .with_inserted_attribute(Mesh::ATTRIBUTE_NORMAL, normals)
+        .with_inserted_indices(Indices::U32(
+            mesh.triangles.iter().flatten().copied().collect(),
+        ));
+    if let Some(texture) = texture {
+        built.insert_attribute(
+            Mesh::ATTRIBUTE_UV_0,
+            texture
+                .uvs
+                .iter()
+                .map(|uv| uv.to_array())
+                .collect::<Vec<_>>(),
+        );
+    }
+    built
+}
+
+/// As [`character_mesh`], with the skin's joint indices and weights where `model` has one:
+/// the entity that draws it needs a `SkinnedMesh` (Bevy's pipelines for a mesh with joints
+/// expect one).
+pub fn skinned_character_mesh(model: &TemplateModel, texture: Option<&CharacterTexture>) -> Mesh {
+    let mut built = character_mesh(model, texture);
+    if let Some(skin) = &model.skin {
+        built.insert_attribute(
+            Mesh::ATTRIBUTE_JOINT_INDEX,
+            VertexAttributeValues::Uint16x4(skin.joints.clone()),
+        );
+        built.insert_attribute(Mesh::ATTRIBUTE_JOINT_WEIGHT, skin.weights.clone());
+    }
+    built
+}
+
+/// The texture as a Bevy image (sRGB colours).
+pub fn texture_image(texture: &CharacterTexture) -> Image {
+    Image::from_dynamic(texture.image.clone().into(), true, RenderAssetUsages::all())
+}

@@ -1,0 +1,143 @@
+//! The textured fitted character rendered by Bevy, head-on through an orthographic camera
+//! that is the fitting view, with an unlit material: over the pixels inside both the mask and
+//! the rendered character it shows the picture (issue 5's front fidelity, ≥ 28 dB). The CPU's
+//! `texture_psnr` is reported beside it: it is exact (infinite) by construction, each pixel
+//! sampling its own texel centre, while the GPU's 8-bit sRGB filtering rounds a little.
+
+use crate::common::{
+    AnnotatedFit, RENDER_LOCK, asset_dir, fit_annotated, gpu_or_skip, load, output_dir, testdata,
+};
+use bevy::{
+    camera::ScalingMode, core_pipeline::tonemapping::Tonemapping, prelude::*, render::view::Msaa,
+};
+use bevy_picture_character::{
+    character::{character_mesh, texture_image},
+    core::{
+        FitOptions, FittedCharacter,
+        texture::{CharacterTexture, masked_psnr, texture_psnr, transfer_texture},
+    },
+    defaults::paths,
+    render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget},
+};
+use image::RgbaImage;
+use std::path::PathBuf;
+
+/// The clear colour, which no drawing uses.
+const BACKDROP: [u8; 3] = [255, 0, 255];
+
+#[derive(Resource)]
+struct Scene {
+    mesh: Mesh,
+    image: Image,
+    /// Where the camera looks from, and the picture's size in metres.
+    centre: Vec3,
+    size: Vec2,
+}
+
+fn setup(
+    mut commands: Commands,
+    scene: Res<Scene>,
+    target: Res<HeadlessTarget>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut images: ResMut<Assets<Image>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    commands.spawn((
+        Camera3d::default(),
+        Camera {
+            clear_color: ClearColorConfig::Custom(Color::srgb_u8(
+                BACKDROP[0],
+                BACKDROP[1],
+                BACKDROP[2],
+            )),
+            ..default()
+        },
+        target.render_target(),
+        Projection::from(OrthographicProjection {
+            scaling_mode: ScalingMode::Fixed {
+                width: scene.size.x,
+                height: scene.size.y,
+            },
+            near: -100.0,
+            far: 100.0,
+            ..OrthographicProjection::default_3d()
+        }),
+        Tonemapping::None,
+        Msaa::Off,
+        Transform::from_translation(scene.centre).looking_to(Vec3::NEG_Z, Vec3::Y),
+    ));
+    commands.spawn((
+        Mesh3d(meshes.add(scene.mesh.clone())),
+        MeshMaterial3d(materials.add(StandardMaterial {
+            base_color_texture: Some(images.add(scene.image.clone())),
+            unlit: true,
+            ..default()
+        })),
+    ));
+}
+
+/// Renders the textured fit in its fitting view at the picture's size.
+fn render(
+    fitted: &FittedCharacter,
+    texture: &CharacterTexture,
+    picture: &RgbaImage,
+    name: &str,
+) -> RgbaImage {
+    let (w, h) = picture.dimensions();
+    let view = fitted.view;
+    let centre = view.unproject(Vec3::new(w as f32 / 2.0, h as f32 / 2.0, 0.0));
+    let scene = Scene {
+        mesh: character_mesh(&fitted.model, Some(texture)),
+        image: texture_image(texture),
+        centre: Vec3::new(centre.x, centre.y, 10.0),
+        size: Vec2::new(w as f32, h as f32) / view.scale,
+    };
+    let settings = HeadlessSettings {
+        width: w,
+        height: h,
+        asset_folder: asset_dir().display().to_string(),
+    };
+    let mut renderer = HeadlessRenderer::new(&settings, |app| {
+        app.insert_resource(scene).add_systems(Startup, setup);
+    })
+    .expect("start the headless renderer");
+    for _ in 0..3 {
+        renderer.update();
+    }
+    renderer
+        .capture_png(&output_dir().join(name))
+        .expect("capture the frame")
+}
+
+#[test]
+fn the_textured_character_rendered_head_on_shows_the_picture() {
+    let _lock = RENDER_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    if !gpu_or_skip("the_textured_character_rendered_head_on_shows_the_picture") {
+        return;
+    }
+    let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
+    let mut characters: Vec<(String, PathBuf)> =
+        vec![("arms_out".into(), asset_dir().join(paths::CHARACTERS[0]))];
+    if let Some(data) = testdata("the_textured_character_rendered_head_on_shows_the_picture") {
+        for c in ["char1", "char2", "char4"] {
+            characters.push((c.into(), data.join("characters/animated-drawings").join(c)));
+        }
+    }
+    for (name, dir) in characters {
+        let AnnotatedFit {
+            picture,
+            mask,
+            fitted,
+            ..
+        } = fit_annotated(&mannequin, &dir, FitOptions::default()).unwrap();
+        let texture = transfer_texture(&picture, &mask, &fitted);
+        let rendered = render(&fitted, &texture, &picture, &format!("front_{name}.png"));
+        let (gpu, pixels) = masked_psnr(&rendered, &picture, &mask, |p| p.0[..3] != BACKDROP);
+        let cpu = texture_psnr(&picture, &mask, &fitted, &texture);
+        eprintln!(
+            "{name}: front PSNR {gpu:.1} dB rendered over {pixels} pixels; {cpu:.1} dB drawn on the CPU"
+        );
+        assert!(pixels > 1000, "{name}: only {pixels} pixels rendered");
+        assert!(gpu >= 28.0, "{name}: rendered PSNR {gpu:.1} dB");
+    }
+}
