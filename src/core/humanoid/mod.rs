@@ -5,7 +5,7 @@
 //! from its place along the limb's chain.
 //!
 //! Where the names say nothing (`joint1`, `Bone.004`), the parts are read from the
-//! skeleton's shape instead ([`shape`]).
+//! skeleton's shape instead (the `shape` module).
 //!
 //! The landmarks of §4.1 (a hand, a foot, the head top) and the pose adjustment of §3 are
 //! found from this; motion retargeting maps joints with it too.
