@@ -3,6 +3,7 @@
 //! the rendered character it shows the picture (issue 5's front fidelity, ≥ 28 dB). The CPU's
 //! `texture_psnr` is reported beside it: it is exact (infinite) by construction, each pixel
 //! sampling its own texel centre, while the GPU's 8-bit sRGB filtering rounds a little.
+//! Seen from behind, the back shows the picture mirrored and none of its background.
 
 use crate::common::{
     AnnotatedFit, RENDER_LOCK, asset_dir, fit_annotated, gpu_or_skip, load, output_dir, testdata,
@@ -32,6 +33,8 @@ struct Scene {
     /// Where the camera looks from, and the picture's size in metres.
     centre: Vec3,
     size: Vec2,
+    /// Whether the camera looks at the back (from −Z) instead of the front.
+    from_behind: bool,
 }
 
 fn setup(
@@ -64,7 +67,12 @@ fn setup(
         }),
         Tonemapping::None,
         Msaa::Off,
-        Transform::from_translation(scene.centre).looking_to(Vec3::NEG_Z, Vec3::Y),
+        if scene.from_behind {
+            Transform::from_translation(scene.centre * Vec3::new(1.0, 1.0, -1.0))
+                .looking_to(Vec3::Z, Vec3::Y)
+        } else {
+            Transform::from_translation(scene.centre).looking_to(Vec3::NEG_Z, Vec3::Y)
+        },
     ));
     commands.spawn((
         Mesh3d(meshes.add(scene.mesh.clone())),
@@ -76,11 +84,13 @@ fn setup(
     ));
 }
 
-/// Renders the textured fit in its fitting view at the picture's size.
+/// Renders the textured fit in its fitting view at the picture's size (or from behind,
+/// mirrored).
 fn render(
     fitted: &FittedCharacter,
     texture: &CharacterTexture,
     picture: &RgbaImage,
+    from_behind: bool,
     name: &str,
 ) -> RgbaImage {
     let (w, h) = picture.dimensions();
@@ -91,6 +101,7 @@ fn render(
         image: texture_image(texture),
         centre: Vec3::new(centre.x, centre.y, 10.0),
         size: Vec2::new(w as f32, h as f32) / view.scale,
+        from_behind,
     };
     let settings = HeadlessSettings {
         width: w,
@@ -107,6 +118,23 @@ fn render(
     renderer
         .capture_png(&output_dir().join(name))
         .expect("capture the frame")
+}
+
+/// The mean colour of the picture outside the mask.
+fn background_colour(
+    picture: &RgbaImage,
+    mask: &bevy_picture_character::core::contour::CoverageMask,
+) -> [f32; 3] {
+    let (mut sum, mut count) = ([0.0f32; 3], 0.0f32);
+    for (x, y, p) in picture.enumerate_pixels() {
+        if mask.get(x as i64, y as i64) == 0.0 {
+            for (s, &c) in sum.iter_mut().zip(&p.0) {
+                *s += c as f32;
+            }
+            count += 1.0;
+        }
+    }
+    sum.map(|s| s / count.max(1.0))
 }
 
 #[test]
@@ -131,7 +159,40 @@ fn the_textured_character_rendered_head_on_shows_the_picture() {
             ..
         } = fit_annotated(&mannequin, &dir, FitOptions::default()).unwrap();
         let texture = transfer_texture(&picture, &mask, &fitted);
-        let rendered = render(&fitted, &texture, &picture, &format!("front_{name}.png"));
+        let rendered = render(
+            &fitted,
+            &texture,
+            &picture,
+            false,
+            &format!("front_{name}.png"),
+        );
+        let back = render(
+            &fitted,
+            &texture,
+            &picture,
+            true,
+            &format!("back_{name}.png"),
+        );
+        let background = background_colour(&picture, &mask);
+        let (mut character, mut like_background) = (0usize, 0usize);
+        for p in back.pixels() {
+            if p.0[..3] == BACKDROP {
+                continue;
+            }
+            character += 1;
+            let d: f32 = (0..3)
+                .map(|c| (p.0[c] as f32 - background[c]).powi(2))
+                .sum::<f32>()
+                .sqrt();
+            if d < 10.0 {
+                like_background += 1;
+            }
+        }
+        let background_share = like_background as f64 / character.max(1) as f64;
+        eprintln!(
+            "{name}: from behind, {:.2}% of the character's pixels are the picture's background colour",
+            background_share * 100.0
+        );
         let (gpu, pixels) = masked_psnr(&rendered, &picture, &mask, |p| p.0[..3] != BACKDROP);
         let cpu = texture_psnr(&picture, &mask, &fitted, &texture);
         eprintln!(
