@@ -12,7 +12,7 @@ use bevy_picture_character::{
         annotation::BodyPoints,
         contour::CoverageMask,
         fit::skin::SkinEnergy,
-        humanoid::{BodyJoint, Humanoid, Side},
+        humanoid::{BodyJoint, Humanoid},
         metrics::{folded_triangles, joint_error, joints_inside_mask, polygon_iou, silhouette_iou},
         overlay::draw_overlay,
         template::TemplateModel,
@@ -20,24 +20,6 @@ use bevy_picture_character::{
     defaults::paths,
 };
 use std::path::Path;
-
-/// The joints the annotations and templates share, for the joint error (issue 3: shoulders,
-/// elbows, hands, hips, knees and feet).
-fn compared_joints() -> Vec<BodyJoint> {
-    Side::BOTH
-        .into_iter()
-        .flat_map(|s| {
-            [
-                BodyJoint::UpperArm(s),
-                BodyJoint::LowerArm(s),
-                BodyJoint::Hand(s),
-                BodyJoint::UpperLeg(s),
-                BodyJoint::LowerLeg(s),
-                BodyJoint::Foot(s),
-            ]
-        })
-        .collect()
-}
 
 /// One fit's figures.
 #[derive(Debug)]
@@ -85,7 +67,9 @@ fn measure(fitted: &FittedCharacter, mask: &CoverageMask, joints: &BodyPoints) -
         .map(|&p| view.project(p))
         .collect();
     let humanoid: &Humanoid = fitted.humanoid.as_ref().expect("a humanoid");
-    let pairs: Vec<(Vec2, Vec2)> = compared_joints()
+    // The joints the annotations and templates share (issue 3: shoulders, elbows, hands,
+    // hips, knees and feet).
+    let pairs: Vec<(Vec2, Vec2)> = BodyJoint::limb_joints()
         .into_iter()
         .map(|part| (placed[humanoid.joint(part)].truncate(), joints[&part]))
         .collect();

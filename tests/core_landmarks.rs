@@ -41,18 +41,7 @@ fn check_body(name: &str, model: &TemplateModel, humanoid: &Humanoid) {
     let skeleton = model.skeleton.as_ref().unwrap();
     let rest = skeleton.rest_positions();
     for side in Side::BOTH {
-        for chain in [
-            [
-                BodyJoint::UpperArm(side),
-                BodyJoint::LowerArm(side),
-                BodyJoint::Hand(side),
-            ],
-            [
-                BodyJoint::UpperLeg(side),
-                BodyJoint::LowerLeg(side),
-                BodyJoint::Foot(side),
-            ],
-        ] {
+        for chain in BodyJoint::limbs(side) {
             let [a, b, c] = chain.map(|p| humanoid.joint(p));
             assert!(
                 is_ancestor(skeleton, a, b) && is_ancestor(skeleton, b, c),
@@ -157,22 +146,13 @@ fn nameless_templates_are_read_by_their_shape() {
         let by_shape = Humanoid::classify(skeleton, model.skin.as_ref())
             .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
         check_body(&file.display().to_string(), &nameless, &by_shape);
-        for side in Side::BOTH {
-            for part in [
-                BodyJoint::UpperArm(side),
-                BodyJoint::LowerArm(side),
-                BodyJoint::Hand(side),
-                BodyJoint::UpperLeg(side),
-                BodyJoint::LowerLeg(side),
-                BodyJoint::Foot(side),
-            ] {
-                assert_eq!(
-                    by_name.get(part),
-                    by_shape.get(part),
-                    "{}: {part:?}",
-                    file.display()
-                );
-            }
+        for part in BodyJoint::limb_joints() {
+            assert_eq!(
+                by_name.get(part),
+                by_shape.get(part),
+                "{}: {part:?}",
+                file.display()
+            );
         }
     }
 }

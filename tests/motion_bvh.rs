@@ -4,7 +4,7 @@
 use crate::common::{asset_dir, testdata};
 use bevy::math::Vec3;
 use bevy_picture_character::{
-    core::humanoid::{BodyJoint, Humanoid, Side},
+    core::humanoid::{BodyJoint, Humanoid},
     defaults::paths,
     motion::bvh::{Motion, MotionOptions},
 };
@@ -137,21 +137,12 @@ fn every_real_skeleton_is_read_as_a_humanoid_by_name_and_by_shape() {
                 label(&by_shape, part)
             );
         }
-        for side in Side::BOTH {
-            for part in [
-                BodyJoint::UpperArm(side),
-                BodyJoint::LowerArm(side),
-                BodyJoint::Hand(side),
-                BodyJoint::UpperLeg(side),
-                BodyJoint::LowerLeg(side),
-                BodyJoint::Foot(side),
-            ] {
-                assert_eq!(
-                    label(&by_name, part),
-                    label(&by_shape, part),
-                    "{name}: {part:?}"
-                );
-            }
+        for part in BodyJoint::limb_joints() {
+            assert_eq!(
+                label(&by_name, part),
+                label(&by_shape, part),
+                "{name}: {part:?}"
+            );
         }
     }
 }

@@ -11,7 +11,7 @@ use bevy_picture_character::{
     motion::{
         bvh::{Motion, MotionOptions},
         mapping::{JointMap, JointMapOverrides, MappingError, map_joints},
-        retarget::{RestPose, retarget},
+        retarget::{RestPose, Retargeted, retarget},
     },
 };
 use std::path::{Path, PathBuf};
@@ -180,10 +180,15 @@ fn a_joint_map_can_be_checked_and_overridden_by_name() {
     assert!(JointMapOverrides::parse("(pairs: [1, 2])").is_err());
 }
 
-/// The project's walk was made on the mannequin's own skeleton: retargeted onto it, every
-/// mapped joint goes exactly where the motion puts it, frame by frame.
-#[test]
-fn a_motion_retargeted_onto_its_own_skeleton_is_unchanged() {
+/// The project's walk, mapped and retargeted onto the mannequin.
+struct Walk {
+    motion: Motion,
+    template: TemplateModel,
+    map: JointMap,
+    moved: Retargeted,
+}
+
+fn walk_on_the_mannequin() -> Walk {
     let motion = Motion::load(&asset_dir().join(paths::WALK), &MotionOptions::default()).unwrap();
     let template = load(&asset_dir().join(paths::MANNEQUIN));
     let skeleton = template.skeleton.as_ref().unwrap();
@@ -195,6 +200,25 @@ fn a_motion_retargeted_onto_its_own_skeleton_is_unchanged() {
     )
     .unwrap();
     let moved = retarget(&motion, skeleton, &map).unwrap();
+    Walk {
+        motion,
+        template,
+        map,
+        moved,
+    }
+}
+
+/// The project's walk was made on the mannequin's own skeleton: retargeted onto it, every
+/// mapped joint goes exactly where the motion puts it, frame by frame.
+#[test]
+fn a_motion_retargeted_onto_its_own_skeleton_is_unchanged() {
+    let Walk {
+        motion,
+        template,
+        map,
+        moved,
+    } = walk_on_the_mannequin();
+    let skeleton = template.skeleton.as_ref().unwrap();
     assert!(moved.facing.angle_between(bevy::math::Quat::IDENTITY) < 1e-3);
     let rest = RestPose::of(skeleton);
     let mut worst = 0.0f32;
@@ -217,17 +241,13 @@ fn a_motion_retargeted_onto_its_own_skeleton_is_unchanged() {
 fn a_motion_stream_poses_the_joints_as_the_clip_does() {
     use bevy::prelude::*;
     use bevy_picture_character::motion::stream::{MotionStream, MotionStreamPlugin};
-    let motion = Motion::load(&asset_dir().join(paths::WALK), &MotionOptions::default()).unwrap();
-    let template = load(&asset_dir().join(paths::MANNEQUIN));
+    let Walk {
+        motion,
+        template,
+        map,
+        moved,
+    } = walk_on_the_mannequin();
     let skeleton = template.skeleton.as_ref().unwrap();
-    let map = map_joints(
-        &motion.skeleton(),
-        skeleton,
-        template.skin.as_ref(),
-        &JointMapOverrides::default(),
-    )
-    .unwrap();
-    let moved = retarget(&motion, skeleton, &map).unwrap();
 
     let mut app = App::new();
     app.add_plugins((MinimalPlugins, MotionStreamPlugin));

@@ -85,16 +85,9 @@ fn mapped_parts() -> Vec<BodyJoint> {
         BodyJoint::Head,
     ];
     for side in Side::BOTH {
-        parts.extend([
-            BodyJoint::Clavicle(side),
-            BodyJoint::UpperArm(side),
-            BodyJoint::LowerArm(side),
-            BodyJoint::Hand(side),
-            BodyJoint::UpperLeg(side),
-            BodyJoint::LowerLeg(side),
-            BodyJoint::Foot(side),
-            BodyJoint::Toes(side),
-        ]);
+        parts.push(BodyJoint::Clavicle(side));
+        parts.extend(BodyJoint::limbs(side).into_iter().flatten());
+        parts.push(BodyJoint::Toes(side));
     }
     parts
 }

@@ -62,6 +62,31 @@ pub enum BodyJoint {
 }
 
 impl BodyJoint {
+    /// The three joints down each limb of `side`: shoulder, elbow and wrist; hip, knee and
+    /// ankle.
+    pub fn limbs(side: Side) -> [[BodyJoint; 3]; 2] {
+        [
+            [
+                BodyJoint::UpperArm(side),
+                BodyJoint::LowerArm(side),
+                BodyJoint::Hand(side),
+            ],
+            [
+                BodyJoint::UpperLeg(side),
+                BodyJoint::LowerLeg(side),
+                BodyJoint::Foot(side),
+            ],
+        ]
+    }
+
+    /// The limbs' joints of both sides, left first.
+    pub fn limb_joints() -> Vec<BodyJoint> {
+        Side::BOTH
+            .into_iter()
+            .flat_map(|side| BodyJoint::limbs(side).into_iter().flatten())
+            .collect()
+    }
+
     /// The joints a fit needs, in the order a report lists them.
     pub const REQUIRED: [BodyJoint; 17] = [
         BodyJoint::Hips,
