@@ -1,14 +1,14 @@
 //! Every BVH file the project ships and every one in the real test data reads into a motion
 //! with its data's frame count, finite poses and a skeleton of human height standing Y up.
 
-use crate::common::{asset_dir, testdata};
+use crate::common::{asset_dir, bvh_files, testdata};
 use bevy::math::Vec3;
 use bevy_picture_character::{
     core::humanoid::{BodyJoint, Humanoid},
     defaults::paths,
     motion::bvh::{Motion, MotionOptions},
 };
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Frames of data in the file: the non-empty lines after `Frame Time`.
 fn data_rows(path: &Path) -> usize {
@@ -80,16 +80,7 @@ fn every_real_bvh_file_reads() {
     let Some(data) = testdata("every_real_bvh_file_reads") else {
         return;
     };
-    let mut files: Vec<PathBuf> = Vec::new();
-    for dialect in std::fs::read_dir(data.join("bvh")).unwrap() {
-        for file in std::fs::read_dir(dialect.unwrap().path()).unwrap() {
-            let path = file.unwrap().path();
-            if path.extension().is_some_and(|e| e == "bvh") {
-                files.push(path);
-            }
-        }
-    }
-    files.sort();
+    let files = bvh_files(&data);
     assert!(files.len() >= 7, "{files:?}");
     for path in &files {
         check(path);
@@ -105,14 +96,7 @@ fn every_real_skeleton_is_read_as_a_humanoid_by_name_and_by_shape() {
         return;
     };
     let mut files = vec![asset_dir().join(paths::WALK)];
-    for dialect in ["animated-drawings", "bvh-python", "cmu"] {
-        for file in std::fs::read_dir(data.join("bvh").join(dialect)).unwrap() {
-            let path = file.unwrap().path();
-            if path.extension().is_some_and(|e| e == "bvh") {
-                files.push(path);
-            }
-        }
-    }
+    files.extend(bvh_files(&data));
     for path in files {
         let name = path.file_name().unwrap().to_string_lossy().to_string();
         let skeleton = Motion::load(&path, &MotionOptions::default())

@@ -2,7 +2,7 @@
 //! without a hand-written map: its bones point where the capture's do and its feet do not
 //! sink into the ground.
 
-use crate::common::{asset_dir, load, spawn_joints, testdata};
+use crate::common::{asset_dir, bvh_files, load, spawn_joints, testdata};
 use bevy::math::Vec3;
 use bevy_picture_character::{
     core::humanoid::BodyJoint,
@@ -14,7 +14,6 @@ use bevy_picture_character::{
         retarget::{RestPose, Retargeted, retarget},
     },
 };
-use std::path::{Path, PathBuf};
 
 /// The bones compared: a mapped part and the mapped part its bone points to.
 const BONES: [(BodyJoint, BodyJoint); 11] = {
@@ -41,10 +40,8 @@ fn pair(map: &JointMap, part: BodyJoint) -> Option<(usize, usize)> {
         .map(|p| (p.motion, p.template))
 }
 
-/// The mean cosine between the capture's and the retargeted world bone directions over all
-/// frames, and the lowest foot height below the template's rest foot height (fraction of
-/// its height).
-fn retarget_figures(motion: &Motion, template: &TemplateModel) -> (f64, f32) {
+/// The automatic joint map of `motion` onto `template`, and the motion retargeted by it.
+fn map_and_retarget(motion: &Motion, template: &TemplateModel) -> (JointMap, Retargeted) {
     let skeleton = template.skeleton.as_ref().unwrap();
     let map = map_joints(
         &motion.skeleton(),
@@ -54,6 +51,15 @@ fn retarget_figures(motion: &Motion, template: &TemplateModel) -> (f64, f32) {
     )
     .unwrap();
     let moved = retarget(motion, skeleton, &map).unwrap();
+    (map, moved)
+}
+
+/// The mean cosine between the capture's and the retargeted world bone directions over all
+/// frames, and the lowest foot height below the template's rest foot height (fraction of
+/// its height).
+fn retarget_figures(motion: &Motion, template: &TemplateModel) -> (f64, f32) {
+    let skeleton = template.skeleton.as_ref().unwrap();
+    let (map, moved) = map_and_retarget(motion, template);
     let rest = RestPose::of(skeleton);
     // A bone of no length in either skeleton (CMU's neck starts where its chest does) has no
     // direction to compare.
@@ -100,20 +106,6 @@ fn retarget_figures(motion: &Motion, template: &TemplateModel) -> (f64, f32) {
         }
     }
     (total / count.max(1) as f64, lowest)
-}
-
-fn bvh_files(data: &Path) -> Vec<PathBuf> {
-    let mut files = Vec::new();
-    for dialect in std::fs::read_dir(data.join("bvh")).unwrap() {
-        for file in std::fs::read_dir(dialect.unwrap().path()).unwrap() {
-            let path = file.unwrap().path();
-            if path.extension().is_some_and(|e| e == "bvh") {
-                files.push(path);
-            }
-        }
-    }
-    files.sort();
-    files
 }
 
 #[test]
@@ -191,15 +183,7 @@ struct Walk {
 fn walk_on_the_mannequin() -> Walk {
     let motion = Motion::load(&asset_dir().join(paths::WALK), &MotionOptions::default()).unwrap();
     let template = load(&asset_dir().join(paths::MANNEQUIN));
-    let skeleton = template.skeleton.as_ref().unwrap();
-    let map = map_joints(
-        &motion.skeleton(),
-        skeleton,
-        template.skin.as_ref(),
-        &JointMapOverrides::default(),
-    )
-    .unwrap();
-    let moved = retarget(&motion, skeleton, &map).unwrap();
+    let (map, moved) = map_and_retarget(&motion, &template);
     Walk {
         motion,
         template,

@@ -178,3 +178,18 @@ pub fn fit_annotated(
         fitted,
     })
 }
+
+/// Every BVH file in the real test data (`bvh/<dialect>/*.bvh`), sorted.
+pub fn bvh_files(data: &Path) -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    for dialect in std::fs::read_dir(data.join("bvh")).unwrap() {
+        for file in std::fs::read_dir(dialect.unwrap().path()).unwrap() {
+            let path = file.unwrap().path();
+            if path.extension().is_some_and(|e| e == "bvh") {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    files
+}
