@@ -194,6 +194,19 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_folded_corner_is_asked_back_to_its_side_of_the_edge() {
+        // At rest the corner 2 lies above edge 0→1; the fit pushed it below (folded).
+        let rest = [Vec2::ZERO, Vec2::new(10.0, 0.0), Vec2::new(5.0, 5.0)];
+        let fitted = [Vec2::ZERO, Vec2::new(20.0, 0.0), Vec2::new(10.0, -4.0)];
+        let places = unfolding_places(&[0], &[[0, 1, 2]], &rest, &fitted, |v| v == 2);
+        assert_eq!(places.len(), 1);
+        let (v, place) = places[0];
+        assert_eq!(v, 2);
+        // The rest shape laid on the doubled edge: (10, 10).
+        assert!(place.distance(Vec2::new(10.0, 10.0)) < 1e-4, "{place}");
+    }
+
+    #[test]
     fn the_nearest_contour_point_is_found() {
         let contour = ContourLoop {
             points: vec![
