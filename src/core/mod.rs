@@ -6,7 +6,8 @@
 //! a skeleton is which body part, from names in any common dialect), [`pose`] (pose
 //! adjustment, §3), [`view`] (the fitting view), [`silhouette`] (the silhouette loop S, §3),
 //! [`landmark`] (semantic landmarks and across-limb places, found alike on both loops),
-//! [`correspond`] (correspondences S′ and their checks, §4.1), [`fit::silhouette`]
+//! [`correspond`] (correspondences S′ and their checks, §4.1), [`correspondence_file`]
+//! (correspondences kept in RON), [`fit::silhouette`]
 //! (silhouette fitting, §4.1), [`fit::skin`] (§4.2: the paper's scale-free energy, the
 //! cotangent Laplacian or as-rigid-as-possible, chosen by [`FitOptions`]) and [`fit::inside`]
 //! (rounds that hold the skin inside the outline), [`fit::skeleton`] (§4.3),
@@ -25,6 +26,7 @@
 pub mod annotation;
 pub mod contour;
 pub mod correspond;
+pub mod correspondence_file;
 pub mod fit;
 pub mod humanoid;
 pub mod landmark;
