@@ -10,20 +10,25 @@
 //!   templates from glTF, the contour loop C, annotated joints (AnimatedDrawings'
 //!   `char_cfg.yaml`) and pose adjustment (§3), the fitting view, the silhouette loop S,
 //!   correspondences by vertex or by landmark (found from the skeleton's recognised body
-//!   joints), silhouette, skin, skeleton and thickness fitting (§4.1–4.4), metrics and an
-//!   overlay picture; [`core::fit()`] runs them all.
+//!   joints, by name or by shape) and their RON file, silhouette, skin (scale-free,
+//!   cotangent or as-rigid-as-possible, held inside the outline and unfolded), skeleton and
+//!   thickness fitting (§4.1–4.4), the picture as texture (§4.5), metrics and an overlay
+//!   picture; [`core::fit()`] runs the fitting stages.
 //! * [`defaults`]: the project's default assets (a skinned humanoid mannequin template, a box
 //!   template, generated pictures and BVH motions) and the deterministic generator that makes
 //!   them; the files live under `assets/`.
 //! * [`character`]: a fitted character as Bevy assets (mesh with texture coordinates and
 //!   skin attributes, texture image).
 //! * [`motion`]: motion capture — [`motion::bvh`] reads BVH files of any common dialect
-//!   (any rotation order, CRLF, centimetres or inches, Z up) into Y-up metres.
+//!   (any rotation order, CRLF, centimetres or inches, Z up) into Y-up metres, also as Bevy
+//!   assets; their joints are mapped onto any humanoid skeleton without a hand-written map,
+//!   retargeted, made Bevy animation clips and played with cross-fades, or fed live frame by
+//!   frame.
 //! * [`export::glb`]: writing a (skinned) mesh as a `.glb` file with the `gltf` crate.
 //! * [`render`]: a headless renderer that draws a Bevy scene into a PNG with no window, used
 //!   by the tests and examples (on Mesa's lavapipe where there is no GPU).
-//! * [`PictureCharacterPlugin`]: the plugin that the fitting, texturing and animation systems
-//!   will join.
+//! * [`PictureCharacterPlugin`]: loads `.bvh` assets and plays motions (`PlayMotion`,
+//!   `MotionStream`); the fitting and texturing systems will join it.
 //!
 //! ```no_run
 //! use bevy::prelude::*;
