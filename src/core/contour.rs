@@ -9,7 +9,6 @@
 
 use bevy::math::Vec2;
 use image::{GrayImage, RgbaImage};
-use std::collections::{HashMap, HashSet};
 use thiserror::Error;
 
 /// Coverage of the character at each pixel, 0 (background) to 1 (character).
@@ -317,12 +316,13 @@ fn region_field(mask: &CoverageMask, labels: &[u32], region: u32) -> Field {
     for y in 0..h {
         for x in 0..w {
             let i = y * w + x;
+            let coverage = mask.get(x as i64 - 1, y as i64 - 1);
             values[i] = if member[i] {
-                mask.values[(y - 1) * mw + x - 1]
-            } else if touches(&member, w, h, x, y) {
+                coverage
+            } else if coverage > 0.0 && touches(&member, w, h, x, y) {
                 // Background beside the region keeps its soft coverage, so that the edge is
                 // placed between pixel centres; another region's pixels stay background.
-                mask.get(x as i64 - 1, y as i64 - 1).min(BELOW_THRESHOLD)
+                coverage.min(BELOW_THRESHOLD)
             } else {
                 0.0
             };
@@ -343,127 +343,149 @@ fn touches(member: &[bool], w: usize, h: usize, x: usize, y: usize) -> bool {
         || (y > 0 && member[i - w])
 }
 
-/// A point where the boundary crosses a grid edge: the edge from pixel centre `(x, y)` to its
-/// right (`horizontal`) or lower neighbour.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-struct EdgeId {
-    x: i64,
-    y: i64,
-    horizontal: bool,
+/// The grid edges the boundary crosses, each numbered once: the edge from pixel centre
+/// `(x, y)` to its right (`horizontal`) or lower neighbour is `2·(y·width + x) + horizontal`,
+/// so that edges in number order run as a scan of the grid.
+struct Crossings {
+    /// Each grid edge's crossing number, or [`Crossings::NONE`].
+    number: Vec<u32>,
+    /// Each crossing's grid edge, its point and the (up to) two crossings it joins.
+    edges: Vec<usize>,
+    points: Vec<Vec2>,
+    links: Vec<[u32; 2]>,
+}
+
+impl Crossings {
+    const NONE: u32 = u32::MAX;
+
+    /// The crossing on grid edge `edge`, added (at `point(edge)`) if new.
+    fn at(&mut self, edge: usize, point: impl Fn(usize) -> Vec2) -> u32 {
+        if self.number[edge] == Crossings::NONE {
+            self.number[edge] = self.points.len() as u32;
+            self.edges.push(edge);
+            self.points.push(point(edge));
+            self.links.push([Crossings::NONE; 2]);
+        }
+        self.number[edge]
+    }
+
+    fn link(&mut self, a: u32, b: u32) {
+        for (from, to) in [(a, b), (b, a)] {
+            let slots = &mut self.links[from as usize];
+            let free = if slots[0] == Crossings::NONE { 0 } else { 1 };
+            slots[free] = to;
+        }
+    }
 }
 
 /// Marching squares over the field at [`THRESHOLD`]; returns the longest loop, oriented
 /// counter-clockwise on screen, in the picture's pixel coordinates (pixel centres at +0.5).
 fn outer_boundary(field: &Field) -> ContourLoop {
-    let mut crossing: HashMap<EdgeId, Vec2> = HashMap::new();
-    let mut neighbours: HashMap<EdgeId, Vec<EdgeId>> = HashMap::new();
-    let point = |e: EdgeId| -> Vec2 {
-        let (x1, y1) = if e.horizontal {
-            (e.x + 1, e.y)
-        } else {
-            (e.x, e.y + 1)
-        };
-        let (a, b) = (field.get(e.x, e.y), field.get(x1, y1));
+    let w = field.width;
+    let edge = |x: i64, y: i64, horizontal: bool| 2 * (y * w + x) as usize + horizontal as usize;
+    let point = |e: usize| -> Vec2 {
+        let (x, y, horizontal) = ((e / 2) as i64 % w, (e / 2) as i64 / w, e % 2 == 1);
+        let (x1, y1) = if horizontal { (x + 1, y) } else { (x, y + 1) };
+        let (a, b) = (field.get(x, y), field.get(x1, y1));
         let t = ((THRESHOLD - a) / (b - a)).clamp(0.0, 1.0);
         // The padding shifts the grid by one pixel; pixel centres sit at +0.5.
         Vec2::new(
-            e.x as f32 + (x1 - e.x) as f32 * t - 0.5,
-            e.y as f32 + (y1 - e.y) as f32 * t - 0.5,
+            x as f32 + (x1 - x) as f32 * t - 0.5,
+            y as f32 + (y1 - y) as f32 * t - 0.5,
         )
     };
+    let mut crossings = Crossings {
+        number: vec![Crossings::NONE; 2 * field.values.len()],
+        edges: Vec::new(),
+        points: Vec::new(),
+        links: Vec::new(),
+    };
+    let inside: Vec<u8> = field
+        .values
+        .iter()
+        .map(|&v| (v >= THRESHOLD) as u8)
+        .collect();
+    let row = |y: i64| &inside[(y * w) as usize..((y + 1) * w) as usize];
     for y in 0..field.height - 1 {
-        for x in 0..field.width - 1 {
-            let inside = |dx: i64, dy: i64| field.get(x + dx, y + dy) >= THRESHOLD;
-            let (tl, tr, br, bl) = (inside(0, 0), inside(1, 0), inside(1, 1), inside(0, 1));
-            if tl == tr && tr == br && br == bl {
+        let (upper, lower) = (row(y), row(y + 1));
+        for x in 0..w - 1 {
+            let xs = x as usize;
+            let corners = upper[xs] + upper[xs + 1] + lower[xs + 1] + lower[xs];
+            if corners == 0 || corners == 4 {
                 continue;
             }
-            let top = EdgeId {
-                x,
-                y,
-                horizontal: true,
-            };
-            let bottom = EdgeId {
-                x,
-                y: y + 1,
-                horizontal: true,
-            };
-            let left = EdgeId {
-                x,
-                y,
-                horizontal: false,
-            };
-            let right = EdgeId {
-                x: x + 1,
-                y,
-                horizontal: false,
-            };
-            let mut crossed: Vec<EdgeId> = Vec::with_capacity(4);
-            if tl != tr {
-                crossed.push(top);
+            let (tl, tr, br, bl) = (
+                upper[xs] == 1,
+                upper[xs + 1] == 1,
+                lower[xs + 1] == 1,
+                lower[xs] == 1,
+            );
+            let (top, right) = (edge(x, y, true), edge(x + 1, y, false));
+            let (bottom, left) = (edge(x, y + 1, true), edge(x, y, false));
+            let mut crossed = [0; 4];
+            let mut count = 0;
+            for (differs, e) in [(tl != tr, top), (tr != br, right), (br != bl, bottom)]
+                .into_iter()
+                .chain([(bl != tl, left)])
+            {
+                if differs {
+                    crossed[count] = e;
+                    count += 1;
+                }
             }
-            if tr != br {
-                crossed.push(right);
-            }
-            if br != bl {
-                crossed.push(bottom);
-            }
-            if bl != tl {
-                crossed.push(left);
-            }
-            let pairs: Vec<(EdgeId, EdgeId)> = match crossed.len() {
-                2 => vec![(crossed[0], crossed[1])],
-                4 => {
-                    // A saddle: the centre's mean decides whether the diagonal inside pixels
-                    // connect; connect them (keeps the region in one piece) when it is inside.
+            let pairs = match count {
+                2 => [(crossed[0], crossed[1]), (0, 0)],
+                // A saddle: the centre's mean decides whether the diagonal inside pixels
+                // connect; connect them (keeps the region in one piece) when it is inside.
+                _ => {
                     let centre = [(0, 0), (1, 0), (1, 1), (0, 1)]
                         .iter()
                         .map(|&(dx, dy)| field.get(x + dx, y + dy))
                         .sum::<f32>()
                         / 4.0;
                     if (centre >= THRESHOLD) == tl {
-                        vec![(top, right), (bottom, left)]
+                        [(top, right), (bottom, left)]
                     } else {
-                        vec![(top, left), (bottom, right)]
+                        [(top, left), (bottom, right)]
                     }
                 }
-                _ => vec![],
             };
-            for (a, b) in pairs {
-                for e in [a, b] {
-                    crossing.entry(e).or_insert_with(|| point(e));
-                }
-                neighbours.entry(a).or_default().push(b);
-                neighbours.entry(b).or_default().push(a);
+            for &(a, b) in &pairs[..count / 2] {
+                let (a, b) = (crossings.at(a, point), crossings.at(b, point));
+                crossings.link(a, b);
             }
         }
     }
 
-    // Walk each loop through the crossing points; keep the one enclosing the most area, the
-    // outer boundary (the others are holes' boundaries, which it encloses).
-    let mut visited: HashSet<EdgeId> = HashSet::new();
+    // Walk each loop through the crossing points, starting from crossings in scan order;
+    // keep the one enclosing the most area, the outer boundary (the others are holes'
+    // boundaries, which it encloses).
+    let mut visited = vec![false; crossings.points.len()];
     let mut best = ContourLoop { points: Vec::new() };
     let mut best_area = 0.0;
-    let mut starts: Vec<EdgeId> = neighbours.keys().copied().collect();
-    starts.sort_by_key(|e| (e.y, e.x, e.horizontal));
+    let mut starts: Vec<u32> = (0..crossings.points.len() as u32).collect();
+    starts.sort_unstable_by_key(|&c| crossings.edges[c as usize]);
     for start in starts {
-        if visited.contains(&start) {
+        if visited[start as usize] {
             continue;
         }
-        let mut ring = vec![crossing[&start]];
-        visited.insert(start);
-        let (mut previous, mut current) = (start, neighbours[&start][0]);
+        let mut ring = vec![crossings.points[start as usize]];
+        visited[start as usize] = true;
+        let (mut previous, mut current) = (start, crossings.links[start as usize][0]);
         while current != start {
-            visited.insert(current);
-            ring.push(crossing[&current]);
-            let next = neighbours[&current]
-                .iter()
-                .copied()
-                .find(|&n| n != previous)
-                .unwrap_or(previous);
+            visited[current as usize] = true;
+            ring.push(crossings.points[current as usize]);
+            let [first, second] = crossings.links[current as usize];
+            let next = if first != previous && first != Crossings::NONE {
+                first
+            } else if second != Crossings::NONE {
+                second
+            } else {
+                previous
+            };
             previous = current;
             current = next;
-            if ring.len() > crossing.len() {
+            if ring.len() > crossings.points.len() {
                 break;
             }
         }

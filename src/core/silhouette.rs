@@ -12,7 +12,6 @@ use super::raster::centre_coverage;
 use super::template::TriMesh;
 use super::view::FittingView;
 use bevy::math::Vec2;
-use std::collections::HashMap;
 use thiserror::Error;
 
 /// Silhouette vertices, counter-clockwise on screen (as the contour loop).
@@ -69,7 +68,7 @@ pub fn silhouette_loop(
     let index = PointGrid::new(&raster, &candidates, 4.0);
     let mut vertices: Vec<u32> = Vec::new();
     // Each loop vertex's position in the loop and the outline point where it was added.
-    let mut position_in_loop: HashMap<u32, (usize, usize)> = HashMap::new();
+    let mut position_in_loop: Vec<Option<(usize, usize)>> = vec![None; mesh.positions.len()];
     for (step, point) in outline.points.iter().enumerate() {
         let Some(v) = index.nearest(point) else {
             continue;
@@ -77,17 +76,17 @@ pub fn silhouette_loop(
         if vertices.last() == Some(&v) {
             continue;
         }
-        if let Some(&(earlier, added_at)) = position_in_loop.get(&v) {
+        if let Some((earlier, added_at)) = position_in_loop[v as usize] {
             // Back at a vertex passed a moment ago: drop the spur in between. A vertex met
             // again much later (the loop closing on its start) is simply not repeated.
             if step - added_at <= SPUR_POINTS {
                 for dropped in vertices.drain(earlier + 1..) {
-                    position_in_loop.remove(&dropped);
+                    position_in_loop[dropped as usize] = None;
                 }
             }
             continue;
         }
-        position_in_loop.insert(v, (vertices.len(), step));
+        position_in_loop[v as usize] = Some((vertices.len(), step));
         vertices.push(v);
     }
     if vertices.len() < 3 {
@@ -109,23 +108,22 @@ fn generator_vertices(mesh: &TriMesh, raster: &[Vec2]) -> Vec<u32> {
             (b - a).perp_dot(c - a) < 0.0
         })
         .collect();
-    let mut sides: HashMap<(u32, u32), (u32, u32)> = HashMap::new();
+    // Every edge of every triangle with the side it faces, packed as (low end, high end,
+    // facing) in one integer: sorted, the sides of one edge are neighbours.
+    let mut sides: Vec<u64> = Vec::with_capacity(3 * mesh.triangles.len());
     for (t, tri) in mesh.triangles.iter().enumerate() {
         for e in 0..3 {
             let (a, b) = (tri[e], tri[(e + 1) % 3]);
-            let entry = sides.entry((a.min(b), a.max(b))).or_insert((0, 0));
-            if facing[t] {
-                entry.0 += 1;
-            } else {
-                entry.1 += 1;
-            }
+            sides.push((a.min(b) as u64) << 33 | (a.max(b) as u64) << 1 | facing[t] as u64);
         }
     }
+    sides.sort_unstable();
     let mut on_generator = vec![false; mesh.positions.len()];
-    for (&(a, b), &(front, back)) in &sides {
-        if (front > 0 && back > 0) || front + back == 1 {
-            on_generator[a as usize] = true;
-            on_generator[b as usize] = true;
+    for edge in sides.chunk_by(|p, q| p >> 1 == q >> 1) {
+        let front = edge.iter().filter(|&&side| side & 1 == 1).count();
+        if (front > 0 && front < edge.len()) || edge.len() == 1 {
+            on_generator[(edge[0] >> 33) as usize] = true;
+            on_generator[(edge[0] >> 1 & 0xffff_ffff) as usize] = true;
         }
     }
     (0..mesh.positions.len() as u32)
@@ -133,28 +131,60 @@ fn generator_vertices(mesh: &TriMesh, raster: &[Vec2]) -> Vec<u32> {
         .collect()
 }
 
-/// A uniform grid over some of the points, for nearest-point queries.
+/// A uniform grid over some of the points, for nearest-point queries: each cell's members
+/// are `members[starts[cell]..starts[cell + 1]]`.
 struct PointGrid<'a> {
     points: &'a [Vec2],
     cell: f32,
-    cells: HashMap<(i64, i64), Vec<u32>>,
+    columns: i64,
+    rows: i64,
+    starts: Vec<usize>,
+    members: Vec<u32>,
 }
 
 impl<'a> PointGrid<'a> {
+    /// A grid of `cell`-sized cells over `members` of `points` (all at non-negative
+    /// coordinates).
     fn new(points: &'a [Vec2], members: &[u32], cell: f32) -> Self {
-        let mut cells: HashMap<(i64, i64), Vec<u32>> = HashMap::new();
-        for &m in members {
+        let far = members
+            .iter()
+            .fold(Vec2::ZERO, |far, &m| far.max(points[m as usize]));
+        let (columns, rows) = ((far.x / cell) as i64 + 1, (far.y / cell) as i64 + 1);
+        let cell_of = |m: u32| {
             let p = points[m as usize] / cell;
-            cells
-                .entry((p.x.floor() as i64, p.y.floor() as i64))
-                .or_default()
-                .push(m);
+            (p.y.max(0.0) as i64 * columns + p.x.max(0.0) as i64) as usize
+        };
+        // Counting sort of the members by cell.
+        let mut starts = vec![0usize; (columns * rows) as usize + 1];
+        for &m in members {
+            starts[cell_of(m) + 1] += 1;
+        }
+        for c in 1..starts.len() {
+            starts[c] += starts[c - 1];
+        }
+        let mut filled = starts.clone();
+        let mut sorted = vec![0u32; members.len()];
+        for &m in members {
+            let c = cell_of(m);
+            sorted[filled[c]] = m;
+            filled[c] += 1;
         }
         PointGrid {
             points,
             cell,
-            cells,
+            columns,
+            rows,
+            starts,
+            members: sorted,
         }
+    }
+
+    fn cell(&self, x: i64, y: i64) -> &[u32] {
+        if x < 0 || y < 0 || x >= self.columns || y >= self.rows {
+            return &[];
+        }
+        let c = (y * self.columns + x) as usize;
+        &self.members[self.starts[c]..self.starts[c + 1]]
     }
 
     /// The nearest member, searching rings of cells outward (up to 8 cells away).
@@ -170,7 +200,7 @@ impl<'a> PointGrid<'a> {
                     if dx.abs().max(dy.abs()) != ring {
                         continue;
                     }
-                    for &m in self.cells.get(&(cx + dx, cy + dy)).into_iter().flatten() {
+                    for &m in self.cell(cx + dx, cy + dy) {
                         let d = self.points[m as usize].distance_squared(*p);
                         // Ties go to the lower index, so the result is deterministic.
                         if best.is_none_or(|(bd, bm)| d < bd || (d == bd && m < bm)) {

@@ -106,6 +106,7 @@ pub fn fit_inside(
         if wanted.is_empty() {
             break;
         }
+        let before = held.len();
         for (v, place) in wanted {
             match fold_holds.get(&v) {
                 Some(&k) => places[k] = place,
@@ -117,7 +118,10 @@ pub fn fit_inside(
                 }
             }
         }
-        system = system.with_holds(&held)?;
+        // Only new holds change the matrix; moved places are only a new right-hand side.
+        if held.len() > before {
+            system = system.with_holds(&held)?;
+        }
         fitted = system.solve(targets, &places)?;
     }
     Ok(HeldSkin {
