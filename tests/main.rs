@@ -4,6 +4,7 @@ mod common;
 mod core_contour;
 mod core_drawings;
 mod core_fit;
+mod core_inpaint;
 mod core_landmarks;
 mod core_properties;
 mod core_silhouette;

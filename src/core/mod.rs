@@ -12,7 +12,7 @@
 //! cotangent Laplacian or as-rigid-as-possible, chosen by [`FitOptions`]) and [`fit::inside`]
 //! (rounds that hold the skin inside the outline), [`fit::skeleton`] (§4.3),
 //! [`fit::thickness`] (§4.4), [`texture`] (§4.5: the picture as the fitted character's
-//! texture), [`metrics`], [`overlay`] (a picture of a fit), [`raster`] (coverage of
+//! texture), [`inpaint`] (the picture completed where the character was), [`metrics`], [`overlay`] (a picture of a fit), [`raster`] (coverage of
 //! projected triangles) and [`subdivide`] (denser templates); [`fit()`] runs the fitting
 //! stages on a [`FitRequest`].
 //!
@@ -29,6 +29,7 @@ pub mod correspond;
 pub mod correspondence_file;
 pub mod fit;
 pub mod humanoid;
+pub mod inpaint;
 pub mod landmark;
 pub mod metrics;
 pub mod overlay;

@@ -11,6 +11,7 @@ mod pictures;
 mod rigid_box;
 
 use crate::export::glb::{GlbExportError, write_glb};
+pub use pictures::room_background;
 use std::path::Path;
 
 /// Paths of the default assets, relative to the asset folder.

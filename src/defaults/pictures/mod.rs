@@ -73,6 +73,16 @@ pub fn pictures() -> Vec<GeneratedFile> {
     files
 }
 
+/// The room scene without its character (room and books only): what completing the scene's
+/// picture should give back where the character stood.
+pub fn room_background() -> image::RgbaImage {
+    let scene = scene::scene();
+    let mut picture = Canvas::transparent(scene::WIDTH, scene::HEIGHT);
+    picture.draw(&scene.room);
+    picture.draw(&scene.books);
+    picture.to_rgba()
+}
+
 /// Off-white drawing paper with a faint grain, lit a little from the top left.
 fn paper(width: u32, height: u32) -> Canvas {
     Canvas::from_fn(width, height, |x, y| {
