@@ -1,14 +1,15 @@
 //! Bevy assets from a fitted character: its mesh (positions, smooth normals, texture
-//! coordinates, and joint indices and weights where it has a skin) and its texture as an
-//! `Image`.
+//! coordinates, and joint indices and weights where it has a skin), its texture as an
+//! `Image` and the material that shows it.
 
 use crate::core::template::TemplateModel;
 use crate::core::texture::CharacterTexture;
 use bevy::{
-    asset::RenderAssetUsages,
+    asset::{Handle, RenderAssetUsages},
     image::Image,
     math::Vec3,
     mesh::{Indices, Mesh, PrimitiveTopology, VertexAttributeValues},
+    pbr::StandardMaterial,
 };
 
 /// The still mesh of `model` (a fitted character, or any template), with `texture`'s
@@ -71,4 +72,16 @@ pub fn skinned_character_mesh(model: &TemplateModel, texture: Option<&CharacterT
 /// The texture as a Bevy image (sRGB colours).
 pub fn texture_image(texture: &CharacterTexture) -> Image {
     Image::from_dynamic(texture.image.clone().into(), true, RenderAssetUsages::all())
+}
+
+/// The material of a textured character: the picture as its base colour, lit as matte paint
+/// (a drawing has no sheen).
+pub fn character_material(texture: Handle<Image>) -> StandardMaterial {
+    StandardMaterial {
+        base_color_texture: Some(texture),
+        perceptual_roughness: 0.9,
+        metallic: 0.0,
+        reflectance: 0.2,
+        ..StandardMaterial::default()
+    }
 }

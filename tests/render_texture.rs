@@ -3,16 +3,18 @@
 //! the rendered character it shows the picture (issue 5's front fidelity, ≥ 28 dB). The CPU's
 //! `texture_psnr` is reported beside it: it is exact (infinite) by construction, each pixel
 //! sampling its own texel centre, while the GPU's 8-bit sRGB filtering rounds a little.
-//! Seen from behind, the back shows the picture mirrored and none of its background.
+//! Seen from behind, the back shows the picture mirrored and none of its background. And lit,
+//! with its material, it is rendered turning round: front, three-quarter, side and back.
 
 use crate::common::{
-    AnnotatedFit, RENDER_LOCK, asset_dir, fit_annotated, gpu_or_skip, load, output_dir, testdata,
+    AnnotatedFit, RENDER_LOCK, asset_dir, fit_annotated, gpu_or_skip, load, luminance, output_dir,
+    testdata,
 };
 use bevy::{
     camera::ScalingMode, core_pipeline::tonemapping::Tonemapping, prelude::*, render::view::Msaa,
 };
 use bevy_picture_character::{
-    character::{character_mesh, texture_image},
+    character::{character_material, character_mesh, texture_image},
     core::{
         FitOptions, FittedCharacter,
         texture::{CharacterTexture, masked_psnr, texture_psnr, transfer_texture},
@@ -21,6 +23,7 @@ use bevy_picture_character::{
     render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget},
 };
 use image::RgbaImage;
+use std::f32::consts::PI;
 use std::path::PathBuf;
 
 /// The clear colour, which no drawing uses.
@@ -30,11 +33,12 @@ const BACKDROP: [u8; 3] = [255, 0, 255];
 struct Scene {
     mesh: Mesh,
     image: Image,
-    /// Where the camera looks from, and the picture's size in metres.
-    centre: Vec3,
+    /// The orthographic camera, and the width and height (metres) it sees.
+    camera: Transform,
     size: Vec2,
-    /// Whether the camera looks at the back (from −Z) instead of the front.
-    from_behind: bool,
+    /// Lit with the character's material and a light over the camera's shoulder, or unlit
+    /// (the texture's colours exactly).
+    lit: bool,
 }
 
 fn setup(
@@ -67,41 +71,59 @@ fn setup(
         }),
         Tonemapping::None,
         Msaa::Off,
-        if scene.from_behind {
-            Transform::from_translation(scene.centre * Vec3::new(1.0, 1.0, -1.0))
-                .looking_to(Vec3::Z, Vec3::Y)
-        } else {
-            Transform::from_translation(scene.centre).looking_to(Vec3::NEG_Z, Vec3::Y)
-        },
+        scene.camera,
     ));
-    commands.spawn((
-        Mesh3d(meshes.add(scene.mesh.clone())),
-        MeshMaterial3d(materials.add(StandardMaterial {
-            base_color_texture: Some(images.add(scene.image.clone())),
+    let texture = images.add(scene.image.clone());
+    let material = if scene.lit {
+        // From above, behind the camera's left shoulder, turning with it.
+        commands.spawn((
+            DirectionalLight {
+                illuminance: 8000.0,
+                ..default()
+            },
+            Transform::from_rotation(
+                scene.camera.rotation * Quat::from_euler(EulerRot::YXZ, -0.6, -0.7, 0.0),
+            ),
+        ));
+        commands.insert_resource(GlobalAmbientLight {
+            brightness: 600.0,
+            ..default()
+        });
+        character_material(texture)
+    } else {
+        StandardMaterial {
+            base_color_texture: Some(texture),
             unlit: true,
             ..default()
-        })),
+        }
+    };
+    commands.spawn((
+        Mesh3d(meshes.add(scene.mesh.clone())),
+        MeshMaterial3d(materials.add(material)),
     ));
 }
 
-/// Renders the textured fit in its fitting view at the picture's size (or from behind,
-/// mirrored).
+/// Renders the textured fit at the picture's size, the camera turned `turn` radians round
+/// the character from the fitting view (π: from behind, the picture mirrored).
 fn render(
     fitted: &FittedCharacter,
     texture: &CharacterTexture,
     picture: &RgbaImage,
-    from_behind: bool,
+    turn: f32,
+    lit: bool,
     name: &str,
 ) -> RgbaImage {
     let (w, h) = picture.dimensions();
     let view = fitted.view;
     let centre = view.unproject(Vec3::new(w as f32 / 2.0, h as f32 / 2.0, 0.0));
+    let centre = Vec3::new(centre.x, centre.y, 0.0);
+    let eye = centre + Quat::from_rotation_y(turn) * Vec3::new(0.0, 0.0, 10.0);
     let scene = Scene {
         mesh: character_mesh(&fitted.model, Some(texture)),
         image: texture_image(texture),
-        centre: Vec3::new(centre.x, centre.y, 10.0),
+        camera: Transform::from_translation(eye).looking_at(centre, Vec3::Y),
         size: Vec2::new(w as f32, h as f32) / view.scale,
-        from_behind,
+        lit,
     };
     let settings = HeadlessSettings {
         width: w,
@@ -163,6 +185,7 @@ fn the_textured_character_rendered_head_on_shows_the_picture() {
             &fitted,
             &texture,
             &picture,
+            0.0,
             false,
             &format!("front_{name}.png"),
         );
@@ -170,7 +193,8 @@ fn the_textured_character_rendered_head_on_shows_the_picture() {
             &fitted,
             &texture,
             &picture,
-            true,
+            PI,
+            false,
             &format!("back_{name}.png"),
         );
         let background = background_colour(&picture, &mask);
@@ -200,5 +224,79 @@ fn the_textured_character_rendered_head_on_shows_the_picture() {
         );
         assert!(pixels > 1000, "{name}: only {pixels} pixels rendered");
         assert!(gpu >= 28.0, "{name}: rendered PSNR {gpu:.1} dB");
+    }
+}
+
+#[test]
+fn the_lit_character_turns_round() {
+    let _lock = RENDER_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    if !gpu_or_skip("the_lit_character_turns_round") {
+        return;
+    }
+    let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
+    let mut characters: Vec<(String, PathBuf)> =
+        vec![("arms_out".into(), asset_dir().join(paths::CHARACTERS[0]))];
+    if let Some(data) = testdata("the_lit_character_turns_round") {
+        characters.push((
+            "char1".into(),
+            data.join("characters/animated-drawings/char1"),
+        ));
+    }
+    for (name, dir) in characters {
+        let AnnotatedFit {
+            picture,
+            mask,
+            fitted,
+            ..
+        } = fit_annotated(&mannequin, &dir, FitOptions::default()).unwrap();
+        let texture = transfer_texture(&picture, &mask, &fitted);
+        let mut widths = Vec::new();
+        for (view, turn) in [
+            ("front", 0.0),
+            ("three_quarter", PI / 4.0),
+            ("side", PI / 2.0),
+            ("back", PI),
+        ] {
+            let frame = render(
+                &fitted,
+                &texture,
+                &picture,
+                turn,
+                true,
+                &format!("turntable_{name}_{view}.png"),
+            );
+            let drawn: Vec<(u32, u32)> = frame
+                .enumerate_pixels()
+                .filter(|(_, _, p)| p.0[..3] != BACKDROP)
+                .map(|(x, y, _)| (x, y))
+                .collect();
+            let (left, right) = drawn
+                .iter()
+                .fold((u32::MAX, 0), |(l, r), &(x, _)| (l.min(x), r.max(x)));
+            let lit = drawn
+                .iter()
+                .map(|&(x, y)| luminance(&frame, x, y))
+                .sum::<f64>()
+                / drawn.len().max(1) as f64;
+            eprintln!(
+                "{name}, {view}: {} pixels, {} wide, mean luminance {lit:.0}",
+                drawn.len(),
+                right.saturating_sub(left)
+            );
+            assert!(
+                drawn.len() > 1000,
+                "{name}, {view}: only {} pixels",
+                drawn.len()
+            );
+            assert!(lit > 40.0, "{name}, {view}: too dark ({lit:.0})");
+            widths.push(right.saturating_sub(left));
+        }
+        // Seen from the side the character has the thickness §4.4 gave it: less than its
+        // width from the front, but not a sheet.
+        let (front, side) = (widths[0] as f32, widths[2] as f32);
+        assert!(
+            side < front && side > 0.1 * front,
+            "{name}: side {side}, front {front}"
+        );
     }
 }
