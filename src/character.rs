@@ -7,7 +7,6 @@ use crate::core::texture::CharacterTexture;
 use bevy::{
     asset::{Handle, RenderAssetUsages},
     image::Image,
-    math::Vec3,
     mesh::{Indices, Mesh, PrimitiveTopology, VertexAttributeValues},
     pbr::StandardMaterial,
 };
@@ -16,19 +15,7 @@ use bevy::{
 /// coordinates when given. Kept in the main world too, so it can be read and deformed later.
 pub fn character_mesh(model: &TemplateModel, texture: Option<&CharacterTexture>) -> Mesh {
     let mesh = &model.mesh;
-    let mut normals = vec![Vec3::ZERO; mesh.positions.len()];
-    for t in &mesh.triangles {
-        let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
-        // Twice the area, along the normal: larger triangles weigh more.
-        let n = (b - a).cross(c - a);
-        for &v in t {
-            normals[v as usize] += n;
-        }
-    }
-    let normals: Vec<[f32; 3]> = normals
-        .into_iter()
-        .map(|n| n.normalize_or(Vec3::Y).to_array())
-        .collect();
+    let normals: Vec<[f32; 3]> = mesh.vertex_normals().iter().map(|n| n.to_array()).collect();
     let mut built = Mesh::new(PrimitiveTopology::TriangleList, RenderAssetUsages::all())
         .with_inserted_attribute(
             Mesh::ATTRIBUTE_POSITION,

@@ -208,6 +208,7 @@ fn small_model(joint_count: usize, weights: [f32; 4]) -> GlbModel {
             base_color: [1.0; 4],
             metallic: 0.0,
             roughness: 1.0,
+            base_color_texture: None,
         },
         skin: Some(GlbSkin {
             joints: (0..joint_count)
@@ -216,6 +217,7 @@ fn small_model(joint_count: usize, weights: [f32; 4]) -> GlbModel {
                     parent: j.checked_sub(1),
                     translation: Vec3::Y * 0.01,
                     rotation: Quat::IDENTITY,
+                    scale: Vec3::ONE,
                 })
                 .collect(),
             joint_indices: vec![[0, 0, 0, 0]; 3],

@@ -11,6 +11,7 @@ mod core_silhouette;
 mod core_template;
 mod core_texture;
 mod default_assets;
+mod export_character;
 mod motion_bvh;
 mod motion_play;
 mod motion_retarget;

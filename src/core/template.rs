@@ -31,6 +31,23 @@ impl TriMesh {
     pub fn bounds(&self) -> (Vec3, Vec3) {
         bounds(&self.positions)
     }
+
+    /// Smooth unit normals: each vertex's triangles' normals weighted by their areas.
+    pub fn vertex_normals(&self) -> Vec<Vec3> {
+        let mut normals = vec![Vec3::ZERO; self.positions.len()];
+        for t in &self.triangles {
+            let [a, b, c] = t.map(|v| self.positions[v as usize]);
+            // Twice the area, along the normal: larger triangles weigh more.
+            let n = (b - a).cross(c - a);
+            for &v in t {
+                normals[v as usize] += n;
+            }
+        }
+        normals
+            .into_iter()
+            .map(|n| n.normalize_or(Vec3::Y))
+            .collect()
+    }
 }
 
 /// One joint of a template's skeleton.

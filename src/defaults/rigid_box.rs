@@ -52,6 +52,7 @@ pub fn rigid_box() -> GlbModel {
             base_color: [0.55, 0.42, 0.28, 1.0],
             metallic: 0.0,
             roughness: 0.8,
+            base_color_texture: None,
         },
         skin: None,
     }

@@ -36,14 +36,16 @@ pub struct GlbMesh {
     pub indices: Vec<u32>,
 }
 
-/// A metallic-roughness material without textures.
+/// A metallic-roughness material, optionally with a base colour texture.
 #[derive(Clone, Debug)]
 pub struct GlbMaterial {
     pub name: String,
-    /// Linear RGBA.
+    /// Linear RGBA; multiplies the texture where there is one.
     pub base_color: [f32; 4],
     pub metallic: f32,
     pub roughness: f32,
+    /// A PNG file's bytes, embedded and sampled with the mesh's UVs (sRGB colours).
+    pub base_color_texture: Option<Vec<u8>>,
 }
 
 /// One joint of a skeleton, in its rest (bind) pose relative to its parent.
@@ -54,6 +56,7 @@ pub struct GlbJoint {
     pub parent: Option<usize>,
     pub translation: Vec3,
     pub rotation: Quat,
+    pub scale: Vec3,
 }
 
 /// A skeleton and the influences of its joints on each vertex of the mesh.
@@ -71,7 +74,11 @@ impl GlbSkin {
     pub fn global_rest_transforms(&self) -> Vec<Mat4> {
         let mut globals: Vec<Mat4> = Vec::with_capacity(self.joints.len());
         for joint in &self.joints {
-            let local = Mat4::from_rotation_translation(joint.rotation, joint.translation);
+            let local = Mat4::from_scale_rotation_translation(
+                joint.scale,
+                joint.rotation,
+                joint.translation,
+            );
             let global = match joint.parent {
                 Some(parent) => globals[parent] * local,
                 None => local,
@@ -174,7 +181,12 @@ pub fn write_glb(model: &GlbModel) -> Result<Vec<u8>, GlbExportError> {
         None,
     );
 
-    let material = root.push(material_json(&model.material));
+    let texture = model
+        .material
+        .base_color_texture
+        .as_ref()
+        .map(|png| push_texture(&mut root, &mut bin, png));
+    let material = root.push(material_json(&model.material, texture));
     let mesh_index = root.push(json::Mesh {
         extensions: None,
         extras: Default::default(),
@@ -295,6 +307,7 @@ fn push_skin(
             translation: Some(joint.translation.to_array()),
             rotation: (joint.rotation != Quat::IDENTITY)
                 .then(|| json::scene::UnitQuaternion(joint.rotation.to_array())),
+            scale: (joint.scale != Vec3::ONE).then(|| joint.scale.to_array()),
             children: (!children.is_empty()).then_some(children),
             ..Default::default()
         });
@@ -331,11 +344,48 @@ fn push_skin(
     (skin_index, roots)
 }
 
-fn material_json(material: &GlbMaterial) -> json::Material {
+/// Embeds a PNG in the binary chunk as an image, with a texture that samples it smoothly
+/// and clamps at its edges (the character's texture is padded, not tiled).
+fn push_texture(root: &mut json::Root, bin: &mut BinaryChunk, png: &[u8]) -> Index<json::Texture> {
+    let view = bin.push_view(root, png, None);
+    let image = root.push(json::Image {
+        buffer_view: Some(view),
+        mime_type: Some(json::image::MimeType("image/png".into())),
+        name: None,
+        uri: None,
+        extensions: None,
+        extras: Default::default(),
+    });
+    use json::texture::{MagFilter, MinFilter, WrappingMode};
+    let sampler = root.push(json::texture::Sampler {
+        mag_filter: Some(Checked::Valid(MagFilter::Linear)),
+        min_filter: Some(Checked::Valid(MinFilter::LinearMipmapLinear)),
+        wrap_s: Checked::Valid(WrappingMode::ClampToEdge),
+        wrap_t: Checked::Valid(WrappingMode::ClampToEdge),
+        name: None,
+        extensions: None,
+        extras: Default::default(),
+    });
+    root.push(json::Texture {
+        sampler: Some(sampler),
+        source: image,
+        name: None,
+        extensions: None,
+        extras: Default::default(),
+    })
+}
+
+fn material_json(material: &GlbMaterial, texture: Option<Index<json::Texture>>) -> json::Material {
     json::Material {
         name: Some(material.name.clone()),
         pbr_metallic_roughness: json::material::PbrMetallicRoughness {
             base_color_factor: json::material::PbrBaseColorFactor(material.base_color),
+            base_color_texture: texture.map(|index| json::texture::Info {
+                index,
+                tex_coord: 0,
+                extensions: None,
+                extras: Default::default(),
+            }),
             metallic_factor: json::material::StrengthFactor(material.metallic),
             roughness_factor: json::material::StrengthFactor(material.roughness),
             ..Default::default()
@@ -407,20 +457,20 @@ struct BinaryChunk {
 }
 
 impl BinaryChunk {
-    fn push_accessor(
+    /// Appends `bytes` as a buffer view, starting on a 4-byte boundary (glTF 2.0 §3.6.2.4:
+    /// every accessor's data must).
+    fn push_view(
         &mut self,
         root: &mut json::Root,
-        array: Array,
+        bytes: &[u8],
         target: Option<Target>,
-        min_max: Option<(json::Value, json::Value)>,
-    ) -> Index<json::Accessor> {
-        // Every accessor starts on a 4-byte boundary (glTF 2.0 §3.6.2.4).
+    ) -> Index<json::buffer::View> {
         while !self.bytes.len().is_multiple_of(4) {
             self.bytes.push(0);
         }
         let view = root.push(json::buffer::View {
             buffer: Index::new(0),
-            byte_length: USize64::from(array.bytes.len()),
+            byte_length: USize64::from(bytes.len()),
             byte_offset: Some(USize64::from(self.bytes.len())),
             byte_stride: None,
             name: None,
@@ -428,7 +478,18 @@ impl BinaryChunk {
             extensions: None,
             extras: Default::default(),
         });
-        self.bytes.extend_from_slice(&array.bytes);
+        self.bytes.extend_from_slice(bytes);
+        view
+    }
+
+    fn push_accessor(
+        &mut self,
+        root: &mut json::Root,
+        array: Array,
+        target: Option<Target>,
+        min_max: Option<(json::Value, json::Value)>,
+    ) -> Index<json::Accessor> {
+        let view = self.push_view(root, &array.bytes, target);
         let (min, max) = min_max.unzip();
         root.push(json::Accessor {
             buffer_view: Some(view),
@@ -465,6 +526,7 @@ mod tests {
                 base_color: [1.0, 0.5, 0.25, 1.0],
                 metallic: 0.0,
                 roughness: 0.5,
+                base_color_texture: None,
             },
             skin: Some(GlbSkin {
                 joints: vec![
@@ -473,12 +535,14 @@ mod tests {
                         parent: None,
                         translation: Vec3::new(0.0, 1.0, 0.0),
                         rotation: Quat::IDENTITY,
+                        scale: Vec3::ONE,
                     },
                     GlbJoint {
                         name: "Tip".into(),
                         parent: Some(0),
                         translation: Vec3::new(0.5, 0.0, 0.0),
                         rotation: Quat::from_rotation_z(0.3),
+                        scale: Vec3::ONE,
                     },
                 ],
                 joint_indices: vec![[0, 0, 0, 0], [0, 1, 0, 0], [1, 0, 0, 0]],

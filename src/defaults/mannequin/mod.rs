@@ -60,6 +60,7 @@ pub fn mannequin() -> GlbModel {
             parent: joint.parent,
             translation: skeleton::local_offset(j),
             rotation: Quat::IDENTITY,
+            scale: Vec3::ONE,
         })
         .collect();
 
@@ -77,6 +78,7 @@ pub fn mannequin() -> GlbModel {
             base_color: [0.62, 0.36, 0.22, 1.0],
             metallic: 0.0,
             roughness: 0.65,
+            base_color_texture: None,
         },
         skin: Some(GlbSkin {
             joints,
