@@ -2,34 +2,18 @@
 //! and through the project's own template loader, with the same vertices (within 1e-5 m),
 //! skin weights, joints and texture.
 
-use crate::common::{AnnotatedFit, asset_dir, fit_annotated, load, output_dir, testdata};
+use crate::common::{output_dir, textured_mannequin_fits};
 use bevy_picture_character::{
-    core::{
-        FitOptions,
-        template::{TemplateOptions, load_template},
-        texture::transfer_texture,
-    },
-    defaults::paths,
+    core::template::{TemplateOptions, load_template},
     export::{character::character_model, glb::write_glb},
 };
-use std::path::PathBuf;
 
 #[test]
 fn a_fitted_character_round_trips_through_glb() {
-    let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
-    let mut characters: Vec<(String, PathBuf)> =
-        vec![("arms_out".into(), asset_dir().join(paths::CHARACTERS[0]))];
-    if let Some(data) = testdata("a_fitted_character_round_trips_through_glb") {
-        characters.push(("char1".into(), data.join("characters/animated-drawings/char1")));
-    }
-    for (name, dir) in characters {
-        let AnnotatedFit {
-            picture,
-            mask,
-            fitted,
-            ..
-        } = fit_annotated(&mannequin, &dir, FitOptions::default()).unwrap();
-        let texture = transfer_texture(&picture, &mask, &fitted);
+    for (name, fit, texture) in
+        textured_mannequin_fits("a_fitted_character_round_trips_through_glb", &["char1"])
+    {
+        let fitted = fit.fitted;
         let model = character_model(&name, &fitted.model, Some(&texture)).unwrap();
         let bytes = write_glb(&model).unwrap();
         let path = output_dir().join(format!("character_{name}.glb"));
@@ -42,7 +26,10 @@ fn a_fitted_character_round_trips_through_glb() {
         let reader = primitive.reader(|b| Some(&buffers[b.index()]));
         let vertices = fitted.model.mesh.positions.len();
         assert_eq!(reader.read_positions().unwrap().count(), vertices);
-        assert_eq!(reader.read_tex_coords(0).unwrap().into_f32().count(), vertices);
+        assert_eq!(
+            reader.read_tex_coords(0).unwrap().into_f32().count(),
+            vertices
+        );
         let skeleton = fitted.model.skeleton.as_ref().unwrap();
         let skin = document.skins().next().expect("a skin");
         assert_eq!(skin.joints().count(), skeleton.joints.len());

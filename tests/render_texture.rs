@@ -7,8 +7,8 @@
 //! with its material, it is rendered turning round: front, three-quarter, side and back.
 
 use crate::common::{
-    AnnotatedFit, RENDER_LOCK, asset_dir, fit_annotated, gpu_or_skip, load, luminance, output_dir,
-    testdata,
+    AnnotatedFit, RENDER_LOCK, asset_dir, gpu_or_skip, luminance, output_dir,
+    textured_mannequin_fits,
 };
 use bevy::{
     camera::ScalingMode, core_pipeline::tonemapping::Tonemapping, prelude::*, render::view::Msaa,
@@ -16,15 +16,13 @@ use bevy::{
 use bevy_picture_character::{
     character::{character_material, character_mesh, texture_image},
     core::{
-        FitOptions, FittedCharacter,
-        texture::{CharacterTexture, masked_psnr, texture_psnr, transfer_texture},
+        FittedCharacter,
+        texture::{CharacterTexture, masked_psnr, texture_psnr},
     },
-    defaults::paths,
     render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget},
 };
 use image::RgbaImage;
 use std::f32::consts::PI;
-use std::path::PathBuf;
 
 /// The clear colour, which no drawing uses.
 const BACKDROP: [u8; 3] = [255, 0, 255];
@@ -165,22 +163,16 @@ fn the_textured_character_rendered_head_on_shows_the_picture() {
     if !gpu_or_skip("the_textured_character_rendered_head_on_shows_the_picture") {
         return;
     }
-    let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
-    let mut characters: Vec<(String, PathBuf)> =
-        vec![("arms_out".into(), asset_dir().join(paths::CHARACTERS[0]))];
-    if let Some(data) = testdata("the_textured_character_rendered_head_on_shows_the_picture") {
-        for c in ["char1", "char2", "char4"] {
-            characters.push((c.into(), data.join("characters/animated-drawings").join(c)));
-        }
-    }
-    for (name, dir) in characters {
+    for (name, fit, texture) in textured_mannequin_fits(
+        "the_textured_character_rendered_head_on_shows_the_picture",
+        &["char1", "char2", "char4"],
+    ) {
         let AnnotatedFit {
             picture,
             mask,
             fitted,
             ..
-        } = fit_annotated(&mannequin, &dir, FitOptions::default()).unwrap();
-        let texture = transfer_texture(&picture, &mask, &fitted);
+        } = fit;
         let rendered = render(
             &fitted,
             &texture,
@@ -233,23 +225,11 @@ fn the_lit_character_turns_round() {
     if !gpu_or_skip("the_lit_character_turns_round") {
         return;
     }
-    let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
-    let mut characters: Vec<(String, PathBuf)> =
-        vec![("arms_out".into(), asset_dir().join(paths::CHARACTERS[0]))];
-    if let Some(data) = testdata("the_lit_character_turns_round") {
-        characters.push((
-            "char1".into(),
-            data.join("characters/animated-drawings/char1"),
-        ));
-    }
-    for (name, dir) in characters {
+    for (name, fit, texture) in textured_mannequin_fits("the_lit_character_turns_round", &["char1"])
+    {
         let AnnotatedFit {
-            picture,
-            mask,
-            fitted,
-            ..
-        } = fit_annotated(&mannequin, &dir, FitOptions::default()).unwrap();
-        let texture = transfer_texture(&picture, &mask, &fitted);
+            picture, fitted, ..
+        } = fit;
         let mut widths = Vec::new();
         for (view, turn) in [
             ("front", 0.0),

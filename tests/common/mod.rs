@@ -179,6 +179,44 @@ pub fn fit_annotated(
     })
 }
 
+/// The mannequin fitted by its annotated joints to the project's arms-out character and to
+/// the named real drawings (those of them present: see [`testdata`]), and each fit textured:
+/// `(name, fit, texture)`.
+pub fn textured_mannequin_fits(
+    test: &str,
+    drawings: &[&str],
+) -> Vec<(
+    String,
+    AnnotatedFit,
+    bevy_picture_character::core::texture::CharacterTexture,
+)> {
+    use bevy_picture_character::{
+        core::{FitOptions, texture::transfer_texture},
+        defaults::paths,
+    };
+    let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
+    let mut folders = vec![(
+        "arms_out".to_string(),
+        asset_dir().join(paths::CHARACTERS[0]),
+    )];
+    if let Some(data) = testdata(test) {
+        for &name in drawings {
+            folders.push((
+                name.into(),
+                data.join("characters/animated-drawings").join(name),
+            ));
+        }
+    }
+    folders
+        .into_iter()
+        .map(|(name, folder)| {
+            let fit = fit_annotated(&mannequin, &folder, FitOptions::default()).unwrap();
+            let texture = transfer_texture(&fit.picture, &fit.mask, &fit.fitted);
+            (name, fit, texture)
+        })
+        .collect()
+}
+
 /// Every BVH file in the real test data (`bvh/<dialect>/*.bvh`), sorted.
 pub fn bvh_files(data: &Path) -> Vec<PathBuf> {
     let mut files = Vec::new();
