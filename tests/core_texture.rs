@@ -2,13 +2,16 @@
 //! in the fitting view with its texture matches the picture, and the texture carries the
 //! character's colours past its outline so nothing samples the background.
 
-use crate::common::{AnnotatedFit, asset_dir, fit_annotated, load, output_dir, testdata};
+use crate::common::{
+    AnnotatedFit, asset_dir, fit_annotated, load, output_dir, testdata, textured_mannequin_fits,
+};
+use bevy::math::Vec2;
 use bevy_picture_character::{
     core::{
         FitOptions,
         contour::{CoverageMask, THRESHOLD},
         template::TemplateModel,
-        texture::{PADDING, draw_textured, texture_psnr, transfer_texture},
+        texture::{PADDING, draw_textured, head, texture_psnr, transfer_texture},
     },
     defaults::paths,
 };
@@ -90,5 +93,60 @@ fn the_texture_shows_the_picture_and_never_its_background() {
             "{name}: {:.3}% of vertices sample the background",
             (1.0 - safe) * 100.0
         );
+    }
+}
+
+#[test]
+fn the_back_of_the_head_wears_the_head_outline_not_the_face() {
+    for (name, fit, texture) in textured_mannequin_fits(
+        "the_back_of_the_head_wears_the_head_outline",
+        &["char1", "char2", "char4"],
+    ) {
+        let AnnotatedFit { mask, fitted, .. } = fit;
+        let (w, h) = texture.image.dimensions();
+        let (ox, oy) = texture.origin;
+        let character: Vec<bool> = (0..w * h)
+            .map(|i| mask.get((i % w + ox) as i64, (i / w + oy) as i64) >= THRESHOLD)
+            .collect();
+        let crop = head::Crop {
+            width: w,
+            height: h,
+            origin: Vec2::new(ox as f32, oy as f32),
+            character: &character,
+        };
+        let height = (0..mask.height)
+            .filter(|&y| (0..mask.width).any(|x| mask.get(x as i64, y as i64) >= THRESHOLD))
+            .count() as u32;
+        let inset = head::stroke_inset(height) as i64;
+        let humanoid = fitted.humanoid.as_ref().expect("a humanoid fit");
+        let back = head::back_of_head(&fitted.model, humanoid, &fitted.view, &crop, inset as u32);
+        eprintln!(
+            "{name}: {} vertices on the back of the head, inset {inset} px",
+            back.len()
+        );
+        assert!(
+            back.len() > 100,
+            "{name}: only {} back-of-head vertices",
+            back.len()
+        );
+        for &(v, uv) in &back {
+            // The texture uses these coordinates.
+            assert_eq!(texture.uvs[v as usize], uv, "{name}: vertex {v}");
+            // Each samples the character a stroke's width inside its outline.
+            let (x, y) = (
+                (uv.x * w as f32) as i64 + ox as i64,
+                (uv.y * h as f32) as i64 + oy as i64,
+            );
+            let outside_within =
+                |r: i64| (-r..=r).any(|dy| (-r..=r).any(|dx| mask.get(x + dx, y + dy) < THRESHOLD));
+            assert!(
+                mask.get(x, y) >= THRESHOLD,
+                "{name}: vertex {v} samples the background"
+            );
+            assert!(
+                outside_within(inset) && !outside_within(inset - 1),
+                "{name}: vertex {v} samples ({x}, {y}), not a stroke's width inside the outline"
+            );
+        }
     }
 }

@@ -6,9 +6,14 @@
 //! to the character with a margin, and the character's colours are carried past its outline
 //! into that margin (each background ring takes the mean of its neighbours already
 //! coloured), so that no texel near the silhouette — where the back meets the front, or
-//! where filtering reaches across the edge — reads the background.
+//! where filtering reaches across the edge — reads the background. The back of the head,
+//! which would show the face mirrored, takes the colours of the drawn head's edge instead
+//! ([`head`]).
+
+pub mod head;
 
 use super::contour::{CoverageMask, THRESHOLD};
+use super::humanoid::Humanoid;
 use super::pipeline::FittedCharacter;
 use super::raster::sample_spans;
 use bevy::math::{Vec2, Vec3};
@@ -62,18 +67,34 @@ pub fn transfer_texture(
     let known: Vec<bool> = (0..size.0 * size.1)
         .map(|i| inside(i % size.0 + origin.0, i / size.0 + origin.1))
         .collect();
-    carry_colours_out(&mut image, known, PADDING);
 
     let view = fitted.view;
     let scale = Vec2::new(size.0 as f32, size.1 as f32);
     let offset = Vec2::new(origin.0 as f32, origin.1 as f32);
-    let uvs = fitted
+    let mut uvs: Vec<Vec2> = fitted
         .model
         .mesh
         .positions
         .iter()
         .map(|&p| (view.project_xy(p) - offset) / scale)
         .collect();
+    let humanoid = fitted.humanoid.clone().or_else(|| {
+        let skeleton = fitted.model.skeleton.as_ref()?;
+        Humanoid::classify(skeleton, fitted.model.skin.as_ref()).ok()
+    });
+    if let Some(humanoid) = humanoid {
+        let crop = head::Crop {
+            width: size.0,
+            height: size.1,
+            origin: offset,
+            character: &known,
+        };
+        let inset = head::stroke_inset(hi.1 - lo.1);
+        for (v, uv) in head::back_of_head(&fitted.model, &humanoid, &view, &crop, inset) {
+            uvs[v as usize] = uv;
+        }
+    }
+    carry_colours_out(&mut image, known, PADDING);
     CharacterTexture { image, uvs, origin }
 }
 

@@ -1,0 +1,230 @@
+//! The back of the head: projected from the front, it would show the face mirrored. Instead
+//! it takes the colours of the head's outline as drawn (the hair round the top and the
+//! sides): each vertex on the back of the head takes the texel nearest it along the drawn
+//! head's part of the character's outline, a stroke's width inside it so that it is hair and
+//! not outline. The head is found from the skin: the vertices
+//! weighted mostly to the head joint and the joints below it.
+
+use crate::core::humanoid::{BodyJoint, Humanoid};
+use crate::core::raster::sample_spans;
+use crate::core::template::TemplateModel;
+use crate::core::view::FittingView;
+use bevy::math::Vec2;
+
+/// A vertex belongs to the head when at least this much of its weight is on the head's joints.
+const HEAD_WEIGHT: f32 = 0.5;
+
+/// A head vertex is on the back when its normal points this far away from the viewer (the
+/// z of its unit normal is below minus this): the seam stays off the silhouette, so the
+/// front is untouched.
+const FACING_AWAY: f32 = 0.2;
+
+/// The outline strokes' assumed width (pixels) for a character `height` pixels tall: a
+/// sixtieth of its height, at least three pixels (the project's and the real drawings'
+/// strokes are 3 to 10 pixels wide on characters 400 to 600 tall).
+pub fn stroke_inset(height: u32) -> u32 {
+    (height / 60).max(3)
+}
+
+/// A crop of the picture that the texture is made of: its size, its top-left corner in the
+/// picture, and which of its pixels are the character's.
+pub struct Crop<'a> {
+    pub width: u32,
+    pub height: u32,
+    pub origin: Vec2,
+    pub character: &'a [bool],
+}
+
+/// New texture coordinates (over the crop) for the vertices on the back of the head, or
+/// none where the model has no head joint or its head is not drawn.
+pub fn back_of_head(
+    model: &TemplateModel,
+    humanoid: &Humanoid,
+    view: &FittingView,
+    crop: &Crop,
+    inset: u32,
+) -> Vec<(u32, Vec2)> {
+    let neck = humanoid
+        .get(BodyJoint::Neck)
+        .or_else(|| humanoid.get(BodyJoint::Head));
+    let (Some(skeleton), Some(skin), Some(head)) = (&model.skeleton, &model.skin, neck) else {
+        return Vec::new();
+    };
+    // The neck joint (or the head's, where there is no neck) and every joint below it: a
+    // drawn head is often larger than the template's, and the fit then lays the template's
+    // neck over the drawn face.
+    let below_head: Vec<bool> = (0..skeleton.joints.len())
+        .map(|mut j| {
+            loop {
+                if j == head {
+                    break true;
+                }
+                match skeleton.joints[j].parent {
+                    Some(p) => j = p,
+                    None => break false,
+                }
+            }
+        })
+        .collect();
+    let is_head: Vec<bool> = skin
+        .joints
+        .iter()
+        .zip(&skin.weights)
+        .map(|(joints, weights)| {
+            let on_head: f32 = (0..4)
+                .filter(|&k| below_head.get(joints[k] as usize) == Some(&true))
+                .map(|k| weights[k])
+                .sum();
+            on_head >= HEAD_WEIGHT
+        })
+        .collect();
+    let mesh = &model.mesh;
+    let place = |v: u32| view.project_xy(mesh.positions[v as usize]) - crop.origin;
+
+    // The head as drawn: its front triangles' pixels, on the character, a stroke's width in.
+    let front: Vec<[Vec2; 3]> = mesh
+        .triangles
+        .iter()
+        .filter(|t| t.iter().all(|&v| is_head[v as usize]))
+        .filter(|t| {
+            let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
+            (b - a).cross(c - a).z > 0.0
+        })
+        .map(|t| t.map(place))
+        .collect();
+    let mut drawn = vec![false; (crop.width * crop.height) as usize];
+    sample_spans(crop.width, crop.height, &front, 1, |_, y, first, last| {
+        for x in first..=last {
+            drawn[(y * crop.width + x) as usize] = true;
+        }
+    });
+    // Its edge along the character's outline (the hair round the top and sides), a stroke's
+    // width in; the edge it shares with the neck does not count.
+    let inside = inset_region(crop.character, crop.width, crop.height, inset);
+    let edge: Vec<bool> = region_edge(&inside, crop.width, crop.height)
+        .into_iter()
+        .zip(&drawn)
+        .map(|(e, &d)| e && d)
+        .collect();
+    if !edge.iter().any(|&e| e) {
+        return Vec::new();
+    }
+    let nearest = nearest_marked(crop.width, crop.height, &edge);
+
+    let normals = mesh.vertex_normals();
+    let size = Vec2::new(crop.width as f32, crop.height as f32);
+    (0..mesh.positions.len() as u32)
+        .filter(|&v| is_head[v as usize] && normals[v as usize].z < -FACING_AWAY)
+        .filter_map(|v| {
+            let p = place(v);
+            let (x, y) = (p.x.floor(), p.y.floor());
+            if x < 0.0 || y < 0.0 || x >= size.x || y >= size.y {
+                return None;
+            }
+            let texel = nearest[(y as u32 * crop.width + x as u32) as usize]?;
+            let centre = Vec2::new(
+                (texel % crop.width) as f32 + 0.5,
+                (texel / crop.width) as f32 + 0.5,
+            );
+            Some((v, centre / size))
+        })
+        .collect()
+}
+
+/// The marked pixels with an unmarked (or missing) 4-neighbour.
+fn region_edge(marked: &[bool], width: u32, height: u32) -> Vec<bool> {
+    let (w, h) = (width as i64, height as i64);
+    (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            marked[i as usize]
+                && [(1, 0), (-1, 0), (0, 1), (0, -1)].iter().any(|&(dx, dy)| {
+                    let (nx, ny) = (x + dx, y + dy);
+                    nx < 0 || ny < 0 || nx >= w || ny >= h || !marked[(ny * w + nx) as usize]
+                })
+        })
+        .collect()
+}
+
+/// The `known` pixels at least `inset` pixels (chessboard) from any unknown one.
+fn inset_region(known: &[bool], width: u32, height: u32, inset: u32) -> Vec<bool> {
+    let unknown: Vec<bool> = known.iter().map(|&k| !k).collect();
+    let nearest = nearest_marked(width, height, &unknown);
+    (0..width * height)
+        .map(|i| {
+            known[i as usize]
+                && nearest[i as usize].is_none_or(|j| {
+                    let (dx, dy) = (j % width, j / width);
+                    let (x, y) = (i % width, i / width);
+                    dx.abs_diff(x).max(dy.abs_diff(y)) >= inset
+                })
+        })
+        .collect()
+}
+
+/// For every pixel of a `width` × `height` grid, the nearest `marked` pixel (chessboard
+/// distance, by a breadth-first search outward from all of them at once), or `None` where
+/// none is marked.
+fn nearest_marked(width: u32, height: u32, marked: &[bool]) -> Vec<Option<u32>> {
+    let (w, h) = (width as i64, height as i64);
+    let mut nearest: Vec<Option<u32>> = (0..width * height)
+        .map(|i| marked[i as usize].then_some(i))
+        .collect();
+    let mut frontier: Vec<u32> = (0..width * height)
+        .filter(|&i| marked[i as usize])
+        .collect();
+    while !frontier.is_empty() {
+        let mut next = Vec::new();
+        for i in frontier {
+            let (x, y) = ((i % width) as i64, (i / width) as i64);
+            for (dx, dy) in [
+                (-1, -1),
+                (0, -1),
+                (1, -1),
+                (-1, 0),
+                (1, 0),
+                (-1, 1),
+                (0, 1),
+                (1, 1),
+            ] {
+                let (nx, ny) = (x + dx, y + dy);
+                if nx < 0 || ny < 0 || nx >= w || ny >= h {
+                    continue;
+                }
+                let n = (ny * w + nx) as usize;
+                if nearest[n].is_none() {
+                    nearest[n] = nearest[i as usize];
+                    next.push(n as u32);
+                }
+            }
+        }
+        frontier = next;
+    }
+    nearest
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_nearest_marked_pixel_is_found() {
+        let nearest = nearest_marked(5, 1, &[false, false, true, false, false]);
+        assert_eq!(nearest, vec![Some(2); 5]);
+        assert_eq!(nearest_marked(2, 1, &[false, false]), vec![None, None]);
+    }
+
+    #[test]
+    fn the_inset_region_keeps_pixels_far_from_the_outside() {
+        // A 7 × 7 square of known pixels with a ring of unknown around it (9 × 9).
+        let known: Vec<bool> = (0..81)
+            .map(|i| (1..8).contains(&(i % 9)) && (1..8).contains(&(i / 9)))
+            .collect();
+        let inner = inset_region(&known, 9, 9, 3);
+        let kept: Vec<u32> = (0..81).filter(|&i| inner[i as usize]).collect();
+        // Three pixels in from the unknown ring: the 3 × 3 centre.
+        assert_eq!(kept, vec![30, 31, 32, 39, 40, 41, 48, 49, 50]);
+        let edge = region_edge(&inner, 9, 9);
+        assert_eq!(edge.iter().filter(|&&e| e).count(), 8);
+    }
+}
