@@ -223,6 +223,7 @@ fn small_model(joint_count: usize, weights: [f32; 4]) -> GlbModel {
             joint_indices: vec![[0, 0, 0, 0]; 3],
             weights: vec![weights; 3],
         }),
+        animations: Vec::new(),
     }
 }
 

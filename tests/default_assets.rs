@@ -1,15 +1,12 @@
 //! The default assets under `assets/` are what the generator makes, and are what they promise:
 //! loaded back with the `gltf` crate, Bevy's glTF loader and `bvh_anim`.
 
-use crate::common::{asset_dir, first_primitive};
+use crate::common::{asset_app, asset_dir, first_bevy_mesh, first_primitive, load_gltfs};
 use bevy::{
-    gltf::{Gltf, GltfMesh, GltfNode, GltfSkin},
+    gltf::{Gltf, GltfNode, GltfSkin},
     math::Vec3,
     mesh::{Mesh, VertexAttributeValues},
     prelude::*,
-    render::{RenderPlugin, settings::WgpuSettings},
-    window::ExitCondition,
-    winit::WinitPlugin,
 };
 use bevy_picture_character::defaults::{self, mannequin::skeleton::JOINTS, paths};
 use std::collections::{HashMap, HashSet};
@@ -291,55 +288,12 @@ fn box_template_is_a_rigid_unit_box() {
     );
 }
 
-/// A Bevy app with the default plugins but no renderer and no window: assets load, nothing
-/// draws.
-fn asset_app() -> App {
-    let mut app = App::new();
-    app.add_plugins(
-        DefaultPlugins
-            .set(RenderPlugin {
-                render_creation: WgpuSettings {
-                    backends: None,
-                    ..default()
-                }
-                .into(),
-                ..default()
-            })
-            .set(WindowPlugin {
-                primary_window: None,
-                exit_condition: ExitCondition::DontExit,
-                ..default()
-            })
-            .set(AssetPlugin {
-                file_path: asset_dir().display().to_string(),
-                ..default()
-            })
-            .disable::<WinitPlugin>()
-            .disable::<bevy::log::LogPlugin>(),
-    );
-    app.finish();
-    app.cleanup();
-    app
-}
-
 #[test]
 fn bevy_loads_the_templates() {
-    let mut app = asset_app();
-    let mannequin: Handle<Gltf> = app.world().resource::<AssetServer>().load(paths::MANNEQUIN);
-    let rigid_box: Handle<Gltf> = app.world().resource::<AssetServer>().load(paths::BOX);
-    for _ in 0..500 {
-        app.update();
-        let server = app.world().resource::<AssetServer>();
-        if server.is_loaded_with_dependencies(&mannequin)
-            && server.is_loaded_with_dependencies(&rigid_box)
-        {
-            break;
-        }
-        if let Some(bevy::asset::LoadState::Failed(error)) = server.get_load_state(&mannequin) {
-            panic!("Bevy could not load the mannequin: {error}");
-        }
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
+    let mut app = asset_app(&asset_dir());
+    let [mannequin, rigid_box] = load_gltfs(&mut app, &[paths::MANNEQUIN, paths::BOX])
+        .try_into()
+        .unwrap();
     let world = app.world();
     let gltfs = world.resource::<Assets<Gltf>>();
     let gltf = gltfs.get(&mannequin).expect("the mannequin loaded");
@@ -356,14 +310,7 @@ fn bevy_loads_the_templates() {
         .collect();
     let expected: Vec<&str> = JOINTS.iter().map(|j| j.name).collect();
     assert_eq!(names, expected);
-    let gltf_mesh = world
-        .resource::<Assets<GltfMesh>>()
-        .get(&gltf.meshes[0])
-        .unwrap();
-    let mesh = world
-        .resource::<Assets<Mesh>>()
-        .get(&gltf_mesh.primitives[0].mesh)
-        .unwrap();
+    let mesh = first_bevy_mesh(world, gltf);
     let vertices = mesh.count_vertices();
     assert_eq!(vertices, load_mannequin().positions.len());
     let Some(VertexAttributeValues::Float32x4(weights)) =

@@ -1,11 +1,23 @@
-//! The fitted, textured character written as `.glb`: the file reads back, in the `gltf` crate
-//! and through the project's own template loader, with the same vertices (within 1e-5 m),
-//! skin weights, joints and texture.
+//! The fitted, textured character written as `.glb` with the project's walk: the file reads
+//! back, in the `gltf` crate and through the project's own template loader, with the same
+//! vertices (within 1e-5 m), skin weights, joints, texture and animation; and Bevy loads it
+//! with the walk as a clip of the same length.
 
-use crate::common::{output_dir, textured_mannequin_fits};
+use crate::common::{
+    asset_app, asset_dir, first_bevy_mesh, load_gltfs, output_dir, textured_mannequin_fits,
+};
 use bevy_picture_character::{
     core::template::{TemplateOptions, load_template},
-    export::{character::character_model, glb::write_glb},
+    defaults::paths,
+    export::{
+        character::{character_model, motion_animation},
+        glb::write_glb,
+    },
+    motion::{
+        bvh::{Motion, MotionOptions},
+        clip::retarget_onto,
+        mapping::JointMapOverrides,
+    },
 };
 
 #[test]
@@ -14,7 +26,14 @@ fn a_fitted_character_round_trips_through_glb() {
         textured_mannequin_fits("a_fitted_character_round_trips_through_glb", &["char1"])
     {
         let fitted = fit.fitted;
-        let model = character_model(&name, &fitted.model, Some(&texture)).unwrap();
+        let mut model = character_model(&name, &fitted.model, Some(&texture)).unwrap();
+        let skeleton = fitted.model.skeleton.as_ref().unwrap();
+        let walk = Motion::load(&asset_dir().join(paths::WALK), &MotionOptions::default()).unwrap();
+        let moved = retarget_onto(&walk, &fitted.model, &JointMapOverrides::default()).unwrap();
+        let animation = motion_animation("walk", &moved, skeleton);
+        let duration = animation.times.last().copied().unwrap();
+        let channels = animation.rotations.len() + animation.translations.len();
+        model.animations.push(animation);
         let bytes = write_glb(&model).unwrap();
         let path = output_dir().join(format!("character_{name}.glb"));
         std::fs::write(&path, &bytes).unwrap();
@@ -30,8 +49,20 @@ fn a_fitted_character_round_trips_through_glb() {
             reader.read_tex_coords(0).unwrap().into_f32().count(),
             vertices
         );
-        let skeleton = fitted.model.skeleton.as_ref().unwrap();
         let skin = document.skins().next().expect("a skin");
+        let walk = document.animations().next().expect("an animation");
+        assert_eq!(walk.name(), Some("walk"));
+        assert_eq!(walk.channels().count(), channels);
+        let joint_nodes: Vec<usize> = skin.joints().map(|j| j.index()).collect();
+        for channel in walk.channels() {
+            assert!(joint_nodes.contains(&channel.target().node().index()));
+            let times: Vec<f32> = channel
+                .reader(|b| Some(&buffers[b.index()]))
+                .read_inputs()
+                .unwrap()
+                .collect();
+            assert!((times.last().unwrap() - duration).abs() < 1e-6);
+        }
         assert_eq!(skin.joints().count(), skeleton.joints.len());
         let base = primitive
             .material()
@@ -74,11 +105,46 @@ fn a_fitted_character_round_trips_through_glb() {
             .fold(0.0f32, f32::max);
         assert!(worst <= 1e-5, "{name}: a joint came back {worst} m away");
         eprintln!(
-            "{name}: {} KiB, {vertices} vertices, {} joints, texture {}×{}",
+            "{name}: {} KiB, {vertices} vertices, {} joints, texture {}×{}, walk {duration:.2} s in {channels} channels",
             bytes.len() / 1024,
             skeleton.joints.len(),
             image.width,
             image.height
         );
+        bevy_loads(&path, vertices, skeleton.joints.len(), duration);
     }
+}
+
+/// Bevy's glTF loader reads the file: a mesh of `vertices` vertices, a skin of `joints` joints
+/// and the walk as a clip `duration` long.
+fn bevy_loads(path: &std::path::Path, vertices: usize, joints: usize, duration: f32) {
+    use bevy::{
+        animation::AnimationClip,
+        gltf::{Gltf, GltfSkin},
+        prelude::*,
+    };
+    let mut app = asset_app(path.parent().unwrap());
+    let file = path.file_name().unwrap().to_str().unwrap();
+    let handle = load_gltfs(&mut app, &[file]).remove(0);
+    let world = app.world();
+    let gltf = world
+        .resource::<Assets<Gltf>>()
+        .get(&handle)
+        .expect("loaded");
+    let skin = world
+        .resource::<Assets<GltfSkin>>()
+        .get(&gltf.skins[0])
+        .unwrap();
+    assert_eq!(skin.joints.len(), joints);
+    let mesh = first_bevy_mesh(world, gltf);
+    assert_eq!(mesh.count_vertices(), vertices);
+    let clip = world
+        .resource::<Assets<AnimationClip>>()
+        .get(&gltf.named_animations["walk"])
+        .expect("the walk as a clip");
+    assert!(
+        (clip.duration() - duration).abs() < 1e-4,
+        "{} s",
+        clip.duration()
+    );
 }

@@ -55,5 +55,6 @@ pub fn rigid_box() -> GlbModel {
             base_color_texture: None,
         },
         skin: None,
+        animations: Vec::new(),
     }
 }

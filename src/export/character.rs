@@ -2,9 +2,11 @@
 //! texture's coordinates and image, and its skeleton and skin in the fitted rest pose, so that
 //! any engine that reads glTF binds the fitted mesh to the fitted joints.
 
-use super::glb::{GlbJoint, GlbMaterial, GlbMesh, GlbModel, GlbSkin};
-use crate::core::template::TemplateModel;
+use super::glb::{GlbAnimation, GlbJoint, GlbMaterial, GlbMesh, GlbModel, GlbSkin};
+use crate::core::template::{Skeleton, TemplateModel};
 use crate::core::texture::CharacterTexture;
+use crate::motion::clip::JointCurves;
+use crate::motion::retarget::Retargeted;
 use bevy::math::Vec2;
 use image::ImageEncoder;
 use thiserror::Error;
@@ -20,8 +22,20 @@ pub enum CharacterExportError {
     TextureMismatch { uvs: usize, vertices: usize },
 }
 
+/// A motion retargeted onto `skeleton` as a glTF animation named `name`: the same key frames
+/// as the Bevy clip of it ([`crate::motion::clip::animation_clip`]).
+pub fn motion_animation(name: &str, moved: &Retargeted, skeleton: &Skeleton) -> GlbAnimation {
+    let curves = JointCurves::of(moved, skeleton);
+    GlbAnimation {
+        name: name.into(),
+        times: curves.times,
+        rotations: curves.rotations,
+        translations: vec![curves.hips],
+    }
+}
+
 /// `model` named `name`, textured with `texture` when given (and a plain matte material
-/// otherwise).
+/// otherwise); add motions to its `animations` with [`motion_animation`].
 pub fn character_model(
     name: &str,
     model: &TemplateModel,
@@ -86,6 +100,7 @@ pub fn character_model(
             base_color_texture,
         },
         skin,
+        animations: Vec::new(),
     })
 }
 

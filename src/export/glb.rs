@@ -23,6 +23,21 @@ pub struct GlbModel {
     pub material: GlbMaterial,
     /// Joints and per-vertex influences; `None` for a rigid model.
     pub skin: Option<GlbSkin>,
+    /// Motions of the skin's joints.
+    pub animations: Vec<GlbAnimation>,
+}
+
+/// One motion of a skeleton: key times and, for some joints, their local rotation or
+/// translation at each key (linearly interpolated).
+#[derive(Clone, Debug, Default)]
+pub struct GlbAnimation {
+    pub name: String,
+    /// Seconds, increasing.
+    pub times: Vec<f32>,
+    /// A joint (index in [`GlbSkin::joints`]) and its rotation at every key.
+    pub rotations: Vec<(usize, Vec<Quat>)>,
+    /// A joint and its translation at every key.
+    pub translations: Vec<(usize, Vec<Vec3>)>,
 }
 
 /// Vertex and index data of one triangle mesh, in metres, Y up.
@@ -115,6 +130,18 @@ pub enum GlbExportError {
         joint: usize,
         parent: usize,
     },
+    #[error(
+        "animation '{animation}' of '{model}' has {keys} keys for joint {joint} but {times} key times, or names a joint the skin lacks"
+    )]
+    AnimationKeys {
+        model: String,
+        animation: String,
+        joint: usize,
+        keys: usize,
+        times: usize,
+    },
+    #[error("animation '{animation}' of '{model}' needs increasing key times and a skin to move")]
+    AnimationTimes { model: String, animation: String },
     #[error("could not encode the glTF document: {0}")]
     Encode(String),
 }
@@ -210,9 +237,12 @@ pub fn write_glb(model: &GlbModel) -> Result<Vec<u8>, GlbExportError> {
         ..Default::default()
     };
     if let Some(skin) = &model.skin {
-        let (skin_index, skeleton_roots) = push_skin(&mut root, &mut bin, skin);
+        let (skin_index, skeleton_roots, first_joint) = push_skin(&mut root, &mut bin, skin);
         mesh_node.skin = Some(skin_index);
         scene_nodes.extend(skeleton_roots);
+        for animation in &model.animations {
+            push_animation(&mut root, &mut bin, animation, first_joint);
+        }
     }
     scene_nodes.insert(0, root.push(mesh_node));
     let model_node = root.push(json::Node {
@@ -276,6 +306,30 @@ fn validate(model: &GlbModel) -> Result<(), GlbExportError> {
             other,
         });
     }
+    let joints = model.skin.as_ref().map_or(0, |skin| skin.joints.len());
+    for animation in &model.animations {
+        let increasing = animation.times.windows(2).all(|w| w[0] < w[1]);
+        if animation.times.is_empty() || !increasing || model.skin.is_none() {
+            return Err(GlbExportError::AnimationTimes {
+                model: model.name.clone(),
+                animation: animation.name.clone(),
+            });
+        }
+        let rotations = animation.rotations.iter().map(|(j, k)| (*j, k.len()));
+        let translations = animation.translations.iter().map(|(j, k)| (*j, k.len()));
+        if let Some((joint, keys)) = rotations
+            .chain(translations)
+            .find(|&(j, n)| j >= joints || n != animation.times.len())
+        {
+            return Err(GlbExportError::AnimationKeys {
+                model: model.name.clone(),
+                animation: animation.name.clone(),
+                joint,
+                keys,
+                times: animation.times.len(),
+            });
+        }
+    }
     if let Some(&index) = mesh.indices.iter().find(|&&i| i as usize >= vertices) {
         return Err(GlbExportError::IndexOutOfRange {
             mesh: mesh.name.clone(),
@@ -286,12 +340,13 @@ fn validate(model: &GlbModel) -> Result<(), GlbExportError> {
     Ok(())
 }
 
-/// Adds the joint nodes and the skin; returns the skin and the skeleton's root nodes.
+/// Adds the joint nodes and the skin; returns the skin, the skeleton's root nodes and the
+/// first joint's node (joint `j` is node `first + j`).
 fn push_skin(
     root: &mut json::Root,
     bin: &mut BinaryChunk,
     skin: &GlbSkin,
-) -> (Index<json::Skin>, Vec<Index<json::Node>>) {
+) -> (Index<json::Skin>, Vec<Index<json::Node>>, u32) {
     // Nodes are pushed in joint order, so joint `j` is node `first + j`.
     let first = root.nodes.len() as u32;
     for (joint_index, joint) in skin.joints.iter().enumerate() {
@@ -341,7 +396,76 @@ fn push_skin(
         name: Some("Armature".into()),
         skeleton: roots.first().copied(),
     });
-    (skin_index, roots)
+    (skin_index, roots, first)
+}
+
+/// Adds `animation` on the joint nodes that start at node `first_joint`: one key-time
+/// accessor, and an output accessor, a linear sampler and a channel for each animated path.
+fn push_animation(
+    root: &mut json::Root,
+    bin: &mut BinaryChunk,
+    animation: &GlbAnimation,
+    first_joint: u32,
+) {
+    use json::animation::{Channel, Interpolation, Property, Sampler, Target as Animated};
+    let (lo, hi) = (
+        animation.times[0],
+        animation.times[animation.times.len() - 1],
+    );
+    // Key times need their bounds (glTF 2.0 §5.1: an animation sampler's input).
+    let input = bin.push_accessor(
+        root,
+        Array::floats(&animation.times, Type::Scalar, |&t| [t]),
+        None,
+        Some((vec![lo].into(), vec![hi].into())),
+    );
+    let mut samplers = Vec::new();
+    let mut channels = Vec::new();
+    let paths = animation
+        .rotations
+        .iter()
+        .map(|(j, keys)| {
+            (
+                *j,
+                Property::Rotation,
+                Array::floats(keys, Type::Vec4, |q| q.to_array()),
+            )
+        })
+        .chain(animation.translations.iter().map(|(j, keys)| {
+            (
+                *j,
+                Property::Translation,
+                Array::floats(keys, Type::Vec3, |p| p.to_array()),
+            )
+        }));
+    for (joint, property, keys) in paths.collect::<Vec<_>>() {
+        let output = bin.push_accessor(root, keys, None, None);
+        channels.push(Channel {
+            sampler: Index::new(samplers.len() as u32),
+            target: Animated {
+                node: Index::new(first_joint + joint as u32),
+                path: Checked::Valid(property),
+                extensions: None,
+                extras: Default::default(),
+            },
+            extensions: None,
+            extras: Default::default(),
+        });
+        samplers.push(Sampler {
+            input,
+            interpolation: Checked::Valid(Interpolation::Linear),
+            output,
+            extensions: None,
+            extras: Default::default(),
+        });
+    }
+    root.push(json::Animation {
+        name: Some(animation.name.clone()),
+        channels,
+        samplers,
+        extensions: None,
+        extras: Default::default(),
+    });
 }
 
 /// Embeds a PNG in the binary chunk as an image, with a texture that samples it smoothly
@@ -552,6 +676,7 @@ mod tests {
                     [1.0, 0.0, 0.0, 0.0],
                 ],
             }),
+            animations: Vec::new(),
         }
     }
 

@@ -32,6 +32,17 @@ pub fn clip_for_template(
     template: &TemplateModel,
     overrides: &JointMapOverrides,
 ) -> Result<AnimationClip, ClipError> {
+    let moved = retarget_onto(motion, template, overrides)?;
+    let skeleton = template.skeleton.as_ref().ok_or(ClipError::Rigid)?;
+    Ok(animation_clip(&moved, skeleton))
+}
+
+/// `motion` retargeted onto `template`'s skeleton, its joints mapped (with `overrides`).
+pub fn retarget_onto(
+    motion: &Motion,
+    template: &TemplateModel,
+    overrides: &JointMapOverrides,
+) -> Result<Retargeted, ClipError> {
     let skeleton = template.skeleton.as_ref().ok_or(ClipError::Rigid)?;
     let map = map_joints(
         &motion.skeleton(),
@@ -39,8 +50,7 @@ pub fn clip_for_template(
         template.skin.as_ref(),
         overrides,
     )?;
-    let moved = retarget(motion, skeleton, &map)?;
-    Ok(animation_clip(&moved, skeleton))
+    Ok(retarget(motion, skeleton, &map)?)
 }
 
 /// A rotation that changes less than this over the whole motion is left unanimated.
@@ -51,37 +61,72 @@ pub fn joint_target(name: &str) -> AnimationTargetId {
     AnimationTargetId::from_name(&Name::new(name.to_owned()))
 }
 
+/// A retargeted motion's key frames, joint by joint: what a clip (or a glTF animation) of it
+/// animates.
+#[derive(Clone, Debug)]
+pub struct JointCurves {
+    /// Each key's time (seconds): one a frame, and at least two (a single frame is held for
+    /// one frame time).
+    pub times: Vec<f32>,
+    /// The joints that turn, each with its rotation (relative to its parent joint) at every
+    /// key; joints that stay still are left out.
+    pub rotations: Vec<(usize, Vec<Quat>)>,
+    /// The hips joint and its translation in its parent joint's frame at every key.
+    pub hips: (usize, Vec<Vec3>),
+}
+
+impl JointCurves {
+    /// The curves of `moved` on `skeleton` (the skeleton it was retargeted to).
+    pub fn of(moved: &Retargeted, skeleton: &Skeleton) -> JointCurves {
+        let frames = moved.frame_count();
+        let times = (0..frames.max(2))
+            .map(|k| k as f32 * moved.frame_time)
+            .collect();
+        let rotations = (0..skeleton.joints.len())
+            .filter_map(|j| {
+                let rotations: Vec<Quat> = sampled(frames, |f| moved.local_rotations(f)[j]);
+                let first = rotations[0];
+                let still = rotations.iter().all(|q| q.angle_between(first) < STILL);
+                (!still || j == moved.hips).then_some((j, rotations))
+            })
+            .collect();
+        // The hips' parent joint stays at rest, so its rest frame is the one to express them in.
+        let to_parent = skeleton.joints[moved.hips]
+            .parent
+            .map_or(Mat4::IDENTITY, |p| skeleton.joints[p].rest.inverse());
+        let translations = sampled(frames, |f| {
+            to_parent.transform_point3(moved.hips_position(f))
+        });
+        JointCurves {
+            times,
+            rotations,
+            hips: (moved.hips, translations),
+        }
+    }
+
+    /// The last key's time: the motion's length.
+    pub fn duration(&self) -> f32 {
+        self.times.last().copied().unwrap_or(0.0)
+    }
+}
+
 /// The clip of `moved` on `skeleton` (the skeleton it was retargeted to).
 pub fn animation_clip(moved: &Retargeted, skeleton: &Skeleton) -> AnimationClip {
-    let frames = moved.frame_count();
-    let duration = moved.frame_time * frames.saturating_sub(1) as f32;
-    // A clip needs a span: a single frame is held for one frame time.
-    let span = Interval::new(0.0, duration.max(moved.frame_time)).expect("a positive span");
+    let curves = JointCurves::of(moved, skeleton);
+    let span = Interval::new(0.0, curves.duration()).expect("a positive span");
     let mut clip = AnimationClip::default();
-    for (j, joint) in skeleton.joints.iter().enumerate() {
-        let rotations: Vec<Quat> = sampled(frames, |f| moved.local_rotations(f)[j]);
-        let first = rotations[0];
-        if rotations.iter().all(|q| q.angle_between(first) < STILL) && j != moved.hips {
-            continue;
-        }
+    for (j, rotations) in curves.rotations {
         clip.add_curve_to_target(
-            joint_target(&joint.name),
+            joint_target(&skeleton.joints[j].name),
             AnimatableCurve::new(
                 animated_field!(Transform::rotation),
                 SampleAutoCurve::new(span, rotations).expect("two samples or more"),
             ),
         );
     }
-    // The hips' translation, in its parent joint's frame (which stays at rest).
-    let hips = &skeleton.joints[moved.hips];
-    let to_parent = hips
-        .parent
-        .map_or(Mat4::IDENTITY, |p| skeleton.joints[p].rest.inverse());
-    let translations = sampled(frames, |f| {
-        to_parent.transform_point3(moved.hips_position(f))
-    });
+    let (hips, translations) = curves.hips;
     clip.add_curve_to_target(
-        joint_target(&hips.name),
+        joint_target(&skeleton.joints[hips].name),
         AnimatableCurve::new(
             animated_field!(Transform::translation),
             SampleAutoCurve::new(span, translations).expect("two samples or more"),

@@ -231,3 +231,81 @@ pub fn bvh_files(data: &Path) -> Vec<PathBuf> {
     files.sort();
     files
 }
+
+/// A Bevy app with the default plugins but no renderer and no window, its assets in `folder`:
+/// assets load, nothing draws.
+pub fn asset_app(folder: &Path) -> bevy::app::App {
+    use bevy::app::PluginGroup;
+    let mut app = bevy::app::App::new();
+    app.add_plugins(
+        bevy::DefaultPlugins
+            .set(bevy::render::RenderPlugin {
+                render_creation: bevy::render::settings::WgpuSettings {
+                    backends: None,
+                    ..Default::default()
+                }
+                .into(),
+                ..Default::default()
+            })
+            .set(bevy::window::WindowPlugin {
+                primary_window: None,
+                exit_condition: bevy::window::ExitCondition::DontExit,
+                ..Default::default()
+            })
+            .set(bevy::asset::AssetPlugin {
+                file_path: folder.display().to_string(),
+                ..Default::default()
+            })
+            .disable::<bevy::winit::WinitPlugin>()
+            .disable::<bevy::log::LogPlugin>(),
+    );
+    app.finish();
+    app.cleanup();
+    app
+}
+
+/// Loads the glTF files at `paths` (relative to the app's asset folder) and updates `app`
+/// until they and everything in them are loaded; a failure names the file.
+pub fn load_gltfs(
+    app: &mut bevy::app::App,
+    paths: &[&str],
+) -> Vec<bevy::asset::Handle<bevy::gltf::Gltf>> {
+    use bevy::asset::{AssetServer, LoadState};
+    let handles: Vec<_> = paths
+        .iter()
+        .map(|&p| app.world().resource::<AssetServer>().load(p.to_owned()))
+        .collect();
+    for _ in 0..1000 {
+        app.update();
+        let server = app.world().resource::<AssetServer>();
+        for (handle, path) in handles.iter().zip(paths) {
+            if let Some(LoadState::Failed(error)) = server.get_load_state(handle) {
+                panic!("Bevy could not load {path}: {error}");
+            }
+        }
+        if handles
+            .iter()
+            .all(|h| server.is_loaded_with_dependencies(h))
+        {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    handles
+}
+
+/// The mesh of the first primitive of the first mesh of a loaded glTF file.
+pub fn first_bevy_mesh<'w>(
+    world: &'w bevy::ecs::world::World,
+    gltf: &bevy::gltf::Gltf,
+) -> &'w bevy::mesh::Mesh {
+    use bevy::{asset::Assets, gltf::GltfMesh, mesh::Mesh};
+    let gltf_mesh = world
+        .resource::<Assets<GltfMesh>>()
+        .get(&gltf.meshes[0])
+        .expect("a mesh");
+    world
+        .resource::<Assets<Mesh>>()
+        .get(&gltf_mesh.primitives[0].mesh)
+        .expect("its primitive's mesh")
+}

@@ -85,5 +85,6 @@ pub fn mannequin() -> GlbModel {
             joint_indices,
             weights,
         }),
+        animations: Vec::new(),
     }
 }
