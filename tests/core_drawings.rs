@@ -2,20 +2,11 @@
 //! char4), fitted with the correspondences their annotations give, by the project's
 //! mannequin and by artist-made humanoids. Overlays go to `target/test-output/`.
 
-use crate::common::{
-    AnnotatedFit, asset_dir, fit_annotated, load, output_dir, projected_positions, testdata,
-};
-use bevy::math::Vec2;
+use crate::common::{AnnotatedFit, asset_dir, fit_annotated, load, output_dir, testdata};
 use bevy_picture_character::{
     core::{
-        FitOptions, FittedCharacter, StageTimings,
-        annotation::BodyPoints,
-        contour::CoverageMask,
-        fit::skin::SkinEnergy,
-        humanoid::{BodyJoint, Humanoid},
-        metrics::{folded_triangles, joint_error, joints_inside_mask, polygon_iou, silhouette_iou},
-        overlay::draw_overlay,
-        template::TemplateModel,
+        FitOptions, FittedCharacter, StageTimings, annotation::BodyPoints, contour::CoverageMask,
+        fit::skin::SkinEnergy, metrics::FitFigures, overlay::draw_overlay, template::TemplateModel,
     },
     defaults::paths,
 };
@@ -52,36 +43,13 @@ fn fit_drawing(
 }
 
 fn measure(fitted: &FittedCharacter, mask: &CoverageMask, joints: &BodyPoints) -> Figures {
-    let view = fitted.view;
-    let project = |model: &TemplateModel| projected_positions(model, &view);
-    let after = project(&fitted.model);
-    let (_, folded) = folded_triangles(
-        &project(&fitted.posed),
-        &after,
-        &fitted.model.mesh.triangles,
-    );
-    let skeleton = fitted.model.skeleton.as_ref().expect("a rigged template");
-    let placed: Vec<_> = skeleton
-        .rest_positions()
-        .iter()
-        .map(|&p| view.project(p))
-        .collect();
-    let humanoid: &Humanoid = fitted.humanoid.as_ref().expect("a humanoid");
-    // The joints the annotations and templates share (issue 3: shoulders, elbows, hands,
-    // hips, knees and feet).
-    let pairs: Vec<(Vec2, Vec2)> = BodyJoint::limb_joints()
-        .into_iter()
-        .map(|part| (placed[humanoid.joint(part)].truncate(), joints[&part]))
-        .collect();
-    let (lo, hi) = fitted.contour.bounds();
-    // Every joint of the body, not the helpers and fingertips past the outline.
-    let body: Vec<_> = humanoid.parts().iter().map(|&(_, j)| placed[j]).collect();
+    let figures = FitFigures::measure(fitted, mask, Some(joints));
     Figures {
-        iou: silhouette_iou(mask, &after, &fitted.model.mesh.triangles),
-        bound_iou: polygon_iou(mask, &fitted.silhouette_targets),
-        folded,
-        inside: joints_inside_mask(mask, &body),
-        joint_error: joint_error(&pairs, hi.y - lo.y),
+        iou: figures.iou,
+        bound_iou: figures.bound_iou,
+        folded: figures.folded_fraction,
+        inside: figures.joints_inside.expect("a humanoid"),
+        joint_error: figures.joint_error.expect("annotated joints"),
         timings: fitted.timings,
     }
 }

@@ -1,5 +1,6 @@
 //! The one integration-test binary (each `tests/*.rs` file would link Bevy again).
 
+mod cli;
 mod common;
 mod core_contour;
 mod core_drawings;

@@ -1,9 +1,78 @@
 //! How well a fit matches the picture: silhouette IoU, the IoU its silhouette loop could
 //! reach, folded triangles, joints inside the mask, and joint error against annotations.
 
+use super::annotation::BodyPoints;
 use super::contour::CoverageMask;
+use super::humanoid::BodyJoint;
+use super::pipeline::FittedCharacter;
 use super::raster::triangle_coverage;
+use super::template::TemplateModel;
 use bevy::math::{Vec2, Vec3};
+
+/// The figures of one fit against its picture's mask (and annotated joints, where given).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitFigures {
+    /// The fitted mesh's projection against the mask.
+    pub iou: f64,
+    /// The fitted silhouette loop's polygon against the mask: what the skin fit could reach.
+    pub bound_iou: f64,
+    /// Front-facing triangles whose projected orientation flipped, and their fraction.
+    pub folded_triangles: usize,
+    pub folded_fraction: f64,
+    /// The fraction of the body's joints inside the mask (`None` for a rigid template or one
+    /// whose body parts were not recognised).
+    pub joints_inside: Option<f64>,
+    /// Mean distance of the shoulders, elbows, hands, hips, knees and feet from the annotated
+    /// ones, over the character's height (`None` without annotations).
+    pub joint_error: Option<f64>,
+}
+
+impl FitFigures {
+    /// Measures `fitted` against `mask` and, where given, the annotated `joints`.
+    pub fn measure(
+        fitted: &FittedCharacter,
+        mask: &CoverageMask,
+        joints: Option<&BodyPoints>,
+    ) -> FitFigures {
+        let view = fitted.view;
+        let project = |model: &TemplateModel| view.project_all_xy(&model.mesh.positions);
+        let after = project(&fitted.model);
+        let triangles = &fitted.model.mesh.triangles;
+        let (folded_triangles, folded_fraction) =
+            folded_triangles(&project(&fitted.posed), &after, triangles);
+        let placed: Option<Vec<Vec3>> = fitted.model.skeleton.as_ref().map(|skeleton| {
+            skeleton
+                .rest_positions()
+                .iter()
+                .map(|&p| view.project(p))
+                .collect()
+        });
+        let body = fitted.humanoid.as_ref().zip(placed.as_ref());
+        // Every joint of the body, not the helpers and fingertips past the outline.
+        let joints_inside = body.map(|(humanoid, placed)| {
+            let body: Vec<Vec3> = humanoid.parts().iter().map(|&(_, j)| placed[j]).collect();
+            joints_inside_mask(mask, &body)
+        });
+        let (lo, hi) = fitted.contour.bounds();
+        let joint_error = body.zip(joints).map(|((humanoid, placed), joints)| {
+            let pairs: Vec<(Vec2, Vec2)> = BodyJoint::limb_joints()
+                .into_iter()
+                .filter_map(|part| {
+                    Some((placed[humanoid.get(part)?].truncate(), *joints.get(&part)?))
+                })
+                .collect();
+            joint_error(&pairs, hi.y - lo.y)
+        });
+        FitFigures {
+            iou: silhouette_iou(mask, &after, triangles),
+            bound_iou: polygon_iou(mask, &fitted.silhouette_targets),
+            folded_triangles,
+            folded_fraction,
+            joints_inside,
+            joint_error,
+        }
+    }
+}
 
 /// The frame that holds the mask and `points` (pixels): the shift that brings everything to
 /// non-negative coordinates, and the frame's size. A fit gone wrong can throw points far

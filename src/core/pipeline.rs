@@ -109,6 +109,7 @@ pub struct StageTimings {
     pub silhouette: f64,
     pub correspond: f64,
     pub factor: f64,
+    /// One re-solve of the factored system (what a drag costs): the median of a few.
     pub solve: f64,
     pub skeleton: f64,
     pub thickness: f64,
@@ -142,6 +143,9 @@ pub enum FitError {
     #[error("skin fit: {0}")]
     Skin(#[from] SkinError),
 }
+
+/// How many re-solves are timed for [`StageTimings::solve`].
+const SOLVES_TIMED: usize = 3;
 
 fn milliseconds(since: Instant) -> f64 {
     since.elapsed().as_secs_f64() * 1e3
@@ -241,10 +245,16 @@ pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
         &contour,
     )?;
     timings.factor = milliseconds(stage);
-    // What a drag costs: one more solve of the last factorisation.
-    let stage = Instant::now();
-    let fitted = skin_fit.system.solve(&targets, &skin_fit.places)?;
-    timings.solve = milliseconds(stage);
+    // What a drag costs: one more solve of the last factorisation (the median of a few).
+    let mut solves = [0.0; SOLVES_TIMED];
+    let mut fitted = skin_fit.fitted;
+    for time in &mut solves {
+        let stage = Instant::now();
+        fitted = skin_fit.system.solve(&targets, &skin_fit.places)?;
+        *time = milliseconds(stage);
+    }
+    solves.sort_by(f64::total_cmp);
+    timings.solve = solves[SOLVES_TIMED / 2];
 
     let mut model = template.clone();
     let mut positions: Vec<Vec3> = fitted

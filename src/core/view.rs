@@ -23,6 +23,11 @@ impl FittingView {
         )
     }
 
+    /// Every point of `points` projected to the picture (pixels).
+    pub fn project_all_xy(&self, points: &[Vec3]) -> Vec<Vec2> {
+        points.iter().map(|&p| self.project_xy(p)).collect()
+    }
+
     /// The picture position alone.
     pub fn project_xy(&self, p: Vec3) -> Vec2 {
         self.project(p).truncate()

@@ -89,12 +89,7 @@ pub fn load(path: &Path) -> TemplateModel {
 
 /// The template's vertices in the picture.
 pub fn projected_positions(model: &TemplateModel, view: &FittingView) -> Vec<Vec2> {
-    model
-        .mesh
-        .positions
-        .iter()
-        .map(|&p| view.project_xy(p))
-        .collect()
+    view.project_all_xy(&model.mesh.positions)
 }
 
 /// Pixels that are mostly clay: red above green and blue. The sky and the ground are bluish

@@ -1,0 +1,471 @@
+//! `picture-character`: the fitting pipeline from the command line, for any engine that reads
+//! glTF. `fit` turns a picture and a template into a rigged, textured `.glb` (with retargeted
+//! motions, a JSON report of the fit's figures and timings); `inspect` shows a template's or a
+//! BVH file's skeleton and the joint map between the two.
+//!
+//! Exit codes: 0 success, 1 a failed input (the error on stderr names the file), 2 a usage
+//! error. Outputs are written atomically, and an existing one is replaced only with `--force`.
+
+use bevy_picture_character::{
+    core::{
+        FitOptions, FitRequest, FittedCharacter, StageTimings,
+        annotation::{Annotation, BodyPoints},
+        contour::CoverageMask,
+        correspondence_file::load_correspondences,
+        fit,
+        humanoid::Humanoid,
+        metrics::FitFigures,
+        template::{Skeleton, TemplateModel, TemplateOptions, load_template},
+        texture::{texture_psnr, transfer_texture},
+    },
+    export::{
+        character::{character_model, motion_animation},
+        glb::write_glb,
+    },
+    motion::{
+        bvh::{Motion, MotionOptions},
+        clip::retarget_onto,
+        mapping::{JointMapOverrides, map_joints},
+    },
+};
+use clap::{Arg, ArgAction, ArgGroup, ArgMatches, Command, value_parser};
+use serde::Serialize;
+use std::fmt::Display;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Why the tool stopped.
+enum Failure {
+    /// An input could not be used: a file missing or malformed, a fit that failed.
+    Input(String),
+    /// The command line asks for something the tool cannot do.
+    Usage(String),
+}
+
+/// A failed input, named by its file.
+fn failed(path: &Path, error: impl Display) -> Failure {
+    Failure::Input(format!("{}: {error}", path.display()))
+}
+
+fn main() -> ExitCode {
+    let matches = match command().try_get_matches() {
+        Ok(matches) => matches,
+        Err(error) => {
+            // `--help` and `--version` print to stdout and succeed; the rest are usage errors.
+            let _ = error.print();
+            return if error.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    let result = match matches.subcommand() {
+        Some(("fit", arguments)) => fit_command(arguments),
+        Some(("inspect", arguments)) => inspect_command(arguments),
+        _ => unreachable!("clap requires a subcommand"),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Input(message)) => {
+            eprintln!("error: {message}");
+            ExitCode::from(1)
+        }
+        Err(Failure::Usage(message)) => {
+            eprintln!("error: {message}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn command() -> Command {
+    let path = |name: &'static str, help: &'static str| {
+        Arg::new(name)
+            .long(name)
+            .value_name("PATH")
+            .value_parser(value_parser!(PathBuf))
+            .help(help)
+    };
+    Command::new("picture-character")
+        .about("Turn a character in a picture into a rigged, textured 3D character (.glb)")
+        .version(env!("CARGO_PKG_VERSION"))
+        .subcommand_required(true)
+        .subcommand(
+            Command::new("fit")
+                .about("Fit a template to the character in a picture and write it as .glb")
+                .arg(path("picture", "The picture (PNG or JPEG)").required(true))
+                .arg(path(
+                    "mask",
+                    "A grey mask of the character (white inside); without it, the picture's alpha",
+                ))
+                .arg(path("template", "The template character (.glb or .gltf)").required(true))
+                .arg(path(
+                    "joints",
+                    "The character's joints in AnimatedDrawings' char_cfg.yaml: the template is \
+                     posed to them and the correspondences come from them",
+                ))
+                .arg(path(
+                    "correspondences",
+                    "Correspondences in RON (template vertex or landmark to picture point)",
+                ))
+                .arg(
+                    Arg::new("auto")
+                        .long("auto")
+                        .action(ArgAction::SetTrue)
+                        .help("Find the correspondences automatically (not available yet)"),
+                )
+                .group(
+                    ArgGroup::new("correspond")
+                        .args(["joints", "correspondences", "auto"])
+                        .required(true),
+                )
+                .arg(
+                    path(
+                        "motion",
+                        "A BVH motion to retarget onto the character (repeatable)",
+                    )
+                    .action(ArgAction::Append),
+                )
+                .arg(path("out", "Where to write the character (.glb)").required(true))
+                .arg(path(
+                    "report",
+                    "Where to write the fit's figures and timings (JSON)",
+                ))
+                .arg(
+                    Arg::new("force")
+                        .long("force")
+                        .action(ArgAction::SetTrue)
+                        .help("Replace output files that exist"),
+                ),
+        )
+        .subcommand(
+            Command::new("inspect")
+                .about("Show a template's or a BVH file's skeleton, or the joint map between two")
+                .arg(
+                    Arg::new("file")
+                        .value_name("FILE")
+                        .required(true)
+                        .value_parser(value_parser!(PathBuf))
+                        .help("A template (.glb, .gltf) or a motion (.bvh)"),
+                )
+                .arg(path(
+                    "against",
+                    "A second file: show how the motion's joints map onto the template's",
+                )),
+        )
+}
+
+/// The texture's PSNR reported for a front that matches the picture exactly.
+const PSNR_CAP_DB: f64 = 100.0;
+
+/// The report's JSON: the stable interface of DESIGN.md.
+#[derive(Serialize)]
+struct Report {
+    vertices: usize,
+    triangles: usize,
+    silhouette_iou: f64,
+    silhouette_bound_iou: f64,
+    folded_triangles: usize,
+    folded_fraction: f64,
+    joints_inside_mask: Option<f64>,
+    joint_error_rel: Option<f64>,
+    texture_psnr_db: f64,
+    timings_ms: Timings,
+}
+
+#[derive(Serialize)]
+struct Timings {
+    contour: f64,
+    silhouette: f64,
+    correspond: f64,
+    factor: f64,
+    solve: f64,
+    skeleton: f64,
+    thickness: f64,
+    texture: f64,
+    total: f64,
+}
+
+impl Timings {
+    fn of(fit: &StageTimings, texture: f64) -> Timings {
+        Timings {
+            contour: fit.contour,
+            silhouette: fit.silhouette,
+            correspond: fit.correspond,
+            factor: fit.factor,
+            solve: fit.solve,
+            skeleton: fit.skeleton,
+            thickness: fit.thickness,
+            texture,
+            total: fit.total + texture,
+        }
+    }
+}
+
+fn fit_command(arguments: &ArgMatches) -> Result<(), Failure> {
+    let path = |name: &str| arguments.get_one::<PathBuf>(name);
+    let out = path("out").expect("required");
+    let report_path = path("report");
+    let force = arguments.get_flag("force");
+    // Refuse to overwrite before doing any work.
+    for output in [Some(out), report_path].into_iter().flatten() {
+        if output.exists() && !force {
+            return Err(failed(output, "exists; pass --force to replace it"));
+        }
+    }
+    if arguments.get_flag("auto") {
+        return Err(Failure::Usage(
+            "automatic correspondences are not available yet; give --joints (char_cfg.yaml) or --correspondences (RON)".into(),
+        ));
+    }
+
+    let picture_path = path("picture").expect("required");
+    let picture = image::open(picture_path)
+        .map_err(|e| failed(picture_path, e))?
+        .to_rgba8();
+    let mask = match path("mask") {
+        Some(mask_path) => {
+            let mask = image::open(mask_path)
+                .map_err(|e| failed(mask_path, e))?
+                .to_luma8();
+            if mask.dimensions() != picture.dimensions() {
+                return Err(failed(
+                    mask_path,
+                    format!(
+                        "the mask is {}×{} but the picture is {}×{}; give the mask made for this picture",
+                        mask.width(),
+                        mask.height(),
+                        picture.width(),
+                        picture.height()
+                    ),
+                ));
+            }
+            CoverageMask::from_gray(&mask)
+        }
+        None => CoverageMask::from_alpha(&picture),
+    };
+    let template_path = path("template").expect("required");
+    let template = load_template(template_path, &TemplateOptions::default())
+        .map_err(|e| failed(template_path, e))?;
+    let joints: Option<BodyPoints> = path("joints")
+        .map(|joints_path| {
+            Annotation::load(joints_path)
+                .and_then(|a| a.body_points())
+                .map_err(|e| failed(joints_path, e))
+        })
+        .transpose()?;
+    let correspondences = path("correspondences")
+        .map(|c| load_correspondences(c).map_err(|e| failed(c, e)))
+        .transpose()?
+        .unwrap_or_default();
+    let motions: Vec<(&PathBuf, Motion)> = arguments
+        .get_many::<PathBuf>("motion")
+        .into_iter()
+        .flatten()
+        .map(|m| {
+            Motion::load(m, &MotionOptions::default())
+                .map(|motion| (m, motion))
+                .map_err(|e| failed(m, e))
+        })
+        .collect::<Result<_, _>>()?;
+
+    let fitted = fit(&FitRequest {
+        template,
+        mask: mask.clone(),
+        correspondences,
+        joints: joints.clone(),
+        view: None,
+        options: FitOptions::default(),
+    })
+    .map_err(|e| failed(picture_path, e))?;
+    let started = Instant::now();
+    let texture = transfer_texture(&picture, &mask, &fitted);
+    let texture_ms = started.elapsed().as_secs_f64() * 1e3;
+
+    let name = file_stem(out);
+    let mut model =
+        character_model(&name, &fitted.model, Some(&texture)).map_err(|e| failed(out, e))?;
+    for (motion_path, motion) in &motions {
+        let moved = retarget_onto(motion, &fitted.model, &JointMapOverrides::default())
+            .map_err(|e| failed(motion_path, e))?;
+        let skeleton = fitted
+            .model
+            .skeleton
+            .as_ref()
+            .expect("retargeted onto a skeleton");
+        model
+            .animations
+            .push(motion_animation(&file_stem(motion_path), &moved, skeleton));
+    }
+    let glb = write_glb(&model).map_err(|e| failed(out, e))?;
+    write_atomically(out, &glb)?;
+
+    let figures = FitFigures::measure(&fitted, &mask, joints.as_ref());
+    let psnr = texture_psnr(&picture, &mask, &fitted, &texture);
+    println!(
+        "{}: IoU {:.4}, {:.2}% folded, {} vertices, {} motions, fitted in {:.0} ms",
+        out.display(),
+        figures.iou,
+        figures.folded_fraction * 100.0,
+        fitted.model.mesh.positions.len(),
+        motions.len(),
+        fitted.timings.total + texture_ms
+    );
+    if let Some(report_path) = report_path {
+        let report = report(&fitted, &figures, psnr, texture_ms);
+        let json = serde_json::to_vec_pretty(&report).map_err(|e| failed(report_path, e))?;
+        write_atomically(report_path, &json)?;
+    }
+    Ok(())
+}
+
+fn report(fitted: &FittedCharacter, figures: &FitFigures, psnr: f64, texture_ms: f64) -> Report {
+    Report {
+        vertices: fitted.model.mesh.positions.len(),
+        triangles: fitted.model.mesh.triangles.len(),
+        silhouette_iou: figures.iou,
+        silhouette_bound_iou: figures.bound_iou,
+        folded_triangles: figures.folded_triangles,
+        folded_fraction: figures.folded_fraction,
+        joints_inside_mask: figures.joints_inside,
+        joint_error_rel: figures.joint_error,
+        // JSON has no infinity: an exact match is reported as the cap.
+        texture_psnr_db: psnr.min(PSNR_CAP_DB),
+        timings_ms: Timings::of(&fitted.timings, texture_ms),
+    }
+}
+
+fn inspect_command(arguments: &ArgMatches) -> Result<(), Failure> {
+    let file = arguments.get_one::<PathBuf>("file").expect("required");
+    let first = Skeletal::load(file)?;
+    let Some(other) = arguments.get_one::<PathBuf>("against") else {
+        print!("{}", first.describe());
+        return Ok(());
+    };
+    let second = Skeletal::load(other)?;
+    let (motion, template, template_path) = match (&first, &second) {
+        (Skeletal::Motion(m), Skeletal::Template(t)) => (m, t, other),
+        (Skeletal::Template(t), Skeletal::Motion(m)) => (m, t, file),
+        _ => {
+            return Err(Failure::Usage(
+                "--against maps a motion (.bvh) onto a template (.glb): give one of each".into(),
+            ));
+        }
+    };
+    let skeleton = template
+        .skeleton
+        .as_ref()
+        .ok_or_else(|| failed(template_path, "the template has no skeleton"))?;
+    let map = map_joints(
+        &motion.skeleton(),
+        skeleton,
+        template.skin.as_ref(),
+        &JointMapOverrides::default(),
+    )
+    .map_err(|e| failed(template_path, e))?;
+    print!("{}", map.table(&motion.skeleton(), skeleton));
+    Ok(())
+}
+
+/// A file with a skeleton: a template or a motion.
+enum Skeletal {
+    Template(TemplateModel),
+    Motion(Motion),
+}
+
+impl Skeletal {
+    fn load(path: &Path) -> Result<Skeletal, Failure> {
+        let extension = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match extension.as_deref() {
+            Some("bvh") => Motion::load(path, &MotionOptions::default())
+                .map(Skeletal::Motion)
+                .map_err(|e| failed(path, e)),
+            Some("glb" | "gltf") => load_template(path, &TemplateOptions::default())
+                .map(Skeletal::Template)
+                .map_err(|e| failed(path, e)),
+            _ => Err(Failure::Usage(format!(
+                "{}: not a template (.glb, .gltf) or a motion (.bvh)",
+                path.display()
+            ))),
+        }
+    }
+
+    fn describe(&self) -> String {
+        match self {
+            Skeletal::Template(template) => {
+                let mut text = format!(
+                    "template: {} vertices, {} triangles\n",
+                    template.mesh.positions.len(),
+                    template.mesh.triangles.len()
+                );
+                match &template.skeleton {
+                    Some(skeleton) => {
+                        let humanoid = Humanoid::classify(skeleton, template.skin.as_ref()).ok();
+                        text += &joint_tree(skeleton, humanoid.as_ref());
+                    }
+                    None => text += "no skeleton: a rigid template\n",
+                }
+                text
+            }
+            Skeletal::Motion(motion) => {
+                let skeleton = motion.skeleton();
+                let humanoid = Humanoid::classify(&skeleton, None).ok();
+                format!(
+                    "motion: {} frames at {:.1} fps, {:.2} s\n{}",
+                    motion.frame_count(),
+                    1.0 / motion.frame_time,
+                    motion.duration(),
+                    joint_tree(&skeleton, humanoid.as_ref())
+                )
+            }
+        }
+    }
+}
+
+/// The joints indented by depth, each with the body part it was recognised as.
+fn joint_tree(skeleton: &Skeleton, humanoid: Option<&Humanoid>) -> String {
+    let parts = humanoid.map(|h| h.parts()).unwrap_or_default();
+    let mut text = format!("{} joints:\n", skeleton.joints.len());
+    for (j, joint) in skeleton.joints.iter().enumerate() {
+        let part = parts
+            .iter()
+            .find(|&&(_, pj)| pj == j)
+            .map(|(part, _)| format!("  ({part:?})"))
+            .unwrap_or_default();
+        text += &format!(
+            "{}{}{part}\n",
+            "  ".repeat(skeleton.depth(j) + 1),
+            joint.name
+        );
+    }
+    text
+}
+
+fn file_stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "character".into())
+}
+
+/// Writes `bytes` to a file beside `path`, then renames it over `path`: a reader never sees
+/// half a file, and a failure leaves what was there.
+fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    let name = path
+        .file_name()
+        .ok_or_else(|| failed(path, "not a file name"))?;
+    let temporary = path.with_file_name(format!(
+        ".{}.{}.partial",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    std::fs::write(&temporary, bytes)
+        .and_then(|()| std::fs::rename(&temporary, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&temporary);
+            failed(path, e)
+        })
+}

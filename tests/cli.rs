@@ -1,0 +1,224 @@
+//! The command-line tool, run as a user runs it: `fit` on the project's drawing and the real
+//! ones writes a `.glb` that reads back with its texture and motions and a report with every
+//! field; bad input exits with 1 and names the file, bad usage with 2; nothing is overwritten
+//! without `--force`; every command has `--help`.
+
+use crate::common::{asset_dir, output_dir, testdata};
+use bevy_picture_character::defaults::paths;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn tool(arguments: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_picture-character"))
+        .args(arguments)
+        .output()
+        .expect("run picture-character")
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// `fit` of `picture` to `template` by `joints`, written to `out`, nothing more.
+fn fit_arguments<'a>(
+    picture: &'a str,
+    template: &'a str,
+    joints: &'a str,
+    out: &'a str,
+) -> [&'a str; 9] {
+    [
+        "fit",
+        "--picture",
+        picture,
+        "--template",
+        template,
+        "--joints",
+        joints,
+        "--out",
+        out,
+    ]
+}
+
+fn cli_dir() -> PathBuf {
+    let dir = output_dir().join("cli");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn text(path: &Path) -> String {
+    path.to_str().unwrap().to_owned()
+}
+
+/// `fit` on the drawing in `folder` (texture.png, mask.png, char_cfg.yaml) with the walk;
+/// returns the report.
+fn fit_drawing(name: &str, folder: &Path) -> serde_json::Value {
+    let (out, report) = (
+        cli_dir().join(format!("{name}.glb")),
+        cli_dir().join(format!("{name}.json")),
+    );
+    let output = tool(&[
+        "fit",
+        "--picture",
+        &text(&folder.join("texture.png")),
+        "--mask",
+        &text(&folder.join("mask.png")),
+        "--template",
+        &text(&asset_dir().join(paths::MANNEQUIN)),
+        "--joints",
+        &text(&folder.join("char_cfg.yaml")),
+        "--motion",
+        &text(&asset_dir().join(paths::WALK)),
+        "--out",
+        &text(&out),
+        "--report",
+        &text(&report),
+        "--force",
+    ]);
+    assert!(output.status.success(), "{name}: {}", stderr(&output));
+    let (document, _, images) = gltf::import(&out).unwrap();
+    assert_eq!(document.animations().count(), 1, "{name}: the walk");
+    assert_eq!(images.len(), 1, "{name}: the texture");
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    eprintln!("{name}: {report}");
+    report
+}
+
+#[test]
+fn fit_writes_a_character_and_its_report() {
+    let mut drawings = vec![(
+        "arms_out".to_string(),
+        asset_dir().join(paths::CHARACTERS[0]),
+    )];
+    if let Some(data) = testdata("fit_writes_a_character_and_its_report") {
+        for name in ["char1", "char2", "char4"] {
+            drawings.push((
+                name.into(),
+                data.join("characters/animated-drawings").join(name),
+            ));
+        }
+    }
+    for (name, folder) in drawings {
+        let report = fit_drawing(&name, &folder);
+        for field in [
+            "vertices",
+            "triangles",
+            "silhouette_iou",
+            "silhouette_bound_iou",
+            "folded_triangles",
+            "folded_fraction",
+            "joints_inside_mask",
+            "joint_error_rel",
+            "texture_psnr_db",
+        ] {
+            assert!(report.get(field).is_some(), "{name}: no {field}");
+        }
+        for stage in [
+            "contour",
+            "silhouette",
+            "correspond",
+            "factor",
+            "solve",
+            "skeleton",
+            "thickness",
+            "texture",
+            "total",
+        ] {
+            let ms = report["timings_ms"][stage].as_f64();
+            assert!(ms.is_some_and(|ms| ms >= 0.0), "{name}: timing {stage}");
+        }
+        assert!(report["silhouette_iou"].as_f64().unwrap() > 0.85, "{name}");
+        assert!(report["joint_error_rel"].as_f64().unwrap() < 0.06, "{name}");
+        // Issue 5's 28 dB at least (an exact match is reported as 100).
+        let psnr = report["texture_psnr_db"].as_f64().unwrap();
+        assert!((28.0..=100.0).contains(&psnr), "{name}: {psnr}");
+    }
+}
+
+#[test]
+fn bad_input_and_bad_usage_are_told_apart() {
+    let folder = asset_dir().join(paths::CHARACTERS[0]);
+    let picture = text(&folder.join("texture.png"));
+    let template = text(&asset_dir().join(paths::MANNEQUIN));
+    let joints = text(&folder.join("char_cfg.yaml"));
+    let out = cli_dir().join("kept.glb");
+    std::fs::write(&out, b"what the user made").unwrap();
+
+    // An existing output is kept without --force.
+    let kept = tool(&fit_arguments(&picture, &template, &joints, &text(&out)));
+    assert_eq!(kept.status.code(), Some(1));
+    assert!(stderr(&kept).contains("--force"), "{}", stderr(&kept));
+    assert_eq!(std::fs::read(&out).unwrap(), b"what the user made");
+
+    // A corrupt picture and a missing template: exit 1, naming the file.
+    let corrupt = cli_dir().join("corrupt.png");
+    std::fs::write(&corrupt, b"\x89PNG\r\n\x1a\nnot really").unwrap();
+    let fresh = text(&cli_dir().join("never.glb"));
+    for (arguments, named) in [
+        (
+            vec!["--picture", &text(&corrupt), "--template", &template],
+            "corrupt.png",
+        ),
+        (
+            vec!["--picture", &picture, "--template", "missing.glb"],
+            "missing.glb",
+        ),
+    ] {
+        let mut all = vec!["fit"];
+        all.extend(arguments);
+        all.extend(["--joints", &joints, "--out", &fresh]);
+        let output = tool(&all);
+        assert_eq!(output.status.code(), Some(1), "{}", stderr(&output));
+        assert!(stderr(&output).contains(named), "{}", stderr(&output));
+    }
+    // The opaque drawing without its mask: the picture's alpha covers everything.
+    let opaque = tool(&fit_arguments(&picture, &template, &joints, &fresh));
+    assert_eq!(opaque.status.code(), Some(1));
+    assert!(stderr(&opaque).contains("mask"), "{}", stderr(&opaque));
+    assert!(!Path::new(&fresh).exists(), "no output from a failed fit");
+
+    // Usage: no way to correspond, automatic correspondences, a file of no known kind.
+    let mut unanswered = fit_arguments(&picture, &template, &joints, &fresh).to_vec();
+    unanswered.drain(5..7);
+    let mut automatic = unanswered.clone();
+    automatic.push("--auto");
+    for arguments in [
+        unanswered,
+        automatic,
+        vec!["inspect", &picture],
+        vec!["transmogrify"],
+    ] {
+        let output = tool(&arguments);
+        assert_eq!(
+            output.status.code(),
+            Some(2),
+            "{arguments:?}: {}",
+            stderr(&output)
+        );
+    }
+}
+
+#[test]
+fn every_command_has_help_and_inspect_shows_skeletons() {
+    for arguments in [
+        vec!["--help"],
+        vec!["fit", "--help"],
+        vec!["inspect", "--help"],
+    ] {
+        let output = tool(&arguments);
+        assert!(output.status.success(), "{arguments:?}");
+        assert!(String::from_utf8_lossy(&output.stdout).contains("Usage"));
+    }
+    let walk = text(&asset_dir().join(paths::WALK));
+    let mannequin = text(&asset_dir().join(paths::MANNEQUIN));
+    let shown = tool(&["inspect", &walk]);
+    let shown = String::from_utf8_lossy(&shown.stdout);
+    assert!(
+        shown.contains("60 frames") && shown.contains("LeftUpLeg"),
+        "{shown}"
+    );
+    let mapped = tool(&["inspect", &walk, "--against", &mannequin]);
+    assert!(mapped.status.success(), "{}", stderr(&mapped));
+    let mapped = String::from_utf8_lossy(&mapped.stdout);
+    assert!(mapped.contains("LeftForeArm"), "{mapped}");
+}
