@@ -1,9 +1,9 @@
 //! The command-line tool, run as a user runs it: `fit` on the project's drawing and the real
 //! ones writes a `.glb` that reads back with its texture and motions and a report with every
-//! field; bad input exits with 1 and names the file, bad usage with 2; nothing is overwritten
+//! field, and `render` draws that file turning and walking; bad input exits with 1 and names the file, bad usage with 2; nothing is overwritten
 //! without `--force`; every command has `--help`.
 
-use crate::common::{asset_dir, output_dir, testdata};
+use crate::common::{RENDER_LOCK, asset_dir, gpu_or_skip, output_dir, testdata};
 use bevy_picture_character::defaults::paths;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -221,4 +221,118 @@ fn every_command_has_help_and_inspect_shows_skeletons() {
     assert!(mapped.status.success(), "{}", stderr(&mapped));
     let mapped = String::from_utf8_lossy(&mapped.stdout);
     assert!(mapped.contains("LeftForeArm"), "{mapped}");
+}
+
+#[test]
+fn render_draws_the_fitted_character_turning_and_walking() {
+    let _lock = RENDER_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    if !gpu_or_skip("render_draws_the_fitted_character_turning_and_walking") {
+        return;
+    }
+    let folder = asset_dir().join(paths::CHARACTERS[0]);
+    let out = cli_dir().join("render");
+    let _ = std::fs::remove_dir_all(&out);
+    let character = text(&cli_dir().join("rendered.glb"));
+    let (picture, template, joints) = (
+        text(&folder.join("texture.png")),
+        text(&asset_dir().join(paths::MANNEQUIN)),
+        text(&folder.join("char_cfg.yaml")),
+    );
+    let mut arguments = fit_arguments(&picture, &template, &joints, &character).to_vec();
+    let (mask, walk) = (
+        text(&folder.join("mask.png")),
+        text(&asset_dir().join(paths::WALK)),
+    );
+    arguments.extend(["--mask", &mask, "--motion", &walk, "--force"]);
+    let fitted = tool(&arguments);
+    assert!(fitted.status.success(), "{}", stderr(&fitted));
+
+    let (turntable, walking) = (text(&out.join("turntable")), text(&out.join("walk")));
+    for arguments in [
+        vec![
+            "render",
+            "--character",
+            &character,
+            "--out",
+            &turntable,
+            "--turntable",
+        ],
+        vec![
+            "render",
+            "--character",
+            &character,
+            "--out",
+            &walking,
+            "--frames",
+            "3",
+        ],
+    ] {
+        let output = tool(&arguments);
+        assert!(
+            output.status.success(),
+            "{arguments:?}: {}",
+            stderr(&output)
+        );
+    }
+    // The sky is the stage's; a character covers a good part of every frame.
+    let sky = [158u8, 190, 225];
+    let mut walked: Vec<image::RgbaImage> = Vec::new();
+    for frame in [
+        "turntable/turntable_front",
+        "turntable/turntable_side",
+        "walk/frame_0000",
+        "walk/frame_0002",
+    ] {
+        let picture = image::open(out.join(format!("{frame}.png")))
+            .unwrap()
+            .to_rgba8();
+        assert_eq!(picture.dimensions(), (640, 800));
+        let upper = picture.height() / 2;
+        let not_sky = (0..upper)
+            .flat_map(|y| (0..picture.width()).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                let p = picture.get_pixel(x, y);
+                (0..3).any(|c| p[c].abs_diff(sky[c]) > 12)
+            })
+            .count();
+        eprintln!("{frame}: {not_sky} pixels of the upper half are not sky");
+        assert!(not_sky > 5000, "{frame}: the character is missing");
+        if frame.starts_with("walk") {
+            walked.push(picture);
+        }
+    }
+    // The walk moves: two frames apart, the character is not where it was.
+    let moved = walked[0]
+        .pixels()
+        .zip(walked[1].pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(
+        moved > 1000,
+        "only {moved} pixels changed between walk frames"
+    );
+
+    // Frames of a file without motions, and an existing frame without --force: input errors.
+    let still = text(&asset_dir().join(paths::MANNEQUIN));
+    let no_motion = tool(&[
+        "render",
+        "--character",
+        &still,
+        "--out",
+        &walking,
+        "--frames",
+        "2",
+        "--force",
+    ]);
+    assert_eq!(no_motion.status.code(), Some(1), "{}", stderr(&no_motion));
+    let again = tool(&[
+        "render",
+        "--character",
+        &character,
+        "--out",
+        &turntable,
+        "--turntable",
+    ]);
+    assert_eq!(again.status.code(), Some(1));
+    assert!(stderr(&again).contains("--force"), "{}", stderr(&again));
 }

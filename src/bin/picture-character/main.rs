@@ -1,7 +1,8 @@
 //! `picture-character`: the fitting pipeline from the command line, for any engine that reads
 //! glTF. `fit` turns a picture and a template into a rigged, textured `.glb` (with retargeted
-//! motions, a JSON report of the fit's figures and timings); `inspect` shows a template's or a
-//! BVH file's skeleton and the joint map between the two.
+//! motions, a JSON report of the fit's figures and timings); `render` draws such a file on a
+//! lit stage to PNG frames; `inspect` shows a template's or a BVH file's skeleton and the joint
+//! map between the two.
 //!
 //! Exit codes: 0 success, 1 a failed input (the error on stderr names the file), 2 a usage
 //! error. Outputs are written atomically, and an existing one is replaced only with `--force`.
@@ -29,11 +30,14 @@ use bevy_picture_character::{
     },
 };
 use clap::{Arg, ArgAction, ArgGroup, ArgMatches, Command, value_parser};
+use render::{RenderJob, render};
 use serde::Serialize;
 use std::fmt::Display;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
+
+mod render;
 
 /// Why the tool stopped.
 enum Failure {
@@ -64,6 +68,7 @@ fn main() -> ExitCode {
     let result = match matches.subcommand() {
         Some(("fit", arguments)) => fit_command(arguments),
         Some(("inspect", arguments)) => inspect_command(arguments),
+        Some(("render", arguments)) => render_command(arguments),
         _ => unreachable!("clap requires a subcommand"),
     };
     match result {
@@ -137,6 +142,44 @@ fn command() -> Command {
                         .long("force")
                         .action(ArgAction::SetTrue)
                         .help("Replace output files that exist"),
+                ),
+        )
+        .subcommand(
+            Command::new("render")
+                .about("Render a character file (.glb) on a lit stage to PNG frames")
+                .arg(path("character", "The character (.glb), as `fit` writes it").required(true))
+                .arg(path(
+                    "motion",
+                    "A BVH motion to play (without it, frames play the file's first animation)",
+                ))
+                .arg(path("out", "The folder for the frames").required(true))
+                .arg(
+                    Arg::new("frames")
+                        .long("frames")
+                        .value_name("N")
+                        .default_value("1")
+                        .value_parser(value_parser!(u32).range(1..=100_000))
+                        .help("How many frames, 30 a second"),
+                )
+                .arg(
+                    Arg::new("turntable")
+                        .long("turntable")
+                        .action(ArgAction::SetTrue)
+                        .conflicts_with("frames")
+                        .help("Four views instead: front, three-quarter, side and back"),
+                )
+                .arg(
+                    Arg::new("size")
+                        .long("size")
+                        .value_name("WIDTHxHEIGHT")
+                        .default_value("640x800")
+                        .help("The frames' size in pixels"),
+                )
+                .arg(
+                    Arg::new("force")
+                        .long("force")
+                        .action(ArgAction::SetTrue)
+                        .help("Replace frames that exist"),
                 ),
         )
         .subcommand(
@@ -334,6 +377,37 @@ fn report(fitted: &FittedCharacter, figures: &FitFigures, psnr: f64, texture_ms:
         texture_psnr_db: psnr.min(PSNR_CAP_DB),
         timings_ms: Timings::of(&fitted.timings, texture_ms),
     }
+}
+
+fn render_command(arguments: &ArgMatches) -> Result<(), Failure> {
+    let size = arguments.get_one::<String>("size").expect("defaulted");
+    let size = size
+        .split_once('x')
+        .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)))
+        .filter(|&(w, h)| (16..=8192).contains(&w) && (16..=8192).contains(&h))
+        .ok_or_else(|| {
+            Failure::Usage(format!(
+                "--size {size}: give WIDTHxHEIGHT, each 16 to 8192 pixels"
+            ))
+        })?;
+    let job = RenderJob {
+        character: arguments
+            .get_one::<PathBuf>("character")
+            .expect("required")
+            .clone(),
+        motion: arguments.get_one::<PathBuf>("motion").cloned(),
+        out: arguments
+            .get_one::<PathBuf>("out")
+            .expect("required")
+            .clone(),
+        frames: *arguments.get_one::<u32>("frames").expect("defaulted"),
+        turntable: arguments.get_flag("turntable"),
+        size,
+        force: arguments.get_flag("force"),
+    };
+    let written = render(&job)?;
+    println!("{} frames in {}", written.len(), job.out.display());
+    Ok(())
 }
 
 fn inspect_command(arguments: &ArgMatches) -> Result<(), Failure> {
