@@ -248,15 +248,16 @@ fn render_draws_the_fitted_character_turning_and_walking() {
     assert!(fitted.status.success(), "{}", stderr(&fitted));
 
     let (turntable, walking) = (text(&out.join("turntable")), text(&out.join("walk")));
+    let turn = [
+        "render",
+        "--character",
+        &character,
+        "--out",
+        &turntable,
+        "--turntable",
+    ];
     for arguments in [
-        vec![
-            "render",
-            "--character",
-            &character,
-            "--out",
-            &turntable,
-            "--turntable",
-        ],
+        turn.to_vec(),
         vec![
             "render",
             "--character",
@@ -325,14 +326,7 @@ fn render_draws_the_fitted_character_turning_and_walking() {
         "--force",
     ]);
     assert_eq!(no_motion.status.code(), Some(1), "{}", stderr(&no_motion));
-    let again = tool(&[
-        "render",
-        "--character",
-        &character,
-        "--out",
-        &turntable,
-        "--turntable",
-    ]);
+    let again = tool(&turn);
     assert_eq!(again.status.code(), Some(1));
     assert!(stderr(&again).contains("--force"), "{}", stderr(&again));
 }

@@ -105,14 +105,17 @@ pub fn character_model(
 }
 
 fn png(image: &image::RgbaImage) -> Result<Vec<u8>, CharacterExportError> {
+    png_bytes(image).map_err(|e| CharacterExportError::Texture(e.to_string()))
+}
+
+/// `image` encoded as a PNG file's bytes.
+pub fn png_bytes(image: &image::RgbaImage) -> Result<Vec<u8>, image::ImageError> {
     let mut bytes = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut bytes)
-        .write_image(
-            image.as_raw(),
-            image.width(),
-            image.height(),
-            image::ExtendedColorType::Rgba8,
-        )
-        .map_err(|e| CharacterExportError::Texture(e.to_string()))?;
+    image::codecs::png::PngEncoder::new(&mut bytes).write_image(
+        image.as_raw(),
+        image.width(),
+        image.height(),
+        image::ExtendedColorType::Rgba8,
+    )?;
     Ok(bytes)
 }

@@ -84,6 +84,14 @@ fn main() -> ExitCode {
     }
 }
 
+/// The `--force` switch: replace outputs that exist.
+fn force(help: &'static str) -> Arg {
+    Arg::new("force")
+        .long("force")
+        .action(ArgAction::SetTrue)
+        .help(help)
+}
+
 fn command() -> Command {
     let path = |name: &'static str, help: &'static str| {
         Arg::new(name)
@@ -137,12 +145,7 @@ fn command() -> Command {
                     "report",
                     "Where to write the fit's figures and timings (JSON)",
                 ))
-                .arg(
-                    Arg::new("force")
-                        .long("force")
-                        .action(ArgAction::SetTrue)
-                        .help("Replace output files that exist"),
-                ),
+                .arg(force("Replace output files that exist")),
         )
         .subcommand(
             Command::new("render")
@@ -175,12 +178,7 @@ fn command() -> Command {
                         .default_value("640x800")
                         .help("The frames' size in pixels"),
                 )
-                .arg(
-                    Arg::new("force")
-                        .long("force")
-                        .action(ArgAction::SetTrue)
-                        .help("Replace frames that exist"),
-                ),
+                .arg(force("Replace frames that exist")),
         )
         .subcommand(
             Command::new("inspect")

@@ -9,6 +9,7 @@ use bevy::{
 };
 use bevy_picture_character::{
     core::template::{TemplateOptions, load_template},
+    export::character::png_bytes,
     motion::{
         bvh::{Motion, MotionOptions},
         clip::clip_for_template,
@@ -17,7 +18,6 @@ use bevy_picture_character::{
     },
     render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget, Stage},
 };
-use image::ImageEncoder;
 use std::f32::consts::PI;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -220,15 +220,7 @@ pub fn render(job: &RenderJob) -> Result<Vec<PathBuf>, Failure> {
             }
         }
         let frame = renderer.capture().map_err(|e| failed(path, e))?;
-        let mut png = Vec::new();
-        image::codecs::png::PngEncoder::new(&mut png)
-            .write_image(
-                frame.as_raw(),
-                frame.width(),
-                frame.height(),
-                image::ExtendedColorType::Rgba8,
-            )
-            .map_err(|e| failed(path, e))?;
+        let png = png_bytes(&frame).map_err(|e| failed(path, e))?;
         write_atomically(path, &png)?;
     }
     Ok(outputs)

@@ -5,6 +5,7 @@
 //! not outline. The head is found from the skin: the vertices
 //! weighted mostly to the head joint and the joints below it.
 
+use super::NEIGHBOURS;
 use crate::core::humanoid::{BodyJoint, Humanoid};
 use crate::core::raster::sample_spans;
 use crate::core::template::TemplateModel;
@@ -177,16 +178,7 @@ fn nearest_marked(width: u32, height: u32, marked: &[bool]) -> Vec<Option<u32>> 
         let mut next = Vec::new();
         for i in frontier {
             let (x, y) = ((i % width) as i64, (i / width) as i64);
-            for (dx, dy) in [
-                (-1, -1),
-                (0, -1),
-                (1, -1),
-                (-1, 0),
-                (1, 0),
-                (-1, 1),
-                (0, 1),
-                (1, 1),
-            ] {
+            for (dx, dy) in NEIGHBOURS {
                 let (nx, ny) = (x + dx, y + dy);
                 if nx < 0 || ny < 0 || nx >= w || ny >= h {
                     continue;

@@ -136,6 +136,7 @@ fn carry_colours_out(image: &mut RgbaImage, mut known: Vec<bool>, rings: u32) {
     }
 }
 
+/// A pixel's eight neighbours' offsets.
 const NEIGHBOURS: [(i64, i64); 8] = [
     (-1, -1),
     (0, -1),
