@@ -72,12 +72,31 @@ fn fit_drawing(name: &str, folder: &Path) -> serde_json::Value {
         &text(&out),
         "--report",
         &text(&report),
+        "--dump-problem",
+        &text(&cli_dir().join(format!("{name}_problem"))),
         "--force",
     ]);
     assert!(output.status.success(), "{name}: {}", stderr(&output));
     let (document, _, images) = gltf::import(&out).unwrap();
     assert_eq!(document.animations().count(), 1, "{name}: the walk");
     assert_eq!(images.len(), 1, "{name}: the texture");
+    // The skin fit's problem: every pinned vertex of the mesh has a target.
+    let problem = cli_dir().join(format!("{name}_problem"));
+    let obj = std::fs::read_to_string(problem.join("mesh.obj")).unwrap();
+    let vertices = obj.lines().filter(|l| l.starts_with("v ")).count();
+    let constraints: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(problem.join("constraints.json")).unwrap()).unwrap();
+    let pinned = constraints["pinned"].as_array().unwrap();
+    assert!(pinned.len() > 100, "{name}: {} pinned", pinned.len());
+    assert_eq!(
+        pinned.len(),
+        constraints["targets"].as_array().unwrap().len()
+    );
+    assert!(
+        pinned
+            .iter()
+            .all(|v| (v.as_u64().unwrap() as usize) < vertices)
+    );
     let report: serde_json::Value =
         serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
     eprintln!("{name}: {report}");

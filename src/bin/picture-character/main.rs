@@ -145,6 +145,12 @@ fn command() -> Command {
                     "report",
                     "Where to write the fit's figures and timings (JSON)",
                 ))
+                .arg(path(
+                    "dump-problem",
+                    "A folder for the skin fit's problem, for other solvers: the projected mesh \
+                     (mesh.obj, pixels) and the pinned vertices with their targets \
+                     (constraints.json)",
+                ))
                 .arg(force("Replace output files that exist")),
         )
         .subcommand(
@@ -353,12 +359,54 @@ fn fit_command(arguments: &ArgMatches) -> Result<(), Failure> {
         motions.len(),
         fitted.timings.total + texture_ms
     );
+    if let Some(folder) = path("dump-problem") {
+        dump_problem(folder, &fitted, force)?;
+    }
     if let Some(report_path) = report_path {
         let report = report(&fitted, &figures, psnr, texture_ms);
         let json = serde_json::to_vec_pretty(&report).map_err(|e| failed(report_path, e))?;
         write_atomically(report_path, &json)?;
     }
     Ok(())
+}
+
+/// The skin fit's problem (§4.2) as the fit posed it: the template after pose adjustment
+/// projected into the picture (x, y in pixels, depth in pixels) as OBJ, and the silhouette
+/// vertices pinned to their places on the contour as JSON (vertex indices from 0).
+fn dump_problem(folder: &Path, fitted: &FittedCharacter, force: bool) -> Result<(), Failure> {
+    #[derive(Serialize)]
+    struct Constraints<'a> {
+        energy: &'static str,
+        pinned: &'a [u32],
+        targets: Vec<[f32; 2]>,
+    }
+    std::fs::create_dir_all(folder).map_err(|e| failed(folder, e))?;
+    let (obj_path, json_path) = (folder.join("mesh.obj"), folder.join("constraints.json"));
+    for output in [&obj_path, &json_path] {
+        if output.exists() && !force {
+            return Err(failed(output, "exists; pass --force to replace it"));
+        }
+    }
+    let mut obj = String::from("# the posed template in the fitting view: x, y, depth (pixels)\n");
+    for &p in &fitted.posed.mesh.positions {
+        let q = fitted.view.project(p);
+        obj += &format!("v {} {} {}\n", q.x, q.y, q.z);
+    }
+    for t in &fitted.posed.mesh.triangles {
+        obj += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    write_atomically(&obj_path, obj.as_bytes())?;
+    let constraints = Constraints {
+        energy: FitOptions::default().energy.name(),
+        pinned: &fitted.silhouette.vertices,
+        targets: fitted
+            .silhouette_targets
+            .iter()
+            .map(|t| [t.x, t.y])
+            .collect(),
+    };
+    let json = serde_json::to_vec_pretty(&constraints).map_err(|e| failed(&json_path, e))?;
+    write_atomically(&json_path, &json)
 }
 
 fn report(fitted: &FittedCharacter, figures: &FitFigures, psnr: f64, texture_ms: f64) -> Report {
