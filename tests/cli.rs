@@ -349,3 +349,52 @@ fn render_draws_the_fitted_character_turning_and_walking() {
     assert_eq!(again.status.code(), Some(1));
     assert!(stderr(&again).contains("--force"), "{}", stderr(&again));
 }
+
+#[test]
+fn a_folder_of_drawings_is_fitted_in_one_run() {
+    let batch = cli_dir().join("batch");
+    let _ = std::fs::remove_dir_all(&batch);
+    let (drawings, out) = (batch.join("drawings"), batch.join("out"));
+    std::fs::create_dir_all(&drawings).unwrap();
+    let mut expected = vec![("arms_out", true)];
+    std::os::unix::fs::symlink(
+        asset_dir().join(paths::CHARACTERS[0]),
+        drawings.join("arms_out"),
+    )
+    .unwrap();
+    if let Some(data) = testdata("a_folder_of_drawings_is_fitted_in_one_run") {
+        // char6 is a four-legged animal: its annotation cannot drive a humanoid.
+        for (name, fits) in [("char1", true), ("char6", false)] {
+            let folder = data.join("characters/animated-drawings").join(name);
+            std::os::unix::fs::symlink(folder, drawings.join(name)).unwrap();
+            expected.push((name, fits));
+        }
+    }
+    let output = tool(&[
+        "fit",
+        "--drawings",
+        &text(&drawings),
+        "--template",
+        &text(&asset_dir().join(paths::MANNEQUIN)),
+        "--out",
+        &text(&out),
+    ]);
+    let table = String::from_utf8_lossy(&output.stdout);
+    eprintln!("{table}");
+    let all_fit = expected.iter().all(|&(_, fits)| fits);
+    assert_eq!(
+        output.status.code(),
+        Some(if all_fit { 0 } else { 1 }),
+        "{}",
+        stderr(&output)
+    );
+    for (name, fits) in expected {
+        let row = table
+            .lines()
+            .find(|l| l.starts_with(name))
+            .expect("a row a drawing");
+        assert_eq!(!row.contains("failed"), fits, "{row}");
+        assert_eq!(out.join(format!("{name}.glb")).exists(), fits, "{name}");
+        assert_eq!(out.join(format!("{name}.json")).exists(), fits, "{name}");
+    }
+}

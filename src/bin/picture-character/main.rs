@@ -9,34 +9,22 @@
 
 use bevy_picture_character::{
     core::{
-        FitOptions, FitRequest, FittedCharacter, StageTimings,
-        annotation::{Annotation, BodyPoints},
-        contour::CoverageMask,
-        correspondence_file::load_correspondences,
-        fit,
         humanoid::Humanoid,
-        metrics::FitFigures,
         template::{Skeleton, TemplateModel, TemplateOptions, load_template},
-        texture::{texture_psnr, transfer_texture},
-    },
-    export::{
-        character::{character_model, motion_animation},
-        glb::write_glb,
     },
     motion::{
         bvh::{Motion, MotionOptions},
-        clip::retarget_onto,
         mapping::{JointMapOverrides, map_joints},
     },
 };
 use clap::{Arg, ArgAction, ArgGroup, ArgMatches, Command, value_parser};
+use fit::{Drawing, Outputs, Shared, fit_batch, fit_drawing, summary_table};
 use render::{RenderJob, render};
-use serde::Serialize;
 use std::fmt::Display;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Instant;
 
+mod fit;
 mod render;
 
 /// Why the tool stopped.
@@ -107,7 +95,18 @@ fn command() -> Command {
         .subcommand(
             Command::new("fit")
                 .about("Fit a template to the character in a picture and write it as .glb")
-                .arg(path("picture", "The picture (PNG or JPEG)").required(true))
+                .arg(path("picture", "The picture (PNG or JPEG)"))
+                .arg(path(
+                    "drawings",
+                    "Instead of one picture, a folder of drawing folders (each with texture.png, \
+                     char_cfg.yaml and mask.png, as AnimatedDrawings lays them out), fitted in \
+                     parallel to OUT/<name>.glb and OUT/<name>.json",
+                ))
+                .group(
+                    ArgGroup::new("input")
+                        .args(["picture", "drawings"])
+                        .required(true),
+                )
                 .arg(path(
                     "mask",
                     "A grey mask of the character (white inside); without it, the picture's alpha",
@@ -131,7 +130,7 @@ fn command() -> Command {
                 .group(
                     ArgGroup::new("correspond")
                         .args(["joints", "correspondences", "auto"])
-                        .required(true),
+                        .conflicts_with("drawings"),
                 )
                 .arg(
                     path(
@@ -140,7 +139,13 @@ fn command() -> Command {
                     )
                     .action(ArgAction::Append),
                 )
-                .arg(path("out", "Where to write the character (.glb)").required(true))
+                .arg(
+                    path(
+                        "out",
+                        "Where to write the character (.glb), or with --drawings the folder",
+                    )
+                    .required(true),
+                )
                 .arg(path(
                     "report",
                     "Where to write the fit's figures and timings (JSON)",
@@ -203,226 +208,81 @@ fn command() -> Command {
         )
 }
 
-/// The texture's PSNR reported for a front that matches the picture exactly.
-const PSNR_CAP_DB: f64 = 100.0;
-
-/// The report's JSON: the stable interface of DESIGN.md.
-#[derive(Serialize)]
-struct Report {
-    vertices: usize,
-    triangles: usize,
-    silhouette_iou: f64,
-    silhouette_bound_iou: f64,
-    folded_triangles: usize,
-    folded_fraction: f64,
-    joints_inside_mask: Option<f64>,
-    joint_error_rel: Option<f64>,
-    texture_psnr_db: f64,
-    timings_ms: Timings,
-}
-
-#[derive(Serialize)]
-struct Timings {
-    contour: f64,
-    silhouette: f64,
-    correspond: f64,
-    factor: f64,
-    solve: f64,
-    skeleton: f64,
-    thickness: f64,
-    texture: f64,
-    total: f64,
-}
-
-impl Timings {
-    fn of(fit: &StageTimings, texture: f64) -> Timings {
-        Timings {
-            contour: fit.contour,
-            silhouette: fit.silhouette,
-            correspond: fit.correspond,
-            factor: fit.factor,
-            solve: fit.solve,
-            skeleton: fit.skeleton,
-            thickness: fit.thickness,
-            texture,
-            total: fit.total + texture,
-        }
-    }
-}
-
 fn fit_command(arguments: &ArgMatches) -> Result<(), Failure> {
-    let path = |name: &str| arguments.get_one::<PathBuf>(name);
-    let out = path("out").expect("required");
-    let report_path = path("report");
-    let force = arguments.get_flag("force");
-    // Refuse to overwrite before doing any work.
-    for output in [Some(out), report_path].into_iter().flatten() {
-        if output.exists() && !force {
-            return Err(failed(output, "exists; pass --force to replace it"));
-        }
-    }
+    let path = |name: &str| arguments.get_one::<PathBuf>(name).cloned();
     if arguments.get_flag("auto") {
         return Err(Failure::Usage(
             "automatic correspondences are not available yet; give --joints (char_cfg.yaml) or --correspondences (RON)".into(),
         ));
     }
-
-    let picture_path = path("picture").expect("required");
-    let picture = image::open(picture_path)
-        .map_err(|e| failed(picture_path, e))?
-        .to_rgba8();
-    let mask = match path("mask") {
-        Some(mask_path) => {
-            let mask = image::open(mask_path)
-                .map_err(|e| failed(mask_path, e))?
-                .to_luma8();
-            if mask.dimensions() != picture.dimensions() {
-                return Err(failed(
-                    mask_path,
-                    format!(
-                        "the mask is {}×{} but the picture is {}×{}; give the mask made for this picture",
-                        mask.width(),
-                        mask.height(),
-                        picture.width(),
-                        picture.height()
-                    ),
+    let out = path("out").expect("required");
+    let force = arguments.get_flag("force");
+    let drawing = match path("picture") {
+        Some(picture) => {
+            let drawing = Drawing {
+                picture,
+                mask: path("mask"),
+                joints: path("joints"),
+                correspondences: path("correspondences"),
+            };
+            if drawing.joints.is_none() && drawing.correspondences.is_none() {
+                return Err(Failure::Usage(
+                    "say how the template meets the picture: --joints (char_cfg.yaml) or --correspondences (RON)".into(),
                 ));
             }
-            CoverageMask::from_gray(&mask)
+            Some(drawing)
         }
-        None => CoverageMask::from_alpha(&picture),
+        None => None,
     };
+    let outputs = Outputs {
+        glb: out.clone(),
+        report: path("report"),
+        problem: path("dump-problem"),
+        force,
+    };
+    if drawing.is_some() {
+        // Refuse to overwrite before loading anything.
+        outputs.check()?;
+    }
     let template_path = path("template").expect("required");
-    let template = load_template(template_path, &TemplateOptions::default())
-        .map_err(|e| failed(template_path, e))?;
-    let joints: Option<BodyPoints> = path("joints")
-        .map(|joints_path| {
-            Annotation::load(joints_path)
-                .and_then(|a| a.body_points())
-                .map_err(|e| failed(joints_path, e))
-        })
-        .transpose()?;
-    let correspondences = path("correspondences")
-        .map(|c| load_correspondences(c).map_err(|e| failed(c, e)))
-        .transpose()?
-        .unwrap_or_default();
-    let motions: Vec<(&PathBuf, Motion)> = arguments
+    let template = load_template(&template_path, &TemplateOptions::default())
+        .map_err(|e| failed(&template_path, e))?;
+    let motions = arguments
         .get_many::<PathBuf>("motion")
         .into_iter()
         .flatten()
         .map(|m| {
             Motion::load(m, &MotionOptions::default())
-                .map(|motion| (m, motion))
+                .map(|motion| (m.clone(), motion))
                 .map_err(|e| failed(m, e))
         })
         .collect::<Result<_, _>>()?;
-
-    let fitted = fit(&FitRequest {
-        template,
-        mask: mask.clone(),
-        correspondences,
-        joints: joints.clone(),
-        view: None,
-        options: FitOptions::default(),
-    })
-    .map_err(|e| failed(picture_path, e))?;
-    let started = Instant::now();
-    let texture = transfer_texture(&picture, &mask, &fitted);
-    let texture_ms = started.elapsed().as_secs_f64() * 1e3;
-
-    let name = file_stem(out);
-    let mut model =
-        character_model(&name, &fitted.model, Some(&texture)).map_err(|e| failed(out, e))?;
-    for (motion_path, motion) in &motions {
-        let moved = retarget_onto(motion, &fitted.model, &JointMapOverrides::default())
-            .map_err(|e| failed(motion_path, e))?;
-        let skeleton = fitted
-            .model
-            .skeleton
-            .as_ref()
-            .expect("retargeted onto a skeleton");
-        model
-            .animations
-            .push(motion_animation(&file_stem(motion_path), &moved, skeleton));
-    }
-    let glb = write_glb(&model).map_err(|e| failed(out, e))?;
-    write_atomically(out, &glb)?;
-
-    let figures = FitFigures::measure(&fitted, &mask, joints.as_ref());
-    let psnr = texture_psnr(&picture, &mask, &fitted, &texture);
+    let shared = Shared { template, motions };
+    let Some(drawing) = drawing else {
+        let folder = path("drawings").expect("a picture or drawings");
+        let results = fit_batch(&folder, &shared, &out, force)?;
+        print!("{}", summary_table(&results));
+        let failures = results.iter().filter(|(_, r)| r.is_err()).count();
+        return if failures == 0 {
+            Ok(())
+        } else {
+            Err(Failure::Input(format!(
+                "{failures} of {} drawings failed",
+                results.len()
+            )))
+        };
+    };
+    let summary = fit_drawing(&drawing, &shared, &outputs)?;
     println!(
         "{}: IoU {:.4}, {:.2}% folded, {} vertices, {} motions, fitted in {:.0} ms",
         out.display(),
-        figures.iou,
-        figures.folded_fraction * 100.0,
-        fitted.model.mesh.positions.len(),
-        motions.len(),
-        fitted.timings.total + texture_ms
+        summary.iou,
+        summary.folded_fraction * 100.0,
+        summary.vertices,
+        shared.motions.len(),
+        summary.milliseconds
     );
-    if let Some(folder) = path("dump-problem") {
-        dump_problem(folder, &fitted, force)?;
-    }
-    if let Some(report_path) = report_path {
-        let report = report(&fitted, &figures, psnr, texture_ms);
-        let json = serde_json::to_vec_pretty(&report).map_err(|e| failed(report_path, e))?;
-        write_atomically(report_path, &json)?;
-    }
     Ok(())
-}
-
-/// The skin fit's problem (§4.2) as the fit posed it: the template after pose adjustment
-/// projected into the picture (x, y in pixels, depth in pixels) as OBJ, and the silhouette
-/// vertices pinned to their places on the contour as JSON (vertex indices from 0).
-fn dump_problem(folder: &Path, fitted: &FittedCharacter, force: bool) -> Result<(), Failure> {
-    #[derive(Serialize)]
-    struct Constraints<'a> {
-        energy: &'static str,
-        pinned: &'a [u32],
-        targets: Vec<[f32; 2]>,
-    }
-    std::fs::create_dir_all(folder).map_err(|e| failed(folder, e))?;
-    let (obj_path, json_path) = (folder.join("mesh.obj"), folder.join("constraints.json"));
-    for output in [&obj_path, &json_path] {
-        if output.exists() && !force {
-            return Err(failed(output, "exists; pass --force to replace it"));
-        }
-    }
-    let mut obj = String::from("# the posed template in the fitting view: x, y, depth (pixels)\n");
-    for &p in &fitted.posed.mesh.positions {
-        let q = fitted.view.project(p);
-        obj += &format!("v {} {} {}\n", q.x, q.y, q.z);
-    }
-    for t in &fitted.posed.mesh.triangles {
-        obj += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
-    }
-    write_atomically(&obj_path, obj.as_bytes())?;
-    let constraints = Constraints {
-        energy: FitOptions::default().energy.name(),
-        pinned: &fitted.silhouette.vertices,
-        targets: fitted
-            .silhouette_targets
-            .iter()
-            .map(|t| [t.x, t.y])
-            .collect(),
-    };
-    let json = serde_json::to_vec_pretty(&constraints).map_err(|e| failed(&json_path, e))?;
-    write_atomically(&json_path, &json)
-}
-
-fn report(fitted: &FittedCharacter, figures: &FitFigures, psnr: f64, texture_ms: f64) -> Report {
-    Report {
-        vertices: fitted.model.mesh.positions.len(),
-        triangles: fitted.model.mesh.triangles.len(),
-        silhouette_iou: figures.iou,
-        silhouette_bound_iou: figures.bound_iou,
-        folded_triangles: figures.folded_triangles,
-        folded_fraction: figures.folded_fraction,
-        joints_inside_mask: figures.joints_inside,
-        joint_error_rel: figures.joint_error,
-        // JSON has no infinity: an exact match is reported as the cap.
-        texture_psnr_db: psnr.min(PSNR_CAP_DB),
-        timings_ms: Timings::of(&fitted.timings, texture_ms),
-    }
 }
 
 fn render_command(arguments: &ArgMatches) -> Result<(), Failure> {

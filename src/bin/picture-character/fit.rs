@@ -1,0 +1,371 @@
+//! `fit`: the whole pipeline for one picture, or for a folder of drawings in parallel — the
+//! template fitted (§3–4.4), the picture made its texture (§4.5), motions retargeted onto it,
+//! and the character written as `.glb`, with the report's JSON and, on request, the skin
+//! fit's problem for other solvers.
+
+use super::{Failure, failed, file_stem, write_atomically};
+use bevy_picture_character::{
+    core::{
+        FitOptions, FitRequest, FittedCharacter, StageTimings,
+        annotation::{Annotation, BodyPoints},
+        contour::CoverageMask,
+        correspondence_file::load_correspondences,
+        fit,
+        metrics::FitFigures,
+        template::TemplateModel,
+        texture::{texture_psnr, transfer_texture},
+    },
+    export::{
+        character::{character_model, motion_animation},
+        glb::write_glb,
+    },
+    motion::{bvh::Motion, clip::retarget_onto, mapping::JointMapOverrides},
+};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// One picture to fit, and how its correspondences are given.
+pub struct Drawing {
+    pub picture: PathBuf,
+    /// A grey mask; without it, the picture's alpha.
+    pub mask: Option<PathBuf>,
+    /// AnimatedDrawings joints (`char_cfg.yaml`).
+    pub joints: Option<PathBuf>,
+    /// Correspondences in RON.
+    pub correspondences: Option<PathBuf>,
+}
+
+impl Drawing {
+    /// An AnimatedDrawings folder: `texture.png`, `char_cfg.yaml` and `mask.png` if there is
+    /// one; `None` for a folder without a picture and its joints.
+    pub fn in_folder(folder: &Path) -> Option<Drawing> {
+        let (picture, joints, mask) = (
+            folder.join("texture.png"),
+            folder.join("char_cfg.yaml"),
+            folder.join("mask.png"),
+        );
+        (picture.is_file() && joints.is_file()).then(|| Drawing {
+            picture,
+            mask: mask.is_file().then_some(mask),
+            joints: Some(joints),
+            correspondences: None,
+        })
+    }
+}
+
+/// What every picture of a run shares: the template and the motions.
+pub struct Shared {
+    pub template: TemplateModel,
+    pub motions: Vec<(PathBuf, Motion)>,
+}
+
+/// Where one fit's results go.
+pub struct Outputs {
+    pub glb: PathBuf,
+    pub report: Option<PathBuf>,
+    pub problem: Option<PathBuf>,
+    pub force: bool,
+}
+
+impl Outputs {
+    /// Refuses (before any work) to replace a file that exists, unless forced.
+    pub fn check(&self) -> Result<(), Failure> {
+        for output in [Some(&self.glb), self.report.as_ref()]
+            .into_iter()
+            .flatten()
+        {
+            if output.exists() && !self.force {
+                return Err(failed(output, "exists; pass --force to replace it"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One fit's figures, for the summary.
+pub struct Summary {
+    pub iou: f64,
+    pub folded_fraction: f64,
+    pub joint_error: Option<f64>,
+    pub vertices: usize,
+    pub milliseconds: f64,
+}
+
+/// Fits one drawing and writes its outputs.
+pub fn fit_drawing(
+    drawing: &Drawing,
+    shared: &Shared,
+    outputs: &Outputs,
+) -> Result<Summary, Failure> {
+    outputs.check()?;
+    let picture_path = &drawing.picture;
+    let picture = image::open(picture_path)
+        .map_err(|e| failed(picture_path, e))?
+        .to_rgba8();
+    let mask = match &drawing.mask {
+        Some(mask_path) => {
+            let mask = image::open(mask_path)
+                .map_err(|e| failed(mask_path, e))?
+                .to_luma8();
+            if mask.dimensions() != picture.dimensions() {
+                return Err(failed(
+                    mask_path,
+                    format!(
+                        "the mask is {}×{} but the picture is {}×{}; give the mask made for this picture",
+                        mask.width(),
+                        mask.height(),
+                        picture.width(),
+                        picture.height()
+                    ),
+                ));
+            }
+            CoverageMask::from_gray(&mask)
+        }
+        None => CoverageMask::from_alpha(&picture),
+    };
+    let joints: Option<BodyPoints> = drawing
+        .joints
+        .as_ref()
+        .map(|joints_path| {
+            Annotation::load(joints_path)
+                .and_then(|a| a.body_points())
+                .map_err(|e| failed(joints_path, e))
+        })
+        .transpose()?;
+    let correspondences = drawing
+        .correspondences
+        .as_ref()
+        .map(|c| load_correspondences(c).map_err(|e| failed(c, e)))
+        .transpose()?
+        .unwrap_or_default();
+
+    let fitted = fit(&FitRequest {
+        template: shared.template.clone(),
+        mask: mask.clone(),
+        correspondences,
+        joints: joints.clone(),
+        view: None,
+        options: FitOptions::default(),
+    })
+    .map_err(|e| failed(picture_path, e))?;
+    let started = Instant::now();
+    let texture = transfer_texture(&picture, &mask, &fitted);
+    let texture_ms = started.elapsed().as_secs_f64() * 1e3;
+
+    let out = &outputs.glb;
+    let mut model = character_model(&file_stem(out), &fitted.model, Some(&texture))
+        .map_err(|e| failed(out, e))?;
+    for (motion_path, motion) in &shared.motions {
+        let moved = retarget_onto(motion, &fitted.model, &JointMapOverrides::default())
+            .map_err(|e| failed(motion_path, e))?;
+        let skeleton = fitted
+            .model
+            .skeleton
+            .as_ref()
+            .expect("retargeted onto a skeleton");
+        model
+            .animations
+            .push(motion_animation(&file_stem(motion_path), &moved, skeleton));
+    }
+    let glb = write_glb(&model).map_err(|e| failed(out, e))?;
+    write_atomically(out, &glb)?;
+
+    let figures = FitFigures::measure(&fitted, &mask, joints.as_ref());
+    if let Some(folder) = &outputs.problem {
+        dump_problem(folder, &fitted, outputs.force)?;
+    }
+    if let Some(report_path) = &outputs.report {
+        let psnr = texture_psnr(&picture, &mask, &fitted, &texture);
+        let report = report(&fitted, &figures, psnr, texture_ms);
+        let json = serde_json::to_vec_pretty(&report).map_err(|e| failed(report_path, e))?;
+        write_atomically(report_path, &json)?;
+    }
+    Ok(Summary {
+        iou: figures.iou,
+        folded_fraction: figures.folded_fraction,
+        joint_error: figures.joint_error,
+        vertices: fitted.model.mesh.positions.len(),
+        milliseconds: fitted.timings.total + texture_ms,
+    })
+}
+
+/// Fits every drawing folder in `folder` in parallel, each to `out/<name>.glb` with its
+/// report beside it, with a progress bar; returns each folder's name and result, in order.
+pub fn fit_batch(
+    folder: &Path,
+    shared: &Shared,
+    out: &Path,
+    force: bool,
+) -> Result<Vec<(String, Result<Summary, Failure>)>, Failure> {
+    let mut drawings: Vec<(String, Drawing)> = std::fs::read_dir(folder)
+        .map_err(|e| failed(folder, e))?
+        .filter_map(|entry| {
+            let path = entry.ok()?.path();
+            Some((file_stem(&path), Drawing::in_folder(&path)?))
+        })
+        .collect();
+    if drawings.is_empty() {
+        return Err(failed(
+            folder,
+            "holds no drawing folders (each needs texture.png and char_cfg.yaml, and mask.png where the picture has no alpha)",
+        ));
+    }
+    drawings.sort_by(|a, b| a.0.cmp(&b.0));
+    std::fs::create_dir_all(out).map_err(|e| failed(out, e))?;
+    let progress = ProgressBar::new(drawings.len() as u64).with_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} drawings fitted, {elapsed}")
+            .expect("a valid template"),
+    );
+    let results = drawings
+        .par_iter()
+        .map(|(name, drawing)| {
+            let outputs = Outputs {
+                glb: out.join(format!("{name}.glb")),
+                report: Some(out.join(format!("{name}.json"))),
+                problem: None,
+                force,
+            };
+            let result = fit_drawing(drawing, shared, &outputs);
+            progress.inc(1);
+            (name.clone(), result)
+        })
+        .collect();
+    progress.finish_and_clear();
+    Ok(results)
+}
+
+/// The summary table: one row a drawing.
+pub fn summary_table(results: &[(String, Result<Summary, Failure>)]) -> String {
+    let width = results
+        .iter()
+        .map(|(n, _)| n.len())
+        .max()
+        .unwrap_or(4)
+        .max(7);
+    let mut table = format!(
+        "{:width$}  {:>7}  {:>7}  {:>11}  {:>8}  {:>7}\n",
+        "drawing", "IoU", "folded", "joint error", "vertices", "ms"
+    );
+    for (name, result) in results {
+        table += &match result {
+            Ok(s) => format!(
+                "{name:width$}  {:>7.4}  {:>6.2}%  {:>11}  {:>8}  {:>7.0}\n",
+                s.iou,
+                s.folded_fraction * 100.0,
+                s.joint_error
+                    .map_or("-".to_string(), |e| format!("{:.2}%", e * 100.0)),
+                s.vertices,
+                s.milliseconds
+            ),
+            Err(Failure::Input(message) | Failure::Usage(message)) => {
+                format!("{name:width$}  failed: {message}\n")
+            }
+        };
+    }
+    table
+}
+
+/// The texture's PSNR reported for a front that matches the picture exactly.
+const PSNR_CAP_DB: f64 = 100.0;
+
+/// The report's JSON: the stable interface of DESIGN.md.
+#[derive(Serialize)]
+struct Report {
+    vertices: usize,
+    triangles: usize,
+    silhouette_iou: f64,
+    silhouette_bound_iou: f64,
+    folded_triangles: usize,
+    folded_fraction: f64,
+    joints_inside_mask: Option<f64>,
+    joint_error_rel: Option<f64>,
+    texture_psnr_db: f64,
+    timings_ms: Timings,
+}
+
+#[derive(Serialize)]
+struct Timings {
+    contour: f64,
+    silhouette: f64,
+    correspond: f64,
+    factor: f64,
+    solve: f64,
+    skeleton: f64,
+    thickness: f64,
+    texture: f64,
+    total: f64,
+}
+
+impl Timings {
+    fn of(fit: &StageTimings, texture: f64) -> Timings {
+        Timings {
+            contour: fit.contour,
+            silhouette: fit.silhouette,
+            correspond: fit.correspond,
+            factor: fit.factor,
+            solve: fit.solve,
+            skeleton: fit.skeleton,
+            thickness: fit.thickness,
+            texture,
+            total: fit.total + texture,
+        }
+    }
+}
+
+/// The skin fit's problem (§4.2) as the fit posed it: the template after pose adjustment
+/// projected into the picture (x, y in pixels, depth in pixels) as OBJ, and the silhouette
+/// vertices pinned to their places on the contour as JSON (vertex indices from 0).
+fn dump_problem(folder: &Path, fitted: &FittedCharacter, force: bool) -> Result<(), Failure> {
+    #[derive(Serialize)]
+    struct Constraints<'a> {
+        energy: &'static str,
+        pinned: &'a [u32],
+        targets: Vec<[f32; 2]>,
+    }
+    std::fs::create_dir_all(folder).map_err(|e| failed(folder, e))?;
+    let (obj_path, json_path) = (folder.join("mesh.obj"), folder.join("constraints.json"));
+    for output in [&obj_path, &json_path] {
+        if output.exists() && !force {
+            return Err(failed(output, "exists; pass --force to replace it"));
+        }
+    }
+    let mut obj = String::from("# the posed template in the fitting view: x, y, depth (pixels)\n");
+    for &p in &fitted.posed.mesh.positions {
+        let q = fitted.view.project(p);
+        obj += &format!("v {} {} {}\n", q.x, q.y, q.z);
+    }
+    for t in &fitted.posed.mesh.triangles {
+        obj += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    write_atomically(&obj_path, obj.as_bytes())?;
+    let constraints = Constraints {
+        energy: FitOptions::default().energy.name(),
+        pinned: &fitted.silhouette.vertices,
+        targets: fitted
+            .silhouette_targets
+            .iter()
+            .map(|t| [t.x, t.y])
+            .collect(),
+    };
+    let json = serde_json::to_vec_pretty(&constraints).map_err(|e| failed(&json_path, e))?;
+    write_atomically(&json_path, &json)
+}
+
+fn report(fitted: &FittedCharacter, figures: &FitFigures, psnr: f64, texture_ms: f64) -> Report {
+    Report {
+        vertices: fitted.model.mesh.positions.len(),
+        triangles: fitted.model.mesh.triangles.len(),
+        silhouette_iou: figures.iou,
+        silhouette_bound_iou: figures.bound_iou,
+        folded_triangles: figures.folded_triangles,
+        folded_fraction: figures.folded_fraction,
+        joints_inside_mask: figures.joints_inside,
+        joint_error_rel: figures.joint_error,
+        // JSON has no infinity: an exact match is reported as the cap.
+        texture_psnr_db: psnr.min(PSNR_CAP_DB),
+        timings_ms: Timings::of(&fitted.timings, texture_ms),
+    }
+}
