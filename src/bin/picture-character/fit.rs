@@ -85,6 +85,9 @@ impl Outputs {
     }
 }
 
+/// One drawing of a batch: its name and how its fit went.
+pub type Outcome = (String, Result<Summary, Failure>);
+
 /// One fit's figures, for the summary.
 pub struct Summary {
     pub iou: f64,
@@ -199,7 +202,7 @@ pub fn fit_batch(
     shared: &Shared,
     out: &Path,
     force: bool,
-) -> Result<Vec<(String, Result<Summary, Failure>)>, Failure> {
+) -> Result<Vec<Outcome>, Failure> {
     let mut drawings: Vec<(String, Drawing)> = std::fs::read_dir(folder)
         .map_err(|e| failed(folder, e))?
         .filter_map(|entry| {
@@ -238,7 +241,7 @@ pub fn fit_batch(
 }
 
 /// The summary table: one row a drawing.
-pub fn summary_table(results: &[(String, Result<Summary, Failure>)]) -> String {
+pub fn summary_table(results: &[Outcome]) -> String {
     let width = results
         .iter()
         .map(|(n, _)| n.len())
