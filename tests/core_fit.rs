@@ -11,6 +11,7 @@ use bevy_picture_character::{
         fit::silhouette::SilhouetteSpacing,
         metrics::{folded_triangles, joints_inside_mask, polygon_iou, silhouette_iou},
         overlay::draw_overlay,
+        prop::corner_correspondences,
         raster::triangle_coverage,
         silhouette::silhouette_loop,
         template::{TemplateModel, TemplateOptions, load_template},
@@ -204,33 +205,7 @@ fn a_rigid_box_fits_the_stack_of_books_without_a_skeleton() {
     let contour = contour_loop(&mask, DEFAULT_SPACING).unwrap();
     let (lo, hi) = contour.bounds();
     let view = FittingView::over_contour((lo, hi), model.mesh.bounds());
-    // The box's four outline corners go to the contour points nearest the books' box corners.
-    let silhouette = silhouette_loop(&model.mesh, &view).unwrap();
-    let nearest = |points: &mut dyn Iterator<Item = (u32, Vec2)>, to: Vec2| {
-        points
-            .min_by(|a, b| a.1.distance(to).total_cmp(&b.1.distance(to)))
-            .unwrap()
-    };
-    let corners = [
-        Vec2::new(lo.x, lo.y),
-        Vec2::new(lo.x, hi.y),
-        Vec2::new(hi.x, hi.y),
-        Vec2::new(hi.x, lo.y),
-    ];
-    let correspondences: Vec<Correspondence> = corners
-        .iter()
-        .map(|&corner| {
-            let (vertex, _) = nearest(
-                &mut silhouette
-                    .vertices
-                    .iter()
-                    .map(|&v| (v, view.project_xy(model.mesh.positions[v as usize]))),
-                corner,
-            );
-            let (_, picture) = nearest(&mut contour.points.iter().map(|&p| (0, p)), corner);
-            Correspondence::vertex(vertex, picture)
-        })
-        .collect();
+    let correspondences = corner_correspondences(&model, &mask, &view).unwrap();
     let (fitted, projected) =
         fit_in_view(&model, &view, &mask, correspondences, FitOptions::default());
     let iou = silhouette_iou(&mask, &projected, &fitted.model.mesh.triangles);

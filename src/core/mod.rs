@@ -12,8 +12,10 @@
 //! cotangent Laplacian or as-rigid-as-possible, chosen by [`FitOptions`]) and [`fit::inside`]
 //! (rounds that hold the skin inside the outline), [`fit::skeleton`] (§4.3),
 //! [`fit::thickness`] (§4.4), [`texture`] (§4.5: the picture as the fitted character's
-//! texture), [`inpaint`] (the picture completed where the character was), [`metrics`], [`overlay`] (a picture of a fit), [`raster`] (coverage of
-//! projected triangles) and [`subdivide`] (denser templates); [`fit()`] runs the fitting
+//! texture), [`inpaint`] (the picture completed where the character was), [`prop`] (rigid props
+//! fitted by their corners and placed beside the character), [`compose`] (where the
+//! backdrop, the ground and the matching camera go), [`metrics`], [`overlay`] (a picture of
+//! a fit), [`raster`] (coverage of projected triangles) and [`subdivide`] (denser templates); [`fit()`] runs the fitting
 //! stages on a [`FitRequest`].
 //!
 //! Where this departs from `DESIGN.md`: the skin system is assembled and analysed once per
@@ -24,6 +26,7 @@
 //! the cost.
 
 pub mod annotation;
+pub mod compose;
 pub mod contour;
 pub mod correspond;
 pub mod correspondence_file;
@@ -35,6 +38,7 @@ pub mod metrics;
 pub mod overlay;
 mod pipeline;
 pub mod pose;
+pub mod prop;
 pub mod raster;
 pub mod silhouette;
 pub mod subdivide;
