@@ -19,7 +19,7 @@ use bevy_picture_character::{
     core::template::{TemplateOptions, load_template},
     motion::{
         bvh::{Motion, MotionOptions},
-        clip::clip_for_template,
+        clip::{RootMotion, clip_for_template},
         play::{MotionPlaybackPlugin, PlayMotion},
     },
     render::{HeadlessRenderer, HeadlessSettings},
@@ -95,7 +95,8 @@ fn app(count: usize, driven: Driven, data: &Path) -> Option<HeadlessRenderer> {
     let template = load_template(&models.join(MODEL), &TemplateOptions::default()).ok()?;
     let walk_file = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/motions/walk.bvh");
     let motion = Motion::load(&walk_file, &MotionOptions::default()).ok()?;
-    let walk = clip_for_template(&motion, &template, &Default::default()).ok()?;
+    let walk =
+        clip_for_template(&motion, &template, &Default::default(), RootMotion::Travel).ok()?;
     let settings = HeadlessSettings {
         width: 64,
         height: 64,

@@ -19,7 +19,7 @@ use bevy_picture_character::{
     defaults::paths,
     motion::{
         bvh::{Motion, MotionOptions},
-        clip::clip_for_template,
+        clip::{RootMotion, clip_for_template},
         play::{MotionPlaybackPlugin, PlayMotion},
     },
     render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget, Stage},
@@ -106,7 +106,8 @@ fn main() -> ExitCode {
             let template =
                 load_template(&assets.join(paths::MANNEQUIN), &TemplateOptions::default())
                     .map_err(|e| e.to_string())?;
-            clip_for_template(&motion, &template, &Default::default()).map_err(|e| e.to_string())
+            clip_for_template(&motion, &template, &Default::default(), RootMotion::Travel)
+                .map_err(|e| e.to_string())
         });
     let clip = match clip {
         Ok(clip) => Clip(clip),

@@ -7,7 +7,7 @@ use bevy_picture_character::{
     defaults::paths,
     motion::{
         bvh::{Motion, MotionOptions},
-        clip::clip_for_template,
+        clip::{RootMotion, clip_for_template},
         play::{MotionPlaybackPlugin, PlayMotion},
     },
 };
@@ -19,7 +19,7 @@ fn changing_the_clip_cross_fades_to_the_new_one() {
     let skeleton = template.skeleton.as_ref().unwrap();
     let clip = |file| {
         let motion = Motion::load(&asset_dir().join(file), &MotionOptions::default()).unwrap();
-        clip_for_template(&motion, &template, &Default::default()).unwrap()
+        clip_for_template(&motion, &template, &Default::default(), RootMotion::Travel).unwrap()
     };
     let mut app = App::new();
     app.add_plugins((

@@ -11,7 +11,7 @@ use bevy_picture_character::{
     defaults::paths,
     motion::{
         bvh::{Motion, MotionOptions},
-        clip::clip_for_template,
+        clip::{RootMotion, clip_for_template},
         play::{MotionPlaybackPlugin, PlayMotion},
     },
     render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget, Stage},
@@ -64,7 +64,8 @@ fn a_walk_moves_the_legs_and_the_shadow() {
     }
     let motion = Motion::load(&asset_dir().join(paths::WALK), &MotionOptions::default()).unwrap();
     let template = load(&asset_dir().join(paths::MANNEQUIN));
-    let walk = clip_for_template(&motion, &template, &Default::default()).unwrap();
+    let walk =
+        clip_for_template(&motion, &template, &Default::default(), RootMotion::Travel).unwrap();
     let settings = HeadlessSettings {
         width: 640,
         height: 480,

@@ -23,7 +23,7 @@ pub enum CharacterExportError {
 }
 
 /// A motion retargeted onto `skeleton` as a glTF animation named `name`: the same key frames
-/// as the Bevy clip of it ([`crate::motion::clip::animation_clip`]).
+/// as the Bevy clip of it ([`crate::motion::clip::clip_for_template`]).
 pub fn motion_animation(name: &str, moved: &Retargeted, skeleton: &Skeleton) -> GlbAnimation {
     let curves = JointCurves::of(moved, skeleton);
     GlbAnimation {

@@ -25,16 +25,32 @@ pub enum ClipError {
     Retarget(#[from] RetargetError),
 }
 
+/// Whether a clip carries the character along the capture's path.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RootMotion {
+    /// The hips travel as captured.
+    #[default]
+    Travel,
+    /// The motion plays on the spot ([`JointCurves::in_place`]).
+    InPlace,
+}
+
 /// The whole way from a motion to a clip for `template`: joints mapped (with `overrides`),
 /// the motion retargeted, the clip built.
 pub fn clip_for_template(
     motion: &Motion,
     template: &TemplateModel,
     overrides: &JointMapOverrides,
+    root: RootMotion,
 ) -> Result<AnimationClip, ClipError> {
     let moved = retarget_onto(motion, template, overrides)?;
     let skeleton = template.skeleton.as_ref().ok_or(ClipError::Rigid)?;
-    Ok(animation_clip(&moved, skeleton))
+    let curves = JointCurves::of(&moved, skeleton);
+    let curves = match root {
+        RootMotion::Travel => curves,
+        RootMotion::InPlace => curves.in_place(),
+    };
+    Ok(animation_clip(curves, skeleton))
 }
 
 /// `motion` retargeted onto `template`'s skeleton, its joints mapped (with `overrides`).
@@ -108,11 +124,23 @@ impl JointCurves {
     pub fn duration(&self) -> f32 {
         self.times.last().copied().unwrap_or(0.0)
     }
+
+    /// The motion played on the spot: the hips' steady travel from the first key to the last
+    /// taken away (their sway and bounce kept), so that a walk loops where the character
+    /// stands instead of leaving it.
+    pub fn in_place(mut self) -> JointCurves {
+        let translations = &mut self.hips.1;
+        let (first, last) = (translations[0], translations[translations.len() - 1]);
+        let steps = (translations.len() - 1) as f32;
+        for (k, t) in translations.iter_mut().enumerate() {
+            *t -= (last - first) * (k as f32 / steps);
+        }
+        self
+    }
 }
 
-/// The clip of `moved` on `skeleton` (the skeleton it was retargeted to).
-pub fn animation_clip(moved: &Retargeted, skeleton: &Skeleton) -> AnimationClip {
-    let curves = JointCurves::of(moved, skeleton);
+/// The clip that plays `curves` on `skeleton`'s joints (the skeleton they were made for).
+pub fn animation_clip(curves: JointCurves, skeleton: &Skeleton) -> AnimationClip {
     let span = Interval::new(0.0, curves.duration()).expect("a positive span");
     let mut clip = AnimationClip::default();
     for (j, rotations) in curves.rotations {
@@ -140,4 +168,29 @@ fn sampled<T>(frames: usize, sample: impl Fn(usize) -> T) -> Vec<T> {
     (0..frames.max(2))
         .map(|f| sample(f.min(frames - 1)))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn in_place_takes_away_the_travel_and_keeps_the_sway() {
+        // Hips walking 1 m along z over four keys while swaying side to side.
+        let hips: Vec<Vec3> = (0..5)
+            .map(|k| Vec3::new(if k % 2 == 0 { 0.05 } else { -0.05 }, 1.0, k as f32 * 0.25))
+            .collect();
+        let curves = JointCurves {
+            times: (0..5).map(|k| k as f32 * 0.1).collect(),
+            rotations: Vec::new(),
+            hips: (0, hips.clone()),
+        };
+        let still = curves.in_place().hips.1;
+        assert!(still[4].abs_diff_eq(still[0], 1e-6), "{still:?}");
+        for (moved, kept) in hips.iter().zip(&still) {
+            assert_eq!(moved.x, kept.x, "the sway stays");
+            assert_eq!(moved.y, kept.y);
+        }
+        assert!(still.iter().all(|p| p.z.abs() < 1e-6));
+    }
 }

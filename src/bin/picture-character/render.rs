@@ -12,7 +12,7 @@ use bevy_picture_character::{
     export::character::png_bytes,
     motion::{
         bvh::{Motion, MotionOptions},
-        clip::clip_for_template,
+        clip::{RootMotion, clip_for_template},
         mapping::JointMapOverrides,
         play::{MotionPlaybackPlugin, PlayMotion},
     },
@@ -120,8 +120,13 @@ pub fn render(job: &RenderJob) -> Result<Vec<PathBuf>, Failure> {
         Some(motion_path) => {
             let motion = Motion::load(motion_path, &MotionOptions::default())
                 .map_err(|e| failed(motion_path, e))?;
-            let clip = clip_for_template(&motion, &template, &JointMapOverrides::default())
-                .map_err(|e| failed(motion_path, e))?;
+            let clip = clip_for_template(
+                &motion,
+                &template,
+                &JointMapOverrides::default(),
+                RootMotion::Travel,
+            )
+            .map_err(|e| failed(motion_path, e))?;
             Playing::Made(clip)
         }
         None if job.frames > 1 => {
