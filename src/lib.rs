@@ -34,29 +34,81 @@
 //!   and `inspect` (skeletons and joint maps).
 //! * [`render`]: a headless renderer that draws a Bevy scene into a PNG with no window, used
 //!   by the tests and examples (on Mesa's lavapipe where there is no GPU).
-//! * [`PictureCharacterPlugin`]: loads `.bvh` assets and plays motions (`PlayMotion`,
-//!   `MotionStream`); the fitting and texturing systems will join it.
+//! * [`plugin`] and [`PictureCharacterPlugin`]: the Bevy glue. Templates, correspondence
+//!   files, joint files, BVH motions and `.picchar.ron` projects load as assets; a
+//!   [`plugin::PictureCharacter`] on an entity is fitted on the `AsyncComputeTaskPool` (its
+//!   progress in [`plugin::FitStatus`], the messages [`plugin::CharacterFitted`] and
+//!   [`plugin::CharacterFitFailed`]; a change refits, the newest inputs win, a failure keeps
+//!   the last good fit) and becomes a skinned, textured character with named joints and its
+//!   motions as clips, playing in place; rigid props ([`core::prop`]) are fitted beside it and
+//!   the completed picture stands behind them as a backdrop with a ground for the shadows
+//!   ([`core::compose`]); [`plugin::FittedPictureCharacter::matching_camera`] sees it all as
+//!   the picture was drawn.
 //!
 //! ```no_run
 //! use bevy::prelude::*;
-//! use bevy_picture_character::PictureCharacterPlugin;
+//! use bevy_picture_character::prelude::*;
+//!
+//! fn setup(mut commands: Commands, assets: Res<AssetServer>) {
+//!     // A project file names the picture, its masks, the template, the correspondences,
+//!     // the motions and the props.
+//!     commands.spawn(PictureCharacterProject(
+//!         assets.load("pictures/room_scene/scene.picchar.ron"),
+//!     ));
+//!     // Or the parts by hand: a cut-out (its alpha is the mask) fitted by its joints.
+//!     commands.spawn(
+//!         PictureCharacter::new(
+//!             assets.load("pictures/arms_out/cutout.png"),
+//!             assets.load::<Template>("templates/mannequin.glb"),
+//!             CorrespondenceSource::Joints(assets.load("pictures/arms_out/char_cfg.yaml")),
+//!         )
+//!         .with_motion(assets.load("motions/walk.bvh")),
+//!     );
+//! }
+//!
+//! /// A camera that sees the scene as the picture once it is fitted.
+//! fn look(
+//!     mut commands: Commands,
+//!     mut fitted: MessageReader<CharacterFitted>,
+//!     characters: Query<&FittedPictureCharacter>,
+//! ) {
+//!     for message in fitted.read() {
+//!         if let Ok(character) = characters.get(message.entity) {
+//!             let (projection, transform) = character.matching_camera();
+//!             commands.spawn((Camera3d::default(), projection, transform));
+//!         }
+//!     }
+//! }
 //!
 //! App::new()
 //!     .add_plugins((DefaultPlugins, PictureCharacterPlugin))
+//!     .add_systems(Startup, setup)
+//!     .add_systems(Update, look)
 //!     .run();
 //! ```
+//!
+//! Where this departs from `DESIGN.md`: the plugin is `src/plugin/` (assets, project files,
+//! the fit's life on an entity, the background job, spawning); the editor does not exist yet.
+//! A prop that carries the character has its top brought down to the character's feet (the
+//! drawn top face's band kept as a rise along its back edge), so that a picture drawn a little
+//! from above still gives a box to stand on ([`core::prop::FittedProp::carry`]).
 
 pub mod character;
 pub mod core;
 pub mod defaults;
 pub mod export;
 pub mod motion;
-mod plugin;
+pub mod plugin;
 pub mod render;
 
 pub use plugin::PictureCharacterPlugin;
 
 /// The types most apps need.
 pub mod prelude {
-    pub use crate::PictureCharacterPlugin;
+    pub use crate::plugin::{
+        CharacterFitFailed, CharacterFitted, CorrespondenceSource, FitStatus,
+        FittedPictureCharacter, MaskSource, PictureCharacter, PictureCharacterProject, PictureProp,
+        Template,
+    };
+    pub use crate::{PictureCharacterPlugin, motion::play::PlayMotion};
 }

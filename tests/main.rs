@@ -16,6 +16,8 @@ mod export_character;
 mod motion_bvh;
 mod motion_play;
 mod motion_retarget;
+mod plugin_fit;
+mod render_compose;
 mod render_mannequin;
 mod render_playback;
 mod render_texture;

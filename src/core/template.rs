@@ -9,6 +9,7 @@
 
 use bevy::math::{Mat4, Vec3};
 use gltf::mesh::Mode;
+use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::Path;
 use thiserror::Error;
@@ -109,7 +110,7 @@ pub struct TemplateModel {
 }
 
 /// Which way is up in the file.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum UpAxis {
     /// Y up, as glTF specifies (a Z-up model under a rotating root node, as the Khronos
     /// samples are, is Y-up once its hierarchy is applied).
@@ -120,7 +121,7 @@ pub enum UpAxis {
 }
 
 /// The file's unit of length.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Units {
     /// Metres, unless the model is taller than [`CENTIMETRE_GUESS`] units: then centimetres.
     #[default]
@@ -132,8 +133,8 @@ pub enum Units {
 /// A model taller than this many units is taken to be in centimetres.
 pub const CENTIMETRE_GUESS: f32 = 20.0;
 
-/// How to read a template.
-#[derive(Clone, Debug, Default)]
+/// How to read a template (also the settings of the plugin's template assets).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct TemplateOptions {
     /// Which skin to use, by name, where the file has several.
     pub skin: Option<String>,

@@ -26,6 +26,10 @@ pub mod paths {
     /// Folder of the scene: `picture.png`, `character_mask.png`, `books_mask.png` and the
     /// character's `char_cfg.yaml`.
     pub const ROOM_SCENE: &str = "pictures/room_scene";
+    /// Project files (`.picchar.ron`) for the plugin: the arms-out cut-out walking (and
+    /// waving), and the room scene composed (character, books, completed picture).
+    pub const ARMS_OUT_PROJECT: &str = "pictures/arms_out/arms_out.picchar.ron";
+    pub const ROOM_SCENE_PROJECT: &str = "pictures/room_scene/scene.picchar.ron";
 }
 
 /// One generated file: its path under the asset folder and its contents.

@@ -10,4 +10,4 @@ mod stage;
 
 pub use adapter::{GpuAdapter, gpu_adapter};
 pub use headless::{HeadlessError, HeadlessRenderer, HeadlessSettings, HeadlessTarget};
-pub use stage::Stage;
+pub use stage::{Stage, sunlight};

@@ -77,20 +77,7 @@ impl Stage {
             brightness: self.ambient_brightness,
             ..default()
         });
-        commands.spawn((
-            DirectionalLight {
-                illuminance: self.sun_illuminance,
-                shadow_maps_enabled: true,
-                ..default()
-            },
-            Transform::default().looking_to(self.sun_direction, Vec3::Y),
-            CascadeShadowConfigBuilder {
-                num_cascades: 1,
-                maximum_distance: 12.0,
-                ..default()
-            }
-            .build(),
-        ));
+        commands.spawn(sunlight(self.sun_direction, self.sun_illuminance, 12.0));
         commands.spawn((
             Mesh3d(meshes.add(Plane3d::new(Vec3::Y, Vec2::splat(self.ground_half_size)))),
             MeshMaterial3d(materials.add(StandardMaterial {
@@ -100,4 +87,23 @@ impl Stage {
             })),
         ));
     }
+}
+
+/// A sun whose light travels along `direction` (need not be normalised), casting shadows up
+/// to `shadow_distance` metres from the camera in one cascade.
+pub fn sunlight(direction: Vec3, illuminance: f32, shadow_distance: f32) -> impl Bundle {
+    (
+        DirectionalLight {
+            illuminance,
+            shadow_maps_enabled: true,
+            ..default()
+        },
+        Transform::default().looking_to(direction, Vec3::Y),
+        CascadeShadowConfigBuilder {
+            num_cascades: 1,
+            maximum_distance: shadow_distance,
+            ..default()
+        }
+        .build(),
+    )
 }

@@ -104,30 +104,21 @@ pub fn luminance(picture: &RgbaImage, x: u32, y: u32) -> f64 {
     0.2126 * r + 0.7152 * g + 0.0722 * b
 }
 
-/// Spawns `skeleton`'s joints as named entities below `root`, each with its rest transform
-/// relative to its parent, as a character's joints are; returns them in the skeleton's order.
+/// Spawns `skeleton`'s joints below `root` as the plugin spawns a character's
+/// ([`bevy_picture_character::plugin::spawn::spawn_skeleton`]); returns them in the
+/// skeleton's order.
 pub fn spawn_joints(
     world: &mut bevy::prelude::World,
     skeleton: &bevy_picture_character::core::template::Skeleton,
     root: bevy::prelude::Entity,
 ) -> Vec<bevy::prelude::Entity> {
-    use bevy::prelude::*;
-    let entities: Vec<Entity> = skeleton
-        .joints
-        .iter()
-        .map(|joint| {
-            let parent_rest = joint
-                .parent
-                .map_or(Mat4::IDENTITY, |p| skeleton.joints[p].rest);
-            let local = Transform::from_matrix(parent_rest.inverse() * joint.rest);
-            world.spawn((Name::new(joint.name.clone()), local)).id()
-        })
-        .collect();
-    for (j, joint) in skeleton.joints.iter().enumerate() {
-        let parent = joint.parent.map_or(root, |p| entities[p]);
-        world.entity_mut(parent).add_child(entities[j]);
-    }
-    entities
+    let joints = bevy_picture_character::plugin::spawn::spawn_skeleton(
+        &mut world.commands(),
+        skeleton,
+        root,
+    );
+    world.flush();
+    joints
 }
 
 /// A character picture fitted from its annotated joints.
@@ -227,8 +218,8 @@ pub fn bvh_files(data: &Path) -> Vec<PathBuf> {
     files
 }
 
-/// A Bevy app with the default plugins but no renderer and no window, its assets in `folder`:
-/// assets load, nothing draws.
+/// A Bevy app with the default plugins and [`PictureCharacterPlugin`] but no renderer and no
+/// window, its assets in `folder`: assets load and characters are fitted, nothing draws.
 pub fn asset_app(folder: &Path) -> bevy::app::App {
     use bevy::app::PluginGroup;
     let mut app = bevy::app::App::new();
@@ -253,7 +244,8 @@ pub fn asset_app(folder: &Path) -> bevy::app::App {
             })
             .disable::<bevy::winit::WinitPlugin>()
             .disable::<bevy::log::LogPlugin>(),
-    );
+    )
+    .add_plugins(bevy_picture_character::PictureCharacterPlugin);
     app.finish();
     app.cleanup();
     app
@@ -303,4 +295,29 @@ pub fn first_bevy_mesh<'w>(
         .resource::<Assets<Mesh>>()
         .get(&gltf_mesh.primitives[0].mesh)
         .expect("its primitive's mesh")
+}
+
+/// The highest point of `mesh` straight above or below (x, z), if any.
+pub fn height_under(mesh: &bevy::mesh::Mesh, x: f32, z: f32) -> Option<f32> {
+    let Some(bevy::mesh::VertexAttributeValues::Float32x3(positions)) =
+        mesh.attribute(bevy::mesh::Mesh::ATTRIBUTE_POSITION)
+    else {
+        return None;
+    };
+    let indices: Vec<usize> = mesh.indices()?.iter().collect();
+    indices
+        .chunks(3)
+        .filter_map(|t| {
+            let [a, b, c] = [t[0], t[1], t[2]].map(|i| Vec3::from(positions[i]));
+            // Barycentric coordinates of (x, z) in the triangle seen from above.
+            let (ab, ac, ap) = (b - a, c - a, Vec3::new(x, 0.0, z) - a);
+            let det = ab.x * ac.z - ab.z * ac.x;
+            if det.abs() < 1e-12 {
+                return None;
+            }
+            let v = (ap.x * ac.z - ap.z * ac.x) / det;
+            let w = (ab.x * ap.z - ab.z * ap.x) / det;
+            (v >= 0.0 && w >= 0.0 && v + w <= 1.0).then_some(a.y + v * ab.y + w * ac.y)
+        })
+        .reduce(f32::max)
 }

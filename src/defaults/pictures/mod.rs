@@ -70,7 +70,43 @@ pub fn pictures() -> Vec<GeneratedFile> {
         format!("{dir}/char_cfg.yaml"),
         annotation(&scene.character, scene::WIDTH, scene::HEIGHT).into_bytes(),
     ));
+    files.extend(projects());
     files
+}
+
+/// Project files for the plugin: the arms-out cut-out walking, and the room scene's character
+/// walking on the stack of books in front of the completed picture.
+fn projects() -> Vec<GeneratedFile> {
+    let arms_out = r#"// The arms-out cut-out (its alpha is the mask), fitted by its joints, walking.
+(
+    picture: "cutout.png",
+    template: "../../templates/mannequin.glb",
+    correspondences: Joints("char_cfg.yaml"),
+    motions: ["../../motions/walk.bvh", "../../motions/wave.bvh"],
+)
+"#;
+    let room = r#"// The room scene: the character fitted by its joints, the stack of books by the box
+// template, and the picture completed behind them.
+(
+    picture: "picture.png",
+    mask: Image("character_mask.png"),
+    template: "../../templates/mannequin.glb",
+    correspondences: Joints("char_cfg.yaml"),
+    motions: ["../../motions/walk.bvh"],
+    props: [(mask: "books_mask.png", template: "../../templates/box.glb")],
+    backdrop: true,
+)
+"#;
+    vec![
+        GeneratedFile::new(
+            super::paths::ARMS_OUT_PROJECT.into(),
+            arms_out.as_bytes().to_vec(),
+        ),
+        GeneratedFile::new(
+            super::paths::ROOM_SCENE_PROJECT.into(),
+            room.as_bytes().to_vec(),
+        ),
+    ]
 }
 
 /// The room scene without its character (room and books only): what completing the scene's

@@ -1,0 +1,194 @@
+//! What an app spawns to get a character out of a picture ([`PictureCharacter`]), how far its
+//! fit has come ([`FitStatus`]), and what it becomes ([`FittedPictureCharacter`]).
+
+use super::assets::{AnnotatedJoints, CorrespondenceSet, Template};
+use super::error::PictureCharacterError;
+use crate::core::{Correspondence, FittedCharacter, compose::SceneLayout};
+use crate::motion::bvh::Motion;
+use bevy::{camera::ScalingMode, mesh::skinning::SkinnedMeshInverseBindposes, prelude::*};
+use std::sync::Arc;
+
+/// Where the character's coverage in the picture comes from.
+#[derive(Clone, Debug, Default)]
+pub enum MaskSource {
+    /// The picture's alpha (a cut-out).
+    #[default]
+    Alpha,
+    /// A grey mask of the picture's size: white on the character.
+    Image(Handle<Image>),
+}
+
+/// How the template's silhouette is matched to the character's outline (§4.1).
+#[derive(Clone, Debug)]
+pub enum CorrespondenceSource {
+    /// Pairs given here (vertex or landmark, and a picture point).
+    Pairs(Vec<Correspondence>),
+    /// Pairs kept in a file.
+    File(Handle<CorrespondenceSet>),
+    /// The picture's annotated joints: the template is posed to them (§3) and the
+    /// correspondences are found from them.
+    Joints(Handle<AnnotatedJoints>),
+    /// Found without help. Not available yet: such a character fails with
+    /// [`PictureCharacterError::AutomaticCorrespondences`].
+    Automatic,
+}
+
+/// A rigid object in the picture (a box, a stack of books), fitted with a rigid template and
+/// placed beside the character (paper Fig. 6).
+#[derive(Clone, Debug)]
+pub struct PictureProp {
+    /// The object's coverage: a grey mask of the picture's size.
+    pub mask: Handle<Image>,
+    /// A template without a skin (the default box: `templates/box.glb`).
+    pub template: Handle<Template>,
+}
+
+/// A character to lift out of a picture. Spawned on an entity, it is fitted in the background
+/// (see [`FitStatus`]); when the fit is done the entity gets a [`FittedPictureCharacter`]
+/// and children that draw it: the skinned, textured character (playing the first motion),
+/// the props, and — with [`PictureCharacter::backdrop`] — the completed picture behind them
+/// and a ground under them. The entity's transform places the whole picture in the world.
+///
+/// Changing the component fits it again; a fit of older inputs is dropped, and the last
+/// finished fit stays in place until the new one replaces it.
+#[derive(Component, Clone, Debug)]
+#[require(Transform, Visibility, FitStatus)]
+pub struct PictureCharacter {
+    pub picture: Handle<Image>,
+    pub mask: MaskSource,
+    pub template: Handle<Template>,
+    pub correspondences: CorrespondenceSource,
+    /// BVH motions, retargeted onto the fitted skeleton; the first one plays.
+    pub motions: Vec<Handle<Motion>>,
+    /// Whether motions carry the character across the scene as they were captured; by
+    /// default they play in place, where the character was drawn.
+    pub root_motion: bool,
+    pub props: Vec<PictureProp>,
+    /// Whether to show the picture, completed where the character and props were, behind
+    /// them, and a ground under their feet that takes their shadows.
+    pub backdrop: bool,
+}
+
+impl PictureCharacter {
+    /// The character of `picture` (a cut-out: its alpha is the mask), fitted with
+    /// `template` to the given correspondences.
+    pub fn new(
+        picture: Handle<Image>,
+        template: Handle<Template>,
+        correspondences: CorrespondenceSource,
+    ) -> Self {
+        PictureCharacter {
+            picture,
+            mask: MaskSource::Alpha,
+            template,
+            correspondences,
+            motions: Vec::new(),
+            root_motion: false,
+            props: Vec::new(),
+            backdrop: false,
+        }
+    }
+
+    pub fn with_mask(mut self, mask: Handle<Image>) -> Self {
+        self.mask = MaskSource::Image(mask);
+        self
+    }
+
+    pub fn with_motion(mut self, motion: Handle<Motion>) -> Self {
+        self.motions.push(motion);
+        self
+    }
+
+    pub fn with_prop(mut self, prop: PictureProp) -> Self {
+        self.props.push(prop);
+        self
+    }
+
+    pub fn with_backdrop(mut self) -> Self {
+        self.backdrop = true;
+        self
+    }
+}
+
+/// How far a [`PictureCharacter`]'s fit has come.
+#[derive(Component, Clone, Debug, Default)]
+pub enum FitStatus {
+    /// Waiting for its inputs to load.
+    #[default]
+    Queued,
+    /// Being fitted in the background.
+    Fitting,
+    /// Fitted: the entity has a [`FittedPictureCharacter`].
+    Fitted,
+    /// The last fit failed (the one before it, if any, stays in place).
+    Failed(Arc<PictureCharacterError>),
+}
+
+/// Sent when a [`PictureCharacter`]'s fit has replaced its parts.
+#[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CharacterFitted {
+    pub entity: Entity,
+}
+
+/// Sent when a [`PictureCharacter`] could not be fitted.
+#[derive(Message, Clone, Debug)]
+pub struct CharacterFitFailed {
+    pub entity: Entity,
+    pub error: Arc<PictureCharacterError>,
+}
+
+/// A fitted picture character: its assets and the entities that draw it, all below the
+/// [`PictureCharacter`]'s entity, and where the picture's parts lie in that entity's space.
+#[derive(Component, Clone, Debug)]
+pub struct FittedPictureCharacter {
+    /// The entity holding the character's joints and skinned mesh, which plays its motions.
+    pub body: Entity,
+    /// The joint entities, in the skeleton's order (named, parented, with target ids).
+    pub joints: Vec<Entity>,
+    pub mesh: Handle<Mesh>,
+    pub texture: Handle<Image>,
+    pub material: Handle<StandardMaterial>,
+    /// `None` for a rigid template.
+    pub inverse_bindposes: Option<Handle<SkinnedMeshInverseBindposes>>,
+    /// Each motion's name and clip, in the order given.
+    pub clips: Vec<(String, Handle<AnimationClip>)>,
+    pub props: Vec<Entity>,
+    pub backdrop: Option<Entity>,
+    pub ground: Option<Entity>,
+    pub layout: SceneLayout,
+    /// The fit itself: view, contour, silhouette, correspondences and timings.
+    pub fit: Arc<FittedCharacter>,
+}
+
+impl FittedPictureCharacter {
+    /// Every entity this fit spawned (each with its children).
+    pub fn parts(&self) -> impl Iterator<Item = Entity> + '_ {
+        std::iter::once(self.body)
+            .chain(self.props.iter().copied())
+            .chain(self.backdrop)
+            .chain(self.ground)
+    }
+
+    /// The camera that sees the scene as the picture was drawn: orthographic, looking down
+    /// −Z over the picture's rectangle, in the [`PictureCharacter`] entity's space. Its
+    /// viewport should have the picture's aspect ratio.
+    pub fn matching_camera(&self) -> (Projection, Transform) {
+        let size = self.layout.size();
+        // Far enough in front that nothing of the scene is behind the camera.
+        let distance = size.y * 4.0;
+        let projection = Projection::from(OrthographicProjection {
+            scaling_mode: ScalingMode::Fixed {
+                width: size.x,
+                height: size.y,
+            },
+            near: 0.0,
+            far: distance * 2.0,
+            ..OrthographicProjection::default_3d()
+        });
+        let eye = self.layout.camera_position(distance);
+        (
+            projection,
+            Transform::from_translation(eye).looking_at(self.layout.centre(), Vec3::Y),
+        )
+    }
+}

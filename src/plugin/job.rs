@@ -1,0 +1,156 @@
+//! One fit as a background job: plain inputs gathered from the assets, and everything the
+//! scene needs built off the main thread — the fit (§3–4.4), its texture (§4.5), each
+//! motion's clip, the props (Fig. 6) and the completed picture for the backdrop — so that the
+//! frame that receives it only adds assets and spawns entities.
+
+use super::error::PictureCharacterError;
+use crate::character::{character_mesh, skinned_character_mesh, texture_image};
+use crate::core::{
+    Correspondence, FitOptions, FitRequest, FittedCharacter,
+    annotation::BodyPoints,
+    compose::SceneLayout,
+    contour::CoverageMask,
+    inpaint::{Hole, complete},
+    prop::fit_prop,
+    template::TemplateModel,
+    texture::transfer_texture,
+};
+use crate::motion::{
+    bvh::Motion,
+    clip::{RootMotion, clip_for_template},
+    mapping::JointMapOverrides,
+};
+use bevy::prelude::*;
+use image::RgbaImage;
+
+/// How far (pixels) the hole left by the character and props is grown past their coverage
+/// before the picture is completed, so that their anti-aliased edges and strokes go too.
+const HOLE_MARGIN: u32 = 2;
+
+/// What a fit works on, copied out of the assets.
+pub(crate) struct FitJob {
+    pub picture: RgbaImage,
+    pub mask: CoverageMask,
+    pub template: TemplateModel,
+    pub correspondences: Vec<Correspondence>,
+    pub joints: Option<BodyPoints>,
+    /// Each motion's name and capture.
+    pub motions: Vec<(String, Motion)>,
+    pub props: Vec<(CoverageMask, TemplateModel)>,
+    pub backdrop: bool,
+    pub root_motion: bool,
+}
+
+/// A prop's mesh (in the character's space) and texture.
+pub(crate) struct PropParts {
+    pub mesh: Mesh,
+    pub texture: Image,
+}
+
+/// What a finished fit gives the scene.
+pub(crate) struct FitOutcome {
+    pub fitted: FittedCharacter,
+    pub mesh: Mesh,
+    pub texture: Image,
+    pub clips: Vec<(String, AnimationClip)>,
+    pub props: Vec<PropParts>,
+    pub layout: SceneLayout,
+    /// The picture with the character and props taken out, and the ground's colour.
+    pub backdrop: Option<(Image, Color)>,
+}
+
+/// Runs the whole job.
+pub(crate) fn run(job: FitJob) -> Result<FitOutcome, PictureCharacterError> {
+    let fitted = crate::core::fit(&FitRequest {
+        template: job.template,
+        mask: job.mask.clone(),
+        correspondences: job.correspondences,
+        joints: job.joints,
+        view: None,
+        options: FitOptions::default(),
+    })?;
+    let texture = transfer_texture(&job.picture, &job.mask, &fitted);
+    let mut mesh = skinned_character_mesh(&fitted.model, Some(&texture));
+    if fitted.model.skin.is_some() {
+        // Bounds that follow the joints, so that a moving character is never culled.
+        mesh.generate_skinned_mesh_bounds()
+            .map_err(|e| PictureCharacterError::SkinBounds(e.to_string()))?;
+    }
+    let clips = job
+        .motions
+        .iter()
+        .map(|(name, motion)| {
+            let root = if job.root_motion {
+                RootMotion::Travel
+            } else {
+                RootMotion::InPlace
+            };
+            clip_for_template(motion, &fitted.model, &JointMapOverrides::default(), root)
+                .map(|clip| (name.clone(), clip))
+                .map_err(|source| PictureCharacterError::Motion {
+                    name: name.clone(),
+                    source,
+                })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+
+    let feet = lowest_point(&fitted.model.mesh.positions, 2.0 / fitted.view.scale);
+    let mut props = Vec::with_capacity(job.props.len());
+    let mut placed = Vec::with_capacity(job.props.len());
+    for (index, (mask, template)) in job.props.iter().enumerate() {
+        let mut prop = fit_prop(template, mask, &fitted.view)
+            .map_err(|source| PictureCharacterError::Prop { index, source })?;
+        prop.carry(feet, &fitted.view);
+        let texture = transfer_texture(&job.picture, mask, &prop.fitted);
+        props.push(PropParts {
+            mesh: character_mesh(&prop.placed, Some(&texture)),
+            texture: texture_image(&texture),
+        });
+        placed.push(prop.placed);
+    }
+    let models: Vec<_> = std::iter::once(&fitted.model.mesh)
+        .chain(placed.iter().map(|p| &p.mesh))
+        .collect();
+    let layout = SceneLayout::new(fitted.view, job.picture.dimensions(), &models);
+
+    let backdrop = if job.backdrop {
+        let (width, height) = job.picture.dimensions();
+        let holes: Vec<Hole> = std::iter::once(&job.mask)
+            .chain(job.props.iter().map(|(mask, _)| mask))
+            .map(|mask| Hole::around(mask, HOLE_MARGIN))
+            .collect();
+        let inside = (0..width * height)
+            .map(|i| holes.iter().any(|h| h.contains(i % width, i / width)))
+            .collect();
+        let completed = complete(&job.picture, &Hole::from_pixels(width, height, inside))?;
+        let [r, g, b, _] = layout.ground_colour(&completed).0;
+        Some((
+            Image::from_dynamic(completed.into(), true, default()),
+            Color::srgb_u8(r, g, b),
+        ))
+    } else {
+        None
+    };
+    Ok(FitOutcome {
+        fitted,
+        mesh,
+        texture: texture_image(&texture),
+        clips,
+        props,
+        layout,
+        backdrop,
+    })
+}
+
+/// The middle of a character's lowest points (within `band` metres of the lowest): where it
+/// stands.
+fn lowest_point(positions: &[Vec3], band: f32) -> Vec3 {
+    let lowest = positions.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
+    let (lo, hi) = positions
+        .iter()
+        .filter(|p| p.y < lowest + band)
+        .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| {
+            (lo.min(p), hi.max(p))
+        });
+    ((lo + hi) / 2.0).with_y(lowest)
+}

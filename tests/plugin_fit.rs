@@ -1,0 +1,422 @@
+//! The plugin in an app that loads assets but draws nothing: a `PictureCharacter` (or a
+//! project file) becomes a fitted, skinned, textured character with its joints and clips;
+//! bad inputs become `CharacterFitFailed` with the error, and no panic; a change during a fit
+//! gives exactly one result, from the newest inputs; a failed refit keeps the last good fit.
+
+use crate::common::{asset_app, asset_dir, height_under, output_dir};
+use bevy::{
+    animation::AnimationTargetId,
+    mesh::{VertexAttributeValues, skinning::SkinnedMesh},
+    prelude::*,
+};
+use bevy_picture_character::{
+    core::contour::{CoverageMask, DEFAULT_SPACING, contour_loop},
+    defaults::paths,
+    plugin::{
+        AnnotatedJoints, CharacterFitFailed, CharacterFitted, CorrespondenceSource, FitStatus,
+        FittedPictureCharacter, PictureCharacter, PictureCharacterError, PictureCharacterProject,
+        Template,
+    },
+    prelude::PlayMotion,
+};
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+/// The messages the app sent, kept across frames.
+#[derive(Resource, Default)]
+struct Seen {
+    fitted: Vec<Entity>,
+    failed: Vec<(Entity, String)>,
+}
+
+fn collect(
+    mut seen: ResMut<Seen>,
+    mut fitted: MessageReader<CharacterFitted>,
+    mut failed: MessageReader<CharacterFitFailed>,
+) {
+    seen.fitted.extend(fitted.read().map(|m| m.entity));
+    seen.failed
+        .extend(failed.read().map(|m| (m.entity, m.error.to_string())));
+}
+
+fn app_in(folder: &Path) -> App {
+    let mut app = asset_app(folder);
+    app.init_resource::<Seen>().add_systems(PostUpdate, collect);
+    app
+}
+
+/// Updates `app` until `done` holds (true) or a minute has passed (false).
+fn update_until(app: &mut App, mut done: impl FnMut(&mut World) -> bool) -> bool {
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_secs(60) {
+        app.update();
+        if done(app.world_mut()) {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    false
+}
+
+fn settled(world: &World, entities: &[Entity]) -> bool {
+    entities.iter().all(|&e| {
+        matches!(
+            world.get::<FitStatus>(e),
+            Some(FitStatus::Fitted | FitStatus::Failed(_))
+        )
+    })
+}
+
+fn load<A: Asset>(app: &App, path: &str) -> Handle<A> {
+    app.world().resource::<AssetServer>().load(path.to_owned())
+}
+
+/// A character folder's cut-out, fitted with the mannequin by its joints.
+fn cutout_character(app: &App, folder: &str) -> PictureCharacter {
+    PictureCharacter::new(
+        load(app, &format!("{folder}/cutout.png")),
+        load::<Template>(app, paths::MANNEQUIN),
+        CorrespondenceSource::Joints(load::<AnnotatedJoints>(
+            app,
+            &format!("{folder}/char_cfg.yaml"),
+        )),
+    )
+}
+
+/// The bounding box of the character's coverage in a folder's mask.
+fn mask_bounds(folder: &str) -> (Vec2, Vec2) {
+    let mask = image::open(asset_dir().join(folder).join("mask.png"))
+        .unwrap()
+        .to_luma8();
+    contour_loop(&CoverageMask::from_gray(&mask), DEFAULT_SPACING)
+        .unwrap()
+        .bounds()
+}
+
+#[test]
+fn a_picture_character_becomes_a_skinned_textured_character_with_its_motion() {
+    let mut app = app_in(&asset_dir());
+    let spec = cutout_character(&app, paths::CHARACTERS[0]).with_motion(load(&app, paths::WALK));
+    let entity = app.world_mut().spawn(spec).id();
+    assert!(update_until(&mut app, |w| settled(w, &[entity])));
+    let world = app.world_mut();
+    assert!(
+        matches!(world.get::<FitStatus>(entity), Some(FitStatus::Fitted)),
+        "{:?}",
+        world.get::<FitStatus>(entity)
+    );
+    assert_eq!(world.resource::<Seen>().fitted, vec![entity]);
+    let fitted = world.get::<FittedPictureCharacter>(entity).unwrap().clone();
+
+    // The fit is of this picture: its contour spans the character's coverage.
+    let (lo, hi) = fitted.fit.contour.bounds();
+    let (mask_lo, mask_hi) = mask_bounds(paths::CHARACTERS[0]);
+    assert!(lo.distance(mask_lo) < 2.0 && hi.distance(mask_hi) < 2.0);
+
+    // The mesh: the fitted vertices, with texture coordinates and the skin.
+    let vertices = fitted.fit.model.mesh.positions.len();
+    let mesh = world.resource::<Assets<Mesh>>().get(&fitted.mesh).unwrap();
+    assert_eq!(mesh.count_vertices(), vertices);
+    assert!(mesh.attribute(Mesh::ATTRIBUTE_UV_0).is_some());
+    assert!(matches!(
+        mesh.attribute(Mesh::ATTRIBUTE_JOINT_INDEX),
+        Some(VertexAttributeValues::Uint16x4(j)) if j.len() == vertices
+    ));
+
+    // The skeleton: named, parented joint entities with target ids, bound by the inverse
+    // bind poses of the fitted rest pose.
+    let skeleton = fitted.fit.model.skeleton.as_ref().unwrap();
+    assert_eq!(fitted.joints.len(), skeleton.joints.len());
+    for (joint, &e) in skeleton.joints.iter().zip(&fitted.joints) {
+        assert_eq!(world.get::<Name>(e).unwrap().as_str(), joint.name);
+        assert!(world.get::<AnimationTargetId>(e).is_some());
+        let parent = world.get::<ChildOf>(e).unwrap().parent();
+        let expected = joint.parent.map_or(fitted.body, |p| fitted.joints[p]);
+        assert_eq!(parent, expected, "{}'s parent", joint.name);
+    }
+    let bindposes = world
+        .resource::<Assets<bevy::mesh::skinning::SkinnedMeshInverseBindposes>>()
+        .get(fitted.inverse_bindposes.as_ref().unwrap())
+        .unwrap();
+    assert_eq!(bindposes.len(), skeleton.joints.len());
+    let skinned: Vec<&SkinnedMesh> = world.query::<&SkinnedMesh>().iter(world).collect();
+    assert_eq!(skinned.len(), 1);
+    assert_eq!(skinned[0].joints, fitted.joints);
+
+    // The texture and its material; the walk as a clip, playing on the body.
+    let texture = world
+        .resource::<Assets<Image>>()
+        .get(&fitted.texture)
+        .unwrap();
+    assert!(texture.width() > 100 && texture.height() > 100);
+    let material = world
+        .resource::<Assets<StandardMaterial>>()
+        .get(&fitted.material)
+        .unwrap();
+    assert_eq!(material.base_color_texture.as_ref(), Some(&fitted.texture));
+    assert_eq!(fitted.clips.len(), 1);
+    assert_eq!(fitted.clips[0].0, "walk");
+    let clip = world
+        .resource::<Assets<AnimationClip>>()
+        .get(&fitted.clips[0].1)
+        .unwrap();
+    assert!(clip.duration() > 0.5, "walk lasts {} s", clip.duration());
+    assert_eq!(
+        world.get::<PlayMotion>(fitted.body).unwrap().clip,
+        fitted.clips[0].1
+    );
+}
+
+#[test]
+fn a_project_file_gives_the_character_its_motions_and_the_scene_its_props() {
+    let mut app = app_in(&asset_dir());
+    let walker = load(&app, paths::ARMS_OUT_PROJECT);
+    let scene = load(&app, paths::ROOM_SCENE_PROJECT);
+    let walker = app.world_mut().spawn(PictureCharacterProject(walker)).id();
+    let scene = app.world_mut().spawn(PictureCharacterProject(scene)).id();
+    assert!(update_until(&mut app, |w| settled(w, &[walker, scene])));
+    let world = app.world();
+    assert_eq!(world.resource::<Seen>().failed, vec![]);
+
+    let walker = world.get::<FittedPictureCharacter>(walker).unwrap();
+    let names: Vec<&str> = walker.clips.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["walk", "wave"]);
+    assert!(walker.props.is_empty() && walker.backdrop.is_none());
+
+    // The room: one prop (the books), the completed picture behind, a ground under the box.
+    let room = world.get::<FittedPictureCharacter>(scene).unwrap();
+    assert_eq!(room.props.len(), 1);
+    let backdrop = room.backdrop.unwrap();
+    assert!(room.ground.is_some());
+    let books = world.get::<Mesh3d>(room.props[0]).unwrap();
+    let books_mesh = world.resource::<Assets<Mesh>>().get(&books.0).unwrap();
+    let Some(VertexAttributeValues::Float32x3(books)) =
+        books_mesh.attribute(Mesh::ATTRIBUTE_POSITION)
+    else {
+        panic!("the books' positions");
+    };
+    // The character stands on the books: their top, at the depth of its feet, is within a few
+    // pixels of its lowest point.
+    let pixel = 1.0 / room.layout.view.scale;
+    let character = &room.fit.model.mesh.positions;
+    let lowest = character.iter().map(|p| p.y).fold(f32::MAX, f32::min);
+    let feet: Vec<Vec3> = character
+        .iter()
+        .copied()
+        .filter(|p| p.y < lowest + 2.0 * pixel)
+        .collect();
+    let (feet_lo, feet_hi) = feet.iter().fold((Vec3::MAX, Vec3::MIN), |(lo, hi), &p| {
+        (lo.min(p), hi.max(p))
+    });
+    let under_feet = (feet_lo + feet_hi) / 2.0;
+    let top =
+        height_under(books_mesh, under_feet.x, under_feet.z).expect("the books under the feet");
+    assert!(
+        (lowest - top).abs() < 3.0 * pixel,
+        "feet at {lowest}, the books' top under them at {top} ({pixel} m a pixel)"
+    );
+    // The ground is under the books, the backdrop behind everything.
+    let bottom = books.iter().map(|p| p[1]).fold(f32::MAX, f32::min);
+    assert!((room.layout.ground_height - bottom).abs() < 1e-4);
+    let z_backdrop = world.get::<Transform>(backdrop).unwrap().translation.z;
+    assert!(books.iter().all(|p| p[2] > z_backdrop));
+    assert!(
+        room.fit
+            .model
+            .mesh
+            .positions
+            .iter()
+            .all(|p| p.z > z_backdrop)
+    );
+}
+
+/// A folder of bad inputs beside copies of the good ones they go with.
+fn bad_inputs() -> std::path::PathBuf {
+    let dir = output_dir().join("plugin_bad_inputs");
+    let pictures = dir.join("pictures");
+    std::fs::create_dir_all(&pictures).unwrap();
+    std::fs::create_dir_all(dir.join("templates")).unwrap();
+    for file in [paths::MANNEQUIN, paths::BOX] {
+        std::fs::copy(asset_dir().join(file), dir.join(file)).unwrap();
+    }
+    let good = asset_dir().join(paths::CHARACTERS[0]);
+    for file in ["cutout.png", "char_cfg.yaml"] {
+        std::fs::copy(good.join(file), pictures.join(file)).unwrap();
+    }
+    // Bytes that start like a PNG and then stop.
+    std::fs::write(
+        pictures.join("corrupt.png"),
+        b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR",
+    )
+    .unwrap();
+    image::RgbaImage::new(64, 64)
+        .save(pictures.join("empty.png"))
+        .unwrap();
+    image::GrayImage::from_pixel(50, 40, image::Luma([255]))
+        .save(pictures.join("small_mask.png"))
+        .unwrap();
+    std::fs::write(
+        pictures.join("outside.picchar.ron"),
+        r#"(picture: "../../secret.png", template: "../templates/mannequin.glb",
+            correspondences: Joints("char_cfg.yaml"))"#,
+    )
+    .unwrap();
+    dir
+}
+
+#[test]
+fn bad_inputs_fail_with_an_error_that_names_them_and_nothing_panics() {
+    let mut app = app_in(&bad_inputs());
+    let joints = || CorrespondenceSource::Joints(load(&app, "pictures/char_cfg.yaml"));
+    let mannequin = || load::<Template>(&app, paths::MANNEQUIN);
+    let cases: Vec<(&str, PictureCharacter)> = vec![
+        (
+            "a corrupt PNG",
+            PictureCharacter::new(load(&app, "pictures/corrupt.png"), mannequin(), joints()),
+        ),
+        (
+            "an empty mask",
+            PictureCharacter::new(load(&app, "pictures/empty.png"), mannequin(), joints()),
+        ),
+        (
+            "a mask of another size",
+            PictureCharacter::new(load(&app, "pictures/cutout.png"), mannequin(), joints())
+                .with_mask(load(&app, "pictures/small_mask.png")),
+        ),
+        (
+            "automatic correspondences",
+            PictureCharacter::new(
+                load(&app, "pictures/cutout.png"),
+                mannequin(),
+                CorrespondenceSource::Automatic,
+            ),
+        ),
+        (
+            "a template without a skin, given joints",
+            PictureCharacter::new(
+                load(&app, "pictures/cutout.png"),
+                load(&app, paths::BOX),
+                joints(),
+            ),
+        ),
+        (
+            "a missing template",
+            PictureCharacter::new(
+                load(&app, "pictures/cutout.png"),
+                load(&app, "templates/none.glb"),
+                joints(),
+            ),
+        ),
+    ];
+    let mut entities: Vec<(&str, Entity)> = cases
+        .into_iter()
+        .map(|(name, spec)| (name, app.world_mut().spawn(spec).id()))
+        .collect();
+    let outside = load(&app, "pictures/outside.picchar.ron");
+    entities.push((
+        "a project with a path outside the asset folder",
+        app.world_mut().spawn(PictureCharacterProject(outside)).id(),
+    ));
+    let all: Vec<Entity> = entities.iter().map(|&(_, e)| e).collect();
+    assert!(update_until(&mut app, |w| settled(w, &all)));
+
+    let world = app.world();
+    let failed = &world.resource::<Seen>().failed;
+    assert!(world.resource::<Seen>().fitted.is_empty());
+    for (case, entity) in &entities {
+        let Some(FitStatus::Failed(error)) = world.get::<FitStatus>(*entity) else {
+            panic!("{case}: {:?}", world.get::<FitStatus>(*entity));
+        };
+        eprintln!("{case}: {error}");
+        let messages: Vec<&String> = failed
+            .iter()
+            .filter(|(e, _)| e == entity)
+            .map(|(_, m)| m)
+            .collect();
+        assert_eq!(messages, [&error.to_string()], "{case}: one message");
+        assert!(world.get::<FittedPictureCharacter>(*entity).is_none());
+        let expected = match *case {
+            "a corrupt PNG" => {
+                matches!(**error, PictureCharacterError::Asset { input: "picture", ref path, .. } if path.contains("corrupt.png"))
+            }
+            "an empty mask" => matches!(**error, PictureCharacterError::Fit(_)),
+            "a mask of another size" => {
+                matches!(**error, PictureCharacterError::MaskSize { width: 50, .. })
+            }
+            "automatic correspondences" => {
+                matches!(**error, PictureCharacterError::AutomaticCorrespondences)
+            }
+            "a template without a skin, given joints" => {
+                matches!(**error, PictureCharacterError::Fit(_))
+            }
+            "a missing template" => matches!(
+                **error,
+                PictureCharacterError::Asset {
+                    input: "template",
+                    ..
+                }
+            ),
+            _ => error.to_string().contains("outside the asset folder"),
+        };
+        assert!(expected, "{case}: {error:?}");
+    }
+}
+
+#[test]
+fn a_change_during_a_fit_gives_one_result_from_the_newest_inputs() {
+    let mut app = app_in(&asset_dir());
+    let first = cutout_character(&app, paths::CHARACTERS[0]);
+    let second = cutout_character(&app, paths::CHARACTERS[1]);
+    let entity = app.world_mut().spawn(first).id();
+    assert!(update_until(&mut app, |w| matches!(
+        w.get::<FitStatus>(entity),
+        Some(FitStatus::Fitting)
+    )));
+    app.world_mut().entity_mut(entity).insert(second);
+    assert!(update_until(&mut app, |w| settled(w, &[entity])));
+    // A few frames more: the dropped fit never arrives.
+    for _ in 0..20 {
+        app.update();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let world = app.world();
+    assert_eq!(world.resource::<Seen>().fitted, vec![entity]);
+    let fitted = world.get::<FittedPictureCharacter>(entity).unwrap();
+    let (lo, hi) = fitted.fit.contour.bounds();
+    let (mask_lo, mask_hi) = mask_bounds(paths::CHARACTERS[1]);
+    assert!(
+        lo.distance(mask_lo) < 2.0 && hi.distance(mask_hi) < 2.0,
+        "the fit is of the second picture"
+    );
+    let (first_lo, first_hi) = mask_bounds(paths::CHARACTERS[0]);
+    assert!(first_lo.distance(mask_lo) + first_hi.distance(mask_hi) > 10.0);
+}
+
+#[test]
+fn a_failed_refit_keeps_the_last_good_fit() {
+    let mut app = app_in(&asset_dir());
+    let spec = cutout_character(&app, paths::CHARACTERS[0]);
+    let entity = app.world_mut().spawn(spec.clone()).id();
+    assert!(update_until(&mut app, |w| settled(w, &[entity])));
+    let body = app
+        .world()
+        .get::<FittedPictureCharacter>(entity)
+        .unwrap()
+        .body;
+    let broken = PictureCharacter {
+        correspondences: CorrespondenceSource::Automatic,
+        ..spec
+    };
+    app.world_mut().entity_mut(entity).insert(broken);
+    assert!(update_until(&mut app, |w| matches!(
+        w.get::<FitStatus>(entity),
+        Some(FitStatus::Failed(_))
+    )));
+    let world = app.world();
+    assert_eq!(
+        world.get::<FittedPictureCharacter>(entity).unwrap().body,
+        body
+    );
+    assert!(world.get_entity(body).is_ok());
+    assert_eq!(world.resource::<Seen>().failed.len(), 1);
+}

@@ -1,0 +1,294 @@
+//! The composed room scene rendered by Bevy through the plugin: seen through the matching
+//! camera the backdrop is the picture; seen from above, the character's shadow darkens the
+//! books and the floor where the sunlight predicts, and its feet are on the books' top.
+
+use crate::common::{RENDER_LOCK, asset_dir, gpu_or_skip, height_under, luminance, output_dir};
+use bevy::{
+    core_pipeline::tonemapping::Tonemapping, light::NotShadowCaster, prelude::*,
+    render::view::Msaa, time::TimeUpdateStrategy,
+};
+use bevy_picture_character::{
+    core::{contour::CoverageMask, inpaint::Hole, texture::masked_psnr},
+    defaults::paths,
+    prelude::*,
+    render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget, sunlight},
+};
+use std::time::Duration;
+
+/// The direction sunlight travels: from the upper left, a little from the front.
+const SUN: Vec3 = Vec3::new(0.6, -1.0, -0.3);
+
+#[derive(Component)]
+struct SceneCamera;
+
+fn setup(mut commands: Commands, assets: Res<AssetServer>, target: Res<HeadlessTarget>) {
+    commands.spawn(PictureCharacterProject(
+        assets.load(paths::ROOM_SCENE_PROJECT),
+    ));
+    commands.spawn(sunlight(SUN, 5_000.0, 30.0));
+    commands.insert_resource(GlobalAmbientLight {
+        brightness: 700.0,
+        ..default()
+    });
+    commands.spawn((
+        SceneCamera,
+        Camera3d::default(),
+        Tonemapping::None,
+        Msaa::Off,
+        target.render_target(),
+    ));
+}
+
+fn place_camera(renderer: &mut HeadlessRenderer, (projection, transform): (Projection, Transform)) {
+    let world = renderer.world_mut();
+    let camera = world
+        .query_filtered::<Entity, With<SceneCamera>>()
+        .single(world)
+        .unwrap();
+    world.entity_mut(camera).insert((projection, transform));
+}
+
+/// A world point's pixel in the last rendered frame.
+fn pixel_of(renderer: &mut HeadlessRenderer, point: Vec3) -> Option<Vec2> {
+    let world = renderer.world_mut();
+    let (camera, at) = world
+        .query_filtered::<(&Camera, &GlobalTransform), With<SceneCamera>>()
+        .single(world)
+        .unwrap();
+    camera.world_to_viewport(at, point).ok()
+}
+
+/// The first point where the ray from `from` along `direction` meets a triangle of `mesh`.
+fn hit(mesh: &Mesh, from: Vec3, direction: Vec3) -> Option<Vec3> {
+    let Some(bevy::mesh::VertexAttributeValues::Float32x3(positions)) =
+        mesh.attribute(Mesh::ATTRIBUTE_POSITION)
+    else {
+        return None;
+    };
+    let indices: Vec<usize> = mesh.indices()?.iter().collect();
+    let ray = Ray3d::new(from, Dir3::new(direction).ok()?);
+    indices
+        .chunks(3)
+        .filter_map(|t| {
+            let [a, b, c] = [t[0], t[1], t[2]].map(|i| Vec3::from(positions[i]));
+            // Möller–Trumbore.
+            let (e1, e2) = (b - a, c - a);
+            let p = ray.direction.cross(e2);
+            let det = e1.dot(p);
+            if det.abs() < 1e-9 {
+                return None;
+            }
+            let s = ray.origin - a;
+            let u = s.dot(p) / det;
+            let q = s.cross(e1);
+            let v = ray.direction.dot(q) / det;
+            let t = e2.dot(q) / det;
+            (u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 1e-4).then_some(t)
+        })
+        .reduce(f32::min)
+        .map(|t| ray.get_point(t))
+}
+
+/// The character's vertices as its skin poses them now (the rendered pose), from its joints'
+/// global transforms and the fitted rest pose.
+fn posed_positions(renderer: &mut HeadlessRenderer, scene: &FittedPictureCharacter) -> Vec<Vec3> {
+    let world = renderer.world_mut();
+    let model = &scene.fit.model;
+    let skeleton = model.skeleton.as_ref().unwrap();
+    let skin = model.skin.as_ref().unwrap();
+    let bones: Vec<Mat4> = scene
+        .joints
+        .iter()
+        .zip(&skeleton.joints)
+        .map(|(&e, joint)| {
+            world.get::<GlobalTransform>(e).unwrap().to_matrix() * joint.rest.inverse()
+        })
+        .collect();
+    model
+        .mesh
+        .positions
+        .iter()
+        .zip(skin.joints.iter().zip(&skin.weights))
+        .map(|(&p, (joints, weights))| {
+            joints
+                .iter()
+                .zip(weights)
+                .map(|(&j, &w)| w * bones[j as usize].transform_point3(p))
+                .sum()
+        })
+        .collect()
+}
+
+fn mask(name: &str) -> CoverageMask {
+    let path = asset_dir().join(paths::ROOM_SCENE).join(name);
+    CoverageMask::from_gray(&image::open(path).unwrap().to_luma8())
+}
+
+#[test]
+fn the_composed_scene_shows_the_picture_and_the_characters_shadow() {
+    let _lock = RENDER_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    if !gpu_or_skip("the_composed_scene_shows_the_picture_and_the_characters_shadow") {
+        return;
+    }
+    let picture = image::open(asset_dir().join(paths::ROOM_SCENE).join("picture.png"))
+        .unwrap()
+        .to_rgba8();
+    let settings = HeadlessSettings {
+        width: picture.width(),
+        height: picture.height(),
+        asset_folder: asset_dir().display().to_string(),
+    };
+    let mut renderer = HeadlessRenderer::new(&settings, |app| {
+        // Time stands still: the walk holds its first pose, the same in every frame.
+        app.add_plugins(PictureCharacterPlugin)
+            .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::ZERO))
+            .add_systems(Startup, setup);
+    })
+    .expect("start the headless renderer");
+    let fitted = renderer.update_until(3_000, |world| {
+        world
+            .query::<&FitStatus>()
+            .iter(world)
+            .any(|s| matches!(s, FitStatus::Fitted | FitStatus::Failed(_)))
+    });
+    assert!(fitted);
+    let scene = {
+        let world = renderer.world_mut();
+        let status = world.query::<&FitStatus>().single(world).unwrap().clone();
+        assert!(matches!(status, FitStatus::Fitted), "{status:?}");
+        world
+            .query::<&FittedPictureCharacter>()
+            .single(world)
+            .unwrap()
+            .clone()
+    };
+
+    // Through the matching camera, away from the character and the books, the frame is the
+    // picture.
+    place_camera(&mut renderer, scene.matching_camera());
+    let matching = renderer
+        .capture_png(&output_dir().join("compose_matching.png"))
+        .unwrap();
+    let (width, height) = picture.dimensions();
+    let near = [mask("character_mask.png"), mask("books_mask.png")].map(|m| Hole::around(&m, 6));
+    let away = CoverageMask::from_values(
+        width,
+        height,
+        (0..width * height)
+            .map(|i| {
+                let (x, y) = (i % width, i / width);
+                if near.iter().any(|h| h.contains(x, y)) {
+                    0.0
+                } else {
+                    1.0
+                }
+            })
+            .collect(),
+    );
+    let (psnr, pixels) = masked_psnr(&matching, &picture, &away, |_| true);
+    eprintln!("matching view: backdrop PSNR {psnr:.1} dB over {pixels} pixels");
+    assert!(psnr > 30.0, "backdrop PSNR {psnr:.1} dB");
+
+    // From above, in front and to the right, with and without the character's shadow.
+    let (lo, hi) = scene.fit.model.mesh.bounds();
+    let focus = ((lo + hi) / 2.0).with_y(lo.y);
+    let eye = focus
+        + Quat::from_euler(EulerRot::YXZ, 0.5, -0.5, 0.0)
+            * Vec3::new(0.0, 0.0, 1.2 * (hi.y - lo.y) * 2.5);
+    place_camera(
+        &mut renderer,
+        (
+            Projection::Perspective(default()),
+            Transform::from_translation(eye).looking_at(focus, Vec3::Y),
+        ),
+    );
+    let shadowed = renderer
+        .capture_png(&output_dir().join("compose_above.png"))
+        .unwrap();
+    let drawn = {
+        let world = renderer.world_mut();
+        let body = world.get::<Children>(scene.body).unwrap();
+        body.iter()
+            .find(|&e| world.get::<Mesh3d>(e).is_some())
+            .unwrap()
+    };
+    renderer
+        .world_mut()
+        .entity_mut(drawn)
+        .insert(NotShadowCaster);
+    let unshadowed = renderer
+        .capture_png(&output_dir().join("compose_above_no_shadow.png"))
+        .unwrap();
+
+    // Where the sun predicts the shadow: each vertex's ray toward the sun's travel, to the
+    // books or the ground, seen by this camera.
+    let books = {
+        let world = renderer.world_mut();
+        let handle = world.get::<Mesh3d>(scene.props[0]).unwrap().0.clone();
+        world
+            .resource::<Assets<Mesh>>()
+            .get(&handle)
+            .unwrap()
+            .clone()
+    };
+    let ground = scene.layout.ground_height;
+    let posed = posed_positions(&mut renderer, &scene);
+    let mut predicted = vec![false; (width * height) as usize];
+    // Shadow maps are filtered and biased: a few pixels of slack.
+    let reach = 5i32;
+    for &p in posed.iter().step_by(3) {
+        let on_ground = p + SUN * ((ground - p.y) / SUN.y);
+        let on = hit(&books, p, SUN).unwrap_or(on_ground);
+        if let Some(q) = pixel_of(&mut renderer, on) {
+            for dy in -reach..=reach {
+                for dx in -reach..=reach {
+                    let (x, y) = (q.x as i32 + dx, q.y as i32 + dy);
+                    if (0..width as i32).contains(&x) && (0..height as i32).contains(&y) {
+                        predicted[(y as u32 * width + x as u32) as usize] = true;
+                    }
+                }
+            }
+        }
+    }
+    let (mut darker, mut where_predicted) = (0usize, 0usize);
+    for y in 0..height {
+        for x in 0..width {
+            let (with, without) = (luminance(&shadowed, x, y), luminance(&unshadowed, x, y));
+            if with < 0.85 * without && without > 20.0 {
+                darker += 1;
+                if predicted[(y * width + x) as usize] {
+                    where_predicted += 1;
+                }
+            }
+        }
+    }
+    let share = where_predicted as f64 / darker.max(1) as f64;
+    eprintln!(
+        "from above: {darker} pixels darkened by the character's shadow, {:.1}% where the sun predicts",
+        share * 100.0
+    );
+    assert!(darker > 500, "only {darker} pixels in shadow");
+    assert!(
+        share > 0.85,
+        "{:.1}% of the shadow where predicted",
+        share * 100.0
+    );
+
+    // The feet on the books: the lowest point and the books' top under it, seen by the
+    // camera, a pixel or two apart.
+    let lowest = posed
+        .iter()
+        .copied()
+        .reduce(|a, b| if b.y < a.y { b } else { a })
+        .unwrap();
+    let top = height_under(&books, lowest.x, lowest.z).expect("the books under the feet");
+    let (at_feet, at_top) = (
+        pixel_of(&mut renderer, lowest).unwrap(),
+        pixel_of(&mut renderer, lowest.with_y(top)).unwrap(),
+    );
+    let gap = (top - lowest.y) * scene.layout.view.scale;
+    eprintln!(
+        "feet at {at_feet}, the books' top under them at {at_top}: {gap:.1} picture pixels apart"
+    );
+    assert!(gap.abs() < 5.0 && at_feet.distance(at_top) < 8.0);
+}
