@@ -13,7 +13,9 @@ use bevy::prelude::*;
 use bevy_picture_character::{
     PictureCharacterPlugin,
     defaults::paths,
-    plugin::{AnnotatedJoints, CorrespondenceSource, FitStatus, PictureCharacter, Template},
+    plugin::{
+        AnnotatedJoints, CharacterTemplate, CorrespondenceSource, FitStatus, PictureCharacter,
+    },
 };
 use std::time::{Duration, Instant};
 
@@ -56,7 +58,7 @@ fn main() {
     let server = app.world().resource::<AssetServer>().clone();
     let spec = PictureCharacter::new(
         server.load(format!("{}/cutout.png", paths::CHARACTERS[0])),
-        server.load::<Template>(paths::MANNEQUIN),
+        server.load::<CharacterTemplate>(paths::MANNEQUIN),
         CorrespondenceSource::Joints(
             server.load::<AnnotatedJoints>(format!("{}/char_cfg.yaml", paths::CHARACTERS[0])),
         ),

@@ -59,7 +59,7 @@
 //!     commands.spawn(
 //!         PictureCharacter::new(
 //!             assets.load("pictures/arms_out/cutout.png"),
-//!             assets.load::<Template>("templates/mannequin.glb"),
+//!             assets.load::<CharacterTemplate>("templates/mannequin.glb"),
 //!             CorrespondenceSource::Joints(assets.load("pictures/arms_out/char_cfg.yaml")),
 //!         )
 //!         .with_motion(assets.load("motions/walk.bvh")),
@@ -106,9 +106,8 @@ pub use plugin::PictureCharacterPlugin;
 /// The types most apps need.
 pub mod prelude {
     pub use crate::plugin::{
-        CharacterFitFailed, CharacterFitted, CorrespondenceSource, FitStatus,
+        CharacterFitFailed, CharacterFitted, CharacterTemplate, CorrespondenceSource, FitStatus,
         FittedPictureCharacter, MaskSource, PictureCharacter, PictureCharacterProject, PictureProp,
-        Template,
     };
     pub use crate::{PictureCharacterPlugin, motion::play::PlayMotion};
 }

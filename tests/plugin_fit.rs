@@ -13,9 +13,9 @@ use bevy_picture_character::{
     core::contour::{CoverageMask, DEFAULT_SPACING, contour_loop},
     defaults::paths,
     plugin::{
-        AnnotatedJoints, CharacterFitFailed, CharacterFitted, CorrespondenceSource, FitStatus,
-        FittedPictureCharacter, PictureCharacter, PictureCharacterError, PictureCharacterProject,
-        Template,
+        AnnotatedJoints, CharacterFitFailed, CharacterFitted, CharacterTemplate,
+        CorrespondenceSource, FitStatus, FittedPictureCharacter, PictureCharacter,
+        PictureCharacterError, PictureCharacterProject,
     },
     prelude::PlayMotion,
 };
@@ -75,7 +75,7 @@ fn load<A: Asset>(app: &App, path: &str) -> Handle<A> {
 fn cutout_character(app: &App, folder: &str) -> PictureCharacter {
     PictureCharacter::new(
         load(app, &format!("{folder}/cutout.png")),
-        load::<Template>(app, paths::MANNEQUIN),
+        load::<CharacterTemplate>(app, paths::MANNEQUIN),
         CorrespondenceSource::Joints(load::<AnnotatedJoints>(
             app,
             &format!("{folder}/char_cfg.yaml"),
@@ -268,7 +268,7 @@ fn bad_inputs() -> std::path::PathBuf {
 fn bad_inputs_fail_with_an_error_that_names_them_and_nothing_panics() {
     let mut app = app_in(&bad_inputs());
     let joints = || CorrespondenceSource::Joints(load(&app, "pictures/char_cfg.yaml"));
-    let mannequin = || load::<Template>(&app, paths::MANNEQUIN);
+    let mannequin = || load::<CharacterTemplate>(&app, paths::MANNEQUIN);
     let cases: Vec<(&str, PictureCharacter)> = vec![
         (
             "a corrupt PNG",

@@ -1,10 +1,10 @@
-//! The fitting inputs as Bevy assets: a template ([`Template`], read from glTF by
+//! The fitting inputs as Bevy assets: a template ([`CharacterTemplate`], read from glTF by
 //! [`crate::core::template`]), correspondences in RON ([`CorrespondenceSet`]) and
 //! AnimatedDrawings joints ([`AnnotatedJoints`], from `char_cfg.yaml`).
 //!
 //! Their loaders claim no file extension, so they never take a file from Bevy's own loaders
 //! (a `.glb` still loads as a glTF scene): they are chosen by the asset type asked for,
-//! `asset_server.load::<Template>("templates/mannequin.glb")`.
+//! `asset_server.load::<CharacterTemplate>("templates/mannequin.glb")`.
 
 use crate::core::{
     Correspondence,
@@ -19,7 +19,7 @@ use thiserror::Error;
 
 /// A template character or rigid object, ready to fit.
 #[derive(Asset, TypePath, Clone, Debug)]
-pub struct Template(pub TemplateModel);
+pub struct CharacterTemplate(pub TemplateModel);
 
 /// Correspondences kept in a file (see [`crate::core::correspondence_file`]).
 #[derive(Asset, TypePath, Clone, Debug)]
@@ -50,12 +50,12 @@ async fn read_all(reader: &mut dyn Reader) -> Result<Vec<u8>, InputAssetError> {
     Ok(bytes)
 }
 
-/// Reads `.glb` files (and self-contained `.gltf`) into [`Template`]s.
+/// Reads `.glb` files (and self-contained `.gltf`) into [`CharacterTemplate`]s.
 #[derive(Default, TypePath)]
 pub struct TemplateLoader;
 
 impl AssetLoader for TemplateLoader {
-    type Asset = Template;
+    type Asset = CharacterTemplate;
     type Settings = TemplateOptions;
     type Error = InputAssetError;
 
@@ -64,10 +64,12 @@ impl AssetLoader for TemplateLoader {
         reader: &mut dyn Reader,
         settings: &TemplateOptions,
         load_context: &mut LoadContext<'_>,
-    ) -> Result<Template, InputAssetError> {
+    ) -> Result<CharacterTemplate, InputAssetError> {
         let bytes = read_all(reader).await?;
         let name = load_context.path().to_string();
-        Ok(Template(template_from_slice(&name, &bytes, settings)?))
+        Ok(CharacterTemplate(template_from_slice(
+            &name, &bytes, settings,
+        )?))
     }
 }
 
@@ -122,7 +124,7 @@ pub struct InputAssetPlugin;
 
 impl Plugin for InputAssetPlugin {
     fn build(&self, app: &mut App) {
-        app.init_asset::<Template>()
+        app.init_asset::<CharacterTemplate>()
             .init_asset::<CorrespondenceSet>()
             .init_asset::<AnnotatedJoints>()
             .init_asset_loader::<TemplateLoader>()

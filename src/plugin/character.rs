@@ -1,7 +1,7 @@
 //! What an app spawns to get a character out of a picture ([`PictureCharacter`]), how far its
 //! fit has come ([`FitStatus`]), and what it becomes ([`FittedPictureCharacter`]).
 
-use super::assets::{AnnotatedJoints, CorrespondenceSet, Template};
+use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 use super::error::PictureCharacterError;
 use crate::core::{Correspondence, FittedCharacter, compose::SceneLayout};
 use crate::motion::bvh::Motion;
@@ -40,7 +40,7 @@ pub struct PictureProp {
     /// The object's coverage: a grey mask of the picture's size.
     pub mask: Handle<Image>,
     /// A template without a skin (the default box: `templates/box.glb`).
-    pub template: Handle<Template>,
+    pub template: Handle<CharacterTemplate>,
 }
 
 /// A character to lift out of a picture. Spawned on an entity, it is fitted in the background
@@ -56,7 +56,7 @@ pub struct PictureProp {
 pub struct PictureCharacter {
     pub picture: Handle<Image>,
     pub mask: MaskSource,
-    pub template: Handle<Template>,
+    pub template: Handle<CharacterTemplate>,
     pub correspondences: CorrespondenceSource,
     /// BVH motions, retargeted onto the fitted skeleton; the first one plays.
     pub motions: Vec<Handle<Motion>>,
@@ -74,7 +74,7 @@ impl PictureCharacter {
     /// `template` to the given correspondences.
     pub fn new(
         picture: Handle<Image>,
-        template: Handle<Template>,
+        template: Handle<CharacterTemplate>,
         correspondences: CorrespondenceSource,
     ) -> Self {
         PictureCharacter {

@@ -3,7 +3,7 @@
 //! turned into assets and entities in the frame it arrives. A change to the component during a
 //! fit drops that fit's task (latest wins), so only the newest inputs ever reach the scene.
 
-use super::assets::{AnnotatedJoints, CorrespondenceSet, Template};
+use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 use super::character::{
     CharacterFitFailed, CharacterFitted, CorrespondenceSource, FitStatus, FittedPictureCharacter,
     MaskSource, PictureCharacter,
@@ -31,7 +31,7 @@ pub(crate) struct FitTask(Task<Result<FitOutcome, PictureCharacterError>>);
 pub(crate) struct FitInputs<'w> {
     server: Res<'w, AssetServer>,
     images: Res<'w, Assets<Image>>,
-    templates: Res<'w, Assets<Template>>,
+    templates: Res<'w, Assets<CharacterTemplate>>,
     correspondences: Res<'w, Assets<CorrespondenceSet>>,
     joints: Res<'w, Assets<AnnotatedJoints>>,
     motions: Res<'w, Assets<Motion>>,

@@ -11,7 +11,7 @@ mod job;
 pub mod project;
 pub mod spawn;
 
-pub use assets::{AnnotatedJoints, CorrespondenceSet, Template};
+pub use assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 pub use character::{
     CharacterFitFailed, CharacterFitted, CorrespondenceSource, FitStatus, FittedPictureCharacter,
     MaskSource, PictureCharacter, PictureProp,
