@@ -7,7 +7,8 @@
 //! What exists so far:
 //!
 //! * [`core`]: the fitting pipeline without the ECS, one module a stage of the paper:
-//!   templates from glTF, the contour loop C, annotated joints (AnimatedDrawings'
+//!   templates from glTF, the character's coverage (from alpha, a mask, or estimated from the
+//!   picture's background), the contour loop C, annotated joints (AnimatedDrawings'
 //!   `char_cfg.yaml`) and pose adjustment (§3), the fitting view, the silhouette loop S,
 //!   correspondences by vertex or by landmark (found from the skeleton's recognised body
 //!   joints, by name or by shape) and their RON file, silhouette, skin (scale-free,

@@ -398,3 +398,34 @@ fn a_folder_of_drawings_is_fitted_in_one_run() {
         assert_eq!(out.join(format!("{name}.json")).exists(), fits, "{name}");
     }
 }
+
+#[test]
+fn a_drawing_without_a_mask_is_fitted_to_the_mask_estimated_from_its_paper() {
+    let folder = asset_dir().join(paths::CHARACTERS[0]);
+    let (out, report) = (
+        cli_dir().join("auto_mask.glb"),
+        cli_dir().join("auto_mask.json"),
+    );
+    let output = tool(&[
+        "fit",
+        "--picture",
+        &text(&folder.join("texture.png")),
+        "--mask",
+        "auto",
+        "--template",
+        &text(&asset_dir().join(paths::MANNEQUIN)),
+        "--joints",
+        &text(&folder.join("char_cfg.yaml")),
+        "--out",
+        &text(&out),
+        "--report",
+        &text(&report),
+        "--force",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let iou = report["silhouette_iou"].as_f64().unwrap();
+    eprintln!("arms out on its paper, mask estimated: IoU {iou:.4}");
+    assert!(iou > 0.95, "IoU {iou}");
+}

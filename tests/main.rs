@@ -2,6 +2,7 @@
 
 mod cli;
 mod common;
+mod core_background;
 mod core_contour;
 mod core_drawings;
 mod core_fit;

@@ -14,7 +14,7 @@ use bevy_picture_character::{
     defaults::paths,
     plugin::{
         AnnotatedJoints, CharacterFitFailed, CharacterFitted, CharacterTemplate,
-        CorrespondenceSource, FitStatus, FittedPictureCharacter, PictureCharacter,
+        CorrespondenceSource, FitStatus, FittedPictureCharacter, MaskSource, PictureCharacter,
         PictureCharacterError, PictureCharacterProject,
     },
     prelude::PlayMotion,
@@ -164,6 +164,35 @@ fn a_picture_character_becomes_a_skinned_textured_character_with_its_motion() {
     assert_eq!(
         world.get::<PlayMotion>(fitted.body).unwrap().clip,
         fitted.clips[0].1
+    );
+}
+
+#[test]
+fn a_drawing_on_paper_is_fitted_with_the_mask_estimated_from_its_background() {
+    let mut app = app_in(&asset_dir());
+    let folder = paths::CHARACTERS[1];
+    let spec = PictureCharacter {
+        picture: load(&app, &format!("{folder}/texture.png")),
+        mask: MaskSource::Automatic,
+        ..cutout_character(&app, folder)
+    };
+    let entity = app.world_mut().spawn(spec).id();
+    assert!(update_until(&mut app, |w| settled(w, &[entity])));
+    let world = app.world();
+    assert!(matches!(
+        world.get::<FitStatus>(entity),
+        Some(FitStatus::Fitted)
+    ));
+    let (lo, hi) = world
+        .get::<FittedPictureCharacter>(entity)
+        .unwrap()
+        .fit
+        .contour
+        .bounds();
+    let (mask_lo, mask_hi) = mask_bounds(folder);
+    assert!(
+        lo.distance(mask_lo) < 3.0 && hi.distance(mask_hi) < 3.0,
+        "the estimated outline spans {lo}–{hi}, the drawn mask {mask_lo}–{mask_hi}"
     );
 }
 

@@ -192,7 +192,7 @@ pub enum ContourError {
     )]
     Empty,
     #[error(
-        "the mask covers the whole picture: nothing is cut out; make the background transparent (or black in a separate mask) so the character's outline can be found"
+        "the mask covers the whole picture: nothing is cut out; make the background transparent (or black in a separate mask), or have the mask estimated from the background (`--mask auto`, `MaskSource::Automatic`), so the character's outline can be found"
     )]
     Full,
 }

@@ -2,7 +2,7 @@
 //! function of its own, callable, testable and benchmarkable alone.
 //!
 //! So far: [`template`] (template characters from glTF), [`contour`] (the contour loop C,
-//! §3), [`annotation`] (AnimatedDrawings' annotated 2D joints), [`humanoid`] (which joint of
+//! §3), [`background`] (the character's coverage estimated where there is no mask), [`annotation`] (AnimatedDrawings' annotated 2D joints), [`humanoid`] (which joint of
 //! a skeleton is which body part, from names in any common dialect), [`pose`] (pose
 //! adjustment, §3), [`view`] (the fitting view), [`silhouette`] (the silhouette loop S, §3),
 //! [`landmark`] (semantic landmarks and across-limb places, found alike on both loops),
@@ -26,6 +26,7 @@
 //! the cost.
 
 pub mod annotation;
+pub mod background;
 pub mod compose;
 pub mod contour;
 pub mod correspond;

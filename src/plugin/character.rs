@@ -16,6 +16,9 @@ pub enum MaskSource {
     Alpha,
     /// A grey mask of the picture's size: white on the character.
     Image(Handle<Image>),
+    /// Estimated from the picture's background ([`crate::core::background`]): for a drawing
+    /// on paper, or a character on a plain background.
+    Automatic,
 }
 
 /// How the template's silhouette is matched to the character's outline (§4.1).

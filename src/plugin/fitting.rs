@@ -11,7 +11,7 @@ use super::character::{
 use super::error::PictureCharacterError;
 use super::job::{self, FitJob, FitOutcome};
 use super::spawn::{SceneAssets, spawn_fit};
-use crate::core::contour::CoverageMask;
+use crate::core::{background::estimate_mask, contour::CoverageMask};
 use crate::motion::bvh::Motion;
 use bevy::{
     asset::LoadState,
@@ -57,8 +57,9 @@ impl FitInputs<'_> {
                     .map_or_else(|| "(unnamed)".into(), |p| p.to_string()),
                 reason: error.to_string(),
             }),
-            // Asked for but not started, or (not from the server) loaded and then removed.
-            Some(LoadState::NotLoaded | LoadState::Loaded) if handle.path().is_some() => Ok(None),
+            // Asked for, not started yet.
+            Some(LoadState::NotLoaded) if handle.path().is_some() => Ok(None),
+            // Loaded and then removed, or added to the assets and then removed.
             _ => Err(PictureCharacterError::Removed { input }),
         }
     }
@@ -115,6 +116,7 @@ impl FitInputs<'_> {
         };
         let mask = match &spec.mask {
             MaskSource::Alpha => CoverageMask::from_alpha(&picture),
+            MaskSource::Automatic => estimate_mask(&picture),
             MaskSource::Image(handle) => match self.mask(handle, "mask", &picture)? {
                 Some(mask) => mask,
                 None => return Ok(None),

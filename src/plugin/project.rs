@@ -13,7 +13,8 @@
 //! )
 //! ```
 //!
-//! `mask` is `Alpha` (the default) or `Image(path)`; `correspondences` is `File(path)` (a
+//! `mask` is `Alpha` (the default), `Image(path)` or `Automatic` (estimated from the
+//! picture's background); `correspondences` is `File(path)` (a
 //! correspondence file), `Joints(path)` (a `char_cfg.yaml`) or `Automatic`; motions play in
 //! place unless `root_motion: true`. Spawn
 //! [`PictureCharacterProject`] with the project's handle: once the project has loaded, the
@@ -81,6 +82,7 @@ enum MaskEntry {
     #[default]
     Alpha,
     Image(String),
+    Automatic,
 }
 
 #[derive(Deserialize)]
@@ -144,9 +146,9 @@ impl AssetLoader for CharacterProjectLoader {
             ron::de::from_bytes(&bytes).map_err(|e| ProjectError::Syntax(e.to_string()))?;
         let picture = resolve(context, "picture", &file.picture)?;
         let template = resolve(context, "template", &file.template)?;
-        let mask = match &file.mask {
-            MaskEntry::Alpha => None,
+        let mask_path = match &file.mask {
             MaskEntry::Image(path) => Some(resolve(context, "mask", path)?),
+            MaskEntry::Alpha | MaskEntry::Automatic => None,
         };
         let correspondences_path = match &file.correspondences {
             CorrespondenceEntry::File(path) | CorrespondenceEntry::Joints(path) => {
@@ -184,7 +186,11 @@ impl AssetLoader for CharacterProjectLoader {
                 _ => CorrespondenceSource::Automatic,
             },
         );
-        character.mask = mask.map_or(MaskSource::Alpha, |m| MaskSource::Image(context.load(m)));
+        character.mask = match (&file.mask, mask_path) {
+            (_, Some(path)) => MaskSource::Image(context.load(path)),
+            (MaskEntry::Automatic, None) => MaskSource::Automatic,
+            _ => MaskSource::Alpha,
+        };
         character.motions = motions.into_iter().map(|m| context.load(m)).collect();
         character.props = props
             .into_iter()

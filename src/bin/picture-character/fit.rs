@@ -8,6 +8,7 @@ use bevy_picture_character::{
     core::{
         FitOptions, FitRequest, FittedCharacter, StageTimings,
         annotation::{Annotation, BodyPoints},
+        background::estimate_mask,
         contour::CoverageMask,
         correspondence_file::load_correspondences,
         fit,
@@ -30,7 +31,8 @@ use std::time::Instant;
 /// One picture to fit, and how its correspondences are given.
 pub struct Drawing {
     pub picture: PathBuf,
-    /// A grey mask; without it, the picture's alpha.
+    /// A grey mask (or `auto`: estimated from the background); without it, the picture's
+    /// alpha.
     pub mask: Option<PathBuf>,
     /// AnimatedDrawings joints (`char_cfg.yaml`).
     pub joints: Option<PathBuf>,
@@ -55,6 +57,9 @@ impl Drawing {
         })
     }
 }
+
+/// The `--mask` that asks for the mask to be estimated from the picture's background.
+const AUTOMATIC_MASK: &str = "auto";
 
 /// What every picture of a run shares: the template and the motions.
 pub struct Shared {
@@ -109,6 +114,7 @@ pub fn fit_drawing(
         .map_err(|e| failed(picture_path, e))?
         .to_rgba8();
     let mask = match &drawing.mask {
+        Some(auto) if auto.as_os_str() == AUTOMATIC_MASK => estimate_mask(&picture),
         Some(mask_path) => {
             let mask = image::open(mask_path)
                 .map_err(|e| failed(mask_path, e))?

@@ -109,7 +109,8 @@ fn command() -> Command {
                 )
                 .arg(path(
                     "mask",
-                    "A grey mask of the character (white inside); without it, the picture's alpha",
+                    "A grey mask of the character (white inside), or `auto` to find the character \
+                     from the picture's background; without it, the picture's alpha",
                 ))
                 .arg(path("template", "The template character (.glb or .gltf)").required(true))
                 .arg(path(
