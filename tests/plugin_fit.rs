@@ -422,6 +422,43 @@ fn a_change_during_a_fit_gives_one_result_from_the_newest_inputs() {
 }
 
 #[test]
+fn a_change_to_an_input_asset_fits_the_character_again() {
+    let mut app = app_in(&asset_dir());
+    let spec = cutout_character(&app, paths::CHARACTERS[0]);
+    let CorrespondenceSource::Joints(joints) = spec.correspondences.clone() else {
+        unreachable!()
+    };
+    let entity = app.world_mut().spawn(spec).id();
+    assert!(update_until(&mut app, |w| settled(w, &[entity])));
+    let before = app
+        .world()
+        .get::<FittedPictureCharacter>(entity)
+        .unwrap()
+        .fit
+        .clone();
+    // The joints edited (as a file reloaded would be): all moved 6 px down.
+    for point in app
+        .world_mut()
+        .resource_mut::<Assets<AnnotatedJoints>>()
+        .get_mut(&joints)
+        .unwrap()
+        .0
+        .values_mut()
+    {
+        point.y += 6.0;
+    }
+    app.update();
+    assert!(update_until(&mut app, |w| settled(w, &[entity])));
+    let world = app.world();
+    assert_eq!(world.resource::<Seen>().fitted, vec![entity, entity]);
+    let after = &world.get::<FittedPictureCharacter>(entity).unwrap().fit;
+    assert_ne!(
+        after.pinned, before.pinned,
+        "the refit used the moved joints"
+    );
+}
+
+#[test]
 fn a_failed_refit_keeps_the_last_good_fit() {
     let mut app = app_in(&asset_dir());
     let spec = cutout_character(&app, paths::CHARACTERS[0]);

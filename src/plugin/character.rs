@@ -5,7 +5,10 @@ use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 use super::error::PictureCharacterError;
 use crate::core::{Correspondence, FittedCharacter, compose::SceneLayout};
 use crate::motion::bvh::Motion;
-use bevy::{camera::ScalingMode, mesh::skinning::SkinnedMeshInverseBindposes, prelude::*};
+use bevy::{
+    asset::UntypedAssetId, camera::ScalingMode, mesh::skinning::SkinnedMeshInverseBindposes,
+    prelude::*,
+};
 use std::sync::Arc;
 
 /// Where the character's coverage in the picture comes from.
@@ -52,8 +55,9 @@ pub struct PictureProp {
 /// the props, and — with [`PictureCharacter::backdrop`] — the completed picture behind them
 /// and a ground under them. The entity's transform places the whole picture in the world.
 ///
-/// Changing the component fits it again; a fit of older inputs is dropped, and the last
-/// finished fit stays in place until the new one replaces it.
+/// Changing the component, or one of its input assets (a file edited while Bevy watches the
+/// asset folder), fits it again; a fit of older inputs is dropped, and the last finished fit
+/// stays in place until the new one replaces it.
 #[derive(Component, Clone, Debug)]
 #[require(Transform, Visibility, FitStatus)]
 pub struct PictureCharacter {
@@ -110,6 +114,29 @@ impl PictureCharacter {
     pub fn with_backdrop(mut self) -> Self {
         self.backdrop = true;
         self
+    }
+
+    /// Every asset the fit reads.
+    pub fn inputs(&self) -> impl Iterator<Item = UntypedAssetId> + '_ {
+        let mask = match &self.mask {
+            MaskSource::Image(mask) => Some(mask.id().untyped()),
+            MaskSource::Alpha | MaskSource::Automatic => None,
+        };
+        let correspondences = match &self.correspondences {
+            CorrespondenceSource::File(file) => Some(file.id().untyped()),
+            CorrespondenceSource::Joints(joints) => Some(joints.id().untyped()),
+            CorrespondenceSource::Pairs(_) | CorrespondenceSource::Automatic => None,
+        };
+        [self.picture.id().untyped(), self.template.id().untyped()]
+            .into_iter()
+            .chain(mask)
+            .chain(correspondences)
+            .chain(self.motions.iter().map(|m| m.id().untyped()))
+            .chain(
+                self.props
+                    .iter()
+                    .flat_map(|p| [p.mask.id().untyped(), p.template.id().untyped()]),
+            )
     }
 }
 

@@ -14,12 +14,13 @@ use super::spawn::{SceneAssets, spawn_fit};
 use crate::core::{background::estimate_mask, contour::CoverageMask};
 use crate::motion::bvh::Motion;
 use bevy::{
-    asset::LoadState,
+    asset::{LoadState, UntypedAssetId},
     ecs::system::SystemParam,
     prelude::*,
     tasks::{AsyncComputeTaskPool, Task, futures::check_ready},
 };
 use image::RgbaImage;
+use std::collections::HashSet;
 use std::sync::Arc;
 
 /// A fit running in the background.
@@ -175,6 +176,46 @@ impl FitInputs<'_> {
             backdrop: spec.backdrop,
             root_motion: spec.root_motion,
         }))
+    }
+}
+
+/// The inputs modified since the last frame.
+#[derive(SystemParam)]
+pub(crate) struct InputChanges<'w, 's> {
+    images: MessageReader<'w, 's, AssetEvent<Image>>,
+    templates: MessageReader<'w, 's, AssetEvent<CharacterTemplate>>,
+    correspondences: MessageReader<'w, 's, AssetEvent<CorrespondenceSet>>,
+    joints: MessageReader<'w, 's, AssetEvent<AnnotatedJoints>>,
+    motions: MessageReader<'w, 's, AssetEvent<Motion>>,
+}
+
+fn modified<A: Asset>(
+    events: &mut MessageReader<AssetEvent<A>>,
+) -> impl Iterator<Item = UntypedAssetId> {
+    events.read().filter_map(|event| match event {
+        AssetEvent::Modified { id } => Some(id.untyped()),
+        _ => None,
+    })
+}
+
+/// Marks a character changed (so that it is fitted again) when one of its inputs changed.
+pub(crate) fn refit_changed_inputs(
+    mut changes: InputChanges,
+    mut characters: Query<&mut PictureCharacter>,
+) {
+    let changed: HashSet<UntypedAssetId> = modified(&mut changes.images)
+        .chain(modified(&mut changes.templates))
+        .chain(modified(&mut changes.correspondences))
+        .chain(modified(&mut changes.joints))
+        .chain(modified(&mut changes.motions))
+        .collect();
+    if changed.is_empty() {
+        return;
+    }
+    for mut spec in &mut characters {
+        if spec.inputs().any(|id| changed.contains(&id)) {
+            spec.set_changed();
+        }
     }
 }
 

@@ -55,6 +55,7 @@ impl Plugin for PictureCharacterPlugin {
             Update,
             (
                 project::apply_projects,
+                fitting::refit_changed_inputs,
                 fitting::start_fits,
                 fitting::finish_fits,
             )
