@@ -76,15 +76,15 @@ pub(crate) fn run(job: FitJob) -> Result<FitOutcome, PictureCharacterError> {
         mesh.generate_skinned_mesh_bounds()
             .map_err(|e| PictureCharacterError::SkinBounds(e.to_string()))?;
     }
+    let root = if job.root_motion {
+        RootMotion::Travel
+    } else {
+        RootMotion::InPlace
+    };
     let clips = job
         .motions
         .iter()
         .map(|(name, motion)| {
-            let root = if job.root_motion {
-                RootMotion::Travel
-            } else {
-                RootMotion::InPlace
-            };
             clip_for_template(motion, &fitted.model, &JointMapOverrides::default(), root)
                 .map(|clip| (name.clone(), clip))
                 .map_err(|source| PictureCharacterError::Motion {
