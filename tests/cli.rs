@@ -1,9 +1,11 @@
 //! The command-line tool, run as a user runs it: `fit` on the project's drawing and the real
 //! ones writes a `.glb` that reads back with its texture and motions and a report with every
-//! field, and `render` draws that file turning and walking; bad input exits with 1 and names the file, bad usage with 2; nothing is overwritten
+//! field, `retarget` adds a motion to such a file (or any skinned one) that keeps the character
+//! upright, and `render` draws that file turning and walking; bad input exits with 1 and names the file, bad usage with 2; nothing is overwritten
 //! without `--force`; every command has `--help`.
 
-use crate::common::{RENDER_LOCK, asset_dir, gpu_or_skip, output_dir, testdata};
+use crate::common::{RENDER_LOCK, asset_dir, first_primitive, gpu_or_skip, output_dir, testdata};
+use bevy::math::{Mat4, Quat, Vec3};
 use bevy_picture_character::defaults::paths;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -428,4 +430,153 @@ fn a_drawing_without_a_mask_is_fitted_to_the_mask_estimated_from_its_paper() {
     let iou = report["silhouette_iou"].as_f64().unwrap();
     eprintln!("arms out on its paper, mask estimated: IoU {iou:.4}");
     assert!(iou > 0.95, "IoU {iou}");
+}
+
+/// World-space positions of the named nodes of a glTF file in the first key of animation
+/// `animation`: the rest pose of the node hierarchy with the animated rotations and
+/// translations of that key put in.
+fn posed_at_first_key(path: &Path, animation: usize, names: &[&str]) -> Vec<Vec3> {
+    use gltf::animation::util::ReadOutputs;
+    let (document, buffers, _) = gltf::import(path).unwrap();
+    let mut locals: Vec<(Vec3, Quat, Vec3)> = document
+        .nodes()
+        .map(|n| {
+            let (t, r, s) = n.transform().decomposed();
+            (Vec3::from(t), Quat::from_array(r), Vec3::from(s))
+        })
+        .collect();
+    let animation = document.animations().nth(animation).unwrap();
+    for channel in animation.channels() {
+        let node = channel.target().node().index();
+        let reader = channel.reader(|b| Some(&buffers[b.index()]));
+        match reader.read_outputs().unwrap() {
+            ReadOutputs::Rotations(r) => {
+                locals[node].1 = Quat::from_array(r.into_f32().next().unwrap())
+            }
+            ReadOutputs::Translations(mut t) => locals[node].0 = Vec3::from(t.next().unwrap()),
+            _ => {}
+        }
+    }
+    let mut parents = vec![None; locals.len()];
+    for node in document.nodes() {
+        for child in node.children() {
+            parents[child.index()] = Some(node.index());
+        }
+    }
+    names
+        .iter()
+        .map(|name| {
+            let mut n = document
+                .nodes()
+                .find(|node| node.name() == Some(name))
+                .unwrap_or_else(|| panic!("no node {name}"))
+                .index();
+            let mut world = Mat4::IDENTITY;
+            loop {
+                let (t, r, s) = locals[n];
+                world = Mat4::from_scale_rotation_translation(s, r, t) * world;
+                match parents[n] {
+                    Some(p) => n = p,
+                    None => break,
+                }
+            }
+            world.transform_point3(Vec3::ZERO)
+        })
+        .collect()
+}
+
+#[test]
+fn retarget_adds_a_motion_to_a_character_file_and_keeps_it_upright() {
+    let wave = text(&asset_dir().join(paths::WAVE));
+    // The project's mannequin, and a Khronos model whose skeleton hangs under a node turning
+    // its Z-up authoring upright.
+    let mut characters = vec![(
+        asset_dir().join(paths::MANNEQUIN),
+        ["Head", "Hips", "LeftFoot"],
+    )];
+    if let Some(data) = testdata("retarget_adds_a_motion_to_a_character_file_and_keeps_it_upright")
+    {
+        characters.push((
+            data.join("gltf/khronos/CesiumMan.glb"),
+            [
+                "Skeleton_neck_joint_2",
+                "Skeleton_torso_joint_1",
+                "leg_joint_L_5",
+            ],
+        ));
+    }
+    for (character, [head, hips, foot]) in characters {
+        let name = character.file_stem().unwrap().to_string_lossy().to_string();
+        let out = cli_dir().join(format!("{name}_waving.glb"));
+        let output = tool(&[
+            "retarget",
+            "--motion",
+            &wave,
+            "--character",
+            &text(&character),
+            "--out",
+            &text(&out),
+            "--force",
+        ]);
+        assert!(output.status.success(), "{name}: {}", stderr(&output));
+        let (before, _, _) = gltf::import(&character).unwrap();
+        let (after, _, _) = gltf::import(&out).unwrap();
+        assert_eq!(after.animations().count(), before.animations().count() + 1);
+        assert_eq!(
+            first_primitive(&out).0.len(),
+            first_primitive(&character).0.len(),
+            "{name}: the mesh is kept"
+        );
+        let added = after.animations().count() - 1;
+        let skin_joints: Vec<usize> = after
+            .skins()
+            .flat_map(|s| s.joints().map(|j| j.index()).collect::<Vec<_>>())
+            .collect();
+        assert!(
+            after
+                .animations()
+                .nth(added)
+                .unwrap()
+                .channels()
+                .all(|c| skin_joints.contains(&c.target().node().index())),
+            "{name}: the motion moves the skin's joints"
+        );
+        // In the file's world (Y up), the waving character stands: head over hips over feet,
+        // its feet near where they were at rest.
+        let posed = posed_at_first_key(&out, added, &[head, hips, foot]);
+        let rest = posed_at_rest(&character, &[head, foot]);
+        let height = rest[0].y - rest[1].y;
+        eprintln!(
+            "{name}: head, hips and foot at the wave's first key {posed:?}; rest height {height:.3}"
+        );
+        assert!(
+            posed[0].y > posed[1].y && posed[1].y > posed[2].y,
+            "{name}: upright"
+        );
+        assert!(
+            (posed[2].y - rest[1].y).abs() < 0.1 * height,
+            "{name}: the foot at {} against {} at rest",
+            posed[2].y,
+            rest[1].y
+        );
+    }
+}
+
+/// World-space positions of the named nodes in the file's rest pose.
+fn posed_at_rest(path: &Path, names: &[&str]) -> Vec<Vec3> {
+    let (document, _, _) = gltf::import(path).unwrap();
+    let scene = document
+        .default_scene()
+        .or_else(|| document.scenes().next())
+        .unwrap();
+    let mut found = vec![Vec3::ZERO; names.len()];
+    let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
+    while let Some((node, parent)) = stack.pop() {
+        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        if let Some(i) = names.iter().position(|n| node.name() == Some(n)) {
+            found[i] = world.transform_point3(Vec3::ZERO);
+        }
+        stack.extend(node.children().map(|c| (c, world)));
+    }
+    found
 }

@@ -2,12 +2,19 @@
 //! texture's coordinates and image, and its skeleton and skin in the fitted rest pose, so that
 //! any engine that reads glTF binds the fitted mesh to the fitted joints.
 
-use super::glb::{GlbAnimation, GlbJoint, GlbMaterial, GlbMesh, GlbModel, GlbSkin};
-use crate::core::template::{Skeleton, TemplateModel};
+use super::glb::{
+    GlbAnimation, GlbExportError, GlbJoint, GlbMaterial, GlbMesh, GlbModel, GlbSkin,
+    append_animation,
+};
+use crate::core::template::{
+    Skeleton, TemplateError, TemplateModel, TemplateOptions, template_from_slice,
+};
 use crate::core::texture::CharacterTexture;
-use crate::motion::clip::JointCurves;
+use crate::motion::bvh::Motion;
+use crate::motion::clip::{ClipError, JointCurves, retarget_onto};
+use crate::motion::mapping::JointMapOverrides;
 use crate::motion::retarget::Retargeted;
-use bevy::math::Vec2;
+use bevy::math::{Mat4, Vec2};
 use image::ImageEncoder;
 use thiserror::Error;
 
@@ -118,4 +125,106 @@ pub fn png_bytes(image: &image::RgbaImage) -> Result<Vec<u8>, image::ImageError>
         image::ExtendedColorType::Rgba8,
     )?;
     Ok(bytes)
+}
+
+/// Why a motion could not be added to a character's file.
+#[derive(Debug, Error)]
+pub enum AddMotionError {
+    #[error(transparent)]
+    Template(#[from] TemplateError),
+    #[error(transparent)]
+    Clip(#[from] ClipError),
+    #[error("the skin's joint `{0}` is not a node of the file")]
+    MissingNode(String),
+    #[error(transparent)]
+    Glb(#[from] GlbExportError),
+}
+
+/// The character file `bytes` (a skinned `.glb`; `file` names it in errors) with `motion`
+/// added as the animation `name`: retargeted onto its skeleton, its joints' rotations keyed
+/// on their nodes, and the hips' path brought from the template's space (Y-up metres) into
+/// the file's, under whatever nodes the skeleton hangs from. Nothing else in the file changes.
+pub fn add_motion(
+    bytes: &[u8],
+    file: &str,
+    name: &str,
+    motion: &Motion,
+) -> Result<Vec<u8>, AddMotionError> {
+    let template = template_from_slice(file, bytes, &TemplateOptions::default())?;
+    let skeleton = template.skeleton.as_ref().ok_or(ClipError::Rigid)?;
+    let moved = retarget_onto(motion, &template, &JointMapOverrides::default())?;
+    let mut curves = JointCurves::of(&moved, skeleton);
+
+    // The file's nodes: each joint's, by name, and every node's rest transform in the file.
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|source| TemplateError::Gltf {
+        path: file.into(),
+        source,
+    })?;
+    let document = &gltf.document;
+    let named = |joint: &str| {
+        document
+            .skins()
+            .flat_map(|skin| skin.joints())
+            .find(|node| node.name() == Some(joint))
+            .map(|node| node.index())
+    };
+    let nodes = skeleton
+        .joints
+        .iter()
+        .map(|j| named(&j.name).ok_or_else(|| AddMotionError::MissingNode(j.name.clone())))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (parents, globals) = node_rest_transforms(document);
+
+    // The loader's normalisation (file space to template space) from the hips at rest, and
+    // the transform that takes the hips' template-space pose to its node's local one.
+    let (hips, translations) = &mut curves.hips;
+    let hips_node = nodes[*hips];
+    let to_template = skeleton.joints[*hips].rest * globals[hips_node].inverse();
+    let above = parents[hips_node].map_or(Mat4::IDENTITY, |p| globals[p]);
+    let to_local = (to_template * above).inverse();
+    let parent_rest = skeleton.joints[*hips]
+        .parent
+        .map_or(Mat4::IDENTITY, |p| skeleton.joints[p].rest);
+    if let Some((_, rotations)) = curves.rotations.iter_mut().find(|(j, _)| j == hips) {
+        for (rotation, translation) in rotations.iter_mut().zip(translations.iter_mut()) {
+            let pose = parent_rest * Mat4::from_rotation_translation(*rotation, *translation);
+            let (_, r, t) = (to_local * pose).to_scale_rotation_translation();
+            (*rotation, *translation) = (r.normalize(), t);
+        }
+    }
+    let animation = GlbAnimation {
+        name: name.into(),
+        times: curves.times,
+        rotations: curves.rotations,
+        translations: vec![curves.hips],
+    };
+    let nodes: Vec<u32> = nodes.iter().map(|&n| n as u32).collect();
+    Ok(append_animation(bytes, &animation, &nodes)?)
+}
+
+/// Each node's parent and its rest transform in the file's space (its ancestors' local
+/// transforms applied).
+fn node_rest_transforms(document: &gltf::Document) -> (Vec<Option<usize>>, Vec<Mat4>) {
+    let count = document.nodes().count();
+    let mut parents = vec![None; count];
+    for node in document.nodes() {
+        for child in node.children() {
+            parents[child.index()] = Some(node.index());
+        }
+    }
+    let locals: Vec<Mat4> = document
+        .nodes()
+        .map(|n| Mat4::from_cols_array_2d(&n.transform().matrix()))
+        .collect();
+    let globals = (0..count)
+        .map(|mut n| {
+            let mut global = locals[n];
+            while let Some(p) = parents[n] {
+                global = locals[p] * global;
+                n = p;
+            }
+            global
+        })
+        .collect();
+    (parents, globals)
 }

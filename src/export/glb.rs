@@ -144,6 +144,8 @@ pub enum GlbExportError {
     AnimationTimes { model: String, animation: String },
     #[error("could not encode the glTF document: {0}")]
     Encode(String),
+    #[error("the file could not be extended: {0}")]
+    Read(String),
 }
 
 /// Lays `model` out as a `.glb` file.
@@ -240,8 +242,11 @@ pub fn write_glb(model: &GlbModel) -> Result<Vec<u8>, GlbExportError> {
         let (skin_index, skeleton_roots, first_joint) = push_skin(&mut root, &mut bin, skin);
         mesh_node.skin = Some(skin_index);
         scene_nodes.extend(skeleton_roots);
+        let nodes: Vec<u32> = (0..skin.joints.len() as u32)
+            .map(|j| first_joint + j)
+            .collect();
         for animation in &model.animations {
-            push_animation(&mut root, &mut bin, animation, first_joint);
+            push_animation(&mut root, &mut bin, animation, &nodes);
         }
     }
     scene_nodes.insert(0, root.push(mesh_node));
@@ -265,8 +270,77 @@ pub fn write_glb(model: &GlbModel) -> Result<Vec<u8>, GlbExportError> {
         name: None,
         uri: None,
     });
+    glb_bytes(&root, bin)
+}
+
+/// Adds `animation` to the `.glb` file `bytes`, its joint `j` animating node `nodes[j]` of
+/// the file; everything else in the file stays as it was.
+pub fn append_animation(
+    bytes: &[u8],
+    animation: &GlbAnimation,
+    nodes: &[u32],
+) -> Result<Vec<u8>, GlbExportError> {
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| GlbExportError::Read(e.to_string()))?;
+    let blob = gltf.blob.clone();
+    let mut root = gltf.document.into_json();
+    // The binary chunk must be the file's first buffer, to append to (glTF 2.0 §4.4.3.2).
+    let (Some(blob), Some(json::Buffer { uri: None, .. })) = (blob, root.buffers.first()) else {
+        return Err(GlbExportError::Read(
+            "its data is not in the file's binary chunk; give a self-contained .glb".into(),
+        ));
+    };
+    if let Some(&node) = nodes.iter().find(|&&n| n as usize >= root.nodes.len()) {
+        return Err(GlbExportError::Read(format!(
+            "the animation names node {node}, which the file does not have"
+        )));
+    }
+    let name = root
+        .scenes
+        .first()
+        .and_then(|s| s.name.clone())
+        .unwrap_or_default();
+    check_animation(&name, animation, nodes.len())?;
+    let mut bin = BinaryChunk { bytes: blob };
+    push_animation(&mut root, &mut bin, animation, nodes);
+    root.buffers[0].byte_length = USize64::from(bin.bytes.len());
+    glb_bytes(&root, bin)
+}
+
+/// Refuses an animation of `model` (with `joints` joints) whose key times do not increase,
+/// or whose keys do not match its times or name a joint there is not.
+fn check_animation(
+    model: &str,
+    animation: &GlbAnimation,
+    joints: usize,
+) -> Result<(), GlbExportError> {
+    let increasing = animation.times.windows(2).all(|w| w[0] < w[1]);
+    if animation.times.is_empty() || !increasing || joints == 0 {
+        return Err(GlbExportError::AnimationTimes {
+            model: model.into(),
+            animation: animation.name.clone(),
+        });
+    }
+    let rotations = animation.rotations.iter().map(|(j, k)| (*j, k.len()));
+    let translations = animation.translations.iter().map(|(j, k)| (*j, k.len()));
+    if let Some((joint, keys)) = rotations
+        .chain(translations)
+        .find(|&(j, n)| j >= joints || n != animation.times.len())
+    {
+        return Err(GlbExportError::AnimationKeys {
+            model: model.into(),
+            animation: animation.name.clone(),
+            joint,
+            keys,
+            times: animation.times.len(),
+        });
+    }
+    Ok(())
+}
+
+/// `root` and its binary chunk as a `.glb` file.
+fn glb_bytes(root: &json::Root, bin: BinaryChunk) -> Result<Vec<u8>, GlbExportError> {
     let json_bytes =
-        json::serialize::to_vec(&root).map_err(|e| GlbExportError::Encode(e.to_string()))?;
+        json::serialize::to_vec(root).map_err(|e| GlbExportError::Encode(e.to_string()))?;
     let glb = gltf::binary::Glb {
         header: gltf::binary::Header {
             magic: *b"glTF",
@@ -308,27 +382,7 @@ fn validate(model: &GlbModel) -> Result<(), GlbExportError> {
     }
     let joints = model.skin.as_ref().map_or(0, |skin| skin.joints.len());
     for animation in &model.animations {
-        let increasing = animation.times.windows(2).all(|w| w[0] < w[1]);
-        if animation.times.is_empty() || !increasing || model.skin.is_none() {
-            return Err(GlbExportError::AnimationTimes {
-                model: model.name.clone(),
-                animation: animation.name.clone(),
-            });
-        }
-        let rotations = animation.rotations.iter().map(|(j, k)| (*j, k.len()));
-        let translations = animation.translations.iter().map(|(j, k)| (*j, k.len()));
-        if let Some((joint, keys)) = rotations
-            .chain(translations)
-            .find(|&(j, n)| j >= joints || n != animation.times.len())
-        {
-            return Err(GlbExportError::AnimationKeys {
-                model: model.name.clone(),
-                animation: animation.name.clone(),
-                joint,
-                keys,
-                times: animation.times.len(),
-            });
-        }
+        check_animation(&model.name, animation, joints)?;
     }
     if let Some(&index) = mesh.indices.iter().find(|&&i| i as usize >= vertices) {
         return Err(GlbExportError::IndexOutOfRange {
@@ -401,11 +455,12 @@ fn push_skin(
 
 /// Adds `animation` on the joint nodes that start at node `first_joint`: one key-time
 /// accessor, and an output accessor, a linear sampler and a channel for each animated path.
+/// Adds `animation` to `root`, its joint `j` animating node `nodes[j]`.
 fn push_animation(
     root: &mut json::Root,
     bin: &mut BinaryChunk,
     animation: &GlbAnimation,
-    first_joint: u32,
+    nodes: &[u32],
 ) {
     use json::animation::{Channel, Interpolation, Property, Sampler, Target as Animated};
     let (lo, hi) = (
@@ -443,7 +498,7 @@ fn push_animation(
         channels.push(Channel {
             sampler: Index::new(samplers.len() as u32),
             target: Animated {
-                node: Index::new(first_joint + joint as u32),
+                node: Index::new(nodes[joint]),
                 path: Checked::Valid(property),
                 extensions: None,
                 extras: Default::default(),

@@ -1,6 +1,7 @@
 //! `picture-character`: the fitting pipeline from the command line, for any engine that reads
 //! glTF. `fit` turns a picture and a template into a rigged, textured `.glb` (with retargeted
-//! motions, a JSON report of the fit's figures and timings); `render` draws such a file on a
+//! motions, a JSON report of the fit's figures and timings); `retarget` adds a motion to such
+//! a file (or any skinned `.glb`); `render` draws such a file on a
 //! lit stage to PNG frames; `inspect` shows a template's or a BVH file's skeleton and the joint
 //! map between the two.
 //!
@@ -12,6 +13,7 @@ use bevy_picture_character::{
         humanoid::Humanoid,
         template::{Skeleton, TemplateModel, TemplateOptions, load_template},
     },
+    export::character::add_motion,
     motion::{
         bvh::{Motion, MotionOptions},
         mapping::{JointMapOverrides, map_joints},
@@ -55,6 +57,7 @@ fn main() -> ExitCode {
     };
     let result = match matches.subcommand() {
         Some(("fit", arguments)) => fit_command(arguments),
+        Some(("retarget", arguments)) => retarget_command(arguments),
         Some(("inspect", arguments)) => inspect_command(arguments),
         Some(("render", arguments)) => render_command(arguments),
         _ => unreachable!("clap requires a subcommand"),
@@ -160,6 +163,23 @@ fn command() -> Command {
                 .arg(force("Replace output files that exist")),
         )
         .subcommand(
+            Command::new("retarget")
+                .about("Add a motion to a character file (.glb) as a glTF animation")
+                .arg(path("motion", "The BVH motion").required(true))
+                .arg(
+                    path(
+                        "character",
+                        "The character (a skinned .glb, as `fit` writes it or any other)",
+                    )
+                    .required(true),
+                )
+                .arg(
+                    path("out", "Where to write the character with the motion (.glb)")
+                        .required(true),
+                )
+                .arg(force("Replace the output file if it exists")),
+        )
+        .subcommand(
             Command::new("render")
                 .about("Render a character file (.glb) on a lit stage to PNG frames")
                 .arg(path("character", "The character (.glb), as `fit` writes it").required(true))
@@ -207,6 +227,35 @@ fn command() -> Command {
                     "A second file: show how the motion's joints map onto the template's",
                 )),
         )
+}
+
+/// `retarget`: the character file with the motion added, named after the motion's file.
+fn retarget_command(arguments: &ArgMatches) -> Result<(), Failure> {
+    let path = |name: &str| {
+        arguments
+            .get_one::<PathBuf>(name)
+            .cloned()
+            .expect("a required argument")
+    };
+    let (motion_path, character, out) = (path("motion"), path("character"), path("out"));
+    if out.exists() && !arguments.get_flag("force") {
+        return Err(failed(&out, "exists; pass --force to replace it"));
+    }
+    let motion = Motion::load(&motion_path, &MotionOptions::default())
+        .map_err(|e| failed(&motion_path, e))?;
+    let bytes = std::fs::read(&character).map_err(|e| failed(&character, e))?;
+    let shown = character.display().to_string();
+    let extended = add_motion(&bytes, &shown, &file_stem(&motion_path), &motion)
+        .map_err(|e| failed(&character, e))?;
+    write_atomically(&out, &extended)?;
+    println!(
+        "{}: {} with the motion `{}` ({:.1} s)",
+        out.display(),
+        shown,
+        file_stem(&motion_path),
+        motion.duration()
+    );
+    Ok(())
 }
 
 fn fit_command(arguments: &ArgMatches) -> Result<(), Failure> {
