@@ -580,3 +580,101 @@ fn posed_at_rest(path: &Path, names: &[&str]) -> Vec<Vec3> {
     }
     found
 }
+
+/// Correspondences a person would place on a cut-out standing with its arms down: the top of
+/// the head, the outermost points of the hands and the lowest points of the feet, each found
+/// on the alpha (the character's left on the picture's right).
+fn cutout_landmarks(cutout: &image::RgbaImage) -> String {
+    let (w, h) = cutout.dimensions();
+    let opaque: Vec<(u32, u32)> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .filter(|&(x, y)| cutout.get_pixel(x, y).0[3] >= 128)
+        .collect();
+    let top = opaque
+        .iter()
+        .min_by_key(|p| (p.1, (p.0 as i32 - w as i32 / 2).abs()))
+        .unwrap();
+    let bottom = opaque.iter().map(|p| p.1).max().unwrap();
+    let foot = |right_of_centre: bool| {
+        opaque
+            .iter()
+            .filter(|p| p.1 + 2 >= bottom && (p.0 >= w / 2) == right_of_centre)
+            .min_by_key(|p| (p.0 as i32 - w as i32 / 2).abs().wrapping_neg())
+            .unwrap()
+    };
+    let hand = |right: bool| {
+        opaque
+            .iter()
+            .filter(|p| p.1 > h / 3 && p.1 < bottom * 4 / 5)
+            .max_by_key(|p| if right { p.0 as i32 } else { -(p.0 as i32) })
+            .unwrap()
+    };
+    let pair = |name: &str, &(x, y): &(u32, u32)| {
+        format!("(template: Landmark(\"{name}\"), picture: ({x}.5, {y}.5)),")
+    };
+    format!(
+        "(correspondences: [{} {} {} {} {}])",
+        pair("head_top", top),
+        pair("right_hand", hand(false)),
+        pair("left_hand", hand(true)),
+        pair("right_foot", foot(false)),
+        pair("left_foot", foot(true)),
+    )
+}
+
+#[test]
+fn cut_out_characters_are_fitted_through_their_alpha() {
+    let Some(data) = testdata("cut_out_characters_are_fitted_through_their_alpha") else {
+        return;
+    };
+    let folder = data.join("characters/kenney-toon");
+    let mut pictures: Vec<PathBuf> = std::fs::read_dir(&folder)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "png"))
+        .collect();
+    pictures.sort();
+    assert!(!pictures.is_empty());
+    for picture in pictures {
+        let name = picture.file_stem().unwrap().to_string_lossy().to_string();
+        let cutout = image::open(&picture).unwrap().to_rgba8();
+        let correspondences = cli_dir().join(format!("{name}.ron"));
+        std::fs::write(&correspondences, cutout_landmarks(&cutout)).unwrap();
+        let (out, report) = (
+            cli_dir().join(format!("{name}.glb")),
+            cli_dir().join(format!("{name}.json")),
+        );
+        let output = tool(&[
+            "fit",
+            "--picture",
+            &text(&picture),
+            "--template",
+            &text(&asset_dir().join(paths::MANNEQUIN)),
+            "--correspondences",
+            &text(&correspondences),
+            "--motion",
+            &text(&asset_dir().join(paths::WALK)),
+            "--out",
+            &text(&out),
+            "--report",
+            &text(&report),
+            "--force",
+        ]);
+        assert!(output.status.success(), "{name}: {}", stderr(&output));
+        let report: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+        let (iou, folded) = (
+            report["silhouette_iou"].as_f64().unwrap(),
+            report["folded_fraction"].as_f64().unwrap(),
+        );
+        eprintln!("{name}: IoU {iou:.4}, {:.2}% folded", folded * 100.0);
+        assert!(
+            report["joint_error_rel"].is_null(),
+            "{name}: no annotations to compare"
+        );
+        let (document, _, images) = gltf::import(&out).unwrap();
+        assert_eq!(document.animations().count(), 1, "{name}: the walk");
+        assert_eq!(images.len(), 1, "{name}: the texture");
+        assert!(iou > 0.85, "{name}: IoU {iou}");
+    }
+}
