@@ -61,6 +61,10 @@ pub fn texture_image(texture: &CharacterTexture) -> Image {
     Image::from_dynamic(texture.image.clone().into(), true, RenderAssetUsages::all())
 }
 
+/// How much light a character's paint reflects at normal incidence (Bevy's reflectance; 0.5
+/// is a plain dielectric's 4%): a drawing has little sheen.
+pub const PAINT_REFLECTANCE: f32 = 0.2;
+
 /// The material of a textured character: the picture as its base colour, lit as matte paint
 /// (a drawing has no sheen).
 pub fn character_material(texture: Handle<Image>) -> StandardMaterial {
@@ -68,7 +72,7 @@ pub fn character_material(texture: Handle<Image>) -> StandardMaterial {
         base_color_texture: Some(texture),
         perceptual_roughness: 0.9,
         metallic: 0.0,
-        reflectance: 0.2,
+        reflectance: PAINT_REFLECTANCE,
         ..StandardMaterial::default()
     }
 }

@@ -209,6 +209,7 @@ fn small_model(joint_count: usize, weights: [f32; 4]) -> GlbModel {
             metallic: 0.0,
             roughness: 1.0,
             base_color_texture: None,
+            reflectance: None,
         },
         skin: Some(GlbSkin {
             joints: (0..joint_count)

@@ -148,3 +148,131 @@ fn bevy_loads(path: &std::path::Path, vertices: usize, joints: usize, duration: 
         clip.duration()
     );
 }
+
+/// The in-app character and its exported file, side by side in one lit frame: the file, read
+/// by Bevy's glTF loader, draws as the character drawn from the fit's own meshes.
+#[test]
+fn the_exported_character_renders_as_the_in_app_one() {
+    use crate::common::{RENDER_LOCK, gpu_or_skip};
+    use bevy::{
+        camera::ScalingMode, core_pipeline::tonemapping::Tonemapping, prelude::*,
+        render::view::Msaa, world_serialization::WorldAssetRoot,
+    };
+    use bevy_picture_character::{
+        character::{character_material, character_mesh, texture_image},
+        render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget},
+    };
+    let _lock = RENDER_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    if !gpu_or_skip("the_exported_character_renders_as_the_in_app_one") {
+        return;
+    }
+    let (name, fit, texture) = textured_mannequin_fits("", &[]).remove(0);
+    let fitted = fit.fitted;
+    let bytes = write_glb(&character_model(&name, &fitted.model, Some(&texture)).unwrap()).unwrap();
+    let file = format!("render_{name}.glb");
+    std::fs::write(output_dir().join(&file), bytes).unwrap();
+
+    // Each copy a metre either side of the middle; 200 pixels a metre.
+    const SHIFT: f32 = 1.0;
+    const PIXELS_PER_METRE: f32 = 200.0;
+    const WIDTH: u32 = 800;
+    const HEIGHT: u32 = 480;
+    let (lo, hi) = fitted.model.mesh.bounds();
+    let centre_y = (lo.y + hi.y) / 2.0;
+    #[derive(Resource)]
+    struct Scene {
+        mesh: Mesh,
+        image: Image,
+        file: String,
+        centre_y: f32,
+    }
+    let scene = Scene {
+        mesh: character_mesh(&fitted.model, Some(&texture)),
+        image: texture_image(&texture),
+        file,
+        centre_y,
+    };
+    let setup = |mut commands: Commands,
+                 scene: Res<Scene>,
+                 target: Res<HeadlessTarget>,
+                 assets: Res<AssetServer>,
+                 mut meshes: ResMut<Assets<Mesh>>,
+                 mut images: ResMut<Assets<Image>>,
+                 mut materials: ResMut<Assets<StandardMaterial>>| {
+        commands.spawn((
+            Camera3d::default(),
+            target.render_target(),
+            Projection::from(OrthographicProjection {
+                scaling_mode: ScalingMode::Fixed {
+                    width: WIDTH as f32 / PIXELS_PER_METRE,
+                    height: HEIGHT as f32 / PIXELS_PER_METRE,
+                },
+                ..OrthographicProjection::default_3d()
+            }),
+            Tonemapping::None,
+            Msaa::Off,
+            Transform::from_xyz(0.0, scene.centre_y, 10.0).looking_to(Vec3::NEG_Z, Vec3::Y),
+        ));
+        commands.spawn((
+            DirectionalLight {
+                illuminance: 6000.0,
+                ..default()
+            },
+            Transform::default().looking_to(Vec3::new(-0.4, -0.6, -1.0), Vec3::Y),
+        ));
+        let texture = images.add(scene.image.clone());
+        commands.spawn((
+            Mesh3d(meshes.add(scene.mesh.clone())),
+            MeshMaterial3d(materials.add(character_material(texture))),
+            Transform::from_xyz(-SHIFT, 0.0, 0.0),
+        ));
+        commands.spawn((
+            WorldAssetRoot(assets.load(GltfAssetLabel::Scene(0).from_asset(scene.file.clone()))),
+            Transform::from_xyz(SHIFT, 0.0, 0.0),
+        ));
+    };
+    let settings = HeadlessSettings {
+        width: WIDTH,
+        height: HEIGHT,
+        asset_folder: output_dir().display().to_string(),
+    };
+    let mut renderer = HeadlessRenderer::new(&settings, |app| {
+        app.insert_resource(scene).add_systems(Startup, setup);
+    })
+    .expect("start the headless renderer");
+    assert!(renderer.update_until(600, |world| {
+        world
+            .query::<&bevy::mesh::skinning::SkinnedMesh>()
+            .iter(world)
+            .next()
+            .is_some()
+    }));
+    for _ in 0..3 {
+        renderer.update();
+    }
+    let frame = renderer
+        .capture_png(&output_dir().join("export_side_by_side.png"))
+        .unwrap();
+    // The left half against the right, shifted by the two copies' distance.
+    let shift = (2.0 * SHIFT * PIXELS_PER_METRE) as u32;
+    let (mut error, mut pixels, mut drawn) = (0.0f64, 0usize, 0usize);
+    let background = *frame.get_pixel(0, 0);
+    for y in 0..HEIGHT {
+        for x in 0..WIDTH - shift {
+            let (a, b) = (frame.get_pixel(x, y), frame.get_pixel(x + shift, y));
+            if *a == background && *b == background {
+                continue;
+            }
+            drawn += usize::from(*a != background);
+            for c in 0..3 {
+                error += (a.0[c] as f64 - b.0[c] as f64).powi(2);
+            }
+            pixels += 1;
+        }
+    }
+    let psnr = 10.0 * (255.0f64.powi(2) / (error / (3 * pixels.max(1)) as f64)).log10();
+    eprintln!("exported against in-app: {psnr:.1} dB over {pixels} pixels ({drawn} drawn in-app)");
+    assert!(drawn > 20_000, "only {drawn} pixels of the character");
+    // A material that reflected differently (glTF's default 4% against the paint's) gave 29 dB.
+    assert!(psnr > 40.0, "{psnr:.1} dB");
+}

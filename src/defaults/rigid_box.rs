@@ -53,6 +53,7 @@ pub fn rigid_box() -> GlbModel {
             metallic: 0.0,
             roughness: 0.8,
             base_color_texture: None,
+            reflectance: None,
         },
         skin: None,
         animations: Vec::new(),

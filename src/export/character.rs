@@ -6,6 +6,7 @@ use super::glb::{
     GlbAnimation, GlbExportError, GlbJoint, GlbMaterial, GlbMesh, GlbModel, GlbSkin,
     append_animation,
 };
+use crate::character::PAINT_REFLECTANCE;
 use crate::core::template::{
     Skeleton, TemplateError, TemplateModel, TemplateOptions, template_from_slice,
 };
@@ -105,6 +106,7 @@ pub fn character_model(
             metallic: 0.0,
             roughness: 0.9,
             base_color_texture,
+            reflectance: Some(PAINT_REFLECTANCE),
         },
         skin,
         animations: Vec::new(),

@@ -14,6 +14,9 @@ use gltf::json::{
 use std::collections::BTreeMap;
 use thiserror::Error;
 
+/// The glTF extension that carries a material's reflectance.
+const SPECULAR_EXTENSION: &str = "KHR_materials_specular";
+
 /// A mesh, its material and (for a character) its skeleton and skin, ready to be written.
 #[derive(Clone, Debug)]
 pub struct GlbModel {
@@ -61,6 +64,9 @@ pub struct GlbMaterial {
     pub roughness: f32,
     /// A PNG file's bytes, embedded and sampled with the mesh's UVs (sRGB colours).
     pub base_color_texture: Option<Vec<u8>>,
+    /// How much light a dielectric surface reflects at normal incidence, in Bevy's terms (0.5
+    /// is glTF's default 4%); written as `KHR_materials_specular`'s factor where given.
+    pub reflectance: Option<f32>,
 }
 
 /// One joint of a skeleton, in its rest (bind) pose relative to its parent.
@@ -216,6 +222,9 @@ pub fn write_glb(model: &GlbModel) -> Result<Vec<u8>, GlbExportError> {
         .as_ref()
         .map(|png| push_texture(&mut root, &mut bin, png));
     let material = root.push(material_json(&model.material, texture));
+    if model.material.reflectance.is_some() {
+        root.extensions_used.push(SPECULAR_EXTENSION.into());
+    }
     let mesh_index = root.push(json::Mesh {
         extensions: None,
         extras: Default::default(),
@@ -555,7 +564,20 @@ fn push_texture(root: &mut json::Root, bin: &mut BinaryChunk, png: &[u8]) -> Ind
 }
 
 fn material_json(material: &GlbMaterial, texture: Option<Index<json::Texture>>) -> json::Material {
+    // KHR_materials_specular scales the dielectric F0 of 4%, which is Bevy's reflectance 0.5.
+    let extensions = material.reflectance.map(|reflectance| {
+        let mut others = serde_json::Map::new();
+        others.insert(
+            SPECULAR_EXTENSION.into(),
+            serde_json::json!({ "specularFactor": reflectance / 0.5 }),
+        );
+        json::extensions::material::Material {
+            others,
+            ..Default::default()
+        }
+    });
     json::Material {
+        extensions,
         name: Some(material.name.clone()),
         pbr_metallic_roughness: json::material::PbrMetallicRoughness {
             base_color_factor: json::material::PbrBaseColorFactor(material.base_color),
@@ -706,6 +728,7 @@ mod tests {
                 metallic: 0.0,
                 roughness: 0.5,
                 base_color_texture: None,
+                reflectance: None,
             },
             skin: Some(GlbSkin {
                 joints: vec![

@@ -79,6 +79,7 @@ pub fn mannequin() -> GlbModel {
             metallic: 0.0,
             roughness: 0.65,
             base_color_texture: None,
+            reflectance: None,
         },
         skin: Some(GlbSkin {
             joints,
