@@ -20,7 +20,7 @@ const SPECULAR_EXTENSION: &str = "KHR_materials_specular";
 /// A mesh, its material and (for a character) its skeleton and skin, ready to be written.
 #[derive(Clone, Debug)]
 pub struct GlbModel {
-    /// Name of the scene's root node.
+    /// Name of the scene.
     pub name: String,
     pub mesh: GlbMesh,
     pub material: GlbMaterial,
@@ -258,17 +258,14 @@ pub fn write_glb(model: &GlbModel) -> Result<Vec<u8>, GlbExportError> {
             push_animation(&mut root, &mut bin, animation, &nodes);
         }
     }
+    // The mesh and the skeleton are the scene's roots: a skinned mesh's parents would move
+    // nothing (glTF 2.0 §3.7.3.3), so the validator asks that it have none.
     scene_nodes.insert(0, root.push(mesh_node));
-    let model_node = root.push(json::Node {
-        name: Some(model.name.clone()),
-        children: Some(scene_nodes),
-        ..Default::default()
-    });
     let scene = root.push(json::Scene {
         extensions: None,
         extras: Default::default(),
         name: Some(model.name.clone()),
-        nodes: vec![model_node],
+        nodes: scene_nodes,
     });
     root.scene = Some(scene);
 
