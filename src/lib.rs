@@ -28,11 +28,13 @@
 //!   retargeted, made Bevy animation clips and played with cross-fades, or fed live frame by
 //!   frame.
 //! * [`export`]: `.glb` files with the `gltf` crate ([`export::glb`]: meshes, skins,
-//!   embedded textures, animations) and a fitted character with its motions laid out for them
-//!   ([`export::character`]).
+//!   embedded textures, the paint's reflectance, animations; or an animation appended to any
+//!   `.glb`) and a fitted character with its motions laid out for them, or a motion added to
+//!   any skinned character file ([`export::character`]).
 //! * The `picture-character` tool (`src/bin/`): `fit` (one picture or a folder of drawings
-//!   in parallel, to `.glb` with a JSON report), `render` (PNG frames or a turntable, headless)
-//!   and `inspect` (skeletons and joint maps).
+//!   in parallel, to `.glb` with a JSON report), `retarget` (a motion added to a character
+//!   file), `render` (PNG frames or a turntable, headless) and `inspect` (skeletons and joint
+//!   maps).
 //! * [`render`]: a headless renderer that draws a Bevy scene into a PNG with no window, used
 //!   by the tests and examples (on Mesa's lavapipe where there is no GPU).
 //! * [`plugin`] and [`PictureCharacterPlugin`]: the Bevy glue. Templates, correspondence
