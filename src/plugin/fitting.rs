@@ -110,8 +110,47 @@ impl FitInputs<'_> {
         Ok(Some(convert(dynamic)))
     }
 
-    /// The job for `spec` once every input has loaded; `None` while any is loading.
+    /// Whether every input of `spec` has loaded (an error where one failed to).
+    fn loaded(&self, spec: &PictureCharacter) -> Result<bool, PictureCharacterError> {
+        let mask = match &spec.mask {
+            MaskSource::Image(mask) => Some(mask),
+            MaskSource::Alpha | MaskSource::Automatic => None,
+        };
+        let images = [(&spec.picture, "picture")]
+            .into_iter()
+            .chain(mask.map(|m| (m, "mask")))
+            .chain(spec.props.iter().map(|p| (&p.mask, "prop mask")));
+        let templates = [(&spec.template, "template")]
+            .into_iter()
+            .chain(spec.props.iter().map(|p| (&p.template, "prop template")));
+        let mut loaded = true;
+        for (handle, input) in images {
+            loaded &= self.get(&self.images, handle, input)?.is_some();
+        }
+        for (handle, input) in templates {
+            loaded &= self.get(&self.templates, handle, input)?.is_some();
+        }
+        for handle in &spec.motions {
+            loaded &= self.get(&self.motions, handle, "motion")?.is_some();
+        }
+        loaded &= match &spec.correspondences {
+            CorrespondenceSource::File(file) => self
+                .get(&self.correspondences, file, "correspondence file")?
+                .is_some(),
+            CorrespondenceSource::Joints(joints) => {
+                self.get(&self.joints, joints, "joints file")?.is_some()
+            }
+            CorrespondenceSource::Pairs(_) | CorrespondenceSource::Automatic => true,
+        };
+        Ok(loaded)
+    }
+
+    /// The job for `spec` once every input has loaded; `None` while any is loading. The
+    /// pictures are read out of their images only then, once.
     fn job(&self, spec: &PictureCharacter) -> Result<Option<FitJob>, PictureCharacterError> {
+        if !self.loaded(spec)? {
+            return Ok(None);
+        }
         let Some(picture) = self.picture(&spec.picture)? else {
             return Ok(None);
         };
