@@ -25,6 +25,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
+/// The project's asset folder, wherever the example is run from.
+const ASSETS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets");
+
 /// The rendered frame's size: the scene picture's.
 const SIZE: (u32, u32) = (960, 720);
 
@@ -74,6 +77,11 @@ fn on_fitted(
         let Ok(scene) = scenes.get(message.entity) else {
             continue;
         };
+        info!(
+            "the scene is fitted: {} vertices in {:.0} ms",
+            scene.fit.model.mesh.positions.len(),
+            scene.fit.timings.total
+        );
         let (projection, transform) = scene.matching_camera();
         // No tone mapping: the backdrop then shows the picture's own colours.
         let mut camera = commands.spawn((
@@ -158,7 +166,7 @@ fn headless(options: &Options) -> Result<(), String> {
     let settings = HeadlessSettings {
         width: SIZE.0,
         height: SIZE.1,
-        asset_folder: concat!(env!("CARGO_MANIFEST_DIR"), "/assets").into(),
+        asset_folder: ASSETS.into(),
     };
     let mut renderer = HeadlessRenderer::new(&settings, |app| {
         add_scene(app);
@@ -204,14 +212,21 @@ fn main() -> ExitCode {
         };
     }
     let mut app = App::new();
-    app.add_plugins(DefaultPlugins.set(WindowPlugin {
-        primary_window: Some(Window {
-            title: "picture character: the room scene".into(),
-            resolution: WindowResolution::new(SIZE.0, SIZE.1),
-            ..default()
-        }),
-        ..default()
-    }));
+    app.add_plugins(
+        DefaultPlugins
+            .set(WindowPlugin {
+                primary_window: Some(Window {
+                    title: "picture character: the room scene".into(),
+                    resolution: WindowResolution::new(SIZE.0, SIZE.1),
+                    ..default()
+                }),
+                ..default()
+            })
+            .set(AssetPlugin {
+                file_path: ASSETS.into(),
+                ..default()
+            }),
+    );
     add_scene(&mut app);
     app.run();
     ExitCode::SUCCESS
