@@ -68,6 +68,7 @@ fn on_fitted(
     mut fitted: MessageReader<CharacterFitted>,
     mut failed: MessageReader<CharacterFitFailed>,
     scenes: Query<&FittedPictureCharacter, With<Scene>>,
+    cameras: Query<(), With<SceneCamera>>,
     target: Option<Res<HeadlessTarget>>,
 ) {
     for message in failed.read() {
@@ -82,6 +83,10 @@ fn on_fitted(
             scene.fit.model.mesh.positions.len(),
             scene.fit.timings.total
         );
+        if !cameras.is_empty() {
+            // A refit: the camera that is there goes on.
+            continue;
+        }
         let (projection, transform) = scene.matching_camera();
         // No tone mapping: the backdrop then shows the picture's own colours.
         let mut camera = commands.spawn((
@@ -177,15 +182,19 @@ fn headless(options: &Options) -> Result<(), String> {
         )));
     })
     .map_err(|e| e.to_string())?;
+    let mut failure = None;
     let ready = renderer.update_until(3_000, |world| {
         let mut cameras = world.query_filtered::<(), With<SceneCamera>>();
-        let mut failures = world.query::<&FitStatus>();
-        if let Some(FitStatus::Failed(error)) = failures.iter(world).next() {
-            eprintln!("error: {error}");
+        let mut statuses = world.query::<&FitStatus>();
+        if let Some(FitStatus::Failed(error)) = statuses.iter(world).next() {
+            failure = Some(format!("the scene could not be fitted: {error}"));
             return true;
         }
         cameras.iter(world).next().is_some()
     });
+    if let Some(failure) = failure {
+        return Err(failure);
+    }
     if !ready {
         return Err("the scene was not fitted in time".into());
     }

@@ -93,11 +93,16 @@ fn placed_in(fitted: &FittedCharacter, scene: &FittingView) -> TemplateModel {
     placed
 }
 
+/// How far down from the prop's top (a fraction of its height) the drawn top face may reach:
+/// feet below that stand in front of the prop.
+const TOP_BAND: f32 = 0.25;
+
 /// How far above the prop's top (pixels) feet may be and still stand on it.
 const STANDING_TOLERANCE: f32 = 3.0;
 
 /// How deep (a fraction of the prop's depth) the rise at the back of a carrying prop's top
-/// is: the rest of the top is flat.
+/// is: the rest of the top is flat (where the template has vertices there to bend: the
+/// default box's faces are grids).
 const BACK_RISE: f32 = 0.15;
 
 impl FittedProp {
@@ -113,13 +118,16 @@ impl FittedProp {
         let view = self.fitted.view;
         let feet = view.unproject(scene.project(feet));
         let (lo, hi) = self.fitted.model.mesh.bounds();
+        let height = hi.y - lo.y;
+        // Feet lower than the top's band stand in front of the prop, not on it.
         let over = (lo.x..=hi.x).contains(&feet.x)
-            && (lo.y..=hi.y + STANDING_TOLERANCE / view.scale).contains(&feet.y);
-        if !over || feet.y >= hi.y {
+            && (hi.y - TOP_BAND * height..=hi.y + STANDING_TOLERANCE / view.scale)
+                .contains(&feet.y);
+        let rise = BACK_RISE * (hi.z - lo.z);
+        if !over || feet.y >= hi.y || rise <= f32::EPSILON {
             return over;
         }
-        let level = (feet.y - lo.y) / (hi.y - lo.y);
-        let rise = BACK_RISE * (hi.z - lo.z);
+        let level = (feet.y - lo.y) / height;
         for p in &mut self.fitted.model.mesh.positions {
             // 1 at the back edge, 0 from the end of the rise to the front.
             let back = ((lo.z + rise - p.z) / rise).clamp(0.0, 1.0);

@@ -362,7 +362,7 @@ fn read_template(
 }
 
 /// Every node's transform in the scene's world space, parents applied.
-fn world_transforms(document: &gltf::Document) -> Vec<Mat4> {
+pub(crate) fn world_transforms(document: &gltf::Document) -> Vec<Mat4> {
     let mut world = vec![Mat4::IDENTITY; document.nodes().count()];
     fn visit(node: gltf::Node, parent: Mat4, world: &mut [Mat4]) {
         let local = Mat4::from_cols_array_2d(&node.transform().matrix());
@@ -384,7 +384,7 @@ fn world_transforms(document: &gltf::Document) -> Vec<Mat4> {
     world
 }
 
-fn choose_skin<'a>(
+pub(crate) fn choose_skin<'a>(
     path: &str,
     document: &'a gltf::Document,
     options: &TemplateOptions,

@@ -8,7 +8,8 @@ use super::glb::{
 };
 use crate::character::PAINT_REFLECTANCE;
 use crate::core::template::{
-    Skeleton, TemplateError, TemplateModel, TemplateOptions, template_from_slice,
+    Skeleton, TemplateError, TemplateModel, TemplateOptions, choose_skin, template_from_slice,
+    world_transforms,
 };
 use crate::core::texture::CharacterTexture;
 use crate::motion::bvh::Motion;
@@ -136,8 +137,10 @@ pub enum AddMotionError {
     Template(#[from] TemplateError),
     #[error(transparent)]
     Clip(#[from] ClipError),
-    #[error("the skin's joint `{0}` is not a node of the file")]
-    MissingNode(String),
+    #[error(
+        "the joint `{0}` hangs below nodes that are not joints; motions are added to files whose joints are each other's children"
+    )]
+    NodesBetweenJoints(String),
     #[error(transparent)]
     Glb(#[from] GlbExportError),
 }
@@ -157,25 +160,33 @@ pub fn add_motion(
     let moved = retarget_onto(motion, &template, &JointMapOverrides::default())?;
     let mut curves = JointCurves::of(&moved, skeleton);
 
-    // The file's nodes: each joint's, by name, and every node's rest transform in the file.
+    // The file's nodes: each joint's (the chosen skin's joints, in the skeleton's order), each
+    // node's parent, and every node's rest transform in the file.
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|source| TemplateError::Gltf {
         path: file.into(),
         source,
     })?;
     let document = &gltf.document;
-    let named = |joint: &str| {
-        document
-            .skins()
-            .flat_map(|skin| skin.joints())
-            .find(|node| node.name() == Some(joint))
-            .map(|node| node.index())
-    };
-    let nodes = skeleton
-        .joints
-        .iter()
-        .map(|j| named(&j.name).ok_or_else(|| AddMotionError::MissingNode(j.name.clone())))
-        .collect::<Result<Vec<_>, _>>()?;
-    let (parents, globals) = node_rest_transforms(document);
+    let options = TemplateOptions::default();
+    let skin = choose_skin(file, document, &options)?.ok_or(ClipError::Rigid)?;
+    let nodes: Vec<usize> = skin.joints().map(|node| node.index()).collect();
+    let mut parents = vec![None; document.nodes().count()];
+    for node in document.nodes() {
+        for child in node.children() {
+            parents[child.index()] = Some(node.index());
+        }
+    }
+    // A joint's rotation is keyed relative to its parent joint: its node must hang right
+    // below that joint's node (the hips' own pose is brought into its node's frame below).
+    for (j, (joint, &node)) in skeleton.joints.iter().zip(&nodes).enumerate() {
+        if let Some(p) = joint.parent
+            && j != curves.hips.0
+            && parents[node] != Some(nodes[p])
+        {
+            return Err(AddMotionError::NodesBetweenJoints(joint.name.clone()));
+        }
+    }
+    let globals = world_transforms(document);
 
     // The loader's normalisation (file space to template space) from the hips at rest, and
     // the transform that takes the hips' template-space pose to its node's local one.
@@ -202,31 +213,4 @@ pub fn add_motion(
     };
     let nodes: Vec<u32> = nodes.iter().map(|&n| n as u32).collect();
     Ok(append_animation(bytes, &animation, &nodes)?)
-}
-
-/// Each node's parent and its rest transform in the file's space (its ancestors' local
-/// transforms applied).
-fn node_rest_transforms(document: &gltf::Document) -> (Vec<Option<usize>>, Vec<Mat4>) {
-    let count = document.nodes().count();
-    let mut parents = vec![None; count];
-    for node in document.nodes() {
-        for child in node.children() {
-            parents[child.index()] = Some(node.index());
-        }
-    }
-    let locals: Vec<Mat4> = document
-        .nodes()
-        .map(|n| Mat4::from_cols_array_2d(&n.transform().matrix()))
-        .collect();
-    let globals = (0..count)
-        .map(|mut n| {
-            let mut global = locals[n];
-            while let Some(p) = parents[n] {
-                global = locals[p] * global;
-                n = p;
-            }
-            global
-        })
-        .collect();
-    (parents, globals)
 }

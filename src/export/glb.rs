@@ -459,9 +459,8 @@ fn push_skin(
     (skin_index, roots, first)
 }
 
-/// Adds `animation` on the joint nodes that start at node `first_joint`: one key-time
+/// Adds `animation` to `root`, its joint `j` animating node `nodes[j]`: one key-time
 /// accessor, and an output accessor, a linear sampler and a channel for each animated path.
-/// Adds `animation` to `root`, its joint `j` animating node `nodes[j]`.
 fn push_animation(
     root: &mut json::Root,
     bin: &mut BinaryChunk,

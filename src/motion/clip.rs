@@ -125,15 +125,20 @@ impl JointCurves {
         self.times.last().copied().unwrap_or(0.0)
     }
 
-    /// The motion played on the spot: the hips' steady travel from the first key to the last
-    /// taken away (their sway and bounce kept), so that a walk loops where the character
-    /// stands instead of leaving it.
+    /// The motion played on the spot: the hips' steady travel over the ground from the first
+    /// key to the last taken away (their sway, bounce and rise kept), so that a walk loops
+    /// where the character stands instead of leaving it.
     pub fn in_place(mut self) -> JointCurves {
         let translations = &mut self.hips.1;
-        let (first, last) = (translations[0], translations[translations.len() - 1]);
-        let steps = (translations.len() - 1) as f32;
+        let (Some(&first), Some(&last)) = (translations.first(), translations.last()) else {
+            return self;
+        };
+        // Only the travel over the ground: a motion that ends higher or lower than it began
+        // (sitting down, climbing) keeps its rise.
+        let travel = (last - first).with_y(0.0);
+        let steps = (translations.len() - 1).max(1) as f32;
         for (k, t) in translations.iter_mut().enumerate() {
-            *t -= (last - first) * (k as f32 / steps);
+            *t -= travel * (k as f32 / steps);
         }
         self
     }

@@ -9,9 +9,8 @@ use super::character::{
     MaskSource, PictureCharacter,
 };
 use super::error::PictureCharacterError;
-use super::job::{self, FitJob, FitOutcome};
+use super::job::{self, FitJob, FitOutcome, JobMask};
 use super::spawn::{SceneAssets, spawn_fit};
-use crate::core::{background::estimate_mask, contour::CoverageMask};
 use crate::motion::bvh::Motion;
 use bevy::{
     asset::{LoadState, UntypedAssetId},
@@ -19,7 +18,6 @@ use bevy::{
     prelude::*,
     tasks::{AsyncComputeTaskPool, Task, futures::check_ready},
 };
-use image::RgbaImage;
 use std::collections::HashSet;
 use std::sync::Arc;
 
@@ -38,156 +36,76 @@ pub(crate) struct FitInputs<'w> {
     motions: Res<'w, Assets<Motion>>,
 }
 
+/// Why a fit cannot start yet.
+pub(crate) enum NotYet {
+    /// An input is still loading.
+    Loading,
+    /// An input failed, or the inputs do not go together.
+    Failed(PictureCharacterError),
+}
+
+impl From<PictureCharacterError> for NotYet {
+    fn from(error: PictureCharacterError) -> Self {
+        NotYet::Failed(error)
+    }
+}
+
 impl FitInputs<'_> {
-    /// The asset behind `handle` once it is loaded; `None` while it loads.
-    fn get<'a, A: Asset>(
+    /// The asset behind `handle` once it is loaded.
+    fn ready<'a, A: Asset>(
         &self,
         assets: &'a Assets<A>,
         handle: &Handle<A>,
         input: &'static str,
-    ) -> Result<Option<&'a A>, PictureCharacterError> {
+    ) -> Result<&'a A, NotYet> {
         if let Some(asset) = assets.get(handle) {
-            return Ok(Some(asset));
+            return Ok(asset);
         }
         match self.server.get_load_state(handle) {
-            Some(LoadState::Loading) => Ok(None),
-            Some(LoadState::Failed(error)) => Err(PictureCharacterError::Asset {
+            Some(LoadState::Loading) => Err(NotYet::Loading),
+            Some(LoadState::Failed(error)) => Err(NotYet::Failed(PictureCharacterError::Asset {
                 input,
                 path: handle
                     .path()
                     .map_or_else(|| "(unnamed)".into(), |p| p.to_string()),
                 reason: error.to_string(),
-            }),
+            })),
             // Asked for, not started yet.
-            Some(LoadState::NotLoaded) if handle.path().is_some() => Ok(None),
+            Some(LoadState::NotLoaded) if handle.path().is_some() => Err(NotYet::Loading),
             // Loaded and then removed, or added to the assets and then removed.
-            _ => Err(PictureCharacterError::Removed { input }),
+            _ => Err(NotYet::Failed(PictureCharacterError::Removed { input })),
         }
     }
 
-    fn picture(&self, handle: &Handle<Image>) -> Result<Option<RgbaImage>, PictureCharacterError> {
-        self.pixels(handle, "picture", |image| image.to_rgba8())
-    }
-
-    fn mask(
-        &self,
-        handle: &Handle<Image>,
-        input: &'static str,
-        picture: &RgbaImage,
-    ) -> Result<Option<CoverageMask>, PictureCharacterError> {
-        let Some(mask) = self.pixels(handle, input, |image| image.to_luma8())? else {
-            return Ok(None);
-        };
-        if mask.dimensions() != picture.dimensions() {
-            return Err(PictureCharacterError::MaskSize {
-                input,
-                width: mask.width(),
-                height: mask.height(),
-                picture_width: picture.width(),
-                picture_height: picture.height(),
-            });
-        }
-        Ok(Some(CoverageMask::from_gray(&mask)))
-    }
-
-    fn pixels<P>(
-        &self,
-        handle: &Handle<Image>,
-        input: &'static str,
-        convert: impl FnOnce(image::DynamicImage) -> P,
-    ) -> Result<Option<P>, PictureCharacterError> {
-        let Some(image) = self.get(&self.images, handle, input)? else {
-            return Ok(None);
-        };
-        let dynamic =
-            image
-                .clone()
-                .try_into_dynamic()
-                .map_err(|e| PictureCharacterError::Pixels {
-                    input,
-                    reason: e.to_string(),
-                })?;
-        Ok(Some(convert(dynamic)))
-    }
-
-    /// Whether every input of `spec` has loaded (an error where one failed to).
-    fn loaded(&self, spec: &PictureCharacter) -> Result<bool, PictureCharacterError> {
+    /// The job for `spec` once every input has loaded. Only cheap copies are made here; the
+    /// pictures are read out of their images in the job, off the frame.
+    fn job(&self, spec: &PictureCharacter) -> Result<FitJob, NotYet> {
+        let picture = self.ready(&self.images, &spec.picture, "picture")?.clone();
         let mask = match &spec.mask {
-            MaskSource::Image(mask) => Some(mask),
-            MaskSource::Alpha | MaskSource::Automatic => None,
-        };
-        let images = [(&spec.picture, "picture")]
-            .into_iter()
-            .chain(mask.map(|m| (m, "mask")))
-            .chain(spec.props.iter().map(|p| (&p.mask, "prop mask")));
-        let templates = [(&spec.template, "template")]
-            .into_iter()
-            .chain(spec.props.iter().map(|p| (&p.template, "prop template")));
-        let mut loaded = true;
-        for (handle, input) in images {
-            loaded &= self.get(&self.images, handle, input)?.is_some();
-        }
-        for (handle, input) in templates {
-            loaded &= self.get(&self.templates, handle, input)?.is_some();
-        }
-        for handle in &spec.motions {
-            loaded &= self.get(&self.motions, handle, "motion")?.is_some();
-        }
-        loaded &= match &spec.correspondences {
-            CorrespondenceSource::File(file) => self
-                .get(&self.correspondences, file, "correspondence file")?
-                .is_some(),
-            CorrespondenceSource::Joints(joints) => {
-                self.get(&self.joints, joints, "joints file")?.is_some()
+            MaskSource::Alpha => JobMask::Alpha,
+            MaskSource::Automatic => JobMask::Automatic,
+            MaskSource::Image(handle) => {
+                JobMask::Image(Box::new(self.ready(&self.images, handle, "mask")?.clone()))
             }
-            CorrespondenceSource::Pairs(_) | CorrespondenceSource::Automatic => true,
         };
-        Ok(loaded)
-    }
-
-    /// The job for `spec` once every input has loaded; `None` while any is loading. The
-    /// pictures are read out of their images only then, once.
-    fn job(&self, spec: &PictureCharacter) -> Result<Option<FitJob>, PictureCharacterError> {
-        if !self.loaded(spec)? {
-            return Ok(None);
-        }
-        let Some(picture) = self.picture(&spec.picture)? else {
-            return Ok(None);
-        };
-        let mask = match &spec.mask {
-            MaskSource::Alpha => CoverageMask::from_alpha(&picture),
-            MaskSource::Automatic => estimate_mask(&picture),
-            MaskSource::Image(handle) => match self.mask(handle, "mask", &picture)? {
-                Some(mask) => mask,
-                None => return Ok(None),
-            },
-        };
-        let Some(template) = self.get(&self.templates, &spec.template, "template")? else {
-            return Ok(None);
-        };
+        let template = self.ready(&self.templates, &spec.template, "template")?;
         let (correspondences, joints) = match &spec.correspondences {
             CorrespondenceSource::Pairs(pairs) => (pairs.clone(), None),
             CorrespondenceSource::File(handle) => {
-                match self.get(&self.correspondences, handle, "correspondence file")? {
-                    Some(set) => (set.0.clone(), None),
-                    None => return Ok(None),
-                }
+                let set = self.ready(&self.correspondences, handle, "correspondence file")?;
+                (set.0.clone(), None)
             }
             CorrespondenceSource::Joints(handle) => {
-                match self.get(&self.joints, handle, "joints file")? {
-                    Some(joints) => (Vec::new(), Some(joints.0.clone())),
-                    None => return Ok(None),
-                }
+                let joints = self.ready(&self.joints, handle, "joints file")?;
+                (Vec::new(), Some(joints.0.clone()))
             }
             CorrespondenceSource::Automatic => {
-                return Err(PictureCharacterError::AutomaticCorrespondences);
+                return Err(PictureCharacterError::AutomaticCorrespondences.into());
             }
         };
         let mut motions = Vec::with_capacity(spec.motions.len());
         for (i, handle) in spec.motions.iter().enumerate() {
-            let Some(motion) = self.get(&self.motions, handle, "motion")? else {
-                return Ok(None);
-            };
+            let motion = self.ready(&self.motions, handle, "motion")?;
             let name = handle
                 .path()
                 .and_then(|p| p.path().file_stem())
@@ -196,15 +114,11 @@ impl FitInputs<'_> {
         }
         let mut props = Vec::with_capacity(spec.props.len());
         for prop in &spec.props {
-            let Some(mask) = self.mask(&prop.mask, "prop mask", &picture)? else {
-                return Ok(None);
-            };
-            let Some(template) = self.get(&self.templates, &prop.template, "prop template")? else {
-                return Ok(None);
-            };
+            let mask = self.ready(&self.images, &prop.mask, "prop mask")?.clone();
+            let template = self.ready(&self.templates, &prop.template, "prop template")?;
             props.push((mask, template.0.clone()));
         }
-        Ok(Some(FitJob {
+        Ok(FitJob {
             picture,
             mask,
             template: template.0.clone(),
@@ -214,7 +128,7 @@ impl FitInputs<'_> {
             props,
             backdrop: spec.backdrop,
             root_motion: spec.root_motion,
-        }))
+        })
     }
 }
 
@@ -275,13 +189,13 @@ pub(crate) fn start_fits(
             continue;
         }
         match inputs.job(&spec) {
-            Ok(None) => {}
-            Ok(Some(job)) => {
+            Ok(job) => {
                 let task = AsyncComputeTaskPool::get().spawn(async move { job::run(job) });
                 commands.entity(entity).insert(FitTask(task));
                 *status = FitStatus::Fitting;
             }
-            Err(error) => fail(entity, error, &mut status, &mut failures),
+            Err(NotYet::Loading) => {}
+            Err(NotYet::Failed(error)) => fail(entity, error, &mut status, &mut failures),
         }
     }
 }

@@ -1,5 +1,6 @@
-//! One fit as a background job: plain inputs gathered from the assets, and everything the
-//! scene needs built off the main thread — the fit (§3–4.4), its texture (§4.5), each
+//! One fit as a background job: plain inputs copied from the assets, and everything the
+//! scene needs built off the main thread — the pictures read out of their images, the mask
+//! (estimated where asked), the fit (§3–4.4), its texture (§4.5), each
 //! motion's clip, the props (Fig. 6) and the completed picture for the backdrop — so that the
 //! frame that receives it only adds assets and spawns entities.
 
@@ -8,6 +9,7 @@ use crate::character::{character_mesh, skinned_character_mesh, texture_image};
 use crate::core::{
     Correspondence, FitOptions, FitRequest, FittedCharacter,
     annotation::BodyPoints,
+    background::estimate_mask,
     compose::SceneLayout,
     contour::CoverageMask,
     inpaint::{Hole, complete},
@@ -21,22 +23,30 @@ use crate::motion::{
     mapping::JointMapOverrides,
 };
 use bevy::prelude::*;
-use image::RgbaImage;
+use image::{DynamicImage, RgbaImage};
 
 /// How far (pixels) the hole left by the character and props is grown past their coverage
 /// before the picture is completed, so that their anti-aliased edges and strokes go too.
 const HOLE_MARGIN: u32 = 2;
 
+/// Where the character's coverage comes from, the mask image copied out of its asset.
+pub(crate) enum JobMask {
+    Alpha,
+    Automatic,
+    Image(Box<Image>),
+}
+
 /// What a fit works on, copied out of the assets.
 pub(crate) struct FitJob {
-    pub picture: RgbaImage,
-    pub mask: CoverageMask,
+    pub picture: Image,
+    pub mask: JobMask,
     pub template: TemplateModel,
     pub correspondences: Vec<Correspondence>,
     pub joints: Option<BodyPoints>,
     /// Each motion's name and capture.
     pub motions: Vec<(String, Motion)>,
-    pub props: Vec<(CoverageMask, TemplateModel)>,
+    /// Each prop's mask image and template.
+    pub props: Vec<(Image, TemplateModel)>,
     pub backdrop: bool,
     pub root_motion: bool,
 }
@@ -59,17 +69,58 @@ pub(crate) struct FitOutcome {
     pub backdrop: Option<(Image, Color)>,
 }
 
+/// `image`'s pixels (the `input` named in errors).
+fn pixels(image: Image, input: &'static str) -> Result<DynamicImage, PictureCharacterError> {
+    image
+        .try_into_dynamic()
+        .map_err(|e| PictureCharacterError::Pixels {
+            input,
+            reason: e.to_string(),
+        })
+}
+
+/// The grey mask `image` (the `input` named in errors) as coverage, if it is the picture's
+/// size.
+fn coverage(
+    image: Image,
+    input: &'static str,
+    picture: &RgbaImage,
+) -> Result<CoverageMask, PictureCharacterError> {
+    let mask = pixels(image, input)?.to_luma8();
+    if mask.dimensions() != picture.dimensions() {
+        return Err(PictureCharacterError::MaskSize {
+            input,
+            width: mask.width(),
+            height: mask.height(),
+            picture_width: picture.width(),
+            picture_height: picture.height(),
+        });
+    }
+    Ok(CoverageMask::from_gray(&mask))
+}
+
 /// Runs the whole job.
 pub(crate) fn run(job: FitJob) -> Result<FitOutcome, PictureCharacterError> {
+    let picture = pixels(job.picture, "picture")?.to_rgba8();
+    let mask = match job.mask {
+        JobMask::Alpha => CoverageMask::from_alpha(&picture),
+        JobMask::Automatic => estimate_mask(&picture),
+        JobMask::Image(image) => coverage(*image, "mask", &picture)?,
+    };
+    let prop_inputs = job
+        .props
+        .into_iter()
+        .map(|(image, template)| Ok((coverage(image, "prop mask", &picture)?, template)))
+        .collect::<Result<Vec<_>, PictureCharacterError>>()?;
     let fitted = crate::core::fit(&FitRequest {
         template: job.template,
-        mask: job.mask.clone(),
+        mask: mask.clone(),
         correspondences: job.correspondences,
         joints: job.joints,
         view: None,
         options: FitOptions::default(),
     })?;
-    let texture = transfer_texture(&job.picture, &job.mask, &fitted);
+    let texture = transfer_texture(&picture, &mask, &fitted);
     let mut mesh = skinned_character_mesh(&fitted.model, Some(&texture));
     if fitted.model.skin.is_some() {
         // Bounds that follow the joints, so that a moving character is never culled.
@@ -95,13 +146,13 @@ pub(crate) fn run(job: FitJob) -> Result<FitOutcome, PictureCharacterError> {
         .collect::<Result<Vec<_>, _>>()?;
 
     let feet = lowest_point(&fitted.model.mesh.positions, 2.0 / fitted.view.scale);
-    let mut props = Vec::with_capacity(job.props.len());
-    let mut placed = Vec::with_capacity(job.props.len());
-    for (index, (mask, template)) in job.props.iter().enumerate() {
+    let mut props = Vec::with_capacity(prop_inputs.len());
+    let mut placed = Vec::with_capacity(prop_inputs.len());
+    for (index, (mask, template)) in prop_inputs.iter().enumerate() {
         let mut prop = fit_prop(template, mask, &fitted.view)
             .map_err(|source| PictureCharacterError::Prop { index, source })?;
         prop.carry(feet, &fitted.view);
-        let texture = transfer_texture(&job.picture, mask, &prop.fitted);
+        let texture = transfer_texture(&picture, mask, &prop.fitted);
         props.push(PropParts {
             mesh: character_mesh(&prop.placed, Some(&texture)),
             texture: texture_image(&texture),
@@ -111,18 +162,18 @@ pub(crate) fn run(job: FitJob) -> Result<FitOutcome, PictureCharacterError> {
     let models: Vec<_> = std::iter::once(&fitted.model.mesh)
         .chain(placed.iter().map(|p| &p.mesh))
         .collect();
-    let layout = SceneLayout::new(fitted.view, job.picture.dimensions(), &models);
+    let layout = SceneLayout::new(fitted.view, picture.dimensions(), &models);
 
     let backdrop = if job.backdrop {
-        let (width, height) = job.picture.dimensions();
-        let holes: Vec<Hole> = std::iter::once(&job.mask)
-            .chain(job.props.iter().map(|(mask, _)| mask))
+        let (width, height) = picture.dimensions();
+        let holes: Vec<Hole> = std::iter::once(&mask)
+            .chain(prop_inputs.iter().map(|(mask, _)| mask))
             .map(|mask| Hole::around(mask, HOLE_MARGIN))
             .collect();
         let inside = (0..width * height)
             .map(|i| holes.iter().any(|h| h.contains(i % width, i / width)))
             .collect();
-        let completed = complete(&job.picture, &Hole::from_pixels(width, height, inside))?;
+        let completed = complete(&picture, &Hole::from_pixels(width, height, inside))?;
         let [r, g, b, _] = layout.ground_colour(&completed).0;
         Some((
             Image::from_dynamic(completed.into(), true, default()),
