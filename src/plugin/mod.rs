@@ -1,6 +1,7 @@
 //! The Bevy plugin: the glue between the fitting core and an app. Inputs load as assets
 //! ([`assets`], [`project`]); a [`PictureCharacter`] on an entity is fitted in the background
-//! ([`fitting`]) and becomes meshes, a skeleton, textures, materials and clips ([`spawn`]);
+//! (`fitting`, `job`) and becomes meshes, a skeleton, textures, materials and clips
+//! ([`spawn`]);
 //! motions play through [`crate::motion`]. No algorithm lives here.
 
 pub mod assets;
