@@ -4,7 +4,9 @@
 //! upright, and `render` draws that file turning and walking; bad input exits with 1 and names the file, bad usage with 2; nothing is overwritten
 //! without `--force`; every command has `--help`.
 
-use crate::common::{RENDER_LOCK, asset_dir, first_primitive, gpu_or_skip, output_dir, testdata};
+use crate::common::{
+    RENDER_LOCK, asset_dir, first_primitive, gpu_or_skip, output_dir, png_files, testdata,
+};
 use bevy::math::{Mat4, Quat, Vec3};
 use bevy_picture_character::defaults::paths;
 use std::path::{Path, PathBuf};
@@ -15,6 +17,12 @@ fn tool(arguments: &[&str]) -> Output {
         .args(arguments)
         .output()
         .expect("run picture-character")
+}
+
+/// A JSON file the tool wrote (a report).
+fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap())
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 fn stderr(output: &Output) -> String {
@@ -99,8 +107,7 @@ fn fit_drawing(name: &str, folder: &Path) -> serde_json::Value {
             .iter()
             .all(|v| (v.as_u64().unwrap() as usize) < vertices)
     );
-    let report: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let report = read_json(&report);
     eprintln!("{name}: {report}");
     report
 }
@@ -425,8 +432,7 @@ fn a_drawing_without_a_mask_is_fitted_to_the_mask_estimated_from_its_paper() {
         "--force",
     ]);
     assert!(output.status.success(), "{}", stderr(&output));
-    let report: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let report = read_json(&report);
     let iou = report["silhouette_iou"].as_f64().unwrap();
     eprintln!("arms out on its paper, mask estimated: IoU {iou:.4}");
     assert!(iou > 0.95, "IoU {iou}");
@@ -628,14 +634,7 @@ fn cut_out_characters_are_fitted_through_their_alpha() {
         return;
     };
     let folder = data.join("characters/kenney-toon");
-    let mut pictures: Vec<PathBuf> = std::fs::read_dir(&folder)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "png"))
-        .collect();
-    pictures.sort();
-    assert!(!pictures.is_empty());
-    for picture in pictures {
+    for picture in png_files(&folder) {
         let name = picture.file_stem().unwrap().to_string_lossy().to_string();
         let cutout = image::open(&picture).unwrap().to_rgba8();
         let correspondences = cli_dir().join(format!("{name}.ron"));
@@ -661,8 +660,7 @@ fn cut_out_characters_are_fitted_through_their_alpha() {
             "--force",
         ]);
         assert!(output.status.success(), "{name}: {}", stderr(&output));
-        let report: serde_json::Value =
-            serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+        let report = read_json(&report);
         let (iou, folded) = (
             report["silhouette_iou"].as_f64().unwrap(),
             report["folded_fraction"].as_f64().unwrap(),

@@ -2,7 +2,7 @@
 //! hand for real photographed drawings (AnimatedDrawings) and the project's own drawings on
 //! paper, and against the alpha of cut-out characters laid on white.
 
-use crate::common::{asset_dir, output_dir, testdata};
+use crate::common::{asset_dir, output_dir, png_files, testdata};
 use bevy_picture_character::{
     core::{
         background::estimate_mask,
@@ -80,15 +80,8 @@ fn the_estimated_mask_of_a_cut_out_on_white_is_its_alpha() {
         return;
     };
     let folder = data.join("characters/kenney-toon");
-    let mut files: Vec<_> = std::fs::read_dir(&folder)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "png"))
-        .collect();
-    files.sort();
-    assert!(!files.is_empty());
     let mut scores = Vec::new();
-    for file in files {
+    for file in png_files(&folder) {
         let cutout = image::open(&file).unwrap().to_rgba8();
         let on_white = RgbaImage::from_fn(cutout.width(), cutout.height(), |x, y| {
             let [r, g, b, a] = cutout.get_pixel(x, y).0.map(f32::from);

@@ -321,3 +321,15 @@ pub fn height_under(mesh: &bevy::mesh::Mesh, x: f32, z: f32) -> Option<f32> {
         })
         .reduce(f32::max)
 }
+
+/// The PNG files in `folder`, sorted; there must be some.
+pub fn png_files(folder: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(folder)
+        .unwrap_or_else(|e| panic!("{}: {e}", folder.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "png"))
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "no PNG in {}", folder.display());
+    files
+}
