@@ -14,14 +14,17 @@
 //!   joints, by name or by shape) and their RON file, silhouette, skin (scale-free,
 //!   cotangent or as-rigid-as-possible, held inside the outline and unfolded), skeleton and
 //!   thickness fitting (§4.1–4.4), the picture as texture (§4.5, the back of the head from
-//!   the drawn head's outline), the picture completed where the character was (exemplar
+//!   the drawn head's outline, the surfaces seen edge-on given colours from inside the
+//!   outline's stroke, whose width is measured from the picture), the picture completed where the character was (exemplar
 //!   inpainting), metrics ([`core::metrics::FitFigures`]) and an overlay picture;
 //!   [`core::fit()`] runs the fitting stages.
 //! * [`defaults`]: the project's default assets (a skinned humanoid mannequin template, a box
 //!   template, generated pictures and BVH motions) and the deterministic generator that makes
 //!   them; the files live under `assets/`.
-//! * [`character`]: a fitted character as Bevy assets (mesh with texture coordinates and
-//!   skin attributes, texture image, a matte material).
+//! * [`character`]: a fitted character as Bevy assets (mesh with both sets of texture
+//!   coordinates and skin attributes, texture image, and its matte material: Bevy's PBR
+//!   shader extended to read the well-seen coordinates where the texture would be stretched
+//!   on screen, [`character::CharacterMaterial`]).
 //! * [`motion`]: motion capture — [`motion::bvh`] reads BVH files of any common dialect
 //!   (any rotation order, CRLF, centimetres or inches, Z up) into Y-up metres, also as Bevy
 //!   assets; their joints are mapped onto any humanoid skeleton without a hand-written map,
@@ -112,5 +115,9 @@ pub mod prelude {
         CharacterFitFailed, CharacterFitted, CharacterTemplate, CorrespondenceSource, FitStatus,
         FittedPictureCharacter, MaskSource, PictureCharacter, PictureCharacterProject, PictureProp,
     };
-    pub use crate::{PictureCharacterPlugin, motion::play::PlayMotion};
+    pub use crate::{
+        PictureCharacterPlugin,
+        character::{CharacterMaterial, CharacterMaterialPlugin},
+        motion::play::PlayMotion,
+    };
 }

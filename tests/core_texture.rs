@@ -114,10 +114,7 @@ fn the_back_of_the_head_wears_the_head_outline_not_the_face() {
             origin: Vec2::new(ox as f32, oy as f32),
             character: &character,
         };
-        let height = (0..mask.height)
-            .filter(|&y| (0..mask.width).any(|x| mask.get(x as i64, y as i64) >= THRESHOLD))
-            .count() as u32;
-        let inset = head::stroke_inset(height) as i64;
+        let inset = texture.stroke as i64 + 1;
         let humanoid = fitted.humanoid.as_ref().expect("a humanoid fit");
         let back = head::back_of_head(&fitted.model, humanoid, &fitted.view, &crop, inset as u32);
         eprintln!(

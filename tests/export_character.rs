@@ -159,7 +159,7 @@ fn the_exported_character_renders_as_the_in_app_one() {
         render::view::Msaa, world_serialization::WorldAssetRoot,
     };
     use bevy_picture_character::{
-        character::{character_material, character_mesh, texture_image},
+        character::{CharacterMaterial, character_material, character_mesh, texture_image},
         render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget},
     };
     let _lock = RENDER_LOCK.lock().unwrap_or_else(|e| e.into_inner());
@@ -198,7 +198,7 @@ fn the_exported_character_renders_as_the_in_app_one() {
                  assets: Res<AssetServer>,
                  mut meshes: ResMut<Assets<Mesh>>,
                  mut images: ResMut<Assets<Image>>,
-                 mut materials: ResMut<Assets<StandardMaterial>>| {
+                 mut materials: ResMut<Assets<CharacterMaterial>>| {
         commands.spawn((
             Camera3d::default(),
             target.render_target(),
@@ -220,10 +220,10 @@ fn the_exported_character_renders_as_the_in_app_one() {
             },
             Transform::default().looking_to(Vec3::new(-0.4, -0.6, -1.0), Vec3::Y),
         ));
-        let texture = images.add(scene.image.clone());
+        let material = character_material(images.add(scene.image.clone()), scene.image.size());
         commands.spawn((
             Mesh3d(meshes.add(scene.mesh.clone())),
-            MeshMaterial3d(materials.add(character_material(texture))),
+            MeshMaterial3d(materials.add(material)),
             Transform::from_xyz(-SHIFT, 0.0, 0.0),
         ));
         commands.spawn((

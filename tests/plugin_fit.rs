@@ -17,7 +17,7 @@ use bevy_picture_character::{
         CorrespondenceSource, FitStatus, FittedPictureCharacter, MaskSource, PictureCharacter,
         PictureCharacterError, PictureCharacterProject,
     },
-    prelude::PlayMotion,
+    prelude::{CharacterMaterial, PlayMotion},
 };
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -150,10 +150,14 @@ fn a_picture_character_becomes_a_skinned_textured_character_with_its_motion() {
         .unwrap();
     assert!(texture.width() > 100 && texture.height() > 100);
     let material = world
-        .resource::<Assets<StandardMaterial>>()
+        .resource::<Assets<CharacterMaterial>>()
         .get(&fitted.material)
         .unwrap();
-    assert_eq!(material.base_color_texture.as_ref(), Some(&fitted.texture));
+    assert_eq!(
+        material.base.base_color_texture.as_ref(),
+        Some(&fitted.texture)
+    );
+    assert_eq!(material.extension.texture_size, texture.size().as_vec2());
     assert_eq!(fitted.clips.len(), 1);
     assert_eq!(fitted.clips[0].0, "walk");
     let clip = world

@@ -1,8 +1,8 @@
 //! The textured fitted character rendered by Bevy, head-on through an orthographic camera
 //! that is the fitting view, with an unlit material: over the pixels inside both the mask and
-//! the rendered character it shows the picture (issue 5's front fidelity, ≥ 28 dB). The CPU's
-//! `texture_psnr` is reported beside it: it is exact (infinite) by construction, each pixel
-//! sampling its own texel centre, while the GPU's 8-bit sRGB filtering rounds a little.
+//! the rendered character it shows the picture (issue 5's front fidelity, ≥ 28 dB), and the
+//! CPU's `texture_psnr` (the tool's report) gives the same figure within 1 dB (both count the
+//! renderer's rounding by one 8-bit level as none).
 //! Seen from behind, the back shows the picture mirrored and none of its background. And lit,
 //! with its material, it is rendered turning round: front, three-quarter, side and back.
 
@@ -14,15 +14,19 @@ use bevy::{
     camera::ScalingMode, core_pipeline::tonemapping::Tonemapping, prelude::*, render::view::Msaa,
 };
 use bevy_picture_character::{
-    character::{character_material, character_mesh, texture_image},
+    character::{CharacterMaterial, character_material, character_mesh, texture_image},
     core::{
         FittedCharacter,
+        contour::{CoverageMask, THRESHOLD},
         texture::{CharacterTexture, masked_psnr, texture_psnr},
     },
     render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget},
 };
-use image::RgbaImage;
+use image::{Rgba, RgbaImage};
 use std::f32::consts::PI;
+
+/// The tool's report gives an exact match as this.
+const PSNR_CAP_DB: f64 = 100.0;
 
 /// The clear colour, which no drawing uses.
 const BACKDROP: [u8; 3] = [255, 0, 255];
@@ -34,8 +38,8 @@ struct Scene {
     /// The orthographic camera, and the width and height (metres) it sees.
     camera: Transform,
     size: Vec2,
-    /// Lit with the character's material and a light over the camera's shoulder, or unlit
-    /// (the texture's colours exactly).
+    /// Lit, with a light over the camera's shoulder, or unlit (the texture's colours
+    /// exactly); the character's material either way.
     lit: bool,
 }
 
@@ -45,7 +49,7 @@ fn setup(
     target: Res<HeadlessTarget>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut images: ResMut<Assets<Image>>,
-    mut materials: ResMut<Assets<StandardMaterial>>,
+    mut materials: ResMut<Assets<CharacterMaterial>>,
 ) {
     commands.spawn((
         Camera3d::default(),
@@ -71,8 +75,8 @@ fn setup(
         Msaa::Off,
         scene.camera,
     ));
-    let texture = images.add(scene.image.clone());
-    let material = if scene.lit {
+    let mut material = character_material(images.add(scene.image.clone()), scene.image.size());
+    if scene.lit {
         // From above, behind the camera's left shoulder, turning with it.
         commands.spawn((
             DirectionalLight {
@@ -87,14 +91,9 @@ fn setup(
             brightness: 600.0,
             ..default()
         });
-        character_material(texture)
     } else {
-        StandardMaterial {
-            base_color_texture: Some(texture),
-            unlit: true,
-            ..default()
-        }
-    };
+        material.base.unlit = true;
+    }
     commands.spawn((
         Mesh3d(meshes.add(scene.mesh.clone())),
         MeshMaterial3d(materials.add(material)),
@@ -141,10 +140,7 @@ fn render(
 }
 
 /// The mean colour of the picture outside the mask.
-fn background_colour(
-    picture: &RgbaImage,
-    mask: &bevy_picture_character::core::contour::CoverageMask,
-) -> [f32; 3] {
+fn background_colour(picture: &RgbaImage, mask: &CoverageMask) -> [f32; 3] {
     let (mut sum, mut count) = ([0.0f32; 3], 0.0f32);
     for (x, y, p) in picture.enumerate_pixels() {
         if mask.get(x as i64, y as i64) == 0.0 {
@@ -216,6 +212,12 @@ fn the_textured_character_rendered_head_on_shows_the_picture() {
         );
         assert!(pixels > 1000, "{name}: only {pixels} pixels rendered");
         assert!(gpu >= 28.0, "{name}: rendered PSNR {gpu:.1} dB");
+        // The report's figure is the renderer's (an exact match reported as the cap).
+        let (gpu, cpu) = (gpu.min(PSNR_CAP_DB), cpu.min(PSNR_CAP_DB));
+        assert!(
+            (gpu - cpu).abs() <= 1.0,
+            "{name}: rendered {gpu:.1} dB, CPU {cpu:.1} dB"
+        );
     }
 }
 
@@ -278,5 +280,129 @@ fn the_lit_character_turns_round() {
             side < front && side > 0.1 * front,
             "{name}: side {side}, front {front}"
         );
+    }
+}
+
+/// `texture` with every texel of the outline's stroke or outside the character (the margin
+/// the stroke's colours were carried into) painted red and every other one green: a frame of it shows where each pixel's colour comes from.
+fn band_probe(texture: &CharacterTexture, mask: &CoverageMask) -> RgbaImage {
+    let inset = texture.stroke as i64 + 1;
+    let (ox, oy) = (texture.origin.0 as i64, texture.origin.1 as i64);
+    let inside = |x: i64, y: i64| mask.get(x, y) >= THRESHOLD;
+    RgbaImage::from_fn(texture.image.width(), texture.image.height(), |x, y| {
+        let (px, py) = (x as i64 + ox, y as i64 + oy);
+        let deep =
+            (-inset + 1..inset).all(|dy| (-inset + 1..inset).all(|dx| inside(px + dx, py + dy)));
+        if deep {
+            Rgba([0, 255, 0, 255])
+        } else {
+            Rgba(BAND)
+        }
+    })
+}
+
+/// The probe's colour for the outline's band.
+const BAND: [u8; 4] = [255, 0, 0, 255];
+
+/// The share of a frame's character pixels that show the outline's band of [`band_probe`].
+fn band_share(frame: &RgbaImage) -> f64 {
+    let (mut character, mut band) = (0usize, 0usize);
+    for p in frame.pixels() {
+        if p.0[..3] == BACKDROP {
+            continue;
+        }
+        character += 1;
+        if p.0[0] > 128 && p.0[1] < 100 && p.0[2] < 100 {
+            band += 1;
+        }
+    }
+    band as f64 / character.max(1) as f64
+}
+
+#[test]
+fn surfaces_seen_edge_on_by_the_fitting_view_show_colours_from_inside_the_outline() {
+    let _lock = RENDER_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let test = "surfaces_seen_edge_on_by_the_fitting_view_show_colours_from_inside_the_outline";
+    if !gpu_or_skip(test) {
+        return;
+    }
+    for (name, fit, texture) in textured_mannequin_fits(test, &["char1", "char2"]) {
+        let AnnotatedFit {
+            picture,
+            mask,
+            fitted,
+            ..
+        } = fit;
+        // The same texture without the well-seen coordinates: the picture's own everywhere,
+        // as the paper projects it.
+        let stretched = CharacterTexture {
+            well_seen_uvs: texture.uvs.clone(),
+            ..texture.clone()
+        };
+        let probe = CharacterTexture {
+            image: band_probe(&texture, &mask),
+            ..texture.clone()
+        };
+        let stretched_probe = CharacterTexture {
+            image: probe.image.clone(),
+            ..stretched.clone()
+        };
+        for (view, turn) in [
+            ("front", 0.0),
+            ("three_quarter", PI / 4.0),
+            ("side", PI / 2.0),
+        ] {
+            let frame = |texture: &CharacterTexture, file: &str| {
+                render(&fitted, texture, &picture, turn, false, file)
+            };
+            let with = frame(&probe, &format!("grazing_probe_{name}_{view}.png"));
+            let without = frame(
+                &stretched_probe,
+                &format!("grazing_probe_{name}_{view}_stretched.png"),
+            );
+            let (share, before) = (band_share(&with), band_share(&without));
+            eprintln!(
+                "{name}, {view}: {:.1}% of the character's pixels show the outline's band ({:.1}% with the picture's own coordinates only)",
+                share * 100.0,
+                before * 100.0
+            );
+            if turn == 0.0 {
+                // The fitting view reads the picture's own coordinates only: the real colours
+                // are drawn as they were without the well-seen ones.
+                let real = frame(&texture, &format!("grazing_{name}_front.png"));
+                let plain = frame(&stretched, &format!("grazing_{name}_front_stretched.png"));
+                let character = real.pixels().filter(|p| p.0[..3] != BACKDROP).count();
+                let changed = real
+                    .pixels()
+                    .zip(plain.pixels())
+                    .filter(|(a, b)| (0..3).any(|c| a.0[c].abs_diff(b.0[c]) > 2))
+                    .count();
+                eprintln!("{name}, front: {changed} of {character} pixels changed");
+                assert!(
+                    changed * 2000 <= character,
+                    "{name}: {changed} front pixels changed"
+                );
+            } else {
+                assert!(
+                    before > 0.05,
+                    "{name}, {view}: {before:.3}: nothing was stretched"
+                );
+                assert!(
+                    share < 0.5 * before,
+                    "{name}, {view}: {share:.3} against {before:.3}"
+                );
+            }
+        }
+        // The real colours, lit, from the side: for looking at.
+        for (texture, file) in [(&texture, "side"), (&stretched, "side_stretched")] {
+            render(
+                &fitted,
+                texture,
+                &picture,
+                PI / 2.0,
+                true,
+                &format!("grazing_{name}_{file}.png"),
+            );
+        }
     }
 }

@@ -3,6 +3,7 @@
 
 use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 use super::error::PictureCharacterError;
+use crate::character::CharacterMaterial;
 use crate::core::{Correspondence, FittedCharacter, compose::SceneLayout};
 use crate::motion::bvh::Motion;
 use bevy::{
@@ -177,7 +178,7 @@ pub struct FittedPictureCharacter {
     pub joints: Vec<Entity>,
     pub mesh: Handle<Mesh>,
     pub texture: Handle<Image>,
-    pub material: Handle<StandardMaterial>,
+    pub material: Handle<CharacterMaterial>,
     /// `None` for a rigid template.
     pub inverse_bindposes: Option<Handle<SkinnedMeshInverseBindposes>>,
     /// Each motion's name and clip, in the order given.

@@ -20,6 +20,7 @@ pub use character::{
 pub use error::PictureCharacterError;
 pub use project::{CharacterProject, PictureCharacterProject};
 
+use crate::character::CharacterMaterialPlugin;
 use crate::motion::{
     asset::MotionAssetPlugin, play::MotionPlaybackPlugin, stream::MotionStreamPlugin,
 };
@@ -42,6 +43,10 @@ pub struct PictureCharacterSystems;
 
 impl Plugin for PictureCharacterPlugin {
     fn build(&self, app: &mut App) {
+        // The headless renderer adds the material's plugin itself.
+        if !app.is_plugin_added::<CharacterMaterialPlugin>() {
+            app.add_plugins(CharacterMaterialPlugin);
+        }
         app.add_plugins((
             MotionAssetPlugin,
             MotionPlaybackPlugin,

@@ -5,7 +5,7 @@
 
 use super::character::FittedPictureCharacter;
 use super::job::FitOutcome;
-use crate::character::character_material;
+use crate::character::{CharacterMaterial, character_material};
 use crate::core::template::Skeleton;
 use crate::motion::{clip::joint_target, play::PlayMotion};
 use bevy::{
@@ -23,6 +23,7 @@ pub(crate) struct SceneAssets<'w> {
     meshes: ResMut<'w, Assets<Mesh>>,
     images: ResMut<'w, Assets<Image>>,
     materials: ResMut<'w, Assets<StandardMaterial>>,
+    character_materials: ResMut<'w, Assets<CharacterMaterial>>,
     inverse_bindposes: ResMut<'w, Assets<SkinnedMeshInverseBindposes>>,
     clips: ResMut<'w, Assets<AnimationClip>>,
 }
@@ -71,8 +72,11 @@ pub(crate) fn spawn_fit(
         backdrop,
     } = outcome;
     let mesh = assets.meshes.add(mesh);
+    let texture_size = texture.size();
     let texture = assets.images.add(texture);
-    let material = assets.materials.add(character_material(texture.clone()));
+    let material = assets
+        .character_materials
+        .add(character_material(texture.clone(), texture_size));
     let clips: Vec<(String, Handle<AnimationClip>)> = clips
         .into_iter()
         .map(|(name, clip)| (name, assets.clips.add(clip)))
@@ -118,12 +122,13 @@ pub(crate) fn spawn_fit(
         .into_iter()
         .enumerate()
         .map(|(i, prop)| {
-            let texture = assets.images.add(prop.texture);
+            let size = prop.texture.size();
+            let material = character_material(assets.images.add(prop.texture), size);
             let entity = commands
                 .spawn((
                     Name::new(format!("prop {i}")),
                     Mesh3d(assets.meshes.add(prop.mesh)),
-                    MeshMaterial3d(assets.materials.add(character_material(texture))),
+                    MeshMaterial3d(assets.character_materials.add(material)),
                 ))
                 .id();
             commands.entity(root).add_child(entity);

@@ -3,6 +3,7 @@
 //! by hand, and each frame waits for the GPU.
 
 use super::adapter::gpu_adapter;
+use crate::character::CharacterMaterialPlugin;
 use bevy::{
     app::SubApps,
     asset::RenderAssetUsages,
@@ -74,7 +75,8 @@ pub struct HeadlessRenderer {
 static LOGGER_TAKEN: AtomicBool = AtomicBool::new(false);
 
 impl HeadlessRenderer {
-    /// Builds the app with Bevy's default plugins but no window, adds the render target as
+    /// Builds the app with Bevy's default plugins but no window and the character's material
+    /// ([`CharacterMaterialPlugin`]), adds the render target as
     /// [`HeadlessTarget`], and lets `configure` add the scene's systems and plugins.
     pub fn new(
         settings: &HeadlessSettings,
@@ -103,7 +105,7 @@ impl HeadlessRenderer {
             plugins = plugins.disable::<bevy::log::LogPlugin>();
         }
         let mut app = App::new();
-        app.add_plugins(plugins);
+        app.add_plugins((plugins, CharacterMaterialPlugin));
 
         let mut target = Image::new_uninit(
             Extent3d {

@@ -8,7 +8,7 @@
 use super::NEIGHBOURS;
 use crate::core::humanoid::{BodyJoint, Humanoid};
 use crate::core::raster::sample_spans;
-use crate::core::template::TemplateModel;
+use crate::core::template::{TemplateModel, TriMesh};
 use crate::core::view::FittingView;
 use bevy::math::Vec2;
 
@@ -16,16 +16,10 @@ use bevy::math::Vec2;
 const HEAD_WEIGHT: f32 = 0.5;
 
 /// A head vertex is on the back when its normal points this far away from the viewer (the
-/// z of its unit normal is below minus this): the seam stays off the silhouette, so the
-/// front is untouched.
+/// z of its unit normal is below minus this) and none of its triangles faces the viewer: the
+/// seam stays off the silhouette, and every triangle the fitting view sees keeps the
+/// picture's colours.
 const FACING_AWAY: f32 = 0.2;
-
-/// The outline strokes' assumed width (pixels) for a character `height` pixels tall: a
-/// sixtieth of its height, at least three pixels (the project's and the real drawings'
-/// strokes are 3 to 10 pixels wide on characters 400 to 600 tall).
-pub fn stroke_inset(height: u32) -> u32 {
-    (height / 60).max(3)
-}
 
 /// A crop of the picture that the texture is made of: its size, its top-left corner in the
 /// picture, and which of its pixels are the character's.
@@ -86,11 +80,7 @@ pub fn back_of_head(
     let front: Vec<[Vec2; 3]> = mesh
         .triangles
         .iter()
-        .filter(|t| t.iter().all(|&v| is_head[v as usize]))
-        .filter(|t| {
-            let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
-            (b - a).cross(c - a).z > 0.0
-        })
+        .filter(|t| t.iter().all(|&v| is_head[v as usize]) && faces_viewer(mesh, t))
         .map(|t| t.map(place))
         .collect();
     let mut drawn = vec![false; (crop.width * crop.height) as usize];
@@ -113,9 +103,17 @@ pub fn back_of_head(
     let nearest = nearest_marked(crop.width, crop.height, &edge);
 
     let normals = mesh.vertex_normals();
+    let mut on_front = vec![false; mesh.positions.len()];
+    for t in mesh.triangles.iter().filter(|t| faces_viewer(mesh, t)) {
+        for &v in t {
+            on_front[v as usize] = true;
+        }
+    }
     let size = Vec2::new(crop.width as f32, crop.height as f32);
     (0..mesh.positions.len() as u32)
-        .filter(|&v| is_head[v as usize] && normals[v as usize].z < -FACING_AWAY)
+        .filter(|&v| {
+            is_head[v as usize] && normals[v as usize].z < -FACING_AWAY && !on_front[v as usize]
+        })
         .filter_map(|v| {
             let p = place(v);
             let (x, y) = (p.x.floor(), p.y.floor());
@@ -130,6 +128,13 @@ pub fn back_of_head(
             Some((v, centre / size))
         })
         .collect()
+}
+
+/// Whether `triangle` of `mesh` faces the fitting view's viewer (counter-clockwise seen from
+/// +z): a renderer culling back faces draws it.
+pub fn faces_viewer(mesh: &TriMesh, triangle: &[u32; 3]) -> bool {
+    let [a, b, c] = triangle.map(|v| mesh.positions[v as usize]);
+    (b - a).cross(c - a).z > 0.0
 }
 
 /// The marked pixels with an unmarked (or missing) 4-neighbour.
@@ -148,7 +153,7 @@ fn region_edge(marked: &[bool], width: u32, height: u32) -> Vec<bool> {
 }
 
 /// The `known` pixels at least `inset` pixels (chessboard) from any unknown one.
-fn inset_region(known: &[bool], width: u32, height: u32, inset: u32) -> Vec<bool> {
+pub(super) fn inset_region(known: &[bool], width: u32, height: u32, inset: u32) -> Vec<bool> {
     let unknown: Vec<bool> = known.iter().map(|&k| !k).collect();
     let nearest = nearest_marked(width, height, &unknown);
     (0..width * height)
@@ -166,7 +171,7 @@ fn inset_region(known: &[bool], width: u32, height: u32, inset: u32) -> Vec<bool
 /// For every pixel of a `width` × `height` grid, the nearest `marked` pixel (chessboard
 /// distance, by a breadth-first search outward from all of them at once), or `None` where
 /// none is marked.
-fn nearest_marked(width: u32, height: u32, marked: &[bool]) -> Vec<Option<u32>> {
+pub(super) fn nearest_marked(width: u32, height: u32, marked: &[bool]) -> Vec<Option<u32>> {
     let (w, h) = (width as i64, height as i64);
     let mut nearest: Vec<Option<u32>> = (0..width * height)
         .map(|i| marked[i as usize].then_some(i))

@@ -8,9 +8,12 @@
 //! coloured), so that no texel near the silhouette — where the back meets the front, or
 //! where filtering reaches across the edge — reads the background. The back of the head,
 //! which would show the face mirrored, takes the colours of the drawn head's edge instead
-//! ([`head`]).
+//! ([`head`]). The surfaces the fitting view saw at a grazing angle get a second set of
+//! coordinates inside the outline, for the views that see them squarely ([`grazing`]).
 
+pub mod grazing;
 pub mod head;
+pub mod stroke;
 
 use super::contour::{CoverageMask, THRESHOLD};
 use super::humanoid::Humanoid;
@@ -30,8 +33,13 @@ pub struct CharacterTexture {
     pub image: RgbaImage,
     /// Each vertex's texture coordinates (u right, v down, 0 to 1 over the image).
     pub uvs: Vec<Vec2>,
+    /// Where each vertex seen at a grazing angle by the fitting view takes its colour when
+    /// its texture would be stretched on screen ([`grazing`]); the others' `uvs`.
+    pub well_seen_uvs: Vec<Vec2>,
     /// The crop's top-left corner in the picture (pixels).
     pub origin: (u32, u32),
+    /// The outline's stroke width (pixels), measured from the picture ([`stroke`]).
+    pub stroke: u32,
 }
 
 /// The texture of `fitted` from `picture`, whose character covers `mask`.
@@ -82,20 +90,29 @@ pub fn transfer_texture(
         let skeleton = fitted.model.skeleton.as_ref()?;
         Humanoid::classify(skeleton, fitted.model.skin.as_ref()).ok()
     });
+    let crop = head::Crop {
+        width: size.0,
+        height: size.1,
+        origin: offset,
+        character: &known,
+    };
+    let stroke = stroke::stroke_width(&image, &known, hi.1 - lo.1);
+    // The first pixels past the stroke.
+    let inset = stroke + 1;
     if let Some(humanoid) = humanoid {
-        let crop = head::Crop {
-            width: size.0,
-            height: size.1,
-            origin: offset,
-            character: &known,
-        };
-        let inset = head::stroke_inset(hi.1 - lo.1);
         for (v, uv) in head::back_of_head(&fitted.model, &humanoid, &view, &crop, inset) {
             uvs[v as usize] = uv;
         }
     }
+    let well_seen_uvs = grazing::well_seen_uvs(&fitted.model.mesh, &uvs, &crop, inset);
     carry_colours_out(&mut image, known, PADDING);
-    CharacterTexture { image, uvs, origin }
+    CharacterTexture {
+        image,
+        uvs,
+        well_seen_uvs,
+        origin,
+        stroke,
+    }
 }
 
 /// Gives `rings` rings of pixels around the `known` ones the mean colour of their known
@@ -148,11 +165,10 @@ const NEIGHBOURS: [(i64, i64); 8] = [
     (1, 1),
 ];
 
-/// The textured fit drawn in the fitting view on a `width` × `height` picture: at each pixel
-/// centre the texture coordinates interpolated in a covering triangle, the texture sampled
-/// bilinearly; pixels no triangle covers stay transparent. (The view is orthographic and
-/// every vertex's coordinates are its picture place, so any covering triangle gives the
-/// same colour.)
+/// The textured fit drawn in the fitting view on a `width` × `height` picture, as a renderer
+/// draws it: at each pixel centre the nearest covering triangle that faces the viewer (back
+/// faces culled, depth-tested), its texture coordinates interpolated there and the texture
+/// sampled bilinearly; pixels no triangle covers stay transparent.
 pub fn draw_textured(
     width: u32,
     height: u32,
@@ -161,22 +177,36 @@ pub fn draw_textured(
 ) -> RgbaImage {
     let view = fitted.view;
     let mesh = &fitted.model.mesh;
-    let projected: Vec<Vec2> = mesh.positions.iter().map(|&p| view.project_xy(p)).collect();
-    let triangles: Vec<[Vec2; 3]> = mesh
+    let projected: Vec<Vec3> = mesh.positions.iter().map(|&p| view.project(p)).collect();
+    let facing: Vec<[u32; 3]> = mesh
         .triangles
         .iter()
-        .map(|t| t.map(|v| projected[v as usize]))
+        .filter(|t| head::faces_viewer(mesh, t))
+        .copied()
+        .collect();
+    let triangles: Vec<[Vec2; 3]> = facing
+        .iter()
+        .map(|t| t.map(|v| projected[v as usize].truncate()))
         .collect();
     let mut drawn = RgbaImage::new(width, height);
+    let mut nearest = vec![f32::NEG_INFINITY; (width * height) as usize];
     sample_spans(width, height, &triangles, 1, |t, y, first, last| {
         let [a, b, c] = triangles[t];
-        let uv = mesh.triangles[t].map(|v| texture.uvs[v as usize]);
+        let corners = facing[t];
+        let uv = corners.map(|v| texture.uvs[v as usize]);
+        let depth = corners.map(|v| projected[v as usize].z);
         let area = (b - a).perp_dot(c - a);
         for x in first..=last {
             let p = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
             let wa = (b - p).perp_dot(c - p) / area;
             let wb = (c - p).perp_dot(a - p) / area;
             let w = Vec3::new(wa, wb, 1.0 - wa - wb);
+            let z = w.dot(Vec3::from(depth));
+            let closest = &mut nearest[(y * width + x) as usize];
+            if z <= *closest {
+                continue;
+            }
+            *closest = z;
             let colour = bilinear(&texture.image, uv[0] * w.x + uv[1] * w.y + uv[2] * w.z);
             let [r, g, b] = colour.map(|c| c.round().clamp(0.0, 255.0) as u8);
             drawn.put_pixel(x, y, Rgba([r, g, b, 255]));
@@ -199,9 +229,16 @@ pub fn texture_psnr(
     masked_psnr(&drawn, picture, mask, |p| p.0[3] != 0).0
 }
 
+/// A renderer's rounding, in 8-bit levels per channel: a GPU decodes the sRGB texture,
+/// filters and encodes again, and may round either way (lavapipe does on about two pixels in
+/// five). A difference this small counts as none in [`masked_psnr`], so that a rendered
+/// frame and [`draw_textured`] are measured alike.
+pub const ROUNDING: u8 = 1;
+
 /// PSNR (dB, over RGB) of `drawn` against `picture` over the pixels inside `mask` that
-/// `is_character` says are the character's in `drawn`, and how many pixels that was. Zero
-/// when there are none; `f64::INFINITY` where they agree exactly.
+/// `is_character` says are the character's in `drawn`, and how many pixels that was;
+/// differences of [`ROUNDING`] or less count as none. Zero when there are no pixels;
+/// `f64::INFINITY` where they agree exactly.
 pub fn masked_psnr(
     drawn: &RgbaImage,
     picture: &RgbaImage,
@@ -215,8 +252,10 @@ pub fn masked_psnr(
         }
         let original = picture.get_pixel(x, y).0;
         for (drawn, given) in pixel.0.iter().zip(&original).take(3) {
-            let d = *drawn as f64 - *given as f64;
-            error += d * d;
+            let d = drawn.abs_diff(*given);
+            if d > ROUNDING {
+                error += (d as f64).powi(2);
+            }
         }
         pixels += 1;
     }

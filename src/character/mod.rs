@@ -1,18 +1,25 @@
-//! Bevy assets from a fitted character: its mesh (positions, smooth normals, texture
-//! coordinates, and joint indices and weights where it has a skin), its texture as an
-//! `Image` and the material that shows it.
+//! Bevy assets from a fitted character: its mesh (positions, smooth normals, its two sets of
+//! texture coordinates, and joint indices and weights where it has a skin), its texture as an
+//! `Image` and the material that shows it ([`material`]).
+
+pub mod material;
+
+pub use material::{
+    CharacterMaterial, CharacterMaterialPlugin, PAINT_REFLECTANCE, WellSeenColours,
+    character_material,
+};
 
 use crate::core::template::TemplateModel;
 use crate::core::texture::CharacterTexture;
 use bevy::{
-    asset::{Handle, RenderAssetUsages},
+    asset::RenderAssetUsages,
     image::Image,
+    math::Vec2,
     mesh::{Indices, Mesh, PrimitiveTopology, VertexAttributeValues},
-    pbr::StandardMaterial,
 };
 
 /// The still mesh of `model` (a fitted character, or any template), with `texture`'s
-/// coordinates when given. Kept in the main world too, so it can be read and deformed later.
+/// coordinates when given (its well-seen ones as the second set, `UV_1`). Kept in the main world too, so it can be read and deformed later.
 pub fn character_mesh(model: &TemplateModel, texture: Option<&CharacterTexture>) -> Mesh {
     let mesh = &model.mesh;
     let normals: Vec<[f32; 3]> = mesh.vertex_normals().iter().map(|n| n.to_array()).collect();
@@ -29,14 +36,9 @@ pub fn character_mesh(model: &TemplateModel, texture: Option<&CharacterTexture>)
             mesh.triangles.iter().flatten().copied().collect(),
         ));
     if let Some(texture) = texture {
-        built.insert_attribute(
-            Mesh::ATTRIBUTE_UV_0,
-            texture
-                .uvs
-                .iter()
-                .map(|uv| uv.to_array())
-                .collect::<Vec<_>>(),
-        );
+        let arrays = |uvs: &[Vec2]| uvs.iter().map(|uv| uv.to_array()).collect::<Vec<_>>();
+        built.insert_attribute(Mesh::ATTRIBUTE_UV_0, arrays(&texture.uvs));
+        built.insert_attribute(Mesh::ATTRIBUTE_UV_1, arrays(&texture.well_seen_uvs));
     }
     built
 }
@@ -59,20 +61,4 @@ pub fn skinned_character_mesh(model: &TemplateModel, texture: Option<&CharacterT
 /// The texture as a Bevy image (sRGB colours).
 pub fn texture_image(texture: &CharacterTexture) -> Image {
     Image::from_dynamic(texture.image.clone().into(), true, RenderAssetUsages::all())
-}
-
-/// How much light a character's paint reflects at normal incidence (Bevy's reflectance; 0.5
-/// is a plain dielectric's 4%): a drawing has little sheen.
-pub const PAINT_REFLECTANCE: f32 = 0.2;
-
-/// The material of a textured character: the picture as its base colour, lit as matte paint
-/// (a drawing has no sheen).
-pub fn character_material(texture: Handle<Image>) -> StandardMaterial {
-    StandardMaterial {
-        base_color_texture: Some(texture),
-        perceptual_roughness: 0.9,
-        metallic: 0.0,
-        reflectance: PAINT_REFLECTANCE,
-        ..StandardMaterial::default()
-    }
 }
