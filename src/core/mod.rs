@@ -19,7 +19,7 @@
 //! stages on a [`FitRequest`].
 //!
 //! Where this departs from `DESIGN.md`: the skin system is assembled and analysed once per
-//! constraint set but factored numerically up to [`fit::inside::HOLD_ROUNDS`] + 1 times,
+//! constraint set but factored numerically up to [`fit::inside::ROUNDS`] + 1 times,
 //! since vertices the first solve carries out of the outline are then held inside it; a drag
 //! still re-solves only the last factorisation. And its unknowns are complex (x + iy, one
 //! per vertex, a Hermitian system) rather than real x and y apart: the same energy at half

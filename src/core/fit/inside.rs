@@ -6,14 +6,16 @@
 //!
 //! So the fit is solved, every free vertex that landed outside the mask is held (a soft pull,
 //! [`super::skin::HOLD_WEIGHT`]) at the nearest point just inside the contour, and the system
-//! is factored again with those holds (numerically only: the matrix and its analysis stay),
-//! for a few rounds until no free vertex is outside.
-//! Vertices once held stay held, so each round's set grows and the fit settles.
-//!
-//! Then, for up to [`FOLD_ROUNDS`] rounds, the free corners of folded front-facing triangles
-//! are held where their triangle's rest shape puts them, laid on the triangle's other two
-//! corners as they now are: a folded triangle is pulled back to its own orientation. On the
-//! real drawings this took the mean folded fraction from 4.6% to 4.0%.
+//! is factored again with those holds (numerically only: the matrix and its analysis stay).
+//! From the second round on, the free corners of folded front-facing triangles are held too,
+//! where their triangle's rest shape puts them, laid on the triangle's other two corners as
+//! they now are: a folded triangle is pulled back to its own orientation. Up to [`ROUNDS`]
+//! rounds, until no vertex is outside and nothing folds; vertices once held stay held (their
+//! places follow), so each round's set grows and the fit settles. On the real drawings the
+//! fold holds took the mean folded fraction from 4.6% to 4.0%; doing both in the same rounds
+//! (rather than the outline's rounds first, then the folds') costs two factorisations fewer
+//! and leaves the figures as they were (mannequin on char1/char2/char4: 1.52/5.33/3.10%
+//! folded against 1.53/5.40/3.03%).
 
 use super::skin::{SkinEnergy, SkinError, SkinMesh, SkinSystem};
 use crate::core::contour::{ContourLoop, CoverageMask};
@@ -21,8 +23,8 @@ use crate::core::metrics::folds;
 use bevy::math::Vec2;
 use std::collections::HashMap;
 
-/// The most rounds of holding; each costs one factorisation.
-pub const HOLD_ROUNDS: usize = 4;
+/// The most rounds of holding; each that adds holds costs one numeric factorisation.
+pub const ROUNDS: usize = 4;
 
 /// How far inside the contour (pixels) a held vertex is pulled.
 const INSET: f32 = 1.5;
@@ -61,62 +63,59 @@ pub fn fit_inside(
     let mut places: Vec<Vec2> = Vec::new();
     let mut system = SkinSystem::factor(mesh, energy, pinned)?;
     let mut fitted = system.solve(targets, &places)?;
-    for _ in 0..HOLD_ROUNDS {
-        // The place to hold a vertex at, if it is out past the tolerance.
-        let hold_at = |p: Vec2| {
-            if mask.get(p.x.floor() as i64, p.y.floor() as i64) >= 0.5 {
-                return None;
-            }
-            let nearest = nearest_point(contour, p);
-            (nearest.distance(p) > TOLERANCE)
-                .then(|| nearest + (nearest - p).normalize_or_zero() * INSET)
-        };
-        // Held vertices still outside are pulled again from where they are now.
-        for (k, &v) in held.iter().enumerate() {
-            if let Some(place) = hold_at(fitted[v as usize]) {
-                places[k] = place;
-            }
+    // The place to hold a vertex at, if it is out past the tolerance.
+    let grid = ContourGrid::new(contour);
+    let hold_at = |p: Vec2| {
+        if mask.get(p.x.floor() as i64, p.y.floor() as i64) >= 0.5 {
+            return None;
         }
+        let nearest = grid.nearest(p);
+        (nearest.distance(p) > TOLERANCE)
+            .then(|| nearest + (nearest - p).normalize_or_zero() * INSET)
+    };
+    let rest: Vec<Vec2> = mesh.positions.iter().map(|p| p.truncate()).collect();
+    // Each held vertex's index in `held`, and whether a fold holds it.
+    let mut slot: Vec<Option<usize>> = vec![None; mesh.positions.len()];
+    let mut fold_held = vec![false; mesh.positions.len()];
+    for round in 0..ROUNDS {
         let before = held.len();
+        let mut moved = false;
+        // Held vertices still outside are pulled again from where they are now, and free
+        // ones outside are held.
         for (v, &p) in fitted.iter().enumerate() {
-            if is_constrained[v] {
-                continue;
-            }
-            if let Some(place) = hold_at(p) {
+            let Some(place) = hold_at(p) else { continue };
+            if let Some(k) = slot[v] {
+                places[k] = place;
+                moved = true;
+            } else if !is_constrained[v] {
                 is_constrained[v] = true;
+                slot[v] = Some(held.len());
                 held.push(v as u32);
                 places.push(place);
             }
         }
-        if held.len() == before {
-            break;
-        }
-        system = system.with_holds(&held)?;
-        fitted = system.solve(targets, &places)?;
-    }
-    // Then folds: each free corner of a folded triangle is held where the triangle's rest
-    // shape, set on its other two corners as they now are, puts it.
-    let rest: Vec<Vec2> = mesh.positions.iter().map(|p| p.truncate()).collect();
-    let mut fold_holds: HashMap<u32, usize> = HashMap::new();
-    for _ in 0..FOLD_ROUNDS {
-        let (_, folded) = folds(&rest, &fitted, mesh.triangles);
-        let wanted = unfolding_places(&folded, mesh.triangles, &rest, &fitted, |v| {
-            !is_constrained[v as usize] || fold_holds.contains_key(&v)
-        });
-        if wanted.is_empty() {
-            break;
-        }
-        let before = held.len();
-        for (v, place) in wanted {
-            match fold_holds.get(&v) {
-                Some(&k) => places[k] = place,
-                None => {
-                    fold_holds.insert(v, held.len());
+        // After the first round, folds too: each free corner of a folded triangle is held
+        // where the triangle's rest shape, set on its other two corners as they now are,
+        // puts it (the first round's holds move most of the mesh; folds are judged after).
+        if round > 0 {
+            let (_, folded) = folds(&rest, &fitted, mesh.triangles);
+            let wanted = unfolding_places(&folded, mesh.triangles, &rest, &fitted, |v| {
+                !is_constrained[v as usize] || fold_held[v as usize]
+            });
+            for (v, place) in wanted {
+                let k = *slot[v as usize].get_or_insert_with(|| {
                     is_constrained[v as usize] = true;
+                    fold_held[v as usize] = true;
                     held.push(v);
                     places.push(place);
-                }
+                    held.len() - 1
+                });
+                places[k] = place;
+                moved = true;
             }
+        }
+        if held.len() == before && !moved {
+            break;
         }
         // Only new holds change the matrix; moved places are only a new right-hand side.
         if held.len() > before {
@@ -131,10 +130,6 @@ pub fn fit_inside(
         fitted,
     })
 }
-
-/// Rounds of holding folded triangles' corners; each costs a numeric factorisation. More
-/// did not help on the real drawings (eight: mannequin char1 1.77% folded against 1.46%).
-pub const FOLD_ROUNDS: usize = 3;
 
 /// For each corner of the `folded` triangles that `movable` allows: where the triangle's
 /// rest shape (its corner in the frame of the opposite edge), laid on that edge as it now
@@ -183,14 +178,109 @@ fn unfolding_places(
     places
 }
 
-/// The contour point nearest `p`.
-fn nearest_point(contour: &ContourLoop, p: Vec2) -> Vec2 {
-    contour
-        .points
-        .iter()
-        .copied()
-        .min_by(|a, b| a.distance_squared(p).total_cmp(&b.distance_squared(p)))
-        .unwrap_or(p)
+/// The contour's points bucketed in square cells, so that the one nearest a point is found
+/// by looking only at the cells round it (a drawing's contour has thousands of points, and
+/// every round asks for a thousand vertices).
+struct ContourGrid<'a> {
+    points: &'a [Vec2],
+    origin: Vec2,
+    columns: i64,
+    rows: i64,
+    /// Cell `c`'s points are `members[starts[c]..starts[c + 1]]`.
+    starts: Vec<usize>,
+    members: Vec<u32>,
+}
+
+/// The grid's cell size (pixels).
+const CELL: f32 = 8.0;
+
+impl<'a> ContourGrid<'a> {
+    fn new(contour: &'a ContourLoop) -> Self {
+        let points = &contour.points[..];
+        let origin = points
+            .iter()
+            .fold(Vec2::splat(f32::INFINITY), |o, &p| o.min(p));
+        let far = points.iter().fold(origin, |o, &p| o.max(p));
+        let (columns, rows) = if points.is_empty() {
+            (0, 0)
+        } else {
+            let span = ((far - origin) / CELL).floor();
+            (span.x as i64 + 1, span.y as i64 + 1)
+        };
+        let cell_of = |p: Vec2| {
+            let c = ((p - origin) / CELL).floor();
+            (c.y as i64 * columns + c.x as i64) as usize
+        };
+        let mut starts = vec![0usize; (columns * rows) as usize + 1];
+        for &p in points {
+            starts[cell_of(p) + 1] += 1;
+        }
+        for c in 1..starts.len() {
+            starts[c] += starts[c - 1];
+        }
+        let mut filled = starts.clone();
+        let mut members = vec![0u32; points.len()];
+        for (i, &p) in points.iter().enumerate() {
+            let c = cell_of(p);
+            members[filled[c]] = i as u32;
+            filled[c] += 1;
+        }
+        ContourGrid {
+            points,
+            origin,
+            columns,
+            rows,
+            starts,
+            members,
+        }
+    }
+
+    /// The contour point nearest `p` (`p` itself for an empty contour): the cells are
+    /// searched in square rings round `p`'s until no nearer point can lie farther out.
+    fn nearest(&self, p: Vec2) -> Vec2 {
+        if self.points.is_empty() {
+            return p;
+        }
+        let here = ((p - self.origin) / CELL).floor();
+        let (cx, cy) = (here.x as i64, here.y as i64);
+        let widest = [cx, self.columns - 1 - cx, cy, self.rows - 1 - cy]
+            .map(i64::abs)
+            .into_iter()
+            .max()
+            .unwrap_or(0);
+        let mut best = (f32::INFINITY, p);
+        for ring in 0..=widest {
+            for y in cy - ring..=cy + ring {
+                if y < 0 || y >= self.rows {
+                    continue;
+                }
+                let step = if y == cy - ring || y == cy + ring {
+                    1
+                } else {
+                    2 * ring.max(1)
+                };
+                let mut x = cx - ring;
+                while x <= cx + ring {
+                    if x >= 0 && x < self.columns {
+                        let c = (y * self.columns + x) as usize;
+                        for &i in &self.members[self.starts[c]..self.starts[c + 1]] {
+                            let q = self.points[i as usize];
+                            let d = q.distance_squared(p);
+                            if d < best.0 {
+                                best = (d, q);
+                            }
+                        }
+                    }
+                    x += step;
+                }
+            }
+            // Every cell of the next ring is at least `ring` cells away.
+            if best.0 <= (ring as f32 * CELL).powi(2) {
+                break;
+            }
+        }
+        best.1
+    }
 }
 
 #[cfg(test)]
@@ -211,18 +301,26 @@ mod tests {
     }
 
     #[test]
-    fn the_nearest_contour_point_is_found() {
-        let contour = ContourLoop {
-            points: vec![
-                Vec2::new(0.0, 0.0),
-                Vec2::new(0.0, 10.0),
-                Vec2::new(10.0, 10.0),
-                Vec2::new(10.0, 0.0),
-            ],
-        };
-        assert_eq!(
-            nearest_point(&contour, Vec2::new(14.0, 13.0)),
-            Vec2::new(10.0, 10.0)
-        );
+    fn the_grid_finds_the_nearest_contour_point() {
+        // A circle of 500 points, radius 100; every query's answer against all points.
+        let points: Vec<Vec2> = (0..500)
+            .map(|i| {
+                let a = i as f32 / 500.0 * std::f32::consts::TAU;
+                Vec2::new(120.0 + 100.0 * a.cos(), 130.0 + 100.0 * a.sin())
+            })
+            .collect();
+        let contour = ContourLoop { points };
+        let grid = ContourGrid::new(&contour);
+        for k in 0..400 {
+            let p = Vec2::new((k * 37 % 400) as f32 - 60.0, (k * 53 % 390) as f32 - 50.0);
+            let brute = contour
+                .points
+                .iter()
+                .map(|q| q.distance(p))
+                .fold(f32::INFINITY, f32::min);
+            assert_eq!(grid.nearest(p).distance(p), brute, "{p}");
+        }
+        let empty = ContourLoop { points: Vec::new() };
+        assert_eq!(ContourGrid::new(&empty).nearest(Vec2::ONE), Vec2::ONE);
     }
 }
