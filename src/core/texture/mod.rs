@@ -104,7 +104,12 @@ pub fn transfer_texture(
             uvs[v as usize] = uv;
         }
     }
-    let well_seen_uvs = grazing::well_seen_uvs(&fitted.model.mesh, &uvs, &crop, inset);
+    // A rigid object's flat faces seen at a grazing angle are the bands of the picture that
+    // show them (a box's top, drawn from a little above): they keep the picture's colours.
+    let well_seen_uvs = match fitted.model.skeleton {
+        Some(_) => grazing::well_seen_uvs(&fitted.model.mesh, &uvs, &crop, inset),
+        None => uvs.clone(),
+    };
     carry_colours_out(&mut image, known, PADDING);
     CharacterTexture {
         image,
