@@ -10,8 +10,12 @@ use bevy_picture_character::{
     core::{
         FitOptions,
         contour::{CoverageMask, THRESHOLD},
+        prop::fit_prop,
         template::TemplateModel,
-        texture::{PADDING, draw_textured, head, texture_psnr, transfer_texture},
+        texture::{
+            PADDING, draw_textured, head, texture_psnr, transfer_texture, transfer_texture_behind,
+        },
+        view::FittingView,
     },
     defaults::paths,
 };
@@ -146,4 +150,53 @@ fn the_back_of_the_head_wears_the_head_outline_not_the_face() {
             );
         }
     }
+}
+
+#[test]
+fn a_prop_is_textured_without_the_character_standing_on_it() {
+    let dir = asset_dir().join(paths::ROOM_SCENE);
+    let picture = image::open(dir.join("picture.png")).unwrap().to_rgba8();
+    let mask =
+        |file: &str| CoverageMask::from_gray(&image::open(dir.join(file)).unwrap().to_luma8());
+    let (books, character) = (mask("books_mask.png"), mask("character_mask.png"));
+    let view = FittingView {
+        scale: 200.0,
+        origin: Vec2::new(480.0, 700.0),
+    };
+    let prop = fit_prop(&load(&asset_dir().join(paths::BOX)), &books, &view).unwrap();
+    let plain = transfer_texture(&picture, &books, &prop.fitted);
+    let behind = transfer_texture_behind(&picture, &books, Some(&character), &prop.fitted);
+    assert_eq!(plain.origin, behind.origin);
+    let (ox, oy) = behind.origin;
+    let (mut hidden, mut changed) = (0usize, 0.0f64);
+    for (x, y, texel) in behind.image.enumerate_pixels() {
+        let (px, py) = ((x + ox) as i64, (y + oy) as i64);
+        if books.get(px, py) < THRESHOLD {
+            continue;
+        }
+        if character.get(px, py) > 0.0 {
+            hidden += 1;
+            let drawn = picture.get_pixel(px as u32, py as u32).0;
+            changed += (0..3)
+                .map(|c| (texel.0[c] as f64 - drawn[c] as f64).powi(2))
+                .sum::<f64>()
+                .sqrt();
+        } else {
+            // What the books show of themselves is theirs, as drawn.
+            assert_eq!(texel, plain.image.get_pixel(x, y), "({px}, {py})");
+        }
+    }
+    let changed = changed / hidden.max(1) as f64;
+    eprintln!(
+        "{hidden} texels of the books hidden by the character's feet, completed: mean change {changed:.0}"
+    );
+    assert!(hidden > 300, "{hidden}");
+    assert!(
+        changed > 40.0,
+        "the feet are still on the books' texture ({changed:.0})"
+    );
+    behind
+        .image
+        .save(output_dir().join("prop_texture_behind.png"))
+        .unwrap();
 }

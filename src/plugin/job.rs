@@ -15,7 +15,7 @@ use crate::core::{
     inpaint::{Hole, complete},
     prop::fit_prop,
     template::TemplateModel,
-    texture::transfer_texture,
+    texture::{transfer_texture, transfer_texture_behind},
 };
 use crate::motion::{
     bvh::Motion,
@@ -148,11 +148,12 @@ pub(crate) fn run(job: FitJob) -> Result<FitOutcome, PictureCharacterError> {
     let feet = lowest_point(&fitted.model.mesh.positions, 2.0 / fitted.view.scale);
     let mut props = Vec::with_capacity(prop_inputs.len());
     let mut placed = Vec::with_capacity(prop_inputs.len());
-    for (index, (mask, template)) in prop_inputs.iter().enumerate() {
-        let mut prop = fit_prop(template, mask, &fitted.view)
+    for (index, (prop_mask, template)) in prop_inputs.iter().enumerate() {
+        let mut prop = fit_prop(template, prop_mask, &fitted.view)
             .map_err(|source| PictureCharacterError::Prop { index, source })?;
         prop.carry(feet, &fitted.view);
-        let texture = transfer_texture(&picture, mask, &prop.fitted);
+        // The character stands in front of its props: what it hides of them is not theirs.
+        let texture = transfer_texture_behind(&picture, prop_mask, Some(&mask), &prop.fitted);
         props.push(PropParts {
             mesh: character_mesh(&prop.placed, Some(&texture)),
             texture: texture_image(&texture),

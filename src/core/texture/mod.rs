@@ -17,6 +17,7 @@ pub mod stroke;
 
 use super::contour::{CoverageMask, THRESHOLD};
 use super::humanoid::Humanoid;
+use super::inpaint::{Hole, complete};
 use super::pipeline::FittedCharacter;
 use super::raster::sample_spans;
 use bevy::math::{Vec2, Vec3};
@@ -48,6 +49,18 @@ pub fn transfer_texture(
     mask: &CoverageMask,
     fitted: &FittedCharacter,
 ) -> CharacterTexture {
+    transfer_texture_behind(picture, mask, None, fitted)
+}
+
+/// As [`transfer_texture`], for an object that something drawn in front of it covers where
+/// `in_front` does (a prop the character stands on): the pixels it hides are not the
+/// object's, and are completed from the object's own round them.
+pub fn transfer_texture_behind(
+    picture: &RgbaImage,
+    mask: &CoverageMask,
+    in_front: Option<&CoverageMask>,
+    fitted: &FittedCharacter,
+) -> CharacterTexture {
     let (width, height) = picture.dimensions();
     let inside = |x: u32, y: u32| mask.get(x as i64, y as i64) >= THRESHOLD;
     // The crop: the character's pixels and a margin.
@@ -75,6 +88,20 @@ pub fn transfer_texture(
     let known: Vec<bool> = (0..size.0 * size.1)
         .map(|i| inside(i % size.0 + origin.0, i / size.0 + origin.1))
         .collect();
+    if let Some(in_front) = in_front {
+        // What it hides is completed from the rest of the crop (exemplar inpainting): the
+        // object's own colours and strokes carry on under what stood in front of it. Were
+        // all of it hidden, there is nothing to complete from, and the picture stays.
+        let hidden: Vec<bool> = (0..size.0 * size.1)
+            .map(|i| {
+                let (x, y) = (i % size.0 + origin.0, i / size.0 + origin.1);
+                known[i as usize] && in_front.get(x as i64, y as i64) > 0.0
+            })
+            .collect();
+        if let Ok(completed) = complete(&image, &Hole::from_pixels(size.0, size.1, hidden)) {
+            image = completed;
+        }
+    }
 
     let view = fitted.view;
     let scale = Vec2::new(size.0 as f32, size.1 as f32);
