@@ -15,8 +15,8 @@
 //!   cotangent or as-rigid-as-possible, held inside the outline and unfolded), skeleton and
 //!   thickness fitting (§4.1–4.4), the picture as texture (§4.5, the back of the head from
 //!   the drawn head's outline, the surfaces seen edge-on given colours from inside the
-//!   outline's stroke, whose width is measured from the picture), the picture completed where the character was (exemplar
-//!   inpainting), metrics ([`core::metrics::FitFigures`]) and an overlay picture;
+//!   outline's stroke, whose width is measured from the picture), the picture completed
+//!   where the character was (exemplar inpainting), metrics ([`core::metrics::FitFigures`]) and an overlay picture;
 //!   [`core::fit()`] runs the fitting stages.
 //! * [`defaults`]: the project's default assets (a skinned humanoid mannequin template, a box
 //!   template, generated pictures and BVH motions) and the deterministic generator that makes

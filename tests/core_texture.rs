@@ -168,35 +168,80 @@ fn a_prop_is_textured_without_the_character_standing_on_it() {
     let behind = transfer_texture_behind(&picture, &books, Some(&character), &prop.fitted);
     assert_eq!(plain.origin, behind.origin);
     let (ox, oy) = behind.origin;
-    let (mut hidden, mut changed) = (0usize, 0.0f64);
+    // The colours (in 16-level bins) of the books where they are seen, and of the character.
+    let (mut books_palette, mut character_palette) = (Palette::default(), Palette::default());
+    let mut completed = Vec::new();
     for (x, y, texel) in behind.image.enumerate_pixels() {
         let (px, py) = ((x + ox) as i64, (y + oy) as i64);
+        let drawn = picture.get_pixel(px as u32, py as u32).0;
+        if character.get(px, py) >= THRESHOLD {
+            character_palette.add(drawn);
+        }
         if books.get(px, py) < THRESHOLD {
             continue;
         }
         if character.get(px, py) > 0.0 {
-            hidden += 1;
-            let drawn = picture.get_pixel(px as u32, py as u32).0;
-            changed += (0..3)
-                .map(|c| (texel.0[c] as f64 - drawn[c] as f64).powi(2))
-                .sum::<f64>()
-                .sqrt();
+            completed.push((texel.0, drawn));
         } else {
+            books_palette.add(drawn);
             // What the books show of themselves is theirs, as drawn.
             assert_eq!(texel, plain.image.get_pixel(x, y), "({px}, {py})");
         }
     }
-    let changed = changed / hidden.max(1) as f64;
+    let like_books = completed
+        .iter()
+        .filter(|(texel, _)| books_palette.distance(*texel) < character_palette.distance(*texel))
+        .count();
+    let changed = completed
+        .iter()
+        .map(|(texel, drawn)| {
+            (0..3)
+                .map(|c| (texel[c] as f64 - drawn[c] as f64).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .sum::<f64>()
+        / completed.len().max(1) as f64;
     eprintln!(
-        "{hidden} texels of the books hidden by the character's feet, completed: mean change {changed:.0}"
+        "{} texels of the books hidden by the character's feet, completed: mean change {changed:.0}, {like_books} nearer the books' colours than the character's",
+        completed.len()
     );
-    assert!(hidden > 300, "{hidden}");
+    assert!(completed.len() > 300, "{}", completed.len());
     assert!(
         changed > 40.0,
         "the feet are still on the books' texture ({changed:.0})"
+    );
+    assert!(
+        like_books * 10 >= completed.len() * 9,
+        "{like_books} of {}",
+        completed.len()
     );
     behind
         .image
         .save(output_dir().join("prop_texture_behind.png"))
         .unwrap();
+}
+
+/// The colours seen somewhere, in bins of 16 levels a channel.
+#[derive(Default)]
+struct Palette(std::collections::HashSet<[u8; 3]>);
+
+impl Palette {
+    fn add(&mut self, colour: [u8; 4]) {
+        self.0
+            .insert([colour[0] / 16, colour[1] / 16, colour[2] / 16]);
+    }
+
+    /// How far `colour` is from the nearest bin's centre.
+    fn distance(&self, colour: [u8; 4]) -> f32 {
+        self.0
+            .iter()
+            .map(|bin| {
+                (0..3)
+                    .map(|c| (colour[c] as f32 - (bin[c] as f32 * 16.0 + 8.0)).powi(2))
+                    .sum::<f32>()
+                    .sqrt()
+            })
+            .fold(f32::INFINITY, f32::min)
+    }
 }

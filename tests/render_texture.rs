@@ -18,15 +18,12 @@ use bevy_picture_character::{
     core::{
         FittedCharacter,
         contour::{CoverageMask, THRESHOLD},
-        texture::{CharacterTexture, masked_psnr, texture_psnr},
+        texture::{CharacterTexture, PSNR_CAP_DB, masked_psnr, texture_psnr},
     },
     render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget},
 };
 use image::{Rgba, RgbaImage};
 use std::f32::consts::PI;
-
-/// The tool's report gives an exact match as this.
-const PSNR_CAP_DB: f64 = 100.0;
 
 /// The clear colour, which no drawing uses.
 const BACKDROP: [u8; 3] = [255, 0, 255];

@@ -30,7 +30,8 @@ pub type CharacterMaterial = ExtendedMaterial<StandardMaterial, WellSeenColours>
 /// view; a side the fitting view saw at 75° and this view sees squarely, about 4).
 #[derive(Asset, AsBindGroup, Reflect, Debug, Clone)]
 pub struct WellSeenColours {
-    /// The texture's width and height in texels.
+    /// The texture's width and height in texels (the texture keeps its size: a new one needs
+    /// a new material).
     #[uniform(100)]
     pub texture_size: Vec2,
     /// The stretch at which the well-seen coordinates begin to be taken.

@@ -1,8 +1,11 @@
-// The character's material: Bevy's standard PBR fragment (bevy_pbr's `pbr.wgsl`), except
-// that the texture is read between the picture's own coordinates (`uv`) and the well-seen
-// ones (`uv_b`, `core::texture::grazing`) by how stretched the texture is on screen at this
-// fragment: the picture's own in the fitting view, the well-seen ones on a side the fitting
-// view saw edge-on and this view sees squarely.
+// The character's material: Bevy's standard PBR fragment (bevy_pbr's `pbr.wgsl`, without
+// its decals, order-independent transparency, visibility-range dithering and meshlet paths,
+// which a character does not use), except that the texture is read between the picture's
+// own coordinates (`uv`) and the well-seen ones (`uv_b`, `core::texture::grazing`) by how
+// stretched the texture is on screen at this fragment: the picture's own in the fitting
+// view, the well-seen ones on a side the fitting view saw edge-on and this view sees
+// squarely. (The texture has no mipmaps, so the mixed coordinates' derivatives do not
+// matter to its sampling.)
 
 #import bevy_pbr::{
     mesh_view_bindings::view,

@@ -19,7 +19,8 @@ use bevy::{
 };
 
 /// The still mesh of `model` (a fitted character, or any template), with `texture`'s
-/// coordinates when given (its well-seen ones as the second set, `UV_1`). Kept in the main world too, so it can be read and deformed later.
+/// coordinates when given (its well-seen ones as the second set, `UV_1`). Kept in the main
+/// world too, so it can be read and deformed later.
 pub fn character_mesh(model: &TemplateModel, texture: Option<&CharacterTexture>) -> Mesh {
     let mesh = &model.mesh;
     let normals: Vec<[f32; 3]> = mesh.vertex_normals().iter().map(|n| n.to_array()).collect();

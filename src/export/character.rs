@@ -1,6 +1,10 @@
 //! A fitted character (or any template) as a [`GlbModel`]: its mesh with smooth normals, the
 //! texture's coordinates and image, and its skeleton and skin in the fitted rest pose, so that
 //! any engine that reads glTF binds the fitted mesh to the fitted joints.
+//!
+//! The picture's own coordinates only: glTF has no texture that changes with the view, so
+//! the well-seen coordinates that [`crate::character::CharacterMaterial`] shows on the
+//! surfaces seen edge-on stay in the app.
 
 use super::glb::{
     GlbAnimation, GlbExportError, GlbJoint, GlbMaterial, GlbMesh, GlbModel, GlbSkin,

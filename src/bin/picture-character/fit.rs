@@ -14,7 +14,7 @@ use bevy_picture_character::{
         fit,
         metrics::FitFigures,
         template::TemplateModel,
-        texture::{texture_psnr, transfer_texture},
+        texture::{PSNR_CAP_DB, texture_psnr, transfer_texture},
     },
     export::{
         character::{character_model, motion_animation},
@@ -276,9 +276,6 @@ pub fn summary_table(results: &[Outcome]) -> String {
     }
     table
 }
-
-/// The texture's PSNR reported for a front that matches the picture exactly.
-const PSNR_CAP_DB: f64 = 100.0;
 
 /// The report's JSON: the stable interface of DESIGN.md.
 #[derive(Serialize)]

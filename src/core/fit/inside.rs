@@ -29,6 +29,9 @@ pub const ROUNDS: usize = 4;
 /// How far inside the contour (pixels) a held vertex is pulled.
 const INSET: f32 = 1.5;
 
+/// A held vertex's place that moves less than this (pixels) has not moved.
+const MOVED: f32 = 0.1;
+
 /// How far outside the contour (pixels) a vertex may lie before it is held: the silhouette
 /// itself is drawn with straight edges between contour points, so less is not a spill.
 const TOLERANCE: f32 = 1.0;
@@ -45,8 +48,8 @@ pub struct HeldSkin {
 }
 
 /// The skin fit (§4.2) of `mesh` with `energy` and `pinned` vertices at `targets`, then
-/// rounds of holding inside `mask` the free vertices that came out of it, then rounds of
-/// holding folded triangles' corners.
+/// rounds of holding inside `mask` the free vertices that came out of it and, from the
+/// second round, the free corners of folded triangles.
 pub fn fit_inside(
     mesh: &SkinMesh,
     energy: SkinEnergy,
@@ -63,8 +66,8 @@ pub fn fit_inside(
     let mut places: Vec<Vec2> = Vec::new();
     let mut system = SkinSystem::factor(mesh, energy, pinned)?;
     let mut fitted = system.solve(targets, &places)?;
-    // The place to hold a vertex at, if it is out past the tolerance.
     let grid = ContourGrid::new(contour);
+    // The place to hold a vertex at, if it is out past the tolerance.
     let hold_at = |p: Vec2| {
         if mask.get(p.x.floor() as i64, p.y.floor() as i64) >= 0.5 {
             return None;
@@ -77,16 +80,22 @@ pub fn fit_inside(
     // Each held vertex's index in `held`, and whether a fold holds it.
     let mut slot: Vec<Option<usize>> = vec![None; mesh.positions.len()];
     let mut fold_held = vec![false; mesh.positions.len()];
+    let mut outside = vec![false; mesh.positions.len()];
     for round in 0..ROUNDS {
         let before = held.len();
-        let mut moved = false;
+        let mut replaced = false;
+        let mut hold_again = |places: &mut [Vec2], k: usize, place: Vec2| {
+            replaced |= places[k].distance(place) > MOVED;
+            places[k] = place;
+        };
         // Held vertices still outside are pulled again from where they are now, and free
         // ones outside are held.
         for (v, &p) in fitted.iter().enumerate() {
-            let Some(place) = hold_at(p) else { continue };
+            let place = hold_at(p);
+            outside[v] = place.is_some();
+            let Some(place) = place else { continue };
             if let Some(k) = slot[v] {
-                places[k] = place;
-                moved = true;
+                hold_again(&mut places, k, place);
             } else if !is_constrained[v] {
                 is_constrained[v] = true;
                 slot[v] = Some(held.len());
@@ -99,22 +108,28 @@ pub fn fit_inside(
         // puts it (the first round's holds move most of the mesh; folds are judged after).
         if round > 0 {
             let (_, folded) = folds(&rest, &fitted, mesh.triangles);
+            // A vertex outside keeps the place inside the outline.
             let wanted = unfolding_places(&folded, mesh.triangles, &rest, &fitted, |v| {
-                !is_constrained[v as usize] || fold_held[v as usize]
+                (!is_constrained[v as usize] || fold_held[v as usize]) && !outside[v as usize]
             });
             for (v, place) in wanted {
-                let k = *slot[v as usize].get_or_insert_with(|| {
-                    is_constrained[v as usize] = true;
-                    fold_held[v as usize] = true;
-                    held.push(v);
-                    places.push(place);
-                    held.len() - 1
-                });
-                places[k] = place;
-                moved = true;
+                match slot[v as usize] {
+                    Some(k) => hold_again(&mut places, k, place),
+                    None => {
+                        is_constrained[v as usize] = true;
+                        fold_held[v as usize] = true;
+                        slot[v as usize] = Some(held.len());
+                        held.push(v);
+                        places.push(place);
+                    }
+                }
             }
         }
-        if held.len() == before && !moved {
+        if held.len() == before && !replaced {
+            // Nothing to do but judge the folds, which the first round does not.
+            if round == 0 {
+                continue;
+            }
             break;
         }
         // Only new holds change the matrix; moved places are only a new right-hand side.
@@ -238,40 +253,43 @@ impl<'a> ContourGrid<'a> {
     /// The contour point nearest `p` (`p` itself for an empty contour): the cells are
     /// searched in square rings round `p`'s until no nearer point can lie farther out.
     fn nearest(&self, p: Vec2) -> Vec2 {
-        if self.points.is_empty() {
+        if self.points.is_empty() || !p.is_finite() {
             return p;
         }
         let here = ((p - self.origin) / CELL).floor();
         let (cx, cy) = (here.x as i64, here.y as i64);
-        let widest = [cx, self.columns - 1 - cx, cy, self.rows - 1 - cy]
+        // The rings before the grid's nearest cell are empty; the last reaches its farthest.
+        let gap = |c: i64, count: i64| (-c).max(c - (count - 1)).max(0);
+        let first = gap(cx, self.columns).max(gap(cy, self.rows));
+        let last = [cx, self.columns - 1 - cx, cy, self.rows - 1 - cy]
             .map(i64::abs)
             .into_iter()
             .max()
             .unwrap_or(0);
         let mut best = (f32::INFINITY, p);
-        for ring in 0..=widest {
-            for y in cy - ring..=cy + ring {
-                if y < 0 || y >= self.rows {
-                    continue;
+        let visit = |best: &mut (f32, Vec2), x: i64, y: i64| {
+            let c = (y * self.columns + x) as usize;
+            for &i in &self.members[self.starts[c]..self.starts[c + 1]] {
+                let q = self.points[i as usize];
+                let d = q.distance_squared(p);
+                if d < best.0 {
+                    *best = (d, q);
                 }
-                let step = if y == cy - ring || y == cy + ring {
-                    1
+            }
+        };
+        for ring in first..=last {
+            let columns = (cx - ring).max(0)..=(cx + ring).min(self.columns - 1);
+            for y in (cy - ring).max(0)..=(cy + ring).min(self.rows - 1) {
+                if y == cy - ring || y == cy + ring {
+                    // The ring's top and bottom rows whole.
+                    columns.clone().for_each(|x| visit(&mut best, x, y));
                 } else {
-                    2 * ring.max(1)
-                };
-                let mut x = cx - ring;
-                while x <= cx + ring {
-                    if x >= 0 && x < self.columns {
-                        let c = (y * self.columns + x) as usize;
-                        for &i in &self.members[self.starts[c]..self.starts[c + 1]] {
-                            let q = self.points[i as usize];
-                            let d = q.distance_squared(p);
-                            if d < best.0 {
-                                best = (d, q);
-                            }
+                    // Its other rows at both ends.
+                    for x in [cx - ring, cx + ring] {
+                        if columns.contains(&x) {
+                            visit(&mut best, x, y);
                         }
                     }
-                    x += step;
                 }
             }
             // Every cell of the next ring is at least `ring` cells away.
@@ -320,7 +338,11 @@ mod tests {
                 .fold(f32::INFINITY, f32::min);
             assert_eq!(grid.nearest(p).distance(p), brute, "{p}");
         }
+        // Far away: the nearest point on the circle, straight towards its centre.
+        let far = grid.nearest(Vec2::new(120.0, 1.0e6));
+        assert!(far.distance(Vec2::new(120.0, 230.0)) < 1.5, "{far}");
         let empty = ContourLoop { points: Vec::new() };
         assert_eq!(ContourGrid::new(&empty).nearest(Vec2::ONE), Vec2::ONE);
+        assert!(grid.nearest(Vec2::NAN).is_nan());
     }
 }

@@ -9,7 +9,8 @@
 //! the texture is not stretched on screen — the fitting view itself, exactly — and the second
 //! where it is.
 
-use super::head::{Crop, inset_region, nearest_marked};
+use super::head::Crop;
+use super::{inset_region, nearest_marked};
 use crate::core::raster::sample_spans;
 use crate::core::template::TriMesh;
 use bevy::math::Vec2;
@@ -112,11 +113,49 @@ mod tests {
         .map(|p| p / 20.0)
         .into();
         let moved = well_seen_uvs(&mesh, &uvs, &crop, 3);
-        assert_eq!(moved[0], uvs[0]);
-        // Three pixels in from the outside (x = 1), in the facing triangle: x = 4, two pixels
-        // away.
-        let texel = moved[4] * 20.0;
-        assert_eq!(texel.x, 4.5);
-        assert!((texel.y - 10.5).abs() <= 1.0, "{texel}");
+        // The facing vertices keep their coordinates; the edge-on ones move three pixels in
+        // from the outside (x = 1), into the facing triangle: x = 4, two pixels away.
+        assert_eq!(&moved[..3], &uvs[..3]);
+        for texel in moved[3..].iter().map(|&uv| uv * 20.0) {
+            assert_eq!(texel.x, 4.5);
+            assert!((texel.y - 10.5).abs() <= 1.0, "{texel}");
+        }
+
+        // The inset square's pixels nearest the outline point, but outside every facing
+        // triangle, do not count: with the facing triangle far off to the right, the nearest
+        // well-seen texel is its tip.
+        let right: Vec<Vec2> = [
+            Vec2::new(12.0, 10.5),
+            Vec2::new(18.0, 2.0),
+            Vec2::new(18.0, 18.0),
+        ]
+        .map(|p| p / 20.0)
+        .into();
+        let uvs_right: Vec<Vec2> = right
+            .iter()
+            .copied()
+            .chain(uvs[3..].iter().copied())
+            .collect();
+        let far = well_seen_uvs(&mesh, &uvs_right, &crop, 3)[4] * 20.0;
+        assert!(far.x >= 12.0, "{far}");
+
+        // Halfway between square and edge-on, a share of the way there.
+        let tilted = TriMesh {
+            positions: vec![
+                Vec3::ZERO,
+                Vec3::X,
+                Vec3::new(0.0, 1.0, -1.0),
+                Vec3::new(9.0, 0.0, 0.0),
+                Vec3::new(10.0, 0.0, 0.0),
+                Vec3::new(9.0, 1.0, 0.0),
+            ],
+            // Vertices 0 to 2 tilted (normal (0, 1, 1)/√2), 3 to 5 facing the viewer.
+            triangles: vec![[0, 1, 2], [3, 4, 5]],
+            bridges: Vec::new(),
+        };
+        let uvs_tilted: Vec<Vec2> = [uvs[3], uvs[4], uvs[5], uvs[0], uvs[1], uvs[2]].into();
+        let half = well_seen_uvs(&tilted, &uvs_tilted, &crop, 3)[0] * 20.0;
+        let share = (SQUARE - std::f32::consts::FRAC_1_SQRT_2) / (SQUARE - GRAZING);
+        assert!((half.x - (2.5 + share * 2.0)).abs() < 1e-3, "{half}");
     }
 }

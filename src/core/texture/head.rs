@@ -5,10 +5,10 @@
 //! not outline. The head is found from the skin: the vertices
 //! weighted mostly to the head joint and the joints below it.
 
-use super::NEIGHBOURS;
+use super::{faces_viewer, inset_region, nearest_marked};
 use crate::core::humanoid::{BodyJoint, Humanoid};
 use crate::core::raster::sample_spans;
-use crate::core::template::{TemplateModel, TriMesh};
+use crate::core::template::TemplateModel;
 use crate::core::view::FittingView;
 use bevy::math::Vec2;
 
@@ -130,13 +130,6 @@ pub fn back_of_head(
         .collect()
 }
 
-/// Whether `triangle` of `mesh` faces the fitting view's viewer (counter-clockwise seen from
-/// +z): a renderer culling back faces draws it.
-pub fn faces_viewer(mesh: &TriMesh, triangle: &[u32; 3]) -> bool {
-    let [a, b, c] = triangle.map(|v| mesh.positions[v as usize]);
-    (b - a).cross(c - a).z > 0.0
-}
-
 /// The marked pixels with an unmarked (or missing) 4-neighbour.
 fn region_edge(marked: &[bool], width: u32, height: u32) -> Vec<bool> {
     let (w, h) = (width as i64, height as i64);
@@ -152,76 +145,18 @@ fn region_edge(marked: &[bool], width: u32, height: u32) -> Vec<bool> {
         .collect()
 }
 
-/// The `known` pixels at least `inset` pixels (chessboard) from any unknown one.
-pub(super) fn inset_region(known: &[bool], width: u32, height: u32, inset: u32) -> Vec<bool> {
-    let unknown: Vec<bool> = known.iter().map(|&k| !k).collect();
-    let nearest = nearest_marked(width, height, &unknown);
-    (0..width * height)
-        .map(|i| {
-            known[i as usize]
-                && nearest[i as usize].is_none_or(|j| {
-                    let (dx, dy) = (j % width, j / width);
-                    let (x, y) = (i % width, i / width);
-                    dx.abs_diff(x).max(dy.abs_diff(y)) >= inset
-                })
-        })
-        .collect()
-}
-
-/// For every pixel of a `width` × `height` grid, the nearest `marked` pixel (chessboard
-/// distance, by a breadth-first search outward from all of them at once), or `None` where
-/// none is marked.
-pub(super) fn nearest_marked(width: u32, height: u32, marked: &[bool]) -> Vec<Option<u32>> {
-    let (w, h) = (width as i64, height as i64);
-    let mut nearest: Vec<Option<u32>> = (0..width * height)
-        .map(|i| marked[i as usize].then_some(i))
-        .collect();
-    let mut frontier: Vec<u32> = (0..width * height)
-        .filter(|&i| marked[i as usize])
-        .collect();
-    while !frontier.is_empty() {
-        let mut next = Vec::new();
-        for i in frontier {
-            let (x, y) = ((i % width) as i64, (i / width) as i64);
-            for (dx, dy) in NEIGHBOURS {
-                let (nx, ny) = (x + dx, y + dy);
-                if nx < 0 || ny < 0 || nx >= w || ny >= h {
-                    continue;
-                }
-                let n = (ny * w + nx) as usize;
-                if nearest[n].is_none() {
-                    nearest[n] = nearest[i as usize];
-                    next.push(n as u32);
-                }
-            }
-        }
-        frontier = next;
-    }
-    nearest
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn the_nearest_marked_pixel_is_found() {
-        let nearest = nearest_marked(5, 1, &[false, false, true, false, false]);
-        assert_eq!(nearest, vec![Some(2); 5]);
-        assert_eq!(nearest_marked(2, 1, &[false, false]), vec![None, None]);
-    }
-
-    #[test]
-    fn the_inset_region_keeps_pixels_far_from_the_outside() {
-        // A 7 × 7 square of known pixels with a ring of unknown around it (9 × 9).
-        let known: Vec<bool> = (0..81)
-            .map(|i| (1..8).contains(&(i % 9)) && (1..8).contains(&(i / 9)))
+    fn a_region_s_edge_is_its_pixels_beside_the_outside() {
+        // The 3 × 3 centre of a 9 × 9 grid: all but its middle pixel are on its edge.
+        let centre: Vec<bool> = (0..81)
+            .map(|i| (3..6).contains(&(i % 9)) && (3..6).contains(&(i / 9)))
             .collect();
-        let inner = inset_region(&known, 9, 9, 3);
-        let kept: Vec<u32> = (0..81).filter(|&i| inner[i as usize]).collect();
-        // Three pixels in from the unknown ring: the 3 × 3 centre.
-        assert_eq!(kept, vec![30, 31, 32, 39, 40, 41, 48, 49, 50]);
-        let edge = region_edge(&inner, 9, 9);
+        let edge = region_edge(&centre, 9, 9);
         assert_eq!(edge.iter().filter(|&&e| e).count(), 8);
+        assert!(!edge[40]);
     }
 }

@@ -20,6 +20,7 @@ use super::humanoid::Humanoid;
 use super::inpaint::{Hole, complete};
 use super::pipeline::FittedCharacter;
 use super::raster::sample_spans;
+use super::template::TriMesh;
 use bevy::math::{Vec2, Vec3};
 use image::{Rgba, RgbaImage};
 
@@ -54,7 +55,8 @@ pub fn transfer_texture(
 
 /// As [`transfer_texture`], for an object that something drawn in front of it covers where
 /// `in_front` does (a prop the character stands on): the pixels it hides are not the
-/// object's, and are completed from the object's own round them.
+/// object's, and are completed from the rest of the crop, the object's own pixels round
+/// them first of all.
 pub fn transfer_texture_behind(
     picture: &RgbaImage,
     mask: &CoverageMask,
@@ -89,17 +91,18 @@ pub fn transfer_texture_behind(
         .map(|i| inside(i % size.0 + origin.0, i / size.0 + origin.1))
         .collect();
     if let Some(in_front) = in_front {
-        // What it hides is completed from the rest of the crop (exemplar inpainting): the
-        // object's own colours and strokes carry on under what stood in front of it. Were
-        // all of it hidden, there is nothing to complete from, and the picture stays.
+        // What stands in front is cut out of the crop and completed from the rest of it
+        // (exemplar inpainting): the object's own colours and strokes carry on under it. Were
+        // none of the object to be seen, there would be nothing of it to complete from.
         let hidden: Vec<bool> = (0..size.0 * size.1)
             .map(|i| {
                 let (x, y) = (i % size.0 + origin.0, i / size.0 + origin.1);
-                known[i as usize] && in_front.get(x as i64, y as i64) > 0.0
+                in_front.get(x as i64, y as i64) > 0.0
             })
             .collect();
-        if let Ok(completed) = complete(&image, &Hole::from_pixels(size.0, size.1, hidden)) {
-            image = completed;
+        let seen = known.iter().zip(&hidden).any(|(&k, &h)| k && !h);
+        if seen && let Ok(done) = complete(&image, &Hole::from_pixels(size.0, size.1, hidden)) {
+            image = done;
         }
     }
 
@@ -185,6 +188,61 @@ fn carry_colours_out(image: &mut RgbaImage, mut known: Vec<bool>, rings: u32) {
     }
 }
 
+/// Whether `triangle` of `mesh` faces the fitting view's viewer (counter-clockwise seen from
+/// +z): a renderer culling back faces draws it.
+fn faces_viewer(mesh: &TriMesh, triangle: &[u32; 3]) -> bool {
+    let [a, b, c] = triangle.map(|v| mesh.positions[v as usize]);
+    (b - a).cross(c - a).z > 0.0
+}
+
+/// The `known` pixels at least `inset` pixels (chessboard) from any unknown one.
+fn inset_region(known: &[bool], width: u32, height: u32, inset: u32) -> Vec<bool> {
+    let unknown: Vec<bool> = known.iter().map(|&k| !k).collect();
+    let nearest = nearest_marked(width, height, &unknown);
+    (0..width * height)
+        .map(|i| {
+            known[i as usize]
+                && nearest[i as usize].is_none_or(|j| {
+                    let (dx, dy) = (j % width, j / width);
+                    let (x, y) = (i % width, i / width);
+                    dx.abs_diff(x).max(dy.abs_diff(y)) >= inset
+                })
+        })
+        .collect()
+}
+
+/// For every pixel of a `width` × `height` grid, the nearest `marked` pixel (chessboard
+/// distance, by a breadth-first search outward from all of them at once), or `None` where
+/// none is marked.
+fn nearest_marked(width: u32, height: u32, marked: &[bool]) -> Vec<Option<u32>> {
+    let (w, h) = (width as i64, height as i64);
+    let mut nearest: Vec<Option<u32>> = (0..width * height)
+        .map(|i| marked[i as usize].then_some(i))
+        .collect();
+    let mut frontier: Vec<u32> = (0..width * height)
+        .filter(|&i| marked[i as usize])
+        .collect();
+    while !frontier.is_empty() {
+        let mut next = Vec::new();
+        for i in frontier {
+            let (x, y) = ((i % width) as i64, (i / width) as i64);
+            for (dx, dy) in NEIGHBOURS {
+                let (nx, ny) = (x + dx, y + dy);
+                if nx < 0 || ny < 0 || nx >= w || ny >= h {
+                    continue;
+                }
+                let n = (ny * w + nx) as usize;
+                if nearest[n].is_none() {
+                    nearest[n] = nearest[i as usize];
+                    next.push(n as u32);
+                }
+            }
+        }
+        frontier = next;
+    }
+    nearest
+}
+
 /// A pixel's eight neighbours' offsets.
 const NEIGHBOURS: [(i64, i64); 8] = [
     (-1, -1),
@@ -213,7 +271,7 @@ pub fn draw_textured(
     let facing: Vec<[u32; 3]> = mesh
         .triangles
         .iter()
-        .filter(|t| head::faces_viewer(mesh, t))
+        .filter(|t| faces_viewer(mesh, t))
         .copied()
         .collect();
     let triangles: Vec<[Vec2; 3]> = facing
@@ -249,7 +307,7 @@ pub fn draw_textured(
 
 /// The front's fidelity to the picture: [`draw_textured`] against the picture over the
 /// pixels inside both the mask and the drawn character; PSNR in dB over RGB
-/// (`f64::INFINITY` where they agree exactly).
+/// (`f64::INFINITY` where they agree within [`ROUNDING`]).
 pub fn texture_psnr(
     picture: &RgbaImage,
     mask: &CoverageMask,
@@ -261,6 +319,10 @@ pub fn texture_psnr(
     masked_psnr(&drawn, picture, mask, |p| p.0[3] != 0).0
 }
 
+/// The PSNR (dB) reported for a front that matches the picture within [`ROUNDING`]
+/// everywhere (JSON has no infinity).
+pub const PSNR_CAP_DB: f64 = 100.0;
+
 /// A renderer's rounding, in 8-bit levels per channel: a GPU decodes the sRGB texture,
 /// filters and encodes again, and may round either way (lavapipe does on about two pixels in
 /// five). A difference this small counts as none in [`masked_psnr`], so that a rendered
@@ -270,7 +332,7 @@ pub const ROUNDING: u8 = 1;
 /// PSNR (dB, over RGB) of `drawn` against `picture` over the pixels inside `mask` that
 /// `is_character` says are the character's in `drawn`, and how many pixels that was;
 /// differences of [`ROUNDING`] or less count as none. Zero when there are no pixels;
-/// `f64::INFINITY` where they agree exactly.
+/// `f64::INFINITY` where they agree within that.
 pub fn masked_psnr(
     drawn: &RgbaImage,
     picture: &RgbaImage,
@@ -344,6 +406,25 @@ mod tests {
         assert_eq!(image.get_pixel(1, 4).0, [200, 10, 10, 255]);
         assert_eq!(image.get_pixel(1, 1).0, [200, 10, 10, 255]);
         assert_eq!(image.get_pixel(0, 0).0, [0, 0, 255, 255]);
+    }
+
+    #[test]
+    fn the_nearest_marked_pixel_is_found() {
+        let nearest = nearest_marked(5, 1, &[false, false, true, false, false]);
+        assert_eq!(nearest, vec![Some(2); 5]);
+        assert_eq!(nearest_marked(2, 1, &[false, false]), vec![None, None]);
+    }
+
+    #[test]
+    fn the_inset_region_keeps_pixels_far_from_the_outside() {
+        // A 7 × 7 square of known pixels with a ring of unknown around it (9 × 9).
+        let known: Vec<bool> = (0..81)
+            .map(|i| (1..8).contains(&(i % 9)) && (1..8).contains(&(i / 9)))
+            .collect();
+        let inner = inset_region(&known, 9, 9, 3);
+        let kept: Vec<u32> = (0..81).filter(|&i| inner[i as usize]).collect();
+        // Three pixels in from the unknown ring: the 3 × 3 centre.
+        assert_eq!(kept, vec![30, 31, 32, 39, 40, 41, 48, 49, 50]);
     }
 
     #[test]
