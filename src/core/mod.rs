@@ -38,6 +38,7 @@ pub mod landmark;
 pub mod metrics;
 pub mod overlay;
 mod pipeline;
+mod point_grid;
 pub mod pose;
 pub mod prop;
 pub mod raster;

@@ -8,6 +8,7 @@
 //! facing away, or a border edge), and repeats and back-tracking spurs are removed.
 
 use super::contour::contour_loop;
+use super::point_grid::PointGrid;
 use super::raster::centre_coverage;
 use super::template::TriMesh;
 use super::view::FittingView;
@@ -31,6 +32,10 @@ pub enum SilhouetteError {
 /// vertex of a 20k-vertex template (the mannequin's loop has 965 vertices traced at this
 /// height, 962 at 1600).
 const TRACE_HEIGHT: f32 = 1200.0;
+
+/// How many rings of the snapping grid's 4-pixel cells a traced outline point looks through
+/// for its silhouette vertex.
+const SNAP_RINGS: i64 = 8;
 
 /// The longest back-and-forth (in traced outline points, half a raster pixel apart) treated
 /// as a spur of the outline.
@@ -70,7 +75,7 @@ pub fn silhouette_loop(
     // Each loop vertex's position in the loop and the outline point where it was added.
     let mut position_in_loop: Vec<Option<(usize, usize)>> = vec![None; mesh.positions.len()];
     for (step, point) in outline.points.iter().enumerate() {
-        let Some(v) = index.nearest(point) else {
+        let Some(v) = index.nearest(*point, SNAP_RINGS) else {
             continue;
         };
         if vertices.last() == Some(&v) {
@@ -129,93 +134,4 @@ fn generator_vertices(mesh: &TriMesh, raster: &[Vec2]) -> Vec<u32> {
     (0..mesh.positions.len() as u32)
         .filter(|&v| on_generator[v as usize])
         .collect()
-}
-
-/// A uniform grid over some of the points, for nearest-point queries: each cell's members
-/// are `members[starts[cell]..starts[cell + 1]]`.
-struct PointGrid<'a> {
-    points: &'a [Vec2],
-    cell: f32,
-    columns: i64,
-    rows: i64,
-    starts: Vec<usize>,
-    members: Vec<u32>,
-}
-
-impl<'a> PointGrid<'a> {
-    /// A grid of `cell`-sized cells over `members` of `points` (all at non-negative
-    /// coordinates).
-    fn new(points: &'a [Vec2], members: &[u32], cell: f32) -> Self {
-        let far = members
-            .iter()
-            .fold(Vec2::ZERO, |far, &m| far.max(points[m as usize]));
-        let (columns, rows) = ((far.x / cell) as i64 + 1, (far.y / cell) as i64 + 1);
-        let cell_of = |m: u32| {
-            let p = points[m as usize] / cell;
-            (p.y.max(0.0) as i64 * columns + p.x.max(0.0) as i64) as usize
-        };
-        // Counting sort of the members by cell.
-        let mut starts = vec![0usize; (columns * rows) as usize + 1];
-        for &m in members {
-            starts[cell_of(m) + 1] += 1;
-        }
-        for c in 1..starts.len() {
-            starts[c] += starts[c - 1];
-        }
-        let mut filled = starts.clone();
-        let mut sorted = vec![0u32; members.len()];
-        for &m in members {
-            let c = cell_of(m);
-            sorted[filled[c]] = m;
-            filled[c] += 1;
-        }
-        PointGrid {
-            points,
-            cell,
-            columns,
-            rows,
-            starts,
-            members: sorted,
-        }
-    }
-
-    fn cell(&self, x: i64, y: i64) -> &[u32] {
-        if x < 0 || y < 0 || x >= self.columns || y >= self.rows {
-            return &[];
-        }
-        let c = (y * self.columns + x) as usize;
-        &self.members[self.starts[c]..self.starts[c + 1]]
-    }
-
-    /// The nearest member, searching rings of cells outward (up to 8 cells away).
-    fn nearest(&self, p: &Vec2) -> Option<u32> {
-        let (cx, cy) = (
-            (p.x / self.cell).floor() as i64,
-            (p.y / self.cell).floor() as i64,
-        );
-        let mut best: Option<(f32, u32)> = None;
-        for ring in 0..=8i64 {
-            for dy in -ring..=ring {
-                for dx in -ring..=ring {
-                    if dx.abs().max(dy.abs()) != ring {
-                        continue;
-                    }
-                    for &m in self.cell(cx + dx, cy + dy) {
-                        let d = self.points[m as usize].distance_squared(*p);
-                        // Ties go to the lower index, so the result is deterministic.
-                        if best.is_none_or(|(bd, bm)| d < bd || (d == bd && m < bm)) {
-                            best = Some((d, m));
-                        }
-                    }
-                }
-            }
-            // Anything in a further ring is at least `ring * cell` away.
-            if let Some((d, _)) = best
-                && d.sqrt() <= ring as f32 * self.cell
-            {
-                break;
-            }
-        }
-        best.map(|(_, m)| m)
-    }
 }

@@ -20,6 +20,7 @@
 use super::skin::{SkinEnergy, SkinError, SkinMesh, SkinSystem};
 use crate::core::contour::{ContourLoop, CoverageMask};
 use crate::core::metrics::folds;
+use crate::core::point_grid::PointGrid;
 use bevy::math::Vec2;
 use std::collections::HashMap;
 
@@ -66,13 +67,18 @@ pub fn fit_inside(
     let mut places: Vec<Vec2> = Vec::new();
     let mut system = SkinSystem::factor(mesh, energy, pinned)?;
     let mut fitted = system.solve(targets, &places)?;
-    let grid = ContourGrid::new(contour);
+    // A drawing's contour has thousands of points, and every round asks for a thousand
+    // vertices: the nearest point comes from a grid of them.
+    let all: Vec<u32> = (0..contour.points.len() as u32).collect();
+    let grid = PointGrid::new(&contour.points, &all, CELL);
     // The place to hold a vertex at, if it is out past the tolerance.
     let hold_at = |p: Vec2| {
         if mask.get(p.x.floor() as i64, p.y.floor() as i64) >= 0.5 {
             return None;
         }
-        let nearest = grid.nearest(p);
+        let nearest = grid
+            .nearest(p, i64::MAX)
+            .map_or(p, |i| contour.points[i as usize]);
         (nearest.distance(p) > TOLERANCE)
             .then(|| nearest + (nearest - p).normalize_or_zero() * INSET)
     };
@@ -193,113 +199,8 @@ fn unfolding_places(
     places
 }
 
-/// The contour's points bucketed in square cells, so that the one nearest a point is found
-/// by looking only at the cells round it (a drawing's contour has thousands of points, and
-/// every round asks for a thousand vertices).
-struct ContourGrid<'a> {
-    points: &'a [Vec2],
-    origin: Vec2,
-    columns: i64,
-    rows: i64,
-    /// Cell `c`'s points are `members[starts[c]..starts[c + 1]]`.
-    starts: Vec<usize>,
-    members: Vec<u32>,
-}
-
-/// The grid's cell size (pixels).
+/// The grid's cell size (pixels) for the nearest contour point.
 const CELL: f32 = 8.0;
-
-impl<'a> ContourGrid<'a> {
-    fn new(contour: &'a ContourLoop) -> Self {
-        let points = &contour.points[..];
-        let origin = points
-            .iter()
-            .fold(Vec2::splat(f32::INFINITY), |o, &p| o.min(p));
-        let far = points.iter().fold(origin, |o, &p| o.max(p));
-        let (columns, rows) = if points.is_empty() {
-            (0, 0)
-        } else {
-            let span = ((far - origin) / CELL).floor();
-            (span.x as i64 + 1, span.y as i64 + 1)
-        };
-        let cell_of = |p: Vec2| {
-            let c = ((p - origin) / CELL).floor();
-            (c.y as i64 * columns + c.x as i64) as usize
-        };
-        let mut starts = vec![0usize; (columns * rows) as usize + 1];
-        for &p in points {
-            starts[cell_of(p) + 1] += 1;
-        }
-        for c in 1..starts.len() {
-            starts[c] += starts[c - 1];
-        }
-        let mut filled = starts.clone();
-        let mut members = vec![0u32; points.len()];
-        for (i, &p) in points.iter().enumerate() {
-            let c = cell_of(p);
-            members[filled[c]] = i as u32;
-            filled[c] += 1;
-        }
-        ContourGrid {
-            points,
-            origin,
-            columns,
-            rows,
-            starts,
-            members,
-        }
-    }
-
-    /// The contour point nearest `p` (`p` itself for an empty contour): the cells are
-    /// searched in square rings round `p`'s until no nearer point can lie farther out.
-    fn nearest(&self, p: Vec2) -> Vec2 {
-        if self.points.is_empty() || !p.is_finite() {
-            return p;
-        }
-        let here = ((p - self.origin) / CELL).floor();
-        let (cx, cy) = (here.x as i64, here.y as i64);
-        // The rings before the grid's nearest cell are empty; the last reaches its farthest.
-        let gap = |c: i64, count: i64| (-c).max(c - (count - 1)).max(0);
-        let first = gap(cx, self.columns).max(gap(cy, self.rows));
-        let last = [cx, self.columns - 1 - cx, cy, self.rows - 1 - cy]
-            .map(i64::abs)
-            .into_iter()
-            .max()
-            .unwrap_or(0);
-        let mut best = (f32::INFINITY, p);
-        let visit = |best: &mut (f32, Vec2), x: i64, y: i64| {
-            let c = (y * self.columns + x) as usize;
-            for &i in &self.members[self.starts[c]..self.starts[c + 1]] {
-                let q = self.points[i as usize];
-                let d = q.distance_squared(p);
-                if d < best.0 {
-                    *best = (d, q);
-                }
-            }
-        };
-        for ring in first..=last {
-            let columns = (cx - ring).max(0)..=(cx + ring).min(self.columns - 1);
-            for y in (cy - ring).max(0)..=(cy + ring).min(self.rows - 1) {
-                if y == cy - ring || y == cy + ring {
-                    // The ring's top and bottom rows whole.
-                    columns.clone().for_each(|x| visit(&mut best, x, y));
-                } else {
-                    // Its other rows at both ends.
-                    for x in [cx - ring, cx + ring] {
-                        if columns.contains(&x) {
-                            visit(&mut best, x, y);
-                        }
-                    }
-                }
-            }
-            // Every cell of the next ring is at least `ring` cells away.
-            if best.0 <= (ring as f32 * CELL).powi(2) {
-                break;
-            }
-        }
-        best.1
-    }
-}
 
 #[cfg(test)]
 mod tests {
@@ -316,33 +217,5 @@ mod tests {
         assert_eq!(v, 2);
         // The rest shape laid on the doubled edge: (10, 10).
         assert!(place.distance(Vec2::new(10.0, 10.0)) < 1e-4, "{place}");
-    }
-
-    #[test]
-    fn the_grid_finds_the_nearest_contour_point() {
-        // A circle of 500 points, radius 100; every query's answer against all points.
-        let points: Vec<Vec2> = (0..500)
-            .map(|i| {
-                let a = i as f32 / 500.0 * std::f32::consts::TAU;
-                Vec2::new(120.0 + 100.0 * a.cos(), 130.0 + 100.0 * a.sin())
-            })
-            .collect();
-        let contour = ContourLoop { points };
-        let grid = ContourGrid::new(&contour);
-        for k in 0..400 {
-            let p = Vec2::new((k * 37 % 400) as f32 - 60.0, (k * 53 % 390) as f32 - 50.0);
-            let brute = contour
-                .points
-                .iter()
-                .map(|q| q.distance(p))
-                .fold(f32::INFINITY, f32::min);
-            assert_eq!(grid.nearest(p).distance(p), brute, "{p}");
-        }
-        // Far away: the nearest point on the circle, straight towards its centre.
-        let far = grid.nearest(Vec2::new(120.0, 1.0e6));
-        assert!(far.distance(Vec2::new(120.0, 230.0)) < 1.5, "{far}");
-        let empty = ContourLoop { points: Vec::new() };
-        assert_eq!(ContourGrid::new(&empty).nearest(Vec2::ONE), Vec2::ONE);
-        assert!(grid.nearest(Vec2::NAN).is_nan());
     }
 }
