@@ -69,10 +69,11 @@ fn report(label: &str, f: &Figures) {
 
 /// What a fit must reach. Issue 3's targets are IoU ≥ 0.95 (char1) / 0.90 (char2, char4)
 /// within 0.03 of the bound IoU, ≤ 2% folded, every joint inside the mask and ≤ 6% joint
-/// error. The fit meets the IoU, joint and (but for char2's skirt, 0.033) bound targets with
-/// the project's mannequin, and the fold target on char1; the other folds and the
-/// artist-made mannequin (59 separate pieces) fall short, so those are held at what the fit
-/// reaches now until it improves (issue 3's note).
+/// error. The fit meets the IoU, joint and fold targets with the project's mannequin but
+/// for char2 (its pigtails: 0.031 from the bound, 2.7% folded), and the fold and joint
+/// targets with the artist-made mannequin (59 separate pieces), whose char2 IoU and char2
+/// and char4 bound gaps fall short; those are held at what the fit reaches now until it
+/// improves (issue 3's note).
 struct Bar {
     iou: f64,
     bound_gap: f64,
@@ -133,7 +134,7 @@ fn templates_fit_real_drawings_from_their_annotations() {
             Bar {
                 iou: 0.90,
                 bound_gap: 0.04,
-                folded: 0.06,
+                folded: 0.03,
             },
         ),
         (
@@ -143,7 +144,7 @@ fn templates_fit_real_drawings_from_their_annotations() {
             Bar {
                 iou: 0.90,
                 bound_gap: 0.03,
-                folded: 0.035,
+                folded: 0.02,
             },
         ),
         (
@@ -153,7 +154,7 @@ fn templates_fit_real_drawings_from_their_annotations() {
             Bar {
                 iou: 0.95,
                 bound_gap: 0.03,
-                folded: 0.045,
+                folded: 0.02,
             },
         ),
         (
@@ -163,7 +164,7 @@ fn templates_fit_real_drawings_from_their_annotations() {
             Bar {
                 iou: 0.85,
                 bound_gap: 0.12,
-                folded: 0.06,
+                folded: 0.02,
             },
         ),
         (
@@ -173,7 +174,7 @@ fn templates_fit_real_drawings_from_their_annotations() {
             Bar {
                 iou: 0.90,
                 bound_gap: 0.07,
-                folded: 0.055,
+                folded: 0.02,
             },
         ),
     ];
@@ -208,7 +209,7 @@ fn the_mannequin_fits_the_projects_own_drawings() {
         let bar = Bar {
             iou: 0.95,
             bound_gap: 0.03,
-            folded: 0.04,
+            folded: 0.02,
         };
         check(&label, &figures, &bar, &mut failures);
     }

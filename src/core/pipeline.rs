@@ -3,7 +3,9 @@
 //! fitting (§4.3) and thickness adjustment (§4.4).
 
 use super::annotation::BodyPoints;
-use super::contour::{ContourError, ContourLoop, CoverageMask, DEFAULT_SPACING, contour_loop};
+use super::contour::{
+    ContourError, ContourLoop, CoverageMask, DEFAULT_SPACING, THRESHOLD, contour_loop,
+};
 use super::correspond::{CorrespondenceError, LoopPair, validate};
 use super::fit::{
     inside::fit_inside,
@@ -11,6 +13,7 @@ use super::fit::{
     skeleton,
     skin::{SkinEnergy, SkinError, SkinMesh},
     thickness,
+    untangle::{Freedom, Track, untangle},
 };
 use super::humanoid::{Humanoid, HumanoidError};
 use super::landmark::{Landmark, OutlinePlace, find_places, uncrossed};
@@ -111,6 +114,8 @@ pub struct StageTimings {
     pub factor: f64,
     /// One re-solve of the factored system (what a drag costs): the median of a few.
     pub solve: f64,
+    /// Unfolding what the skin fit left folded.
+    pub unfold: f64,
     pub skeleton: f64,
     pub thickness: f64,
     pub total: f64,
@@ -255,6 +260,18 @@ pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
     }
     solves.sort_by(f64::total_cmp);
     timings.solve = solves[SOLVES_TIMED / 2];
+    let stage = Instant::now();
+    let mut targets = targets;
+    unfold(
+        &rest,
+        &mut fitted,
+        &mesh.triangles,
+        &silhouette,
+        &pairs,
+        (&contour, &request.mask),
+        &mut targets,
+    );
+    timings.unfold = milliseconds(stage);
 
     let mut model = template.clone();
     let mut positions: Vec<Vec3> = fitted
@@ -321,6 +338,40 @@ pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
         pinned,
         timings,
     })
+}
+
+/// Unfolds what the skin fit left folded ([`untangle`]): inner vertices move freely,
+/// silhouette vertices slide along the contour between their neighbours on the loop, and
+/// the correspondences stay where they are; `targets` follow the silhouette vertices.
+fn unfold(
+    rest: &[Vec2],
+    fitted: &mut [Vec2],
+    triangles: &[[u32; 3]],
+    silhouette: &SilhouetteLoop,
+    pairs: &[LoopPair],
+    (contour, mask): (&ContourLoop, &CoverageMask),
+    targets: &mut [Vec2],
+) {
+    let track = Track::new(contour);
+    let mut freedom = vec![Freedom::Free; fitted.len()];
+    let mut arc = vec![0.0; fitted.len()];
+    let loop_arc: Vec<f32> = targets.iter().map(|&p| track.arc_at(p)).collect();
+    let n = silhouette.vertices.len();
+    for (k, &v) in silhouette.vertices.iter().enumerate() {
+        arc[v as usize] = loop_arc[k];
+        freedom[v as usize] = Freedom::Along {
+            previous: silhouette.vertices[(k + n - 1) % n],
+            next: silhouette.vertices[(k + 1) % n],
+        };
+    }
+    for pair in pairs {
+        freedom[silhouette.vertices[pair.silhouette] as usize] = Freedom::Fixed;
+    }
+    let inside = |p: Vec2| mask.get(p.x.floor() as i64, p.y.floor() as i64) >= THRESHOLD;
+    untangle(rest, fitted, triangles, &freedom, &track, &mut arc, inside);
+    for (target, &v) in targets.iter_mut().zip(&silhouette.vertices) {
+        *target = fitted[v as usize];
+    }
 }
 
 /// The correspondences given by hand, placed on both loops.

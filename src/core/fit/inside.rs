@@ -15,7 +15,8 @@
 //! fold holds took the mean folded fraction from 4.6% to 4.0%; doing both in the same rounds
 //! (rather than the outline's rounds first, then the folds') costs two factorisations fewer
 //! and leaves the figures as they were (mannequin on char1/char2/char4: 1.52/5.33/3.10%
-//! folded against 1.53/5.40/3.03%).
+//! folded against 1.53/5.40/3.03%). What these rounds leave folded, [`super::untangle`]
+//! undoes after the solve.
 
 use super::skin::{SkinEnergy, SkinError, SkinMesh, SkinSystem};
 use crate::core::contour::{ContourLoop, CoverageMask};

@@ -1,5 +1,5 @@
-//! Fitting the template to the picture (§4): silhouette, skin (held inside the outline),
-//! skeleton, thickness.
+//! Fitting the template to the picture (§4): silhouette, skin (held inside the outline,
+//! then unfolded), skeleton, thickness.
 
 pub mod inside;
 mod quadratic;
@@ -7,3 +7,4 @@ pub mod silhouette;
 pub mod skeleton;
 pub mod skin;
 pub mod thickness;
+pub mod untangle;

@@ -1,0 +1,683 @@
+//! Unfolding what the skin fit left folded. The scale-free step is linear: where the outline
+//! asks a part of the mesh to bend further than its triangles can follow (a face band
+//! between pigtails, an armpit under a raised arm, a hand's drawn fingers), some
+//! front-facing triangles come out turned over, and no quadratic energy forbids it.
+//!
+//! So the vertices around the folds are moved one at a time, the others held — the local
+//! untangling of Freitag and Plassmann 2000 ("Local optimization-based simplicial mesh
+//! untangling and improvement"). With its neighbours held, each triangle round a vertex
+//! asks the vertex to stay on one side of the line through its opposite edge, so the places
+//! where no triangle round it is folded are a convex polygon (the kernel of its star):
+//!
+//! * where there is such a place, the vertex moves to the nearest (a small projection in
+//!   the plane), with every folded triangle given back a share of its rest area and no
+//!   triangle that faced the right way made smaller than it was;
+//! * where there is none, it steps up the area of its smallest front-facing triangle (the
+//!   ascent of Freitag and Plassmann's untangling objective, the largest smallest area),
+//!   if that folds no more of them: the tangle loosens for its neighbours to undo. (Solving
+//!   that small linear programme exactly, by trying every corner, took four times as long
+//!   and, moving vertices farther, lost more of the outline's coverage.)
+//!
+//! Free vertices move in the plane within the reach of their edges; silhouette vertices
+//! that no correspondence pins slide along the contour between their neighbours on the
+//! loop, so the outline stays where it is. No move folds more triangles round a vertex
+//! than it unfolds, so the count only falls; sweeps reach a ring further whenever one
+//! unfolds nothing.
+
+use crate::core::contour::ContourLoop;
+use crate::core::point_grid::PointGrid;
+use bevy::math::Vec2;
+
+/// The most sweeps over the vertices near folds. On the real drawings the folds stop
+/// falling after about a dozen.
+pub const SWEEPS: usize = 16;
+
+/// The share of its rest area (in the fitted scale) a folded triangle is given back: one
+/// squeezed to nothing would be unfolded in name only.
+const KEPT_AREA: f32 = 0.05;
+
+/// The grid's cell size (pixels) for the contour point nearest a silhouette vertex.
+const GRID_CELL: f32 = 8.0;
+
+/// How many places either way along the contour a sliding silhouette vertex tries, each
+/// half the contour's spacing apart; it slides no farther than that from where the fit put
+/// it.
+const SLIDE_STEPS: usize = 8;
+
+/// How a vertex may move.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Freedom {
+    Fixed,
+    /// Anywhere in the picture's plane.
+    Free,
+    /// Along the contour, between where its neighbours on the silhouette loop are (taken
+    /// forward round the loop, from `previous` to `next`).
+    Along {
+        previous: u32,
+        next: u32,
+    },
+}
+
+/// The contour that silhouette vertices slide along, measured once.
+pub struct Track<'a> {
+    contour: &'a ContourLoop,
+    arc: Vec<f32>,
+    perimeter: f32,
+    step: f32,
+    grid: PointGrid<'a>,
+}
+
+impl<'a> Track<'a> {
+    pub fn new(contour: &'a ContourLoop) -> Self {
+        let arc = contour.arc_lengths();
+        let perimeter = contour.perimeter();
+        let step = 0.5 * perimeter / contour.points.len().max(1) as f32;
+        let all: Vec<u32> = (0..contour.points.len() as u32).collect();
+        Track {
+            contour,
+            arc,
+            perimeter,
+            step,
+            grid: PointGrid::new(&contour.points, &all, GRID_CELL),
+        }
+    }
+
+    /// How far `p` is from the nearest of the contour's points.
+    fn distance(&self, p: Vec2) -> f32 {
+        self.grid.nearest(p, i64::MAX).map_or(f32::INFINITY, |i| {
+            self.contour.points[i as usize].distance(p)
+        })
+    }
+
+    /// The arc length of the contour's point nearest `p`: on one of the two edges at the
+    /// nearest of its points.
+    pub fn arc_at(&self, p: Vec2) -> f32 {
+        let points = &self.contour.points;
+        let n = points.len();
+        let Some(i) = self.grid.nearest(p, i64::MAX) else {
+            return 0.0;
+        };
+        let i = i as usize;
+        [(i + n - 1) % n, i]
+            .into_iter()
+            .map(|a| {
+                let (from, to) = (points[a], points[(a + 1) % n]);
+                let edge = to - from;
+                let t = ((p - from).dot(edge) / edge.length_squared().max(f32::MIN_POSITIVE))
+                    .clamp(0.0, 1.0);
+                (
+                    p.distance_squared(from + edge * t),
+                    self.arc[a] + t * edge.length(),
+                )
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map_or(0.0, |(_, s)| s)
+    }
+
+    /// The point at arc length `s` (taken round the loop).
+    fn at(&self, s: f32) -> Vec2 {
+        let points = &self.contour.points;
+        let s = s.rem_euclid(self.perimeter.max(f32::MIN_POSITIVE));
+        let i = self.arc.partition_point(|&a| a <= s).saturating_sub(1);
+        let (a, b) = (points[i], points[(i + 1) % points.len()]);
+        let length = a.distance(b);
+        if length > 0.0 {
+            a.lerp(b, ((s - self.arc[i]) / length).clamp(0.0, 1.0))
+        } else {
+            a
+        }
+    }
+}
+
+/// What the sweeps did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Untangled {
+    /// Folded front-facing triangles before and after.
+    pub folded_before: usize,
+    pub folded_after: usize,
+    pub sweeps: usize,
+}
+
+/// Moves the vertices of `fitted` as `freedom` allows (a vertex that slides is at arc
+/// length `arc[v]` on `track`) so that the front-facing triangles — those facing the
+/// viewer in `rest` — face it in `fitted` too, where the sweeps can. A free vertex moves
+/// only to places `inside` the outline, or if it is outside, no farther from the contour:
+/// unfolding must not spill the mesh across a hollow.
+pub fn untangle(
+    rest: &[Vec2],
+    fitted: &mut [Vec2],
+    triangles: &[[u32; 3]],
+    freedom: &[Freedom],
+    track: &Track,
+    arc: &mut [f32],
+    inside: impl Fn(Vec2) -> bool,
+) -> Untangled {
+    let mesh = Facing::new(rest, fitted, triangles);
+    let is_folded =
+        |p: &[Vec2], t: usize| mesh.facing[t] < 0.0 && signed_area(p, triangles[t]) >= 0.0;
+    let mut sweeps = 0;
+    let mut reach = 1;
+    // When each vertex last moved and was last looked at (a count of looks): a vertex
+    // whose triangles have not changed since it was looked at would stay where it is.
+    let home = arc.to_vec();
+    let mut clock = 0usize;
+    let mut moved = vec![0usize; fitted.len()];
+    let mut looked = vec![0usize; fitted.len()];
+    let folded_list =
+        |p: &[Vec2]| -> Vec<usize> { (0..triangles.len()).filter(|&t| is_folded(p, t)).collect() };
+    let mut folded = folded_list(fitted);
+    let folded_before = folded.len();
+    while !folded.is_empty() && sweeps < SWEEPS {
+        sweeps += 1;
+        for v in mesh.star.around(&folded, triangles, reach) {
+            let i = v as usize;
+            let neighbours = match freedom[i] {
+                Freedom::Fixed => continue,
+                Freedom::Free => [v, v],
+                Freedom::Along { previous, next } => [previous, next],
+            };
+            let unchanged = looked[i] > 0
+                && mesh
+                    .star
+                    .of(v)
+                    .iter()
+                    .flat_map(|&t| triangles[t as usize])
+                    .chain(neighbours)
+                    .all(|w| moved[w as usize] < looked[i]);
+            if unchanged {
+                continue;
+            }
+            clock += 1;
+            looked[i] = clock;
+            let constraints = mesh.constraints(v, fitted);
+            let place = match freedom[i] {
+                Freedom::Along { previous, next } => constraints
+                    .best_slide(
+                        track,
+                        arc[i],
+                        home[i],
+                        (arc[previous as usize], arc[next as usize]),
+                    )
+                    .map(|s| {
+                        arc[i] = s;
+                        track.at(s)
+                    }),
+                _ => constraints.best_place().filter(|&p| {
+                    inside(p)
+                        || !inside(fitted[i]) && track.distance(p) <= track.distance(fitted[i])
+                }),
+            };
+            if let Some(place) = place {
+                fitted[i] = place;
+                clock += 1;
+                moved[i] = clock;
+            }
+        }
+        let before = folded.len();
+        folded = folded_list(fitted);
+        if folded.len() >= before {
+            reach += 1;
+        }
+    }
+    Untangled {
+        folded_before,
+        folded_after: folded.len(),
+        sweeps,
+    }
+}
+
+/// Twice a triangle's signed area; negative for a triangle facing the viewer (picture
+/// coordinates, y down).
+fn signed_area(p: &[Vec2], t: [u32; 3]) -> f32 {
+    let [a, b, c] = t.map(|v| p[v as usize]);
+    (b - a).perp_dot(c - a)
+}
+
+/// The mesh as the sweeps see it: which way each triangle faced at rest, the area a folded
+/// one is given back, and each vertex's triangles.
+struct Facing<'a> {
+    triangles: &'a [[u32; 3]],
+    /// −1 toward the viewer, +1 away, 0 for a triangle with no area.
+    facing: Vec<f32>,
+    kept: Vec<f32>,
+    star: Star,
+}
+
+impl<'a> Facing<'a> {
+    fn new(rest: &[Vec2], fitted: &[Vec2], triangles: &'a [[u32; 3]]) -> Self {
+        let rest_areas: Vec<f32> = triangles.iter().map(|&t| signed_area(rest, t)).collect();
+        let facing = rest_areas
+            .iter()
+            .map(|&a| if a == 0.0 { 0.0 } else { a.signum() })
+            .collect();
+        // The fitted mesh's scale against the rest, for the kept areas.
+        let total =
+            |p: &[Vec2]| -> f32 { triangles.iter().map(|&t| signed_area(p, t).abs()).sum() };
+        let scale = total(fitted) / total(rest).max(f32::MIN_POSITIVE);
+        Facing {
+            triangles,
+            facing,
+            kept: rest_areas
+                .iter()
+                .map(|a| KEPT_AREA * scale * a.abs())
+                .collect(),
+            star: Star::new(fitted.len(), triangles),
+        }
+    }
+
+    /// What the triangles round `v` ask of its place, the others where they are.
+    fn constraints(&self, v: u32, fitted: &[Vec2]) -> Constraints {
+        let here = fitted[v as usize];
+        let mut sides = Vec::new();
+        let mut areas = Vec::new();
+        let mut reach: f32 = 0.0;
+        for &t in self.star.of(v) {
+            let tri = self.triangles[t as usize];
+            let s = self.facing[t as usize];
+            if s == 0.0 {
+                continue;
+            }
+            let k = tri
+                .iter()
+                .position(|&c| c == v)
+                .expect("a star's triangle has its vertex");
+            let (i, j) = (
+                fitted[tri[(k + 1) % 3] as usize],
+                fitted[tri[(k + 2) % 3] as usize],
+            );
+            reach = reach.max(here.distance(i)).max(here.distance(j));
+            // The triangle (v, i, j) in its cyclic order: twice its area is i×j + v·m, with
+            // m = ((i − j).y, −(i − j).x); toward its rest facing s, s·(i×j + v·m).
+            let d = i - j;
+            let m = Vec2::new(d.y, -d.x);
+            let (g, h) = (s * m, s * i.perp_dot(j));
+            if s < 0.0 {
+                areas.push((g, h));
+            }
+            // It must keep at least `least` toward its facing: g·v + h ≥ least. A
+            // back-facing triangle already turned over is not the viewer's concern.
+            let now = g.dot(here) + h;
+            let least = if now > 0.0 {
+                now.min(self.kept[t as usize])
+            } else if s < 0.0 {
+                self.kept[t as usize]
+            } else {
+                continue;
+            };
+            let length = g.length();
+            if length > 1e-9 {
+                sides.push((-g / length, (h - least) / length));
+            }
+        }
+        Constraints {
+            here,
+            sides,
+            areas,
+            reach,
+        }
+    }
+}
+
+/// What the triangles round one vertex ask of its place.
+struct Constraints {
+    here: Vec2,
+    /// Half-planes n·x ≤ c (n of unit length) where every triangle faces the right way.
+    sides: Vec<(Vec2, f32)>,
+    /// The front-facing triangles' doubled areas toward the viewer, g·x + h.
+    areas: Vec<(Vec2, f32)>,
+    /// The longest edge from the vertex: no move goes farther.
+    reach: f32,
+}
+
+impl Constraints {
+    fn allows(&self, x: Vec2) -> bool {
+        const SLACK: f32 = 1e-4;
+        self.sides.iter().all(|&(n, c)| n.dot(x) <= c + SLACK)
+    }
+
+    fn worst(&self, x: Vec2) -> f32 {
+        self.areas
+            .iter()
+            .map(|&(g, h)| g.dot(x) + h)
+            .fold(f32::INFINITY, f32::min)
+    }
+
+    fn folded(&self, x: Vec2) -> usize {
+        self.areas
+            .iter()
+            .filter(|&&(g, h)| g.dot(x) + h <= 0.0)
+            .count()
+    }
+
+    /// Whether `x` is a better place than where the vertex is, where no place is allowed:
+    /// its smallest front triangle larger, and no more of them folded.
+    fn loosens(&self, x: Vec2) -> bool {
+        self.worst(x) > self.worst(self.here) && self.folded(x) <= self.folded(self.here)
+    }
+
+    /// The new place of a vertex free in the plane, if it should move.
+    fn best_place(&self) -> Option<Vec2> {
+        if self.allows(self.here) {
+            return None;
+        }
+        // An allowed place beyond reach is no place to go: the tangle is not this vertex's
+        // to undo, and a far move would drag its triangles off the outline.
+        self.nearest_allowed()
+            .or_else(|| self.widest_worst())
+            .filter(|p| p.distance(self.here) <= self.reach)
+    }
+
+    /// The new arc length of a vertex sliding along `track` from `at`, between `after` and
+    /// `before`, if it should move: the nearest allowed of the places tried, or where none
+    /// is allowed, the one that loosens most.
+    fn best_slide(&self, track: &Track, at: f32, home: f32, between: (f32, f32)) -> Option<f32> {
+        if self.allows(self.here) {
+            return None;
+        }
+        let (after, before) = between;
+        let perimeter = track.perimeter;
+        let room = |s: f32| (s - after).rem_euclid(perimeter);
+        let span = room(before);
+        // Each try stays within the slide's reach of where the fit put the vertex: sliding
+        // farther bunches the silhouette and cuts across the outline's bends.
+        let from_home =
+            |s: f32| ((s - home + 0.5 * perimeter).rem_euclid(perimeter) - 0.5 * perimeter).abs();
+        let tries: Vec<f32> = (1..=SLIDE_STEPS)
+            .flat_map(|k| [k as f32, -(k as f32)])
+            .map(|k| at + k * track.step)
+            .filter(|&s| room(s) > 0.0 && room(s) < span)
+            .filter(|&s| from_home(s) <= SLIDE_STEPS as f32 * track.step)
+            .collect();
+        if let Some(&s) = tries.iter().find(|&&s| self.allows(track.at(s))) {
+            return Some(s);
+        }
+        tries
+            .into_iter()
+            .filter(|&s| self.loosens(track.at(s)))
+            .max_by(|&a, &b| self.worst(track.at(a)).total_cmp(&self.worst(track.at(b))))
+    }
+
+    /// The allowed place nearest where the vertex is. It lies on one side's line, or at a
+    /// corner where two lines meet: every candidate is tried (a vertex has a handful).
+    fn nearest_allowed(&self) -> Option<Vec2> {
+        let p = self.here;
+        let mut candidates = Vec::new();
+        for (a, &(n, c)) in self.sides.iter().enumerate() {
+            candidates.push(p - n * (n.dot(p) - c));
+            for &(m, e) in &self.sides[a + 1..] {
+                candidates.extend(meet((n, c), (m, e)));
+            }
+        }
+        candidates
+            .into_iter()
+            .filter(|&x| x.is_finite() && self.allows(x))
+            .min_by(|a, b| a.distance_squared(p).total_cmp(&b.distance_squared(p)))
+    }
+
+    /// A step up the smallest front triangle's area, if it loosens the tangle: along the
+    /// mean gradient of the triangles within a hair of the smallest (the ascent direction
+    /// of the max-min when one or two are active), as far as helps, up to `reach`.
+    fn widest_worst(&self) -> Option<Vec2> {
+        let worst = self.worst(self.here);
+        let hair = 1e-3 * worst.abs().max(1e-6);
+        let ascent: Vec2 = self
+            .areas
+            .iter()
+            .filter(|&&(g, h)| g.dot(self.here) + h <= worst + hair)
+            .map(|&(g, _)| g)
+            .sum();
+        let direction = ascent.try_normalize()?;
+        (0..STEP_HALVINGS)
+            .map(|k| self.here + direction * (self.reach * 0.5f32.powi(k as i32 + 1)))
+            .filter(|&x| self.loosens(x))
+            .max_by(|&a, &b| self.worst(a).total_cmp(&self.worst(b)))
+    }
+}
+
+/// How many step lengths the ascent tries, each half the one before.
+const STEP_HALVINGS: usize = 8;
+
+/// Where the lines n·x = c and m·x = e meet, unless they are parallel.
+fn meet((n, c): (Vec2, f32), (m, e): (Vec2, f32)) -> Option<Vec2> {
+    let det = n.perp_dot(m);
+    (det.abs() > 1e-9).then(|| Vec2::new(c * m.y - e * n.y, n.x * e - m.x * c) / det)
+}
+
+/// Each vertex's triangles, and the vertices near a set of triangles.
+struct Star {
+    offsets: Vec<usize>,
+    triangles: Vec<u32>,
+}
+
+impl Star {
+    fn new(vertex_count: usize, triangles: &[[u32; 3]]) -> Star {
+        let mut offsets = vec![0; vertex_count + 1];
+        for tri in triangles {
+            for &v in tri {
+                offsets[v as usize + 1] += 1;
+            }
+        }
+        for v in 0..vertex_count {
+            offsets[v + 1] += offsets[v];
+        }
+        let mut fill = offsets.clone();
+        let mut members = vec![0; offsets[vertex_count]];
+        for (t, tri) in triangles.iter().enumerate() {
+            for &v in tri {
+                members[fill[v as usize]] = t as u32;
+                fill[v as usize] += 1;
+            }
+        }
+        Star {
+            offsets,
+            triangles: members,
+        }
+    }
+
+    fn of(&self, v: u32) -> &[u32] {
+        &self.triangles[self.offsets[v as usize]..self.offsets[v as usize + 1]]
+    }
+
+    /// The corners of `seeds` and every vertex within `reach − 1` triangles of them, in
+    /// increasing order.
+    fn around(&self, seeds: &[usize], triangles: &[[u32; 3]], reach: usize) -> Vec<u32> {
+        let mut near = vec![false; self.offsets.len() - 1];
+        let mut ring: Vec<u32> = Vec::new();
+        for &t in seeds {
+            for v in triangles[t] {
+                if !near[v as usize] {
+                    near[v as usize] = true;
+                    ring.push(v);
+                }
+            }
+        }
+        for _ in 1..reach {
+            let mut next = Vec::new();
+            for &v in &ring {
+                for &t in self.of(v) {
+                    for w in triangles[t as usize] {
+                        if !near[w as usize] {
+                            near[w as usize] = true;
+                            next.push(w);
+                        }
+                    }
+                }
+            }
+            ring = next;
+        }
+        (0..near.len() as u32)
+            .filter(|&v| near[v as usize])
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A fan of six front-facing triangles round vertex 0, radius 10 (picture coordinates:
+    /// clockwise on screen faces the viewer).
+    fn fan() -> (Vec<Vec2>, Vec<[u32; 3]>) {
+        let mut rest = vec![Vec2::ZERO];
+        rest.extend(
+            (0..6).map(|k| Vec2::from_angle(k as f32 * std::f32::consts::TAU / 6.0) * 10.0),
+        );
+        let triangles = (0..6u32).map(|k| [0, 1 + (k + 1) % 6, 1 + k]).collect();
+        (rest, triangles)
+    }
+
+    fn contour_square() -> ContourLoop {
+        ContourLoop {
+            points: vec![
+                Vec2::new(-20.0, -20.0),
+                Vec2::new(20.0, -20.0),
+                Vec2::new(20.0, 20.0),
+                Vec2::new(-20.0, 20.0),
+            ],
+        }
+    }
+
+    fn free_centre() -> Vec<Freedom> {
+        let mut freedom = vec![Freedom::Fixed; 7];
+        freedom[0] = Freedom::Free;
+        freedom
+    }
+
+    #[test]
+    fn a_vertex_pushed_past_its_ring_is_brought_back_just_inside_it() {
+        let (rest, triangles) = fan();
+        assert!(triangles.iter().all(|&t| signed_area(&rest, t) < 0.0));
+        let mut fitted = rest.clone();
+        fitted[0] = Vec2::new(14.0, 3.0);
+        let contour = contour_square();
+        let result = untangle(
+            &rest,
+            &mut fitted,
+            &triangles,
+            &free_centre(),
+            &Track::new(&contour),
+            &mut [0.0; 7],
+            |_| true,
+        );
+        assert!(result.folded_before > 0);
+        assert_eq!(result.folded_after, 0);
+        // The nearest place that leaves every triangle a share of its area: inside the
+        // ring, near where it was pushed out.
+        let centre = fitted[0];
+        assert!(centre.length() < 10.0 && centre.x > 5.0, "{centre}");
+        assert!(fitted[1..] == rest[1..]);
+        assert!(triangles.iter().all(|&t| signed_area(&fitted, t) < 0.0));
+    }
+
+    #[test]
+    fn where_no_place_gives_back_enough_area_the_smallest_triangle_grows() {
+        // Areas x, 0.1 − x, 1 + y and 1 − y: no place gives the first two the area 1 each
+        // asks; from (5, 0) the second is folded, and the step up its area goes left.
+        let areas = vec![
+            (Vec2::X, 0.0),
+            (-Vec2::X, 0.1),
+            (Vec2::Y, 1.0),
+            (-Vec2::Y, 1.0),
+        ];
+        let constraints = Constraints {
+            here: Vec2::new(5.0, 0.0),
+            sides: areas
+                .iter()
+                .map(|&(g, h)| (-g / g.length(), (h - 1.0) / g.length()))
+                .collect(),
+            areas,
+            reach: 10.0,
+        };
+        assert_eq!(constraints.nearest_allowed(), None);
+        assert_eq!(constraints.folded(constraints.here), 1);
+        let place = constraints.best_place().expect("a looser place");
+        assert!(place.x < 5.0 && place.y == 0.0, "{place}");
+        assert!(constraints.worst(place) > constraints.worst(constraints.here));
+        assert!(constraints.folded(place) <= 1);
+        assert!(place.distance(constraints.here) <= constraints.reach);
+    }
+
+    #[test]
+    fn a_silhouette_vertex_slides_along_the_contour_to_unfold() {
+        // The contour's bottom edge runs from (20, 20) at arc length 80 to (−20, 20) at 120.
+        let contour = contour_square().resampled(2.0);
+        let track = Track::new(&contour);
+        // Corner 1 slides on the bottom edge; the opposite edge's line, y = x + 10, meets it
+        // at x = 10, and at rest corner 1 is left of it.
+        let rest = [
+            Vec2::new(0.0, 10.0),
+            Vec2::new(4.0, 20.0),
+            Vec2::new(5.0, 15.0),
+        ];
+        let triangles = [[0, 1, 2]];
+        assert!(signed_area(&rest, triangles[0]) < 0.0);
+        let mut arc = [0.0, 86.0, 0.0];
+        let mut fitted = [rest[0], track.at(86.0), rest[2]];
+        assert!(fitted[1].distance(Vec2::new(14.0, 20.0)) < 1e-3);
+        assert!(signed_area(&fitted, triangles[0]) > 0.0);
+        // Its neighbours on the loop are corners 0 and 2, at 80 and 110.
+        arc[0] = 80.0;
+        arc[2] = 110.0;
+        let freedom = [
+            Freedom::Fixed,
+            Freedom::Along {
+                previous: 0,
+                next: 2,
+            },
+            Freedom::Fixed,
+        ];
+        let result = untangle(
+            &rest,
+            &mut fitted,
+            &triangles,
+            &freedom,
+            &track,
+            &mut arc,
+            |_| true,
+        );
+        assert_eq!(result.folded_after, 0, "{result:?}");
+        // Just past x = 10, on the contour.
+        assert!(arc[1] > 90.0 && arc[1] < 95.0, "{}", arc[1]);
+        assert!(fitted[1].distance(track.at(arc[1])) < 1e-4);
+        assert!(fitted[1].y == 20.0);
+    }
+
+    #[test]
+    fn nothing_moves_when_nothing_is_folded() {
+        let (rest, triangles) = fan();
+        let mut fitted: Vec<Vec2> = rest.iter().map(|&p| p * 2.0 + Vec2::X).collect();
+        let before = fitted.clone();
+        let contour = contour_square();
+        let freedom = [Freedom::Free; 7];
+        let result = untangle(
+            &rest,
+            &mut fitted,
+            &triangles,
+            &freedom,
+            &Track::new(&contour),
+            &mut [0.0; 7],
+            |_| true,
+        );
+        assert_eq!(result.sweeps, 0);
+        assert_eq!(fitted, before);
+    }
+
+    #[test]
+    fn the_track_finds_arc_lengths_as_the_contour_does() {
+        let contour = contour_square().resampled(3.0);
+        let track = Track::new(&contour);
+        for k in 0..50 {
+            let p = Vec2::from_angle(k as f32 * 0.37) * (15.0 + (k % 7) as f32 * 2.0);
+            let (ours, theirs) = (track.arc_at(p), contour.arc_position(p));
+            assert!((ours - theirs).abs() < 1e-3, "{p}: {ours} against {theirs}");
+            assert!(track.at(ours).distance(contour.point_at(theirs)) < 1e-3);
+        }
+    }
+
+    #[test]
+    fn lines_meet_where_both_hold() {
+        let x = meet((Vec2::X, 3.0), (Vec2::new(1.0, 1.0), 5.0)).unwrap();
+        assert!(x.distance(Vec2::new(3.0, 2.0)) < 1e-6, "{x}");
+        assert_eq!(meet((Vec2::X, 0.0), (Vec2::X * 2.0, 1.0)), None);
+    }
+}
