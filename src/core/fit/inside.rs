@@ -16,7 +16,9 @@
 //! (rather than the outline's rounds first, then the folds') costs two factorisations fewer
 //! and leaves the figures as they were (mannequin on char1/char2/char4: 1.52/5.33/3.10%
 //! folded against 1.53/5.40/3.03%). What these rounds leave folded, [`super::untangle`]
-//! undoes after the solve.
+//! undoes after the solve; with it, three rounds leave no more folded than four did
+//! (0.58/2.68/1.11% against 0.64/2.60/1.10%) and save a factorisation, while one round of
+//! fold holds fewer leaves more (0.71/2.81/1.28%).
 
 use super::skin::{SkinEnergy, SkinError, SkinMesh, SkinSystem};
 use crate::core::contour::{ContourLoop, CoverageMask};
@@ -26,7 +28,7 @@ use bevy::math::Vec2;
 use std::collections::HashMap;
 
 /// The most rounds of holding; each that adds holds costs one numeric factorisation.
-pub const ROUNDS: usize = 4;
+pub const ROUNDS: usize = 3;
 
 /// How far inside the contour (pixels) a held vertex is pulled.
 const INSET: f32 = 1.5;
