@@ -37,6 +37,8 @@ pub enum SkinError {
     Factorisation(String),
     #[error("{given} positions were given for {expected} pinned or held vertices")]
     TargetCount { given: usize, expected: usize },
+    #[error("vertices {} and {} were held as an edge, but no triangle or bridge joins them", .0[0], .0[1])]
+    HoldOffMesh([u32; 2]),
 }
 
 /// The weight of a held vertex's pull against the shape energy (whose terms are about one
@@ -156,9 +158,9 @@ impl SkinSystem {
         })
     }
 
-    /// The same system with `held` vertices pulled toward places the solve will be given:
-    /// only the numeric factorisation is repeated.
-    pub fn with_holds(&self, held: &[u32]) -> Result<SkinSystem, SkinError> {
+    /// The same system with `held` vertices (`[v, v]`) and edge middles (`[a, b]`) pulled
+    /// toward places the solve will be given: only the numeric factorisation is repeated.
+    pub fn with_holds(&self, held: &[[u32; 2]]) -> Result<SkinSystem, SkinError> {
         let rigid = match &self.rigid {
             Some(rounds) => Some(RigidRounds {
                 edges: Arc::new(rounds.edges.matrix().factor(held)?),
@@ -415,6 +417,45 @@ mod tests {
             (w[1] - 0.5).abs() < 1e-9 && (w[2] - 0.5).abs() < 1e-9,
             "{w:?}"
         );
+    }
+
+    #[test]
+    fn a_held_edge_brings_its_middle_to_the_place_and_a_held_vertex_itself() {
+        let (positions, triangles) = grid(5);
+        let pinned = border(5);
+        let system = SkinSystem::factor(
+            &mesh(&positions, &triangles),
+            SkinEnergy::ScaleFree,
+            &pinned,
+        )
+        .unwrap();
+        let targets: Vec<Vec2> = pinned
+            .iter()
+            .map(|&v| positions[v as usize].truncate())
+            .collect();
+        // Vertices 12 and 13 share an edge (the middle row); vertex 6 alone.
+        let held = system.with_holds(&[[12, 13], [6, 6]]).unwrap();
+        let (edge_place, vertex_place) = (Vec2::new(25.0, 14.0), Vec2::new(13.0, 11.0));
+        let fitted = held.solve(&targets, &[edge_place, vertex_place]).unwrap();
+        let middle = (fitted[12] + fitted[13]) * 0.5;
+        // At rest the edge's middle is (25, 20) and vertex 6 at (10, 10): each is pulled a
+        // good part of the way against the shape energy of a grid pinned all round it.
+        let pulled =
+            |now: Vec2, rest: Vec2, place: Vec2| now.distance(place) < 0.75 * rest.distance(place);
+        assert!(
+            pulled(middle, Vec2::new(25.0, 20.0), edge_place),
+            "{middle}"
+        );
+        assert!(
+            pulled(fitted[6], Vec2::new(10.0, 10.0), vertex_place),
+            "{}",
+            fitted[6]
+        );
+        // A hold on two vertices that share no triangle is refused.
+        assert!(matches!(
+            system.with_holds(&[[6, 18]]),
+            Err(SkinError::HoldOffMesh([6, 18]))
+        ));
     }
 
     #[test]
