@@ -12,12 +12,12 @@
 //!   `char_cfg.yaml`) and pose adjustment (§3), the fitting view, the silhouette loop S,
 //!   correspondences by vertex or by landmark (found from the skeleton's recognised body
 //!   joints, by name or by shape) and their RON file, silhouette, skin (scale-free,
-//!   cotangent or as-rigid-as-possible, held inside the outline, then its folds undone vertex
-//!   by vertex), skeleton and
-//!   thickness fitting (§4.1–4.4), the picture as texture (§4.5, the back of the head from
-//!   the drawn head's outline, the surfaces seen edge-on given colours from inside the
-//!   outline's stroke, whose width is measured from the picture), the picture completed
-//!   where the character was (exemplar inpainting), metrics ([`core::metrics::FitFigures`]) and an overlay picture;
+//!   cotangent or as-rigid-as-possible, held inside the outline, then its folds undone
+//!   vertex by vertex), skeleton and thickness fitting (§4.1–4.4), the picture as texture
+//!   (§4.5, the back of the head from the drawn head's outline, the surfaces seen edge-on
+//!   given colours from inside the outline's stroke, whose width is measured from the
+//!   picture), the picture completed where the character was (exemplar inpainting), metrics
+//!   ([`core::metrics::FitFigures`]) and an overlay picture;
 //!   [`core::fit()`] runs the fitting stages.
 //! * [`defaults`]: the project's default assets (a skinned humanoid mannequin template, a box
 //!   template, generated pictures and BVH motions) and the deterministic generator that makes

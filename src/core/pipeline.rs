@@ -13,7 +13,7 @@ use super::fit::{
     skeleton,
     skin::{SkinEnergy, SkinError, SkinMesh},
     thickness,
-    untangle::{Freedom, Track, untangle},
+    untangle::{Freedom, Moves, Track, untangle},
 };
 use super::humanoid::{Humanoid, HumanoidError};
 use super::landmark::{Landmark, OutlinePlace, find_places, uncrossed};
@@ -221,7 +221,8 @@ pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
         )?
     };
     let pairs = validate(&pairs, &silhouette, &contour)?;
-    let targets = fit_silhouette(&outline, &pairs, &contour, request.options.spacing);
+    let arcs = fit_silhouette(&outline, &pairs, &contour, request.options.spacing);
+    let targets: Vec<Vec2> = arcs.iter().map(|&s| contour.point_at(s)).collect();
     let pinned = pairs
         .iter()
         .map(|p| {
@@ -263,13 +264,12 @@ pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
     let stage = Instant::now();
     let mut targets = targets;
     unfold(
-        &rest,
+        &skin_mesh,
         &mut fitted,
-        &mesh.triangles,
         &silhouette,
         &pairs,
         (&contour, &request.mask),
-        &mut targets,
+        (&arcs, &mut targets),
     );
     timings.unfold = milliseconds(stage);
 
@@ -341,21 +341,22 @@ pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
 }
 
 /// Unfolds what the skin fit left folded ([`untangle`]): inner vertices move freely,
-/// silhouette vertices slide along the contour between their neighbours on the loop, and
-/// the correspondences stay where they are; `targets` follow the silhouette vertices.
+/// silhouette vertices (at arc lengths `loop_arc`) slide along the contour between their
+/// neighbours on the loop, the correspondences stay where they are, and the vertices that
+/// bridges tie together move together (alone, a vertex would tear its piece from the next;
+/// with a silhouette vertex or a correspondence among them, they stay); `targets` follow the
+/// silhouette vertices.
 fn unfold(
-    rest: &[Vec2],
+    mesh: &SkinMesh,
     fitted: &mut [Vec2],
-    triangles: &[[u32; 3]],
     silhouette: &SilhouetteLoop,
     pairs: &[LoopPair],
     (contour, mask): (&ContourLoop, &CoverageMask),
-    targets: &mut [Vec2],
+    (loop_arc, targets): (&[f32], &mut [Vec2]),
 ) {
     let track = Track::new(contour);
     let mut freedom = vec![Freedom::Free; fitted.len()];
     let mut arc = vec![0.0; fitted.len()];
-    let loop_arc: Vec<f32> = targets.iter().map(|&p| track.arc_at(p)).collect();
     let n = silhouette.vertices.len();
     for (k, &v) in silhouette.vertices.iter().enumerate() {
         arc[v as usize] = loop_arc[k];
@@ -367,11 +368,62 @@ fn unfold(
     for pair in pairs {
         freedom[silhouette.vertices[pair.silhouette] as usize] = Freedom::Fixed;
     }
+    let groups = bridged_groups(fitted.len(), mesh.bridges);
+    for (g, group) in groups.iter().enumerate() {
+        let free = group.iter().all(|&v| freedom[v as usize] == Freedom::Free);
+        for &v in group {
+            freedom[v as usize] = if free {
+                Freedom::Together(g)
+            } else {
+                Freedom::Fixed
+            };
+        }
+    }
+    let rest: Vec<Vec2> = mesh.positions.iter().map(|p| p.truncate()).collect();
     let inside = |p: Vec2| mask.get(p.x.floor() as i64, p.y.floor() as i64) >= THRESHOLD;
-    untangle(rest, fitted, triangles, &freedom, &track, &mut arc, inside);
+    let moves = Moves {
+        freedom: &freedom,
+        track: &track,
+        groups: &groups,
+    };
+    untangle(&rest, fitted, mesh.triangles, &moves, &mut arc, inside);
     for (target, &v) in targets.iter_mut().zip(&silhouette.vertices) {
         *target = fitted[v as usize];
     }
+}
+
+/// The vertices that `bridges` tie together, each group in increasing order (groups of two
+/// or more only).
+fn bridged_groups(vertex_count: usize, bridges: &[[u32; 2]]) -> Vec<Vec<u32>> {
+    // Union-find over the bridged vertices.
+    let mut parent: Vec<u32> = (0..vertex_count as u32).collect();
+    fn root(parent: &mut [u32], mut v: u32) -> u32 {
+        while parent[v as usize] != v {
+            parent[v as usize] = parent[parent[v as usize] as usize];
+            v = parent[v as usize];
+        }
+        v
+    }
+    for &[a, b] in bridges {
+        let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
+        parent[ra.max(rb) as usize] = ra.min(rb);
+    }
+    let mut members: HashMap<u32, Vec<u32>> = HashMap::new();
+    for v in bridges.iter().flatten().copied() {
+        let r = root(&mut parent, v);
+        members.entry(r).or_default().push(v);
+    }
+    let mut groups: Vec<Vec<u32>> = members
+        .into_values()
+        .map(|mut group| {
+            group.sort_unstable();
+            group.dedup();
+            group
+        })
+        .filter(|group| group.len() > 1)
+        .collect();
+    groups.sort_unstable();
+    groups
 }
 
 /// The correspondences given by hand, placed on both loops.

@@ -16,9 +16,9 @@
 //! (rather than the outline's rounds first, then the folds') costs two factorisations fewer
 //! and leaves the figures as they were (mannequin on char1/char2/char4: 1.52/5.33/3.10%
 //! folded against 1.53/5.40/3.03%). What these rounds leave folded, [`super::untangle`]
-//! undoes after the solve; with it, three rounds leave no more folded than four did
-//! (0.58/2.68/1.11% against 0.64/2.60/1.10%) and save a factorisation, while one round of
-//! fold holds fewer leaves more (0.71/2.81/1.28%).
+//! undoes after the solve; with it, three rounds leave about as many folded as four did
+//! (0.58/2.68/1.11% against 0.64/2.60/1.10%) and save a factorisation, while two leave more
+//! (0.71/2.81/1.28%).
 //!
 //! A triangle whose corners are all inside can still span a hollow: a low-poly head
 //! stretched from a pigtail to the shoulder, a skirt's hem across the gap between the legs.
@@ -29,7 +29,7 @@
 //! about 8 ms.
 
 use super::skin::{SkinEnergy, SkinError, SkinMesh, SkinSystem};
-use crate::core::contour::{ContourLoop, CoverageMask};
+use crate::core::contour::{ContourLoop, CoverageMask, THRESHOLD};
 use crate::core::metrics::folds;
 use crate::core::point_grid::PointGrid;
 use bevy::math::Vec2;
@@ -60,8 +60,8 @@ pub struct HeldSkin {
 }
 
 /// The skin fit (§4.2) of `mesh` with `energy` and `pinned` vertices at `targets`, then
-/// rounds of holding inside `mask` the free vertices that came out of it and, from the
-/// second round, the free corners of folded triangles.
+/// rounds of holding inside `mask` the free vertices and the middles of the edges that came
+/// out of it and, from the second round, the free corners of folded triangles.
 pub fn fit_inside(
     mesh: &SkinMesh,
     energy: SkinEnergy,
@@ -74,6 +74,7 @@ pub fn fit_inside(
     for &v in pinned {
         is_constrained[v as usize] = true;
     }
+    let pinned_vertex = is_constrained.clone();
     let mut held: Vec<[u32; 2]> = Vec::new();
     let mut places: Vec<Vec2> = Vec::new();
     let mut system = SkinSystem::factor(mesh, energy, pinned)?;
@@ -84,7 +85,7 @@ pub fn fit_inside(
     let grid = PointGrid::new(&contour.points, &all, CELL);
     // The place to hold a vertex at, if it is out past the tolerance.
     let hold_at = |p: Vec2| {
-        if mask.get(p.x.floor() as i64, p.y.floor() as i64) >= 0.5 {
+        if mask.get(p.x.floor() as i64, p.y.floor() as i64) >= THRESHOLD {
             return None;
         }
         let nearest = grid
@@ -126,6 +127,10 @@ pub fn fit_inside(
         // span a hollow (a low-poly head from a pigtail to the shoulder).
         for tri in mesh.triangles {
             for (a, b) in [(tri[0], tri[1]), (tri[1], tri[2]), (tri[2], tri[0])] {
+                // An edge between two pinned vertices cannot be moved by holding it.
+                if pinned_vertex[a as usize] && pinned_vertex[b as usize] {
+                    continue;
+                }
                 let edge = [a.min(b), a.max(b)];
                 let middle = (fitted[a as usize] + fitted[b as usize]) * 0.5;
                 let Some(place) = hold_at(middle) else {

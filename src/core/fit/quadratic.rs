@@ -6,8 +6,10 @@
 //! |Σ c·z|² with complex coefficients (a rotation by 90° is a product by i), so the energy is
 //! z^H·H·z − 2·Re(b^H·z) with H Hermitian over one unknown per vertex — half the work of the
 //! equivalent real system over x and y apart, whose 2×2 blocks fill the factor four times as
-//! densely. With the pinned vertices c and the free ones f, and held vertices pulled with
-//! weight w toward places h, the minimiser solves (H_ff + W)·z_f = b_f + W·h − H_fc·z_c.
+//! densely. With the pinned vertices c and the free ones f, the minimiser solves
+//! H_ff·z_f = b_f − H_fc·z_c; each hold adds w·|Σ c·z − (Σ c)·p|² (a vertex, or an edge's
+//! middle, pulled with weight w toward a place p), to H_ff over its free vertices and to
+//! the right-hand side with its pinned ones moved across.
 //!
 //! Holding a vertex only adds to the diagonal, which is always stored, and holding the middle
 //! of an edge to the entries of two vertices that share a triangle, so a new set of holds
@@ -177,7 +179,8 @@ impl EnergyMatrix {
 
     /// Factors the energy with `held` places pulled toward places the solve will be given:
     /// a vertex `[v, v]`, or the middle of an edge `[a, b]` (the mean of two vertices that
-    /// share a triangle or a bridge). Pinned vertices in a hold keep where they must be.
+    /// share a triangle or a bridge; checked where both are free). Pinned vertices in a hold
+    /// keep where they must be; a hold given twice pulls twice as hard.
     pub fn factor(self: &Arc<Self>, held: &[[u32; 2]]) -> Result<FactoredEnergy, SkinError> {
         let mut values = self.values.clone();
         for hold in held {

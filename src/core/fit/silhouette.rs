@@ -19,18 +19,19 @@ pub enum SilhouetteSpacing {
     AsTemplate,
 }
 
-/// The contour position (pixels) of every silhouette vertex, in silhouette order, given the
-/// silhouette vertices' own places (`outline`, pixels). `pairs` must be validated (sorted
-/// along the silhouette, same cyclic order on the contour).
+/// The contour position of every silhouette vertex (its arc length along the contour loop
+/// from the loop's first point), in silhouette order, given the silhouette vertices' own
+/// places (`outline`, pixels). `pairs` must be validated (sorted along the silhouette, same
+/// cyclic order on the contour).
 pub fn fit_silhouette(
     outline: &[Vec2],
     pairs: &[LoopPair],
     contour: &ContourLoop,
     spacing: SilhouetteSpacing,
-) -> Vec<Vec2> {
+) -> Vec<f32> {
     let silhouette_len = outline.len();
     let perimeter = contour.perimeter();
-    let mut targets = vec![Vec2::ZERO; silhouette_len];
+    let mut targets = vec![0.0; silhouette_len];
     for (j, from) in pairs.iter().enumerate() {
         let to = pairs[(j + 1) % pairs.len()];
         // Steps along the silhouette and arc length along the contour to the next pin, both
@@ -52,7 +53,7 @@ pub fn fit_silhouette(
         let total = along[steps].max(f32::MIN_POSITIVE);
         for k in 0..steps {
             let s = from.contour + arc * along[k] / total;
-            targets[(from.silhouette + k) % silhouette_len] = contour.point_at(s);
+            targets[(from.silhouette + k) % silhouette_len] = s.rem_euclid(perimeter);
         }
     }
     targets
@@ -61,6 +62,10 @@ pub fn fit_silhouette(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn places(contour: &ContourLoop, arcs: Vec<f32>) -> Vec<Vec2> {
+        arcs.into_iter().map(|s| contour.point_at(s)).collect()
+    }
 
     fn square() -> ContourLoop {
         // 40 px a side, counter-clockwise on screen (y down): left, down, right, up.
@@ -92,7 +97,10 @@ mod tests {
             },
         ];
         let outline = vec![Vec2::ZERO; 10];
-        let targets = fit_silhouette(&outline, &pairs, &contour, SilhouetteSpacing::EqualArc);
+        let targets = places(
+            &contour,
+            fit_silhouette(&outline, &pairs, &contour, SilhouetteSpacing::EqualArc),
+        );
         assert_eq!(targets[0], Vec2::new(0.0, 0.0));
         assert_eq!(targets[2], Vec2::new(0.0, 20.0));
         assert_eq!(targets[4], Vec2::new(0.0, 40.0));
@@ -122,7 +130,10 @@ mod tests {
         outline[1] = Vec2::new(1.0, 0.0);
         outline[2] = Vec2::new(3.0, 0.0);
         outline[3] = Vec2::new(4.0, 0.0);
-        let targets = fit_silhouette(&outline, &pairs, &contour, SilhouetteSpacing::AsTemplate);
+        let targets = places(
+            &contour,
+            fit_silhouette(&outline, &pairs, &contour, SilhouetteSpacing::AsTemplate),
+        );
         assert!(
             targets[1].distance(Vec2::new(0.0, 10.0)) < 1e-4,
             "{}",

@@ -35,7 +35,7 @@ pub enum SkinError {
     Unconstrained,
     #[error("the skin fit's system could not be factored: {0}")]
     Factorisation(String),
-    #[error("{given} positions were given for {expected} pinned or held vertices")]
+    #[error("{given} positions were given for {expected} pinned vertices or holds")]
     TargetCount { given: usize, expected: usize },
     #[error("vertices {} and {} were held as an edge, but no triangle or bridge joins them", .0[0], .0[1])]
     HoldOffMesh([u32; 2]),
@@ -451,6 +451,15 @@ mod tests {
             "{}",
             fitted[6]
         );
+        // An edge from free vertex 6 to pinned vertex 1 (at (10, 0)) held with its middle at
+        // (12, 6) asks vertex 6 for 2·(12, 6) − (10, 0) = (14, 12): it moves that way.
+        let half_pinned = system.with_holds(&[[6, 1]]).unwrap();
+        let fitted = half_pinned
+            .solve(&targets, &[Vec2::new(12.0, 6.0)])
+            .unwrap();
+        let (rest, asked) = (Vec2::new(10.0, 10.0), Vec2::new(14.0, 12.0));
+        let way = (fitted[6] - rest).normalize();
+        assert!(way.dot((asked - rest).normalize()) > 0.95, "{}", fitted[6]);
         // A hold on two vertices that share no triangle is refused.
         assert!(matches!(
             system.with_holds(&[[6, 18]]),

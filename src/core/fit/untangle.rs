@@ -10,8 +10,8 @@
 //! where no triangle round it is folded are a convex polygon (the kernel of its star):
 //!
 //! * where there is such a place, the vertex moves to the nearest (a small projection in
-//!   the plane), with every folded triangle given back a share of its rest area and no
-//!   triangle that faced the right way made smaller than it was;
+//!   the plane), with every folded triangle given back a share of its rest area and every
+//!   triangle that faced the right way left at least that share (or what it had, if less);
 //! * where there is none, it steps up the area of its smallest front-facing triangle (the
 //!   ascent of Freitag and Plassmann's untangling objective, the largest smallest area),
 //!   if that folds no more of them: the tangle loosens for its neighbours to undo. (Solving
@@ -21,8 +21,10 @@
 //! Free vertices move in the plane within the reach of their edges; silhouette vertices
 //! that no correspondence pins slide along the contour between their neighbours on the
 //! loop, so the outline stays where it is. No move folds more triangles round a vertex
-//! than it unfolds, so the count only falls; sweeps reach a ring further whenever one
-//! unfolds nothing.
+//! than there were, so the count never rises; sweeps reach a ring further whenever one
+//! unfolds nothing. A vertex whose nearest allowed place is out of its reach, or outside
+//! the outline, stays where it is (the step up its smallest area is only for a vertex with
+//! no allowed place at all).
 
 use crate::core::contour::ContourLoop;
 use crate::core::point_grid::PointGrid;
@@ -36,7 +38,7 @@ pub const SWEEPS: usize = 16;
 /// squeezed to nothing would be unfolded in name only.
 const KEPT_AREA: f32 = 0.05;
 
-/// The grid's cell size (pixels) for the contour point nearest a silhouette vertex.
+/// The grid's cell size (pixels) for the contour point nearest a vertex outside.
 const GRID_CELL: f32 = 8.0;
 
 /// How many places either way along the contour a sliding silhouette vertex tries, each
@@ -56,6 +58,9 @@ pub enum Freedom {
         previous: u32,
         next: u32,
     },
+    /// With the other vertices of one of `groups` (the ends of bridges between pieces, that
+    /// would tear apart if one moved alone), by the same step, anywhere in the plane.
+    Together(usize),
 }
 
 /// The contour that silhouette vertices slide along, measured once.
@@ -89,31 +94,6 @@ impl<'a> Track<'a> {
         })
     }
 
-    /// The arc length of the contour's point nearest `p`: on one of the two edges at the
-    /// nearest of its points.
-    pub fn arc_at(&self, p: Vec2) -> f32 {
-        let points = &self.contour.points;
-        let n = points.len();
-        let Some(i) = self.grid.nearest(p, i64::MAX) else {
-            return 0.0;
-        };
-        let i = i as usize;
-        [(i + n - 1) % n, i]
-            .into_iter()
-            .map(|a| {
-                let (from, to) = (points[a], points[(a + 1) % n]);
-                let edge = to - from;
-                let t = ((p - from).dot(edge) / edge.length_squared().max(f32::MIN_POSITIVE))
-                    .clamp(0.0, 1.0);
-                (
-                    p.distance_squared(from + edge * t),
-                    self.arc[a] + t * edge.length(),
-                )
-            })
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-            .map_or(0.0, |(_, s)| s)
-    }
-
     /// The point at arc length `s` (taken round the loop).
     fn at(&self, s: f32) -> Vec2 {
         let points = &self.contour.points;
@@ -127,6 +107,15 @@ impl<'a> Track<'a> {
             a
         }
     }
+}
+
+/// How the vertices may move: each vertex's freedom, the contour those that slide slide
+/// along, and the groups that move together.
+#[derive(Clone, Copy)]
+pub struct Moves<'a> {
+    pub freedom: &'a [Freedom],
+    pub track: &'a Track<'a>,
+    pub groups: &'a [Vec<u32>],
 }
 
 /// What the sweeps did.
@@ -147,11 +136,19 @@ pub fn untangle(
     rest: &[Vec2],
     fitted: &mut [Vec2],
     triangles: &[[u32; 3]],
-    freedom: &[Freedom],
-    track: &Track,
+    moves: &Moves,
     arc: &mut [f32],
     inside: impl Fn(Vec2) -> bool,
 ) -> Untangled {
+    let Moves {
+        freedom,
+        track,
+        groups,
+    } = *moves;
+    assert!(
+        rest.len() == fitted.len() && freedom.len() == fitted.len() && arc.len() == fitted.len(),
+        "one rest place, freedom and arc length per vertex"
+    );
     let mesh = Facing::new(rest, fitted, triangles);
     let is_folded =
         |p: &[Vec2], t: usize| mesh.facing[t] < 0.0 && signed_area(p, triangles[t]) >= 0.0;
@@ -169,10 +166,32 @@ pub fn untangle(
     let folded_before = folded.len();
     while !folded.is_empty() && sweeps < SWEEPS {
         sweeps += 1;
+        let mut group_seen = vec![false; groups.len()];
+        // A place a free vertex may go to: inside the outline, or if it is outside, no
+        // farther from the contour.
+        let may_go = |from: Vec2, to: Vec2| {
+            inside(to) || !inside(from) && track.distance(to) <= track.distance(from)
+        };
         for v in mesh.star.around(&folded, triangles, reach) {
             let i = v as usize;
             let neighbours = match freedom[i] {
                 Freedom::Fixed => continue,
+                Freedom::Together(g) => {
+                    if !std::mem::replace(&mut group_seen[g], true)
+                        && let Some(step) = mesh.group_step(&groups[g], fitted)
+                        && groups[g].iter().all(|&u| {
+                            let p = fitted[u as usize];
+                            may_go(p, p + step)
+                        })
+                    {
+                        clock += 1;
+                        for &u in &groups[g] {
+                            fitted[u as usize] += step;
+                            moved[u as usize] = clock;
+                        }
+                    }
+                    continue;
+                }
                 Freedom::Free => [v, v],
                 Freedom::Along { previous, next } => [previous, next],
             };
@@ -202,10 +221,7 @@ pub fn untangle(
                         arc[i] = s;
                         track.at(s)
                     }),
-                _ => constraints.best_place().filter(|&p| {
-                    inside(p)
-                        || !inside(fitted[i]) && track.distance(p) <= track.distance(fitted[i])
-                }),
+                _ => constraints.best_place().filter(|&p| may_go(fitted[i], p)),
             };
             if let Some(place) = place {
                 fitted[i] = place;
@@ -263,6 +279,40 @@ impl<'a> Facing<'a> {
                 .collect(),
             star: Star::new(fitted.len(), triangles),
         }
+    }
+
+    /// The step that moves every vertex of `group` best, as [`Constraints::best_place`]
+    /// moves one: what each one's triangles ask, taken in the step (x = p + step). A group
+    /// two of whose vertices share a triangle is not moved (that triangle's area is not what
+    /// each alone would say).
+    fn group_step(&self, group: &[u32], fitted: &[Vec2]) -> Option<Vec2> {
+        let mut seen: Vec<u32> = group
+            .iter()
+            .flat_map(|&u| self.star.of(u))
+            .copied()
+            .collect();
+        let count = seen.len();
+        seen.sort_unstable();
+        seen.dedup();
+        if seen.len() < count {
+            return None;
+        }
+        let mut step = Constraints {
+            here: Vec2::ZERO,
+            sides: Vec::new(),
+            areas: Vec::new(),
+            reach: f32::INFINITY,
+        };
+        for &u in group {
+            let one = self.constraints(u, fitted);
+            let p = one.here;
+            step.sides
+                .extend(one.sides.iter().map(|&(n, c)| (n, c - n.dot(p))));
+            step.areas
+                .extend(one.areas.iter().map(|&(g, h)| (g, h + g.dot(p))));
+            step.reach = step.reach.min(one.reach);
+        }
+        step.best_place()
     }
 
     /// What the triangles round `v` ask of its place, the others where they are.
@@ -342,6 +392,12 @@ impl Constraints {
             .fold(f32::INFINITY, f32::min)
     }
 
+    /// Whether the vertex is where it should stay: allowed, and nothing round it folded (the
+    /// slack of [`Constraints::allows`] could let a sliver pass).
+    fn settled(&self) -> bool {
+        self.allows(self.here) && self.folded(self.here) == 0
+    }
+
     fn folded(&self, x: Vec2) -> usize {
         self.areas
             .iter()
@@ -357,7 +413,7 @@ impl Constraints {
 
     /// The new place of a vertex free in the plane, if it should move.
     fn best_place(&self) -> Option<Vec2> {
-        if self.allows(self.here) {
+        if self.settled() {
             return None;
         }
         // An allowed place beyond reach is no place to go: the tangle is not this vertex's
@@ -371,7 +427,7 @@ impl Constraints {
     /// `before`, if it should move: the nearest allowed of the places tried, or where none
     /// is allowed, the one that loosens most.
     fn best_slide(&self, track: &Track, at: f32, home: f32, between: (f32, f32)) -> Option<f32> {
-        if self.allows(self.here) {
+        if self.settled() {
             return None;
         }
         let (after, before) = between;
@@ -543,6 +599,29 @@ mod tests {
         freedom
     }
 
+    /// Untangles a mesh with no groups and nothing sliding.
+    fn untangle_alone(
+        (rest, triangles): (&[Vec2], &[[u32; 3]]),
+        fitted: &mut [Vec2],
+        freedom: &[Freedom],
+        contour: &ContourLoop,
+        inside: impl Fn(Vec2) -> bool,
+    ) -> Untangled {
+        let moves = Moves {
+            freedom,
+            track: &Track::new(contour),
+            groups: &[],
+        };
+        untangle(
+            rest,
+            fitted,
+            triangles,
+            &moves,
+            &mut vec![0.0; rest.len()],
+            inside,
+        )
+    }
+
     #[test]
     fn a_vertex_pushed_past_its_ring_is_brought_back_just_inside_it() {
         let (rest, triangles) = fan();
@@ -550,13 +629,11 @@ mod tests {
         let mut fitted = rest.clone();
         fitted[0] = Vec2::new(14.0, 3.0);
         let contour = contour_square();
-        let result = untangle(
-            &rest,
+        let result = untangle_alone(
+            (&rest, &triangles),
             &mut fitted,
-            &triangles,
             &free_centre(),
-            &Track::new(&contour),
-            &mut [0.0; 7],
+            &contour,
             |_| true,
         );
         assert!(result.folded_before > 0);
@@ -630,8 +707,11 @@ mod tests {
             &rest,
             &mut fitted,
             &triangles,
-            &freedom,
-            &track,
+            &Moves {
+                freedom: &freedom,
+                track: &track,
+                groups: &[],
+            },
             &mut arc,
             |_| true,
         );
@@ -643,35 +723,77 @@ mod tests {
     }
 
     #[test]
+    fn bridged_vertices_move_by_one_step() {
+        // Two fans, the second 100 px to the right, their centres tied by a bridge and both
+        // pushed out past their rings.
+        let (one, one_triangles) = fan();
+        let rest: Vec<Vec2> = one
+            .iter()
+            .copied()
+            .chain(one.iter().map(|&p| p + Vec2::new(100.0, 0.0)))
+            .collect();
+        let triangles: Vec<[u32; 3]> = one_triangles
+            .iter()
+            .copied()
+            .chain(one_triangles.iter().map(|t| t.map(|v| v + 7)))
+            .collect();
+        let mut fitted = rest.clone();
+        fitted[0] += Vec2::new(14.0, 3.0);
+        fitted[7] += Vec2::new(14.0, 3.0);
+        let mut freedom = vec![Freedom::Fixed; 14];
+        freedom[0] = Freedom::Together(0);
+        freedom[7] = Freedom::Together(0);
+        let contour = contour_square();
+        let result = untangle(
+            &rest,
+            &mut fitted,
+            &triangles,
+            &Moves {
+                freedom: &freedom,
+                track: &Track::new(&contour),
+                groups: &[vec![0, 7]],
+            },
+            &mut [0.0; 14],
+            |_| true,
+        );
+        assert!(result.folded_before > 0);
+        assert_eq!(result.folded_after, 0, "{result:?}");
+        let (a, b) = (fitted[0] - rest[0], fitted[7] - rest[7]);
+        assert!(a.distance(b) < 1e-4, "{a} against {b}");
+    }
+
+    #[test]
+    fn a_vertex_does_not_leave_the_outline_to_unfold() {
+        let (rest, triangles) = fan();
+        let mut fitted = rest.clone();
+        fitted[0] = Vec2::new(14.0, 3.0);
+        let pushed = fitted[0];
+        let contour = contour_square().resampled(2.0);
+        // Only x < 5 is inside the outline: the centre's allowed places are not, and they
+        // are farther from the contour (x = 20) than where it was pushed.
+        let result = untangle_alone(
+            (&rest, &triangles),
+            &mut fitted,
+            &free_centre(),
+            &contour,
+            |p| p.x < 5.0,
+        );
+        assert_eq!(fitted[0], pushed);
+        assert_eq!(result.folded_after, result.folded_before);
+    }
+
+    #[test]
     fn nothing_moves_when_nothing_is_folded() {
         let (rest, triangles) = fan();
         let mut fitted: Vec<Vec2> = rest.iter().map(|&p| p * 2.0 + Vec2::X).collect();
         let before = fitted.clone();
         let contour = contour_square();
         let freedom = [Freedom::Free; 7];
-        let result = untangle(
-            &rest,
-            &mut fitted,
-            &triangles,
-            &freedom,
-            &Track::new(&contour),
-            &mut [0.0; 7],
-            |_| true,
-        );
+        let result = untangle_alone((&rest, &triangles), &mut fitted, &freedom, &contour, |_| {
+            true
+        });
         assert_eq!(result.sweeps, 0);
         assert_eq!(fitted, before);
-    }
-
-    #[test]
-    fn the_track_finds_arc_lengths_as_the_contour_does() {
-        let contour = contour_square().resampled(3.0);
-        let track = Track::new(&contour);
-        for k in 0..50 {
-            let p = Vec2::from_angle(k as f32 * 0.37) * (15.0 + (k % 7) as f32 * 2.0);
-            let (ours, theirs) = (track.arc_at(p), contour.arc_position(p));
-            assert!((ours - theirs).abs() < 1e-3, "{p}: {ours} against {theirs}");
-            assert!(track.at(ours).distance(contour.point_at(theirs)) < 1e-3);
-        }
     }
 
     #[test]
