@@ -344,6 +344,20 @@ mod tests {
             .collect()
     }
 
+    /// The scale-free system of an `n`×`n` grid with its border pinned: the grid's
+    /// positions, the pinned vertices and the system.
+    fn scale_free_grid(n: u32) -> (Vec<Vec3>, Vec<u32>, SkinSystem) {
+        let (positions, triangles) = grid(n);
+        let pinned = border(n);
+        let system = SkinSystem::factor(
+            &mesh(&positions, &triangles),
+            SkinEnergy::ScaleFree,
+            &pinned,
+        )
+        .unwrap();
+        (positions, pinned, system)
+    }
+
     fn mesh<'a>(positions: &'a [Vec3], triangles: &'a [[u32; 3]]) -> SkinMesh<'a> {
         SkinMesh {
             positions,
@@ -421,14 +435,7 @@ mod tests {
 
     #[test]
     fn a_held_edge_brings_its_middle_to_the_place_and_a_held_vertex_itself() {
-        let (positions, triangles) = grid(5);
-        let pinned = border(5);
-        let system = SkinSystem::factor(
-            &mesh(&positions, &triangles),
-            SkinEnergy::ScaleFree,
-            &pinned,
-        )
-        .unwrap();
+        let (positions, pinned, system) = scale_free_grid(5);
         let targets: Vec<Vec2> = pinned
             .iter()
             .map(|&v| positions[v as usize].truncate())
@@ -469,14 +476,7 @@ mod tests {
 
     #[test]
     fn only_the_right_hand_side_changes_between_solves() {
-        let (positions, triangles) = grid(5);
-        let pinned = border(5);
-        let system = SkinSystem::factor(
-            &mesh(&positions, &triangles),
-            SkinEnergy::ScaleFree,
-            &pinned,
-        )
-        .unwrap();
+        let (positions, pinned, system) = scale_free_grid(5);
         let stretched: Vec<Vec2> = pinned
             .iter()
             .map(|&v| positions[v as usize].truncate() * Vec2::new(1.5, 1.0))
