@@ -19,7 +19,7 @@ use super::humanoid::{Humanoid, HumanoidError};
 use super::landmark::{Landmark, OutlinePlace, find_places, uncrossed};
 use super::pose::adjust_pose;
 use super::silhouette::{SilhouetteError, SilhouetteLoop, silhouette_loop};
-use super::template::TemplateModel;
+use super::template::{TemplateModel, connected_pieces};
 use super::view::FittingView;
 use bevy::math::{Mat4, Vec2, Vec3};
 use std::collections::HashMap;
@@ -222,7 +222,7 @@ pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
     };
     let pairs = validate(&pairs, &silhouette, &contour)?;
     let arcs = fit_silhouette(&outline, &pairs, &contour, request.options.spacing);
-    let targets: Vec<Vec2> = arcs.iter().map(|&s| contour.point_at(s)).collect();
+    let mut targets: Vec<Vec2> = arcs.iter().map(|&s| contour.point_at(s)).collect();
     let pinned = pairs
         .iter()
         .map(|p| {
@@ -262,7 +262,6 @@ pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
     solves.sort_by(f64::total_cmp);
     timings.solve = solves[SOLVES_TIMED / 2];
     let stage = Instant::now();
-    let mut targets = targets;
     unfold(
         &skin_mesh,
         &mut fitted,
@@ -395,23 +394,12 @@ fn unfold(
 /// The vertices that `bridges` tie together, each group in increasing order (groups of two
 /// or more only).
 fn bridged_groups(vertex_count: usize, bridges: &[[u32; 2]]) -> Vec<Vec<u32>> {
-    // Union-find over the bridged vertices.
-    let mut parent: Vec<u32> = (0..vertex_count as u32).collect();
-    fn root(parent: &mut [u32], mut v: u32) -> u32 {
-        while parent[v as usize] != v {
-            parent[v as usize] = parent[parent[v as usize] as usize];
-            v = parent[v as usize];
-        }
-        v
-    }
-    for &[a, b] in bridges {
-        let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
-        parent[ra.max(rb) as usize] = ra.min(rb);
-    }
+    // Each bridge as a triangle with one corner twice: the pieces it joins are its groups.
+    let linked: Vec<[u32; 3]> = bridges.iter().map(|&[a, b]| [a, b, b]).collect();
+    let piece = connected_pieces(vertex_count, &linked);
     let mut members: HashMap<u32, Vec<u32>> = HashMap::new();
     for v in bridges.iter().flatten().copied() {
-        let r = root(&mut parent, v);
-        members.entry(r).or_default().push(v);
+        members.entry(piece[v as usize]).or_default().push(v);
     }
     let mut groups: Vec<Vec<u32>> = members
         .into_values()
