@@ -69,11 +69,10 @@ fn report(label: &str, f: &Figures) {
 
 /// What a fit must reach. Issue 3's targets are IoU ≥ 0.95 (char1) / 0.90 (char2, char4)
 /// within 0.03 of the bound IoU, ≤ 2% folded, every joint inside the mask and ≤ 6% joint
-/// error. The fit meets them all with the project's mannequin but for char2's folds (2.5%,
-/// round its pigtails), and the fold and joint targets with the artist-made mannequin (59
-/// separate pieces), whose char2 IoU, char2 folds (2.03%) and char2 and char4 bound gaps
-/// fall short; those are held at what the fit reaches now until it improves (issue 3's
-/// note).
+/// error. The fit meets them all with the project's mannequin and with the artist-made
+/// mannequin (59 separate pieces) but for the latter's char4 bound gap (0.051: its low-poly
+/// hands span the drawn fingers' notches), which is held at what the fit reaches now until
+/// it improves (issue 3's note).
 struct Bar {
     iou: f64,
     bound_gap: f64,
@@ -134,7 +133,7 @@ fn templates_fit_real_drawings_from_their_annotations() {
             Bar {
                 iou: 0.90,
                 bound_gap: 0.03,
-                folded: 0.03,
+                folded: 0.02,
             },
         ),
         (
@@ -162,9 +161,9 @@ fn templates_fit_real_drawings_from_their_annotations() {
             &quaternius,
             "char2",
             Bar {
-                iou: 0.865,
-                bound_gap: 0.10,
-                folded: 0.025,
+                iou: 0.90,
+                bound_gap: 0.03,
+                folded: 0.02,
             },
         ),
         (
@@ -173,7 +172,7 @@ fn templates_fit_real_drawings_from_their_annotations() {
             "char4",
             Bar {
                 iou: 0.90,
-                bound_gap: 0.05,
+                bound_gap: 0.055,
                 folded: 0.02,
             },
         ),

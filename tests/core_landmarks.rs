@@ -8,7 +8,7 @@ use bevy_picture_character::{
     core::{
         Correspondence, FitError, FitOptions, FitRequest,
         annotation::Annotation,
-        contour::CoverageMask,
+        contour::{CoverageMask, DEFAULT_SPACING, contour_loop},
         fit,
         humanoid::{BodyJoint, Humanoid, Side},
         landmark::{Landmark, OutlinePlace, find_places},
@@ -328,4 +328,47 @@ fn landmark_correspondences_fit_without_vertex_numbers() {
         ..request
     };
     assert!(matches!(fit(&request), Err(FitError::LandmarksOnRigid)));
+}
+
+/// The neck side and the armpit are both the most concave point near the shoulder, on the
+/// outline's runs from the hand to the head top and to the foot: on the project's drawings
+/// and the real ones (arms out, pigtails, arms raised) one lies above the shoulder joint and
+/// the other below it.
+#[test]
+fn a_neck_side_is_found_above_each_shoulder_and_an_armpit_below() {
+    let mut folders: Vec<_> = paths::CHARACTERS
+        .iter()
+        .map(|c| asset_dir().join(c))
+        .collect();
+    if let Some(data) = testdata("a_neck_side_is_found_above_each_shoulder_and_an_armpit_below") {
+        let drawings = data.join("characters/animated-drawings");
+        folders.extend(["char1", "char2", "char4"].map(|c| drawings.join(c)));
+    }
+    for folder in folders {
+        let joints = Annotation::load(&folder.join("char_cfg.yaml"))
+            .unwrap()
+            .body_points()
+            .unwrap();
+        let mask =
+            CoverageMask::from_gray(&image::open(folder.join("mask.png")).unwrap().to_luma8());
+        let contour = contour_loop(&mask, DEFAULT_SPACING).unwrap();
+        let places = find_places(&contour.points, &joints);
+        let at = |landmark| {
+            places
+                .iter()
+                .find(|&&(place, _)| place == OutlinePlace::Landmark(landmark))
+                .map(|&(_, i)| contour.points[i])
+                .unwrap_or_else(|| panic!("{}: no {}", folder.display(), landmark.name()))
+        };
+        for side in Side::BOTH {
+            let shoulder = joints[&BodyJoint::UpperArm(side)];
+            let (neck_side, armpit) = (at(Landmark::NeckSide(side)), at(Landmark::Armpit(side)));
+            // Picture y grows downward.
+            assert!(
+                neck_side.y < shoulder.y && armpit.y > shoulder.y,
+                "{} {side:?}: neck side {neck_side}, armpit {armpit}, shoulder {shoulder}",
+                folder.display()
+            );
+        }
+    }
 }
