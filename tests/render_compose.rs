@@ -8,7 +8,7 @@ use bevy::{
     render::view::Msaa, time::TimeUpdateStrategy,
 };
 use bevy_picture_character::{
-    core::{contour::CoverageMask, inpaint::Hole, texture::masked_psnr},
+    core::{contour::CoverageMask, inpaint::Hole, raster::triangle_coverage, texture::masked_psnr},
     defaults::paths,
     prelude::*,
     render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget, sunlight},
@@ -250,11 +250,27 @@ fn the_composed_scene_shows_the_picture_and_the_characters_shadow() {
             }
         }
     }
+    // The character shades itself too (the head its shoulder): only what falls on the books
+    // and the ground is predicted, so the pixels the character covers are left out.
+    let on_screen: Vec<Vec2> = posed
+        .iter()
+        .map(|&p| pixel_of(&mut renderer, p).unwrap_or(Vec2::splat(-1.0)))
+        .collect();
+    let drawn_triangles: Vec<[Vec2; 3]> = scene
+        .fit
+        .model
+        .mesh
+        .triangles
+        .iter()
+        .map(|t| t.map(|v| on_screen[v as usize]))
+        .collect();
+    let character = triangle_coverage(width, height, &drawn_triangles);
     let (mut darker, mut where_predicted) = (0usize, 0usize);
     for y in 0..height {
         for x in 0..width {
             let (with, without) = (luminance(&shadowed, x, y), luminance(&unshadowed, x, y));
-            if with < 0.85 * without && without > 20.0 {
+            let on_character = character.get(x as i64, y as i64) > 0.0;
+            if with < 0.85 * without && without > 20.0 && !on_character {
                 darker += 1;
                 if predicted[(y * width + x) as usize] {
                     where_predicted += 1;
@@ -269,7 +285,7 @@ fn the_composed_scene_shows_the_picture_and_the_characters_shadow() {
     );
     assert!(darker > 500, "only {darker} pixels in shadow");
     assert!(
-        share > 0.85,
+        share > 0.95,
         "{:.1}% of the shadow where predicted",
         share * 100.0
     );
