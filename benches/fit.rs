@@ -1,8 +1,9 @@
 //! The fitting stages on the mannequin fitted back to its own silhouette, at its own density
 //! and subdivided to about 100k and 1M vertices: contour loop, silhouette loop, the skin
-//! system's factorisation and one re-solve (the cost of a drag) for each energy, and the
-//! whole fit. At 1M vertices, where one factorisation takes seconds, only the default
-//! energy's factorisation and re-solve and the silhouette loop are timed.
+//! system's factorisation and one re-solve for each energy, the whole fit, and a drag of one
+//! correspondence (the silhouette fit, a re-solve, the unfolding, skeleton and thickness).
+//! At 1M vertices, where one factorisation takes seconds, only the default energy's
+//! factorisation and re-solve and the silhouette loop are timed.
 //!
 //! ```text
 //! cargo bench --bench fit
@@ -10,7 +11,7 @@
 
 use bevy::math::{Vec2, Vec3};
 use bevy_picture_character::core::{
-    Correspondence, FitOptions, FitRequest,
+    Correspondence, FitOptions, FitRequest, FitSession,
     contour::{CoverageMask, DEFAULT_SPACING, contour_loop},
     fit,
     fit::skin::{SkinEnergy, SkinMesh, SkinSystem},
@@ -95,6 +96,20 @@ fn stages_at(c: &mut Criterion, template: &TemplateModel) {
             options: FitOptions::default(),
         };
         group.bench_function("whole fit", |b| b.iter(|| fit(black_box(&request))));
+        // A drag: one correspondence moved 6 px along the contour and back, in turns.
+        let mut session = FitSession::start(&request).expect("the fit");
+        let (at, contour) = (
+            session.fitted().pinned[0].1,
+            session.fitted().contour.clone(),
+        );
+        let places = [contour.point_at(contour.arc_position(at) + 6.0), at];
+        let mut turn = 0;
+        group.bench_function("drag one correspondence", |b| {
+            b.iter(|| {
+                turn += 1;
+                session.drag(0, places[turn % 2]).map(|_| ())
+            })
+        });
     }
     group.finish();
 }

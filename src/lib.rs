@@ -10,7 +10,8 @@
 //!   templates from glTF, the character's coverage (from alpha, a mask, or estimated from the
 //!   picture's background), the contour loop C, annotated joints (AnimatedDrawings'
 //!   `char_cfg.yaml`) and pose adjustment (§3), the fitting view, the silhouette loop S,
-//!   correspondences by vertex or by landmark (found from the skeleton's recognised body
+//!   correspondences by vertex or by landmark (head top, hands, feet, armpits, neck sides,
+//!   crotch, and across each limb; found from the skeleton's recognised body
 //!   joints, by name or by shape) and their RON file, silhouette, skin (scale-free,
 //!   cotangent or as-rigid-as-possible, held inside the outline, then its folds undone
 //!   vertex by vertex), skeleton and thickness fitting (§4.1–4.4), the picture as texture
@@ -18,7 +19,8 @@
 //!   given colours from inside the outline's stroke, whose width is measured from the
 //!   picture), the picture completed where the character was (exemplar inpainting), metrics
 //!   ([`core::metrics::FitFigures`]) and an overlay picture;
-//!   [`core::fit()`] runs the fitting stages.
+//!   [`core::fit()`] runs the fitting stages, and a [`core::FitSession`] keeps a fit whose
+//!   correspondences can be dragged: each move re-solves the factored skin system.
 //! * [`defaults`]: the project's default assets (a skinned humanoid mannequin template, a box
 //!   template, generated pictures and BVH motions) and the deterministic generator that makes
 //!   them; the files live under `assets/`.

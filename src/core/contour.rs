@@ -135,21 +135,28 @@ impl ContourLoop {
 
     /// The point at arc length `s` from the first point (taken round the loop).
     pub fn point_at(&self, s: f32) -> Vec2 {
+        self.points_at(&[s])[0]
+    }
+
+    /// The points at each of the arc lengths `arcs`, as [`ContourLoop::point_at`] gives
+    /// them, the loop measured once for them all: a silhouette fit asks for a thousand.
+    pub fn points_at(&self, arcs: &[f32]) -> Vec<Vec2> {
         let n = self.points.len();
-        let mut s = s.rem_euclid(self.perimeter());
-        for i in 0..n {
-            let (a, b) = (self.points[i], self.points[(i + 1) % n]);
-            let length = a.distance(b);
-            if s <= length {
-                return if length > 0.0 {
-                    a.lerp(b, s / length)
+        let along = self.arc_lengths();
+        let perimeter = self.perimeter();
+        arcs.iter()
+            .map(|&s| {
+                let s = s.rem_euclid(perimeter);
+                let i = along.partition_point(|&a| a <= s).saturating_sub(1);
+                let (a, b) = (self.points[i], self.points[(i + 1) % n]);
+                let length = a.distance(b);
+                if length > 0.0 {
+                    a.lerp(b, ((s - along[i]) / length).min(1.0))
                 } else {
                     a
-                };
-            }
-            s -= length;
-        }
-        self.points[0]
+                }
+            })
+            .collect()
     }
 
     /// The arc length of the point of the loop nearest to `p`.

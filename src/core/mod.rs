@@ -16,12 +16,14 @@
 //! fitted by their corners and placed beside the character), [`compose`] (where the
 //! backdrop, the ground and the matching camera go), [`metrics`], [`overlay`] (a picture of
 //! a fit), [`raster`] (coverage of projected triangles) and [`subdivide`] (denser templates); [`fit()`] runs the fitting
-//! stages on a [`FitRequest`].
+//! stages on a [`FitRequest`], and a [`FitSession`] keeps a fit ready for its
+//! correspondences to be dragged ([`session`]).
 //!
 //! Where this departs from `DESIGN.md`: the skin system is assembled and analysed once per
 //! constraint set but factored numerically up to [`fit::inside::ROUNDS`] + 1 times,
 //! since vertices the first solve carries out of the outline are then held inside it; a drag
-//! still re-solves only the last factorisation. And its unknowns are complex (x + iy, one
+//! ([`FitSession::drag`]) still re-solves only the last factorisation, and then undoes the
+//! folds again ([`fit::untangle`]). And its unknowns are complex (x + iy, one
 //! per vertex, a Hermitian system) rather than real x and y apart: the same energy at half
 //! the cost.
 
@@ -42,6 +44,7 @@ mod point_grid;
 pub mod pose;
 pub mod prop;
 pub mod raster;
+pub mod session;
 pub mod silhouette;
 pub mod subdivide;
 pub mod template;
@@ -52,3 +55,4 @@ pub use pipeline::{
     Correspondence, FitError, FitOptions, FitRequest, FittedCharacter, StageTimings, TemplatePoint,
     fit,
 };
+pub use session::FitSession;

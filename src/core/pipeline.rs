@@ -3,25 +3,20 @@
 //! fitting (§4.3) and thickness adjustment (§4.4).
 
 use super::annotation::BodyPoints;
-use super::contour::{
-    ContourError, ContourLoop, CoverageMask, DEFAULT_SPACING, THRESHOLD, contour_loop,
-};
+use super::contour::{ContourError, ContourLoop, CoverageMask, DEFAULT_SPACING, contour_loop};
 use super::correspond::{CorrespondenceError, LoopPair, validate};
 use super::fit::{
-    inside::fit_inside,
-    silhouette::{SilhouetteSpacing, fit_silhouette},
-    skeleton,
-    skin::{SkinEnergy, SkinError, SkinMesh},
-    thickness,
-    untangle::{Freedom, Moves, Track, untangle},
+    silhouette::SilhouetteSpacing,
+    skin::{SkinEnergy, SkinError},
 };
 use super::humanoid::{Humanoid, HumanoidError};
 use super::landmark::{Landmark, OutlinePlace, find_places, uncrossed};
 use super::pose::adjust_pose;
+use super::session::FitSession;
 use super::silhouette::{SilhouetteError, SilhouetteLoop, silhouette_loop};
-use super::template::{TemplateModel, connected_pieces};
+use super::template::TemplateModel;
 use super::view::FittingView;
-use bevy::math::{Mat4, Vec2, Vec3};
+use bevy::math::Vec2;
 use std::collections::HashMap;
 use std::time::Instant;
 use thiserror::Error;
@@ -147,20 +142,37 @@ pub enum FitError {
     LandmarksOnRigid,
     #[error("skin fit: {0}")]
     Skin(#[from] SkinError),
+    #[error("there is no correspondence {index} to move: the fit has {count}")]
+    NoSuchCorrespondence { index: usize, count: usize },
 }
 
-/// How many re-solves are timed for [`StageTimings::solve`].
-const SOLVES_TIMED: usize = 3;
+/// What the fit knows before the skin fit: the posed template in its view, both loops and
+/// the correspondences placed on them.
+pub(crate) struct Setup {
+    /// The template after pose adjustment.
+    pub template: TemplateModel,
+    pub humanoid: Option<Humanoid>,
+    pub view: FittingView,
+    pub contour: ContourLoop,
+    pub silhouette: SilhouetteLoop,
+    /// The silhouette vertices' places in the picture before the fit (pixels).
+    pub outline: Vec<Vec2>,
+    /// Validated: sorted along the silhouette, in the same cyclic order on the contour.
+    pub pairs: Vec<LoopPair>,
+}
 
-fn milliseconds(since: Instant) -> f64 {
+pub(crate) fn milliseconds(since: Instant) -> f64 {
     since.elapsed().as_secs_f64() * 1e3
 }
 
 /// Fits the template to the picture.
 pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
-    let start = Instant::now();
-    let mut timings = StageTimings::default();
+    FitSession::start(request).map(FitSession::into_fitted)
+}
 
+/// The stages up to the correspondences: contour loop, pose adjustment (§3), fitting view,
+/// silhouette loop and correspondences (§4.1), each timed into `timings`.
+pub(crate) fn set_up(request: &FitRequest, timings: &mut StageTimings) -> Result<Setup, FitError> {
     let stage = Instant::now();
     let contour = contour_loop(&request.mask, DEFAULT_SPACING)?;
     timings.contour = milliseconds(stage);
@@ -221,197 +233,16 @@ pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
         )?
     };
     let pairs = validate(&pairs, &silhouette, &contour)?;
-    let arcs = fit_silhouette(&outline, &pairs, &contour, request.options.spacing);
-    let mut targets: Vec<Vec2> = arcs.iter().map(|&s| contour.point_at(s)).collect();
-    let pinned = pairs
-        .iter()
-        .map(|p| {
-            (
-                silhouette.vertices[p.silhouette],
-                contour.point_at(p.contour),
-            )
-        })
-        .collect();
     timings.correspond = milliseconds(stage);
-
-    let projected: Vec<Vec3> = mesh.positions.iter().map(|&p| view.project(p)).collect();
-    let rest: Vec<Vec2> = projected.iter().map(|p| p.truncate()).collect();
-    let stage = Instant::now();
-    let skin_mesh = SkinMesh {
-        positions: &projected,
-        triangles: &mesh.triangles,
-        bridges: &mesh.bridges,
-    };
-    let skin_fit = fit_inside(
-        &skin_mesh,
-        request.options.energy,
-        &silhouette.vertices,
-        &targets,
-        &request.mask,
-        &contour,
-    )?;
-    timings.factor = milliseconds(stage);
-    // What a drag costs: one more solve of the last factorisation (the median of a few).
-    let mut solves = [0.0; SOLVES_TIMED];
-    let mut fitted = skin_fit.fitted;
-    for time in &mut solves {
-        let stage = Instant::now();
-        fitted = skin_fit.system.solve(&targets, &skin_fit.places)?;
-        *time = milliseconds(stage);
-    }
-    solves.sort_by(f64::total_cmp);
-    timings.solve = solves[SOLVES_TIMED / 2];
-    let stage = Instant::now();
-    unfold(
-        &skin_mesh,
-        &mut fitted,
-        &silhouette,
-        &pairs,
-        (&contour, &request.mask),
-        (&arcs, &mut targets),
-    );
-    timings.unfold = milliseconds(stage);
-
-    let mut model = template.clone();
-    let mut positions: Vec<Vec3> = fitted
-        .iter()
-        .zip(&projected)
-        .map(|(xy, p)| xy.extend(p.z))
-        .collect();
-    if let (Some(skeleton_model), Some(skin)) = (&template.skeleton, &template.skin) {
-        let stage = Instant::now();
-        let parents: Vec<Option<usize>> = skeleton_model.joints.iter().map(|j| j.parent).collect();
-        let joints_before: Vec<Vec3> = skeleton_model
-            .rest_positions()
-            .iter()
-            .map(|&p| view.project(p))
-            .collect();
-        let anchors =
-            skeleton::anchor_joints(&projected, &mesh.triangles, skin, &joints_before, &parents);
-        let depths: Vec<f32> = joints_before.iter().map(|p| p.z).collect();
-        let joints_after = skeleton::place_joints(&anchors, &mesh.triangles, &fitted, &depths);
-        timings.skeleton = milliseconds(stage);
-
-        let stage = Instant::now();
-        let bones_before = thickness::bone_segments(&joints_before, &parents);
-        let bones_after = thickness::bone_segments(&joints_after, &parents);
-        let outline_before: Vec<Vec2> = silhouette
-            .vertices
-            .iter()
-            .map(|&v| rest[v as usize])
-            .collect();
-        let before = thickness::silhouette_distances(
-            &bones_before,
-            &silhouette.vertices,
-            &outline_before,
-            skin,
-        );
-        let after =
-            thickness::silhouette_distances(&bones_after, &silhouette.vertices, &targets, skin);
-        let depths = thickness::adjust_thickness(&positions, skin, &bones_after, &before, &after);
-        for (p, z) in positions.iter_mut().zip(depths) {
-            p.z = z;
-        }
-        timings.thickness = milliseconds(stage);
-
-        let skeleton = model
-            .skeleton
-            .as_mut()
-            .expect("cloned from a skinned template");
-        for (joint, &placed) in skeleton.joints.iter_mut().zip(&joints_after) {
-            // The joint moves; its orientation (and any scale in its rest) stays.
-            let moved = view.unproject(placed);
-            joint.rest = Mat4::from_translation(moved - joint.rest.w_axis.truncate()) * joint.rest;
-        }
-    }
-    model.mesh.positions = positions.iter().map(|&p| view.unproject(p)).collect();
-    timings.total = milliseconds(start);
-    Ok(FittedCharacter {
-        model,
-        posed: template,
+    Ok(Setup {
+        template,
         humanoid,
         view,
         contour,
         silhouette,
-        silhouette_targets: targets,
-        pinned,
-        timings,
+        outline,
+        pairs,
     })
-}
-
-/// Unfolds what the skin fit left folded ([`untangle`]): inner vertices move freely,
-/// silhouette vertices (at arc lengths `loop_arc`) slide along the contour between their
-/// neighbours on the loop, the correspondences stay where they are, and the vertices that
-/// bridges tie together move together (alone, a vertex would tear its piece from the next;
-/// with a silhouette vertex or a correspondence among them, they stay); `targets` follow the
-/// silhouette vertices.
-fn unfold(
-    mesh: &SkinMesh,
-    fitted: &mut [Vec2],
-    silhouette: &SilhouetteLoop,
-    pairs: &[LoopPair],
-    (contour, mask): (&ContourLoop, &CoverageMask),
-    (loop_arc, targets): (&[f32], &mut [Vec2]),
-) {
-    let track = Track::new(contour);
-    let mut freedom = vec![Freedom::Free; fitted.len()];
-    let mut arc = vec![0.0; fitted.len()];
-    let n = silhouette.vertices.len();
-    for (k, &v) in silhouette.vertices.iter().enumerate() {
-        arc[v as usize] = loop_arc[k];
-        freedom[v as usize] = Freedom::Along {
-            previous: silhouette.vertices[(k + n - 1) % n],
-            next: silhouette.vertices[(k + 1) % n],
-        };
-    }
-    for pair in pairs {
-        freedom[silhouette.vertices[pair.silhouette] as usize] = Freedom::Fixed;
-    }
-    let groups = bridged_groups(fitted.len(), mesh.bridges);
-    for (g, group) in groups.iter().enumerate() {
-        let free = group.iter().all(|&v| freedom[v as usize] == Freedom::Free);
-        for &v in group {
-            freedom[v as usize] = if free {
-                Freedom::Together(g)
-            } else {
-                Freedom::Fixed
-            };
-        }
-    }
-    let rest: Vec<Vec2> = mesh.positions.iter().map(|p| p.truncate()).collect();
-    let inside = |p: Vec2| mask.get(p.x.floor() as i64, p.y.floor() as i64) >= THRESHOLD;
-    let moves = Moves {
-        freedom: &freedom,
-        track: &track,
-        groups: &groups,
-    };
-    untangle(&rest, fitted, mesh.triangles, &moves, &mut arc, inside);
-    for (target, &v) in targets.iter_mut().zip(&silhouette.vertices) {
-        *target = fitted[v as usize];
-    }
-}
-
-/// The vertices that `bridges` tie together, each group in increasing order (groups of two
-/// or more only).
-fn bridged_groups(vertex_count: usize, bridges: &[[u32; 2]]) -> Vec<Vec<u32>> {
-    // Each bridge as a triangle with one corner twice: the pieces it joins are its groups.
-    let linked: Vec<[u32; 3]> = bridges.iter().map(|&[a, b]| [a, b, b]).collect();
-    let piece = connected_pieces(vertex_count, &linked);
-    let mut members: HashMap<u32, Vec<u32>> = HashMap::new();
-    for v in bridges.iter().flatten().copied() {
-        members.entry(piece[v as usize]).or_default().push(v);
-    }
-    let mut groups: Vec<Vec<u32>> = members
-        .into_values()
-        .map(|mut group| {
-            group.sort_unstable();
-            group.dedup();
-            group
-        })
-        .filter(|group| group.len() > 1)
-        .collect();
-    groups.sort_unstable();
-    groups
 }
 
 /// The correspondences given by hand, placed on both loops.

@@ -129,16 +129,22 @@ pub struct AnnotatedFit {
     pub fitted: bevy_picture_character::core::FittedCharacter,
 }
 
-/// Fits `template` to the character in `character` (an AnimatedDrawings folder:
-/// `texture.png`, `mask.png`, `char_cfg.yaml`) with the correspondences its joints give.
-pub fn fit_annotated(
+/// A character picture and the request that fits it from its annotated joints.
+pub struct AnnotatedRequest {
+    pub picture: RgbaImage,
+    pub joints: bevy_picture_character::core::annotation::BodyPoints,
+    pub request: bevy_picture_character::core::FitRequest,
+}
+
+/// The request that fits `template` to the character in `character` (an AnimatedDrawings
+/// folder: `texture.png`, `mask.png`, `char_cfg.yaml`) with the correspondences its joints
+/// give.
+pub fn annotated_request(
     template: &TemplateModel,
     character: &Path,
     options: bevy_picture_character::core::FitOptions,
-) -> Result<AnnotatedFit, bevy_picture_character::core::FitError> {
-    use bevy_picture_character::core::{
-        FitRequest, annotation::Annotation, contour::CoverageMask, fit,
-    };
+) -> AnnotatedRequest {
+    use bevy_picture_character::core::{FitRequest, annotation::Annotation, contour::CoverageMask};
     let picture = image::open(character.join("texture.png"))
         .unwrap_or_else(|e| panic!("{}: {e}", character.display()))
         .to_rgba8();
@@ -149,19 +155,36 @@ pub fn fit_annotated(
     );
     let annotation = Annotation::load(&character.join("char_cfg.yaml")).expect("char_cfg.yaml");
     let joints = annotation.body_points().expect("the annotated joints");
-    let fitted = fit(&FitRequest {
-        template: template.clone(),
-        mask: mask.clone(),
-        correspondences: Vec::new(),
-        joints: Some(joints.clone()),
-        view: None,
-        options,
-    })?;
-    Ok(AnnotatedFit {
+    AnnotatedRequest {
         picture,
-        mask,
+        request: FitRequest {
+            template: template.clone(),
+            mask,
+            correspondences: Vec::new(),
+            joints: Some(joints.clone()),
+            view: None,
+            options,
+        },
         joints,
-        fitted,
+    }
+}
+
+/// Fits `template` to the character in `character` as [`annotated_request`] asks.
+pub fn fit_annotated(
+    template: &TemplateModel,
+    character: &Path,
+    options: bevy_picture_character::core::FitOptions,
+) -> Result<AnnotatedFit, bevy_picture_character::core::FitError> {
+    let AnnotatedRequest {
+        picture,
+        joints,
+        request,
+    } = annotated_request(template, character, options);
+    Ok(AnnotatedFit {
+        fitted: bevy_picture_character::core::fit(&request)?,
+        picture,
+        mask: request.mask,
+        joints,
     })
 }
 

@@ -64,7 +64,7 @@ mod tests {
     use super::*;
 
     fn places(contour: &ContourLoop, arcs: Vec<f32>) -> Vec<Vec2> {
-        arcs.into_iter().map(|s| contour.point_at(s)).collect()
+        contour.points_at(&arcs)
     }
 
     fn square() -> ContourLoop {

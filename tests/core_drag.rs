@@ -1,0 +1,144 @@
+//! Dragging a correspondence: a fit session re-solves its factored system, so a moved
+//! correspondence lands where it was dragged, the fit stays as good as a new one, and a
+//! drag that would make the correspondences cross changes nothing.
+
+use crate::common::{AnnotatedRequest, annotated_request, asset_dir, load, output_dir};
+use bevy::math::Vec2;
+use bevy_picture_character::{
+    core::{
+        Correspondence, FitError, FitOptions, FitRequest, FitSession, FittedCharacter,
+        correspond::CorrespondenceError, fit, metrics::FitFigures, overlay::draw_overlay,
+    },
+    defaults::paths,
+};
+
+/// Every vertex where the fit put it in the picture (pixels).
+fn fitted_in_picture(fitted: &FittedCharacter) -> Vec<Vec2> {
+    fitted.view.project_all_xy(&fitted.model.mesh.positions)
+}
+
+fn largest_distance(a: &[Vec2], b: &[Vec2]) -> f32 {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| p.distance(*q))
+        .fold(0.0, f32::max)
+}
+
+#[test]
+fn a_dragged_correspondence_is_refitted_by_re_solving() {
+    let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
+    let AnnotatedRequest {
+        picture,
+        joints,
+        request,
+    } = annotated_request(
+        &mannequin,
+        &asset_dir().join(paths::CHARACTERS[1]),
+        FitOptions::default(),
+    );
+    let mut session = FitSession::start(&request).unwrap();
+    let started = session.fitted().clone();
+    let figures =
+        |fitted: &FittedCharacter| FitFigures::measure(fitted, &request.mask, Some(&joints));
+    let before = figures(&started);
+
+    // The head top's correspondence (the one nearest the picture's top), 12 px along the
+    // contour: over the head, away from its neighbours.
+    let (index, &(vertex, at)) = started
+        .pinned
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.1.y.total_cmp(&b.1.1.y))
+        .unwrap();
+    let contour = &started.contour;
+    let dragged_to = contour.point_at(contour.arc_position(at) + 12.0);
+    let dragged = session.drag(index, dragged_to).unwrap().clone();
+    let after = figures(&dragged);
+    eprintln!(
+        "drag of correspondence {index} by {:.1} px: {:?}; IoU {:.4} → {:.4}, folded {:.2}% → {:.2}%",
+        at.distance(dragged_to),
+        dragged.timings,
+        before.iou,
+        after.iou,
+        before.folded_fraction * 100.0,
+        after.folded_fraction * 100.0
+    );
+    draw_overlay(&picture, &dragged, Some(&joints))
+        .save(output_dir().join("drag_step_forward.png"))
+        .unwrap();
+
+    // The dragged vertex is where it was dragged; the others' correspondences stay.
+    let moved = fitted_in_picture(&dragged);
+    assert!(
+        moved[vertex as usize].distance(dragged_to) < 0.5,
+        "the dragged vertex is at {}, not {dragged_to}",
+        moved[vertex as usize]
+    );
+    for (k, (&(v, p), &(w, q))) in started.pinned.iter().zip(&dragged.pinned).enumerate() {
+        assert_eq!(v, w);
+        if k != index {
+            assert!(p.distance(q) < 1e-3, "correspondence {k} moved");
+        }
+    }
+    assert!(dragged.timings.factor == 0.0, "a drag factors nothing");
+    // As good a fit as the first, and as a new fit with the correspondences where the drag
+    // left them.
+    let refit = fit(&FitRequest {
+        correspondences: dragged
+            .pinned
+            .iter()
+            .map(|&(v, p)| Correspondence::vertex(v, p))
+            .collect(),
+        ..request.clone()
+    })
+    .unwrap();
+    let fresh = figures(&refit);
+    eprintln!(
+        "a new fit with the dragged correspondences: IoU {:.4}, folded {:.2}%",
+        fresh.iou,
+        fresh.folded_fraction * 100.0
+    );
+    assert!(after.iou > before.iou - 0.005 && after.iou > fresh.iou - 0.005);
+    assert!(after.folded_fraction <= 0.02);
+    // The skin followed the drag.
+    let followed = largest_distance(&moved, &fitted_in_picture(&started));
+    assert!(followed > 5.0, "nothing followed the drag ({followed} px)");
+
+    // Dragged back, the fit is the first again: the holds and factors were kept as they were.
+    // (The contour point comes back to within rounding of its arc length, and the unfolding's
+    // choices may tip on that for a vertex or two.)
+    session.drag(index, at).unwrap();
+    let (now, first) = (
+        fitted_in_picture(session.fitted()),
+        fitted_in_picture(&started),
+    );
+    let differing = now
+        .iter()
+        .zip(&first)
+        .filter(|(p, q)| p.distance(**q) > 0.01)
+        .count();
+    let back = largest_distance(&now, &first);
+    assert!(
+        differing * 1000 <= now.len() && back < 2.0,
+        "dragged back, {differing} vertices differ from the first fit, by up to {back} px"
+    );
+
+    // Past its neighbour along the contour, the correspondences would cross: refused, and
+    // the fit is left as it was.
+    let neighbour = started.pinned[(index + 1) % started.pinned.len()].1;
+    let past = contour.point_at(contour.arc_position(neighbour) + 6.0);
+    let error = session.drag(index, past).unwrap_err();
+    assert!(
+        matches!(
+            error,
+            FitError::Correspondence(CorrespondenceError::Crossing { .. })
+        ),
+        "{error}"
+    );
+    assert_eq!(fitted_in_picture(session.fitted()), now);
+    let count = started.pinned.len();
+    assert!(matches!(
+        session.drag(count, at),
+        Err(FitError::NoSuchCorrespondence { index, count: c }) if index == count && c == count
+    ));
+}
