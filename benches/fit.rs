@@ -107,7 +107,10 @@ fn stages_at(c: &mut Criterion, template: &TemplateModel) {
         group.bench_function("drag one correspondence", |b| {
             b.iter(|| {
                 turn += 1;
-                session.drag(0, places[turn % 2]).map(|_| ())
+                session
+                    .drag(0, places[turn % 2])
+                    .map(|_| ())
+                    .expect("a drag that crosses no other correspondence")
             })
         });
     }

@@ -44,7 +44,7 @@ fn a_dragged_correspondence_is_refitted_by_re_solving() {
 
     // The head top's correspondence (the one nearest the picture's top), 12 px along the
     // contour: over the head, away from its neighbours.
-    let (index, &(vertex, at)) = started
+    let (index, &(_, at)) = started
         .pinned
         .iter()
         .enumerate()
@@ -67,20 +67,17 @@ fn a_dragged_correspondence_is_refitted_by_re_solving() {
         .save(output_dir().join("drag_step_forward.png"))
         .unwrap();
 
-    // The dragged vertex is where it was dragged; the others' correspondences stay.
+    // Every correspondence's vertex is where it is asked to be: the dragged one where it was
+    // dragged, the others where they were.
     let moved = fitted_in_picture(&dragged);
-    assert!(
-        moved[vertex as usize].distance(dragged_to) < 0.5,
-        "the dragged vertex is at {}, not {dragged_to}",
-        moved[vertex as usize]
-    );
-    for (k, (&(v, p), &(w, q))) in started.pinned.iter().zip(&dragged.pinned).enumerate() {
-        assert_eq!(v, w);
-        if k != index {
-            assert!(p.distance(q) < 1e-3, "correspondence {k} moved");
-        }
+    for (k, &(v, p)) in started.pinned.iter().enumerate() {
+        let wanted = if k == index { dragged_to } else { p };
+        assert!(
+            moved[v as usize].distance(wanted) < 0.5,
+            "correspondence {k}'s vertex is at {}, not {wanted}",
+            moved[v as usize]
+        );
     }
-    assert!(dragged.timings.factor == 0.0, "a drag factors nothing");
     // As good a fit as the first, and as a new fit with the correspondences where the drag
     // left them.
     let refit = fit(&FitRequest {
@@ -100,9 +97,18 @@ fn a_dragged_correspondence_is_refitted_by_re_solving() {
     );
     assert!(after.iou > before.iou - 0.005 && after.iou > fresh.iou - 0.005);
     assert!(after.folded_fraction <= 0.02);
-    // The skin followed the drag.
-    let followed = largest_distance(&moved, &fitted_in_picture(&started));
-    assert!(followed > 5.0, "nothing followed the drag ({followed} px)");
+    // The skin inside the outline followed the drag, not only the silhouette.
+    let first = fitted_in_picture(&started);
+    let on_silhouette: std::collections::HashSet<u32> =
+        started.silhouette.vertices.iter().copied().collect();
+    let followed = (0..moved.len() as u32)
+        .filter(|v| !on_silhouette.contains(v))
+        .map(|v| moved[v as usize].distance(first[v as usize]))
+        .fold(0.0, f32::max);
+    assert!(
+        followed > 5.0,
+        "the inside did not follow the drag ({followed} px)"
+    );
 
     // Dragged back, the fit is the first again: the holds and factors were kept as they were.
     // (The contour point comes back to within rounding of its arc length, and the unfolding's

@@ -252,17 +252,17 @@ fn the_composed_scene_shows_the_picture_and_the_characters_shadow() {
     }
     // The character shades itself too (the head its shoulder): only what falls on the books
     // and the ground is predicted, so the pixels the character covers are left out.
-    let on_screen: Vec<Vec2> = posed
-        .iter()
-        .map(|&p| pixel_of(&mut renderer, p).unwrap_or(Vec2::splat(-1.0)))
-        .collect();
+    let on_screen: Vec<Option<Vec2>> = posed.iter().map(|&p| pixel_of(&mut renderer, p)).collect();
     let drawn_triangles: Vec<[Vec2; 3]> = scene
         .fit
         .model
         .mesh
         .triangles
         .iter()
-        .map(|t| t.map(|v| on_screen[v as usize]))
+        .filter_map(|t| {
+            let [a, b, c] = t.map(|v| on_screen[v as usize]);
+            Some([a?, b?, c?])
+        })
         .collect();
     let character = triangle_coverage(width, height, &drawn_triangles);
     let (mut darker, mut where_predicted) = (0usize, 0usize);

@@ -138,24 +138,13 @@ impl ContourLoop {
         self.points_at(&[s])[0]
     }
 
-    /// The points at each of the arc lengths `arcs`, as [`ContourLoop::point_at`] gives
-    /// them, the loop measured once for them all: a silhouette fit asks for a thousand.
+    /// The points at each of the arc lengths `arcs` (taken round the loop), the loop measured
+    /// once for them all: a silhouette fit asks for a thousand. The loop must have a point.
     pub fn points_at(&self, arcs: &[f32]) -> Vec<Vec2> {
-        let n = self.points.len();
         let along = self.arc_lengths();
         let perimeter = self.perimeter();
         arcs.iter()
-            .map(|&s| {
-                let s = s.rem_euclid(perimeter);
-                let i = along.partition_point(|&a| a <= s).saturating_sub(1);
-                let (a, b) = (self.points[i], self.points[(i + 1) % n]);
-                let length = a.distance(b);
-                if length > 0.0 {
-                    a.lerp(b, ((s - along[i]) / length).min(1.0))
-                } else {
-                    a
-                }
-            })
+            .map(|&s| point_at_arc(&self.points, &along, perimeter, s))
             .collect()
     }
 
@@ -188,6 +177,20 @@ impl ContourLoop {
             (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY)),
             |(lo, hi), &p| (lo.min(p), hi.max(p)),
         )
+    }
+}
+
+/// The point at arc length `s` (taken round the loop) of the closed polygon `points`, whose
+/// points lie at arc lengths `along` on a loop of `perimeter`.
+pub(crate) fn point_at_arc(points: &[Vec2], along: &[f32], perimeter: f32, s: f32) -> Vec2 {
+    let s = s.rem_euclid(perimeter.max(f32::MIN_POSITIVE));
+    let i = along.partition_point(|&a| a <= s).saturating_sub(1);
+    let (a, b) = (points[i], points[(i + 1) % points.len()]);
+    let length = a.distance(b);
+    if length > 0.0 {
+        a.lerp(b, ((s - along[i]) / length).min(1.0))
+    } else {
+        a
     }
 }
 
@@ -508,4 +511,38 @@ fn outer_boundary(field: &Field) -> ContourLoop {
         contour.points.reverse();
     }
     contour
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn points_at_wrap_round_the_loop_and_pass_repeated_points() {
+        // A 10 × 10 square with its second corner given twice.
+        let square = ContourLoop {
+            points: vec![
+                Vec2::new(0.0, 0.0),
+                Vec2::new(10.0, 0.0),
+                Vec2::new(10.0, 0.0),
+                Vec2::new(10.0, 10.0),
+                Vec2::new(0.0, 10.0),
+            ],
+        };
+        let arcs = [0.0, 5.0, 10.0, 15.0, 40.0, -1.0, 43.0, 80.0 + 25.0];
+        let expected = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(5.0, 0.0),
+            Vec2::new(10.0, 0.0),
+            Vec2::new(10.0, 5.0),
+            Vec2::new(0.0, 0.0),
+            Vec2::new(0.0, 1.0),
+            Vec2::new(3.0, 0.0),
+            Vec2::new(5.0, 10.0),
+        ];
+        for ((&s, p), e) in arcs.iter().zip(square.points_at(&arcs)).zip(expected) {
+            assert!(p.distance(e) < 1e-4, "at {s}: {p}, not {e}");
+            assert_eq!(square.point_at(s), p);
+        }
+    }
 }

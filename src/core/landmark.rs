@@ -6,10 +6,12 @@
 //! * The head top, a hand or a foot: the outline point that reaches farthest past the joint
 //!   along its bone (neck from the hips, hand from the elbow, foot from the knee), near the
 //!   bone's line.
-//! * An armpit: the most concave outline point near the shoulder, between the hand and the
-//!   foot of that side; the crotch: the outline point nearest the hips between the feet.
+//! * An armpit: the most concave outline point near the shoulder (one that turns inward),
+//!   between the hand and the foot of that side; the crotch: the outline point nearest the
+//!   hips between the feet.
 //! * A neck side: the most concave outline point near the shoulder, between the hand and the
-//!   head top — where the neck meets the shoulder, or where a drawn notch (under a pigtail,
+//!   head top (the way round that does not pass the armpit, or the foot where there is
+//!   none) — where the neck meets the shoulder, or where a drawn notch (under a pigtail,
 //!   beside a raised arm) reaches in. Without it the template's short run from shoulder to
 //!   jaw is spread evenly over a long drawn one, and the head's inside spans the notch: on
 //!   the real drawings it took the project's mannequin on char2 from 2.44% folded to 1.12%
@@ -19,6 +21,7 @@
 //!   both sides of a limb keep it from sliding along the outline).
 
 use super::annotation::BodyPoints;
+use super::contour::point_at_arc;
 use super::humanoid::{BodyJoint, Side};
 use bevy::math::Vec2;
 
@@ -136,16 +139,7 @@ impl<'a> Outline<'a> {
 
     /// The point at arc length `s` (wrapping).
     fn at_arc(&self, s: f32) -> Vec2 {
-        let s = s.rem_euclid(self.perimeter.max(f32::MIN_POSITIVE));
-        let i = self.arc.partition_point(|&a| a <= s).saturating_sub(1);
-        let j = (i + 1) % self.points.len();
-        let length = self.points[i].distance(self.points[j]);
-        let t = if length > 0.0 {
-            (s - self.arc[i]) / length
-        } else {
-            0.0
-        };
-        self.points[i].lerp(self.points[j], t)
+        point_at_arc(self.points, &self.arc, self.perimeter, s)
     }
 
     /// How concave the outline is at point `i`, seen over `reach` of arc either side: the

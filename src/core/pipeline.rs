@@ -1,6 +1,8 @@
-//! The whole fit, stage by stage: contour loop, pose adjustment (§3), fitting view,
-//! silhouette loop, correspondences, silhouette fitting (§4.1), skin fitting (§4.2), skeleton
-//! fitting (§4.3) and thickness adjustment (§4.4).
+//! What a fit is asked and what it gives ([`FitRequest`], [`FittedCharacter`], the timings
+//! and errors), and the stages up to the correspondences: contour loop, pose adjustment (§3),
+//! fitting view, silhouette loop and correspondences (§4.1). The stages from the silhouette
+//! fit on (§4.1–4.4) run in a [`FitSession`], which keeps them ready for a drag; [`fit()`]
+//! is a session's first fit.
 
 use super::annotation::BodyPoints;
 use super::contour::{ContourError, ContourLoop, CoverageMask, DEFAULT_SPACING, contour_loop};
@@ -100,14 +102,16 @@ pub struct FittedCharacter {
     pub timings: StageTimings,
 }
 
-/// Milliseconds spent in each stage.
+/// Milliseconds spent in each stage. After a drag, the stages it does not repeat (contour,
+/// silhouette loop, factorisation) are zero.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StageTimings {
     pub contour: f64,
     pub silhouette: f64,
     pub correspond: f64,
     pub factor: f64,
-    /// One re-solve of the factored system (what a drag costs): the median of a few.
+    /// One solve of the factored system (the heart of a drag, [`FitSession::drag`]): the
+    /// median of a few after a fit, the one a drag made after a drag.
     pub solve: f64,
     /// Unfolding what the skin fit left folded.
     pub unfold: f64,

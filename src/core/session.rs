@@ -1,15 +1,16 @@
-//! A fit kept for dragging its correspondences. The skin system is factored once per
-//! template and constraint set (§4.2), and every silhouette vertex is pinned, so moving a
-//! correspondence along the outline changes where the pinned vertices go and nothing else:
-//! a drag costs the silhouette fit (§4.1), one pair of triangular solves, the unfolding and
-//! the skeleton and thickness stages (§4.3–4.4), with the holds and the factors kept.
+//! A fit kept for dragging its correspondences. Every silhouette vertex is pinned, so moving
+//! a correspondence along the outline changes where the pinned vertices go and nothing else
+//! in the skin system (§4.2): a drag costs the silhouette fit (§4.1), one solve of the last
+//! factorisation (for as-rigid-as-possible, its rounds too), the unfolding and the skeleton
+//! and thickness stages (§4.3–4.4); nothing is factored again.
 //!
-//! The holds that keep the skin inside the outline were chosen for the correspondences the
-//! session started with; the outline does not change during a drag, so they still hold
-//! inside it, but a drag that carries other vertices out is only undone by a new fit
-//! ([`FitSession::start`]) once the drag ends.
+//! The holds that keep the skin inside the outline stay as the session's first fit chose
+//! them, at their places: the outline does not change during a drag, so they still lie
+//! inside it, but vertices the drag carries out are not held. When the drag ends, a new fit
+//! with the request's correspondences set from [`FittedCharacter::pinned`] chooses the holds
+//! afresh.
 
-use super::contour::{ContourLoop, CoverageMask, THRESHOLD};
+use super::contour::CoverageMask;
 use super::correspond::{LoopPair, validate};
 use super::fit::{
     inside::{HeldSkin, fit_inside},
@@ -17,14 +18,13 @@ use super::fit::{
     skeleton::{self, JointAnchor},
     skin::SkinMesh,
     thickness,
-    untangle::{Freedom, Moves, Track, untangle},
+    unfold::unfold,
 };
 use super::pipeline::{FitError, FitRequest, FittedCharacter, StageTimings, milliseconds, set_up};
 use super::silhouette::SilhouetteLoop;
-use super::template::{TemplateModel, connected_pieces};
+use super::template::TemplateModel;
 use super::view::FittingView;
 use bevy::math::{Mat4, Vec2, Vec3};
-use std::collections::HashMap;
 use std::time::Instant;
 
 /// How many re-solves are timed for [`StageTimings::solve`].
@@ -53,7 +53,7 @@ impl FitSession {
         let start = Instant::now();
         let mut timings = StageTimings::default();
         let setup = set_up(request, &mut timings)?;
-        let mesh = &setup.template.mesh;
+        let stage = Instant::now();
         let arcs = fit_silhouette(
             &setup.outline,
             &setup.pairs,
@@ -61,6 +61,8 @@ impl FitSession {
             request.options.spacing,
         );
         let targets = setup.contour.points_at(&arcs);
+        timings.correspond += milliseconds(stage);
+        let mesh = &setup.template.mesh;
         let projected: Vec<Vec3> = mesh
             .positions
             .iter()
@@ -73,7 +75,7 @@ impl FitSession {
             triangles: &mesh.triangles,
             bridges: &mesh.bridges,
         };
-        let skin = fit_inside(
+        let mut skin = fit_inside(
             &skin_mesh,
             request.options.energy,
             &setup.silhouette.vertices,
@@ -82,19 +84,27 @@ impl FitSession {
             &setup.contour,
         )?;
         timings.factor = milliseconds(stage);
-        // What a drag costs: one more solve of the last factorisation (the median of a few).
+        // What one solve of the factored system costs (the median of a few).
         let mut solves = [0.0; SOLVES_TIMED];
-        let mut fitted = skin.fitted.clone();
+        let mut skin_positions = std::mem::take(&mut skin.fitted);
         for time in &mut solves {
             let stage = Instant::now();
-            fitted = skin.system.solve(&targets, &skin.places)?;
+            skin_positions = skin.system.solve(&targets, &skin.places)?;
             *time = milliseconds(stage);
         }
         solves.sort_by(f64::total_cmp);
         timings.solve = solves[SOLVES_TIMED / 2];
 
+        // The skeleton's anchors, and the bones' distances to the outline for the thickness
+        // stage, found once for the session.
         let stage = Instant::now();
-        let rig = Rig::new(&setup.template, &setup.view, &projected, &setup.silhouette);
+        let rig = Rig::new(
+            &setup.template,
+            &setup.view,
+            &projected,
+            &setup.silhouette,
+            &setup.outline,
+        );
         timings.skeleton = milliseconds(stage);
         let mut session = FitSession {
             mask: request.mask.clone(),
@@ -105,7 +115,7 @@ impl FitSession {
             skin,
             rig,
             fitted: FittedCharacter {
-                // Until the shaping below puts the fitted one in its place.
+                // The posed template until `finish` moves its vertices and joints.
                 model: setup.template.clone(),
                 posed: setup.template,
                 humanoid: setup.humanoid,
@@ -117,7 +127,7 @@ impl FitSession {
                 timings,
             },
         };
-        session.shape(fitted, arcs, &mut timings);
+        session.finish(skin_positions, &arcs, &mut timings);
         timings.total = milliseconds(start);
         session.fitted.timings = timings;
         Ok(session)
@@ -128,13 +138,16 @@ impl FitSession {
         &self.fitted
     }
 
+    /// The fit as it now is, the session given up.
     pub fn into_fitted(self) -> FittedCharacter {
         self.fitted
     }
 
     /// Moves correspondence `index` (of [`FittedCharacter::pinned`]) to the contour point
-    /// nearest `picture` and fits again by re-solving. Where that would make the
-    /// correspondences cross, nothing changes and the error says which.
+    /// nearest `picture` and fits again by re-solving. A drag that fails (the
+    /// correspondences would cross, there is no such correspondence) changes nothing; the
+    /// error says why. The timings are the drag's: no contour, silhouette loop or
+    /// factorisation.
     pub fn drag(&mut self, index: usize, picture: Vec2) -> Result<&FittedCharacter, FitError> {
         let start = Instant::now();
         let mut timings = StageTimings::default();
@@ -153,86 +166,96 @@ impl FitSession {
         let targets = contour.points_at(&arcs);
         timings.correspond = milliseconds(stage);
         let stage = Instant::now();
-        let fitted = self.skin.system.solve(&targets, &self.skin.places)?;
+        let skin_positions = self.skin.system.solve(&targets, &self.skin.places)?;
         timings.solve = milliseconds(stage);
         self.pairs = pairs;
-        self.shape(fitted, arcs, &mut timings);
+        self.finish(skin_positions, &arcs, &mut timings);
         timings.total = milliseconds(start);
         self.fitted.timings = timings;
         Ok(&self.fitted)
     }
 
     /// From the skin fit's positions on: the folds undone, then the skeleton and thickness
-    /// stages (§4.3–4.4), into [`FitSession::fitted`]. `arcs` are the silhouette vertices'
-    /// contour positions.
-    fn shape(&mut self, mut fitted: Vec<Vec2>, arcs: Vec<f32>, timings: &mut StageTimings) {
-        let FittedCharacter {
-            posed,
-            view,
-            contour,
-            silhouette,
-            ..
-        } = &self.fitted;
-        let mesh = &posed.mesh;
+    /// stages (§4.3–4.4), written into the fitted character. `arcs` are the silhouette
+    /// vertices' contour positions.
+    fn finish(&mut self, mut skin_positions: Vec<Vec2>, arcs: &[f32], timings: &mut StageTimings) {
+        let fitted = &mut self.fitted;
+        let mesh = &fitted.posed.mesh;
         let stage = Instant::now();
-        let mut targets = vec![Vec2::ZERO; arcs.len()];
-        unfold(
+        let targets = unfold(
             &SkinMesh {
                 positions: &self.projected,
                 triangles: &mesh.triangles,
                 bridges: &mesh.bridges,
             },
-            &mut fitted,
-            silhouette,
+            &mut skin_positions,
+            &fitted.silhouette,
             &self.pairs,
-            (contour, &self.mask),
-            (&arcs, &mut targets),
+            (&fitted.contour, &self.mask),
+            arcs,
         );
         timings.unfold = milliseconds(stage);
 
-        let mut model = posed.clone();
-        let mut positions: Vec<Vec3> = fitted
+        let mut positions: Vec<Vec3> = skin_positions
             .iter()
             .zip(&self.projected)
             .map(|(xy, p)| xy.extend(p.z))
             .collect();
-        if let (Some(rig), Some(skeleton), Some(skin)) =
-            (&self.rig, model.skeleton.as_mut(), &posed.skin)
-        {
+        if let (Some(rig), Some(posed), Some(skeleton), Some(skin)) = (
+            &self.rig,
+            &fitted.posed.skeleton,
+            fitted.model.skeleton.as_mut(),
+            &fitted.posed.skin,
+        ) {
             let stage = Instant::now();
             let joints_after =
-                skeleton::place_joints(&rig.anchors, &mesh.triangles, &fitted, &rig.depths);
+                skeleton::place_joints(&rig.anchors, &mesh.triangles, &skin_positions, &rig.depths);
             timings.skeleton += milliseconds(stage);
 
             let stage = Instant::now();
             let bones_after = thickness::bone_segments(&joints_after, &rig.parents);
-            let after =
-                thickness::silhouette_distances(&bones_after, &silhouette.vertices, &targets, skin);
-            let depths =
-                thickness::adjust_thickness(&positions, skin, &bones_after, &rig.before, &after);
+            let after = thickness::silhouette_distances(
+                &bones_after,
+                &fitted.silhouette.vertices,
+                &targets,
+                skin,
+            );
+            let depths = thickness::adjust_thickness(
+                &positions,
+                skin,
+                &bones_after,
+                &rig.bone_distances_before,
+                &after,
+            );
             for (p, z) in positions.iter_mut().zip(depths) {
                 p.z = z;
             }
             timings.thickness = milliseconds(stage);
 
-            for (joint, &placed) in skeleton.joints.iter_mut().zip(&joints_after) {
+            for ((joint, posed), &placed) in skeleton
+                .joints
+                .iter_mut()
+                .zip(&posed.joints)
+                .zip(&joints_after)
+            {
                 // The joint moves; its orientation (and any scale in its rest) stays.
-                let moved = view.unproject(placed);
+                let moved = fitted.view.unproject(placed);
                 joint.rest =
-                    Mat4::from_translation(moved - joint.rest.w_axis.truncate()) * joint.rest;
+                    Mat4::from_translation(moved - posed.rest.w_axis.truncate()) * posed.rest;
             }
         }
-        model.mesh.positions = positions.iter().map(|&p| view.unproject(p)).collect();
+        fitted.model.mesh.positions = positions
+            .iter()
+            .map(|&p| fitted.view.unproject(p))
+            .collect();
         let pair_arcs: Vec<f32> = self.pairs.iter().map(|p| p.contour).collect();
-        let pinned = self
+        fitted.pinned = self
             .pairs
             .iter()
-            .zip(contour.points_at(&pair_arcs))
-            .map(|(p, at)| (silhouette.vertices[p.silhouette], at))
+            .zip(fitted.contour.points_at(&pair_arcs))
+            .map(|(p, at)| (fitted.silhouette.vertices[p.silhouette], at))
             .collect();
-        self.fitted.model = model;
-        self.fitted.silhouette_targets = targets;
-        self.fitted.pinned = pinned;
+        fitted.silhouette_targets = targets;
     }
 }
 
@@ -244,16 +267,18 @@ struct Rig {
     anchors: Vec<JointAnchor>,
     /// Each joint's depth in the view, which the fit keeps.
     depths: Vec<f32>,
-    before: Vec<f32>,
+    bone_distances_before: Vec<f32>,
 }
 
 impl Rig {
-    /// The rig of a skinned `template` (none for a rigid one).
+    /// The rig of a skinned `template` (none for a rigid one), whose vertices are
+    /// `projected` in `view` and whose silhouette vertices lie at `outline`.
     fn new(
         template: &TemplateModel,
         view: &FittingView,
         projected: &[Vec3],
         silhouette: &SilhouetteLoop,
+        outline: &[Vec2],
     ) -> Option<Rig> {
         let (skeleton, skin) = (template.skeleton.as_ref()?, template.skin.as_ref()?);
         let parents: Vec<Option<usize>> = skeleton.joints.iter().map(|j| j.parent).collect();
@@ -264,97 +289,17 @@ impl Rig {
             .collect();
         let anchors =
             skeleton::anchor_joints(projected, &template.mesh.triangles, skin, &joints, &parents);
-        let outline: Vec<Vec2> = silhouette
-            .vertices
-            .iter()
-            .map(|&v| projected[v as usize].truncate())
-            .collect();
-        let before = thickness::silhouette_distances(
+        let bone_distances_before = thickness::silhouette_distances(
             &thickness::bone_segments(&joints, &parents),
             &silhouette.vertices,
-            &outline,
+            outline,
             skin,
         );
         Some(Rig {
             depths: joints.iter().map(|p| p.z).collect(),
             parents,
             anchors,
-            before,
+            bone_distances_before,
         })
     }
-}
-
-/// Unfolds what the skin fit left folded ([`untangle`]): inner vertices move freely,
-/// silhouette vertices (at arc lengths `loop_arc`) slide along the contour between their
-/// neighbours on the loop, the correspondences stay where they are, and the vertices that
-/// bridges tie together move together (alone, a vertex would tear its piece from the next;
-/// with a silhouette vertex or a correspondence among them, they stay); `targets` are set to
-/// where the silhouette vertices end.
-fn unfold(
-    mesh: &SkinMesh,
-    fitted: &mut [Vec2],
-    silhouette: &SilhouetteLoop,
-    pairs: &[LoopPair],
-    (contour, mask): (&ContourLoop, &CoverageMask),
-    (loop_arc, targets): (&[f32], &mut [Vec2]),
-) {
-    let track = Track::new(contour);
-    let mut freedom = vec![Freedom::Free; fitted.len()];
-    let mut arc = vec![0.0; fitted.len()];
-    let n = silhouette.vertices.len();
-    for (k, &v) in silhouette.vertices.iter().enumerate() {
-        arc[v as usize] = loop_arc[k];
-        freedom[v as usize] = Freedom::Along {
-            previous: silhouette.vertices[(k + n - 1) % n],
-            next: silhouette.vertices[(k + 1) % n],
-        };
-    }
-    for pair in pairs {
-        freedom[silhouette.vertices[pair.silhouette] as usize] = Freedom::Fixed;
-    }
-    let groups = bridged_groups(fitted.len(), mesh.bridges);
-    for (g, group) in groups.iter().enumerate() {
-        let free = group.iter().all(|&v| freedom[v as usize] == Freedom::Free);
-        for &v in group {
-            freedom[v as usize] = if free {
-                Freedom::Together(g)
-            } else {
-                Freedom::Fixed
-            };
-        }
-    }
-    let rest: Vec<Vec2> = mesh.positions.iter().map(|p| p.truncate()).collect();
-    let inside = |p: Vec2| mask.get(p.x.floor() as i64, p.y.floor() as i64) >= THRESHOLD;
-    let moves = Moves {
-        freedom: &freedom,
-        track: &track,
-        groups: &groups,
-    };
-    untangle(&rest, fitted, mesh.triangles, &moves, &mut arc, inside);
-    for (target, &v) in targets.iter_mut().zip(&silhouette.vertices) {
-        *target = fitted[v as usize];
-    }
-}
-
-/// The vertices that `bridges` tie together, each group in increasing order (groups of two
-/// or more only).
-fn bridged_groups(vertex_count: usize, bridges: &[[u32; 2]]) -> Vec<Vec<u32>> {
-    // Each bridge as a triangle with one corner twice: the pieces it joins are its groups.
-    let linked: Vec<[u32; 3]> = bridges.iter().map(|&[a, b]| [a, b, b]).collect();
-    let piece = connected_pieces(vertex_count, &linked);
-    let mut members: HashMap<u32, Vec<u32>> = HashMap::new();
-    for v in bridges.iter().flatten().copied() {
-        members.entry(piece[v as usize]).or_default().push(v);
-    }
-    let mut groups: Vec<Vec<u32>> = members
-        .into_values()
-        .map(|mut group| {
-            group.sort_unstable();
-            group.dedup();
-            group
-        })
-        .filter(|group| group.len() > 1)
-        .collect();
-    groups.sort_unstable();
-    groups
 }

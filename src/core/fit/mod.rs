@@ -7,4 +7,5 @@ pub mod silhouette;
 pub mod skeleton;
 pub mod skin;
 pub mod thickness;
+pub mod unfold;
 pub mod untangle;

@@ -22,7 +22,7 @@
 //! that no correspondence pins slide along the contour between their neighbours on the
 //! loop, so the outline stays where it is. No move folds more triangles round a vertex
 //! than there were, so the count never rises; sweeps reach a ring further whenever one
-//! unfolds nothing. A vertex whose nearest allowed place is out of its reach, or outside
+//! unfolds nothing, and stop after [`STALLS`] such in a row. A vertex whose nearest allowed place is out of its reach, or outside
 //! the outline, stays where it is (the step up its smallest area is only for a vertex with
 //! no allowed place at all).
 
@@ -33,6 +33,12 @@ use bevy::math::Vec2;
 /// The most sweeps over the vertices near folds. On the real drawings the folds stop
 /// falling after about a dozen.
 pub const SWEEPS: usize = 16;
+
+/// Sweeps in a row that unfold nothing, each reaching a ring further, before the sweeps
+/// stop. On the pigtailed char2 the six sweeps past that point unfolded nothing and took
+/// half the stage's time (6 of 13 ms); over the six drawing fits the folded fractions moved
+/// by at most 0.07 points either way.
+pub const STALLS: usize = 2;
 
 /// The share of its rest area (in the fitted scale) a folded triangle is given back: one
 /// squeezed to nothing would be unfolded in name only.
@@ -154,6 +160,7 @@ pub fn untangle(
         |p: &[Vec2], t: usize| mesh.facing[t] < 0.0 && signed_area(p, triangles[t]) >= 0.0;
     let mut sweeps = 0;
     let mut reach = 1;
+    let mut stalled = 0;
     // When each vertex last moved and was last looked at (a count of looks): a vertex
     // whose triangles have not changed since it was looked at would stay where it is.
     let home = arc.to_vec();
@@ -164,7 +171,7 @@ pub fn untangle(
         |p: &[Vec2]| -> Vec<usize> { (0..triangles.len()).filter(|&t| is_folded(p, t)).collect() };
     let mut folded = folded_list(fitted);
     let folded_before = folded.len();
-    while !folded.is_empty() && sweeps < SWEEPS {
+    while !folded.is_empty() && sweeps < SWEEPS && stalled < STALLS {
         sweeps += 1;
         let mut group_seen = vec![false; groups.len()];
         // A place a free vertex may go to: inside the outline, or if it is outside, no
@@ -233,6 +240,9 @@ pub fn untangle(
         folded = folded_list(fitted);
         if folded.len() >= before {
             reach += 1;
+            stalled += 1;
+        } else {
+            stalled = 0;
         }
     }
     Untangled {
