@@ -14,7 +14,9 @@
 //! Holding a vertex only adds to the diagonal, which is always stored, and holding the middle
 //! of an edge to the entries of two vertices that share a triangle, so a new set of holds
 //! reuses the assembled matrix and its symbolic analysis (the fill-reducing ordering and the
-//! elimination tree) and repeats only the numeric Cholesky factorisation (faer).
+//! elimination tree) and repeats only the numeric Cholesky factorisation (faer). Another
+//! energy over the same mesh and pinned vertices (the as-rigid-as-possible scale
+//! adjustment's) shares the pattern and its analysis too ([`EnergyMatrix::with_energy`]).
 
 use super::skin::{HOLD_WEIGHT, SkinError};
 use bevy::math::Vec2;
@@ -42,20 +44,40 @@ enum Slot {
     Pinned(usize),
 }
 
-/// The assembled energy for one mesh and one set of pinned vertices.
-pub struct EnergyMatrix {
+/// What every energy over one mesh and one set of pinned vertices shares: where each vertex
+/// sits in the unknowns, the sparsity of H_ff and its symbolic analysis.
+struct Structure {
     slots: Vec<Slot>,
     /// Each free unknown's vertex.
     free: Vec<u32>,
     pinned_count: usize,
     /// Rest positions, for the regularisation's pull.
     rest: Vec<c64>,
-    /// The lower triangle of H_ff (with the regularisation on the diagonal).
+    /// The lower triangle of H_ff.
     pattern: SymbolicSparseColMat<usize>,
+    analysis: SymbolicLlt<usize>,
+}
+
+impl Structure {
+    /// Where entry (r, c) of the lower triangle is in the values, if it is in the pattern.
+    fn entry(&self, r: usize, c: usize) -> Option<usize> {
+        let (r, c) = (r.max(c), r.min(c));
+        let range = self.pattern.col_range(c);
+        let offset = self.pattern.row_idx()[range.clone()]
+            .binary_search(&r)
+            .ok()?;
+        Some(range.start + offset)
+    }
+}
+
+/// The assembled energy for one mesh and one set of pinned vertices.
+pub struct EnergyMatrix {
+    structure: Arc<Structure>,
+    /// H_ff's lower triangle in the structure's pattern (with the regularisation on the
+    /// diagonal).
     values: Vec<c64>,
     /// H_fc: free unknowns (rows) against pinned ones (columns).
     coupling: SparseColMat<usize, c64>,
-    analysis: SymbolicLlt<usize>,
 }
 
 impl EnergyMatrix {
@@ -110,18 +132,53 @@ impl EnergyMatrix {
             col_ptr.push(row_idx.len());
         }
         drop(rows);
-        let mut values = vec![c64::new(0.0, 0.0); row_idx.len()];
-        let position = |r: usize, c: usize| {
-            let range = col_ptr[c]..col_ptr[c + 1];
-            let offset = row_idx[range.clone()]
-                .binary_search(&r)
-                .expect("every linked pair is in the pattern");
-            range.start + offset
+        let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        let analysis = SymbolicLlt::try_new(pattern.as_ref(), Side::Lower)
+            .map_err(|e| SkinError::Factorisation(format!("{e:?}")))?;
+        let structure = Structure {
+            slots,
+            free,
+            pinned_count: pinned.len(),
+            rest: rest
+                .iter()
+                .map(|p| c64::new(p.x as f64, p.y as f64))
+                .collect(),
+            pattern,
+            analysis,
         };
+        EnergyMatrix::fill(Arc::new(structure), triangles, block, bridges)
+    }
+
+    /// Another energy over the mesh and pinned vertices this one was assembled for (the
+    /// same `triangles` and `bridges`): the pattern and its analysis are shared, so only the
+    /// values are summed.
+    pub fn with_energy(
+        &self,
+        triangles: &[[u32; 3]],
+        block: impl Fn(usize) -> TriangleBlock,
+        bridges: &[[u32; 2]],
+    ) -> Result<Arc<EnergyMatrix>, SkinError> {
+        EnergyMatrix::fill(Arc::clone(&self.structure), triangles, block, bridges)
+    }
+
+    /// Sums each triangle's block and the bridges into the structure's pattern and H_fc.
+    fn fill(
+        structure: Arc<Structure>,
+        triangles: &[[u32; 3]],
+        block: impl Fn(usize) -> TriangleBlock,
+        bridges: &[[u32; 2]],
+    ) -> Result<Arc<EnergyMatrix>, SkinError> {
+        let slots = &structure.slots;
+        let mut values = vec![c64::new(0.0, 0.0); structure.pattern.row_idx().len()];
         let mut coupling: Vec<Triplet<usize, usize, c64>> = Vec::new();
         let mut add = |a: u32, b: u32, value: c64| match (slots[a as usize], slots[b as usize]) {
             // Only the lower triangle of the Hermitian H_ff.
-            (Slot::Free(r), Slot::Free(c)) if r >= c => values[position(r, c)] += value,
+            (Slot::Free(r), Slot::Free(c)) if r >= c => {
+                let at = structure
+                    .entry(r, c)
+                    .expect("the pattern was made from these triangles and bridges");
+                values[at] += value;
+            }
             (Slot::Free(r), Slot::Pinned(c)) => coupling.push(Triplet::new(r, c, value)),
             _ => {}
         };
@@ -142,39 +199,23 @@ impl EnergyMatrix {
             add(a, b, -one);
             add(b, a, -one);
         }
-        for c in 0..n {
-            values[position(c, c)] += c64::new(REGULARISATION, 0.0);
+        for c in 0..structure.free.len() {
+            let at = structure
+                .entry(c, c)
+                .expect("the diagonal is in the pattern");
+            values[at] += c64::new(REGULARISATION, 0.0);
         }
-
-        let failed = |e: &dyn std::fmt::Debug| SkinError::Factorisation(format!("{e:?}"));
-        let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-        let coupling = SparseColMat::try_new_from_triplets(n, pinned.len(), &coupling)
-            .map_err(|e| failed(&e))?;
-        let analysis =
-            SymbolicLlt::try_new(pattern.as_ref(), Side::Lower).map_err(|e| failed(&e))?;
+        let coupling = SparseColMat::try_new_from_triplets(
+            structure.free.len(),
+            structure.pinned_count,
+            &coupling,
+        )
+        .map_err(|e| SkinError::Factorisation(format!("{e:?}")))?;
         Ok(Arc::new(EnergyMatrix {
-            slots,
-            free,
-            pinned_count: pinned.len(),
-            rest: rest
-                .iter()
-                .map(|p| c64::new(p.x as f64, p.y as f64))
-                .collect(),
-            pattern,
+            structure,
             values,
             coupling,
-            analysis,
         }))
-    }
-
-    /// Where entry (r, c) of the lower triangle is in `values`, if it is in the pattern.
-    fn entry(&self, r: usize, c: usize) -> Option<usize> {
-        let (r, c) = (r.max(c), r.min(c));
-        let range = self.pattern.col_range(c);
-        let offset = self.pattern.row_idx()[range.clone()]
-            .binary_search(&r)
-            .ok()?;
-        Some(range.start + offset)
     }
 
     /// Factors the energy with `held` places pulled toward places the solve will be given:
@@ -182,23 +223,24 @@ impl EnergyMatrix {
     /// share a triangle or a bridge; checked where both are free). Pinned vertices in a hold
     /// keep where they must be; a hold given twice pulls twice as hard.
     pub fn factor(self: &Arc<Self>, held: &[[u32; 2]]) -> Result<FactoredEnergy, SkinError> {
+        let structure = &self.structure;
         let mut values = self.values.clone();
         for hold in held {
             let terms = hold_terms(*hold);
             for &(u, cu) in &terms {
                 for &(v, cv) in &terms {
                     if let (Slot::Free(r), Slot::Free(c)) =
-                        (self.slots[u as usize], self.slots[v as usize])
+                        (structure.slots[u as usize], structure.slots[v as usize])
                         && r >= c
                     {
-                        let at = self.entry(r, c).ok_or(SkinError::HoldOffMesh(*hold))?;
+                        let at = structure.entry(r, c).ok_or(SkinError::HoldOffMesh(*hold))?;
                         values[at] += c64::new(HOLD_WEIGHT * cu * cv, 0.0);
                     }
                 }
             }
         }
-        let matrix = SparseColMatRef::new(self.pattern.as_ref(), &values);
-        let cholesky = Llt::try_new_with_symbolic(self.analysis.clone(), matrix, Side::Lower)
+        let matrix = SparseColMatRef::new(structure.pattern.as_ref(), &values);
+        let cholesky = Llt::try_new_with_symbolic(structure.analysis.clone(), matrix, Side::Lower)
             .map_err(|e| SkinError::Factorisation(format!("{e:?}")))?;
         Ok(FactoredEnergy {
             matrix: Arc::clone(self),
@@ -242,7 +284,7 @@ impl FactoredEnergy {
         held_places: &[Vec2],
         linear: &[c64],
     ) -> Result<Vec<Vec2>, SkinError> {
-        let m = &self.matrix;
+        let m = &self.matrix.structure;
         for (given, expected) in [
             (pinned_positions.len(), m.pinned_count),
             (held_places.len(), self.held.len()),
@@ -277,8 +319,8 @@ impl FactoredEnergy {
                 }
             }
         }
-        let symbolic = m.coupling.symbolic();
-        let values = m.coupling.val();
+        let symbolic = self.matrix.coupling.symbolic();
+        let values = self.matrix.coupling.val();
         for (column, &p) in pinned_positions.iter().enumerate() {
             let z = complex(p);
             let range = symbolic.col_range(column);

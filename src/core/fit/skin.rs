@@ -126,19 +126,29 @@ impl SkinSystem {
             EnergyMatrix::assemble(&rest, mesh.triangles, block, mesh.bridges, pinned)?.factor(&[])
         };
         Ok(match energy {
-            SkinEnergy::ScaleFree | SkinEnergy::Rigid => SkinSystem {
-                first: assemble(&|t| scale_free_block(corners(t)))?,
-                linear: Vec::new(),
-                rigid: (energy == SkinEnergy::Rigid)
+            SkinEnergy::ScaleFree | SkinEnergy::Rigid => {
+                let first = assemble(&|t| scale_free_block(corners(t)))?;
+                // The scale adjustment's edge energy has the same pattern: its analysis is
+                // shared.
+                let rigid = (energy == SkinEnergy::Rigid)
                     .then(|| {
-                        assemble(&|_| edge_block([1.0; 3])).map(|edges| RigidRounds {
-                            edges: Arc::new(edges),
-                            rest: Arc::new(rest.iter().map(|&p| complex(p)).collect()),
-                            triangles: Arc::new(mesh.triangles.to_vec()),
-                        })
+                        first
+                            .matrix()
+                            .with_energy(mesh.triangles, |_| edge_block([1.0; 3]), mesh.bridges)?
+                            .factor(&[])
+                            .map(|edges| RigidRounds {
+                                edges: Arc::new(edges),
+                                rest: Arc::new(rest.iter().map(|&p| complex(p)).collect()),
+                                triangles: Arc::new(mesh.triangles.to_vec()),
+                            })
                     })
-                    .transpose()?,
-            },
+                    .transpose()?;
+                SkinSystem {
+                    first,
+                    linear: Vec::new(),
+                    rigid,
+                }
+            }
             SkinEnergy::Cotangent => {
                 let weights: Vec<[f64; 3]> = mesh
                     .triangles
