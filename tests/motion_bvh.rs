@@ -157,7 +157,9 @@ fn bvh_files_load_as_bevy_assets() {
     let server = app.world().resource::<AssetServer>().clone();
     let walk: Handle<Motion> = server.load("walk.bvh");
     let bad: Handle<Motion> = server.load("broken.bvh");
-    for _ in 0..500 {
+    // Loading runs on other threads: under a busy test run it can take a while.
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    while std::time::Instant::now() < deadline {
         app.update();
         let settled = |h: &Handle<Motion>| {
             matches!(
