@@ -31,6 +31,22 @@ use std::time::Instant;
 const SOLVES_TIMED: usize = 3;
 
 /// A fit and what it needs to be fitted again with its correspondences moved.
+///
+/// ```no_run
+/// use bevy::math::Vec2;
+/// use bevy_picture_character::core::{FitError, FitRequest, FitSession};
+///
+/// fn drag_the_first_up(request: &FitRequest) -> Result<(), FitError> {
+///     let mut session = FitSession::start(request)?;
+///     let (_, at) = session.fitted().pinned[0];
+///     // Each step of a drag: the contour point nearest the cursor, then one re-solve.
+///     for step in 1..=10 {
+///         let fitted = session.drag(0, at - Vec2::new(0.0, step as f32))?;
+///         println!("{:.1} ms", fitted.timings.total);
+///     }
+///     Ok(())
+/// }
+/// ```
 pub struct FitSession {
     mask: CoverageMask,
     spacing: SilhouetteSpacing,
