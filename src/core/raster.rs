@@ -14,10 +14,15 @@ pub fn triangle_coverage(width: u32, height: u32, triangles: &[[Vec2; 3]]) -> Co
     sampled_coverage(width, height, triangles, SAMPLES)
 }
 
-/// Whether each pixel's centre is covered (1) or not (0): a sixteenth of the work of
+/// Whether each pixel's centre is covered, row by row: a sixteenth of the work of
 /// [`triangle_coverage`], for outlines that only have to be found, not measured.
-pub fn centre_coverage(width: u32, height: u32, triangles: &[[Vec2; 3]]) -> CoverageMask {
-    sampled_coverage(width, height, triangles, 1)
+pub fn centre_bitmap(width: u32, height: u32, triangles: &[[Vec2; 3]]) -> Vec<bool> {
+    let mut covered = vec![false; (width * height) as usize];
+    sample_spans(width, height, triangles, 1, |_, row, first, last| {
+        let line = (row * width) as usize;
+        covered[line + first as usize..=line + last as usize].fill(true);
+    });
+    covered
 }
 
 /// Coverage on `n` × `n` samples a pixel (at most 4: the bits of a `u16`).
@@ -137,16 +142,15 @@ mod tests {
     }
 
     #[test]
-    fn centre_coverage_counts_pixel_centres() {
+    fn centre_bitmap_marks_covered_pixel_centres() {
         // The triangle's hypotenuse runs through the centres of the diagonal pixels.
-        let cover = centre_coverage(
+        let covered = centre_bitmap(
             4,
             4,
             &[[Vec2::ZERO, Vec2::new(4.0, 0.0), Vec2::new(0.0, 4.0)]],
         );
-        assert_eq!(cover.get(0, 0), 1.0);
-        assert_eq!(cover.get(2, 0), 1.0);
-        assert_eq!(cover.get(3, 3), 0.0);
-        assert_eq!(cover.get(2, 2), 0.0);
+        let at = |x: usize, y: usize| covered[y * 4 + x];
+        assert!(at(0, 0) && at(2, 0) && at(1, 2));
+        assert!(!at(3, 3) && !at(2, 2));
     }
 }

@@ -2,14 +2,17 @@
 //! projection in the fitting view, in order.
 //!
 //! The projection is rasterised finely (pixel centres only: the outline is snapped to
-//! vertices, so sub-pixel coverage would buy nothing) and its outer outline traced (as the
-//! contour loop is, so both loops run the same way round); each outline point is then snapped to the nearest
-//! vertex on a contour-generator edge (an edge between a triangle facing the viewer and one
-//! facing away, or a border edge), and repeats and back-tracking spurs are removed.
+//! vertices, so sub-pixel coverage would buy nothing) and the outer boundary of its largest
+//! region followed along the pixels' edges, counter-clockwise on screen as the contour loop
+//! runs; each point of it is then snapped to the nearest vertex on a contour-generator edge
+//! (an edge between a triangle facing the viewer and one facing away, or a border edge), and
+//! repeats and back-tracking spurs are removed. Following the boundary visits only the
+//! pixels on it, where tracing the raster as a picture's contour is (labelled regions,
+//! marching squares, resampling) took half the stage's time.
 
-use super::contour::contour_loop;
+use super::contour::ContourLoop;
 use super::point_grid::PointGrid;
-use super::raster::centre_coverage;
+use super::raster::centre_bitmap;
 use super::template::TriMesh;
 use super::view::FittingView;
 use bevy::math::Vec2;
@@ -29,8 +32,8 @@ pub enum SilhouetteError {
 }
 
 /// Height (raster pixels) the projection is traced at: fine enough to pass every silhouette
-/// vertex of a 20k-vertex template (the mannequin's loop has 965 vertices traced at this
-/// height, 962 at 1600).
+/// vertex of a 20k-vertex template (at 800, the mannequin's round trip misplaced a foot by
+/// 2% of its height and RiggedFigure's loop lost 3.5% of its area).
 const TRACE_HEIGHT: f32 = 1200.0;
 
 /// How many rings of the snapping grid's 4-pixel cells a traced outline point looks through
@@ -66,15 +69,16 @@ pub fn silhouette_loop(
         .iter()
         .map(|t| t.map(|i| raster[i as usize]))
         .collect();
-    let coverage = centre_coverage(size.x as u32, size.y as u32, &triangles);
-    let outline = contour_loop(&coverage, 0.5).map_err(|_| SilhouetteError::Degenerate)?;
+    let (width, height) = (size.x as usize, size.y as usize);
+    let covered = centre_bitmap(width as u32, height as u32, &triangles);
+    let outline = outer_boundary(&covered, width, height).ok_or(SilhouetteError::Degenerate)?;
 
     let candidates = generator_vertices(mesh, &raster);
     let index = PointGrid::new(&raster, &candidates, 4.0);
     let mut vertices: Vec<u32> = Vec::new();
     // Each loop vertex's position in the loop and the outline point where it was added.
     let mut position_in_loop: Vec<Option<(usize, usize)>> = vec![None; mesh.positions.len()];
-    for (step, point) in outline.points.iter().enumerate() {
+    for (step, point) in outline.iter().enumerate() {
         let Some(v) = index.nearest(*point, SNAP_RINGS) else {
             continue;
         };
@@ -98,6 +102,87 @@ pub fn silhouette_loop(
         return Err(SilhouetteError::Degenerate);
     }
     Ok(SilhouetteLoop { vertices })
+}
+
+/// The outer boundary of the largest 4-connected region of the `covered` pixels of a
+/// `width` × `height` bitmap, counter-clockwise on screen: the corners and the middles of
+/// the pixel edges between the region and the outside, half a pixel apart (pixel (x, y)
+/// spans [x, x + 1] × [y, y + 1]). None if no pixel is covered.
+fn outer_boundary(covered: &[bool], width: usize, height: usize) -> Option<Vec<Vec2>> {
+    // The largest region by flood fill, and its first pixel in scan order, which has the
+    // outside above it.
+    let mut seen = vec![false; covered.len()];
+    let mut largest: Option<(usize, usize)> = None;
+    let mut stack = Vec::new();
+    for first in 0..covered.len() {
+        if !covered[first] || seen[first] {
+            continue;
+        }
+        seen[first] = true;
+        stack.push(first);
+        let mut size = 0;
+        while let Some(i) = stack.pop() {
+            size += 1;
+            let (x, y) = (i % width, i / width);
+            let neighbours = [
+                (x + 1 < width).then(|| i + 1),
+                (x > 0).then(|| i - 1),
+                (y + 1 < height).then(|| i + width),
+                (y > 0).then(|| i - width),
+            ];
+            for j in neighbours.into_iter().flatten() {
+                if covered[j] && !seen[j] {
+                    seen[j] = true;
+                    stack.push(j);
+                }
+            }
+        }
+        if largest.is_none_or(|(most, _)| size > most) {
+            largest = Some((size, first));
+        }
+    }
+    let (_, first) = largest?;
+    let inside = |x: i64, y: i64| {
+        (0..width as i64).contains(&x)
+            && (0..height as i64).contains(&y)
+            && covered[y as usize * width + x as usize]
+    };
+    // The pixel beside corner (x, y) toward (±1, ±1).
+    let pixel =
+        |(x, y): (i64, i64), (qx, qy): (i64, i64)| inside(x + (qx - 1) / 2, y + (qy - 1) / 2);
+    // Walk the pixel edges with the region on the right (y down, so heading +x it is
+    // below), from the first pixel's top-left corner along its top edge. At each corner,
+    // turn right where the pixel ahead on the right is outside (4-connected: a pixel
+    // touching only by a corner is another region), left where both ahead are inside.
+    let start = ((first % width) as i64, (first / width) as i64);
+    let (mut corner, mut heading) = (start, (1i64, 0i64));
+    let mut points = Vec::new();
+    loop {
+        points.push(Vec2::new(corner.0 as f32, corner.1 as f32));
+        points.push(Vec2::new(
+            corner.0 as f32 + 0.5 * heading.0 as f32,
+            corner.1 as f32 + 0.5 * heading.1 as f32,
+        ));
+        corner = (corner.0 + heading.0, corner.1 + heading.1);
+        let right = (-heading.1, heading.0);
+        let ahead_right = pixel(corner, (heading.0 + right.0, heading.1 + right.1));
+        let ahead_left = pixel(corner, (heading.0 - right.0, heading.1 - right.1));
+        heading = if !ahead_right {
+            right
+        } else if ahead_left {
+            (-right.0, -right.1)
+        } else {
+            heading
+        };
+        if corner == start && heading == (1, 0) {
+            break;
+        }
+    }
+    let mut outline = ContourLoop { points };
+    if outline.signed_area() > 0.0 {
+        outline.points.reverse();
+    }
+    Some(outline.points)
 }
 
 /// Vertices on contour-generator edges: where a triangle facing the viewer meets one facing
@@ -134,4 +219,42 @@ fn generator_vertices(mesh: &TriMesh, raster: &[Vec2]) -> Vec<u32> {
     (0..mesh.positions.len() as u32)
         .filter(|&v| on_generator[v as usize])
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A bitmap from rows of `#` (covered) and `.`.
+    fn bitmap(rows: &[&str]) -> (Vec<bool>, usize, usize) {
+        let covered = rows
+            .iter()
+            .flat_map(|r| r.chars().map(|c| c == '#'))
+            .collect();
+        (covered, rows[0].len(), rows.len())
+    }
+
+    #[test]
+    fn the_outer_boundary_follows_the_largest_region_round_its_notches() {
+        // A U (7 pixels, with a notch from the top), a pixel touching it only by a corner
+        // and a hole-free pair apart: the U is the largest 4-connected region.
+        let (covered, width, height) =
+            bitmap(&["........", ".#.#..##", ".#.#....", ".###....", "....#..."]);
+        let outline = outer_boundary(&covered, width, height).unwrap();
+        let area = ContourLoop {
+            points: outline.clone(),
+        }
+        .signed_area();
+        // Counter-clockwise on screen (negative in y-down coordinates), enclosing the U's 7
+        // pixels; 16 pixel edges round it, two points each.
+        assert!((area + 7.0).abs() < 1e-4, "area {area}");
+        assert_eq!(outline.len(), 32);
+        // Every point lies on the U's pixels' edges, none beyond them.
+        for p in &outline {
+            assert!(p.x >= 1.0 && p.x <= 4.0 && p.y >= 1.0 && p.y <= 4.0, "{p}");
+        }
+        // The notch is followed down to its bottom, between the U's arms.
+        assert!(outline.contains(&Vec2::new(2.5, 3.0)));
+        assert_eq!(outer_boundary(&[false; 6], 3, 2), None);
+    }
 }
