@@ -223,7 +223,9 @@ pub fn part_contours(
     spacing: f32,
     min_pixels: usize,
 ) -> Result<Vec<ContourLoop>, ContourError> {
-    let regions = Regions::of(mask);
+    let regions = Regions::of(mask.width as usize, mask.height as usize, |i| {
+        mask.values[i] >= THRESHOLD
+    });
     let covered: usize = regions.sizes.iter().sum();
     if covered == 0 {
         return Err(ContourError::Empty);
@@ -243,22 +245,26 @@ pub fn part_contours(
 }
 
 /// The 4-connected regions of covered pixels: each pixel's region number (in scan order of
-/// the regions' first pixels; [`Regions::NONE`] for background) and each region's size.
-struct Regions {
-    labels: Vec<u32>,
-    sizes: Vec<usize>,
+/// the regions' first pixels; [`Regions::NONE`] for background), each region's size and its
+/// first pixel in scan order (which has no pixel of the region above it or to its left).
+pub(crate) struct Regions {
+    pub labels: Vec<u32>,
+    pub sizes: Vec<usize>,
+    pub firsts: Vec<usize>,
 }
 
 impl Regions {
     const NONE: u32 = u32::MAX;
 
-    fn of(mask: &CoverageMask) -> Regions {
-        let (w, h) = (mask.width as usize, mask.height as usize);
+    /// The regions of the pixels of a `width` × `height` grid (row by row) that are `covered`.
+    pub fn of(width: usize, height: usize, covered: impl Fn(usize) -> bool) -> Regions {
+        let (w, h) = (width, height);
         let mut labels = vec![Regions::NONE; w * h];
         let mut sizes = Vec::new();
+        let mut firsts = Vec::new();
         let mut stack: Vec<usize> = Vec::new();
         for start in 0..w * h {
-            if labels[start] != Regions::NONE || mask.values[start] < THRESHOLD {
+            if labels[start] != Regions::NONE || !covered(start) {
                 continue;
             }
             let region = sizes.len() as u32;
@@ -275,20 +281,25 @@ impl Regions {
                     (y > 0).then(|| i - w),
                 ];
                 for n in neighbours.into_iter().flatten() {
-                    if labels[n] == Regions::NONE && mask.values[n] >= THRESHOLD {
+                    if labels[n] == Regions::NONE && covered(n) {
                         labels[n] = region;
                         stack.push(n);
                     }
                 }
             }
             sizes.push(size);
+            firsts.push(start);
         }
-        Regions { labels, sizes }
+        Regions {
+            labels,
+            sizes,
+            firsts,
+        }
     }
 
     /// Region numbers, largest first; equal sizes keep their scan order, so the result is
     /// deterministic.
-    fn largest_first(&self) -> Vec<u32> {
+    pub fn largest_first(&self) -> Vec<u32> {
         let mut order: Vec<u32> = (0..self.sizes.len() as u32).collect();
         order.sort_by_key(|&r| std::cmp::Reverse(self.sizes[r as usize]));
         order

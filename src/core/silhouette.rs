@@ -10,7 +10,7 @@
 //! pixels on it, where tracing the raster as a picture's contour is (labelled regions,
 //! marching squares, resampling) took half the stage's time.
 
-use super::contour::ContourLoop;
+use super::contour::{ContourLoop, Regions};
 use super::point_grid::PointGrid;
 use super::raster::centre_bitmap;
 use super::template::TriMesh;
@@ -109,39 +109,9 @@ pub fn silhouette_loop(
 /// the pixel edges between the region and the outside, half a pixel apart (pixel (x, y)
 /// spans [x, x + 1] × [y, y + 1]). None if no pixel is covered.
 fn outer_boundary(covered: &[bool], width: usize, height: usize) -> Option<Vec<Vec2>> {
-    // The largest region by flood fill, and its first pixel in scan order, which has the
-    // outside above it.
-    let mut seen = vec![false; covered.len()];
-    let mut largest: Option<(usize, usize)> = None;
-    let mut stack = Vec::new();
-    for first in 0..covered.len() {
-        if !covered[first] || seen[first] {
-            continue;
-        }
-        seen[first] = true;
-        stack.push(first);
-        let mut size = 0;
-        while let Some(i) = stack.pop() {
-            size += 1;
-            let (x, y) = (i % width, i / width);
-            let neighbours = [
-                (x + 1 < width).then(|| i + 1),
-                (x > 0).then(|| i - 1),
-                (y + 1 < height).then(|| i + width),
-                (y > 0).then(|| i - width),
-            ];
-            for j in neighbours.into_iter().flatten() {
-                if covered[j] && !seen[j] {
-                    seen[j] = true;
-                    stack.push(j);
-                }
-            }
-        }
-        if largest.is_none_or(|(most, _)| size > most) {
-            largest = Some((size, first));
-        }
-    }
-    let (_, first) = largest?;
+    // The largest region's first pixel in scan order has the outside above it.
+    let regions = Regions::of(width, height, |i| covered[i]);
+    let first = regions.firsts[*regions.largest_first().first()? as usize];
     let inside = |x: i64, y: i64| {
         (0..width as i64).contains(&x)
             && (0..height as i64).contains(&y)
