@@ -107,11 +107,12 @@ impl EnergyMatrix {
         let n = free.len();
 
         // The pattern: for each free column, the free rows at or below it that share a
-        // triangle or a bridge with it.
-        let mut rows: Vec<Vec<usize>> = (0..n).map(|c| vec![c]).collect();
+        // triangle or a bridge with it (and the diagonal), as (column, row) keys sorted once.
+        let mut links: Vec<u64> = Vec::with_capacity(n + 3 * triangles.len() + bridges.len());
+        links.extend((0..n as u64).map(|c| c << 32 | c));
         let mut link = |a: u32, b: u32| {
             if let (Slot::Free(r), Slot::Free(c)) = (slots[a as usize], slots[b as usize]) {
-                rows[r.min(c)].push(r.max(c));
+                links.push((r.min(c) as u64) << 32 | r.max(c) as u64);
             }
         };
         for tri in triangles {
@@ -122,16 +123,20 @@ impl EnergyMatrix {
         for &[a, b] in bridges {
             link(a, b);
         }
-        let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::new();
-        col_ptr.push(0);
-        for column in &mut rows {
-            column.sort_unstable();
-            column.dedup();
-            row_idx.extend_from_slice(column);
-            col_ptr.push(row_idx.len());
+        links.sort_unstable();
+        links.dedup();
+        let mut col_ptr = vec![0usize; n + 1];
+        for &key in &links {
+            col_ptr[(key >> 32) as usize + 1] += 1;
         }
-        drop(rows);
+        for c in 0..n {
+            col_ptr[c + 1] += col_ptr[c];
+        }
+        let row_idx: Vec<usize> = links
+            .iter()
+            .map(|&key| (key & 0xffff_ffff) as usize)
+            .collect();
+        drop(links);
         let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
         let analysis = SymbolicLlt::try_new(pattern.as_ref(), Side::Lower)
             .map_err(|e| SkinError::Factorisation(format!("{e:?}")))?;
