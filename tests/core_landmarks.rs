@@ -21,6 +21,7 @@ use bevy_picture_character::{
     },
     defaults::paths,
 };
+use std::path::PathBuf;
 
 fn classify(model: &TemplateModel) -> Humanoid {
     Humanoid::classify(model.skeleton.as_ref().unwrap(), model.skin.as_ref()).unwrap()
@@ -169,18 +170,26 @@ fn a_skeleton_without_a_body_is_refused_with_what_is_missing() {
     assert!(error.contains("has no joint for the"), "{error}");
 }
 
-#[test]
-fn every_annotation_reads_with_its_joints_on_the_picture() {
-    let mut folders: Vec<_> = paths::CHARACTERS
+/// The annotated humanoid drawings: the project's two, and AnimatedDrawings' char1, char2
+/// and char4 where the test data is (`test` names the test that skips them otherwise).
+fn annotated_humanoids(test: &str) -> Vec<PathBuf> {
+    let mut folders: Vec<PathBuf> = paths::CHARACTERS
         .iter()
         .map(|c| asset_dir().join(c))
         .collect();
-    if let Some(data) = testdata("every_annotation_reads_with_its_joints_on_the_picture") {
+    if let Some(data) = testdata(test) {
         let drawings = data.join("characters/animated-drawings");
-        for c in ["char1", "char2", "char4"] {
-            folders.push(drawings.join(c));
-        }
+        folders.extend(["char1", "char2", "char4"].map(|c| drawings.join(c)));
+    }
+    folders
+}
+
+#[test]
+fn every_annotation_reads_with_its_joints_on_the_picture() {
+    let folders = annotated_humanoids("every_annotation_reads_with_its_joints_on_the_picture");
+    if let Some(data) = testdata("every_annotation_reads_with_its_joints_on_the_picture") {
         // char6 is a pig: its annotation reads, but has no arms for a humanoid's.
+        let drawings = data.join("characters/animated-drawings");
         let pig = Annotation::load(&drawings.join("char6/char_cfg.yaml")).unwrap();
         assert_eq!(pig.joints.len(), 16);
         let error = pig.body_points().unwrap_err().to_string();
@@ -336,15 +345,9 @@ fn landmark_correspondences_fit_without_vertex_numbers() {
 /// the other below it.
 #[test]
 fn a_neck_side_is_found_above_each_shoulder_and_an_armpit_below() {
-    let mut folders: Vec<_> = paths::CHARACTERS
-        .iter()
-        .map(|c| asset_dir().join(c))
-        .collect();
-    if let Some(data) = testdata("a_neck_side_is_found_above_each_shoulder_and_an_armpit_below") {
-        let drawings = data.join("characters/animated-drawings");
-        folders.extend(["char1", "char2", "char4"].map(|c| drawings.join(c)));
-    }
-    for folder in folders {
+    for folder in
+        annotated_humanoids("a_neck_side_is_found_above_each_shoulder_and_an_armpit_below")
+    {
         let joints = Annotation::load(&folder.join("char_cfg.yaml"))
             .unwrap()
             .body_points()
