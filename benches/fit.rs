@@ -1,5 +1,6 @@
 //! The fitting stages on the mannequin fitted back to its own silhouette, at its own density
-//! and subdivided to about 100k and 1M vertices: contour loop, silhouette loop, the skin
+//! and subdivided to about 100k, 300k (the nearest level above the 200k of the re-solve's
+//! target) and 1M vertices: contour loop, silhouette loop, the skin
 //! system's factorisation and one re-solve for each energy, the whole fit, and a drag of one
 //! correspondence (the silhouette fit, a re-solve, the unfolding, skeleton and thickness).
 //! At 1M vertices, where one factorisation takes seconds, only the default energy's
@@ -122,7 +123,7 @@ fn stages(c: &mut Criterion) {
     let mut template = load_template(&path, &TemplateOptions::default()).expect("the mannequin");
     stages_at(c, &template);
     // Each subdivision quadruples the vertices: stop at the level nearest each target.
-    for target in [100_000, 1_000_000] {
+    for target in [100_000, 300_000, 1_000_000] {
         while template.mesh.positions.len() * 4 <= target * 2 {
             template = subdivide(&template);
         }

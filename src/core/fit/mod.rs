@@ -6,6 +6,7 @@ mod quadratic;
 pub mod silhouette;
 pub mod skeleton;
 pub mod skin;
+mod supernodal;
 pub mod thickness;
 pub mod unfold;
 pub mod untangle;

@@ -19,11 +19,14 @@
 //! its simplicial or supernodal kernel, whichever it judges faster for the fill; the
 //! supernodal one reads the other triangle, so a copy is turned over first) — or, where a
 //! few holds are added to a simplicial factor, updates the factor with them
-//! ([`FactoredEnergy::with_holds`]). Another
+//! ([`FactoredEnergy::with_holds`]). A supernodal factor is solved by our own
+//! triangular solves, the independent subtrees of its elimination tree on two threads
+//! ([`super::supernodal`]); a simplicial one by faer's. Another
 //! energy over the same mesh and pinned vertices (the as-rigid-as-possible scale
 //! adjustment's) shares the pattern and its analysis too ([`EnergyMatrix::with_energy`]).
 
 use super::skin::{HOLD_WEIGHT, SkinError};
+use super::supernodal::SolvePlan;
 use crate::core::buckets::Buckets;
 use bevy::math::Vec2;
 use faer::{
@@ -69,6 +72,8 @@ struct Structure {
     /// The upper triangle of H_ff, its unknowns numbered in the fill-reducing order.
     pattern: SymbolicSparseColMat<usize>,
     analysis: SymbolicCholesky<usize>,
+    /// How a supernodal factor's solves are shared between two threads.
+    plan: Option<SolvePlan>,
 }
 
 impl Structure {
@@ -175,6 +180,10 @@ impl EnergyMatrix {
             CholeskySymbolicParams::default(),
         )
         .map_err(|e| SkinError::Factorisation(format!("{e:?}")))?;
+        let plan = match analysis.raw() {
+            SymbolicCholeskyRaw::Supernodal(symbolic) => Some(SolvePlan::new(symbolic)),
+            SymbolicCholeskyRaw::Simplicial(_) => None,
+        };
         let structure = Structure {
             slots,
             free,
@@ -185,6 +194,7 @@ impl EnergyMatrix {
                 .collect(),
             pattern,
             analysis,
+            plan,
         };
         EnergyMatrix::fill(Arc::new(structure), triangles, block, bridges)
     }
@@ -506,13 +516,20 @@ impl FactoredEnergy {
             }
         }
         let analysis = &m.analysis;
-        let mut scratch = scratch(analysis.solve_in_place_scratch::<c64>(1, Par::Seq))?;
-        LltRef::new(analysis, &self.factor).solve_in_place_with_conj(
-            Conj::No,
-            rhs.as_mut(),
-            Par::Seq,
-            MemStack::new(&mut scratch),
-        );
+        match (analysis.raw(), &m.plan) {
+            (SymbolicCholeskyRaw::Supernodal(symbolic), Some(plan)) => {
+                plan.solve_in_place(symbolic, &self.factor, rhs.col_as_slice_mut(0))
+            }
+            _ => {
+                let mut scratch = scratch(analysis.solve_in_place_scratch::<c64>(1, Par::Seq))?;
+                LltRef::new(analysis, &self.factor).solve_in_place_with_conj(
+                    Conj::No,
+                    rhs.as_mut(),
+                    Par::Seq,
+                    MemStack::new(&mut scratch),
+                );
+            }
+        }
         Ok(m.slots
             .iter()
             .map(|slot| match *slot {

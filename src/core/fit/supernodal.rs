@@ -1,0 +1,581 @@
+//! The two triangular solves with a supernodal Cholesky factor (faer's layout), the
+//! independent branches of its elimination tree shared between two threads.
+//!
+//! H = L·Lᴴ is solved by L·y = b, then Lᴴ·x = y. In the forward solve a supernode needs the
+//! updates of all its descendants in the elimination tree, in the backward one the values of
+//! all its ancestors, so subtrees of which none holds an ancestor of another are
+//! independent (the tree parallelism of sparse triangular solves; Liu 1990, "The role of
+//! elimination trees in sparse factorization"). The unknowns are numbered in a postorder of
+//! the tree (faer's approximate minimum degree gives one), so each subtree is a run of
+//! consecutive supernodes and columns, and a thread can be lent its subtrees' part of x.
+//!
+//! Each supernode is a dense column-major block: the triangle over its own columns, then
+//! the rows below, which are read four columns at a time.
+
+use faer::{c64, sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky};
+use std::ops::Range;
+
+const ZERO: c64 = c64 { re: 0.0, im: 0.0 };
+
+/// Ways of cutting the tree tried, each splitting the heaviest subtree of the last into its
+/// children. On the mannequin subdivided to 290k vertices the best leaves 4.5% of the work
+/// (the top) to one thread and deals the rest as 5 and 7 subtrees, 2.4% apart; at 1.16M,
+/// 1.1% and 1 and 4 subtrees.
+const CUTS: usize = 64;
+
+/// How the solves are shared: each thread's subtrees, then the rest (the top of the tree,
+/// whose supernodes are the subtrees' ancestors) in order on one thread.
+#[derive(Debug)]
+pub struct SolvePlan {
+    /// Each thread's subtrees, as runs of supernodes.
+    branches: [Vec<Range<usize>>; 2],
+    /// The runs of supernodes in no subtree, in order.
+    top: Vec<Range<usize>>,
+    /// The top's columns, and each column's place among them.
+    top_columns: Vec<usize>,
+    place: Vec<u32>,
+}
+
+impl SolvePlan {
+    /// Starting from the roots, the heaviest subtree is cut into its children again and
+    /// again; each set of subtrees is dealt to the threads heaviest first, to the one with
+    /// less work (Graham's longest-processing-time rule), and the set that leaves the
+    /// least work to the busier thread, the top's included, is kept. A tree that is not
+    /// postordered is solved in order on one thread.
+    pub fn new(symbolic: &SymbolicSupernodalCholesky<usize>) -> SolvePlan {
+        let count = symbolic.n_supernodes();
+        let tree = Tree::of(symbolic);
+        let mut branches = [Vec::new(), Vec::new()];
+        if tree.is_postordered() {
+            // The work before each supernode: the entries read.
+            let mut before = Vec::with_capacity(count + 1);
+            before.push(0);
+            for s in 0..count {
+                let (width, below) = supernode_shape(symbolic, s);
+                before.push(before[s] + width * (width + 1) / 2 + width * below);
+            }
+            let subtree = |s: usize| tree.first[s]..s + 1;
+            let work = |s: usize| before[s + 1] - before[tree.first[s]];
+            let deal = |roots: &[usize]| {
+                let mut roots = roots.to_vec();
+                roots.sort_by_key(|&s| std::cmp::Reverse(work(s)));
+                let (mut dealt, mut loads) = ([Vec::new(), Vec::new()], [0, 0]);
+                for s in roots {
+                    let thread = usize::from(loads[1] < loads[0]);
+                    loads[thread] += work(s);
+                    dealt[thread].push(subtree(s));
+                }
+                (dealt, loads[0].max(loads[1]))
+            };
+            let (mut roots, mut top_work) = (tree.roots.clone(), 0);
+            let mut best = (before[count], None);
+            for _ in 0..CUTS {
+                let (dealt, busier) = deal(&roots);
+                if top_work + busier < best.0 {
+                    best = (top_work + busier, Some(dealt));
+                }
+                let Some((k, &heaviest)) = roots.iter().enumerate().max_by_key(|(_, s)| work(**s))
+                else {
+                    break;
+                };
+                if tree.children[heaviest].is_empty() {
+                    break;
+                }
+                roots.swap_remove(k);
+                roots.extend(&tree.children[heaviest]);
+                top_work += before[heaviest + 1] - before[heaviest];
+            }
+            if let (_, Some(dealt)) = best {
+                branches = dealt;
+            }
+        }
+        for runs in &mut branches {
+            runs.sort_by_key(|run| run.start);
+        }
+        // The top: the gaps between the subtrees.
+        let mut taken: Vec<&Range<usize>> = branches.iter().flatten().collect();
+        taken.sort_by_key(|run| run.start);
+        let mut top = Vec::new();
+        let mut next = 0;
+        for run in taken {
+            if next < run.start {
+                top.push(next..run.start);
+            }
+            next = run.end;
+        }
+        if next < count {
+            top.push(next..count);
+        }
+        let column = |s: usize| column_of(symbolic, s);
+        let top_columns: Vec<usize> = top
+            .iter()
+            .flat_map(|run| column(run.start)..column(run.end))
+            .collect();
+        let mut place = vec![u32::MAX; symbolic.nrows()];
+        for (k, &c) in top_columns.iter().enumerate() {
+            place[c] = k as u32;
+        }
+        SolvePlan {
+            branches,
+            top,
+            top_columns,
+            place,
+        }
+    }
+
+    /// Solves L·Lᴴ·x = b in place, for the factor's values `l` in `symbolic`'s layout.
+    pub fn solve_in_place(
+        &self,
+        symbolic: &SymbolicSupernodalCholesky<usize>,
+        l: &[c64],
+        x: &mut [c64],
+    ) {
+        let factor = Factor { symbolic, l };
+        let mut scratch = Vec::new();
+        // Forward: the subtrees side by side, their updates to the top kept apart and then
+        // added, then the top in order.
+        {
+            let [left, right] = self.pieces(symbolic, x);
+            let top = self.top_columns.len();
+            let (mut left_top, mut right_top) = (vec![ZERO; top], vec![ZERO; top]);
+            let forward = |pieces: Vec<Piece>, far: &mut [c64]| {
+                let mut scratch = Vec::new();
+                for piece in pieces {
+                    let rows = Rows::apart(piece.own, piece.start, &mut *far, &self.place);
+                    factor.forward(piece.run, rows, &mut scratch);
+                }
+            };
+            rayon::join(
+                || forward(left, &mut left_top),
+                || forward(right, &mut right_top),
+            );
+            for ((&c, a), b) in self.top_columns.iter().zip(&left_top).zip(&right_top) {
+                x[c] += a + b;
+            }
+        }
+        for run in &self.top {
+            factor.forward(run.clone(), Rows::all(x), &mut scratch);
+        }
+        // Backward: the top the other way round, then the subtrees side by side reading it.
+        for run in self.top.iter().rev() {
+            factor.backward(run.clone(), Rows::all(x), &mut scratch);
+        }
+        let top: Vec<c64> = self.top_columns.iter().map(|&c| x[c]).collect();
+        let [left, right] = self.pieces(symbolic, x);
+        let backward = |pieces: Vec<Piece>| {
+            let mut scratch = Vec::new();
+            for piece in pieces {
+                let rows = Rows::apart(piece.own, piece.start, &top[..], &self.place);
+                factor.backward(piece.run, rows, &mut scratch);
+            }
+        };
+        rayon::join(|| backward(left), || backward(right));
+    }
+
+    /// Each thread's subtrees with their parts of x.
+    fn pieces<'x>(
+        &self,
+        symbolic: &SymbolicSupernodalCholesky<usize>,
+        x: &'x mut [c64],
+    ) -> [Vec<Piece<'x>>; 2] {
+        let mut runs: Vec<(usize, &Range<usize>)> = (0..2)
+            .flat_map(|thread| self.branches[thread].iter().map(move |run| (thread, run)))
+            .collect();
+        runs.sort_by_key(|(_, run)| run.start);
+        let (mut pieces, mut rest, mut at) = ([Vec::new(), Vec::new()], x, 0);
+        for (thread, run) in runs {
+            let (start, end) = (column_of(symbolic, run.start), column_of(symbolic, run.end));
+            let (own, after) = std::mem::take(&mut rest)[start - at..].split_at_mut(end - start);
+            pieces[thread].push(Piece {
+                run: run.clone(),
+                start,
+                own,
+            });
+            (rest, at) = (after, end);
+        }
+        pieces
+    }
+}
+
+/// A subtree and its part of x.
+struct Piece<'x> {
+    run: Range<usize>,
+    /// Its first column.
+    start: usize,
+    own: &'x mut [c64],
+}
+
+/// The first column of supernode s, or past the last for s at the end.
+fn column_of(symbolic: &SymbolicSupernodalCholesky<usize>, s: usize) -> usize {
+    symbolic
+        .supernode_begin()
+        .get(s)
+        .copied()
+        .unwrap_or(symbolic.nrows())
+}
+
+/// Each supernode's width (its columns) and the count of its rows below them.
+fn supernode_shape(symbolic: &SymbolicSupernodalCholesky<usize>, s: usize) -> (usize, usize) {
+    let rows = symbolic.col_ptr_for_row_idx();
+    (
+        symbolic.supernode_end()[s] - symbolic.supernode_begin()[s],
+        rows[s + 1] - rows[s],
+    )
+}
+
+/// The supernodal elimination tree.
+struct Tree {
+    /// Each supernode's parent: the supernode of its first row below its columns.
+    parent: Vec<Option<usize>>,
+    /// The first supernode of each one's subtree.
+    first: Vec<usize>,
+    roots: Vec<usize>,
+    /// Each supernode's children, in order.
+    children: Vec<Vec<usize>>,
+}
+
+impl Tree {
+    fn of(symbolic: &SymbolicSupernodalCholesky<usize>) -> Tree {
+        let count = symbolic.n_supernodes();
+        let mut supernode_of = vec![0; symbolic.nrows()];
+        for s in 0..count {
+            supernode_of[symbolic.supernode_begin()[s]..symbolic.supernode_end()[s]].fill(s);
+        }
+        let rows = symbolic.col_ptr_for_row_idx();
+        let parent: Vec<Option<usize>> = (0..count)
+            .map(|s| {
+                let below = &symbolic.row_idx()[rows[s]..rows[s + 1]];
+                below.first().map(|&row| supernode_of[row])
+            })
+            .collect();
+        let mut first: Vec<usize> = (0..count).collect();
+        let (mut roots, mut children) = (Vec::new(), vec![Vec::new(); count]);
+        for s in 0..count {
+            match parent[s] {
+                Some(p) => {
+                    first[p] = first[p].min(first[s]);
+                    children[p].push(s);
+                }
+                None => roots.push(s),
+            }
+        }
+        Tree {
+            parent,
+            first,
+            roots,
+            children,
+        }
+    }
+
+    /// Whether every parent comes after its children and every subtree is a run: then the
+    /// subtree of s is `first[s]..=s`, and holds s − first[s] + 1 supernodes.
+    fn is_postordered(&self) -> bool {
+        let mut size = vec![1usize; self.parent.len()];
+        for s in 0..self.parent.len() {
+            if let Some(p) = self.parent[s] {
+                if p <= s {
+                    return false;
+                }
+                size[p] += size[s];
+            }
+        }
+        (0..size.len()).all(|s| s + 1 - self.first[s] == size[s])
+    }
+}
+
+/// The part of x a run of supernodes reads and writes: its own columns, from `start`, and
+/// its ancestors' in the top (in `far`, each column at its `place`).
+struct Rows<'a, Far> {
+    own: &'a mut [c64],
+    start: usize,
+    far: Far,
+    place: &'a [u32],
+}
+
+impl<'a, Far: Default> Rows<'a, Far> {
+    /// All of x as its own.
+    fn all(x: &'a mut [c64]) -> Self {
+        Rows::apart(x, 0, Far::default(), &[])
+    }
+
+    fn apart(own: &'a mut [c64], start: usize, far: Far, place: &'a [u32]) -> Self {
+        Rows {
+            own,
+            start,
+            far,
+            place,
+        }
+    }
+
+    /// How many of a supernode's rows below (ascending: its subtree's, then the top's)
+    /// are its own.
+    fn own_count(&self, below: &[usize]) -> usize {
+        let end = self.start + self.own.len();
+        below.partition_point(|&row| row < end)
+    }
+}
+
+/// A supernodal factor's values in its symbolic layout.
+struct Factor<'a> {
+    symbolic: &'a SymbolicSupernodalCholesky<usize>,
+    l: &'a [c64],
+}
+
+impl Factor<'_> {
+    /// Supernode s: its first column, its width, its rows below and its block (column-major,
+    /// the width and then the rows below tall).
+    fn supernode(&self, s: usize) -> (usize, usize, &[usize], &[c64]) {
+        let symbolic = self.symbolic;
+        let (rows, values) = (symbolic.col_ptr_for_row_idx(), symbolic.col_ptr_for_val());
+        let (width, _) = supernode_shape(symbolic, s);
+        (
+            symbolic.supernode_begin()[s],
+            width,
+            &symbolic.row_idx()[rows[s]..rows[s + 1]],
+            &self.l[values[s]..values[s + 1]],
+        )
+    }
+
+    /// L·y = b over a run of supernodes, in order.
+    fn forward(&self, run: Range<usize>, rows: Rows<&mut [c64]>, update: &mut Vec<c64>) {
+        for s in run {
+            let (start, width, below, block) = self.supernode(s);
+            let height = width + below.len();
+            let own = &mut rows.own[start - rows.start..][..width];
+            for j in 0..width {
+                let column = &block[j * height..][..width];
+                let xj = own[j] / column[j].re;
+                own[j] = xj;
+                for (xi, &lij) in own[j + 1..].iter_mut().zip(&column[j + 1..]) {
+                    *xi -= lij * xj;
+                }
+            }
+            // The update to the rows below: their block times the columns' values.
+            update.clear();
+            update.resize(below.len(), ZERO);
+            let column_below = |j: usize| &block[j * height + width..][..below.len()];
+            let mut j = 0;
+            while j + 4 <= width {
+                let (a, b, c, d) = (
+                    column_below(j),
+                    column_below(j + 1),
+                    column_below(j + 2),
+                    column_below(j + 3),
+                );
+                let (xa, xb, xc, xd) = (own[j], own[j + 1], own[j + 2], own[j + 3]);
+                for ((((u, &a), &b), &c), &d) in update.iter_mut().zip(a).zip(b).zip(c).zip(d) {
+                    *u += a * xa + b * xb + c * xc + d * xd;
+                }
+                j += 4;
+            }
+            for (j, &xj) in own.iter().enumerate().skip(j) {
+                for (u, &a) in update.iter_mut().zip(column_below(j)) {
+                    *u += a * xj;
+                }
+            }
+            let own = rows.own_count(below);
+            for (&row, &u) in below[..own].iter().zip(&update[..own]) {
+                rows.own[row - rows.start] -= u;
+            }
+            for (&row, &u) in below[own..].iter().zip(&update[own..]) {
+                rows.far[rows.place[row] as usize] -= u;
+            }
+        }
+    }
+
+    /// Lᴴ·x = y over a run of supernodes, in reverse order.
+    fn backward(&self, run: Range<usize>, rows: Rows<&[c64]>, values_below: &mut Vec<c64>) {
+        for s in run.rev() {
+            let (start, width, below, block) = self.supernode(s);
+            let height = width + below.len();
+            let own = rows.own_count(below);
+            values_below.clear();
+            values_below.extend(below[..own].iter().map(|&row| rows.own[row - rows.start]));
+            values_below.extend(
+                below[own..]
+                    .iter()
+                    .map(|&row| rows.far[rows.place[row] as usize]),
+            );
+            let own = &mut rows.own[start - rows.start..][..width];
+            let column_below = |j: usize| &block[j * height + width..][..below.len()];
+            let mut j = 0;
+            while j + 4 <= width {
+                let (a, b, c, d) = (
+                    column_below(j),
+                    column_below(j + 1),
+                    column_below(j + 2),
+                    column_below(j + 3),
+                );
+                let mut sums = [ZERO; 4];
+                for ((((&v, a), b), c), d) in values_below.iter().zip(a).zip(b).zip(c).zip(d) {
+                    sums[0] += a.conj() * v;
+                    sums[1] += b.conj() * v;
+                    sums[2] += c.conj() * v;
+                    sums[3] += d.conj() * v;
+                }
+                for (x, sum) in own[j..j + 4].iter_mut().zip(sums) {
+                    *x -= sum;
+                }
+                j += 4;
+            }
+            for (j, x) in own.iter_mut().enumerate().skip(j) {
+                *x -= conjugate_dot(column_below(j), values_below);
+            }
+            for j in (0..width).rev() {
+                let column = &block[j * height..][..width];
+                let sum = own[j] - conjugate_dot(&column[j + 1..], &own[j + 1..]);
+                own[j] = sum / column[j].re;
+            }
+        }
+    }
+}
+
+/// Σ conj(a)·b, in four independent sums (one would wait on each addition).
+fn conjugate_dot(a: &[c64], b: &[c64]) -> c64 {
+    let mut sums = [ZERO; 4];
+    let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: c64 = a4
+        .remainder()
+        .iter()
+        .zip(b4.remainder())
+        .map(|(a, b)| a.conj() * b)
+        .sum();
+    for (a, b) in a4.zip(b4) {
+        for k in 0..4 {
+            sums[k] += a[k].conj() * b[k];
+        }
+    }
+    sums.iter().sum::<c64>() + tail
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::test_grid::grid;
+    use super::*;
+    use faer::{
+        Conj, Mat, Par, Side,
+        dyn_stack::{MemBuffer, MemStack},
+        sparse::{
+            SparseColMat, Triplet,
+            linalg::{
+                SupernodalThreshold,
+                cholesky::{
+                    CholeskySymbolicParams, SymbolicCholesky, SymbolicCholeskyRaw,
+                    SymmetricOrdering, factorize_symbolic_cholesky,
+                },
+            },
+        },
+    };
+
+    /// The upper triangle of a Hermitian positive definite matrix over a 40 × 40 grid, its
+    /// vertex v numbered `number(v)`: per triangle a Laplacian and a complex relation
+    /// |z_a + c₁·z_b + c₂·z_c|², and a small shift.
+    fn grid_matrix(number: impl Fn(usize) -> usize) -> SparseColMat<usize, c64> {
+        let (positions, triangles) = grid(40);
+        let n = positions.len();
+        let mut triplets: Vec<Triplet<usize, usize, c64>> = (0..n)
+            .map(|v| Triplet::new(v, v, c64::new(0.1, 0.0)))
+            .collect();
+        for (t, tri) in triangles.iter().enumerate() {
+            let turn = 0.1 * (t % 7) as f64;
+            let relation = [
+                c64::new(1.0, 0.0),
+                c64::new(-0.6, 0.2 + turn),
+                c64::new(-0.4, -0.2 - turn),
+            ];
+            for a in 0..3 {
+                for b in 0..3 {
+                    let (r, c) = (number(tri[a] as usize), number(tri[b] as usize));
+                    if r <= c {
+                        let laplacian = if a == b { 2.0 } else { -1.0 };
+                        let value = relation[a].conj() * relation[b] + c64::new(laplacian, 0.0);
+                        triplets.push(Triplet::new(r, c, value));
+                    }
+                }
+            }
+        }
+        SparseColMat::try_new_from_triplets(n, n, &triplets).unwrap()
+    }
+
+    /// Solves with faer and with the plan (in the analysis' numbering) and gives the
+    /// largest difference between them, and the plan.
+    fn compare(
+        matrix: &SparseColMat<usize, c64>,
+        ordering: SymmetricOrdering<'_, usize>,
+    ) -> (f64, SolvePlan) {
+        let params = CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+            ..Default::default()
+        };
+        let analysis: SymbolicCholesky<usize> =
+            factorize_symbolic_cholesky(matrix.symbolic(), Side::Upper, ordering, params).unwrap();
+        let mut values = vec![ZERO; analysis.len_val()];
+        let mut scratch = MemBuffer::new(
+            analysis.factorize_numeric_llt_scratch::<c64>(Par::Seq, Default::default()),
+        );
+        let llt = analysis
+            .factorize_numeric_llt(
+                &mut values,
+                matrix.as_ref(),
+                Side::Upper,
+                Default::default(),
+                Par::Seq,
+                MemStack::new(&mut scratch),
+                Default::default(),
+            )
+            .unwrap();
+        let n = matrix.nrows();
+        let b = Mat::<c64>::from_fn(n, 1, |i, _| c64::new((i % 13) as f64 - 6.0, (i % 5) as f64));
+        let mut expected = b.clone();
+        let mut scratch = MemBuffer::new(analysis.solve_in_place_scratch::<c64>(1, Par::Seq));
+        llt.solve_in_place_with_conj(
+            Conj::No,
+            expected.as_mut(),
+            Par::Seq,
+            MemStack::new(&mut scratch),
+        );
+        let SymbolicCholeskyRaw::Supernodal(supernodal) = analysis.raw() else {
+            panic!("forced supernodal");
+        };
+        let plan = SolvePlan::new(supernodal);
+        // The plan works in the analysis' numbering: new unknown i is old unknown order[i].
+        let order: Vec<usize> = match analysis.perm() {
+            Some(perm) => perm.arrays().0.to_vec(),
+            None => (0..n).collect(),
+        };
+        let mut x: Vec<c64> = order.iter().map(|&old| b[(old, 0)]).collect();
+        plan.solve_in_place(supernodal, &values, &mut x);
+        let worst = order
+            .iter()
+            .zip(&x)
+            .map(|(&old, z)| (z - expected[(old, 0)]).norm())
+            .fold(0.0, f64::max);
+        (worst, plan)
+    }
+
+    #[test]
+    fn solves_as_faer_does_with_the_subtrees_on_two_threads() {
+        let (worst, plan) = compare(&grid_matrix(|v| v), SymmetricOrdering::Amd);
+        assert!(worst < 1e-9, "{worst}");
+        // The minimum degree ordering's tree is postordered and branches: both threads
+        // have subtrees, and the top is a small part.
+        assert!(
+            plan.branches.iter().all(|runs| !runs.is_empty()),
+            "{plan:?}"
+        );
+        assert!(
+            plan.top_columns.len() < 1600 / 4,
+            "{}",
+            plan.top_columns.len()
+        );
+    }
+
+    #[test]
+    fn a_tree_out_of_postorder_is_solved_in_order() {
+        // Vertices numbered by a stride through the grid: the tree's subtrees are not runs.
+        let (worst, plan) = compare(&grid_matrix(|v| v * 7 % 1600), SymmetricOrdering::Identity);
+        assert!(worst < 1e-9, "{worst}");
+        assert!(plan.branches.iter().all(Vec::is_empty), "{plan:?}");
+        assert_eq!(plan.top, vec![0..plan.top.last().unwrap().end]);
+    }
+}
