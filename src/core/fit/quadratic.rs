@@ -19,14 +19,14 @@
 //! its simplicial or supernodal kernel, whichever it judges faster for the fill; the
 //! supernodal one reads the other triangle, so a copy is turned over first) — or, where a
 //! few holds are added to a simplicial factor, updates the factor with them
-//! ([`FactoredEnergy::with_holds`]). A supernodal factor is solved by our own
-//! triangular solves, the independent subtrees of its elimination tree on two threads
-//! ([`super::supernodal`]); a simplicial one by faer's. Another
+//! ([`FactoredEnergy::with_holds`]). A supernodal factor is kept in single precision and
+//! solved by our own triangular solves, the independent subtrees of its elimination tree
+//! on two threads ([`super::supernodal`]); a simplicial one by faer's. Another
 //! energy over the same mesh and pinned vertices (the as-rigid-as-possible scale
 //! adjustment's) shares the pattern and its analysis too ([`EnergyMatrix::with_energy`]).
 
 use super::skin::{HOLD_WEIGHT, SkinError};
-use super::supernodal::SolvePlan;
+use super::supernodal::{NarrowFactor, SolvePlan};
 use crate::core::buckets::Buckets;
 use bevy::math::Vec2;
 use faer::{
@@ -301,6 +301,12 @@ impl EnergyMatrix {
                 Default::default(),
             )
             .map_err(|e| SkinError::Factorisation(format!("{e:?}")))?;
+        let factor = match analysis.raw() {
+            SymbolicCholeskyRaw::Simplicial(_) => FactorValues::Simplicial(factor),
+            SymbolicCholeskyRaw::Supernodal(_) => {
+                FactorValues::Supernodal(NarrowFactor::of(&factor))
+            }
+        };
         Ok(FactoredEnergy {
             matrix: Arc::clone(self),
             held: held.to_vec(),
@@ -420,7 +426,14 @@ pub struct FactoredEnergy {
     matrix: Arc<EnergyMatrix>,
     held: Vec<[u32; 2]>,
     /// The values of the Cholesky factor L (H_ff = L·Lᴴ) in the structure's analysis.
-    factor: Vec<c64>,
+    factor: FactorValues,
+}
+
+/// A factor's values: faer's simplicial ones, or its supernodal ones narrowed for our
+/// solves (a supernodal factor is never updated, only factored again).
+enum FactorValues {
+    Simplicial(Vec<c64>),
+    Supernodal(NarrowFactor),
 }
 
 impl FactoredEnergy {
@@ -436,16 +449,16 @@ impl FactoredEnergy {
     pub fn with_holds(&self, held: &[[u32; 2]]) -> Result<FactoredEnergy, SkinError> {
         let structure = &self.matrix.structure;
         let added = held.strip_prefix(self.held.as_slice());
-        let (Some(added), SymbolicCholeskyRaw::Simplicial(analysis)) =
-            (added, structure.analysis.raw())
+        let (Some(added), SymbolicCholeskyRaw::Simplicial(analysis), FactorValues::Simplicial(l)) =
+            (added, structure.analysis.raw(), &self.factor)
         else {
             return self.matrix.factor(held);
         };
         if added.len() > UPDATED_HOLDS {
             return self.matrix.factor(held);
         }
-        let l = analysis.factor();
-        let mut factor = self.factor.clone();
+        let pattern = analysis.factor();
+        let mut factor = l.clone();
         let mut w = vec![c64::new(0.0, 0.0); structure.free.len()];
         for hold in added {
             let terms = structure.free_terms(*hold)?;
@@ -453,12 +466,18 @@ impl FactoredEnergy {
                 .iter()
                 .map(|&(i, c)| (i, HOLD_WEIGHT.sqrt() * c))
                 .collect();
-            add_rank_one(&mut factor, l.col_ptr(), l.row_idx(), &mut w, &entries);
+            add_rank_one(
+                &mut factor,
+                pattern.col_ptr(),
+                pattern.row_idx(),
+                &mut w,
+                &entries,
+            );
         }
         Ok(FactoredEnergy {
             matrix: Arc::clone(&self.matrix),
             held: held.to_vec(),
-            factor,
+            factor: FactorValues::Simplicial(factor),
         })
     }
 
@@ -516,18 +535,25 @@ impl FactoredEnergy {
             }
         }
         let analysis = &m.analysis;
-        match (analysis.raw(), &m.plan) {
-            (SymbolicCholeskyRaw::Supernodal(symbolic), Some(plan)) => {
-                plan.solve_in_place(symbolic, &self.factor, rhs.col_as_slice_mut(0))
-            }
-            _ => {
+        match (&self.factor, analysis.raw(), &m.plan) {
+            (FactorValues::Simplicial(l), _, _) => {
                 let mut scratch = scratch(analysis.solve_in_place_scratch::<c64>(1, Par::Seq))?;
-                LltRef::new(analysis, &self.factor).solve_in_place_with_conj(
+                LltRef::new(analysis, l).solve_in_place_with_conj(
                     Conj::No,
                     rhs.as_mut(),
                     Par::Seq,
                     MemStack::new(&mut scratch),
                 );
+            }
+            (
+                FactorValues::Supernodal(l),
+                SymbolicCholeskyRaw::Supernodal(symbolic),
+                Some(plan),
+            ) => plan.solve_in_place(symbolic, l, rhs.col_as_slice_mut(0)),
+            (FactorValues::Supernodal(_), ..) => {
+                return Err(SkinError::Factorisation(
+                    "a supernodal factor without its analysis".into(),
+                ));
             }
         }
         Ok(m.slots
@@ -577,10 +603,14 @@ mod tests {
         let all = [[7, 7], [14, 15], [21, 21], [8, 2], [27, 28]];
         let updated = energy.factor(&first).unwrap().with_holds(&all).unwrap();
         let factored = energy.factor(&all).unwrap();
-        let worst = updated
-            .factor
+        let (FactorValues::Simplicial(a), FactorValues::Simplicial(b)) =
+            (&updated.factor, &factored.factor)
+        else {
+            panic!("simplicial factors");
+        };
+        let worst = a
             .iter()
-            .zip(&factored.factor)
+            .zip(b)
             .map(|(a, b)| (a - b).norm())
             .fold(0.0, f64::max);
         assert!(worst < 1e-12, "{worst}");

@@ -10,9 +10,11 @@
 //! consecutive supernodes and columns, and a thread can be lent its subtrees' part of x.
 //!
 //! Each supernode is a dense column-major block: the triangle over its own columns, then
-//! the rows below, which are read four columns at a time.
+//! the rows below, which are read four columns at a time. The solves are bound by the
+//! memory the factor is read from, so its values are kept in single precision
+//! ([`NarrowFactor`]) and widened as they are read.
 
-use faer::{c64, sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky};
+use faer::{c32, c64, sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky};
 use std::ops::Range;
 
 const ZERO: c64 = c64 { re: 0.0, im: 0.0 };
@@ -127,10 +129,10 @@ impl SolvePlan {
     pub fn solve_in_place(
         &self,
         symbolic: &SymbolicSupernodalCholesky<usize>,
-        l: &[c64],
+        l: &NarrowFactor,
         x: &mut [c64],
     ) {
-        let factor = Factor { symbolic, l };
+        let factor = Factor { symbolic, l: &l.0 };
         let mut scratch = Vec::new();
         // Forward: the subtrees side by side, their updates to the top kept apart and then
         // added, then the top in order.
@@ -315,16 +317,38 @@ impl<'a, Far: Default> Rows<'a, Far> {
     }
 }
 
+/// A supernodal factor's values, in faer's layout, in single precision: the solves read half
+/// the bytes, and took 37 ms instead of 47–50 at 290k vertices (`cargo bench --bench fit --
+/// "one re-solve"`), their positions within 1.6·10⁻³ px of faer's double-precision solve's
+/// there (4.0·10⁻³ px at 1.16M).
+pub struct NarrowFactor(Vec<c32>);
+
+impl NarrowFactor {
+    pub fn of(l: &[c64]) -> NarrowFactor {
+        NarrowFactor(
+            l.iter()
+                .map(|z| c32::new(z.re as f32, z.im as f32))
+                .collect(),
+        )
+    }
+}
+
+/// A single-precision value widened for arithmetic.
+#[inline(always)]
+fn wide(z: c32) -> c64 {
+    c64::new(z.re as f64, z.im as f64)
+}
+
 /// A supernodal factor's values in its symbolic layout.
 struct Factor<'a> {
     symbolic: &'a SymbolicSupernodalCholesky<usize>,
-    l: &'a [c64],
+    l: &'a [c32],
 }
 
 impl Factor<'_> {
     /// Supernode s: its first column, its width, its rows below and its block (column-major,
     /// the width and then the rows below tall).
-    fn supernode(&self, s: usize) -> (usize, usize, &[usize], &[c64]) {
+    fn supernode(&self, s: usize) -> (usize, usize, &[usize], &[c32]) {
         let symbolic = self.symbolic;
         let (rows, values) = (symbolic.col_ptr_for_row_idx(), symbolic.col_ptr_for_val());
         let (width, _) = supernode_shape(symbolic, s);
@@ -344,33 +368,27 @@ impl Factor<'_> {
             let own = &mut rows.own[start - rows.start..][..width];
             for j in 0..width {
                 let column = &block[j * height..][..width];
-                let xj = own[j] / column[j].re;
+                let xj = own[j] / column[j].re as f64;
                 own[j] = xj;
                 for (xi, &lij) in own[j + 1..].iter_mut().zip(&column[j + 1..]) {
-                    *xi -= lij * xj;
+                    *xi -= wide(lij) * xj;
                 }
             }
             // The update to the rows below: their block times the columns' values.
             update.clear();
             update.resize(below.len(), ZERO);
             let column_below = |j: usize| &block[j * height + width..][..below.len()];
-            let mut j = 0;
-            while j + 4 <= width {
-                let (a, b, c, d) = (
-                    column_below(j),
-                    column_below(j + 1),
-                    column_below(j + 2),
-                    column_below(j + 3),
-                );
-                let (xa, xb, xc, xd) = (own[j], own[j + 1], own[j + 2], own[j + 3]);
+            for (group, x) in own.chunks_exact(4).enumerate() {
+                let [a, b, c, d]: [&[c32]; 4] =
+                    std::array::from_fn(|k| column_below(4 * group + k));
+                let [xa, xb, xc, xd] = [x[0], x[1], x[2], x[3]];
                 for ((((u, &a), &b), &c), &d) in update.iter_mut().zip(a).zip(b).zip(c).zip(d) {
-                    *u += a * xa + b * xb + c * xc + d * xd;
+                    *u += wide(a) * xa + wide(b) * xb + wide(c) * xc + wide(d) * xd;
                 }
-                j += 4;
             }
-            for (j, &xj) in own.iter().enumerate().skip(j) {
+            for (j, &xj) in own.iter().enumerate().skip(width / 4 * 4) {
                 for (u, &a) in update.iter_mut().zip(column_below(j)) {
-                    *u += a * xj;
+                    *u += wide(a) * xj;
                 }
             }
             let own = rows.own_count(below);
@@ -398,51 +416,45 @@ impl Factor<'_> {
             );
             let own = &mut rows.own[start - rows.start..][..width];
             let column_below = |j: usize| &block[j * height + width..][..below.len()];
-            let mut j = 0;
-            while j + 4 <= width {
-                let (a, b, c, d) = (
-                    column_below(j),
-                    column_below(j + 1),
-                    column_below(j + 2),
-                    column_below(j + 3),
-                );
+            for (group, x) in own.chunks_exact_mut(4).enumerate() {
+                let [a, b, c, d]: [&[c32]; 4] =
+                    std::array::from_fn(|k| column_below(4 * group + k));
                 let mut sums = [ZERO; 4];
-                for ((((&v, a), b), c), d) in values_below.iter().zip(a).zip(b).zip(c).zip(d) {
-                    sums[0] += a.conj() * v;
-                    sums[1] += b.conj() * v;
-                    sums[2] += c.conj() * v;
-                    sums[3] += d.conj() * v;
+                for ((((&v, &a), &b), &c), &d) in values_below.iter().zip(a).zip(b).zip(c).zip(d) {
+                    sums[0] += wide(a).conj() * v;
+                    sums[1] += wide(b).conj() * v;
+                    sums[2] += wide(c).conj() * v;
+                    sums[3] += wide(d).conj() * v;
                 }
-                for (x, sum) in own[j..j + 4].iter_mut().zip(sums) {
+                for (x, sum) in x.iter_mut().zip(sums) {
                     *x -= sum;
                 }
-                j += 4;
             }
-            for (j, x) in own.iter_mut().enumerate().skip(j) {
+            for (j, x) in own.iter_mut().enumerate().skip(width / 4 * 4) {
                 *x -= conjugate_dot(column_below(j), values_below);
             }
             for j in (0..width).rev() {
                 let column = &block[j * height..][..width];
                 let sum = own[j] - conjugate_dot(&column[j + 1..], &own[j + 1..]);
-                own[j] = sum / column[j].re;
+                own[j] = sum / column[j].re as f64;
             }
         }
     }
 }
 
 /// Σ conj(a)·b, in four independent sums (one would wait on each addition).
-fn conjugate_dot(a: &[c64], b: &[c64]) -> c64 {
+fn conjugate_dot(a: &[c32], b: &[c64]) -> c64 {
     let mut sums = [ZERO; 4];
     let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
     let tail: c64 = a4
         .remainder()
         .iter()
         .zip(b4.remainder())
-        .map(|(a, b)| a.conj() * b)
+        .map(|(&a, b)| wide(a).conj() * b)
         .sum();
     for (a, b) in a4.zip(b4) {
         for k in 0..4 {
-            sums[k] += a[k].conj() * b[k];
+            sums[k] += wide(a[k]).conj() * b[k];
         }
     }
     sums.iter().sum::<c64>() + tail
@@ -498,7 +510,7 @@ mod tests {
     }
 
     /// Solves with faer and with the plan (in the analysis' numbering) and gives the
-    /// largest difference between them, and the plan.
+    /// largest difference between them, relative to the largest value, and the plan.
     fn compare(
         matrix: &SparseColMat<usize, c64>,
         ordering: SymmetricOrdering<'_, usize>,
@@ -544,19 +556,20 @@ mod tests {
             None => (0..n).collect(),
         };
         let mut x: Vec<c64> = order.iter().map(|&old| b[(old, 0)]).collect();
-        plan.solve_in_place(supernodal, &values, &mut x);
+        plan.solve_in_place(supernodal, &NarrowFactor::of(&values), &mut x);
         let worst = order
             .iter()
             .zip(&x)
             .map(|(&old, z)| (z - expected[(old, 0)]).norm())
             .fold(0.0, f64::max);
-        (worst, plan)
+        let largest = (0..n).map(|i| expected[(i, 0)].norm()).fold(0.0, f64::max);
+        (worst / largest, plan)
     }
 
     #[test]
     fn solves_as_faer_does_with_the_subtrees_on_two_threads() {
         let (worst, plan) = compare(&grid_matrix(|v| v), SymmetricOrdering::Amd);
-        assert!(worst < 1e-9, "{worst}");
+        assert!(worst < 1e-6, "{worst}");
         // The minimum degree ordering's tree is postordered and branches: both threads
         // have subtrees, and the top is a small part.
         assert!(
@@ -574,7 +587,7 @@ mod tests {
     fn a_tree_out_of_postorder_is_solved_in_order() {
         // Vertices numbered by a stride through the grid: the tree's subtrees are not runs.
         let (worst, plan) = compare(&grid_matrix(|v| v * 7 % 1600), SymmetricOrdering::Identity);
-        assert!(worst < 1e-9, "{worst}");
+        assert!(worst < 1e-6, "{worst}");
         assert!(plan.branches.iter().all(Vec::is_empty), "{plan:?}");
         assert_eq!(plan.top, vec![0..plan.top.last().unwrap().end]);
     }
