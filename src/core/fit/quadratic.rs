@@ -30,7 +30,7 @@ use super::supernodal::{NarrowFactor, SolvePlan};
 use crate::core::buckets::Buckets;
 use bevy::math::Vec2;
 use faer::{
-    Conj, Mat, Par, Side, c64,
+    Conj, MatMut, Par, Side, c64,
     dyn_stack::{MemBuffer, MemStack, StackReq},
     linalg::cholesky::llt::factor::LltRegularization,
     sparse::{
@@ -500,14 +500,17 @@ impl FactoredEnergy {
             }
         }
         let complex = |p: Vec2| c64::new(p.x as f64, p.y as f64);
-        let mut rhs = Mat::<c64>::from_fn(m.free.len(), 1, |i, _| {
-            let v = m.free[i] as usize;
-            let mut pull = m.rest[v] * REGULARISATION;
-            if let Some(b) = linear.get(v) {
-                pull += *b;
-            }
-            pull
-        });
+        let mut rhs: Vec<c64> = m
+            .free
+            .iter()
+            .map(|&v| {
+                let mut pull = m.rest[v as usize] * REGULARISATION;
+                if let Some(b) = linear.get(v as usize) {
+                    pull += *b;
+                }
+                pull
+            })
+            .collect();
         // Each hold w·|Σ c·z − (Σ c)·p|² pulls its free vertices by w·c·((Σ c)·p − Σ c·z
         // over the pinned ones).
         for (hold, &place) in self.held.iter().zip(held_places) {
@@ -521,7 +524,7 @@ impl FactoredEnergy {
             }
             for &(v, c) in &terms {
                 if let Slot::Free(i) = m.slots[v as usize] {
-                    rhs[(i, 0)] += target * (HOLD_WEIGHT * c);
+                    rhs[i] += target * (HOLD_WEIGHT * c);
                 }
             }
         }
@@ -531,7 +534,7 @@ impl FactoredEnergy {
             let z = complex(p);
             let range = symbolic.col_range(column);
             for (&row, &h) in symbolic.row_idx()[range.clone()].iter().zip(&values[range]) {
-                rhs[(row, 0)] -= h * z;
+                rhs[row] -= h * z;
             }
         }
         let analysis = &m.analysis;
@@ -540,7 +543,7 @@ impl FactoredEnergy {
                 let mut scratch = scratch(analysis.solve_in_place_scratch::<c64>(1, Par::Seq))?;
                 LltRef::new(analysis, l).solve_in_place_with_conj(
                     Conj::No,
-                    rhs.as_mut(),
+                    MatMut::from_column_major_slice_mut(&mut rhs, m.free.len(), 1),
                     Par::Seq,
                     MemStack::new(&mut scratch),
                 );
@@ -549,7 +552,7 @@ impl FactoredEnergy {
                 FactorValues::Supernodal(l),
                 SymbolicCholeskyRaw::Supernodal(symbolic),
                 Some(plan),
-            ) => plan.solve_in_place(symbolic, l, rhs.col_as_slice_mut(0)),
+            ) => plan.solve_in_place(symbolic, l, &mut rhs),
             (FactorValues::Supernodal(_), ..) => {
                 return Err(SkinError::Factorisation(
                     "a supernodal factor without its analysis".into(),
@@ -559,7 +562,7 @@ impl FactoredEnergy {
         Ok(m.slots
             .iter()
             .map(|slot| match *slot {
-                Slot::Free(i) => Vec2::new(rhs[(i, 0)].re as f32, rhs[(i, 0)].im as f32),
+                Slot::Free(i) => Vec2::new(rhs[i].re as f32, rhs[i].im as f32),
                 Slot::Pinned(k) => pinned_positions[k],
             })
             .collect())
