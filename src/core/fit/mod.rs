@@ -32,6 +32,24 @@ pub(crate) mod test_grid {
         (positions, triangles)
     }
 
+    /// Triangle t's share of a test energy: a Laplacian and a complex relation
+    /// |z_a + c₁·z_b + c₂·z_c|² (Hermitian, not real; positive semidefinite).
+    pub fn complex_block(t: usize) -> [[faer::c64; 3]; 3] {
+        use faer::c64;
+        let turn = 0.1 * (t % 7) as f64;
+        let relation = [
+            c64::new(1.0, 0.0),
+            c64::new(-0.6, 0.2 + turn),
+            c64::new(-0.4, -0.2 - turn),
+        ];
+        std::array::from_fn(|a| {
+            std::array::from_fn(|b| {
+                let laplacian = if a == b { 2.0 } else { -1.0 };
+                relation[a].conj() * relation[b] + c64::new(laplacian, 0.0)
+            })
+        })
+    }
+
     /// The vertices on the grid's border.
     pub fn border(n: u32) -> Vec<u32> {
         (0..n * n)

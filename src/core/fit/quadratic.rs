@@ -36,7 +36,7 @@ use faer::{
     sparse::{
         SparseColMat, SparseColMatRef, SymbolicSparseColMat, Triplet,
         linalg::{
-            amd,
+            SupernodalThreshold, amd,
             cholesky::{
                 CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw,
                 SymmetricOrdering, factorize_symbolic_cholesky,
@@ -72,7 +72,8 @@ struct Structure {
     /// The upper triangle of H_ff, its unknowns numbered in the fill-reducing order.
     pattern: SymbolicSparseColMat<usize>,
     analysis: SymbolicCholesky<usize>,
-    /// How a supernodal factor's solves are shared between two threads.
+    /// How a supernodal factor's solves are shared between two threads (none for a
+    /// simplicial factor).
     plan: Option<SolvePlan>,
 }
 
@@ -126,6 +127,20 @@ impl EnergyMatrix {
         bridges: &[[u32; 2]],
         pinned: &[u32],
     ) -> Result<Arc<EnergyMatrix>, SkinError> {
+        let kernel = SupernodalThreshold::AUTO;
+        EnergyMatrix::assemble_with(rest, triangles, block, bridges, pinned, kernel)
+    }
+
+    /// [`EnergyMatrix::assemble`], with faer's choice of factor kernel set (the tests try
+    /// both on meshes too small for the supernodal one to be chosen).
+    fn assemble_with(
+        rest: &[Vec2],
+        triangles: &[[u32; 3]],
+        block: impl Fn(usize) -> TriangleBlock,
+        bridges: &[[u32; 2]],
+        pinned: &[u32],
+        kernel: SupernodalThreshold,
+    ) -> Result<Arc<EnergyMatrix>, SkinError> {
         if pinned.is_empty() {
             return Err(SkinError::Unconstrained);
         }
@@ -177,7 +192,10 @@ impl EnergyMatrix {
             pattern.as_ref(),
             Side::Upper,
             SymmetricOrdering::Identity,
-            CholeskySymbolicParams::default(),
+            CholeskySymbolicParams {
+                supernodal_flop_ratio_threshold: kernel,
+                ..Default::default()
+            },
         )
         .map_err(|e| SkinError::Factorisation(format!("{e:?}")))?;
         let plan = match analysis.raw() {
@@ -555,7 +573,7 @@ impl FactoredEnergy {
             ) => plan.solve_in_place(symbolic, l, &mut rhs),
             (FactorValues::Supernodal(_), ..) => {
                 return Err(SkinError::Factorisation(
-                    "a supernodal factor without its analysis".into(),
+                    "a supernodal factor without its solve plan".into(),
                 ));
             }
         }
@@ -571,31 +589,60 @@ impl FactoredEnergy {
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_grid::{border, grid};
+    use super::super::test_grid::{border, complex_block, grid};
     use super::*;
 
     #[test]
+    fn the_supernodal_factor_solves_as_the_simplicial_one() {
+        // A 30 × 30 grid, its border pinned and moved, two vertices and an edge held.
+        let (positions, triangles) = grid(30);
+        let rest: Vec<Vec2> = positions.iter().map(|p| p.truncate()).collect();
+        let pinned = border(30);
+        let held = [[100, 100], [455, 455], [310, 311]];
+        let places = [
+            Vec2::new(50.0, 60.0),
+            Vec2::new(120.0, 200.0),
+            Vec2::new(90.0, 80.0),
+        ];
+        let targets: Vec<Vec2> = pinned
+            .iter()
+            .map(|&v| rest[v as usize] * Vec2::new(1.3, 0.8) + Vec2::new(5.0, -7.0))
+            .collect();
+        let solve = |kernel| {
+            let energy =
+                EnergyMatrix::assemble_with(&rest, &triangles, complex_block, &[], &pinned, kernel)
+                    .unwrap();
+            let factored = energy.factor(&held).unwrap();
+            let supernodal = matches!(factored.factor, FactorValues::Supernodal(_));
+            (supernodal, factored.solve(&targets, &places, &[]).unwrap())
+        };
+        let (simplicial, expected) = solve(SupernodalThreshold::FORCE_SIMPLICIAL);
+        let (supernodal, found) = solve(SupernodalThreshold::FORCE_SUPERNODAL);
+        assert!(!simplicial && supernodal);
+        let worst = found
+            .iter()
+            .zip(&expected)
+            .map(|(p, q)| p.distance(*q))
+            .fold(0.0, f32::max);
+        // The single-precision factor: about 6·10⁻⁵ px apart here.
+        assert!(worst < 1e-3, "{worst}");
+        assert!(
+            expected
+                .iter()
+                .zip(&rest)
+                .any(|(p, q)| p.distance(*q) > 1.0)
+        );
+    }
+
+    #[test]
     fn a_factor_updated_with_more_holds_is_the_factor_of_them_all() {
-        // A 6 × 6 grid, 10 px apart, its border pinned; each triangle's energy a Laplacian
-        // and a complex relation |z_a + c₁·z_b + c₂·z_c|² (Hermitian, not real).
+        // A 6 × 6 grid, 10 px apart, its border pinned; each triangle's energy the complex
+        // block.
         let (positions, triangles) = grid(6);
         let rest: Vec<Vec2> = positions.iter().map(|p| p.truncate()).collect();
         let pinned = border(6);
-        let block = |t: usize| {
-            let turn = 0.1 * (t % 7) as f64;
-            let relation = [
-                c64::new(1.0, 0.0),
-                c64::new(-0.6, 0.2 + turn),
-                c64::new(-0.4, -0.2 - turn),
-            ];
-            std::array::from_fn(|a| {
-                std::array::from_fn(|b| {
-                    let laplacian = if a == b { 2.0 } else { -1.0 };
-                    relation[a].conj() * relation[b] + c64::new(laplacian, 0.0)
-                })
-            })
-        };
-        let energy = EnergyMatrix::assemble(&rest, &triangles, block, &[], &pinned).unwrap();
+        let energy =
+            EnergyMatrix::assemble(&rest, &triangles, complex_block, &[], &pinned).unwrap();
         // Updates are made on faer's simplicial factor.
         assert!(matches!(
             energy.structure.analysis.raw(),

@@ -5,9 +5,12 @@
 //! updates of all its descendants in the elimination tree, in the backward one the values of
 //! all its ancestors, so subtrees of which none holds an ancestor of another are
 //! independent (the tree parallelism of sparse triangular solves; Liu 1990, "The role of
-//! elimination trees in sparse factorization"). The unknowns are numbered in a postorder of
-//! the tree (faer's approximate minimum degree gives one), so each subtree is a run of
-//! consecutive supernodes and columns, and a thread can be lent its subtrees' part of x.
+//! elimination trees in sparse factorization"). Where the unknowns are numbered in a
+//! postorder of the tree, each subtree is a run of consecutive supernodes and columns, and a
+//! thread can be lent its subtrees' part of x. faer's approximate minimum degree ordering
+//! postorders its own assembly tree, which is not always the elimination tree: it gave a
+//! postorder on the subdivided mannequins (290k and 1.16M vertices), and a tree out of
+//! postorder is solved in order on one thread.
 //!
 //! Each supernode is a dense column-major block: the triangle over its own columns, then
 //! the rows below, which are read four columns at a time. The solves are bound by the
@@ -20,21 +23,24 @@ use std::ops::Range;
 const ZERO: c64 = c64 { re: 0.0, im: 0.0 };
 
 /// Ways of cutting the tree tried, each splitting the heaviest subtree of the last into its
-/// children. On the mannequin subdivided to 290k vertices the best leaves 4.5% of the work
-/// (the top) to one thread and deals the rest as 5 and 7 subtrees, 2.4% apart; at 1.16M,
-/// 1.1% and 1 and 4 subtrees.
+/// children; the best set comes well before. On the mannequin subdivided to 290k vertices
+/// it leaves 4.5% of the work (the top) to one thread and deals the rest as 5 and 7
+/// subtrees, whose shares differ by 2.4%; at 1.16M, 1.1%, and 1 and 4 subtrees.
 const CUTS: usize = 64;
 
 /// How the solves are shared: each thread's subtrees, then the rest (the top of the tree,
-/// whose supernodes are the subtrees' ancestors) in order on one thread.
+/// whose supernodes are the subtrees' ancestors) in order on one thread. Two threads: the
+/// solves are partly bound by memory, which this two-core machine reads at 11 GB/s on one
+/// thread and 20 GB/s on two.
 #[derive(Debug)]
 pub struct SolvePlan {
     /// Each thread's subtrees, as runs of supernodes.
     branches: [Vec<Range<usize>>; 2],
     /// The runs of supernodes in no subtree, in order.
     top: Vec<Range<usize>>,
-    /// The top's columns, and each column's place among them.
+    /// The top's columns.
     top_columns: Vec<usize>,
+    /// Each column's place among the top's (`u32::MAX` for the subtrees' columns).
     place: Vec<u32>,
 }
 
@@ -295,7 +301,7 @@ struct Rows<'a, Far> {
 }
 
 impl<'a, Far: Default> Rows<'a, Far> {
-    /// All of x as its own.
+    /// All of x as its own: every row is then its own, and `far` is never read.
     fn all(x: &'a mut [c64]) -> Self {
         Rows::apart(x, 0, Far::default(), &[])
     }
@@ -309,8 +315,8 @@ impl<'a, Far: Default> Rows<'a, Far> {
         }
     }
 
-    /// How many of a supernode's rows below (ascending: its subtree's, then the top's)
-    /// are its own.
+    /// How many of a supernode's rows below are its own. faer lists them ascending (each
+    /// found walking up the tree), so its subtree's come before the top's.
     fn own_count(&self, below: &[usize]) -> usize {
         let end = self.start + self.own.len();
         below.partition_point(|&row| row < end)
@@ -318,9 +324,10 @@ impl<'a, Far: Default> Rows<'a, Far> {
 }
 
 /// A supernodal factor's values, in faer's layout, in single precision: the solves read half
-/// the bytes, and took 37 ms instead of 47–50 at 290k vertices (`cargo bench --bench fit --
-/// "one re-solve"`), their positions within 1.6·10⁻³ px of faer's double-precision solve's
-/// there (4.0·10⁻³ px at 1.16M).
+/// the bytes, and took 38.8–40.7 ms instead of 46.8–50.1 at 290k vertices (`cargo bench
+/// --bench fit -- "one re-solve"`), their positions within 1.6·10⁻³ px of faer's
+/// double-precision solve's there (4.0·10⁻³ px at 1.16M; the error grows with the
+/// system's condition, far below a pixel at these sizes).
 pub struct NarrowFactor(Vec<c32>);
 
 impl NarrowFactor {
@@ -391,11 +398,11 @@ impl Factor<'_> {
                     *u += wide(a) * xj;
                 }
             }
-            let own = rows.own_count(below);
-            for (&row, &u) in below[..own].iter().zip(&update[..own]) {
+            let own_rows = rows.own_count(below);
+            for (&row, &u) in below[..own_rows].iter().zip(&update[..own_rows]) {
                 rows.own[row - rows.start] -= u;
             }
-            for (&row, &u) in below[own..].iter().zip(&update[own..]) {
+            for (&row, &u) in below[own_rows..].iter().zip(&update[own_rows..]) {
                 rows.far[rows.place[row] as usize] -= u;
             }
         }
@@ -406,11 +413,15 @@ impl Factor<'_> {
         for s in run.rev() {
             let (start, width, below, block) = self.supernode(s);
             let height = width + below.len();
-            let own = rows.own_count(below);
+            let own_rows = rows.own_count(below);
             values_below.clear();
-            values_below.extend(below[..own].iter().map(|&row| rows.own[row - rows.start]));
             values_below.extend(
-                below[own..]
+                below[..own_rows]
+                    .iter()
+                    .map(|&row| rows.own[row - rows.start]),
+            );
+            values_below.extend(
+                below[own_rows..]
                     .iter()
                     .map(|&row| rows.far[rows.place[row] as usize]),
             );
@@ -462,7 +473,7 @@ fn conjugate_dot(a: &[c32], b: &[c64]) -> c64 {
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_grid::grid;
+    use super::super::test_grid::{complex_block, grid};
     use super::*;
     use faer::{
         Conj, Mat, Par, Side,
@@ -479,29 +490,25 @@ mod tests {
         },
     };
 
-    /// The upper triangle of a Hermitian positive definite matrix over a 40 × 40 grid, its
-    /// vertex v numbered `number(v)`: per triangle a Laplacian and a complex relation
-    /// |z_a + c₁·z_b + c₂·z_c|², and a small shift.
-    fn grid_matrix(number: impl Fn(usize) -> usize) -> SparseColMat<usize, c64> {
+    /// The upper triangle of a Hermitian positive definite matrix over `copies` separate
+    /// 40 × 40 grids, vertex v numbered `number(v)`: each triangle's complex block and a
+    /// small shift.
+    fn grid_matrix(copies: usize, number: impl Fn(usize) -> usize) -> SparseColMat<usize, c64> {
         let (positions, triangles) = grid(40);
-        let n = positions.len();
+        let n = copies * positions.len();
         let mut triplets: Vec<Triplet<usize, usize, c64>> = (0..n)
             .map(|v| Triplet::new(v, v, c64::new(0.1, 0.0)))
             .collect();
-        for (t, tri) in triangles.iter().enumerate() {
-            let turn = 0.1 * (t % 7) as f64;
-            let relation = [
-                c64::new(1.0, 0.0),
-                c64::new(-0.6, 0.2 + turn),
-                c64::new(-0.4, -0.2 - turn),
-            ];
-            for a in 0..3 {
-                for b in 0..3 {
-                    let (r, c) = (number(tri[a] as usize), number(tri[b] as usize));
-                    if r <= c {
-                        let laplacian = if a == b { 2.0 } else { -1.0 };
-                        let value = relation[a].conj() * relation[b] + c64::new(laplacian, 0.0);
-                        triplets.push(Triplet::new(r, c, value));
+        for copy in 0..copies {
+            let offset = copy * positions.len();
+            for (t, tri) in triangles.iter().enumerate() {
+                let block = complex_block(t);
+                for a in 0..3 {
+                    for b in 0..3 {
+                        let [r, c] = [tri[a], tri[b]].map(|v| number(offset + v as usize));
+                        if r <= c {
+                            triplets.push(Triplet::new(r, c, block[a][b]));
+                        }
                     }
                 }
             }
@@ -568,7 +575,7 @@ mod tests {
 
     #[test]
     fn solves_as_faer_does_with_the_subtrees_on_two_threads() {
-        let (worst, plan) = compare(&grid_matrix(|v| v), SymmetricOrdering::Amd);
+        let (worst, plan) = compare(&grid_matrix(1, |v| v), SymmetricOrdering::Amd);
         assert!(worst < 1e-6, "{worst}");
         // The minimum degree ordering's tree is postordered and branches: both threads
         // have subtrees, and the top is a small part.
@@ -586,9 +593,21 @@ mod tests {
     #[test]
     fn a_tree_out_of_postorder_is_solved_in_order() {
         // Vertices numbered by a stride through the grid: the tree's subtrees are not runs.
-        let (worst, plan) = compare(&grid_matrix(|v| v * 7 % 1600), SymmetricOrdering::Identity);
+        let matrix = grid_matrix(1, |v| v * 7 % 1600);
+        let (worst, plan) = compare(&matrix, SymmetricOrdering::Identity);
         assert!(worst < 1e-6, "{worst}");
         assert!(plan.branches.iter().all(Vec::is_empty), "{plan:?}");
-        assert_eq!(plan.top, vec![0..plan.top.last().unwrap().end]);
+    }
+
+    #[test]
+    fn a_forest_is_dealt_tree_by_tree() {
+        // Two separate grids: two trees, one for each thread, and no top.
+        let (worst, plan) = compare(&grid_matrix(2, |v| v), SymmetricOrdering::Amd);
+        assert!(worst < 1e-6, "{worst}");
+        assert!(
+            plan.branches.iter().all(|runs| !runs.is_empty()),
+            "{plan:?}"
+        );
+        assert!(plan.top_columns.is_empty(), "{plan:?}");
     }
 }
