@@ -27,7 +27,9 @@
 //! ([`FitSession::drag`]) still re-solves only the last factorisation, and then undoes the
 //! folds again ([`fit::untangle`]). And its unknowns are complex (x + iy, one
 //! per vertex, a Hermitian system) rather than real x and y apart: the same energy at half
-//! the cost.
+//! the cost. On large meshes, where faer factors by supernodes, the crate solves with the
+//! factor itself: kept in single precision, its elimination tree's independent subtrees on
+//! two threads (90 → 39 ms a re-solve at 290k vertices).
 
 pub mod annotation;
 pub mod background;
