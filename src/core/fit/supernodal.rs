@@ -34,8 +34,9 @@ const CUTS: usize = 64;
 /// thread and 20 GB/s on two.
 #[derive(Debug)]
 pub struct SolvePlan {
-    /// Each thread's subtrees, as runs of supernodes.
-    branches: [Vec<Range<usize>>; 2],
+    /// The subtrees, as runs of supernodes in order, each with the thread (0 or 1) that
+    /// solves it.
+    branches: Vec<(usize, Range<usize>)>,
     /// The runs of supernodes in no subtree, in order.
     top: Vec<Range<usize>>,
     /// The top's columns.
@@ -53,7 +54,7 @@ impl SolvePlan {
     pub fn new(symbolic: &SymbolicSupernodalCholesky<usize>) -> SolvePlan {
         let count = symbolic.n_supernodes();
         let tree = Tree::of(symbolic);
-        let mut branches = [Vec::new(), Vec::new()];
+        let mut branches = Vec::new();
         if tree.is_postordered() {
             // The work before each supernode: the entries read.
             let mut before = Vec::with_capacity(count + 1);
@@ -94,18 +95,16 @@ impl SolvePlan {
                 top_work += before[heaviest + 1] - before[heaviest];
             }
             if let (_, Some(dealt)) = best {
-                branches = dealt;
+                branches = (0..2)
+                    .flat_map(|thread| dealt[thread].iter().map(move |run| (thread, run.clone())))
+                    .collect();
             }
         }
-        for runs in &mut branches {
-            runs.sort_by_key(|run| run.start);
-        }
+        branches.sort_by_key(|(_, run)| run.start);
         // The top: the gaps between the subtrees.
-        let mut taken: Vec<&Range<usize>> = branches.iter().flatten().collect();
-        taken.sort_by_key(|run| run.start);
         let mut top = Vec::new();
         let mut next = 0;
-        for run in taken {
+        for (_, run) in &branches {
             if next < run.start {
                 top.push(next..run.start);
             }
@@ -186,12 +185,8 @@ impl SolvePlan {
         symbolic: &SymbolicSupernodalCholesky<usize>,
         x: &'x mut [c64],
     ) -> [Vec<Piece<'x>>; 2] {
-        let mut runs: Vec<(usize, &Range<usize>)> = (0..2)
-            .flat_map(|thread| self.branches[thread].iter().map(move |run| (thread, run)))
-            .collect();
-        runs.sort_by_key(|(_, run)| run.start);
         let (mut pieces, mut rest, mut at) = ([Vec::new(), Vec::new()], x, 0);
-        for (thread, run) in runs {
+        for &(thread, ref run) in &self.branches {
             let (start, end) = (column_of(symbolic, run.start), column_of(symbolic, run.end));
             let (own, after) = std::mem::take(&mut rest)[start - at..].split_at_mut(end - start);
             pieces[thread].push(Piece {
@@ -580,7 +575,7 @@ mod tests {
         // The minimum degree ordering's tree is postordered and branches: both threads
         // have subtrees, and the top is a small part.
         assert!(
-            plan.branches.iter().all(|runs| !runs.is_empty()),
+            (0..2).all(|thread| plan.branches.iter().any(|(t, _)| *t == thread)),
             "{plan:?}"
         );
         assert!(
@@ -596,7 +591,7 @@ mod tests {
         let matrix = grid_matrix(1, |v| v * 7 % 1600);
         let (worst, plan) = compare(&matrix, SymmetricOrdering::Identity);
         assert!(worst < 1e-6, "{worst}");
-        assert!(plan.branches.iter().all(Vec::is_empty), "{plan:?}");
+        assert!(plan.branches.is_empty(), "{plan:?}");
     }
 
     #[test]
@@ -605,7 +600,7 @@ mod tests {
         let (worst, plan) = compare(&grid_matrix(2, |v| v), SymmetricOrdering::Amd);
         assert!(worst < 1e-6, "{worst}");
         assert!(
-            plan.branches.iter().all(|runs| !runs.is_empty()),
+            (0..2).all(|thread| plan.branches.iter().any(|(t, _)| *t == thread)),
             "{plan:?}"
         );
         assert!(plan.top_columns.is_empty(), "{plan:?}");
