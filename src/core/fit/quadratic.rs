@@ -44,11 +44,16 @@ use faer::{
         },
     },
 };
+use rayon::prelude::*;
 use std::sync::Arc;
 
 /// Keeps H_ff positive definite where a piece of the mesh touches no pinned vertex (it then
 /// stays where it was); far too small to move anything else.
 const REGULARISATION: f64 = 1e-9;
+
+/// The fewest vertices a thread takes when a right-hand side is built or positions are read
+/// back: below that, handing work to another thread costs more than it saves.
+const PARALLEL_RUN: usize = 16_384;
 
 /// One triangle's share of H: a Hermitian 3×3 block over its corners.
 pub type TriangleBlock = [[c64; 3]; 3];
@@ -321,8 +326,8 @@ impl EnergyMatrix {
             .map_err(|e| SkinError::Factorisation(format!("{e:?}")))?;
         let factor = match analysis.raw() {
             SymbolicCholeskyRaw::Simplicial(_) => FactorValues::Simplicial(factor),
-            SymbolicCholeskyRaw::Supernodal(_) => {
-                FactorValues::Supernodal(NarrowFactor::of(&factor))
+            SymbolicCholeskyRaw::Supernodal(symbolic) => {
+                FactorValues::Supernodal(NarrowFactor::of(symbolic, &factor))
             }
         };
         Ok(FactoredEnergy {
@@ -518,9 +523,12 @@ impl FactoredEnergy {
             }
         }
         let complex = |p: Vec2| c64::new(p.x as f64, p.y as f64);
+        // The pull on each free vertex and the positions read back are gathered from places
+        // spread over memory: two threads wait on them together.
         let mut rhs: Vec<c64> = m
             .free
-            .iter()
+            .par_iter()
+            .with_min_len(PARALLEL_RUN)
             .map(|&v| {
                 let mut pull = m.rest[v as usize] * REGULARISATION;
                 if let Some(b) = linear.get(v as usize) {
@@ -578,7 +586,8 @@ impl FactoredEnergy {
             }
         }
         Ok(m.slots
-            .iter()
+            .par_iter()
+            .with_min_len(PARALLEL_RUN)
             .map(|slot| match *slot {
                 Slot::Free(i) => Vec2::new(rhs[i].re as f32, rhs[i].im as f32),
                 Slot::Pinned(k) => pinned_positions[k],

@@ -17,7 +17,13 @@
 //! memory the factor is read from, so its values are kept in single precision
 //! ([`NarrowFactor`]) and widened as they are read.
 
-use faer::{c32, c64, sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky};
+mod dense;
+mod narrow;
+
+use dense::Kernels;
+use faer::{c64, sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky};
+use narrow::GROUP;
+pub use narrow::NarrowFactor;
 use std::ops::Range;
 
 const ZERO: c64 = c64 { re: 0.0, im: 0.0 };
@@ -43,6 +49,9 @@ pub struct SolvePlan {
     top_columns: Vec<usize>,
     /// Each column's place among the top's (`u32::MAX` for the subtrees' columns).
     place: Vec<u32>,
+    /// How many of each supernode's rows below are in its own subtree's part of x (all
+    /// of them for the top's supernodes); the rest are in the top.
+    own_below: Vec<u32>,
 }
 
 impl SolvePlan {
@@ -122,11 +131,26 @@ impl SolvePlan {
         for (k, &c) in top_columns.iter().enumerate() {
             place[c] = k as u32;
         }
+        // A top supernode's rows below are all the top's. A subtree's supernode lists its
+        // rows below ascending (faer finds them walking up the tree), so its subtree's come
+        // before the top's.
+        let mut own_below: Vec<u32> = (0..count)
+            .map(|s| supernode_shape(symbolic, s).1 as u32)
+            .collect();
+        let rows = symbolic.col_ptr_for_row_idx();
+        for (_, run) in &branches {
+            let end = column(run.end);
+            for s in run.clone() {
+                let below = &symbolic.row_idx()[rows[s]..rows[s + 1]];
+                own_below[s] = below.partition_point(|&row| row < end) as u32;
+            }
+        }
         SolvePlan {
             branches,
             top,
             top_columns,
             place,
+            own_below,
         }
     }
 
@@ -137,7 +161,12 @@ impl SolvePlan {
         l: &NarrowFactor,
         x: &mut [c64],
     ) {
-        let factor = Factor { symbolic, l: &l.0 };
+        let factor = Factor {
+            symbolic,
+            l,
+            own_below: &self.own_below,
+            kernels: Kernels::detect(),
+        };
         let mut scratch = Vec::new();
         // Forward: the subtrees side by side, their updates to the top kept apart and then
         // added, then the top in order.
@@ -218,7 +247,10 @@ fn column_of(symbolic: &SymbolicSupernodalCholesky<usize>, s: usize) -> usize {
 }
 
 /// Each supernode's width (its columns) and the count of its rows below them.
-fn supernode_shape(symbolic: &SymbolicSupernodalCholesky<usize>, s: usize) -> (usize, usize) {
+pub(super) fn supernode_shape(
+    symbolic: &SymbolicSupernodalCholesky<usize>,
+    s: usize,
+) -> (usize, usize) {
     let rows = symbolic.col_ptr_for_row_idx();
     (
         symbolic.supernode_end()[s] - symbolic.supernode_begin()[s],
@@ -309,161 +341,96 @@ impl<'a, Far: Default> Rows<'a, Far> {
             place,
         }
     }
-
-    /// How many of a supernode's rows below are its own. faer lists them ascending (each
-    /// found walking up the tree), so its subtree's come before the top's.
-    fn own_count(&self, below: &[usize]) -> usize {
-        let end = self.start + self.own.len();
-        below.partition_point(|&row| row < end)
-    }
 }
 
-/// A supernodal factor's values, in faer's layout, in single precision: the solves read half
-/// the bytes, and took 38.8–40.7 ms instead of 46.8–50.1 at 290k vertices (`cargo bench
-/// --bench fit -- "one re-solve"`), their positions within 1.6·10⁻³ px of faer's
-/// double-precision solve's there (4.0·10⁻³ px at 1.16M; the error grows with the
-/// system's condition, far below a pixel at these sizes).
-pub struct NarrowFactor(Vec<c32>);
-
-impl NarrowFactor {
-    pub fn of(l: &[c64]) -> NarrowFactor {
-        NarrowFactor(
-            l.iter()
-                .map(|z| c32::new(z.re as f32, z.im as f32))
-                .collect(),
-        )
-    }
-}
-
-/// A single-precision value widened for arithmetic.
-#[inline(always)]
-fn wide(z: c32) -> c64 {
-    c64::new(z.re as f64, z.im as f64)
-}
-
-/// A supernodal factor's values in its symbolic layout.
+/// A narrowed factor with its symbolic layout, and the kernels to solve with.
 struct Factor<'a> {
     symbolic: &'a SymbolicSupernodalCholesky<usize>,
-    l: &'a [c32],
+    l: &'a NarrowFactor,
+    /// [`SolvePlan::own_below`].
+    own_below: &'a [u32],
+    kernels: Kernels,
 }
 
 impl Factor<'_> {
-    /// Supernode s: its first column, its width, its rows below and its block (column-major,
-    /// the width and then the rows below tall).
-    fn supernode(&self, s: usize) -> (usize, usize, &[usize], &[c32]) {
+    /// Supernode s: its first column, its width and its rows below.
+    fn supernode(&self, s: usize) -> (usize, usize, &[usize]) {
         let symbolic = self.symbolic;
-        let (rows, values) = (symbolic.col_ptr_for_row_idx(), symbolic.col_ptr_for_val());
+        let rows = symbolic.col_ptr_for_row_idx();
         let (width, _) = supernode_shape(symbolic, s);
         (
             symbolic.supernode_begin()[s],
             width,
             &symbolic.row_idx()[rows[s]..rows[s + 1]],
-            &self.l[values[s]..values[s + 1]],
         )
     }
 
-    /// L·y = b over a run of supernodes, in order.
-    fn forward(&self, run: Range<usize>, rows: Rows<&mut [c64]>, update: &mut Vec<c64>) {
+    /// L·y = b over a run of supernodes, in order. Each supernode's values are worked on in
+    /// `work`, two rows to a pair: its own columns' and then (negated) the updates to the
+    /// rows below, which are added to them at the end.
+    fn forward(&self, run: Range<usize>, rows: Rows<&mut [c64]>, work: &mut Vec<[c64; 2]>) {
         for s in run {
-            let (start, width, below, block) = self.supernode(s);
+            let (start, width, below) = self.supernode(s);
             let height = width + below.len();
+            work.clear();
+            work.resize(height.div_ceil(2), [ZERO; 2]);
             let own = &mut rows.own[start - rows.start..][..width];
-            for j in 0..width {
-                let column = &block[j * height..][..width];
-                let xj = own[j] / column[j].re as f64;
-                own[j] = xj;
-                for (xi, &lij) in own[j + 1..].iter_mut().zip(&column[j + 1..]) {
-                    *xi -= wide(lij) * xj;
-                }
+            work.as_flattened_mut()[..width].copy_from_slice(own);
+            for group in self.l.groups(s, width) {
+                let n = group.columns.len();
+                let mut values = [ZERO; GROUP];
+                values[..n].copy_from_slice(&work.as_flattened()[group.columns.clone()]);
+                group.solve_triangle(&mut values[..n]);
+                work.as_flattened_mut()[group.columns.clone()].copy_from_slice(&values[..n]);
+                let first = group.first_pair();
+                self.kernels
+                    .sub_times(&mut work[first..], group.pairs, &values[..n]);
             }
-            // The update to the rows below: their block times the columns' values.
-            update.clear();
-            update.resize(below.len(), ZERO);
-            let column_below = |j: usize| &block[j * height + width..][..below.len()];
-            for (group, x) in own.chunks_exact(4).enumerate() {
-                let [a, b, c, d]: [&[c32]; 4] =
-                    std::array::from_fn(|k| column_below(4 * group + k));
-                let [xa, xb, xc, xd] = [x[0], x[1], x[2], x[3]];
-                for ((((u, &a), &b), &c), &d) in update.iter_mut().zip(a).zip(b).zip(c).zip(d) {
-                    *u += wide(a) * xa + wide(b) * xb + wide(c) * xc + wide(d) * xd;
-                }
+            let work = work.as_flattened();
+            own.copy_from_slice(&work[..width]);
+            let updates = &work[width..height];
+            let own_rows = self.own_below[s] as usize;
+            for (&row, &u) in below[..own_rows].iter().zip(&updates[..own_rows]) {
+                rows.own[row - rows.start] += u;
             }
-            for (j, &xj) in own.iter().enumerate().skip(width / 4 * 4) {
-                for (u, &a) in update.iter_mut().zip(column_below(j)) {
-                    *u += wide(a) * xj;
-                }
-            }
-            let own_rows = rows.own_count(below);
-            for (&row, &u) in below[..own_rows].iter().zip(&update[..own_rows]) {
-                rows.own[row - rows.start] -= u;
-            }
-            for (&row, &u) in below[own_rows..].iter().zip(&update[own_rows..]) {
-                rows.far[rows.place[row] as usize] -= u;
+            for (&row, &u) in below[own_rows..].iter().zip(&updates[own_rows..]) {
+                rows.far[rows.place[row] as usize] += u;
             }
         }
     }
 
-    /// Lᴴ·x = y over a run of supernodes, in reverse order.
-    fn backward(&self, run: Range<usize>, rows: Rows<&[c64]>, values_below: &mut Vec<c64>) {
+    /// Lᴴ·x = y over a run of supernodes, in reverse order. Each supernode's values are
+    /// worked on in `work`, two rows to a pair: its own columns' and then the rows below.
+    fn backward(&self, run: Range<usize>, rows: Rows<&[c64]>, work: &mut Vec<[c64; 2]>) {
         for s in run.rev() {
-            let (start, width, below, block) = self.supernode(s);
+            let (start, width, below) = self.supernode(s);
             let height = width + below.len();
-            let own_rows = rows.own_count(below);
-            values_below.clear();
-            values_below.extend(
-                below[..own_rows]
-                    .iter()
-                    .map(|&row| rows.own[row - rows.start]),
-            );
-            values_below.extend(
-                below[own_rows..]
-                    .iter()
-                    .map(|&row| rows.far[rows.place[row] as usize]),
-            );
-            let own = &mut rows.own[start - rows.start..][..width];
-            let column_below = |j: usize| &block[j * height + width..][..below.len()];
-            for (group, x) in own.chunks_exact_mut(4).enumerate() {
-                let [a, b, c, d]: [&[c32]; 4] =
-                    std::array::from_fn(|k| column_below(4 * group + k));
-                let mut sums = [ZERO; 4];
-                for ((((&v, &a), &b), &c), &d) in values_below.iter().zip(a).zip(b).zip(c).zip(d) {
-                    sums[0] += wide(a).conj() * v;
-                    sums[1] += wide(b).conj() * v;
-                    sums[2] += wide(c).conj() * v;
-                    sums[3] += wide(d).conj() * v;
+            let own_rows = self.own_below[s] as usize;
+            work.clear();
+            work.resize(height.div_ceil(2), [ZERO; 2]);
+            {
+                let work = work.as_flattened_mut();
+                work[..width].copy_from_slice(&rows.own[start - rows.start..][..width]);
+                let (near, far) = work[width..height].split_at_mut(own_rows);
+                for (w, &row) in near.iter_mut().zip(&below[..own_rows]) {
+                    *w = rows.own[row - rows.start];
                 }
-                for (x, sum) in x.iter_mut().zip(sums) {
-                    *x -= sum;
+                for (w, &row) in far.iter_mut().zip(&below[own_rows..]) {
+                    *w = rows.far[rows.place[row] as usize];
                 }
             }
-            for (j, x) in own.iter_mut().enumerate().skip(width / 4 * 4) {
-                *x -= conjugate_dot(column_below(j), values_below);
+            for group in self.l.groups(s, width).rev() {
+                let n = group.columns.len();
+                let mut values = [ZERO; GROUP];
+                values[..n].copy_from_slice(&work.as_flattened()[group.columns.clone()]);
+                self.kernels
+                    .sub_dots(&mut values[..n], group.pairs, &work[group.first_pair()..]);
+                group.solve_triangle_transposed(&mut values[..n]);
+                work.as_flattened_mut()[group.columns.clone()].copy_from_slice(&values[..n]);
             }
-            for j in (0..width).rev() {
-                let column = &block[j * height..][..width];
-                let sum = own[j] - conjugate_dot(&column[j + 1..], &own[j + 1..]);
-                own[j] = sum / column[j].re as f64;
-            }
+            rows.own[start - rows.start..][..width].copy_from_slice(&work.as_flattened()[..width]);
         }
     }
-}
-
-/// Σ conj(a)·b, in four independent sums (one would wait on each addition).
-fn conjugate_dot(a: &[c32], b: &[c64]) -> c64 {
-    let mut sums = [ZERO; 4];
-    let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: c64 = a4
-        .remainder()
-        .iter()
-        .zip(b4.remainder())
-        .map(|(&a, b)| wide(a).conj() * b)
-        .sum();
-    for (a, b) in a4.zip(b4) {
-        for k in 0..4 {
-            sums[k] += wide(a[k]).conj() * b[k];
-        }
-    }
-    sums.iter().sum::<c64>() + tail
 }
 
 #[cfg(test)]
@@ -558,7 +525,7 @@ mod tests {
             None => (0..n).collect(),
         };
         let mut x: Vec<c64> = order.iter().map(|&old| b[(old, 0)]).collect();
-        plan.solve_in_place(supernodal, &NarrowFactor::of(&values), &mut x);
+        plan.solve_in_place(supernodal, &NarrowFactor::of(supernodal, &values), &mut x);
         let worst = order
             .iter()
             .zip(&x)
