@@ -1,10 +1,11 @@
 //! The fitting stages on the mannequin fitted back to its own silhouette, at its own density
-//! and subdivided to about 100k, 300k (the nearest level above the 200k of the re-solve's
-//! target) and 1M vertices: contour loop, silhouette loop, the skin
-//! system's factorisation and one re-solve for each energy, the whole fit, and a drag of one
-//! correspondence (the silhouette fit, a re-solve, the unfolding, skeleton and thickness).
-//! At 1M vertices, where one factorisation takes seconds, only the default energy's
-//! factorisation and re-solve and the silhouette loop are timed.
+//! (18k vertices) and subdivided to 72k, 163k, 290k and 1.16M vertices (each edge split into
+//! 2, 3, 4 and 8 parts; the re-solve's target of 200k lies between the middle two): contour
+//! loop, silhouette loop, the skin system's factorisation and one re-solve for each energy,
+//! the whole fit, and a drag of one correspondence (the silhouette fit, a re-solve, the
+//! unfolding, skeleton and thickness). Above 100k vertices, where one factorisation takes
+//! most of a second or more, only the default energy's factorisation and re-solve and the
+//! silhouette loop are timed.
 //!
 //! ```text
 //! cargo bench --bench fit
@@ -33,7 +34,7 @@ const VIEW: FittingView = FittingView {
 };
 
 /// The most vertices at which every energy and the whole fit are timed.
-const FULL_LIMIT: usize = 200_000;
+const FULL_LIMIT: usize = 100_000;
 
 fn stages_at(c: &mut Criterion, template: &TemplateModel) {
     let mesh = &template.mesh;
@@ -120,14 +121,9 @@ fn stages_at(c: &mut Criterion, template: &TemplateModel) {
 
 fn stages(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/templates/mannequin.glb");
-    let mut template = load_template(&path, &TemplateOptions::default()).expect("the mannequin");
-    stages_at(c, &template);
-    // Each subdivision quadruples the vertices: stop at the level nearest each target.
-    for target in [100_000, 300_000, 1_000_000] {
-        while template.mesh.positions.len() * 4 <= target * 2 {
-            template = subdivide(&template);
-        }
-        stages_at(c, &template);
+    let template = load_template(&path, &TemplateOptions::default()).expect("the mannequin");
+    for parts in [1, 2, 3, 4, 8] {
+        stages_at(c, &subdivide(&template, parts));
     }
 }
 

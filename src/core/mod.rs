@@ -28,8 +28,9 @@
 //! folds again ([`fit::untangle`]). And its unknowns are complex (x + iy, one
 //! per vertex, a Hermitian system) rather than real x and y apart: the same energy at half
 //! the cost. On large meshes, where faer factors by supernodes, the crate solves with the
-//! factor itself: kept in single precision, its elimination tree's independent subtrees on
-//! two threads (90 → 39 ms a re-solve at 290k vertices).
+//! factor itself: kept in single precision and packed in the order the solves read it, its
+//! elimination tree's independent subtrees on two threads (a re-solve in 13 ms at 163k
+//! vertices and 22.6 ms at 290k, where faer's own solve took 90 ms).
 
 pub mod annotation;
 pub mod background;

@@ -19,9 +19,10 @@
 //! its simplicial or supernodal kernel, whichever it judges faster for the fill; the
 //! supernodal one reads the other triangle, so a copy is turned over first) — or, where a
 //! few holds are added to a simplicial factor, updates the factor with them
-//! ([`FactoredEnergy::with_holds`]). A supernodal factor is kept in single precision and
-//! solved by our own triangular solves, the independent subtrees of its elimination tree
-//! on two threads ([`super::supernodal`]); a simplicial one by faer's. Another
+//! ([`FactoredEnergy::with_holds`]). A supernodal factor is kept in single precision,
+//! packed for our own triangular solves, which share the independent subtrees of its
+//! elimination tree between two threads ([`super::supernodal`]); a simplicial one is solved
+//! by faer's. Another
 //! energy over the same mesh and pinned vertices (the as-rigid-as-possible scale
 //! adjustment's) shares the pattern and its analysis too ([`EnergyMatrix::with_energy`]).
 
@@ -51,9 +52,9 @@ use std::sync::Arc;
 /// stays where it was); far too small to move anything else.
 const REGULARISATION: f64 = 1e-9;
 
-/// The fewest vertices a thread takes when a right-hand side is built or positions are read
-/// back: below that, handing work to another thread costs more than it saves.
-const PARALLEL_RUN: usize = 16_384;
+/// The fewest vertices for which a right-hand side is built and positions are read back on
+/// two threads: below that, handing work to another thread costs more than it saves.
+const PARALLEL_FROM: usize = 65_536;
 
 /// One triangle's share of H: a Hermitian 3×3 block over its corners.
 pub type TriangleBlock = [[c64; 3]; 3];
@@ -523,20 +524,13 @@ impl FactoredEnergy {
             }
         }
         let complex = |p: Vec2| c64::new(p.x as f64, p.y as f64);
-        // The pull on each free vertex and the positions read back are gathered from places
-        // spread over memory: two threads wait on them together.
-        let mut rhs: Vec<c64> = m
-            .free
-            .par_iter()
-            .with_min_len(PARALLEL_RUN)
-            .map(|&v| {
-                let mut pull = m.rest[v as usize] * REGULARISATION;
-                if let Some(b) = linear.get(v as usize) {
-                    pull += *b;
-                }
-                pull
-            })
-            .collect();
+        let mut rhs: Vec<c64> = gather(&m.free, |&v| {
+            let mut pull = m.rest[v as usize] * REGULARISATION;
+            if let Some(b) = linear.get(v as usize) {
+                pull += *b;
+            }
+            pull
+        });
         // Each hold w·|Σ c·z − (Σ c)·p|² pulls its free vertices by w·c·((Σ c)·p − Σ c·z
         // over the pinned ones).
         for (hold, &place) in self.held.iter().zip(held_places) {
@@ -585,14 +579,24 @@ impl FactoredEnergy {
                 ));
             }
         }
-        Ok(m.slots
+        Ok(gather(&m.slots, |slot| match *slot {
+            Slot::Free(i) => Vec2::new(rhs[i].re as f32, rhs[i].im as f32),
+            Slot::Pinned(k) => pinned_positions[k],
+        }))
+    }
+}
+
+/// `f` of each item, in two halves on two threads for many: each reads from places spread
+/// over memory, and two threads wait on them together.
+fn gather<T: Sync, U: Send>(items: &[T], f: impl Fn(&T) -> U + Sync + Send) -> Vec<U> {
+    if items.len() < PARALLEL_FROM {
+        items.iter().map(f).collect()
+    } else {
+        items
             .par_iter()
-            .with_min_len(PARALLEL_RUN)
-            .map(|slot| match *slot {
-                Slot::Free(i) => Vec2::new(rhs[i].re as f32, rhs[i].im as f32),
-                Slot::Pinned(k) => pinned_positions[k],
-            })
-            .collect())
+            .with_min_len(items.len().div_ceil(2))
+            .map(f)
+            .collect()
     }
 }
 

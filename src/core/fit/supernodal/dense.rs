@@ -31,7 +31,8 @@ impl Kernels {
             1 => self.times::<1>(target, pairs, values),
             2 => self.times::<2>(target, pairs, values),
             3 => self.times::<3>(target, pairs, values),
-            _ => self.times::<GROUP>(target, pairs, values),
+            4 => self.times::<4>(target, pairs, values),
+            n => unreachable!("a group holds one to {GROUP} columns, not {n}"),
         }
     }
 
@@ -42,7 +43,8 @@ impl Kernels {
             1 => self.dots::<1>(values, pairs, vector),
             2 => self.dots::<2>(values, pairs, vector),
             3 => self.dots::<3>(values, pairs, vector),
-            _ => self.dots::<GROUP>(values, pairs, vector),
+            4 => self.dots::<4>(values, pairs, vector),
+            n => unreachable!("a group holds one to {GROUP} columns, not {n}"),
         }
     }
 

@@ -1,5 +1,6 @@
-//! The two triangular solves with a supernodal Cholesky factor (faer's layout), the
-//! independent branches of its elimination tree shared between two threads.
+//! The two triangular solves with a supernodal Cholesky factor (faer's symbolic layout,
+//! the values packed our way), the independent branches of its elimination tree shared
+//! between two threads.
 //!
 //! H = L·Lᴴ is solved by L·y = b, then Lᴴ·x = y. In the forward solve a supernode needs the
 //! updates of all its descendants in the elimination tree, in the backward one the values of
@@ -9,13 +10,19 @@
 //! postorder of the tree, each subtree is a run of consecutive supernodes and columns, and a
 //! thread can be lent its subtrees' part of x. faer's approximate minimum degree ordering
 //! postorders its own assembly tree, which is not always the elimination tree: it gave a
-//! postorder on the subdivided mannequins (290k and 1.16M vertices), and a tree out of
-//! postorder is solved in order on one thread.
+//! postorder on the subdivided mannequins (163k, 290k and 1.16M vertices), and a tree out
+//! of postorder is solved in order on one thread.
 //!
-//! Each supernode is a dense column-major block: the triangle over its own columns, then
-//! the rows below, which are read four columns at a time. The solves are bound by the
-//! memory the factor is read from, so its values are kept in single precision
-//! ([`NarrowFactor`]) and widened as they are read.
+//! Each supernode is a dense block: the triangle over its own columns, then the rows below.
+//! The solves are bound by how fast the factor is read, so its values are kept in single
+//! precision ([`NarrowFactor`]) and widened as they are read, in groups of four columns
+//! packed in the order the solves read them: the forward solve reads the factor front to
+//! back, the backward one back to front, in one stream each. A supernode's values are
+//! gathered into a short buffer, a group's columns are applied to it in one pass
+//! ([`dense`]: two rows in a register where the processor has AVX2), and its updates are
+//! scattered back. At 290k vertices (`cargo bench --bench fit -- "one re-solve"`) a
+//! re-solve takes 22.4–22.8 ms, where faer's own solve of its factor took 90 ms, and ours
+//! 37–41 ms reading faer's column-major blocks directly.
 
 mod dense;
 mod narrow;
@@ -30,8 +37,9 @@ const ZERO: c64 = c64 { re: 0.0, im: 0.0 };
 
 /// Ways of cutting the tree tried, each splitting the heaviest subtree of the last into its
 /// children; the best set comes well before. On the mannequin subdivided to 290k vertices
-/// it leaves 4.5% of the work (the top) to one thread and deals the rest as 5 and 7
-/// subtrees, whose shares differ by 2.4%; at 1.16M, 1.1%, and 1 and 4 subtrees.
+/// it leaves 3.3% of the work (the top) to one thread and deals the rest as 3 and 7
+/// subtrees, whose shares differ by 1.5%; at 163k, 3.6%, 17 and 5 subtrees, 0.2% apart; at
+/// 1.16M, 2.6%, 2 and 3 subtrees, 3.8% apart.
 const CUTS: usize = 64;
 
 /// How the solves are shared: each thread's subtrees, then the rest (the top of the tree,
@@ -154,7 +162,8 @@ impl SolvePlan {
         }
     }
 
-    /// Solves L·Lᴴ·x = b in place, for the factor's values `l` in `symbolic`'s layout.
+    /// Solves L·Lᴴ·x = b in place, for the factor `l` packed from values in `symbolic`'s
+    /// layout.
     pub fn solve_in_place(
         &self,
         symbolic: &SymbolicSupernodalCholesky<usize>,
@@ -328,7 +337,8 @@ struct Rows<'a, Far> {
 }
 
 impl<'a, Far: Default> Rows<'a, Far> {
-    /// All of x as its own: every row is then its own, and `far` is never read.
+    /// All of x as its own, for the top's supernodes: every row below them is the top's, so
+    /// [`SolvePlan::own_below`] counts them all and `far` is never read.
     fn all(x: &'a mut [c64]) -> Self {
         Rows::apart(x, 0, Far::default(), &[])
     }
@@ -343,7 +353,9 @@ impl<'a, Far: Default> Rows<'a, Far> {
     }
 }
 
-/// A narrowed factor with its symbolic layout, and the kernels to solve with.
+/// A narrowed factor with its symbolic layout (the supernodes' columns and rows below), how
+/// many of each supernode's rows below are in its own part of x, and the kernels to solve
+/// with.
 struct Factor<'a> {
     symbolic: &'a SymbolicSupernodalCholesky<usize>,
     l: &'a NarrowFactor,
@@ -376,7 +388,7 @@ impl Factor<'_> {
             work.resize(height.div_ceil(2), [ZERO; 2]);
             let own = &mut rows.own[start - rows.start..][..width];
             work.as_flattened_mut()[..width].copy_from_slice(own);
-            for group in self.l.groups(s, width) {
+            for group in self.l.groups(s) {
                 let n = group.columns.len();
                 let mut values = [ZERO; GROUP];
                 values[..n].copy_from_slice(&work.as_flattened()[group.columns.clone()]);
@@ -419,7 +431,7 @@ impl Factor<'_> {
                     *w = rows.far[rows.place[row] as usize];
                 }
             }
-            for group in self.l.groups(s, width).rev() {
+            for group in self.l.groups(s).rev() {
                 let n = group.columns.len();
                 let mut values = [ZERO; GROUP];
                 values[..n].copy_from_slice(&work.as_flattened()[group.columns.clone()]);
@@ -479,11 +491,12 @@ mod tests {
     }
 
     /// Solves with faer and with the plan (in the analysis' numbering) and gives the
-    /// largest difference between them, relative to the largest value, and the plan.
+    /// largest difference between them, relative to the largest value, the plan, and each
+    /// supernode's width and height.
     fn compare(
         matrix: &SparseColMat<usize, c64>,
         ordering: SymmetricOrdering<'_, usize>,
-    ) -> (f64, SolvePlan) {
+    ) -> (f64, SolvePlan, Vec<(usize, usize)>) {
         let params = CholeskySymbolicParams {
             supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
             ..Default::default()
@@ -532,13 +545,29 @@ mod tests {
             .map(|(&old, z)| (z - expected[(old, 0)]).norm())
             .fold(0.0, f64::max);
         let largest = (0..n).map(|i| expected[(i, 0)].norm()).fold(0.0, f64::max);
-        (worst / largest, plan)
+        let shapes = (0..supernodal.n_supernodes())
+            .map(|s| supernode_shape(supernodal, s))
+            .map(|(width, below)| (width, width + below))
+            .collect();
+        (worst / largest, plan, shapes)
     }
 
     #[test]
     fn solves_as_faer_does_with_the_subtrees_on_two_threads() {
-        let (worst, plan) = compare(&grid_matrix(1, |v| v), SymmetricOrdering::Amd);
+        let (worst, plan, shapes) = compare(&grid_matrix(1, |v| v), SymmetricOrdering::Amd);
         assert!(worst < 1e-6, "{worst}");
+        // The packing's cases are all there: supernodes of one group of 1, 2 or 3 columns,
+        // supernodes of several groups whose last holds 1, 2, 3 or 4, and odd and even
+        // heights.
+        for (part, last) in [(1, 1), (2, 2), (3, 3), (5, 1), (6, 2), (7, 3), (8, 4)] {
+            assert!(
+                shapes
+                    .iter()
+                    .any(|&(w, _)| w >= part && (w - 1) % GROUP + 1 == last),
+                "no supernode of {part}+ columns ending in a group of {last}: {shapes:?}"
+            );
+        }
+        assert!((0..2).all(|odd| shapes.iter().any(|&(_, h)| h % 2 == odd)));
         // The minimum degree ordering's tree is postordered and branches: both threads
         // have subtrees, and the top is a small part.
         assert!(
@@ -556,7 +585,7 @@ mod tests {
     fn a_tree_out_of_postorder_is_solved_in_order() {
         // Vertices numbered by a stride through the grid: the tree's subtrees are not runs.
         let matrix = grid_matrix(1, |v| v * 7 % 1600);
-        let (worst, plan) = compare(&matrix, SymmetricOrdering::Identity);
+        let (worst, plan, _) = compare(&matrix, SymmetricOrdering::Identity);
         assert!(worst < 1e-6, "{worst}");
         assert!(plan.branches.is_empty(), "{plan:?}");
     }
@@ -564,7 +593,7 @@ mod tests {
     #[test]
     fn a_forest_is_dealt_tree_by_tree() {
         // Two separate grids: two trees, one for each thread, and no top.
-        let (worst, plan) = compare(&grid_matrix(2, |v| v), SymmetricOrdering::Amd);
+        let (worst, plan, _) = compare(&grid_matrix(2, |v| v), SymmetricOrdering::Amd);
         assert!(worst < 1e-6, "{worst}");
         assert!(
             (0..2).all(|thread| plan.branches.iter().any(|(t, _)| *t == thread)),

@@ -1,23 +1,32 @@
 //! A supernodal factor's values as our solves read them: in single precision, and each
-//! supernode's columns in groups of up to four, packed so that a solve reads a group front
-//! to back in one pass.
+//! supernode's columns in groups of up to four, packed so that a solve reads a group in one
+//! pass and the groups one after another. A re-solve at 290k vertices took 29 ms with every
+//! group read front to back, and 25 ms with the backward solve reading back to front (one
+//! stream, which the processor fetches ahead), against 37–41 ms over faer's column-major
+//! blocks, where a group's four columns are four short streams a column apart. (The
+//! right-hand side built on two threads brought it to 22.6 ms.)
 
 use super::{dense::wide, supernode_shape};
 use faer::{c32, c64, sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky};
 use std::ops::Range;
 
-/// The most columns in a group: four columns' sums and a vector fill the sixteen AVX2
-/// registers.
+/// The most columns in a group: a group's broadcast values or sums, with a pair of rows
+/// and a pair of the factor's, fit in the sixteen AVX2 registers (11 or 12 of them).
 pub const GROUP: usize = 4;
 
 const ZERO: c32 = c32 { re: 0.0, im: 0.0 };
 
 /// A supernodal factor's values, narrowed to single precision: the solves read half the
-/// bytes, and their positions are within 1.6·10⁻³ px of faer's double-precision solve at
-/// 290k vertices (4.0·10⁻³ px at 1.16M; the error grows with the system's condition, far
+/// bytes, and their positions are within 1.9·10⁻³ px of faer's double-precision solve at
+/// 290k vertices (2.9·10⁻³ px at 1.16M; the error grows with the system's condition, far
 /// below a pixel at these sizes). A supernodal factor is never updated, only factored again,
-/// so nothing is lost by keeping it this way.
+/// so nothing is lost by keeping it this way. (Storing each group's diagonal block inverted,
+/// so that no triangle is solved column by column, saved 3% of the time but put the
+/// positions 0.1 px off: the products with the inverse cancel, and lose what single
+/// precision keeps.)
 pub struct NarrowFactor {
+    /// Each supernode's width: its columns.
+    widths: Vec<usize>,
     /// Each supernode's first group, and past the last.
     first_group: Vec<usize>,
     /// Where each group starts in `values`, and past the last.
@@ -43,7 +52,7 @@ pub struct Group<'a> {
 impl Group<'_> {
     /// The first pair of the supernode's rows that [`Group::pairs`] covers.
     pub fn first_pair(&self) -> usize {
-        (self.columns.start + self.columns.len() / 2 * 2) / 2
+        first_row_below(&self.columns) / 2
     }
 
     /// Solves T·y = b in place for the group's triangle T (the factor's lower one).
@@ -81,9 +90,11 @@ impl NarrowFactor {
     pub fn of(symbolic: &SymbolicSupernodalCholesky<usize>, l: &[c64]) -> NarrowFactor {
         let narrow = |z: c64| c32::new(z.re as f32, z.im as f32);
         let (mut first_group, mut group_start, mut values) = (Vec::new(), vec![0], Vec::new());
+        let mut widths = Vec::with_capacity(symbolic.n_supernodes());
         for s in 0..symbolic.n_supernodes() {
             first_group.push(group_start.len() - 1);
             let (width, below) = supernode_shape(symbolic, s);
+            widths.push(width);
             let height = width + below;
             let block = &l[symbolic.col_ptr_for_val()[s]..symbolic.col_ptr_for_val()[s + 1]];
             for start in (0..width).step_by(GROUP) {
@@ -105,8 +116,7 @@ impl NarrowFactor {
                     i if i < columns.end || i >= height => ZERO,
                     i => narrow(block[j * height + i]),
                 };
-                let first = columns.start + columns.len() / 2 * 2;
-                for pair in (first..height).step_by(2) {
+                for pair in (first_row_below(&columns)..height).step_by(2) {
                     values.extend(
                         columns
                             .clone()
@@ -118,15 +128,16 @@ impl NarrowFactor {
         }
         first_group.push(group_start.len() - 1);
         NarrowFactor {
+            widths,
             first_group,
             group_start,
             values,
         }
     }
 
-    /// The groups of supernode s, `width` columns wide, in order.
-    pub fn groups(&self, s: usize, width: usize) -> impl DoubleEndedIterator<Item = Group<'_>> {
-        let first = self.first_group[s];
+    /// The groups of supernode s, in order.
+    pub fn groups(&self, s: usize) -> impl DoubleEndedIterator<Item = Group<'_>> {
+        let (first, width) = (self.first_group[s], self.widths[s]);
         (first..self.first_group[s + 1]).map(move |g| {
             let start = (g - first) * GROUP;
             let columns = start..(start + GROUP).min(width);
@@ -139,6 +150,13 @@ impl NarrowFactor {
             }
         })
     }
+}
+
+/// The first row of a group's pairs below its triangle: the pairs of rows start every
+/// other row from the supernode's first, and a group's first column is even (groups start
+/// every four columns), so the pair holding the triangle's last row where the width is odd.
+fn first_row_below(columns: &Range<usize>) -> usize {
+    columns.start + columns.len() / 2 * 2
 }
 
 /// The entries in the triangle of a group n columns wide.
