@@ -1,5 +1,6 @@
 //! The composed room scene rendered by Bevy through the plugin: seen through the matching
-//! camera the backdrop is the picture; seen from above, the character's shadow darkens the
+//! camera the character and the books are drawn where the picture shows them and the
+//! backdrop around them is the picture; seen from above, the character's shadow darkens the
 //! books and the floor where the sunlight predicts, and its feet are on the books' top.
 
 use crate::common::{RENDER_LOCK, asset_dir, gpu_or_skip, height_under, luminance, output_dir};
@@ -13,6 +14,7 @@ use bevy_picture_character::{
     prelude::*,
     render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget, sunlight},
 };
+use image::RgbaImage;
 use std::time::Duration;
 
 /// The direction sunlight travels: from the upper left, a little from the front.
@@ -119,6 +121,67 @@ fn posed_positions(renderer: &mut HeadlessRenderer, scene: &FittedPictureCharact
         .collect()
 }
 
+/// Frames read through the matching camera, at most, for the character and props to be
+/// drawn.
+const MATCHING_TRIES: usize = 30;
+
+/// The least share of a region's pixels that must differ from the backdrop's for the thing
+/// in it to count as drawn.
+const DRAWN: f64 = 0.8;
+
+/// How far apart two pixels' colours must be (the largest of the channels' differences) to
+/// count as different.
+const DIFFERENT: u8 = 24;
+
+/// The share of a region's pixels in which `frame` differs from `backdrop`.
+fn drawn_over(frame: &RgbaImage, backdrop: &RgbaImage, region: &CoverageMask) -> f64 {
+    let (mut inside, mut different) = (0usize, 0usize);
+    for (x, y, pixel) in frame.enumerate_pixels() {
+        if region.get(x as i64, y as i64) < 1.0 {
+            continue;
+        }
+        inside += 1;
+        let under = backdrop.get_pixel(x, y);
+        if (0..3).any(|c| pixel.0[c].abs_diff(under.0[c]) > DIFFERENT) {
+            different += 1;
+        }
+    }
+    different as f64 / inside.max(1) as f64
+}
+
+/// The pixels `margin` or more pixels inside a mask: its anti-aliased edge left out.
+fn interior(mask: &CoverageMask, margin: i64) -> CoverageMask {
+    let inside = |x: i64, y: i64| {
+        (-margin..=margin).all(|dy| (-margin..=margin).all(|dx| mask.get(x + dx, y + dy) >= 1.0))
+    };
+    let values = (0..mask.height as i64)
+        .flat_map(|y| (0..mask.width as i64).map(move |x| (x, y)))
+        .map(|(x, y)| if inside(x, y) { 1.0 } else { 0.0 })
+        .collect();
+    CoverageMask::from_values(mask.width, mask.height, values)
+}
+
+/// The mask's columns within a sixth of its width of its middle: the trunk and legs, which
+/// the arms' pose (here the walk's first, not the picture's) leaves where they are.
+fn trunk(mask: &CoverageMask) -> CoverageMask {
+    let columns: Vec<i64> = (0..mask.width as i64)
+        .filter(|&x| (0..mask.height as i64).any(|y| mask.get(x, y) > 0.0))
+        .collect();
+    let (first, last) = (columns[0], columns[columns.len() - 1]);
+    let (middle, reach) = ((first + last) / 2, (last - first) / 6);
+    let values = (0..mask.height as i64)
+        .flat_map(|y| (0..mask.width as i64).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            if (x - middle).abs() <= reach {
+                mask.get(x, y)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    CoverageMask::from_values(mask.width, mask.height, values)
+}
+
 fn mask(name: &str) -> CoverageMask {
     let path = asset_dir().join(paths::ROOM_SCENE).join(name);
     CoverageMask::from_gray(&image::open(path).unwrap().to_luma8())
@@ -163,12 +226,53 @@ fn the_composed_scene_shows_the_picture_and_the_characters_shadow() {
             .clone()
     };
 
-    // Through the matching camera, away from the character and the books, the frame is the
-    // picture.
+    // Through the matching camera the character and the books stand where the picture shows
+    // them. Their meshes and textures reach the GPU some frames after the fit, so the frame
+    // is compared with one of the backdrop alone (the character and props hidden), and read
+    // again until most of the books and of the character's trunk are drawn over it.
     place_camera(&mut renderer, scene.matching_camera());
-    let matching = renderer
-        .capture_png(&output_dir().join("compose_matching.png"))
+    // The character's mesh is a child of its body, which has no visibility of its own.
+    let body_parts: Vec<Entity> = renderer
+        .world_mut()
+        .get::<Children>(scene.body)
+        .map(|children| children.iter().collect())
+        .unwrap_or_default();
+    let fitted_parts: Vec<Entity> = body_parts
+        .into_iter()
+        .chain(scene.props.iter().copied())
+        .collect();
+    let show = |renderer: &mut HeadlessRenderer, visibility: Visibility| {
+        for &part in &fitted_parts {
+            renderer.world_mut().entity_mut(part).insert(visibility);
+        }
+    };
+    show(&mut renderer, Visibility::Hidden);
+    let backdrop = renderer.capture().unwrap();
+    show(&mut renderer, Visibility::Inherited);
+    let regions = [
+        ("books", interior(&mask("books_mask.png"), 3)),
+        ("trunk", trunk(&interior(&mask("character_mask.png"), 3))),
+    ];
+    let drawn = |frame: &RgbaImage| {
+        regions
+            .each_ref()
+            .map(|(_, r)| drawn_over(frame, &backdrop, r))
+    };
+    let mut matching = renderer.capture().unwrap();
+    for _ in 0..MATCHING_TRIES {
+        if drawn(&matching).iter().all(|&share| share > DRAWN) {
+            break;
+        }
+        matching = renderer.capture().unwrap();
+    }
+    matching
+        .save(output_dir().join("compose_matching.png"))
         .unwrap();
+    for ((name, _), share) in regions.iter().zip(drawn(&matching)) {
+        eprintln!("matching view: {:.0}% of the {name} drawn", share * 100.0);
+        assert!(share > DRAWN, "{:.0}% of the {name} drawn", share * 100.0);
+    }
+    // Away from the character and the books, the frame is the picture.
     let (width, height) = picture.dimensions();
     let near = [mask("character_mask.png"), mask("books_mask.png")].map(|m| Hole::around(&m, 6));
     let away = CoverageMask::from_values(
