@@ -154,11 +154,9 @@ fn interior(mask: &CoverageMask, margin: i64) -> CoverageMask {
     let inside = |x: i64, y: i64| {
         (-margin..=margin).all(|dy| (-margin..=margin).all(|dx| mask.get(x + dx, y + dy) >= 1.0))
     };
-    let values = (0..mask.height as i64)
-        .flat_map(|y| (0..mask.width as i64).map(move |x| (x, y)))
-        .map(|(x, y)| if inside(x, y) { 1.0 } else { 0.0 })
-        .collect();
-    CoverageMask::from_values(mask.width, mask.height, values)
+    mask_of(mask.width, mask.height, |x, y| {
+        if inside(x, y) { 1.0 } else { 0.0 }
+    })
 }
 
 /// The mask's columns within a sixth of its width of its middle: the trunk and legs, which
@@ -169,17 +167,22 @@ fn trunk(mask: &CoverageMask) -> CoverageMask {
         .collect();
     let (first, last) = (columns[0], columns[columns.len() - 1]);
     let (middle, reach) = ((first + last) / 2, (last - first) / 6);
-    let values = (0..mask.height as i64)
-        .flat_map(|y| (0..mask.width as i64).map(move |x| (x, y)))
-        .map(|(x, y)| {
-            if (x - middle).abs() <= reach {
-                mask.get(x, y)
-            } else {
-                0.0
-            }
-        })
+    mask_of(mask.width, mask.height, |x, y| {
+        if (x - middle).abs() <= reach {
+            mask.get(x, y)
+        } else {
+            0.0
+        }
+    })
+}
+
+/// A mask of the given size with `value(x, y)` at each pixel.
+fn mask_of(width: u32, height: u32, value: impl Fn(i64, i64) -> f32) -> CoverageMask {
+    let values = (0..height as i64)
+        .flat_map(|y| (0..width as i64).map(move |x| (x, y)))
+        .map(|(x, y)| value(x, y))
         .collect();
-    CoverageMask::from_values(mask.width, mask.height, values)
+    CoverageMask::from_values(width, height, values)
 }
 
 fn mask(name: &str) -> CoverageMask {
@@ -275,20 +278,10 @@ fn the_composed_scene_shows_the_picture_and_the_characters_shadow() {
     // Away from the character and the books, the frame is the picture.
     let (width, height) = picture.dimensions();
     let near = [mask("character_mask.png"), mask("books_mask.png")].map(|m| Hole::around(&m, 6));
-    let away = CoverageMask::from_values(
-        width,
-        height,
-        (0..width * height)
-            .map(|i| {
-                let (x, y) = (i % width, i / width);
-                if near.iter().any(|h| h.contains(x, y)) {
-                    0.0
-                } else {
-                    1.0
-                }
-            })
-            .collect(),
-    );
+    let away = mask_of(width, height, |x, y| {
+        let near = near.iter().any(|h| h.contains(x as u32, y as u32));
+        if near { 0.0 } else { 1.0 }
+    });
     let (psnr, pixels) = masked_psnr(&matching, &picture, &away, |_| true);
     eprintln!("matching view: backdrop PSNR {psnr:.1} dB over {pixels} pixels");
     assert!(psnr > 30.0, "backdrop PSNR {psnr:.1} dB");

@@ -605,6 +605,14 @@ mod tests {
     use super::super::test_grid::{border, complex_block, grid};
     use super::*;
 
+    /// The largest distance between two fits' positions of one vertex.
+    fn farthest_apart(a: &[Vec2], b: &[Vec2]) -> f32 {
+        a.iter()
+            .zip(b)
+            .map(|(p, q)| p.distance(*q))
+            .fold(0.0, f32::max)
+    }
+
     #[test]
     fn the_supernodal_factor_solves_as_the_simplicial_one() {
         // A 30 × 30 grid, its border pinned and moved, two vertices and an edge held.
@@ -632,11 +640,7 @@ mod tests {
         let (simplicial, expected) = solve(SupernodalThreshold::FORCE_SIMPLICIAL);
         let (supernodal, found) = solve(SupernodalThreshold::FORCE_SUPERNODAL);
         assert!(!simplicial && supernodal);
-        let worst = found
-            .iter()
-            .zip(&expected)
-            .map(|(p, q)| p.distance(*q))
-            .fold(0.0, f32::max);
+        let worst = farthest_apart(&found, &expected);
         // The single-precision factor: about 6·10⁻⁵ px apart here.
         assert!(worst < 1e-3, "{worst}");
         assert!(
@@ -686,11 +690,7 @@ mod tests {
             updated.solve(&targets, &places, &[]).unwrap(),
             factored.solve(&targets, &places, &[]).unwrap(),
         );
-        let moved = a
-            .iter()
-            .zip(&b)
-            .map(|(p, q)| p.distance(*q))
-            .fold(0.0, f32::max);
+        let moved = farthest_apart(&a, &b);
         assert!(moved < 1e-4, "{moved}");
         // Holds that do not start with these factors' are factored afresh, and a hold whose
         // ends share no triangle is refused either way.
