@@ -145,11 +145,10 @@ impl SolvePlan {
         let mut own_below: Vec<u32> = (0..count)
             .map(|s| supernode_shape(symbolic, s).1 as u32)
             .collect();
-        let rows = symbolic.col_ptr_for_row_idx();
         for (_, run) in &branches {
             let end = column(run.end);
             for s in run.clone() {
-                let below = &symbolic.row_idx()[rows[s]..rows[s + 1]];
+                let below = rows_below(symbolic, s);
                 own_below[s] = below.partition_point(|&row| row < end) as u32;
             }
         }
@@ -260,11 +259,14 @@ pub(super) fn supernode_shape(
     symbolic: &SymbolicSupernodalCholesky<usize>,
     s: usize,
 ) -> (usize, usize) {
+    let width = symbolic.supernode_end()[s] - symbolic.supernode_begin()[s];
+    (width, rows_below(symbolic, s).len())
+}
+
+/// Supernode s's rows below its columns, ascending.
+fn rows_below(symbolic: &SymbolicSupernodalCholesky<usize>, s: usize) -> &[usize] {
     let rows = symbolic.col_ptr_for_row_idx();
-    (
-        symbolic.supernode_end()[s] - symbolic.supernode_begin()[s],
-        rows[s + 1] - rows[s],
-    )
+    &symbolic.row_idx()[rows[s]..rows[s + 1]]
 }
 
 /// The supernodal elimination tree.
@@ -285,11 +287,11 @@ impl Tree {
         for s in 0..count {
             supernode_of[symbolic.supernode_begin()[s]..symbolic.supernode_end()[s]].fill(s);
         }
-        let rows = symbolic.col_ptr_for_row_idx();
         let parent: Vec<Option<usize>> = (0..count)
             .map(|s| {
-                let below = &symbolic.row_idx()[rows[s]..rows[s + 1]];
-                below.first().map(|&row| supernode_of[row])
+                rows_below(symbolic, s)
+                    .first()
+                    .map(|&row| supernode_of[row])
             })
             .collect();
         let mut first: Vec<usize> = (0..count).collect();
@@ -368,12 +370,11 @@ impl Factor<'_> {
     /// Supernode s: its first column, its width and its rows below.
     fn supernode(&self, s: usize) -> (usize, usize, &[usize]) {
         let symbolic = self.symbolic;
-        let rows = symbolic.col_ptr_for_row_idx();
         let (width, _) = supernode_shape(symbolic, s);
         (
             symbolic.supernode_begin()[s],
             width,
-            &symbolic.row_idx()[rows[s]..rows[s + 1]],
+            rows_below(symbolic, s),
         )
     }
 
