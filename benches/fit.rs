@@ -14,9 +14,10 @@
 use bevy::math::{Vec2, Vec3};
 use bevy_picture_character::core::{
     Correspondence, FitOptions, FitRequest, FitSession,
-    contour::{CoverageMask, DEFAULT_SPACING, contour_loop},
+    contour::{DEFAULT_SPACING, contour_loop},
+    deform::skin::{SkinEnergy, SkinMesh, SkinSystem},
     fit,
-    fit::skin::{SkinEnergy, SkinMesh, SkinSystem},
+    mask::CoverageMask,
     raster::triangle_coverage,
     silhouette::silhouette_loop,
     subdivide::subdivide,

@@ -11,11 +11,10 @@
 
 use bevy::prelude::*;
 use bevy_picture_character::{
-    PictureCharacterPlugin,
+    PictureCharacterPlugins,
+    core::CorrespondenceSource,
     defaults::paths,
-    plugin::{
-        AnnotatedJoints, CharacterTemplate, CorrespondenceSource, FitStatus, PictureCharacter,
-    },
+    plugin::{AnnotatedJoints, CharacterTemplate, FitStatus, PictureCharacter},
 };
 use std::time::{Duration, Instant};
 
@@ -46,7 +45,7 @@ fn app(assets: &str) -> App {
             .disable::<bevy::winit::WinitPlugin>()
             .disable::<bevy::log::LogPlugin>(),
     )
-    .add_plugins(PictureCharacterPlugin);
+    .add_plugins(PictureCharacterPlugins);
     app.finish();
     app.cleanup();
     app

@@ -139,7 +139,7 @@ fn move_camera(
 }
 
 fn add_scene(app: &mut App) {
-    app.add_plugins(PictureCharacterPlugin)
+    app.add_plugins(PictureCharacterPlugins)
         .add_systems(Startup, setup)
         .add_systems(Update, (on_fitted, move_camera).chain());
 }

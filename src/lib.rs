@@ -2,69 +2,21 @@
 //!
 //! Turns a character in a picture into a rigged, textured 3D character and animates it with
 //! motion capture in Bevy, after Chen, Dai, Hsiao and Nishita, "Creating and Animating 3D
-//! Characters From an Image".
+//! Characters From an Image": a skeleton-rigged template is fitted to the character's outline,
+//! the picture becomes its texture, and BVH motions play on it through Bevy's skinning.
 //!
-//! What exists so far:
+//! ## Quick start
 //!
-//! * [`core`]: the fitting pipeline without the ECS, one module a stage of the paper:
-//!   templates from glTF, the character's coverage (from alpha, a mask, or estimated from the
-//!   picture's background), the contour loop C, annotated joints (AnimatedDrawings'
-//!   `char_cfg.yaml`) and pose adjustment (§3), the fitting view, the silhouette loop S,
-//!   correspondences by vertex or by landmark (head top, hands, feet, armpits, neck sides,
-//!   crotch, and across each limb; found from the skeleton's recognised body
-//!   joints, by name or by shape) and their RON file, silhouette, skin (scale-free,
-//!   cotangent or as-rigid-as-possible, held inside the outline, then its folds undone
-//!   vertex by vertex), skeleton and thickness fitting (§4.1–4.4), the picture as texture
-//!   (§4.5, the back of the head from the drawn head's outline, the surfaces seen edge-on
-//!   given colours from inside the outline's stroke, whose width is measured from the
-//!   picture), the picture completed where the character was (exemplar inpainting), metrics
-//!   ([`core::metrics::FitFigures`]) and an overlay picture;
-//!   [`core::fit()`] runs the fitting stages, and a [`core::FitSession`] keeps a fit whose
-//!   correspondences can be dragged: each move re-solves the factored skin system.
-//! * [`defaults`]: the project's default assets (a skinned humanoid mannequin template, a box
-//!   template, generated pictures and BVH motions) and the deterministic generator that makes
-//!   them; the files live under `assets/`.
-//! * [`character`]: a fitted character as Bevy assets (mesh with both sets of texture
-//!   coordinates and skin attributes, texture image, and its matte material: Bevy's PBR
-//!   shader extended to read the well-seen coordinates where the texture would be stretched
-//!   on screen, [`character::CharacterMaterial`]).
-//! * [`motion`]: motion capture — [`motion::bvh`] reads BVH files of any common dialect
-//!   (any rotation order, CRLF, centimetres or inches, Z up) into Y-up metres, also as Bevy
-//!   assets; their joints are mapped onto any humanoid skeleton without a hand-written map,
-//!   retargeted, made Bevy animation clips and played with cross-fades, or fed live frame by
-//!   frame.
-//! * [`export`]: `.glb` files with the `gltf` crate ([`export::glb`]: meshes, skins,
-//!   embedded textures, the paint's reflectance, animations; or an animation appended to any
-//!   `.glb`) and a fitted character with its motions laid out for them, or a motion added to
-//!   any skinned character file ([`export::character`]).
-//! * The `picture-character` tool (`src/bin/`): `fit` (one picture or a folder of drawings
-//!   in parallel, to `.glb` with a JSON report), `retarget` (a motion added to a character
-//!   file), `render` (PNG frames or a turntable, headless) and `inspect` (skeletons and joint
-//!   maps).
-//! * [`render`]: a headless renderer that draws a Bevy scene into a PNG with no window, used
-//!   by the tests and examples (on Mesa's lavapipe where there is no GPU).
-//! * [`plugin`] and [`PictureCharacterPlugin`]: the Bevy glue. Templates, correspondence
-//!   files, joint files, BVH motions and `.picchar.ron` projects load as assets; a
-//!   [`plugin::PictureCharacter`] on an entity is fitted on the `AsyncComputeTaskPool` (its
-//!   progress in [`plugin::FitStatus`], the messages [`plugin::CharacterFitted`] and
-//!   [`plugin::CharacterFitFailed`]; a change refits, the newest inputs win, a failure keeps
-//!   the last good fit) and becomes a skinned, textured character with named joints and its
-//!   motions as clips, playing in place; rigid props ([`core::prop`]) are fitted beside it and
-//!   the completed picture stands behind them as a backdrop with a ground for the shadows
-//!   ([`core::compose`]); [`plugin::FittedPictureCharacter::matching_camera`] sees it all as
-//!   the picture was drawn.
+//! Add [`PictureCharacterPlugins`] beside Bevy's `DefaultPlugins`, and spawn a
+//! [`PictureCharacter`](plugin::PictureCharacter): a picture, a template, and how the
+//! template meets the picture (a correspondence file, or the picture's annotated joints).
 //!
 //! ```no_run
 //! use bevy::prelude::*;
 //! use bevy_picture_character::prelude::*;
 //!
 //! fn setup(mut commands: Commands, assets: Res<AssetServer>) {
-//!     // A project file names the picture, its masks, the template, the correspondences,
-//!     // the motions and the props.
-//!     commands.spawn(PictureCharacterProject(
-//!         assets.load("pictures/room_scene/scene.picchar.ron"),
-//!     ));
-//!     // Or the parts by hand: a cut-out (its alpha is the mask) fitted by its joints.
+//!     // A cut-out (its alpha is the mask) fitted by its joints, walking.
 //!     commands.spawn(
 //!         PictureCharacter::new(
 //!             assets.load("pictures/arms_out/cutout.png"),
@@ -73,54 +25,78 @@
 //!         )
 //!         .with_motion(assets.load("motions/walk.bvh")),
 //!     );
+//!     // Or a project file naming the picture, its masks, the template, the
+//!     // correspondences, the motions and the props.
+//!     commands.spawn(PictureCharacterProject(
+//!         assets.load("pictures/room_scene/scene.picchar.ron"),
+//!     ));
 //! }
 //!
-//! /// A camera that sees the scene as the picture once it is fitted.
+//! /// A camera that sees the scene as the picture, once the character is fitted.
 //! fn look(
+//!     fitted: On<CharacterFitted>,
 //!     mut commands: Commands,
-//!     mut fitted: MessageReader<CharacterFitted>,
 //!     characters: Query<&FittedPictureCharacter>,
 //! ) {
-//!     for message in fitted.read() {
-//!         if let Ok(character) = characters.get(message.entity) {
-//!             let (projection, transform) = character.matching_camera();
-//!             commands.spawn((Camera3d::default(), projection, transform));
-//!         }
+//!     if let Ok(character) = characters.get(fitted.entity) {
+//!         let (projection, transform) = character.matching_camera();
+//!         commands.spawn((Camera3d::default(), projection, transform));
 //!     }
 //! }
 //!
 //! App::new()
-//!     .add_plugins((DefaultPlugins, PictureCharacterPlugin))
+//!     .add_plugins((DefaultPlugins, PictureCharacterPlugins))
 //!     .add_systems(Startup, setup)
-//!     .add_systems(Update, look)
+//!     .add_observer(look)
 //!     .run();
 //! ```
 //!
-//! Where this departs from `DESIGN.md`: the plugin is `src/plugin/` (assets, project files,
-//! the fit's life on an entity, the background job, spawning); the editor does not exist yet.
-//! A prop that carries the character has its top brought down to the character's feet (the
-//! drawn top face's band kept as a rise along its back edge), so that a picture drawn a little
-//! from above still gives a box to stand on ([`core::prop::FittedProp::carry`]).
+//! ## What you get
+//!
+//! The character is fitted in the background; its [`FitStatus`](plugin::FitStatus) says how
+//! far it has come. When it is done the entity has a
+//! [`FittedPictureCharacter`](plugin::FittedPictureCharacter): the skinned mesh, its named
+//! joints, the texture and material, a clip for each motion (the first one playing), the
+//! props and the backdrop, and the camera that sees it as the picture was drawn; a
+//! [`CharacterFitted`](plugin::CharacterFitted) is sent and triggered on the entity, or a
+//! [`CharacterFitFailed`](plugin::CharacterFitFailed) that says which input was wrong.
+//! Changing the correspondences refits the character in place in the same frame (the motion
+//! plays on); any other change fits it again in the background.
+//!
+//! ## Where to look next
+//!
+//! * [`plugin`]: the components, events, settings and project files.
+//! * [`core`]: the fit without the ECS — [`core::job`] runs a whole job, a
+//!   [`core::FitSession`] re-solves moved correspondences in milliseconds, and each stage of
+//!   the paper is a function of its own.
+//! * [`motion`]: BVH files of any common dialect, mapped onto any humanoid skeleton,
+//!   retargeted, played as clips or fed live.
+//! * [`export`]: `.glb` files of a fitted character with its motions, and the fit's report.
+//! * [`draw`]: a fitted character as Bevy mesh, image and material assets.
+//! * [`render`]: headless rendering to PNG, for tests, examples and the tool.
+//! * The `picture-character` tool (`src/bin/`): `fit`, `retarget`, `render` and `inspect`
+//!   from the command line.
 
-pub mod character;
 pub mod core;
 pub mod defaults;
+pub mod draw;
 pub mod export;
 pub mod motion;
 pub mod plugin;
 pub mod render;
 
-pub use plugin::PictureCharacterPlugin;
+pub use plugin::{PictureCharacterPlugin, PictureCharacterPlugins};
 
 /// The types most apps need.
 pub mod prelude {
+    pub use crate::core::{CorrespondenceSource, MaskSource};
     pub use crate::plugin::{
-        CharacterFitFailed, CharacterFitted, CharacterTemplate, CorrespondenceSource, FitStatus,
-        FittedPictureCharacter, MaskSource, PictureCharacter, PictureCharacterProject, PictureProp,
+        CharacterFitFailed, CharacterFitted, CharacterTemplate, FitSettings, FitStatus,
+        FittedPictureCharacter, PictureCharacter, PictureCharacterProject, PictureProp,
     };
     pub use crate::{
-        PictureCharacterPlugin,
-        character::{CharacterMaterial, CharacterMaterialPlugin},
+        PictureCharacterPlugin, PictureCharacterPlugins,
+        draw::{CharacterMaterial, CharacterMaterialPlugin},
         motion::play::PlayMotion,
     };
 }

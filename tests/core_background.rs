@@ -6,7 +6,7 @@ use crate::common::{asset_dir, output_dir, png_files, testdata};
 use bevy_picture_character::{
     core::{
         background::estimate_mask,
-        contour::{CoverageMask, THRESHOLD},
+        mask::{CoverageMask, THRESHOLD},
     },
     defaults::paths,
 };

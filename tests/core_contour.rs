@@ -4,7 +4,10 @@
 use crate::common::{asset_dir, testdata};
 use bevy::math::Vec2;
 use bevy_picture_character::{
-    core::contour::{ContourError, ContourLoop, CoverageMask, contour_loop, part_contours},
+    core::{
+        contour::{ContourError, ContourLoop, contour_loop, part_contours},
+        mask::CoverageMask,
+    },
     defaults::paths,
 };
 use image::{GrayImage, Luma};

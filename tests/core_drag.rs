@@ -148,3 +148,56 @@ fn a_dragged_correspondence_is_refitted_by_re_solving() {
         Err(FitError::NoSuchCorrespondence { index, count: c }) if index == count && c == count
     ));
 }
+
+#[test]
+fn a_new_set_of_correspondences_is_fitted_by_re_solving_as_a_drag_is() {
+    let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
+    let AnnotatedRequest { request, .. } = annotated_request(
+        &mannequin,
+        &asset_dir().join(paths::CHARACTERS[1]),
+        FitOptions::default(),
+    );
+    let mut session = FitSession::start(&request).unwrap();
+    let started = session.fitted().clone();
+    let (index, &(_, at)) = started
+        .pinned
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.1.y.total_cmp(&b.1.1.y))
+        .unwrap();
+    let contour = &started.contour;
+    let moved_to = contour.point_at(contour.arc_position(at) + 12.0);
+    // The same move, given as a whole new set of vertex correspondences.
+    let mut given: Vec<Correspondence> = started
+        .pinned
+        .iter()
+        .map(|&(v, p)| Correspondence::vertex(v, p))
+        .collect();
+    given[index].picture = moved_to;
+    let refitted = session.set_correspondences(&given).unwrap().clone();
+    let t = refitted.timings;
+    assert_eq!(
+        (t.contour, t.pose, t.silhouette, t.factor),
+        (0.0, 0.0, 0.0, 0.0)
+    );
+    assert!(t.solve > 0.0);
+    let mut other = FitSession::start(&request).unwrap();
+    let dragged = other.drag(index, moved_to).unwrap();
+    assert!(
+        largest_distance(&fitted_in_picture(&refitted), &fitted_in_picture(dragged)) < 1e-3,
+        "a new set and a drag of the same move fit alike"
+    );
+    // A set that cannot be used changes nothing.
+    let mut off = given.clone();
+    off[0] = Correspondence::vertex(u32::MAX, at);
+    assert!(matches!(
+        session.set_correspondences(&off),
+        Err(FitError::Correspondence(
+            CorrespondenceError::NotOnSilhouette { index: 0, .. }
+        ))
+    ));
+    assert_eq!(
+        fitted_in_picture(session.fitted()),
+        fitted_in_picture(&refitted)
+    );
+}

@@ -5,8 +5,9 @@
 use crate::common::{AnnotatedFit, asset_dir, fit_annotated, load, output_dir, testdata};
 use bevy_picture_character::{
     core::{
-        FitOptions, FittedCharacter, StageTimings, annotation::BodyPoints, contour::CoverageMask,
-        fit::skin::SkinEnergy, metrics::FitFigures, overlay::draw_overlay, template::TemplateModel,
+        FitOptions, FittedCharacter, StageTimings, annotation::BodyPoints,
+        deform::skin::SkinEnergy, mask::CoverageMask, metrics::FitFigures, overlay::draw_overlay,
+        template::TemplateModel,
     },
     defaults::paths,
 };

@@ -6,9 +6,10 @@ use bevy::math::{Vec2, Vec3};
 use bevy_picture_character::{
     core::{
         Correspondence, FitOptions, FitRequest, FittedCharacter,
-        contour::{CoverageMask, DEFAULT_SPACING, contour_loop},
+        contour::{DEFAULT_SPACING, contour_loop},
+        deform::silhouette::SilhouetteSpacing,
         fit,
-        fit::silhouette::SilhouetteSpacing,
+        mask::CoverageMask,
         metrics::{folded_triangles, joints_inside_mask, polygon_iou, silhouette_iou},
         overlay::draw_overlay,
         prop::corner_correspondences,
@@ -224,7 +225,7 @@ fn a_rigid_box_fits_the_stack_of_books_without_a_skeleton() {
         bound > 0.93 && iou > bound - 0.01,
         "IoU {iou}, bound {bound}"
     );
-    assert!(fitted.model.skeleton.is_none() && fitted.humanoid.is_none());
+    assert!(fitted.model.skeleton.is_none() && fitted.body.is_none());
     // No thickness adjustment for a rigid template: the depth stays the box's.
     let depth = |m: &TemplateModel| {
         let (lo, hi) = m.mesh.bounds();

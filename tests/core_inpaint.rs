@@ -9,8 +9,8 @@
 use crate::common::{asset_dir, output_dir, testdata};
 use bevy_picture_character::{
     core::{
-        contour::CoverageMask,
         inpaint::{Hole, complete, diffusion_fill},
+        mask::CoverageMask,
     },
     defaults::{paths, room_background},
 };

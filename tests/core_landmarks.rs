@@ -8,10 +8,11 @@ use bevy_picture_character::{
     core::{
         Correspondence, FitError, FitOptions, FitRequest,
         annotation::Annotation,
-        contour::{CoverageMask, DEFAULT_SPACING, contour_loop},
+        body::humanoid::{BodyJoint, Humanoid, Limb, Side},
+        contour::{DEFAULT_SPACING, contour_loop},
         fit,
-        humanoid::{BodyJoint, Humanoid, Limb, Side},
         landmark::{Landmark, OutlinePlace, find_places},
+        mask::CoverageMask,
         metrics::silhouette_iou,
         pose::adjust_pose,
         raster::triangle_coverage,

@@ -7,9 +7,10 @@ use bevy::math::Vec2;
 use bevy_picture_character::{
     core::{
         Correspondence, FitOptions, FitRequest,
-        contour::{CoverageMask, DEFAULT_SPACING, contour_loop},
+        contour::{DEFAULT_SPACING, contour_loop},
+        deform::{silhouette::SilhouetteSpacing, skin::SkinEnergy},
         fit,
-        fit::{silhouette::SilhouetteSpacing, skin::SkinEnergy},
+        mask::CoverageMask,
         silhouette::silhouette_loop,
         view::FittingView,
     },

@@ -9,7 +9,7 @@ use bevy::math::Vec2;
 use bevy_picture_character::{
     core::{
         FitOptions,
-        contour::{CoverageMask, THRESHOLD},
+        mask::{CoverageMask, THRESHOLD},
         prop::fit_prop,
         template::TemplateModel,
         texture::{
@@ -119,8 +119,8 @@ fn the_back_of_the_head_wears_the_head_outline_not_the_face() {
             character: &character,
         };
         let inset = texture.stroke as i64 + 1;
-        let humanoid = fitted.humanoid.as_ref().expect("a humanoid fit");
-        let back = head::back_of_head(&fitted.model, humanoid, &fitted.view, &crop, inset as u32);
+        let body = fitted.body.as_ref().expect("a humanoid fit");
+        let back = head::back_of_head(&fitted.model, body, &fitted.view, &crop, inset as u32);
         eprintln!(
             "{name}: {} vertices on the back of the head, inset {inset} px",
             back.len()

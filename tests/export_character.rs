@@ -10,8 +10,8 @@ use bevy_picture_character::{
     core::template::{TemplateOptions, load_template},
     defaults::paths,
     export::{
-        character::{character_model, motion_animation},
         glb::write_glb,
+        model::{character_model, motion_animation},
     },
     motion::{
         bvh::{Motion, MotionOptions},
@@ -159,7 +159,7 @@ fn the_exported_character_renders_as_the_in_app_one() {
         render::view::Msaa, world_serialization::WorldAssetRoot,
     };
     use bevy_picture_character::{
-        character::{CharacterMaterial, character_material, character_mesh, texture_image},
+        draw::{CharacterMaterial, character_material, character_mesh, texture_image},
         render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget},
     };
     let _lock = RENDER_LOCK.lock().unwrap_or_else(|e| e.into_inner());

@@ -4,7 +4,7 @@
 use crate::common::{asset_dir, bvh_files, testdata};
 use bevy::math::Vec3;
 use bevy_picture_character::{
-    core::humanoid::{BodyJoint, Humanoid},
+    core::body::humanoid::{BodyJoint, Humanoid},
     defaults::paths,
     motion::bvh::{Motion, MotionOptions},
 };

@@ -5,7 +5,7 @@
 use crate::common::{asset_dir, bvh_files, load, spawn_joints, testdata};
 use bevy::math::Vec3;
 use bevy_picture_character::{
-    core::humanoid::BodyJoint,
+    core::body::humanoid::BodyJoint,
     core::template::TemplateModel,
     defaults::paths,
     motion::{
@@ -17,7 +17,7 @@ use bevy_picture_character::{
 
 /// The bones compared: a mapped part and the mapped part its bone points to.
 const BONES: [(BodyJoint, BodyJoint); 11] = {
-    use bevy_picture_character::core::humanoid::Side::{Left, Right};
+    use bevy_picture_character::core::body::humanoid::Side::{Left, Right};
     [
         (BodyJoint::UpperArm(Left), BodyJoint::LowerArm(Left)),
         (BodyJoint::LowerArm(Left), BodyJoint::Hand(Left)),
@@ -73,8 +73,8 @@ fn retarget_figures(motion: &Motion, template: &TemplateModel) -> (f64, f32) {
         })
         .collect();
     let feet: Vec<usize> = [
-        BodyJoint::Foot(bevy_picture_character::core::humanoid::Side::Left),
-        BodyJoint::Foot(bevy_picture_character::core::humanoid::Side::Right),
+        BodyJoint::Foot(bevy_picture_character::core::body::humanoid::Side::Left),
+        BodyJoint::Foot(bevy_picture_character::core::body::humanoid::Side::Right),
     ]
     .iter()
     .map(|&f| pair(&map, f).unwrap().1)

@@ -1,7 +1,8 @@
 //! The plugin in an app that loads assets but draws nothing: a `PictureCharacter` (or a
 //! project file) becomes a fitted, skinned, textured character with its joints and clips;
 //! bad inputs become `CharacterFitFailed` with the error, and no panic; a change during a fit
-//! gives exactly one result, from the newest inputs; a failed refit keeps the last good fit.
+//! gives exactly one result, from the newest inputs; a failed refit keeps the last good fit;
+//! a change of correspondences refits a playing character in place.
 
 use crate::common::{asset_app, asset_dir, height_under, output_dir};
 use bevy::{
@@ -10,12 +11,17 @@ use bevy::{
     prelude::*,
 };
 use bevy_picture_character::{
-    core::contour::{CoverageMask, DEFAULT_SPACING, contour_loop},
+    core::{
+        Correspondence, CorrespondenceSource, MaskSource,
+        contour::{DEFAULT_SPACING, contour_loop},
+        job::JobError,
+        mask::CoverageMask,
+    },
     defaults::paths,
     plugin::{
-        AnnotatedJoints, CharacterFitFailed, CharacterFitted, CharacterTemplate,
-        CorrespondenceSource, FitStatus, FittedPictureCharacter, MaskSource, PictureCharacter,
-        PictureCharacterError, PictureCharacterProject,
+        AnnotatedJoints, CharacterFitFailed, CharacterFitted, CharacterTemplate, CorrespondenceSet,
+        FitStatus, FittedPictureCharacter, PictureCharacter, PictureCharacterError,
+        PictureCharacterProject,
     },
     prelude::{CharacterMaterial, PlayMotion},
 };
@@ -373,15 +379,21 @@ fn bad_inputs_fail_with_an_error_that_names_them_and_nothing_panics() {
             "a corrupt PNG" => {
                 matches!(**error, PictureCharacterError::Asset { input: "picture", ref path, .. } if path.contains("corrupt.png"))
             }
-            "an empty mask" => matches!(**error, PictureCharacterError::Fit(_)),
+            "an empty mask" => matches!(**error, PictureCharacterError::Job(JobError::Fit(_))),
             "a mask of another size" => {
-                matches!(**error, PictureCharacterError::MaskSize { width: 50, .. })
+                matches!(
+                    **error,
+                    PictureCharacterError::Job(JobError::MaskSize { width: 50, .. })
+                )
             }
             "automatic correspondences" => {
-                matches!(**error, PictureCharacterError::AutomaticCorrespondences)
+                matches!(
+                    **error,
+                    PictureCharacterError::Job(JobError::AutomaticCorrespondences)
+                )
             }
             "a template without a skin, given joints" => {
-                matches!(**error, PictureCharacterError::Fit(_))
+                matches!(**error, PictureCharacterError::Job(JobError::Fit(_)))
             }
             "a missing template" => matches!(
                 **error,
@@ -490,4 +502,146 @@ fn a_failed_refit_keeps_the_last_good_fit() {
     );
     assert!(world.get_entity(body).is_ok());
     assert_eq!(world.resource::<Seen>().failed.len(), 1);
+}
+
+/// The entities whose `CharacterFitted` an observer on them saw.
+#[derive(Resource, Default)]
+struct Observed(Vec<Entity>);
+
+/// How far the walk on `body` has played (seconds), once its player has started.
+fn walk_elapsed(world: &mut World, body: Entity) -> Option<f32> {
+    let player = world.get::<AnimationPlayer>(body)?;
+    player.playing_animations().next().map(|(_, a)| a.elapsed())
+}
+
+#[test]
+fn a_change_of_correspondences_refits_a_playing_character_in_place() {
+    let mut app = app_in(&asset_dir());
+    app.init_resource::<Observed>();
+    let spec = cutout_character(&app, paths::CHARACTERS[0]).with_motion(load(&app, paths::WALK));
+    let entity = app.world_mut().spawn(spec.clone()).id();
+    app.world_mut().entity_mut(entity).observe(
+        |fitted: On<CharacterFitted>, mut observed: ResMut<Observed>| {
+            observed.0.push(fitted.entity);
+        },
+    );
+    assert!(update_until(&mut app, |w| settled(w, &[entity])));
+    let first = app
+        .world()
+        .get::<FittedPictureCharacter>(entity)
+        .unwrap()
+        .clone();
+    assert_eq!(app.world().resource::<Observed>().0, [entity]);
+    assert!(update_until(&mut app, |w| walk_elapsed(w, first.body)
+        .is_some_and(|t| t > 0.1)));
+
+    // The first fit's correspondences as a file, the first moved 8 px along the outline.
+    let contour = &first.fit.contour;
+    let mut pairs: Vec<Correspondence> = first
+        .fit
+        .pinned
+        .iter()
+        .map(|&(vertex, at)| Correspondence::vertex(vertex, at))
+        .collect();
+    pairs[0].picture = contour.point_at(contour.arc_position(pairs[0].picture) + 8.0);
+    let file = app
+        .world_mut()
+        .resource_mut::<Assets<CorrespondenceSet>>()
+        .add(CorrespondenceSet(pairs));
+    let played = walk_elapsed(app.world_mut(), first.body).unwrap();
+    app.world_mut().entity_mut(entity).insert(PictureCharacter {
+        correspondences: CorrespondenceSource::Pairs(file.clone()),
+        ..spec
+    });
+    // Refitted in the frame of the change.
+    app.update();
+    let refitted = |app: &App| {
+        app.world()
+            .get::<FittedPictureCharacter>(entity)
+            .unwrap()
+            .clone()
+    };
+    let second = refitted(&app);
+    assert!(matches!(
+        app.world().get::<FitStatus>(entity),
+        Some(FitStatus::Fitted)
+    ));
+    assert_eq!(app.world().resource::<Seen>().fitted, [entity, entity]);
+    assert_eq!(app.world().resource::<Observed>().0, [entity, entity]);
+    assert_ne!(
+        second.fit.pinned, first.fit.pinned,
+        "the moved pair was used"
+    );
+    // One re-solve: no contour, silhouette loop or factorisation.
+    let timings = second.fit.timings;
+    assert_eq!(
+        (timings.contour, timings.silhouette, timings.factor),
+        (0.0, 0.0, 0.0)
+    );
+    assert!(timings.solve > 0.0);
+    // The same entities and assets, their contents the refit's.
+    assert_eq!(
+        (second.body, &second.joints, &second.mesh, &second.clips),
+        (first.body, &first.joints, &first.mesh, &first.clips)
+    );
+    let world = app.world_mut();
+    assert!(first.joints.iter().all(|&j| world.get_entity(j).is_ok()));
+    let mesh = world.resource::<Assets<Mesh>>().get(&second.mesh).unwrap();
+    let Some(VertexAttributeValues::Float32x3(positions)) =
+        mesh.attribute(Mesh::ATTRIBUTE_POSITION)
+    else {
+        panic!("the mesh's positions");
+    };
+    let moved = second.fit.model.mesh.positions.iter().zip(positions);
+    assert!(
+        moved
+            .clone()
+            .all(|(p, q)| p.distance(Vec3::from(*q)) < 1e-6)
+    );
+    assert!(
+        first
+            .fit
+            .model
+            .mesh
+            .positions
+            .iter()
+            .zip(positions)
+            .any(|(p, q)| p.distance(Vec3::from(*q)) > 1e-4),
+        "the mesh asset holds the refitted vertices"
+    );
+    let bones = &second.fit.model.skeleton.as_ref().unwrap().joints;
+    let hand = bones
+        .iter()
+        .position(|j| j.name.ends_with("LeftHand"))
+        .unwrap();
+    let placed = world
+        .get::<Transform>(second.joints[hand])
+        .unwrap()
+        .translation;
+    let parent_rest = bones[bones[hand].parent.unwrap()].rest;
+    let expected = (parent_rest.inverse() * bones[hand].rest).w_axis.truncate();
+    assert!(
+        placed.distance(expected) < 1e-5,
+        "the joints moved to the refit's rest"
+    );
+    // The walk played on through the refit.
+    let playing = walk_elapsed(world, first.body).unwrap();
+    assert!(
+        playing >= played,
+        "the walk was at {played} s, then {playing} s"
+    );
+
+    // The file edited (as one reloaded would be): refitted in place again.
+    let moved_back = first.fit.pinned[0].1;
+    app.world_mut()
+        .resource_mut::<Assets<CorrespondenceSet>>()
+        .get_mut(&file)
+        .unwrap()
+        .0[0]
+        .picture = moved_back;
+    assert!(update_until(&mut app, |w| w.resource::<Observed>().0.len() == 3));
+    let third = refitted(&app);
+    assert_eq!((third.body, &third.mesh), (first.body, &first.mesh));
+    assert_eq!(third.fit.timings.factor, 0.0);
+    assert!(third.fit.pinned[0].1.distance(moved_back) < 1e-3);
 }

@@ -9,7 +9,7 @@ use bevy::{
     render::view::Msaa, time::TimeUpdateStrategy,
 };
 use bevy_picture_character::{
-    core::{contour::CoverageMask, inpaint::Hole, raster::triangle_coverage, texture::masked_psnr},
+    core::{inpaint::Hole, mask::CoverageMask, raster::triangle_coverage, texture::masked_psnr},
     defaults::paths,
     prelude::*,
     render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget, sunlight},
@@ -206,7 +206,7 @@ fn the_composed_scene_shows_the_picture_and_the_characters_shadow() {
     };
     let mut renderer = HeadlessRenderer::new(&settings, |app| {
         // Time stands still: the walk holds its first pose, the same in every frame.
-        app.add_plugins(PictureCharacterPlugin)
+        app.add_plugins(PictureCharacterPlugins)
             .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::ZERO))
             .add_systems(Startup, setup);
     })

@@ -14,12 +14,12 @@ use bevy::{
     camera::ScalingMode, core_pipeline::tonemapping::Tonemapping, prelude::*, render::view::Msaa,
 };
 use bevy_picture_character::{
-    character::{CharacterMaterial, character_material, character_mesh, texture_image},
     core::{
         FittedCharacter,
-        contour::{CoverageMask, THRESHOLD},
+        mask::{CoverageMask, THRESHOLD},
         texture::{CharacterTexture, PSNR_CAP_DB, masked_psnr, texture_psnr},
     },
+    draw::{CharacterMaterial, character_material, character_mesh, texture_image},
     render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget},
 };
 use image::{Rgba, RgbaImage};

@@ -3,7 +3,7 @@
 //! `parent` and a `loc` in pixels). They drive the pose adjustment (§3) and give the fit its
 //! correspondences without clicking.
 
-use super::humanoid::{BodyJoint, Side};
+use super::body::humanoid::{BodyJoint, Side};
 use bevy::math::Vec2;
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -11,7 +11,7 @@
 //! crossing ink is background, the rest is the character (its enclosed paper included),
 //! thinned back by as much as the ink was thickened, and only the largest piece is kept.
 
-use super::contour::CoverageMask;
+use super::mask::CoverageMask;
 use image::RgbaImage;
 
 /// How far (RGB distance) a pixel must stand from the background, at the least, to be ink.

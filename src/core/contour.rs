@@ -7,63 +7,9 @@
 //! so edge pixels place the outline between pixel centres. Loops run counter-clockwise as
 //! seen on screen (x right, y down).
 
+use super::mask::{CoverageMask, THRESHOLD};
 use bevy::math::Vec2;
-use image::{GrayImage, RgbaImage};
 use thiserror::Error;
-
-/// Coverage of the character at each pixel, 0 (background) to 1 (character).
-#[derive(Clone, Debug)]
-pub struct CoverageMask {
-    pub width: u32,
-    pub height: u32,
-    values: Vec<f32>,
-}
-
-/// Coverage at or above this counts as the character.
-pub const THRESHOLD: f32 = 0.5;
-
-impl CoverageMask {
-    /// The picture's alpha channel.
-    pub fn from_alpha(picture: &RgbaImage) -> Self {
-        CoverageMask {
-            width: picture.width(),
-            height: picture.height(),
-            values: picture.pixels().map(|p| p.0[3] as f32 / 255.0).collect(),
-        }
-    }
-
-    /// A separate grey mask: white is the character.
-    pub fn from_gray(mask: &GrayImage) -> Self {
-        CoverageMask {
-            width: mask.width(),
-            height: mask.height(),
-            values: mask.pixels().map(|p| p.0[0] as f32 / 255.0).collect(),
-        }
-    }
-
-    /// A mask from coverage values, row by row.
-    pub fn from_values(width: u32, height: u32, values: Vec<f32>) -> Self {
-        assert_eq!(
-            values.len(),
-            (width * height) as usize,
-            "one value per pixel"
-        );
-        CoverageMask {
-            width,
-            height,
-            values,
-        }
-    }
-
-    /// Coverage at pixel `(x, y)`; zero outside the picture.
-    pub fn get(&self, x: i64, y: i64) -> f32 {
-        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 {
-            0.0
-        } else {
-            self.values[(y * self.width as i64 + x) as usize]
-        }
-    }
-}
 
 /// A closed polygon in picture pixels; the last point connects back to the first.
 #[derive(Clone, Debug, PartialEq)]
@@ -225,7 +171,7 @@ pub fn part_contours(
     min_pixels: usize,
 ) -> Result<Vec<ContourLoop>, ContourError> {
     let regions = Regions::of(mask.width as usize, mask.height as usize, |i| {
-        mask.values[i] >= THRESHOLD
+        mask.values()[i] >= THRESHOLD
     });
     let covered: usize = regions.sizes.iter().sum();
     if covered == 0 {

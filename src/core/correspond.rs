@@ -1,12 +1,22 @@
 //! Correspondences S′ (§4.1): pairs of a silhouette vertex and a point on the contour loop,
-//! and the checks that make a set of them usable.
+//! placed from what the user gave (vertices or landmarks, [`pairs_from_correspondences`]) or
+//! from the picture's annotated joints ([`pairs_from_joints`]), and the checks that make a set
+//! of them usable ([`validate`]).
 //!
 //! Both loops run counter-clockwise on screen, so a valid set visits the silhouette and the
 //! contour in the same cyclic order.
 
+use super::annotation::BodyPoints;
 use super::contour::ContourLoop;
+use super::landmark::{Landmark, OutlinePlace, find_places, uncrossed};
+use super::request::{Correspondence, TemplatePoint};
 use super::silhouette::SilhouetteLoop;
+use std::collections::HashMap;
 use thiserror::Error;
+
+/// Where the places a body's joints mark (landmarks, the sides of each limb) lie on the
+/// template's outline: each place's position in the silhouette loop.
+pub type TemplatePlaces = HashMap<OutlinePlace, usize>;
 
 /// One correspondence placed on both loops.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,12 +46,80 @@ pub enum CorrespondenceError {
         "correspondences cross: {first} and {second} come in one order along the template's outline and in the other along the picture's; reorder them so both run the same way round"
     )]
     Crossing { first: usize, second: usize },
+    #[error(
+        "correspondence {index}: vertex {vertex} is not on the template's silhouette in this view; pick a vertex on the outline"
+    )]
+    NotOnSilhouette { index: usize, vertex: u32 },
+    #[error(
+        "landmark `{}` could not be found on the template's silhouette; use a vertex correspondence instead",
+        .0.name()
+    )]
+    LandmarkNotFound(Landmark),
     #[error("correspondence {index} names silhouette position {position}, past the loop's {len}")]
     OutOfRange {
         index: usize,
         position: usize,
         len: usize,
     },
+}
+
+/// The correspondences given by hand, placed on both loops: a vertex where it is on the
+/// silhouette, a landmark where the template's joints mark it (`places`).
+pub fn pairs_from_correspondences(
+    correspondences: &[Correspondence],
+    silhouette: &SilhouetteLoop,
+    places: &TemplatePlaces,
+    contour: &ContourLoop,
+) -> Result<Vec<LoopPair>, CorrespondenceError> {
+    correspondences
+        .iter()
+        .enumerate()
+        .map(|(index, c)| {
+            let position = match c.template {
+                TemplatePoint::Vertex(vertex) => silhouette
+                    .vertices
+                    .iter()
+                    .position(|&v| v == vertex)
+                    .ok_or(CorrespondenceError::NotOnSilhouette { index, vertex })?,
+                TemplatePoint::Landmark(landmark) => *places
+                    .get(&OutlinePlace::Landmark(landmark))
+                    .ok_or(CorrespondenceError::LandmarkNotFound(landmark))?,
+            };
+            Ok(LoopPair {
+                silhouette: position,
+                contour: contour.arc_position(c.picture),
+            })
+        })
+        .collect()
+}
+
+/// Correspondences from the picture's annotated `joints`: every place found both on the
+/// template's outline (`places`) and on the picture's contour, less any that would cross
+/// the others.
+pub fn pairs_from_joints(
+    places: &TemplatePlaces,
+    contour: &ContourLoop,
+    joints: &BodyPoints,
+) -> Vec<LoopPair> {
+    let arc = contour.arc_lengths();
+    let picture_places = find_places(&contour.points, joints);
+    let mut pairs: Vec<LoopPair> = picture_places
+        .into_iter()
+        .filter_map(|(place, i)| {
+            Some(LoopPair {
+                silhouette: *places.get(&place)?,
+                contour: arc[i],
+            })
+        })
+        .collect();
+    pairs.sort_by_key(|p| p.silhouette);
+    pairs.dedup_by_key(|p| p.silhouette);
+    let loop_positions: Vec<(usize, f32)> =
+        pairs.iter().map(|p| (p.silhouette, p.contour)).collect();
+    uncrossed(&loop_positions, contour.perimeter())
+        .into_iter()
+        .map(|k| pairs[k])
+        .collect()
 }
 
 /// Checks `pairs` against the loops and returns them sorted along the silhouette loop.

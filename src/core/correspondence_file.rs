@@ -10,7 +10,7 @@
 //! ```
 
 use super::landmark::Landmark;
-use super::pipeline::{Correspondence, TemplatePoint};
+use super::request::{Correspondence, TemplatePoint};
 use bevy::math::Vec2;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -136,7 +136,7 @@ pub fn save_correspondences(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::humanoid::Side;
+    use crate::core::body::humanoid::Side;
 
     #[test]
     fn correspondences_survive_a_save_and_a_load() {

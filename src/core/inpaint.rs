@@ -15,7 +15,7 @@
 //! hole's boundary colours — solved coarse to fine as well. It starts the exemplar fill at
 //! its coarsest level, and it is the baseline the exemplar fill is measured against.
 
-use super::contour::CoverageMask;
+use super::mask::CoverageMask;
 use bevy::math::Vec3;
 use image::{Rgba, RgbaImage};
 use thiserror::Error;

@@ -13,16 +13,16 @@
 //!   head top (the way round that does not pass the armpit, or the foot where there is
 //!   none) — where the neck meets the shoulder, or where a drawn notch (under a pigtail,
 //!   beside a raised arm) reaches in. Without it the template's short run from shoulder to
-//!   jaw is spread evenly over a long drawn one, and the head's inside spans the notch: on
-//!   the real drawings it took the project's mannequin on char2 from 2.44% folded to 1.12%
-//!   and the 59-piece Quaternius mannequin's char2 IoU from 0.871 to 0.939.
+//!   jaw is spread evenly over a long drawn one, and the head's inside spans the notch. On
+//!   the project's pigtailed test drawing the neck side left fewer triangles folded and
+//!   raised a low-poly template's IoU (see docs/findings.md).
 //! * Across a limb: at an elbow or knee and at the middle of each limb bone, the two outline
 //!   points where the line across the limb meets its two sides (§4.1's correspondences on
 //!   both sides of a limb keep it from sliding along the outline).
 
 use super::annotation::BodyPoints;
+use super::body::humanoid::{BodyJoint, Side};
 use super::contour::point_at_arc;
-use super::humanoid::{BodyJoint, Side};
 use bevy::math::Vec2;
 
 /// A body place with a name a correspondence file can use.

@@ -2,9 +2,10 @@
 //! reach, folded triangles, joints inside the mask, and joint error against annotations.
 
 use super::annotation::BodyPoints;
-use super::contour::CoverageMask;
-use super::humanoid::BodyJoint;
-use super::pipeline::FittedCharacter;
+use super::body::{Body, humanoid::BodyJoint};
+use super::fitted::FittedCharacter;
+use super::geometry::Folds;
+use super::mask::CoverageMask;
 use super::raster::triangle_coverage;
 use super::template::TemplateModel;
 use bevy::math::{Vec2, Vec3};
@@ -47,7 +48,8 @@ impl FitFigures {
                 .map(|&p| view.project(p))
                 .collect()
         });
-        let body = fitted.humanoid.as_ref().zip(placed.as_ref());
+        let humanoid = fitted.body.as_ref().and_then(Body::humanoid);
+        let body = humanoid.zip(placed.as_ref());
         // Every joint of the body, not the helpers and fingertips past the outline.
         let joints_inside = body.map(|(humanoid, placed)| {
             let body: Vec<Vec3> = humanoid.parts().iter().map(|&(_, j)| placed[j]).collect();
@@ -168,33 +170,11 @@ pub fn polygon_iou(mask: &CoverageMask, polygon: &[Vec2]) -> f64 {
     })
 }
 
-/// Which triangles face the viewer in `before` (their indices), and of those, which face
-/// away in `after`: the folded ones.
-pub fn folds(before: &[Vec2], after: &[Vec2], triangles: &[[u32; 3]]) -> (Vec<usize>, Vec<usize>) {
-    let signed = |p: &[Vec2], t: &[u32; 3]| {
-        let [a, b, c] = t.map(|v| p[v as usize]);
-        (b - a).perp_dot(c - a)
-    };
-    // In picture coordinates (y down) a triangle facing the viewer has negative area.
-    let front: Vec<usize> = (0..triangles.len())
-        .filter(|&t| signed(before, &triangles[t]) < 0.0)
-        .collect();
-    let folded = front
-        .iter()
-        .copied()
-        .filter(|&t| signed(after, &triangles[t]) > 0.0)
-        .collect();
-    (front, folded)
-}
-
 /// Front-facing triangles (in the template's view) whose projected orientation flipped in the
 /// fit: the count and the fraction of front-facing triangles.
 pub fn folded_triangles(before: &[Vec2], after: &[Vec2], triangles: &[[u32; 3]]) -> (usize, f64) {
-    let (front, folded) = folds(before, after, triangles);
-    (
-        folded.len(),
-        folded.len() as f64 / front.len().max(1) as f64,
-    )
+    let folds = Folds::between(before, after, triangles);
+    (folds.folded.len(), folds.fraction())
 }
 
 /// The fraction of joints (picture positions) on covered pixels of the mask.

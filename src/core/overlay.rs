@@ -3,8 +3,8 @@
 //! red dots, the fitted skeleton in green and any annotated joints as magenta rings.
 
 use super::annotation::BodyPoints;
-use super::metrics::folds;
-use super::pipeline::FittedCharacter;
+use super::fitted::FittedCharacter;
+use super::geometry::Folds;
 use super::raster::triangle_coverage;
 use bevy::math::{Vec2, Vec3};
 use image::{Rgba, RgbaImage};
@@ -37,7 +37,7 @@ pub fn draw_overlay(
     };
     let after = project(&model.mesh.positions);
     let triangles = &model.mesh.triangles;
-    let (_, folded) = folds(&project(&fitted.posed.mesh.positions), &after, triangles);
+    let folded = Folds::between(&project(&fitted.posed.mesh.positions), &after, triangles).folded;
     let folded: Vec<[Vec2; 3]> = folded
         .iter()
         .map(|&t| triangles[t].map(|v| after[v as usize]))

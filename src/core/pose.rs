@@ -7,7 +7,7 @@
 //! is not turned keeps its parent's, so a hand goes with its forearm.
 
 use super::annotation::BodyPoints;
-use super::humanoid::{BodyJoint, Humanoid, Side};
+use super::body::humanoid::{BodyJoint, Humanoid, Side};
 use super::template::TemplateModel;
 use bevy::math::{Mat4, Quat, Vec2, Vec3};
 

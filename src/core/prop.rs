@@ -7,8 +7,11 @@
 //! four silhouette vertices nearest the corners of the object's bounding box go to the
 //! contour points nearest the same corners, which is what a person would pin on a box.
 
-use super::contour::{CoverageMask, DEFAULT_SPACING, contour_loop};
-use super::pipeline::{Correspondence, FitError, FitOptions, FitRequest, FittedCharacter, fit};
+use super::contour::{DEFAULT_SPACING, contour_loop};
+use super::fitted::{FitError, FittedCharacter};
+use super::mask::CoverageMask;
+use super::request::{Correspondence, FitOptions, FitRequest};
+use super::session::fit;
 use super::silhouette::silhouette_loop;
 use super::template::TemplateModel;
 use super::view::FittingView;

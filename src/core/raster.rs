@@ -1,7 +1,8 @@
 //! Rasterising projected triangles into a coverage mask, with sub-pixel samples: the
 //! template's silhouette in the fitting view, and the fitted mesh for the metrics.
 
-use super::contour::CoverageMask;
+use super::geometry::twice_signed_area;
+use super::mask::CoverageMask;
 use bevy::math::Vec2;
 
 /// Samples per pixel along each axis for [`triangle_coverage`] (a 4×4 grid).
@@ -64,7 +65,7 @@ pub fn sample_spans(
     let size = Vec2::new(width as f32, height as f32);
     let samples = n as f32;
     for (t, &[a, b, c]) in triangles.iter().enumerate() {
-        let area = (b - a).perp_dot(c - a);
+        let area = twice_signed_area([a, b, c]);
         if !area.is_finite() || area == 0.0 {
             continue;
         }

@@ -1,8 +1,13 @@
-//! A fit kept for dragging its correspondences. Every silhouette vertex is pinned, so moving
-//! a correspondence along the outline changes where the pinned vertices go and nothing else
-//! in the skin system (§4.2): a drag costs the silhouette fit (§4.1), one solve of the last
-//! factorisation (for as-rigid-as-possible, its rounds too), the unfolding and the skeleton
-//! and thickness stages (§4.3–4.4); nothing is factored again.
+//! The one driver of a fit: [`FitSession::start`] runs every stage (contour, pose adjustment
+//! and silhouette loop, §3; correspondences and silhouette fitting, §4.1; the skin, held
+//! inside the outline and unfolded, §4.2; skeleton and thickness, §4.3–4.4) and keeps what
+//! a re-solve needs; [`fit()`] is a first fit alone.
+//!
+//! Every silhouette vertex is pinned, so moving the correspondences along the outline
+//! ([`FitSession::drag`], [`FitSession::set_correspondences`]) changes where the pinned
+//! vertices go and nothing else in the skin system: a re-solve costs the silhouette fit, one
+//! solve of the last factorisation (for as-rigid-as-possible, its rounds too), the unfolding
+//! and the skeleton and thickness stages; nothing is factored again.
 //!
 //! The holds that keep the skin inside the outline stay as the session's first fit chose
 //! them, at their places: the outline does not change during a drag, so they still lie
@@ -10,9 +15,12 @@
 //! with the request's correspondences set from [`FittedCharacter::pinned`] chooses the holds
 //! afresh.
 
-use super::contour::CoverageMask;
-use super::correspond::{LoopPair, validate};
-use super::fit::{
+use super::body::Body;
+use super::contour::{ContourLoop, DEFAULT_SPACING, contour_loop};
+use super::correspond::{
+    LoopPair, TemplatePlaces, pairs_from_correspondences, pairs_from_joints, validate,
+};
+use super::deform::{
     inside::{HeldSkin, fit_inside},
     silhouette::{SilhouetteSpacing, fit_silhouette},
     skeleton::{self, JointAnchor},
@@ -20,12 +28,23 @@ use super::fit::{
     thickness,
     unfold::unfold,
 };
-use super::pipeline::{FitError, FitRequest, FittedCharacter, StageTimings, milliseconds, set_up};
-use super::silhouette::SilhouetteLoop;
+use super::fitted::{FitError, FittedCharacter, StageTimings};
+use super::mask::CoverageMask;
+use super::request::{Correspondence, FitRequest, TemplatePoint};
+use super::silhouette::{SilhouetteLoop, silhouette_loop};
 use super::template::TemplateModel;
 use super::view::FittingView;
 use bevy::math::{Mat4, Vec2, Vec3};
 use std::time::Instant;
+
+/// Fits the template to the picture: a session's first fit, the session given up.
+pub fn fit(request: &FitRequest) -> Result<FittedCharacter, FitError> {
+    FitSession::start(request).map(FitSession::into_fitted)
+}
+
+fn milliseconds(since: Instant) -> f64 {
+    since.elapsed().as_secs_f64() * 1e3
+}
 
 /// A fit and what it needs to be fitted again with its correspondences moved.
 ///
@@ -49,6 +68,9 @@ pub struct FitSession {
     spacing: SilhouetteSpacing,
     /// The silhouette vertices' places before the fit (pixels).
     outline: Vec<Vec2>,
+    /// Where the template's joints mark landmarks on its outline, for correspondences
+    /// given by landmark.
+    places: TemplatePlaces,
     /// The correspondences on both loops, in silhouette order (as [`FittedCharacter::pinned`]).
     pairs: Vec<LoopPair>,
     /// The posed template's vertices in the fitting view (pixels and depth).
@@ -59,9 +81,114 @@ pub struct FitSession {
     fitted: FittedCharacter,
 }
 
+/// What the fit knows before the skin fit: the posed template in its view, both loops and
+/// the correspondences placed on them.
+struct Setup {
+    /// The template after pose adjustment.
+    template: TemplateModel,
+    body: Option<Body>,
+    view: FittingView,
+    contour: ContourLoop,
+    silhouette: SilhouetteLoop,
+    /// The silhouette vertices' places in the picture before the fit (pixels).
+    outline: Vec<Vec2>,
+    places: TemplatePlaces,
+    /// Validated: sorted along the silhouette, in the same cyclic order on the contour.
+    pairs: Vec<LoopPair>,
+}
+
+/// The stages up to the correspondences: contour loop, pose adjustment (§3), fitting view,
+/// silhouette loop and correspondences (§4.1), each timed into `timings`.
+fn set_up(request: &FitRequest, timings: &mut StageTimings) -> Result<Setup, FitError> {
+    let stage = Instant::now();
+    let contour = contour_loop(&request.mask, DEFAULT_SPACING)?;
+    timings.contour = milliseconds(stage);
+
+    let stage = Instant::now();
+    let names_landmarks = request
+        .correspondences
+        .iter()
+        .any(|c| matches!(c.template, TemplatePoint::Landmark(_)));
+    let body = match &request.template.skeleton {
+        Some(skeleton) if names_landmarks || request.joints.is_some() => {
+            Some(Body::recognise(skeleton, request.template.skin.as_ref())?)
+        }
+        None if names_landmarks => return Err(FitError::LandmarksOnRigid),
+        _ => None,
+    };
+    let template = match (&body, &request.joints) {
+        (Some(body), Some(joints)) => body.pose(&request.template, joints),
+        _ => request.template.clone(),
+    };
+    timings.pose = milliseconds(stage);
+
+    let stage = Instant::now();
+    let mesh = &template.mesh;
+    let view = request
+        .view
+        .unwrap_or_else(|| FittingView::over_contour(contour.bounds(), mesh.bounds()));
+    let silhouette = silhouette_loop(mesh, &view)?;
+    timings.silhouette = milliseconds(stage);
+
+    let stage = Instant::now();
+    let outline: Vec<Vec2> = silhouette
+        .vertices
+        .iter()
+        .map(|&v| view.project_xy(mesh.positions[v as usize]))
+        .collect();
+    let places = match (&body, &template.skeleton) {
+        (Some(body), Some(skeleton)) => body.outline_places(skeleton, &view, &outline),
+        _ => TemplatePlaces::new(),
+    };
+    let pairs = if request.correspondences.is_empty()
+        && let Some(joints) = &request.joints
+    {
+        pairs_from_joints(&places, &contour, joints)
+    } else {
+        pairs_from_correspondences(&request.correspondences, &silhouette, &places, &contour)?
+    };
+    let pairs = validate(&pairs, &silhouette, &contour)?;
+    timings.correspond = milliseconds(stage);
+    Ok(Setup {
+        template,
+        body,
+        view,
+        contour,
+        silhouette,
+        outline,
+        places,
+        pairs,
+    })
+}
+
+/// What the fit holds fixed while its correspondences move: the posed template in its view,
+/// both loops and the mask.
+#[derive(Clone, Copy)]
+struct Frame<'a> {
+    posed: &'a TemplateModel,
+    view: &'a FittingView,
+    contour: &'a ContourLoop,
+    silhouette: &'a SilhouetteLoop,
+    mask: &'a CoverageMask,
+    projected: &'a [Vec3],
+    rig: Option<&'a Rig>,
+}
+
+/// The fitted shape: where the template's vertices and joints went.
+struct Shape {
+    /// Every vertex, in template space.
+    positions: Vec<Vec3>,
+    /// Every joint's rest transform, for a skinned template.
+    joints: Option<Vec<Mat4>>,
+    /// The silhouette vertices' places on the contour (pixels).
+    targets: Vec<Vec2>,
+    /// The correspondences as silhouette vertices and contour points.
+    pinned: Vec<(u32, Vec2)>,
+}
+
 impl FitSession {
     /// Fits the template to the picture (every stage, the factorisations included) and keeps
-    /// what a drag needs.
+    /// what a re-solve needs.
     pub fn start(request: &FitRequest) -> Result<FitSession, FitError> {
         let start = Instant::now();
         let mut timings = StageTimings::default();
@@ -74,7 +201,7 @@ impl FitSession {
             request.options.spacing,
         );
         let targets = setup.contour.points_at(&arcs);
-        timings.correspond += milliseconds(stage);
+        timings.silhouette_fit = milliseconds(stage);
         let mesh = &setup.template.mesh;
         let projected: Vec<Vec3> = mesh
             .positions
@@ -83,26 +210,21 @@ impl FitSession {
             .collect();
 
         let stage = Instant::now();
-        let skin_mesh = SkinMesh {
-            positions: &projected,
-            triangles: &mesh.triangles,
-            bridges: &mesh.bridges,
-        };
         let template = &setup.template;
-        let limbs = setup
-            .humanoid
+        let regions = setup
+            .body
             .as_ref()
             .zip(template.skeleton.as_ref().zip(template.skin.as_ref()))
-            .map(|(humanoid, (skeleton, skin))| humanoid.vertex_limbs(skeleton, skin))
-            .filter(|limbs| limbs.len() == mesh.positions.len());
+            .map(|(body, (skeleton, skin))| body.vertex_regions(skeleton, skin))
+            .filter(|regions| regions.len() == mesh.positions.len());
         let mut skin = fit_inside(
-            &skin_mesh,
+            &skin_mesh(template, &projected),
             request.options.energy,
             &setup.silhouette.vertices,
             &targets,
             &request.mask,
             &setup.contour,
-            limbs.as_deref(),
+            regions.as_deref(),
         )?;
         // The last solve of the fit is the re-solve a drag repeats.
         timings.factor = milliseconds(stage) - skin.solve_ms;
@@ -113,38 +235,48 @@ impl FitSession {
         // stage, found once for the session.
         let stage = Instant::now();
         let rig = Rig::new(
-            &setup.template,
+            template,
             &setup.view,
             &projected,
             &setup.silhouette,
             &setup.outline,
         );
         timings.skeleton = milliseconds(stage);
-        let mut session = FitSession {
+        let frame = Frame {
+            posed: template,
+            view: &setup.view,
+            contour: &setup.contour,
+            silhouette: &setup.silhouette,
+            mask: &request.mask,
+            projected: &projected,
+            rig: rig.as_ref(),
+        };
+        let shape = frame.shape(skin_positions, &setup.pairs, &arcs, &mut timings);
+        let mut model = setup.template.clone();
+        shape.apply_to(&mut model);
+        timings.total = milliseconds(start);
+        let fitted = FittedCharacter {
+            model,
+            posed: setup.template,
+            body: setup.body,
+            view: setup.view,
+            contour: setup.contour,
+            silhouette: setup.silhouette,
+            silhouette_targets: shape.targets,
+            pinned: shape.pinned,
+            timings,
+        };
+        Ok(FitSession {
             mask: request.mask.clone(),
             spacing: request.options.spacing,
             outline: setup.outline,
+            places: setup.places,
             pairs: setup.pairs,
             projected,
             skin,
             rig,
-            fitted: FittedCharacter {
-                // The posed template until `finish` moves its vertices and joints.
-                model: setup.template.clone(),
-                posed: setup.template,
-                humanoid: setup.humanoid,
-                view: setup.view,
-                contour: setup.contour,
-                silhouette: setup.silhouette,
-                silhouette_targets: Vec::new(),
-                pinned: Vec::new(),
-                timings,
-            },
-        };
-        session.finish(skin_positions, &arcs, &mut timings);
-        timings.total = milliseconds(start);
-        session.fitted.timings = timings;
-        Ok(session)
+            fitted,
+        })
     }
 
     /// The fit as it now is.
@@ -164,9 +296,6 @@ impl FitSession {
     /// factorisation.
     pub fn drag(&mut self, index: usize, picture: Vec2) -> Result<&FittedCharacter, FitError> {
         let start = Instant::now();
-        let mut timings = StageTimings::default();
-        let stage = Instant::now();
-        let contour = &self.fitted.contour;
         let mut pairs = self.pairs.clone();
         let Some(pair) = pairs.get_mut(index) else {
             return Err(FitError::NoSuchCorrespondence {
@@ -174,63 +303,141 @@ impl FitSession {
                 count: self.pairs.len(),
             });
         };
-        pair.contour = contour.arc_position(picture);
-        let pairs = validate(&pairs, &self.fitted.silhouette, contour)?;
+        pair.contour = self.fitted.contour.arc_position(picture);
+        self.resolve(&pairs, start)
+    }
+
+    /// Fits again to a new set of correspondences by re-solving, as a drag does: the
+    /// template, the picture and the outline stay, so nothing is factored again. A set that
+    /// cannot be used (a vertex off the silhouette, crossing pairs) changes nothing; the
+    /// error says why.
+    pub fn set_correspondences(
+        &mut self,
+        correspondences: &[Correspondence],
+    ) -> Result<&FittedCharacter, FitError> {
+        let start = Instant::now();
+        let names_landmarks = correspondences
+            .iter()
+            .any(|c| matches!(c.template, TemplatePoint::Landmark(_)));
+        if names_landmarks && self.places.is_empty() {
+            // The first fit had no use for the body's places: found now, once.
+            self.places = self.outline_places()?;
+        }
+        let fitted = &self.fitted;
+        let pairs = pairs_from_correspondences(
+            correspondences,
+            &fitted.silhouette,
+            &self.places,
+            &fitted.contour,
+        )?;
+        self.resolve(&pairs, start)
+    }
+
+    /// The places the posed template's body marks on its outline.
+    fn outline_places(&self) -> Result<TemplatePlaces, FitError> {
+        let posed = &self.fitted.posed;
+        let skeleton = posed.skeleton.as_ref().ok_or(FitError::LandmarksOnRigid)?;
+        let body = match &self.fitted.body {
+            Some(body) => body.clone(),
+            None => Body::recognise(skeleton, posed.skin.as_ref())?,
+        };
+        Ok(body.outline_places(skeleton, &self.fitted.view, &self.outline))
+    }
+
+    /// Validates `pairs`, then the silhouette fit, one solve and the stages after it, timed
+    /// from `start` (when the pairs began to be placed).
+    fn resolve(
+        &mut self,
+        pairs: &[LoopPair],
+        start: Instant,
+    ) -> Result<&FittedCharacter, FitError> {
+        let mut timings = StageTimings::default();
+        let fitted = &self.fitted;
+        let contour = &fitted.contour;
+        let pairs = validate(pairs, &fitted.silhouette, contour)?;
+        timings.correspond = milliseconds(start);
+        let stage = Instant::now();
         let arcs = fit_silhouette(&self.outline, &pairs, contour, self.spacing);
         let targets = contour.points_at(&arcs);
-        timings.correspond = milliseconds(stage);
+        timings.silhouette_fit = milliseconds(stage);
         let stage = Instant::now();
         let skin_positions = self.skin.system.solve(&targets, &self.skin.places)?;
         timings.solve = milliseconds(stage);
+        let frame = Frame {
+            posed: &fitted.posed,
+            view: &fitted.view,
+            contour,
+            silhouette: &fitted.silhouette,
+            mask: &self.mask,
+            projected: &self.projected,
+            rig: self.rig.as_ref(),
+        };
+        let shape = frame.shape(skin_positions, &pairs, &arcs, &mut timings);
         self.pairs = pairs;
-        self.finish(skin_positions, &arcs, &mut timings);
-        timings.total = milliseconds(start);
-        self.fitted.timings = timings;
-        Ok(&self.fitted)
-    }
-
-    /// From the skin fit's positions on: the folds undone, then the skeleton and thickness
-    /// stages (§4.3–4.4), written into the fitted character. `arcs` are the silhouette
-    /// vertices' contour positions.
-    fn finish(&mut self, mut skin_positions: Vec<Vec2>, arcs: &[f32], timings: &mut StageTimings) {
         let fitted = &mut self.fitted;
-        let mesh = &fitted.posed.mesh;
+        shape.apply_to(&mut fitted.model);
+        fitted.silhouette_targets = shape.targets;
+        fitted.pinned = shape.pinned;
+        timings.total = milliseconds(start);
+        fitted.timings = timings;
+        Ok(fitted)
+    }
+}
+
+/// The skin fit's view of `template` with its vertices `projected`.
+fn skin_mesh<'a>(template: &'a TemplateModel, projected: &'a [Vec3]) -> SkinMesh<'a> {
+    SkinMesh {
+        positions: projected,
+        triangles: &template.mesh.triangles,
+        bridges: &template.mesh.bridges,
+    }
+}
+
+impl Frame<'_> {
+    /// From the skin fit's positions on: the folds undone, then the skeleton and thickness
+    /// stages (§4.3–4.4). `pairs` are the correspondences and `arcs` the silhouette
+    /// vertices' contour positions.
+    fn shape(
+        &self,
+        mut skin_positions: Vec<Vec2>,
+        pairs: &[LoopPair],
+        arcs: &[f32],
+        timings: &mut StageTimings,
+    ) -> Shape {
         let stage = Instant::now();
         let targets = unfold(
-            &SkinMesh {
-                positions: &self.projected,
-                triangles: &mesh.triangles,
-                bridges: &mesh.bridges,
-            },
+            &skin_mesh(self.posed, self.projected),
             &mut skin_positions,
-            &fitted.silhouette,
-            &self.pairs,
-            (&fitted.contour, &self.mask),
+            self.silhouette,
+            pairs,
+            (self.contour, self.mask),
             arcs,
         );
         timings.unfold = milliseconds(stage);
 
         let mut positions: Vec<Vec3> = skin_positions
             .iter()
-            .zip(&self.projected)
+            .zip(self.projected)
             .map(|(xy, p)| xy.extend(p.z))
             .collect();
-        if let (Some(rig), Some(posed), Some(skeleton), Some(skin)) = (
-            &self.rig,
-            &fitted.posed.skeleton,
-            fitted.model.skeleton.as_mut(),
-            &fitted.posed.skin,
-        ) {
+        let mut joints = None;
+        if let (Some(rig), Some(skeleton), Some(skin)) =
+            (self.rig, &self.posed.skeleton, &self.posed.skin)
+        {
             let stage = Instant::now();
-            let joints_after =
-                skeleton::place_joints(&rig.anchors, &mesh.triangles, &skin_positions, &rig.depths);
+            let joints_after = skeleton::place_joints(
+                &rig.anchors,
+                &self.posed.mesh.triangles,
+                &skin_positions,
+                &rig.depths,
+            );
             timings.skeleton += milliseconds(stage);
 
             let stage = Instant::now();
             let bones_after = thickness::bone_segments(&joints_after, &rig.parents);
             let after = thickness::silhouette_distances(
                 &bones_after,
-                &fitted.silhouette.vertices,
+                &self.silhouette.vertices,
                 &targets,
                 skin,
             );
@@ -246,30 +453,43 @@ impl FitSession {
             }
             timings.thickness = milliseconds(stage);
 
-            for ((joint, posed), &placed) in skeleton
-                .joints
-                .iter_mut()
-                .zip(&posed.joints)
-                .zip(&joints_after)
-            {
-                // The joint moves; its orientation (and any scale in its rest) stays.
-                let moved = fitted.view.unproject(placed);
-                joint.rest =
-                    Mat4::from_translation(moved - posed.rest.w_axis.truncate()) * posed.rest;
+            joints = Some(
+                skeleton
+                    .joints
+                    .iter()
+                    .zip(&joints_after)
+                    .map(|(posed, &placed)| {
+                        // The joint moves; its orientation (and any scale in its rest) stays.
+                        let moved = self.view.unproject(placed);
+                        Mat4::from_translation(moved - posed.rest.w_axis.truncate()) * posed.rest
+                    })
+                    .collect(),
+            );
+        }
+        let pair_arcs: Vec<f32> = pairs.iter().map(|p| p.contour).collect();
+        Shape {
+            positions: positions.iter().map(|&p| self.view.unproject(p)).collect(),
+            joints,
+            targets,
+            pinned: pairs
+                .iter()
+                .zip(self.contour.points_at(&pair_arcs))
+                .map(|(p, at)| (self.silhouette.vertices[p.silhouette], at))
+                .collect(),
+        }
+    }
+}
+
+impl Shape {
+    /// Moves `model`'s vertices and joints (the posed template, or an earlier fit of it) to
+    /// this shape.
+    fn apply_to(&self, model: &mut TemplateModel) {
+        model.mesh.positions.clone_from(&self.positions);
+        if let (Some(skeleton), Some(rests)) = (model.skeleton.as_mut(), &self.joints) {
+            for (joint, &rest) in skeleton.joints.iter_mut().zip(rests) {
+                joint.rest = rest;
             }
         }
-        fitted.model.mesh.positions = positions
-            .iter()
-            .map(|&p| fitted.view.unproject(p))
-            .collect();
-        let pair_arcs: Vec<f32> = self.pairs.iter().map(|p| p.contour).collect();
-        fitted.pinned = self
-            .pairs
-            .iter()
-            .zip(fitted.contour.points_at(&pair_arcs))
-            .map(|(p, at)| (fitted.silhouette.vertices[p.silhouette], at))
-            .collect();
-        fitted.silhouette_targets = targets;
     }
 }
 

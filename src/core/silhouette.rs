@@ -8,10 +8,12 @@
 //! (an edge between a triangle facing the viewer and one facing away, or a border edge), and
 //! repeats and back-tracking spurs are removed. Following the boundary visits only the
 //! pixels on it, where tracing the raster as a picture's contour is (labelled regions,
-//! marching squares, resampling) took half the stage's time.
+//! marching squares, resampling) visits every pixel and took a large share of the stage's
+//! time (see docs/findings.md).
 
 use super::buckets::Buckets;
 use super::contour::{ContourLoop, Regions};
+use super::geometry::twice_signed_area_of;
 use super::point_grid::PointGrid;
 use super::raster::centre_bitmap;
 use super::template::TriMesh;
@@ -33,8 +35,9 @@ pub enum SilhouetteError {
 }
 
 /// Height (raster pixels) the projection is traced at: fine enough to pass every silhouette
-/// vertex of a 20k-vertex template (at 800, the mannequin's round trip misplaced a foot by
-/// 2% of its height and RiggedFigure's loop lost 3.5% of its area).
+/// vertex of a 20k-vertex template. A coarser raster can miss some of them, and the loop
+/// then strays from the outline (on the project's templates a lower height misplaced a foot
+/// and lost part of a loop's area; see docs/findings.md).
 const TRACE_HEIGHT: f32 = 1200.0;
 
 /// How many rings of the snapping grid's 4-pixel cells a traced outline point looks through
@@ -164,10 +167,7 @@ fn generator_vertices(mesh: &TriMesh, raster: &[Vec2]) -> Vec<u32> {
     let facing: Vec<bool> = mesh
         .triangles
         .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|i| raster[i as usize]);
-            (b - a).perp_dot(c - a) < 0.0
-        })
+        .map(|&t| twice_signed_area_of(raster, t) < 0.0)
         .collect();
     // Every edge of every triangle with the side it faces, grouped by its low end: within a
     // group, (high end, facing) packed in one number sorts the sides of one edge together.

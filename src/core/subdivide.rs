@@ -139,6 +139,7 @@ fn blend(skin: &SkinWeights, shares: &[(usize, f32)]) -> ([u16; 4], [f32; 4]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::core::geometry::twice_signed_area;
     use bevy::math::Vec3;
 
     /// Two triangles making the unit square, each corner weighted to one joint.
@@ -159,8 +160,7 @@ mod tests {
 
     /// Twice the signed area of a triangle in the xy plane.
     fn twice_area(mesh: &TriMesh, [a, b, c]: [u32; 3]) -> f32 {
-        let p = |v: u32| mesh.positions[v as usize];
-        (p(b) - p(a)).truncate().perp_dot((p(c) - p(a)).truncate())
+        twice_signed_area([a, b, c].map(|v| mesh.positions[v as usize].truncate()))
     }
 
     #[test]

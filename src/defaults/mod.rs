@@ -1,17 +1,26 @@
-//! The project's default assets and the generator that makes them.
+//! The project's default assets: a humanoid mannequin and a box template, drawn characters
+//! with their masks and joints, a room scene, and motions, all under `assets/` ([`paths`]).
 //!
-//! Everything under `assets/` is made here, deterministically (the same bytes on every run):
-//! the mannequin and box templates, the pictures and the motions. `cargo run --example
-//! make_default_assets` writes them; a test checks that the committed files are what this
-//! code makes.
+//! They are made by the project's own generator, deterministically (the same bytes on every
+//! run): `cargo run --example make_default_assets` writes them, and a test checks that the
+//! committed files are what it makes. The generator is behind the `asset-generator` feature,
+//! which the project's own tests, examples and benchmarks turn on; it is not part of the
+//! library's API.
 
+#[cfg(feature = "asset-generator")]
 pub mod mannequin;
+#[cfg(feature = "asset-generator")]
 mod motions;
+#[cfg(feature = "asset-generator")]
 mod pictures;
+#[cfg(feature = "asset-generator")]
 mod rigid_box;
 
+#[cfg(feature = "asset-generator")]
 use crate::export::glb::{GlbExportError, write_glb};
+#[cfg(feature = "asset-generator")]
 pub use pictures::room_background;
+#[cfg(feature = "asset-generator")]
 use std::path::Path;
 
 /// Paths of the default assets, relative to the asset folder.
@@ -33,12 +42,14 @@ pub mod paths {
 }
 
 /// One generated file: its path under the asset folder and its contents.
+#[cfg(feature = "asset-generator")]
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct GeneratedFile {
     pub path: String,
     pub bytes: Vec<u8>,
 }
 
+#[cfg(feature = "asset-generator")]
 impl GeneratedFile {
     fn new(path: String, bytes: Vec<u8>) -> Self {
         GeneratedFile { path, bytes }
@@ -46,6 +57,7 @@ impl GeneratedFile {
 }
 
 /// Makes every default asset in memory.
+#[cfg(feature = "asset-generator")]
 pub fn generate() -> Result<Vec<GeneratedFile>, GlbExportError> {
     let mut files = vec![
         GeneratedFile::new(paths::MANNEQUIN.into(), write_glb(&mannequin::mannequin())?),
@@ -57,6 +69,7 @@ pub fn generate() -> Result<Vec<GeneratedFile>, GlbExportError> {
 }
 
 /// Writes `files` under `asset_dir`, creating folders as needed.
+#[cfg(feature = "asset-generator")]
 pub fn write_files(asset_dir: &Path, files: &[GeneratedFile]) -> std::io::Result<()> {
     for file in files {
         let path = asset_dir.join(&file.path);

@@ -1,6 +1,8 @@
 //! Writing what the project makes into files other tools read: [`glb`] lays a model out as
-//! glTF binary; [`character`] makes a fitted character, its texture and its motions such a
-//! model.
+//! glTF binary; [`model`] makes a fitted character, its texture and its motions such a
+//! model (a finished job's whole `.glb`: [`model::character_glb`]); [`report`] gives a
+//! fit's figures and timings as JSON.
 
-pub mod character;
 pub mod glb;
+pub mod model;
+pub mod report;

@@ -45,12 +45,17 @@ pub fn clip_for_template(
 ) -> Result<AnimationClip, ClipError> {
     let moved = retarget_onto(motion, template, overrides)?;
     let skeleton = template.skeleton.as_ref().ok_or(ClipError::Rigid)?;
-    let curves = JointCurves::of(&moved, skeleton);
+    Ok(clip_of(&moved, skeleton, root))
+}
+
+/// The clip of a motion retargeted onto `skeleton`.
+pub fn clip_of(moved: &Retargeted, skeleton: &Skeleton, root: RootMotion) -> AnimationClip {
+    let curves = JointCurves::of(moved, skeleton);
     let curves = match root {
         RootMotion::Travel => curves,
         RootMotion::InPlace => curves.in_place(),
     };
-    Ok(animation_clip(curves, skeleton))
+    animation_clip(curves, skeleton)
 }
 
 /// `motion` retargeted onto `template`'s skeleton, its joints mapped (with `overrides`).

@@ -1,5 +1,5 @@
 //! Which template joint each motion joint drives, found without a hand-written map: both
-//! skeletons' body parts are recognised ([`crate::core::humanoid`]: names in the common
+//! skeletons' body parts are recognised ([`crate::core::body::humanoid`]: names in the common
 //! dialects, else the skeleton's shape) and the parts found on both are paired. A small RON
 //! file can change pairs by name where the guess is wrong:
 //!
@@ -10,7 +10,10 @@
 //! pairs the motion's `LeftHandIndex1` with the template's `index_01_l` and leaves
 //! `RHipJoint` unmapped.
 
-use crate::core::humanoid::{BodyJoint, Humanoid, HumanoidError, Side};
+use crate::core::body::{
+    Body,
+    humanoid::{BodyJoint, HumanoidError, Side},
+};
 use crate::core::template::{Skeleton, SkinWeights};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -100,8 +103,10 @@ pub fn map_joints(
     skin: Option<&SkinWeights>,
     overrides: &JointMapOverrides,
 ) -> Result<JointMap, MappingError> {
-    let source = Humanoid::classify(motion, None).map_err(MappingError::Motion)?;
-    let target = Humanoid::classify(template, skin).map_err(MappingError::Template)?;
+    let source = Body::recognise(motion, None).map_err(MappingError::Motion)?;
+    let target = Body::recognise(template, skin).map_err(MappingError::Template)?;
+    // Bodies of one plan map part to part.
+    let (Body::Humanoid(source), Body::Humanoid(target)) = (&source, &target);
     let mut pairs: Vec<JointPair> = mapped_parts()
         .into_iter()
         .filter_map(|part| {

@@ -23,7 +23,7 @@
 
 use super::bvh::Motion;
 use super::mapping::JointMap;
-use crate::core::humanoid::{BodyJoint, Side};
+use crate::core::body::humanoid::{BodyJoint, Side};
 use crate::core::template::Skeleton;
 use bevy::math::{Mat3, Quat, Vec3};
 use thiserror::Error;

@@ -1,8 +1,7 @@
 //! Why a picture character could not be fitted: each error names the input that was wrong and
 //! says how to put it right.
 
-use crate::core::{FitError, inpaint::InpaintError};
-use crate::motion::clip::ClipError;
+use crate::core::job::JobError;
 use thiserror::Error;
 
 /// Why a [`super::PictureCharacter`] was not fitted. The entity keeps its last good fit.
@@ -23,28 +22,8 @@ pub enum PictureCharacterError {
         "the {input}'s pixels could not be read ({reason}); load it as an 8-bit PNG or JPEG and keep it in the main world (RenderAssetUsages::MAIN_WORLD)"
     )]
     Pixels { input: &'static str, reason: String },
-    #[error(
-        "the {input} is {width}×{height} but the picture is {picture_width}×{picture_height}; give the mask made for this picture"
-    )]
-    MaskSize {
-        input: &'static str,
-        width: u32,
-        height: u32,
-        picture_width: u32,
-        picture_height: u32,
-    },
-    #[error(
-        "automatic correspondences are not available yet; give correspondences (pairs or a file) or the picture's joints (char_cfg.yaml)"
-    )]
-    AutomaticCorrespondences,
     #[error(transparent)]
-    Fit(#[from] FitError),
-    #[error("motion `{name}`: {source}")]
-    Motion { name: String, source: ClipError },
-    #[error("prop {index}: {source}")]
-    Prop { index: usize, source: FitError },
-    #[error("the picture could not be completed for the backdrop: {0}")]
-    Backdrop(#[from] InpaintError),
+    Job(#[from] JobError),
     #[error("the fitted mesh's skinned bounds could not be made: {0}")]
     SkinBounds(String),
 }

@@ -2,15 +2,24 @@
 //! fitted on the `AsyncComputeTaskPool` (the frame never waits for it), and its result is
 //! turned into assets and entities in the frame it arrives. A change to the component during a
 //! fit drops that fit's task (latest wins), so only the newest inputs ever reach the scene.
+//!
+//! The finished job is kept on the entity ([`CharacterFit`]): when the correspondences alone
+//! change (a new correspondence file named, or the file edited), its fit session re-solves in
+//! the frame of the change and the character's assets and joints are updated where they are
+//! (`refit_in_place`); any other change fits it afresh.
 
+use super::FitSettings;
 use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
-use super::character::{
-    CharacterFitFailed, CharacterFitted, CorrespondenceSource, FitStatus, FittedPictureCharacter,
-    MaskSource, PictureCharacter,
+use super::components::{
+    CharacterFitFailed, CharacterFitted, FitStatus, FittedPictureCharacter, PictureCharacter,
 };
 use super::error::PictureCharacterError;
-use super::job::{self, FitJob, FitOutcome, JobMask};
-use super::spawn::{SceneAssets, spawn_fit};
+use super::job::{self, CharacterParts, FitJob, FitOutcome, character_parts};
+use super::spawn::{SceneAssets, add_assets, replace_character, spawn_fit};
+use crate::core::{
+    CorrespondenceSource,
+    job::{FinishedJob, JobError},
+};
 use crate::motion::bvh::Motion;
 use bevy::{
     asset::{LoadState, UntypedAssetId},
@@ -25,15 +34,23 @@ use std::sync::Arc;
 #[derive(Component)]
 pub(crate) struct FitTask(Task<Result<FitOutcome, PictureCharacterError>>);
 
+/// The assets both a fit and a refit in place read: the asset server (which tells a loading
+/// asset from a failed one), the correspondence files and the motions.
+#[derive(SystemParam)]
+pub(crate) struct LoadedInputs<'w> {
+    server: Res<'w, AssetServer>,
+    correspondences: Res<'w, Assets<CorrespondenceSet>>,
+    motions: Res<'w, Assets<Motion>>,
+}
+
 /// The assets a fit reads.
 #[derive(SystemParam)]
 pub(crate) struct FitInputs<'w> {
-    server: Res<'w, AssetServer>,
+    loaded: LoadedInputs<'w>,
     images: Res<'w, Assets<Image>>,
     templates: Res<'w, Assets<CharacterTemplate>>,
-    correspondences: Res<'w, Assets<CorrespondenceSet>>,
     joints: Res<'w, Assets<AnnotatedJoints>>,
-    motions: Res<'w, Assets<Motion>>,
+    settings: Res<'w, FitSettings>,
 }
 
 /// Why a fit cannot start yet.
@@ -50,7 +67,7 @@ impl From<PictureCharacterError> for NotYet {
     }
 }
 
-impl FitInputs<'_> {
+impl LoadedInputs<'_> {
     /// The asset behind `handle` once it is loaded.
     fn ready<'a, A: Asset>(
         &self,
@@ -77,45 +94,82 @@ impl FitInputs<'_> {
         }
     }
 
+    /// Each of `spec`'s motions, named by its file, once loaded.
+    fn motions(&self, spec: &PictureCharacter) -> Result<Vec<(String, Motion)>, NotYet> {
+        spec.motions
+            .iter()
+            .enumerate()
+            .map(|(i, handle)| {
+                let motion = self.ready(&self.motions, handle, "motion")?;
+                let name = handle
+                    .path()
+                    .and_then(|p| p.path().file_stem())
+                    .map_or_else(|| format!("motion {i}"), |s| s.to_string_lossy().into());
+                Ok((name, motion.clone()))
+            })
+            .collect()
+    }
+
+    /// Re-solves `job` for the correspondences in `file` (`spec`'s) once loaded, and gives
+    /// the character's new assets.
+    fn refit(
+        &self,
+        spec: &PictureCharacter,
+        file: &Handle<CorrespondenceSet>,
+        job: &mut FinishedJob,
+    ) -> Result<CharacterParts, NotYet> {
+        let correspondences = &self
+            .ready(&self.correspondences, file, "correspondence file")?
+            .0;
+        let motions = self.motions(spec)?;
+        job.refit(correspondences, &motions)
+            .map_err(PictureCharacterError::from)?;
+        Ok(character_parts(job, spec.root())?)
+    }
+}
+
+impl FitInputs<'_> {
     /// The job for `spec` once every input has loaded. Only cheap copies are made here; the
     /// pictures are read out of their images in the job, off the frame.
     fn job(&self, spec: &PictureCharacter) -> Result<FitJob, NotYet> {
-        let picture = self.ready(&self.images, &spec.picture, "picture")?.clone();
-        let mask = match &spec.mask {
-            MaskSource::Alpha => JobMask::Alpha,
-            MaskSource::Automatic => JobMask::Automatic,
-            MaskSource::Image(handle) => {
-                JobMask::Image(Box::new(self.ready(&self.images, handle, "mask")?.clone()))
-            }
-        };
-        let template = self.ready(&self.templates, &spec.template, "template")?;
-        let (correspondences, joints) = match &spec.correspondences {
-            CorrespondenceSource::Pairs(pairs) => (pairs.clone(), None),
-            CorrespondenceSource::File(handle) => {
-                let set = self.ready(&self.correspondences, handle, "correspondence file")?;
-                (set.0.clone(), None)
-            }
-            CorrespondenceSource::Joints(handle) => {
-                let joints = self.ready(&self.joints, handle, "joints file")?;
-                (Vec::new(), Some(joints.0.clone()))
-            }
-            CorrespondenceSource::Automatic => {
-                return Err(PictureCharacterError::AutomaticCorrespondences.into());
-            }
-        };
-        let mut motions = Vec::with_capacity(spec.motions.len());
-        for (i, handle) in spec.motions.iter().enumerate() {
-            let motion = self.ready(&self.motions, handle, "motion")?;
-            let name = handle
-                .path()
-                .and_then(|p| p.path().file_stem())
-                .map_or_else(|| format!("motion {i}"), |s| s.to_string_lossy().into());
-            motions.push((name, motion.clone()));
+        let picture = self
+            .loaded
+            .ready(&self.images, &spec.picture, "picture")?
+            .clone();
+        let mask = spec.mask.try_map(|handle| {
+            Ok::<_, NotYet>(self.loaded.ready(&self.images, handle, "mask")?.clone())
+        })?;
+        let template = self
+            .loaded
+            .ready(&self.templates, &spec.template, "template")?;
+        if matches!(spec.correspondences, CorrespondenceSource::Automatic) {
+            return Err(PictureCharacterError::from(JobError::AutomaticCorrespondences).into());
         }
+        let correspondences = spec.correspondences.try_map(
+            |file| {
+                let file =
+                    self.loaded
+                        .ready(&self.loaded.correspondences, file, "correspondence file")?;
+                Ok::<_, NotYet>(file.0.clone())
+            },
+            |joints| {
+                Ok(self
+                    .loaded
+                    .ready(&self.joints, joints, "joints file")?
+                    .0
+                    .clone())
+            },
+        )?;
+        let motions = self.loaded.motions(spec)?;
         let mut props = Vec::with_capacity(spec.props.len());
         for prop in &spec.props {
-            let mask = self.ready(&self.images, &prop.mask, "prop mask")?.clone();
-            let template = self.ready(&self.templates, &prop.template, "prop template")?;
+            let mask = self
+                .loaded
+                .ready(&self.images, &prop.mask, "prop mask")?
+                .clone();
+            let template = self
+                .loaded
+                .ready(&self.templates, &prop.template, "prop template")?;
             props.push((mask, template.0.clone()));
         }
         Ok(FitJob {
@@ -123,11 +177,11 @@ impl FitInputs<'_> {
             mask,
             template: template.0.clone(),
             correspondences,
-            joints,
+            options: self.settings.options,
             motions,
             props,
             backdrop: spec.backdrop,
-            root_motion: spec.root_motion,
+            root: spec.root(),
         })
     }
 }
@@ -151,38 +205,78 @@ fn modified<A: Asset>(
     })
 }
 
-/// Marks a character changed (so that it is fitted again) when one of its inputs changed.
+/// A fitted character's job, kept for refits in place, and the inputs it was fitted from.
+#[derive(Component)]
+pub(crate) struct CharacterFit {
+    job: FinishedJob,
+    inputs: PictureCharacter,
+}
+
+/// Marks a fitted character whose correspondences alone changed: it is refitted in place.
+#[derive(Component)]
+pub(crate) struct RefitInPlace;
+
+/// When one of a character's inputs changed: marks it for a refit in place where only its
+/// correspondence file did (and it has a settled fit to re-solve), and changed (so that it
+/// is fitted again) otherwise.
 pub(crate) fn refit_changed_inputs(
+    mut commands: Commands,
     mut changes: InputChanges,
-    mut characters: Query<&mut PictureCharacter>,
+    mut characters: Query<(
+        Entity,
+        &mut PictureCharacter,
+        &FitStatus,
+        Option<&CharacterFit>,
+    )>,
 ) {
-    let changed: HashSet<UntypedAssetId> = modified(&mut changes.images)
+    let correspondences: HashSet<UntypedAssetId> = modified(&mut changes.correspondences).collect();
+    let others: HashSet<UntypedAssetId> = modified(&mut changes.images)
         .chain(modified(&mut changes.templates))
-        .chain(modified(&mut changes.correspondences))
         .chain(modified(&mut changes.joints))
         .chain(modified(&mut changes.motions))
         .collect();
-    if changed.is_empty() {
+    if correspondences.is_empty() && others.is_empty() {
         return;
     }
-    for mut spec in &mut characters {
-        if spec.inputs().any(|id| changed.contains(&id)) {
+    for (entity, mut spec, status, fit) in &mut characters {
+        if spec.inputs().any(|id| others.contains(&id)) {
+            // The kept fit is of the old picture or template: fitted afresh.
+            commands.entity(entity).remove::<CharacterFit>();
             spec.set_changed();
+        } else if spec.inputs().any(|id| correspondences.contains(&id)) {
+            // A fit in flight read the file before it changed: that one starts again.
+            if status.is_settled() && fit.is_some_and(|fit| spec.refits_in_place_from(&fit.inputs))
+            {
+                commands.entity(entity).insert(RefitInPlace);
+            } else {
+                spec.set_changed();
+            }
         }
     }
 }
 
-/// Marks a changed character queued (dropping a fit of its older inputs) and starts the fit
-/// of each queued character whose inputs have all loaded.
+/// Marks a changed character queued (dropping a fit of its older inputs), or for a refit in
+/// place where only its correspondences changed, and starts the fit of each queued character
+/// whose inputs have all loaded.
 pub(crate) fn start_fits(
     mut commands: Commands,
-    mut characters: Query<(Entity, Ref<PictureCharacter>, &mut FitStatus)>,
+    mut characters: Query<(
+        Entity,
+        Ref<PictureCharacter>,
+        &mut FitStatus,
+        Option<&CharacterFit>,
+    )>,
     inputs: FitInputs,
     mut failures: MessageWriter<CharacterFitFailed>,
 ) {
-    for (entity, spec, mut status) in &mut characters {
+    for (entity, spec, mut status, fit) in &mut characters {
         if spec.is_changed() {
-            commands.entity(entity).remove::<FitTask>();
+            if status.is_settled() && fit.is_some_and(|fit| spec.refits_in_place_from(&fit.inputs))
+            {
+                commands.entity(entity).insert(RefitInPlace);
+                continue;
+            }
+            commands.entity(entity).remove::<(FitTask, RefitInPlace)>();
             *status = FitStatus::Queued;
         }
         if !matches!(*status, FitStatus::Queued) {
@@ -195,7 +289,9 @@ pub(crate) fn start_fits(
                 *status = FitStatus::Fitting;
             }
             Err(NotYet::Loading) => {}
-            Err(NotYet::Failed(error)) => fail(entity, error, &mut status, &mut failures),
+            Err(NotYet::Failed(error)) => {
+                fail(entity, error, &mut commands, &mut status, &mut failures)
+            }
         }
     }
 }
@@ -208,13 +304,14 @@ pub(crate) fn finish_fits(
         Entity,
         &mut FitTask,
         &mut FitStatus,
+        &PictureCharacter,
         Option<&FittedPictureCharacter>,
     )>,
     mut assets: SceneAssets,
     mut fitted: MessageWriter<CharacterFitted>,
     mut failures: MessageWriter<CharacterFitFailed>,
 ) {
-    for (entity, mut task, mut status, previous) in &mut fits {
+    for (entity, mut task, mut status, spec, previous) in &mut fits {
         let Some(result) = check_ready(&mut task.0) else {
             continue;
         };
@@ -224,24 +321,94 @@ pub(crate) fn finish_fits(
                 for part in previous.iter().flat_map(|p| p.parts()) {
                     commands.entity(part).despawn();
                 }
-                let parts = spawn_fit(&mut commands, entity, outcome, &mut assets);
-                commands.entity(entity).insert(parts);
-                *status = FitStatus::Fitted;
-                fitted.write(CharacterFitted { entity });
+                let (fit_assets, job) = add_assets(outcome, &mut assets);
+                let parts = spawn_fit(&mut commands, entity, fit_assets, &job);
+                let inputs = spec.clone();
+                commands
+                    .entity(entity)
+                    .insert((parts, CharacterFit { job, inputs }));
+                succeed(entity, &mut commands, &mut status, &mut fitted);
             }
-            Err(error) => fail(entity, error, &mut status, &mut failures),
+            Err(error) => fail(entity, error, &mut commands, &mut status, &mut failures),
         }
     }
 }
 
-fn fail(
+/// Refits in place each character whose correspondences alone changed: its fit session
+/// re-solves (nothing is factored again), and its mesh, texture, clips and joints are
+/// updated where they are, so a playing motion goes on through the refit.
+pub(crate) fn refit_in_place(
+    mut commands: Commands,
+    mut characters: Query<
+        (
+            Entity,
+            &PictureCharacter,
+            &mut CharacterFit,
+            &mut FittedPictureCharacter,
+            &mut FitStatus,
+        ),
+        With<RefitInPlace>,
+    >,
+    inputs: LoadedInputs,
+    mut assets: SceneAssets,
+    mut joints: Query<&mut Transform>,
+    mut fitted: MessageWriter<CharacterFitted>,
+    mut failures: MessageWriter<CharacterFitFailed>,
+) {
+    for (entity, spec, mut fit, mut character, mut status) in &mut characters {
+        let CorrespondenceSource::Pairs(file) = &spec.correspondences else {
+            // Its source changed since it was marked: it is being fitted afresh.
+            commands.entity(entity).remove::<RefitInPlace>();
+            continue;
+        };
+        if !spec.refits_in_place_from(&fit.inputs) {
+            commands.entity(entity).remove::<RefitInPlace>();
+            continue;
+        }
+        let result = inputs.refit(spec, file, &mut fit.job);
+        if matches!(result, Err(NotYet::Loading)) {
+            continue;
+        }
+        commands.entity(entity).remove::<RefitInPlace>();
+        match result {
+            Ok(parts) => {
+                replace_character(&mut character, parts, &fit.job, &mut assets, &mut joints);
+                fit.inputs = spec.clone();
+                succeed(entity, &mut commands, &mut status, &mut fitted);
+            }
+            Err(NotYet::Loading) => {}
+            Err(NotYet::Failed(error)) => {
+                fail(entity, error, &mut commands, &mut status, &mut failures)
+            }
+        }
+    }
+}
+
+fn succeed(
+    entity: Entity,
+    commands: &mut Commands,
+    status: &mut FitStatus,
+    fitted: &mut MessageWriter<CharacterFitted>,
+) {
+    *status = FitStatus::Fitted;
+    fitted.write(CharacterFitted { entity });
+    commands.trigger(CharacterFitted { entity });
+}
+
+/// Marks `entity`'s fit failed with `error`, sends it and triggers it on the entity.
+pub(crate) fn fail(
     entity: Entity,
     error: PictureCharacterError,
+    commands: &mut Commands,
     status: &mut FitStatus,
     failures: &mut MessageWriter<CharacterFitFailed>,
 ) {
     warn!("picture character {entity}: {error}");
-    let error = Arc::new(error);
-    *status = FitStatus::Failed(error.clone());
-    failures.write(CharacterFitFailed { entity, error });
+    let failed = CharacterFitFailed {
+        entity,
+        error: Arc::new(error),
+    };
+    *status = FitStatus::Failed(failed.error.clone());
+    failures.write(failed.clone());
+    commands.trigger(failed);
 }

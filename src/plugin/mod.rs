@@ -5,7 +5,7 @@
 //! motions play through [`crate::motion`]. No algorithm lives here.
 
 pub mod assets;
-pub mod character;
+pub mod components;
 pub mod error;
 mod fitting;
 mod job;
@@ -13,60 +13,83 @@ pub mod project;
 pub mod spawn;
 
 pub use assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
-pub use character::{
-    CharacterFitFailed, CharacterFitted, CorrespondenceSource, FitStatus, FittedPictureCharacter,
-    MaskSource, PictureCharacter, PictureProp,
+pub use components::{
+    CharacterCorrespondences, CharacterFitFailed, CharacterFitted, CharacterMask, FitStatus,
+    FittedPictureCharacter, PictureCharacter, PictureProp,
 };
 pub use error::PictureCharacterError;
 pub use project::{CharacterProject, PictureCharacterProject};
 
-use crate::character::CharacterMaterialPlugin;
+use crate::core::FitOptions;
+use crate::draw::CharacterMaterialPlugin;
 use crate::motion::{
     asset::MotionAssetPlugin, play::MotionPlaybackPlugin, stream::MotionStreamPlugin,
 };
-use bevy::prelude::*;
+use bevy::{app::PluginGroupBuilder, prelude::*};
 
-/// Adds picture characters to an app: templates, correspondence files, joint files, BVH
-/// motions and `.picchar.ron` projects load as assets; each [`PictureCharacter`] (or
-/// [`PictureCharacterProject`]) is fitted in the background into a skinned, textured
-/// character; [`crate::motion::play::PlayMotion`] plays clips and
-/// [`crate::motion::stream::MotionStream`] poses characters from live frames.
+/// Everything an app needs for picture characters: the character material's renderer, BVH
+/// motions as assets, their playback and live streams, the input assets (templates,
+/// correspondence and joint files) and the [`PictureCharacterPlugin`] that fits characters.
+/// Set the fit's options with
+/// `PictureCharacterPlugins.set(PictureCharacterPlugin { fit: options })`.
 ///
-/// It needs the asset, image, mesh, material and animation assets of Bevy's `DefaultPlugins`
-/// (or of the plugins that register them).
-#[derive(Default)]
-pub struct PictureCharacterPlugin;
+/// They need the asset, image, mesh, material and animation assets of Bevy's
+/// `DefaultPlugins` (or of the plugins that register them).
+pub struct PictureCharacterPlugins;
 
-/// The fitting systems, in the order they run each frame.
+impl PluginGroup for PictureCharacterPlugins {
+    fn build(self) -> PluginGroupBuilder {
+        PluginGroupBuilder::start::<Self>()
+            .add(CharacterMaterialPlugin)
+            .add(MotionAssetPlugin)
+            .add(MotionPlaybackPlugin)
+            .add(MotionStreamPlugin)
+            .add(assets::InputAssetPlugin)
+            .add(PictureCharacterPlugin::default())
+    }
+}
+
+/// Fits picture characters: `.picchar.ron` projects load as assets, and each
+/// [`PictureCharacter`] (or [`PictureCharacterProject`]) is fitted in the background into a
+/// skinned, textured character, refitted in place when only its correspondences change. Part
+/// of [`PictureCharacterPlugins`], which add the assets and playback it builds on.
+#[derive(Clone, Debug, Default)]
+pub struct PictureCharacterPlugin {
+    /// How characters are fitted where there is a choice: the skin's shape energy and the
+    /// spacing of the silhouette along the outline (§4.1–4.2). Kept as the
+    /// [`FitSettings`] resource, which a fit reads when it starts.
+    pub fit: FitOptions,
+}
+
+/// How characters are fitted where there is a choice; a fit reads it when it starts.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+pub struct FitSettings {
+    pub options: FitOptions,
+}
+
+/// The fitting systems, in the order they run each frame in `Update`: projects applied,
+/// changed inputs marked, fits started, finished fits spawned, refits done in place.
 #[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
 pub struct PictureCharacterSystems;
 
 impl Plugin for PictureCharacterPlugin {
     fn build(&self, app: &mut App) {
-        // The headless renderer adds the material's plugin itself.
-        if !app.is_plugin_added::<CharacterMaterialPlugin>() {
-            app.add_plugins(CharacterMaterialPlugin);
-        }
-        app.add_plugins((
-            MotionAssetPlugin,
-            MotionPlaybackPlugin,
-            MotionStreamPlugin,
-            assets::InputAssetPlugin,
-        ))
-        .init_asset::<CharacterProject>()
-        .init_asset_loader::<project::CharacterProjectLoader>()
-        .add_message::<CharacterFitted>()
-        .add_message::<CharacterFitFailed>()
-        .add_systems(
-            Update,
-            (
-                project::apply_projects,
-                fitting::refit_changed_inputs,
-                fitting::start_fits,
-                fitting::finish_fits,
-            )
-                .chain()
-                .in_set(PictureCharacterSystems),
-        );
+        app.insert_resource(FitSettings { options: self.fit })
+            .init_asset::<CharacterProject>()
+            .init_asset_loader::<project::CharacterProjectLoader>()
+            .add_message::<CharacterFitted>()
+            .add_message::<CharacterFitFailed>()
+            .add_systems(
+                Update,
+                (
+                    project::apply_projects,
+                    fitting::refit_changed_inputs,
+                    fitting::start_fits,
+                    fitting::finish_fits,
+                    fitting::refit_in_place,
+                )
+                    .chain()
+                    .in_set(PictureCharacterSystems),
+            );
     }
 }

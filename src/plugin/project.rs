@@ -14,22 +14,21 @@
 //! ```
 //!
 //! `mask` is `Alpha` (the default), `Image(path)` or `Automatic` (estimated from the
-//! picture's background); `correspondences` is `File(path)` (a
-//! correspondence file), `Joints(path)` (a `char_cfg.yaml`) or `Automatic`; motions play in
+//! picture's background); `correspondences` is `Pairs(path)` (a correspondence file; `File`
+//! is read as the same), `Joints(path)` (a `char_cfg.yaml`) or `Automatic`; motions play in
 //! place unless `root_motion: true`. Spawn
 //! [`PictureCharacterProject`] with the project's handle: once the project has loaded, the
 //! entity gets its [`PictureCharacter`], and a change to the file on disk (with Bevy's file
 //! watcher) fits it again.
 
-use super::character::{
-    CharacterFitFailed, CorrespondenceSource, FitStatus, MaskSource, PictureCharacter, PictureProp,
-};
+use super::components::{CharacterFitFailed, FitStatus, PictureCharacter, PictureProp};
 use super::error::PictureCharacterError;
+use super::fitting::fail;
+use crate::core::{CorrespondenceSource, MaskSource};
 use bevy::asset::{AssetLoader, AssetPath, LoadContext, LoadState, io::Reader};
 use bevy::prelude::*;
 use serde::Deserialize;
 use std::path::Component as PathPart;
-use std::sync::Arc;
 use thiserror::Error;
 
 /// A loaded project: the character it describes, its inputs loading or loaded.
@@ -39,7 +38,8 @@ pub struct CharacterProject {
 }
 
 /// Put on an entity to fit the project's character there.
-#[derive(Component, Clone, Debug)]
+#[derive(Component, Clone, Debug, Reflect)]
+#[reflect(Component)]
 #[require(Transform, Visibility, FitStatus)]
 pub struct PictureCharacterProject(pub Handle<CharacterProject>);
 
@@ -64,9 +64,9 @@ pub enum ProjectError {
 struct ProjectFile {
     picture: String,
     #[serde(default)]
-    mask: MaskEntry,
+    mask: MaskSource<String>,
     template: String,
-    correspondences: CorrespondenceEntry,
+    correspondences: CorrespondenceSource<String, String>,
     #[serde(default)]
     motions: Vec<String>,
     #[serde(default)]
@@ -75,21 +75,6 @@ struct ProjectFile {
     props: Vec<PropEntry>,
     #[serde(default)]
     backdrop: bool,
-}
-
-#[derive(Deserialize, Default)]
-enum MaskEntry {
-    #[default]
-    Alpha,
-    Image(String),
-    Automatic,
-}
-
-#[derive(Deserialize)]
-enum CorrespondenceEntry {
-    File(String),
-    Joints(String),
-    Automatic,
 }
 
 #[derive(Deserialize)]
@@ -146,16 +131,11 @@ impl AssetLoader for CharacterProjectLoader {
             ron::de::from_bytes(&bytes).map_err(|e| ProjectError::Syntax(e.to_string()))?;
         let picture = resolve(context, "picture", &file.picture)?;
         let template = resolve(context, "template", &file.template)?;
-        let mask_path = match &file.mask {
-            MaskEntry::Image(path) => Some(resolve(context, "mask", path)?),
-            MaskEntry::Alpha | MaskEntry::Automatic => None,
-        };
-        let correspondences_path = match &file.correspondences {
-            CorrespondenceEntry::File(path) | CorrespondenceEntry::Joints(path) => {
-                Some(resolve(context, "correspondences", path)?)
-            }
-            CorrespondenceEntry::Automatic => None,
-        };
+        let mask = file.mask.try_map(|path| resolve(context, "mask", path))?;
+        let correspondences = file.correspondences.try_map(
+            |path| resolve(context, "correspondences", path),
+            |path| resolve(context, "correspondences", path),
+        )?;
         let motions = file
             .motions
             .iter()
@@ -176,21 +156,17 @@ impl AssetLoader for CharacterProjectLoader {
         let mut character = PictureCharacter::new(
             context.load(picture),
             context.load(template),
-            match (&file.correspondences, correspondences_path) {
-                (CorrespondenceEntry::File(_), Some(path)) => {
-                    CorrespondenceSource::File(context.load(path))
+            match correspondences {
+                CorrespondenceSource::Pairs(path) => {
+                    CorrespondenceSource::Pairs(context.load(path))
                 }
-                (CorrespondenceEntry::Joints(_), Some(path)) => {
+                CorrespondenceSource::Joints(path) => {
                     CorrespondenceSource::Joints(context.load(path))
                 }
-                _ => CorrespondenceSource::Automatic,
+                CorrespondenceSource::Automatic => CorrespondenceSource::Automatic,
             },
         );
-        character.mask = match (&file.mask, mask_path) {
-            (_, Some(path)) => MaskSource::Image(context.load(path)),
-            (MaskEntry::Automatic, None) => MaskSource::Automatic,
-            _ => MaskSource::Alpha,
-        };
+        character.mask = mask.map(|path| context.load(path.clone()));
         character.motions = motions.into_iter().map(|m| context.load(m)).collect();
         character.props = props
             .into_iter()
@@ -241,14 +217,12 @@ pub(crate) fn apply_projects(
         } else if let Some(LoadState::Failed(error)) = server.get_load_state(id)
             && !matches!(*status, FitStatus::Failed(_))
         {
-            let error = Arc::new(PictureCharacterError::Asset {
+            let error = PictureCharacterError::Asset {
                 input: "project",
                 path: project.0.path().map_or_else(String::new, |p| p.to_string()),
                 reason: error.to_string(),
-            });
-            warn!("picture character {entity}: {error}");
-            *status = FitStatus::Failed(error.clone());
-            failures.write(CharacterFitFailed { entity, error });
+            };
+            fail(entity, error, &mut commands, &mut status, &mut failures);
         }
     }
 }

@@ -1,12 +1,14 @@
-//! A finished fit as assets and entities: the skinned character under a body entity (its
-//! joints named and parented in the fitted rest pose, each with its animation target id), the
-//! props, the backdrop and the ground, all children of the [`super::PictureCharacter`]'s
-//! entity.
+//! A finished fit as assets and entities, in two steps: [`add_assets`] adds its assets to
+//! their collections, [`spawn_fit`] spawns the entities that draw them — the skinned
+//! character under a body entity (its joints named and parented in the fitted rest pose, each
+//! with its animation target id), the props, the backdrop and the ground, all children of the
+//! [`super::PictureCharacter`]'s entity. A refit in place ([`replace_character`]) puts the
+//! character's new assets where the old ones were and moves the joints it already has.
 
-use super::character::FittedPictureCharacter;
-use super::job::FitOutcome;
-use crate::character::{CharacterMaterial, character_material};
-use crate::core::template::Skeleton;
+use super::components::FittedPictureCharacter;
+use super::job::{CharacterParts, FitOutcome};
+use crate::core::{compose::SceneLayout, job::FinishedJob, template::Skeleton};
+use crate::draw::{CharacterMaterial, character_material};
 use crate::motion::{clip::joint_target, play::PlayMotion};
 use bevy::{
     camera::visibility::DynamicSkinnedMeshBounds,
@@ -28,6 +30,20 @@ pub(crate) struct SceneAssets<'w> {
     clips: ResMut<'w, Assets<AnimationClip>>,
 }
 
+/// Each joint's rest transform relative to its parent joint, in the skeleton's order.
+pub fn local_rests(skeleton: &Skeleton) -> Vec<Transform> {
+    skeleton
+        .joints
+        .iter()
+        .map(|joint| {
+            let parent_rest = joint
+                .parent
+                .map_or(Mat4::IDENTITY, |p| skeleton.joints[p].rest);
+            Transform::from_matrix(parent_rest.inverse() * joint.rest)
+        })
+        .collect()
+}
+
 /// Spawns `skeleton`'s joints below `parent`, each named and placed at its rest transform
 /// relative to its parent joint, with the animation target id of its name; returns them in
 /// the skeleton's order.
@@ -35,15 +51,13 @@ pub fn spawn_skeleton(commands: &mut Commands, skeleton: &Skeleton, parent: Enti
     let joints: Vec<Entity> = skeleton
         .joints
         .iter()
-        .map(|joint| {
-            let parent_rest = joint
-                .parent
-                .map_or(Mat4::IDENTITY, |p| skeleton.joints[p].rest);
+        .zip(local_rests(skeleton))
+        .map(|(joint, rest)| {
             commands
                 .spawn((
                     Name::new(joint.name.clone()),
                     joint_target(&joint.name),
-                    Transform::from_matrix(parent_rest.inverse() * joint.rest),
+                    rest,
                 ))
                 .id()
         })
@@ -55,54 +69,146 @@ pub fn spawn_skeleton(commands: &mut Commands, skeleton: &Skeleton, parent: Enti
     joints
 }
 
-/// Adds `outcome`'s assets and spawns its entities below `root`.
+/// A fit's assets, added to their collections.
+pub(crate) struct FitAssets {
+    character: CharacterAssets,
+    props: Vec<(Handle<Mesh>, Handle<CharacterMaterial>)>,
+    /// The backdrop's and the ground's meshes and materials.
+    backdrop: Option<[(Handle<Mesh>, Handle<StandardMaterial>); 2]>,
+    layout: SceneLayout,
+}
+
+/// The fitted character's own assets: those a refit replaces in place.
+struct CharacterAssets {
+    mesh: Handle<Mesh>,
+    texture: Handle<Image>,
+    material: Handle<CharacterMaterial>,
+    inverse_bindposes: Option<Handle<SkinnedMeshInverseBindposes>>,
+    clips: Vec<(String, Handle<AnimationClip>)>,
+}
+
+/// Each joint's rest inverted: the skin's bind poses.
+fn inverse_bindposes(skeleton: &Skeleton) -> SkinnedMeshInverseBindposes {
+    SkinnedMeshInverseBindposes::from(
+        skeleton
+            .joints
+            .iter()
+            .map(|j| j.rest.inverse())
+            .collect::<Vec<_>>(),
+    )
+}
+
+/// Adds `outcome`'s assets to their collections; gives them back with the fit they came
+/// from.
+pub(crate) fn add_assets(
+    outcome: FitOutcome,
+    assets: &mut SceneAssets,
+) -> (FitAssets, FinishedJob) {
+    let FitOutcome {
+        job,
+        character:
+            CharacterParts {
+                mesh,
+                texture,
+                clips,
+            },
+        props,
+        backdrop,
+    } = outcome;
+    let texture_size = texture.size();
+    let texture = assets.images.add(texture);
+    let character = CharacterAssets {
+        mesh: assets.meshes.add(mesh),
+        material: assets
+            .character_materials
+            .add(character_material(texture.clone(), texture_size)),
+        texture,
+        inverse_bindposes: job
+            .fitted()
+            .model
+            .skeleton
+            .as_ref()
+            .map(|skeleton| assets.inverse_bindposes.add(inverse_bindposes(skeleton))),
+        clips: clips
+            .into_iter()
+            .map(|(name, clip)| (name, assets.clips.add(clip)))
+            .collect(),
+    };
+    let props = props
+        .into_iter()
+        .map(|prop| {
+            let size = prop.texture.size();
+            let material = character_material(assets.images.add(prop.texture), size);
+            (
+                assets.meshes.add(prop.mesh),
+                assets.character_materials.add(material),
+            )
+        })
+        .collect();
+    let layout = job.layout;
+    let backdrop = backdrop.map(|(picture, ground_colour)| {
+        let size = layout.size();
+        let (_, extent) = layout.ground();
+        let picture = assets.images.add(picture);
+        [
+            (
+                assets.meshes.add(Rectangle::new(size.x, size.y)),
+                // Unlit: the picture shows as it was drawn, whatever the scene's light.
+                assets.materials.add(StandardMaterial {
+                    base_color_texture: Some(picture),
+                    unlit: true,
+                    ..default()
+                }),
+            ),
+            (
+                assets
+                    .meshes
+                    .add(Plane3d::new(Vec3::Y, extent / 2.0).mesh()),
+                assets.materials.add(StandardMaterial {
+                    base_color: ground_colour,
+                    perceptual_roughness: 0.9,
+                    ..default()
+                }),
+            ),
+        ]
+    });
+    let fit_assets = FitAssets {
+        character,
+        props,
+        backdrop,
+        layout,
+    };
+    (fit_assets, job)
+}
+
+/// Spawns the entities that draw `fit_assets` below `root`; `job` is the fit they came from.
 pub(crate) fn spawn_fit(
     commands: &mut Commands,
     root: Entity,
-    outcome: FitOutcome,
-    assets: &mut SceneAssets,
+    fit_assets: FitAssets,
+    job: &FinishedJob,
 ) -> FittedPictureCharacter {
-    let FitOutcome {
-        fitted,
-        mesh,
-        texture,
-        clips,
+    let FitAssets {
+        character,
         props,
-        layout,
         backdrop,
-    } = outcome;
-    let mesh = assets.meshes.add(mesh);
-    let texture_size = texture.size();
-    let texture = assets.images.add(texture);
-    let material = assets
-        .character_materials
-        .add(character_material(texture.clone(), texture_size));
-    let clips: Vec<(String, Handle<AnimationClip>)> = clips
-        .into_iter()
-        .map(|(name, clip)| (name, assets.clips.add(clip)))
-        .collect();
-
+        layout,
+    } = fit_assets;
     let body = commands
         .spawn((Name::new("picture character"), Transform::default()))
         .id();
     commands.entity(root).add_child(body);
     let drawn = commands
-        .spawn((Mesh3d(mesh.clone()), MeshMaterial3d(material.clone())))
+        .spawn((
+            Mesh3d(character.mesh.clone()),
+            MeshMaterial3d(character.material.clone()),
+        ))
         .id();
     commands.entity(body).add_child(drawn);
-    let (joints, inverse_bindposes) = match &fitted.model.skeleton {
-        Some(skeleton) => {
+    let fitted = job.fitted();
+    let joints = match (&fitted.model.skeleton, &character.inverse_bindposes) {
+        (Some(skeleton), Some(inverse_bindposes)) => {
             let joints = spawn_skeleton(commands, skeleton, body);
-            let inverse_bindposes =
-                assets
-                    .inverse_bindposes
-                    .add(SkinnedMeshInverseBindposes::from(
-                        skeleton
-                            .joints
-                            .iter()
-                            .map(|j| j.rest.inverse())
-                            .collect::<Vec<_>>(),
-                    ));
             commands.entity(drawn).insert((
                 SkinnedMesh {
                     inverse_bindposes: inverse_bindposes.clone(),
@@ -110,25 +216,23 @@ pub(crate) fn spawn_fit(
                 },
                 DynamicSkinnedMeshBounds,
             ));
-            (joints, Some(inverse_bindposes))
+            joints
         }
-        None => (Vec::new(), None),
+        _ => Vec::new(),
     };
-    if let (Some((_, clip)), false) = (clips.first(), joints.is_empty()) {
+    if let (Some((_, clip)), false) = (character.clips.first(), joints.is_empty()) {
         commands.entity(body).insert(PlayMotion::new(clip.clone()));
     }
 
     let props = props
         .into_iter()
         .enumerate()
-        .map(|(i, prop)| {
-            let size = prop.texture.size();
-            let material = character_material(assets.images.add(prop.texture), size);
+        .map(|(i, (mesh, material))| {
             let entity = commands
                 .spawn((
                     Name::new(format!("prop {i}")),
-                    Mesh3d(assets.meshes.add(prop.mesh)),
-                    MeshMaterial3d(assets.character_materials.add(material)),
+                    Mesh3d(mesh),
+                    MeshMaterial3d(material),
                 ))
                 .id();
             commands.entity(root).add_child(entity);
@@ -137,19 +241,17 @@ pub(crate) fn spawn_fit(
         .collect();
 
     let (backdrop, ground) = match backdrop {
-        Some((picture, ground_colour)) => {
-            let size = layout.size();
-            let picture = assets.images.add(picture);
-            // Unlit: the picture shows as it was drawn, whatever the scene's light.
+        Some(
+            [
+                (picture_mesh, picture_material),
+                (ground_mesh, ground_material),
+            ],
+        ) => {
             let backdrop = commands
                 .spawn((
                     Name::new("backdrop"),
-                    Mesh3d(assets.meshes.add(Rectangle::new(size.x, size.y))),
-                    MeshMaterial3d(assets.materials.add(StandardMaterial {
-                        base_color_texture: Some(picture),
-                        unlit: true,
-                        ..default()
-                    })),
+                    Mesh3d(picture_mesh),
+                    MeshMaterial3d(picture_material),
                     Transform::from_translation(layout.backdrop_centre()),
                     NotShadowCaster,
                     NotShadowReceiver,
@@ -157,21 +259,12 @@ pub(crate) fn spawn_fit(
                 .id();
             // Seen from the matching camera the ground is edge-on, so it hides nothing of the
             // picture; seen from above it takes the character's shadow.
-            let (centre, extent) = layout.ground();
             let ground = commands
                 .spawn((
                     Name::new("ground"),
-                    Mesh3d(
-                        assets
-                            .meshes
-                            .add(Plane3d::new(Vec3::Y, extent / 2.0).mesh()),
-                    ),
-                    MeshMaterial3d(assets.materials.add(StandardMaterial {
-                        base_color: ground_colour,
-                        perceptual_roughness: 0.9,
-                        ..default()
-                    })),
-                    Transform::from_translation(centre),
+                    Mesh3d(ground_mesh),
+                    MeshMaterial3d(ground_material),
+                    Transform::from_translation(layout.ground().0),
                     NotShadowCaster,
                 ))
                 .id();
@@ -183,15 +276,54 @@ pub(crate) fn spawn_fit(
     FittedPictureCharacter {
         body,
         joints,
-        mesh,
-        texture,
-        material,
-        inverse_bindposes,
-        clips,
+        mesh: character.mesh,
+        texture: character.texture,
+        material: character.material,
+        inverse_bindposes: character.inverse_bindposes,
+        clips: character.clips,
         props,
         backdrop,
         ground,
         layout,
-        fit: Arc::new(fitted),
+        fit: Arc::new(fitted.clone()),
     }
+}
+
+/// Puts a refit's `parts` where `character`'s assets were (the same handles, so everything
+/// that draws or plays them goes on), and moves its `joints` to the refit's rest pose; the
+/// joints' rotations are the playing motion's from the next frame on.
+pub(crate) fn replace_character(
+    character: &mut FittedPictureCharacter,
+    parts: CharacterParts,
+    job: &FinishedJob,
+    assets: &mut SceneAssets,
+    joints: &mut Query<&mut Transform>,
+) {
+    let fitted = job.fitted();
+    if let Some(mut mesh) = assets.meshes.get_mut(&character.mesh) {
+        *mesh = parts.mesh;
+    }
+    let texture_size = parts.texture.size();
+    if let Some(mut texture) = assets.images.get_mut(&character.texture) {
+        *texture = parts.texture;
+    }
+    if let Some(mut material) = assets.character_materials.get_mut(&character.material) {
+        *material = character_material(character.texture.clone(), texture_size);
+    }
+    for ((_, handle), (_, clip)) in character.clips.iter().zip(parts.clips) {
+        if let Some(mut old) = assets.clips.get_mut(handle) {
+            *old = clip;
+        }
+    }
+    if let (Some(skeleton), Some(handle)) = (&fitted.model.skeleton, &character.inverse_bindposes) {
+        if let Some(mut poses) = assets.inverse_bindposes.get_mut(handle) {
+            *poses = inverse_bindposes(skeleton);
+        }
+        for (&joint, rest) in character.joints.iter().zip(local_rests(skeleton)) {
+            if let Ok(mut transform) = joints.get_mut(joint) {
+                *transform = rest;
+            }
+        }
+    }
+    character.fit = Arc::new(fitted.clone());
 }

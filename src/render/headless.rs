@@ -3,7 +3,7 @@
 //! by hand, and each frame waits for the GPU.
 
 use super::adapter::gpu_adapter;
-use crate::character::CharacterMaterialPlugin;
+use crate::draw::CharacterMaterialPlugin;
 use bevy::{
     app::SubApps,
     asset::RenderAssetUsages,

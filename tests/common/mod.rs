@@ -124,7 +124,7 @@ pub fn spawn_joints(
 /// A character picture fitted from its annotated joints.
 pub struct AnnotatedFit {
     pub picture: RgbaImage,
-    pub mask: bevy_picture_character::core::contour::CoverageMask,
+    pub mask: bevy_picture_character::core::mask::CoverageMask,
     pub joints: bevy_picture_character::core::annotation::BodyPoints,
     pub fitted: bevy_picture_character::core::FittedCharacter,
 }
@@ -144,7 +144,7 @@ pub fn annotated_request(
     character: &Path,
     options: bevy_picture_character::core::FitOptions,
 ) -> AnnotatedRequest {
-    use bevy_picture_character::core::{FitRequest, annotation::Annotation, contour::CoverageMask};
+    use bevy_picture_character::core::{FitRequest, annotation::Annotation, mask::CoverageMask};
     let picture = image::open(character.join("texture.png"))
         .unwrap_or_else(|e| panic!("{}: {e}", character.display()))
         .to_rgba8();
@@ -241,7 +241,7 @@ pub fn bvh_files(data: &Path) -> Vec<PathBuf> {
     files
 }
 
-/// A Bevy app with the default plugins and [`PictureCharacterPlugin`] but no renderer and no
+/// A Bevy app with the default plugins and [`PictureCharacterPlugins`] but no renderer and no
 /// window, its assets in `folder`: assets load and characters are fitted, nothing draws.
 pub fn asset_app(folder: &Path) -> bevy::app::App {
     use bevy::app::PluginGroup;
@@ -268,7 +268,7 @@ pub fn asset_app(folder: &Path) -> bevy::app::App {
             .disable::<bevy::winit::WinitPlugin>()
             .disable::<bevy::log::LogPlugin>(),
     )
-    .add_plugins(bevy_picture_character::PictureCharacterPlugin);
+    .add_plugins(bevy_picture_character::PictureCharacterPlugins);
     app.finish();
     app.cleanup();
     app

@@ -6,38 +6,27 @@
 use super::{Failure, failed, file_stem, write_atomically};
 use bevy_picture_character::{
     core::{
-        FitOptions, FitRequest, FittedCharacter, StageTimings,
-        annotation::{Annotation, BodyPoints},
-        background::estimate_mask,
-        contour::CoverageMask,
+        CorrespondenceSource, FitOptions, FittedCharacter, MaskSource,
+        annotation::Annotation,
         correspondence_file::load_correspondences,
-        fit,
+        job::{self, Job, JobError},
         metrics::FitFigures,
         template::TemplateModel,
-        texture::{PSNR_CAP_DB, texture_psnr, transfer_texture},
     },
-    export::{
-        character::{character_model, motion_animation},
-        glb::write_glb,
-    },
-    motion::{bvh::Motion, clip::retarget_onto, mapping::JointMapOverrides},
+    export::{model::character_glb, report::FitReport},
+    motion::bvh::Motion,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
-/// One picture to fit, and how its correspondences are given.
+/// One picture to fit, where its coverage comes from, and how its correspondences are given:
+/// a file of pairs in RON or AnimatedDrawings joints (`char_cfg.yaml`).
 pub struct Drawing {
     pub picture: PathBuf,
-    /// A grey mask (or `auto`: estimated from the background); without it, the picture's
-    /// alpha.
-    pub mask: Option<PathBuf>,
-    /// AnimatedDrawings joints (`char_cfg.yaml`).
-    pub joints: Option<PathBuf>,
-    /// Correspondences in RON.
-    pub correspondences: Option<PathBuf>,
+    pub mask: MaskSource<PathBuf>,
+    pub correspondences: CorrespondenceSource<PathBuf, PathBuf>,
 }
 
 impl Drawing {
@@ -51,15 +40,15 @@ impl Drawing {
         );
         (picture.is_file() && joints.is_file()).then(|| Drawing {
             picture,
-            mask: mask.is_file().then_some(mask),
-            joints: Some(joints),
-            correspondences: None,
+            mask: if mask.is_file() {
+                MaskSource::Image(mask)
+            } else {
+                MaskSource::Alpha
+            },
+            correspondences: CorrespondenceSource::Joints(joints),
         })
     }
 }
-
-/// The `--mask` that asks for the mask to be estimated from the picture's background.
-const AUTOMATIC_MASK: &str = "auto";
 
 /// What every picture of a run shares: the template and the motions.
 pub struct Shared {
@@ -113,82 +102,54 @@ pub fn fit_drawing(
     let picture = image::open(picture_path)
         .map_err(|e| failed(picture_path, e))?
         .to_rgba8();
-    let mask = match &drawing.mask {
-        Some(auto) if auto.as_os_str() == AUTOMATIC_MASK => estimate_mask(&picture),
-        Some(mask_path) => {
-            let mask = image::open(mask_path)
-                .map_err(|e| failed(mask_path, e))?
-                .to_luma8();
-            if mask.dimensions() != picture.dimensions() {
-                return Err(failed(
-                    mask_path,
-                    format!(
-                        "the mask is {}×{} but the picture is {}×{}; give the mask made for this picture",
-                        mask.width(),
-                        mask.height(),
-                        picture.width(),
-                        picture.height()
-                    ),
-                ));
-            }
-            CoverageMask::from_gray(&mask)
-        }
-        None => CoverageMask::from_alpha(&picture),
-    };
-    let joints: Option<BodyPoints> = drawing
-        .joints
-        .as_ref()
-        .map(|joints_path| {
-            Annotation::load(joints_path)
+    let mask = drawing.mask.try_map(|mask_path| {
+        image::open(mask_path)
+            .map(|mask| mask.to_luma8())
+            .map_err(|e| failed(mask_path, e))
+    })?;
+    let correspondences = drawing.correspondences.try_map(
+        |pairs| load_correspondences(pairs).map_err(|e| failed(pairs, e)),
+        |joints| {
+            Annotation::load(joints)
                 .and_then(|a| a.body_points())
-                .map_err(|e| failed(joints_path, e))
-        })
-        .transpose()?;
-    let correspondences = drawing
-        .correspondences
-        .as_ref()
-        .map(|c| load_correspondences(c).map_err(|e| failed(c, e)))
-        .transpose()?
-        .unwrap_or_default();
-
-    let fitted = fit(&FitRequest {
-        template: shared.template.clone(),
-        mask: mask.clone(),
+                .map_err(|e| failed(joints, e))
+        },
+    )?;
+    let motions = shared
+        .motions
+        .iter()
+        .map(|(path, motion)| (file_stem(path), motion.clone()))
+        .collect();
+    let finished = job::run(Job {
+        picture,
+        mask,
         correspondences,
-        joints: joints.clone(),
-        view: None,
+        template: shared.template.clone(),
         options: FitOptions::default(),
+        motions,
+        props: Vec::new(),
+        backdrop: false,
     })
-    .map_err(|e| failed(picture_path, e))?;
-    let started = Instant::now();
-    let texture = transfer_texture(&picture, &mask, &fitted);
-    let texture_ms = started.elapsed().as_secs_f64() * 1e3;
+    .map_err(|error| {
+        // Each failure named by the file it came from.
+        let path = match (&error, &drawing.mask) {
+            (JobError::MaskSize { .. }, MaskSource::Image(mask_path)) => mask_path,
+            (JobError::Motion { index, .. }, _) => &shared.motions[*index].0,
+            _ => picture_path,
+        };
+        failed(path, error)
+    })?;
 
     let out = &outputs.glb;
-    let mut model = character_model(&file_stem(out), &fitted.model, Some(&texture))
-        .map_err(|e| failed(out, e))?;
-    for (motion_path, motion) in &shared.motions {
-        let moved = retarget_onto(motion, &fitted.model, &JointMapOverrides::default())
-            .map_err(|e| failed(motion_path, e))?;
-        let skeleton = fitted
-            .model
-            .skeleton
-            .as_ref()
-            .expect("retargeted onto a skeleton");
-        model
-            .animations
-            .push(motion_animation(&file_stem(motion_path), &moved, skeleton));
-    }
-    let glb = write_glb(&model).map_err(|e| failed(out, e))?;
+    let glb = character_glb(&file_stem(out), &finished).map_err(|e| failed(out, e))?;
     write_atomically(out, &glb)?;
-
-    let figures = FitFigures::measure(&fitted, &mask, joints.as_ref());
     if let Some(folder) = &outputs.problem {
-        dump_problem(folder, &fitted, outputs.force)?;
+        dump_problem(folder, finished.fitted(), outputs.force)?;
     }
+    let fitted = finished.fitted();
+    let figures = FitFigures::measure(fitted, &finished.mask, finished.joints.as_ref());
     if let Some(report_path) = &outputs.report {
-        let psnr = texture_psnr(&picture, &mask, &fitted, &texture);
-        let report = report(&fitted, &figures, psnr, texture_ms);
+        let report = FitReport::new(&finished, &figures);
         let json = serde_json::to_vec_pretty(&report).map_err(|e| failed(report_path, e))?;
         write_atomically(report_path, &json)?;
     }
@@ -197,7 +158,7 @@ pub fn fit_drawing(
         folded_fraction: figures.folded_fraction,
         joint_error: figures.joint_error,
         vertices: fitted.model.mesh.positions.len(),
-        milliseconds: fitted.timings.total + texture_ms,
+        milliseconds: finished.milliseconds(),
     })
 }
 
@@ -277,52 +238,6 @@ pub fn summary_table(results: &[Outcome]) -> String {
     table
 }
 
-/// The report's JSON: the stable interface of DESIGN.md.
-#[derive(Serialize)]
-struct Report {
-    vertices: usize,
-    triangles: usize,
-    silhouette_iou: f64,
-    silhouette_bound_iou: f64,
-    folded_triangles: usize,
-    folded_fraction: f64,
-    joints_inside_mask: Option<f64>,
-    joint_error_rel: Option<f64>,
-    texture_psnr_db: f64,
-    timings_ms: Timings,
-}
-
-#[derive(Serialize)]
-struct Timings {
-    contour: f64,
-    silhouette: f64,
-    correspond: f64,
-    factor: f64,
-    solve: f64,
-    unfold: f64,
-    skeleton: f64,
-    thickness: f64,
-    texture: f64,
-    total: f64,
-}
-
-impl Timings {
-    fn of(fit: &StageTimings, texture: f64) -> Timings {
-        Timings {
-            contour: fit.contour,
-            silhouette: fit.silhouette,
-            correspond: fit.correspond,
-            factor: fit.factor,
-            solve: fit.solve,
-            unfold: fit.unfold,
-            skeleton: fit.skeleton,
-            thickness: fit.thickness,
-            texture,
-            total: fit.total + texture,
-        }
-    }
-}
-
 /// The skin fit's problem (§4.2) as the fit posed it: the template after pose adjustment
 /// projected into the picture (x, y in pixels, depth in pixels) as OBJ, and the silhouette
 /// vertices pinned to their places on the contour as JSON (vertex indices from 0).
@@ -360,20 +275,4 @@ fn dump_problem(folder: &Path, fitted: &FittedCharacter, force: bool) -> Result<
     };
     let json = serde_json::to_vec_pretty(&constraints).map_err(|e| failed(&json_path, e))?;
     write_atomically(&json_path, &json)
-}
-
-fn report(fitted: &FittedCharacter, figures: &FitFigures, psnr: f64, texture_ms: f64) -> Report {
-    Report {
-        vertices: fitted.model.mesh.positions.len(),
-        triangles: fitted.model.mesh.triangles.len(),
-        silhouette_iou: figures.iou,
-        silhouette_bound_iou: figures.bound_iou,
-        folded_triangles: figures.folded_triangles,
-        folded_fraction: figures.folded_fraction,
-        joints_inside_mask: figures.joints_inside,
-        joint_error_rel: figures.joint_error,
-        // JSON has no infinity: an exact match is reported as the cap.
-        texture_psnr_db: psnr.min(PSNR_CAP_DB),
-        timings_ms: Timings::of(&fitted.timings, texture_ms),
-    }
 }

@@ -10,10 +10,12 @@
 
 use bevy_picture_character::{
     core::{
-        humanoid::Humanoid,
+        CorrespondenceSource, MaskSource,
+        body::humanoid::Humanoid,
+        job::JobError,
         template::{Skeleton, TemplateModel, TemplateOptions, load_template},
     },
-    export::character::add_motion,
+    export::model::add_motion,
     motion::{
         bvh::{Motion, MotionOptions},
         mapping::{JointMapOverrides, map_joints},
@@ -260,27 +262,35 @@ fn retarget_command(arguments: &ArgMatches) -> Result<(), Failure> {
 
 fn fit_command(arguments: &ArgMatches) -> Result<(), Failure> {
     let path = |name: &str| arguments.get_one::<PathBuf>(name).cloned();
-    if arguments.get_flag("auto") {
-        return Err(Failure::Usage(
-            "automatic correspondences are not available yet; give --joints (char_cfg.yaml) or --correspondences (RON)".into(),
-        ));
-    }
     let out = path("out").expect("required");
     let force = arguments.get_flag("force");
     let drawing = match path("picture") {
         Some(picture) => {
-            let drawing = Drawing {
-                picture,
-                mask: path("mask"),
-                joints: path("joints"),
-                correspondences: path("correspondences"),
+            let correspondences = match (path("joints"), path("correspondences")) {
+                (Some(joints), _) => CorrespondenceSource::Joints(joints),
+                (_, Some(pairs)) => CorrespondenceSource::Pairs(pairs),
+                _ if arguments.get_flag("auto") => {
+                    return Err(Failure::Usage(
+                        JobError::AutomaticCorrespondences.to_string(),
+                    ));
+                }
+                _ => {
+                    return Err(Failure::Usage(
+                        "say how the template meets the picture: --joints (char_cfg.yaml) or --correspondences (RON)".into(),
+                    ));
+                }
             };
-            if drawing.joints.is_none() && drawing.correspondences.is_none() {
-                return Err(Failure::Usage(
-                    "say how the template meets the picture: --joints (char_cfg.yaml) or --correspondences (RON)".into(),
-                ));
-            }
-            Some(drawing)
+            let mask = match path("mask") {
+                // `--mask auto`: estimated from the picture's background.
+                Some(mask) if mask.as_os_str() == "auto" => MaskSource::Automatic,
+                Some(mask) => MaskSource::Image(mask),
+                None => MaskSource::Alpha,
+            };
+            Some(Drawing {
+                picture,
+                mask,
+                correspondences,
+            })
         }
         None => None,
     };

@@ -9,7 +9,7 @@ use bevy::{
 };
 use bevy_picture_character::{
     core::template::{TemplateOptions, load_template},
-    export::character::png_bytes,
+    export::model::png_bytes,
     motion::{
         bvh::{Motion, MotionOptions},
         clip::{RootMotion, clip_for_template},

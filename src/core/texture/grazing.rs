@@ -5,7 +5,7 @@
 //! limitation, §6). Each such vertex gets a second set of texture coordinates: the nearest
 //! texel that the fitting view saw squarely (under front triangles facing it at most
 //! [`SQUARE`]'s angle away) and that lies a stroke's width inside the outline. The
-//! character's material ([`crate::character::CharacterMaterial`]) shows the first set where
+//! character's material ([`crate::draw::CharacterMaterial`]) shows the first set where
 //! the texture is not stretched on screen — the fitting view itself, exactly — and the second
 //! where it is.
 

@@ -6,7 +6,7 @@
 //! weighted mostly to the head joint and the joints below it.
 
 use super::{faces_viewer, inset_region, nearest_marked};
-use crate::core::humanoid::{BodyJoint, Humanoid};
+use crate::core::body::Body;
 use crate::core::raster::sample_spans;
 use crate::core::template::TemplateModel;
 use crate::core::view::FittingView;
@@ -34,14 +34,12 @@ pub struct Crop<'a> {
 /// none where the model has no head joint or its head is not drawn.
 pub fn back_of_head(
     model: &TemplateModel,
-    humanoid: &Humanoid,
+    body: &Body,
     view: &FittingView,
     crop: &Crop,
     inset: u32,
 ) -> Vec<(u32, Vec2)> {
-    let neck = humanoid
-        .get(BodyJoint::Neck)
-        .or_else(|| humanoid.get(BodyJoint::Head));
+    let neck = body.head_root();
     let (Some(skeleton), Some(skin), Some(head)) = (&model.skeleton, &model.skin, neck) else {
         return Vec::new();
     };

@@ -15,10 +15,11 @@ pub mod grazing;
 pub mod head;
 pub mod stroke;
 
-use super::contour::{CoverageMask, THRESHOLD};
-use super::humanoid::Humanoid;
+use super::body::Body;
+use super::fitted::FittedCharacter;
+use super::geometry::barycentric;
 use super::inpaint::{Hole, complete};
-use super::pipeline::FittedCharacter;
+use super::mask::{CoverageMask, THRESHOLD};
 use super::raster::sample_spans;
 use super::template::TriMesh;
 use bevy::math::{Vec2, Vec3};
@@ -116,9 +117,9 @@ pub fn transfer_texture_behind(
         .iter()
         .map(|&p| (view.project_xy(p) - offset) / scale)
         .collect();
-    let humanoid = fitted.humanoid.clone().or_else(|| {
+    let body = fitted.body.clone().or_else(|| {
         let skeleton = fitted.model.skeleton.as_ref()?;
-        Humanoid::classify(skeleton, fitted.model.skin.as_ref()).ok()
+        Body::recognise(skeleton, fitted.model.skin.as_ref()).ok()
     });
     let crop = head::Crop {
         width: size.0,
@@ -129,8 +130,8 @@ pub fn transfer_texture_behind(
     let stroke = stroke::stroke_width(&image, &known, hi.1 - lo.1);
     // The first pixels past the stroke.
     let inset = stroke + 1;
-    if let Some(humanoid) = humanoid {
-        for (v, uv) in head::back_of_head(&fitted.model, &humanoid, &view, &crop, inset) {
+    if let Some(body) = body {
+        for (v, uv) in head::back_of_head(&fitted.model, &body, &view, &crop, inset) {
             uvs[v as usize] = uv;
         }
     }
@@ -281,16 +282,14 @@ pub fn draw_textured(
     let mut drawn = RgbaImage::new(width, height);
     let mut nearest = vec![f32::NEG_INFINITY; (width * height) as usize];
     sample_spans(width, height, &triangles, 1, |t, y, first, last| {
-        let [a, b, c] = triangles[t];
         let corners = facing[t];
         let uv = corners.map(|v| texture.uvs[v as usize]);
         let depth = corners.map(|v| projected[v as usize].z);
-        let area = (b - a).perp_dot(c - a);
         for x in first..=last {
             let p = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
-            let wa = (b - p).perp_dot(c - p) / area;
-            let wb = (c - p).perp_dot(a - p) / area;
-            let w = Vec3::new(wa, wb, 1.0 - wa - wb);
+            let Some(w) = barycentric(triangles[t], p) else {
+                continue;
+            };
             let z = w.dot(Vec3::from(depth));
             let closest = &mut nearest[(y * width + x) as usize];
             if z <= *closest {
@@ -324,9 +323,9 @@ pub fn texture_psnr(
 pub const PSNR_CAP_DB: f64 = 100.0;
 
 /// A renderer's rounding, in 8-bit levels per channel: a GPU decodes the sRGB texture,
-/// filters and encodes again, and may round either way (lavapipe does on about two pixels in
-/// five). A difference this small counts as none in [`masked_psnr`], so that a rendered
-/// frame and [`draw_textured`] are measured alike.
+/// filters and encodes again, and may round either way (lavapipe, a software renderer, does
+/// on many pixels; see docs/findings.md). A difference this small counts as none in
+/// [`masked_psnr`], so that a rendered frame and [`draw_textured`] are measured alike.
 pub const ROUNDING: u8 = 1;
 
 /// PSNR (dB, over RGB) of `drawn` against `picture` over the pixels inside `mask` that

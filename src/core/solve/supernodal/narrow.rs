@@ -1,10 +1,10 @@
 //! A supernodal factor's values as our solves read them: in single precision, and each
 //! supernode's columns in groups of up to four, packed so that a solve reads a group in one
-//! pass and the groups one after another. A re-solve at 290k vertices took 29 ms with every
-//! group read front to back, and 25 ms with the backward solve reading back to front (one
-//! stream, which the processor fetches ahead), against 37–41 ms over faer's column-major
-//! blocks, where a group's four columns are four short streams a column apart. (The
-//! right-hand side built on two threads brought it to 22.6 ms.)
+//! pass and the groups one after another, the backward solve back to front: each solve
+//! reads one stream, which the processor fetches ahead, where over faer's column-major
+//! blocks a group's four columns are four short streams a column apart. On the project's
+//! subdivided mannequin this packing re-solved faster than faer's blocks did, and reading
+//! the backward solve back to front faster than front to back (see docs/findings.md).
 
 use super::{dense::wide, supernode_shape};
 use faer::{c32, c64, sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky};
@@ -17,13 +17,13 @@ pub const GROUP: usize = 4;
 const ZERO: c32 = c32 { re: 0.0, im: 0.0 };
 
 /// A supernodal factor's values, narrowed to single precision: the solves read half the
-/// bytes, and their positions are within 1.9·10⁻³ px of faer's double-precision solve at
-/// 290k vertices (2.9·10⁻³ px at 1.16M; the error grows with the system's condition, far
-/// below a pixel at these sizes). A supernodal factor is never updated, only factored again,
-/// so nothing is lost by keeping it this way. (Storing each group's diagonal block inverted,
-/// so that no triangle is solved column by column, saved 3% of the time but put the
-/// positions 0.1 px off: the products with the inverse cancel, and lose what single
-/// precision keeps.)
+/// bytes, and their positions stay far within a pixel of faer's double-precision solve on
+/// the project's subdivided mannequins (the error grows with the system's condition; see
+/// docs/findings.md). A supernodal factor is never updated, only factored again, so nothing
+/// is lost by keeping it this way. (Storing each group's diagonal block inverted, so that no
+/// triangle is solved column by column, saved little time and put the positions much
+/// farther off: the products with the inverse cancel, and lose what single precision
+/// keeps.)
 pub struct NarrowFactor {
     /// Each supernode's width: its columns.
     widths: Vec<usize>,

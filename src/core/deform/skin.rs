@@ -17,37 +17,19 @@
 //!   local/global iteration of Sorkine and Alexa 2007: triangles keep their size as well as
 //!   their shape.
 //!
-//! Vertices can also be *held*: a soft pull, weight [`HOLD_WEIGHT`], toward a given place.
-//! The fit holds inside the picture's outline the inner and back-layer vertices that the
-//! fit would otherwise carry out across a hollow (under a pigtail, between an arm and the
-//! head).
+//! Vertices can also be *held*: a soft pull, weight
+//! [`HOLD_WEIGHT`](crate::core::solve::HOLD_WEIGHT), toward a given place. The fit holds
+//! inside the picture's outline the inner and back-layer vertices that the fit would
+//! otherwise carry out across a hollow (under a pigtail, between an arm and the head).
 
-use super::quadratic::{EnergyMatrix, FactoredEnergy, TriangleBlock};
+use crate::core::solve::{EnergyMatrix, FactoredEnergy, SolveError, TriangleBlock};
 use bevy::math::{Vec2, Vec3};
 use faer::c64;
 use std::sync::Arc;
-use thiserror::Error;
-
-/// Why the skin system could not be set up.
-#[derive(Debug, Error)]
-pub enum SkinError {
-    #[error("no silhouette vertex is pinned: the skin fit needs at least one constraint")]
-    Unconstrained,
-    #[error("the skin fit's system could not be factored: {0}")]
-    Factorisation(String),
-    #[error("{given} positions were given for {expected} pinned vertices or holds")]
-    TargetCount { given: usize, expected: usize },
-    #[error("vertices {} and {} were held as an edge, but no triangle or bridge joins them", .0[0], .0[1])]
-    HoldOffMesh([u32; 2]),
-}
-
-/// The weight of a held vertex's pull against the shape energy (whose terms are about one
-/// per triangle corner): strong enough to keep the vertex within a pixel or so of its place.
-pub const HOLD_WEIGHT: f64 = 10.0;
 
 /// Local/global rounds of the as-rigid-as-possible energy after the scale-free start; each
 /// costs one more solve. One is Igarashi et al.'s method exactly; more did not help on the
-/// real drawings (four: mean IoU 0.9647 and 8.0% folded, against 0.9651 and 7.2% for one).
+/// project's test drawings (see docs/findings.md).
 pub const RIGID_ROUNDS: usize = 1;
 
 /// The cotangent weights are kept within these bounds: an obtuse angle's negative weight
@@ -119,7 +101,7 @@ impl SkinSystem {
         mesh: &SkinMesh,
         energy: SkinEnergy,
         pinned: &[u32],
-    ) -> Result<SkinSystem, SkinError> {
+    ) -> Result<SkinSystem, SolveError> {
         let rest: Vec<Vec2> = mesh.positions.iter().map(|p| p.truncate()).collect();
         let corners = |t: usize| mesh.triangles[t].map(|v| complex(rest[v as usize]));
         let assemble = |block: &dyn Fn(usize) -> TriangleBlock| {
@@ -171,7 +153,7 @@ impl SkinSystem {
     /// The same system with `held` vertices (`[v, v]`) and edge middles (`[a, b]`) pulled
     /// toward places the solve will be given: only the numeric factorisation is repeated, or
     /// where `held` adds a few to this system's holds, the factor updated with them.
-    pub fn with_holds(&self, held: &[[u32; 2]]) -> Result<SkinSystem, SkinError> {
+    pub fn with_holds(&self, held: &[[u32; 2]]) -> Result<SkinSystem, SolveError> {
         let rigid = match &self.rigid {
             Some(rounds) => Some(RigidRounds {
                 edges: Arc::new(rounds.edges.with_holds(held)?),
@@ -192,7 +174,7 @@ impl SkinSystem {
         &self,
         pinned_positions: &[Vec2],
         held_places: &[Vec2],
-    ) -> Result<Vec<Vec2>, SkinError> {
+    ) -> Result<Vec<Vec2>, SolveError> {
         let mut fitted = self
             .first
             .solve(pinned_positions, held_places, &self.linear)?;
@@ -214,7 +196,7 @@ impl RigidRounds {
         current: &[Vec2],
         pinned_positions: &[Vec2],
         held_places: &[Vec2],
-    ) -> Result<Vec<Vec2>, SkinError> {
+    ) -> Result<Vec<Vec2>, SolveError> {
         let edge = |p: &dyn Fn(u32) -> c64, t: usize, i: usize, j: usize| {
             let tri = self.triangles[t];
             p(tri[j]) - p(tri[i])
@@ -331,8 +313,8 @@ fn scale_free_block(corners: [c64; 3]) -> TriangleBlock {
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_grid::{border, grid};
     use super::*;
+    use crate::core::solve::test_grid::{border, grid};
 
     /// The scale-free system of an `n`×`n` grid with its border pinned: the grid's
     /// positions, the pinned vertices and the system.
@@ -460,7 +442,7 @@ mod tests {
         // A hold on two vertices that share no triangle is refused.
         assert!(matches!(
             system.with_holds(&[[6, 18]]),
-            Err(SkinError::HoldOffMesh([6, 18]))
+            Err(SolveError::HoldOffMesh([6, 18]))
         ));
     }
 
@@ -479,7 +461,7 @@ mod tests {
         assert!(middle.distance(Vec2::new(30.0, 20.0)) < 1.0, "{middle}");
         assert!(matches!(
             system.solve(&stretched[1..], &[]),
-            Err(SkinError::TargetCount { .. })
+            Err(SolveError::TargetCount { .. })
         ));
     }
 }

@@ -15,7 +15,7 @@ mod shape;
 
 pub use limb::Limb;
 
-use super::template::{Skeleton, SkinWeights};
+use crate::core::template::{Skeleton, SkinWeights};
 use std::collections::HashMap;
 use thiserror::Error;
 

@@ -26,8 +26,8 @@
 //! energy over the same mesh and pinned vertices (the as-rigid-as-possible scale
 //! adjustment's) shares the pattern and its analysis too ([`EnergyMatrix::with_energy`]).
 
-use super::skin::{HOLD_WEIGHT, SkinError};
 use super::supernodal::{NarrowFactor, SolvePlan};
+use super::{HOLD_WEIGHT, SolveError};
 use crate::core::buckets::Buckets;
 use bevy::math::Vec2;
 use faer::{
@@ -86,7 +86,7 @@ struct Structure {
 impl Structure {
     /// A hold's free unknowns and their coefficients; an error if two of them share no
     /// entry of the pattern (an edge whose ends share no triangle or bridge).
-    fn free_terms(&self, hold: [u32; 2]) -> Result<Vec<(usize, f64)>, SkinError> {
+    fn free_terms(&self, hold: [u32; 2]) -> Result<Vec<(usize, f64)>, SolveError> {
         let terms: Vec<(usize, f64)> = hold_terms(hold)
             .into_iter()
             .filter_map(|(v, c)| match self.slots[v as usize] {
@@ -96,7 +96,7 @@ impl Structure {
             .collect();
         for &(r, _) in &terms {
             for &(c, _) in &terms {
-                self.entry(r, c).ok_or(SkinError::HoldOffMesh(hold))?;
+                self.entry(r, c).ok_or(SolveError::HoldOffMesh(hold))?;
             }
         }
         Ok(terms)
@@ -132,7 +132,7 @@ impl EnergyMatrix {
         block: impl Fn(usize) -> TriangleBlock,
         bridges: &[[u32; 2]],
         pinned: &[u32],
-    ) -> Result<Arc<EnergyMatrix>, SkinError> {
+    ) -> Result<Arc<EnergyMatrix>, SolveError> {
         let kernel = SupernodalThreshold::AUTO;
         EnergyMatrix::assemble_with(rest, triangles, block, bridges, pinned, kernel)
     }
@@ -146,9 +146,9 @@ impl EnergyMatrix {
         bridges: &[[u32; 2]],
         pinned: &[u32],
         kernel: SupernodalThreshold,
-    ) -> Result<Arc<EnergyMatrix>, SkinError> {
+    ) -> Result<Arc<EnergyMatrix>, SolveError> {
         if pinned.is_empty() {
-            return Err(SkinError::Unconstrained);
+            return Err(SolveError::Unconstrained);
         }
         let mut slots = vec![Slot::Free(usize::MAX); rest.len()];
         for (k, &v) in pinned.iter().enumerate() {
@@ -203,7 +203,7 @@ impl EnergyMatrix {
                 ..Default::default()
             },
         )
-        .map_err(|e| SkinError::Factorisation(format!("{e:?}")))?;
+        .map_err(|e| SolveError::Factorisation(format!("{e:?}")))?;
         let plan = match analysis.raw() {
             SymbolicCholeskyRaw::Supernodal(symbolic) => Some(SolvePlan::new(symbolic)),
             SymbolicCholeskyRaw::Simplicial(_) => None,
@@ -231,7 +231,7 @@ impl EnergyMatrix {
         triangles: &[[u32; 3]],
         block: impl Fn(usize) -> TriangleBlock,
         bridges: &[[u32; 2]],
-    ) -> Result<Arc<EnergyMatrix>, SkinError> {
+    ) -> Result<Arc<EnergyMatrix>, SolveError> {
         EnergyMatrix::fill(Arc::clone(&self.structure), triangles, block, bridges)
     }
 
@@ -241,7 +241,7 @@ impl EnergyMatrix {
         triangles: &[[u32; 3]],
         block: impl Fn(usize) -> TriangleBlock,
         bridges: &[[u32; 2]],
-    ) -> Result<Arc<EnergyMatrix>, SkinError> {
+    ) -> Result<Arc<EnergyMatrix>, SolveError> {
         let slots = &structure.slots;
         let mut values = vec![c64::new(0.0, 0.0); structure.pattern.row_idx().len()];
         let mut coupling: Vec<Triplet<usize, usize, c64>> = Vec::new();
@@ -284,7 +284,7 @@ impl EnergyMatrix {
             structure.pinned_count,
             &coupling,
         )
-        .map_err(|e| SkinError::Factorisation(format!("{e:?}")))?;
+        .map_err(|e| SolveError::Factorisation(format!("{e:?}")))?;
         Ok(Arc::new(EnergyMatrix {
             structure,
             values,
@@ -296,7 +296,7 @@ impl EnergyMatrix {
     /// a vertex `[v, v]`, or the middle of an edge `[a, b]` (the mean of two vertices that
     /// share a triangle or a bridge; checked where both are free). Pinned vertices in a hold
     /// keep where they must be; a hold given twice pulls twice as hard.
-    pub fn factor(self: &Arc<Self>, held: &[[u32; 2]]) -> Result<FactoredEnergy, SkinError> {
+    pub fn factor(self: &Arc<Self>, held: &[[u32; 2]]) -> Result<FactoredEnergy, SolveError> {
         let structure = &self.structure;
         let mut values = self.values.clone();
         for hold in held {
@@ -324,7 +324,7 @@ impl EnergyMatrix {
                 MemStack::new(&mut scratch),
                 Default::default(),
             )
-            .map_err(|e| SkinError::Factorisation(format!("{e:?}")))?;
+            .map_err(|e| SolveError::Factorisation(format!("{e:?}")))?;
         let factor = match analysis.raw() {
             SymbolicCholeskyRaw::Simplicial(_) => FactorValues::Simplicial(factor),
             SymbolicCholeskyRaw::Supernodal(symbolic) => {
@@ -340,9 +340,10 @@ impl EnergyMatrix {
 }
 
 /// Holds added to a factor by updates rather than a new factorisation, at most. An update
-/// walks the elimination tree from its unknowns to the root: on the 18k-vertex mannequin's
-/// drawings a round's updates took 80–125 µs a hold (an edge's walks two paths; 47 in
-/// 5.9 ms, 124 in 11.6 ms) against some 13 ms for a numeric factorisation.
+/// walks the elimination tree from its unknowns to the root (an edge's walks two paths), so
+/// a round's updates cost in proportion to its holds, where a numeric factorisation costs
+/// the same however many there are: the bound comes from the time an update took per hold
+/// against a factorisation on the project's test drawings (see docs/findings.md).
 pub const UPDATED_HOLDS: usize = 150;
 
 /// L·Lᴴ + w·wᴴ in place, for the lower triangular factor L (columns `col_ptr`, rows
@@ -410,15 +411,15 @@ fn upper_pattern(n: usize, links: &[(u32, u32)]) -> SymbolicSparseColMat<usize> 
 }
 
 /// Working memory for one of faer's steps.
-fn scratch(size: StackReq) -> Result<MemBuffer, SkinError> {
-    MemBuffer::try_new(size).map_err(|e| SkinError::Factorisation(format!("{e:?}")))
+fn scratch(size: StackReq) -> Result<MemBuffer, SolveError> {
+    MemBuffer::try_new(size).map_err(|e| SolveError::Factorisation(format!("{e:?}")))
 }
 
 /// The approximate minimum degree ordering of a pattern (faer's): each new number's old
 /// unknown, and each old unknown's new number.
 fn fill_reducing_order(
     pattern: &SymbolicSparseColMat<usize>,
-) -> Result<(Vec<usize>, Vec<usize>), SkinError> {
+) -> Result<(Vec<usize>, Vec<usize>), SolveError> {
     let n = pattern.ncols();
     let (mut order, mut renumber) = (vec![0usize; n], vec![0usize; n]);
     let mut scratch = scratch(amd::order_scratch::<usize>(n, pattern.compute_nnz()))?;
@@ -429,14 +430,14 @@ fn fill_reducing_order(
         amd::Control::default(),
         MemStack::new(&mut scratch),
     )
-    .map_err(|e| SkinError::Factorisation(format!("{e:?}")))?;
+    .map_err(|e| SolveError::Factorisation(format!("{e:?}")))?;
     Ok((order, renumber))
 }
 
 /// A hold's vertices and their coefficients: its residual is Σ c·z − (Σ c)·p, one vertex
 /// whole or an edge's two halves (its middle's distance from the place). Held twice as
-/// hard, edges held the 59-piece Quaternius mannequin's drawings 0.5–1.5 points more inside
-/// but folded 0.3–0.7% more of them.
+/// hard, edges kept a low-poly template's fits a little more inside the outline but folded
+/// more of their triangles (see docs/findings.md).
 fn hold_terms([a, b]: [u32; 2]) -> Vec<(u32, f64)> {
     if a == b {
         vec![(a, 1.0)]
@@ -470,7 +471,7 @@ impl FactoredEnergy {
     /// most [`UPDATED_HOLDS`] after them, and the factor is faer's simplicial one (the
     /// supernodal, chosen for large meshes, is factored again), the factor is updated with
     /// each added hold (a rank-one change, w·|Σ c·z|²) rather than computed again.
-    pub fn with_holds(&self, held: &[[u32; 2]]) -> Result<FactoredEnergy, SkinError> {
+    pub fn with_holds(&self, held: &[[u32; 2]]) -> Result<FactoredEnergy, SolveError> {
         let structure = &self.matrix.structure;
         let added = held.strip_prefix(self.held.as_slice());
         let (Some(added), SymbolicCholeskyRaw::Simplicial(analysis), FactorValues::Simplicial(l)) =
@@ -513,14 +514,14 @@ impl FactoredEnergy {
         pinned_positions: &[Vec2],
         held_places: &[Vec2],
         linear: &[c64],
-    ) -> Result<Vec<Vec2>, SkinError> {
+    ) -> Result<Vec<Vec2>, SolveError> {
         let m = &self.matrix.structure;
         for (given, expected) in [
             (pinned_positions.len(), m.pinned_count),
             (held_places.len(), self.held.len()),
         ] {
             if given != expected {
-                return Err(SkinError::TargetCount { given, expected });
+                return Err(SolveError::TargetCount { given, expected });
             }
         }
         let complex = |p: Vec2| c64::new(p.x as f64, p.y as f64);
@@ -574,7 +575,7 @@ impl FactoredEnergy {
                 Some(plan),
             ) => plan.solve_in_place(symbolic, l, &mut rhs),
             (FactorValues::Supernodal(_), ..) => {
-                return Err(SkinError::Factorisation(
+                return Err(SolveError::Factorisation(
                     "a supernodal factor without its solve plan".into(),
                 ));
             }
@@ -602,8 +603,8 @@ fn gather<T: Sync, U: Send>(items: &[T], f: impl Fn(&T) -> U + Sync + Send) -> V
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_grid::{border, complex_block, grid};
     use super::*;
+    use crate::core::solve::test_grid::{border, complex_block, grid};
 
     /// The largest distance between two fits' positions of one vertex.
     fn farthest_apart(a: &[Vec2], b: &[Vec2]) -> f32 {
@@ -697,11 +698,11 @@ mod tests {
         assert!(updated.with_holds(&[[21, 21]]).is_ok());
         assert!(matches!(
             updated.with_holds(&[[7, 7], [14, 15], [21, 21], [8, 2], [27, 28], [7, 28]]),
-            Err(SkinError::HoldOffMesh([7, 28]))
+            Err(SolveError::HoldOffMesh([7, 28]))
         ));
         assert!(matches!(
             energy.factor(&[[7, 28]]),
-            Err(SkinError::HoldOffMesh([7, 28]))
+            Err(SolveError::HoldOffMesh([7, 28]))
         ));
     }
 }

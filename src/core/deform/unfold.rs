@@ -6,8 +6,9 @@
 
 use super::skin::SkinMesh;
 use super::untangle::{Freedom, Moves, Track, untangle};
-use crate::core::contour::{ContourLoop, CoverageMask, THRESHOLD};
+use crate::core::contour::ContourLoop;
 use crate::core::correspond::LoopPair;
+use crate::core::mask::{CoverageMask, THRESHOLD};
 use crate::core::silhouette::SilhouetteLoop;
 use crate::core::template::connected_pieces;
 use bevy::math::Vec2;

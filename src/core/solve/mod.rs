@@ -1,15 +1,33 @@
-//! Fitting the template to the picture (§4): silhouette, skin (held inside the outline,
-//! then unfolded), skeleton, thickness.
+//! Quadratic energies over 2D vertex positions and their sparse solves: assembled once for a
+//! set of pinned vertices, factored for any set of held ones, then minimised for any pinned
+//! positions and held places by one right-hand side and two triangular solves
+//! (`quadratic`); on large meshes from a single-precision copy of the factor on two
+//! threads (`supernodal`). The skin fit (§4.2) poses its problems here; nothing here knows
+//! of the fit.
 
-pub mod inside;
 mod quadratic;
-pub mod silhouette;
-pub mod skeleton;
-pub mod skin;
 mod supernodal;
-pub mod thickness;
-pub mod unfold;
-pub mod untangle;
+
+pub use quadratic::{EnergyMatrix, FactoredEnergy, TriangleBlock};
+
+use thiserror::Error;
+
+/// The weight of a held vertex's pull against the energy (whose terms are about one per
+/// triangle corner): strong enough to keep the vertex within a pixel or so of its place.
+pub const HOLD_WEIGHT: f64 = 10.0;
+
+/// Why a system could not be set up or solved.
+#[derive(Debug, Error, PartialEq)]
+pub enum SolveError {
+    #[error("no vertex is pinned: the system needs at least one constraint")]
+    Unconstrained,
+    #[error("the system could not be factored: {0}")]
+    Factorisation(String),
+    #[error("{given} positions were given for {expected} pinned vertices or holds")]
+    TargetCount { given: usize, expected: usize },
+    #[error("vertices {} and {} were held as an edge, but no triangle or bridge joins them", .0[0], .0[1])]
+    HoldOffMesh([u32; 2]),
+}
 
 /// A test mesh: a grid of vertices split into triangles.
 #[cfg(test)]

@@ -10,7 +10,7 @@
 //! postorder of the tree, each subtree is a run of consecutive supernodes and columns, and a
 //! thread can be lent its subtrees' part of x. faer's approximate minimum degree ordering
 //! postorders its own assembly tree, which is not always the elimination tree: it gave a
-//! postorder on the subdivided mannequins (163k, 290k and 1.16M vertices), and a tree out
+//! postorder on the project's subdivided mannequins (see docs/findings.md), and a tree out
 //! of postorder is solved in order on one thread.
 //!
 //! Each supernode is a dense block: the triangle over its own columns, then the rows below.
@@ -20,9 +20,9 @@
 //! back, the backward one back to front, in one stream each. A supernode's values are
 //! gathered into a short buffer, a group's columns are applied to it in one pass
 //! ([`dense`]: two rows in a register where the processor has AVX2), and its updates are
-//! scattered back. At 290k vertices (`cargo bench --bench fit -- "one re-solve"`) a
-//! re-solve takes 22.4–22.8 ms, where faer's own solve of its factor took 90 ms, and ours
-//! 37–41 ms reading faer's column-major blocks directly.
+//! scattered back. A re-solve this way is faster than faer's own solve of its factor, and
+//! than ours reading faer's column-major blocks directly (the times are in
+//! docs/findings.md; `cargo bench --bench fit -- "one re-solve"` measures it).
 
 mod dense;
 mod narrow;
@@ -36,16 +36,15 @@ use std::ops::Range;
 const ZERO: c64 = c64 { re: 0.0, im: 0.0 };
 
 /// Ways of cutting the tree tried, each splitting the heaviest subtree of the last into its
-/// children; the best set comes well before. On the mannequin subdivided to 290k vertices
-/// it leaves 3.3% of the work (the top) to one thread and deals the rest as 3 and 7
-/// subtrees, whose shares differ by 1.5%; at 163k, 3.6%, 17 and 5 subtrees, 0.2% apart; at
-/// 1.16M, 2.6%, 2 and 3 subtrees, 3.8% apart.
+/// children; the best set comes well before. On the project's subdivided mannequins it
+/// leaves a small part of the work (the top) to one thread and deals the rest between the
+/// two in shares that differ little (the sets found are in docs/findings.md).
 const CUTS: usize = 64;
 
 /// How the solves are shared: each thread's subtrees, then the rest (the top of the tree,
 /// whose supernodes are the subtrees' ancestors) in order on one thread. Two threads: the
-/// solves are partly bound by memory, which this two-core machine reads at 11 GB/s on one
-/// thread and 20 GB/s on two.
+/// solves are partly bound by memory, which two threads read faster than one on the
+/// two-core machine the solves were measured on (see docs/findings.md).
 #[derive(Debug)]
 pub struct SolvePlan {
     /// The subtrees, as runs of supernodes in order, each with the thread (0 or 1) that
@@ -448,8 +447,8 @@ impl Factor<'_> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_grid::{complex_block, grid};
     use super::*;
+    use crate::core::solve::test_grid::{complex_block, grid};
     use faer::{
         Conj, Mat, Par, Side,
         dyn_stack::{MemBuffer, MemStack},

@@ -3,46 +3,27 @@
 
 use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 use super::error::PictureCharacterError;
-use crate::character::CharacterMaterial;
-use crate::core::{Correspondence, FittedCharacter, compose::SceneLayout};
-use crate::motion::bvh::Motion;
+use crate::core::{CorrespondenceSource, FittedCharacter, MaskSource, compose::SceneLayout};
+use crate::draw::CharacterMaterial;
+use crate::motion::{bvh::Motion, clip::RootMotion};
 use bevy::{
     asset::UntypedAssetId, camera::ScalingMode, mesh::skinning::SkinnedMeshInverseBindposes,
     prelude::*,
 };
 use std::sync::Arc;
 
-/// Where the character's coverage in the picture comes from.
-#[derive(Clone, Debug, Default)]
-pub enum MaskSource {
-    /// The picture's alpha (a cut-out).
-    #[default]
-    Alpha,
-    /// A grey mask of the picture's size: white on the character.
-    Image(Handle<Image>),
-    /// Estimated from the picture's background ([`crate::core::background`]): for a drawing
-    /// on paper, or a character on a plain background.
-    Automatic,
-}
+/// Where a [`PictureCharacter`]'s coverage comes from: the picture's alpha, a mask image,
+/// or an estimate from the picture's background.
+pub type CharacterMask = MaskSource<Handle<Image>>;
 
-/// How the template's silhouette is matched to the character's outline (§4.1).
-#[derive(Clone, Debug)]
-pub enum CorrespondenceSource {
-    /// Pairs given here (vertex or landmark, and a picture point).
-    Pairs(Vec<Correspondence>),
-    /// Pairs kept in a file.
-    File(Handle<CorrespondenceSet>),
-    /// The picture's annotated joints: the template is posed to them (§3) and the
-    /// correspondences are found from them.
-    Joints(Handle<AnnotatedJoints>),
-    /// Found without help. Not available yet: such a character fails with
-    /// [`PictureCharacterError::AutomaticCorrespondences`].
-    Automatic,
-}
+/// How a [`PictureCharacter`]'s template is matched to its outline (§4.1): a correspondence
+/// file, the picture's annotated joints, or (not yet) the picture alone.
+pub type CharacterCorrespondences =
+    CorrespondenceSource<Handle<CorrespondenceSet>, Handle<AnnotatedJoints>>;
 
 /// A rigid object in the picture (a box, a stack of books), fitted with a rigid template and
 /// placed beside the character (paper Fig. 6).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Reflect)]
 pub struct PictureProp {
     /// The object's coverage: a grey mask of the picture's size.
     pub mask: Handle<Image>,
@@ -59,13 +40,14 @@ pub struct PictureProp {
 /// Changing the component, or one of its input assets (a file edited while Bevy watches the
 /// asset folder), fits it again; a fit of older inputs is dropped, and the last finished fit
 /// stays in place until the new one replaces it.
-#[derive(Component, Clone, Debug)]
+#[derive(Component, Clone, Debug, PartialEq, Reflect)]
+#[reflect(Component)]
 #[require(Transform, Visibility, FitStatus)]
 pub struct PictureCharacter {
     pub picture: Handle<Image>,
-    pub mask: MaskSource,
+    pub mask: CharacterMask,
     pub template: Handle<CharacterTemplate>,
-    pub correspondences: CorrespondenceSource,
+    pub correspondences: CharacterCorrespondences,
     /// BVH motions, retargeted onto the fitted skeleton; the first one plays.
     pub motions: Vec<Handle<Motion>>,
     /// Whether motions carry the character across the scene as they were captured; by
@@ -83,7 +65,7 @@ impl PictureCharacter {
     pub fn new(
         picture: Handle<Image>,
         template: Handle<CharacterTemplate>,
-        correspondences: CorrespondenceSource,
+        correspondences: CharacterCorrespondences,
     ) -> Self {
         PictureCharacter {
             picture,
@@ -117,6 +99,27 @@ impl PictureCharacter {
         self
     }
 
+    /// Whether this character can be refitted in place from a fit of `fitted`: it differs
+    /// from it in its correspondences alone, and those are a correspondence file, so the fit
+    /// re-solves for them (the template, the picture and its outline are the same).
+    pub fn refits_in_place_from(&self, fitted: &PictureCharacter) -> bool {
+        let same_but_correspondences = PictureCharacter {
+            correspondences: self.correspondences.clone(),
+            ..fitted.clone()
+        };
+        matches!(self.correspondences, CorrespondenceSource::Pairs(_))
+            && same_but_correspondences == *self
+    }
+
+    /// How its clips play: along the capture's path, or in place.
+    pub fn root(&self) -> RootMotion {
+        if self.root_motion {
+            RootMotion::Travel
+        } else {
+            RootMotion::InPlace
+        }
+    }
+
     /// Every asset the fit reads.
     pub fn inputs(&self) -> impl Iterator<Item = UntypedAssetId> + '_ {
         let mask = match &self.mask {
@@ -124,9 +127,9 @@ impl PictureCharacter {
             MaskSource::Alpha | MaskSource::Automatic => None,
         };
         let correspondences = match &self.correspondences {
-            CorrespondenceSource::File(file) => Some(file.id().untyped()),
+            CorrespondenceSource::Pairs(file) => Some(file.id().untyped()),
             CorrespondenceSource::Joints(joints) => Some(joints.id().untyped()),
-            CorrespondenceSource::Pairs(_) | CorrespondenceSource::Automatic => None,
+            CorrespondenceSource::Automatic => None,
         };
         [self.picture.id().untyped(), self.template.id().untyped()]
             .into_iter()
@@ -142,7 +145,9 @@ impl PictureCharacter {
 }
 
 /// How far a [`PictureCharacter`]'s fit has come.
-#[derive(Component, Clone, Debug, Default)]
+#[derive(Component, Clone, Debug, Default, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Default)]
 pub enum FitStatus {
     /// Waiting for its inputs to load.
     #[default]
@@ -155,14 +160,23 @@ pub enum FitStatus {
     Failed(Arc<PictureCharacterError>),
 }
 
-/// Sent when a [`PictureCharacter`]'s fit has replaced its parts.
-#[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
+impl FitStatus {
+    /// Whether no fit is waiting or running: the last one is fitted or failed.
+    pub fn is_settled(&self) -> bool {
+        matches!(self, FitStatus::Fitted | FitStatus::Failed(_))
+    }
+}
+
+/// Sent, and triggered on the character's entity (for its observers), when a
+/// [`PictureCharacter`]'s fit has replaced its parts or refitted them in place.
+#[derive(Message, EntityEvent, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct CharacterFitted {
     pub entity: Entity,
 }
 
-/// Sent when a [`PictureCharacter`] could not be fitted.
-#[derive(Message, Clone, Debug)]
+/// Sent, and triggered on the character's entity (for its observers), when a
+/// [`PictureCharacter`] could not be fitted or refitted.
+#[derive(Message, EntityEvent, Clone, Debug)]
 pub struct CharacterFitFailed {
     pub entity: Entity,
     pub error: Arc<PictureCharacterError>,
@@ -170,7 +184,8 @@ pub struct CharacterFitFailed {
 
 /// A fitted picture character: its assets and the entities that draw it, all below the
 /// [`PictureCharacter`]'s entity, and where the picture's parts lie in that entity's space.
-#[derive(Component, Clone, Debug)]
+#[derive(Component, Clone, Debug, Reflect)]
+#[reflect(Component, from_reflect = false)]
 pub struct FittedPictureCharacter {
     /// The entity holding the character's joints and skinned mesh, which plays its motions.
     pub body: Entity,
@@ -186,8 +201,10 @@ pub struct FittedPictureCharacter {
     pub props: Vec<Entity>,
     pub backdrop: Option<Entity>,
     pub ground: Option<Entity>,
+    #[reflect(ignore)]
     pub layout: SceneLayout,
     /// The fit itself: view, contour, silhouette, correspondences and timings.
+    #[reflect(ignore)]
     pub fit: Arc<FittedCharacter>,
 }
 

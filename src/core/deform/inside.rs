@@ -5,7 +5,7 @@
 //! which both spills the character past its outline and folds triangles.
 //!
 //! So the fit is solved, every free vertex that landed outside the mask is held (a soft pull,
-//! [`super::skin::HOLD_WEIGHT`]) at the nearest point just inside the contour (on a
+//! [`crate::core::solve::HOLD_WEIGHT`]) at the nearest point just inside the contour (on a
 //! humanoid, the nearest along a limb that meets its own: a thumb is not pulled into the
 //! head), and the system is factored again with those holds (numerically only: the matrix
 //! and its analysis stay; where a round adds few, the factor is updated with them).
@@ -13,30 +13,28 @@
 //! where their triangle's rest shape puts them, laid on the triangle's other two corners as
 //! they now are: a folded triangle is pulled back to its own orientation. Up to [`ROUNDS`]
 //! rounds, until no vertex is outside and nothing folds; vertices once held stay held (their
-//! places follow), so each round's set grows and the fit settles. On the real drawings the
-//! fold holds took the mean folded fraction from 4.6% to 4.0%; doing both in the same rounds
+//! places follow), so each round's set grows and the fit settles. On the project's test
+//! drawings the fold holds lowered the folded fraction, and doing both in the same rounds
 //! (rather than the outline's rounds first, then the folds') costs two factorisations fewer
-//! and leaves the figures as they were (mannequin on char1/char2/char4: 1.52/5.33/3.10%
-//! folded against 1.53/5.40/3.03%). What these rounds leave folded, [`super::untangle`]
-//! undoes after the solve; with it, three rounds leave about as many folded as four did
-//! (0.58/2.68/1.11% against 0.64/2.60/1.10%) and save a factorisation, while two leave more
-//! (0.71/2.81/1.28%).
+//! and leaves the fits about as they were. What these rounds leave folded,
+//! [`super::untangle`] undoes after the solve; with it, three rounds leave about as many
+//! folded as four did and save a factorisation, while two leave more (the figures are in
+//! docs/findings.md).
 //!
 //! A triangle whose corners are all inside can still span a hollow: a low-poly head
 //! stretched from a pigtail to the shoulder, a skirt's hem across the gap between the legs.
 //! So the middle of every edge that comes out past the tolerance is held too (the mean of
-//! its two ends pulled inside, which the energy's pattern already holds): on the drawings
-//! the IoU rose from 0.9943/0.9525/0.9744 to 0.9948/0.9572/0.9771 (mannequin) and from
-//! 0.9829/0.8613/0.9211 to 0.9848/0.8710/0.9319 (the 59-piece Quaternius mannequin), at
-//! about 8 ms.
+//! its two ends pulled inside, which the energy's pattern already holds). On the project's
+//! test drawings this raised the IoU of the fits of both the project's mannequin and a
+//! low-poly one, at a small cost in time (see docs/findings.md).
 
-use super::skin::{SkinEnergy, SkinError, SkinMesh, SkinSystem};
-use crate::core::buckets::Buckets;
-use crate::core::contour::{ContourLoop, CoverageMask, THRESHOLD};
-use crate::core::humanoid::Limb;
-use crate::core::metrics::folds;
-use crate::core::pipeline::milliseconds;
+use super::skin::{SkinEnergy, SkinMesh, SkinSystem};
+use crate::core::body::Region;
+use crate::core::contour::ContourLoop;
+use crate::core::geometry::{Folds, mesh_edges};
+use crate::core::mask::{CoverageMask, THRESHOLD};
 use crate::core::point_grid::PointGrid;
+use crate::core::solve::SolveError;
 use bevy::math::Vec2;
 use std::collections::HashMap;
 use std::time::Instant;
@@ -78,8 +76,8 @@ pub fn fit_inside(
     targets: &[Vec2],
     mask: &CoverageMask,
     contour: &ContourLoop,
-    limbs: Option<&[Limb]>,
-) -> Result<HeldSkin, SkinError> {
+    limbs: Option<&[Region]>,
+) -> Result<HeldSkin, SolveError> {
     let mut is_constrained = vec![false; mesh.positions.len()];
     for &v in pinned {
         is_constrained[v as usize] = true;
@@ -92,7 +90,7 @@ pub fn fit_inside(
         let start = Instant::now();
         system
             .solve(targets, places)
-            .map(|fitted| (fitted, milliseconds(start)))
+            .map(|fitted| (fitted, start.elapsed().as_secs_f64() * 1e3))
     };
     let (mut fitted, mut solve_ms) = timed_solve(&system, &places)?;
     let outline = Outline::new(contour, pinned, targets, limbs);
@@ -158,7 +156,7 @@ pub fn fit_inside(
         // where the triangle's rest shape, set on its other two corners as they now are,
         // puts it (the first round's holds move most of the mesh; folds are judged after).
         if round > 0 {
-            let (_, folded) = folds(&rest, &fitted, mesh.triangles);
+            let folded = Folds::between(&rest, &fitted, mesh.triangles).folded;
             // A vertex outside keeps the place inside the outline.
             let wanted = unfolding_places(&folded, mesh.triangles, &rest, &fitted, |v| {
                 (!is_constrained[v as usize] || fold_held[v as usize]) && !outside[v as usize]
@@ -200,13 +198,14 @@ pub fn fit_inside(
 
 /// Where a vertex outside the contour is pulled back to: the nearest contour point, unless
 /// that lies along a limb the vertex's own does not meet; then the nearest along a limb it
-/// meets. A low-poly hand raised beside the head (the 59-piece Quaternius mannequin on
-/// char4) spills its thumb into the gap between them, and pulled to the nearest outline the
-/// thumb was held half on the head's side, stretched across the gap: pulled to its own arm's
-/// outline, the IoU rose from 0.9247 to 0.9462 (bound 0.9758) with no more folds (1.28% →
-/// 1.27%); the other drawing fits did not change (the mannequin's nearest points all lie on
-/// limbs that meet). An edge between two limbs (the torso and an arm) goes by the limb
-/// that is not the torso's; where no point lies along a meeting limb, the nearest is taken.
+/// meets. A low-poly hand raised beside the head spills its thumb into the gap between
+/// them, and pulled to the nearest outline the thumb is held half on the head's side,
+/// stretched across the gap; pulled to its own arm's outline, it is not. On the project's
+/// test drawings this raised the IoU of the one fit where it happens, with no more folds,
+/// and left the others as they were (the project's mannequin's nearest points all lie on
+/// limbs that meet; see docs/findings.md). An edge between two limbs (the torso and an arm)
+/// goes by the limb that is not the torso's; where no point lies along a meeting limb, the
+/// nearest is taken.
 struct Outline<'a> {
     contour: &'a ContourLoop,
     /// A drawing's contour has thousands of points, and every round asks for a thousand
@@ -217,12 +216,12 @@ struct Outline<'a> {
 
 struct OutlineLimbs<'a> {
     /// Each vertex's limb.
-    of_vertex: &'a [Limb],
+    of_vertex: &'a [Region],
     /// Each contour point's limb: that of the pinned silhouette vertex nearest it.
-    of_point: Vec<Limb>,
+    of_point: Vec<Region>,
     /// For each limb but the torso (which meets them all), the contour points along the
     /// limbs it meets.
-    meeting: HashMap<Limb, PointGrid<'a>>,
+    meeting: HashMap<Region, PointGrid<'a>>,
 }
 
 impl<'a> Outline<'a> {
@@ -232,23 +231,23 @@ impl<'a> Outline<'a> {
         contour: &'a ContourLoop,
         pinned: &[u32],
         targets: &[Vec2],
-        limbs: Option<&'a [Limb]>,
+        limbs: Option<&'a [Region]>,
     ) -> Outline<'a> {
         let indices = |n: usize| (0..n as u32).collect::<Vec<u32>>();
         let all = PointGrid::new(&contour.points, &indices(contour.points.len()), CELL);
         let limbs = limbs.map(|of_vertex| {
             let by_target = PointGrid::new(targets, &indices(targets.len()), CELL);
-            let of_point: Vec<Limb> = contour
+            let of_point: Vec<Region> = contour
                 .points
                 .iter()
                 .map(|&p| {
                     by_target
                         .nearest(p, i64::MAX)
-                        .map_or(Limb::Torso, |k| of_vertex[pinned[k as usize] as usize])
+                        .map_or(Region::Trunk, |k| of_vertex[pinned[k as usize] as usize])
                 })
                 .collect();
             let mut meeting = HashMap::new();
-            for &limb in of_vertex.iter().filter(|&&limb| limb != Limb::Torso) {
+            for &limb in of_vertex.iter().filter(|&&limb| limb != Region::Trunk) {
                 meeting.entry(limb).or_insert_with(|| {
                     let along: Vec<u32> = (0..of_point.len() as u32)
                         .filter(|&i| limb.meets(of_point[i as usize]))
@@ -278,8 +277,8 @@ impl<'a> Outline<'a> {
                 let own = ends
                     .iter()
                     .map(|&v| limbs.of_vertex[v as usize])
-                    .find(|&limb| limb != Limb::Torso)
-                    .unwrap_or(Limb::Torso);
+                    .find(|&limb| limb != Region::Trunk)
+                    .unwrap_or(Region::Trunk);
                 if own.meets(limbs.of_point[nearest as usize]) {
                     nearest
                 } else {
@@ -290,19 +289,6 @@ impl<'a> Outline<'a> {
         };
         Some(self.contour.points[chosen as usize])
     }
-}
-
-/// Each edge of the `triangles` over `vertex_count` vertices once, as [low end, high end].
-fn mesh_edges(triangles: &[[u32; 3]], vertex_count: usize) -> Vec<[u32; 2]> {
-    let sides: Vec<(u32, u32)> = triangles
-        .iter()
-        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
-        .map(|(a, b)| (a.min(b), a.max(b)))
-        .collect();
-    let by_low_end = Buckets::of(vertex_count, &sides);
-    (0..vertex_count)
-        .flat_map(|low| by_low_end.distinct(low).map(move |high| [low as u32, high]))
-        .collect()
 }
 
 /// For each corner of the `folded` triangles that `movable` allows: where the triangle's
@@ -358,7 +344,6 @@ const CELL: f32 = 8.0;
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::humanoid::Side;
 
     #[test]
     fn a_vertex_outside_is_pulled_to_the_outline_of_a_limb_its_own_meets() {
@@ -377,11 +362,11 @@ mod tests {
         ];
         // Vertex 3 is the arm's, spilt into the gap nearer the head; vertex 4 the torso's.
         let limbs = [
-            Limb::Head,
-            Limb::Arm(Side::Left),
-            Limb::Torso,
-            Limb::Arm(Side::Left),
-            Limb::Torso,
+            Region::Limb(0),
+            Region::Limb(1),
+            Region::Trunk,
+            Region::Limb(1),
+            Region::Trunk,
         ];
         let at = Vec2::new(13.0, 20.0);
         let outline = Outline::new(&contour, &pinned, &targets, Some(&limbs));
@@ -392,13 +377,6 @@ mod tests {
         // Without limbs (a rigid template), the nearest.
         let plain = Outline::new(&contour, &pinned, &targets, None);
         assert_eq!(plain.nearest(&[3], at), Some(Vec2::new(10.0, 20.0)));
-    }
-
-    #[test]
-    fn each_edge_is_listed_once_low_end_first() {
-        // Two triangles sharing the edge 1–2, wound either way.
-        let edges = mesh_edges(&[[0, 1, 2], [2, 1, 3]], 4);
-        assert_eq!(edges, [[0, 1], [0, 2], [1, 2], [1, 3], [2, 3]]);
     }
 
     #[test]

@@ -3,19 +3,20 @@
 //! any engine that reads glTF binds the fitted mesh to the fitted joints.
 //!
 //! The picture's own coordinates only: glTF has no texture that changes with the view, so
-//! the well-seen coordinates that [`crate::character::CharacterMaterial`] shows on the
+//! the well-seen coordinates that [`crate::draw::CharacterMaterial`] shows on the
 //! surfaces seen edge-on stay in the app.
 
 use super::glb::{
     GlbAnimation, GlbExportError, GlbJoint, GlbMaterial, GlbMesh, GlbModel, GlbSkin,
-    append_animation,
+    append_animation, write_glb,
 };
-use crate::character::PAINT_REFLECTANCE;
+use crate::core::job::FinishedJob;
 use crate::core::template::{
     Skeleton, TemplateError, TemplateModel, TemplateOptions, choose_skin, template_from_slice,
     world_transforms,
 };
 use crate::core::texture::CharacterTexture;
+use crate::draw::PAINT_REFLECTANCE;
 use crate::motion::bvh::Motion;
 use crate::motion::clip::{ClipError, JointCurves, retarget_onto};
 use crate::motion::mapping::JointMapOverrides;
@@ -33,6 +34,23 @@ pub enum CharacterExportError {
         "the texture has coordinates for {uvs} vertices but the mesh has {vertices}; make the texture from this fit"
     )]
     TextureMismatch { uvs: usize, vertices: usize },
+    #[error(transparent)]
+    Glb(#[from] GlbExportError),
+}
+
+/// A finished job's character as a `.glb` file's bytes, named `name`: the fitted mesh with
+/// its texture, skeleton and skin, and each retargeted motion as an animation of its name.
+pub fn character_glb(name: &str, job: &FinishedJob) -> Result<Vec<u8>, CharacterExportError> {
+    let model = &job.fitted().model;
+    let mut glb = character_model(name, model, Some(&job.texture))?;
+    if let Some(skeleton) = &model.skeleton {
+        glb.animations.extend(
+            job.motions
+                .iter()
+                .map(|(motion, moved)| motion_animation(motion, moved, skeleton)),
+        );
+    }
+    Ok(write_glb(&glb)?)
 }
 
 /// A motion retargeted onto `skeleton` as a glTF animation named `name`: the same key frames

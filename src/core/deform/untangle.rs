@@ -15,29 +15,31 @@
 //! * where there is none, it steps up the area of its smallest front-facing triangle (the
 //!   ascent of Freitag and Plassmann's untangling objective, the largest smallest area),
 //!   if that folds no more of them: the tangle loosens for its neighbours to undo. (Solving
-//!   that small linear programme exactly, by trying every corner, took four times as long
-//!   and, moving vertices farther, lost more of the outline's coverage.)
+//!   that small linear programme exactly, by trying every corner, was slower on the
+//!   project's test drawings and, moving vertices farther, lost more of the outline's
+//!   coverage; see docs/findings.md.)
 //!
 //! Free vertices move in the plane within the reach of their edges; silhouette vertices
 //! that no correspondence pins slide along the contour between their neighbours on the
 //! loop, so the outline stays where it is. No move folds more triangles round a vertex
 //! than there were, so the count never rises; sweeps reach a ring further whenever one
-//! unfolds nothing, and stop after [`STALLS`] such in a row. A vertex whose nearest allowed place is out of its reach, or outside
-//! the outline, stays where it is (the step up its smallest area is only for a vertex with
-//! no allowed place at all).
+//! unfolds nothing, and stop after [`STALLS`] such in a row. A vertex whose nearest allowed
+//! place is out of its reach, or outside the outline, stays where it is (the step up its
+//! smallest area is only for a vertex with no allowed place at all).
 
 use crate::core::contour::ContourLoop;
+use crate::core::geometry::twice_signed_area_of;
 use crate::core::point_grid::PointGrid;
 use bevy::math::Vec2;
 
-/// The most sweeps over the vertices near folds. On the real drawings the folds stop
-/// falling after about a dozen.
+/// The most sweeps over the vertices near folds: more than the project's test drawings
+/// need, whose folds stop falling before the last (see docs/findings.md).
 pub const SWEEPS: usize = 16;
 
 /// Sweeps in a row that unfold nothing, each reaching a ring further, before the sweeps
-/// stop. On the pigtailed char2 the six sweeps past that point unfolded nothing and took
-/// half the stage's time (6 of 13 ms); over the six drawing fits the folded fractions moved
-/// by at most 0.07 points either way.
+/// stop. On the project's test drawings the sweeps past that point unfolded nothing and
+/// took a large share of the stage's time, and stopping there left the folded fractions
+/// about as they were (see docs/findings.md).
 pub const STALLS: usize = 2;
 
 /// The share of its rest area (in the fitted scale) a folded triangle is given back: one
@@ -157,7 +159,7 @@ pub fn untangle(
     );
     let mesh = Facing::new(rest, fitted, triangles);
     let is_folded =
-        |p: &[Vec2], t: usize| mesh.facing[t] < 0.0 && signed_area(p, triangles[t]) >= 0.0;
+        |p: &[Vec2], t: usize| mesh.facing[t] < 0.0 && twice_signed_area_of(p, triangles[t]) >= 0.0;
     let mut sweeps = 0;
     let mut reach = 1;
     let mut stalled = 0;
@@ -252,13 +254,6 @@ pub fn untangle(
     }
 }
 
-/// Twice a triangle's signed area; negative for a triangle facing the viewer (picture
-/// coordinates, y down).
-fn signed_area(p: &[Vec2], t: [u32; 3]) -> f32 {
-    let [a, b, c] = t.map(|v| p[v as usize]);
-    (b - a).perp_dot(c - a)
-}
-
 /// The mesh as the sweeps see it: which way each triangle faced at rest, the area a folded
 /// one is given back, and each vertex's triangles.
 struct Facing<'a> {
@@ -271,14 +266,21 @@ struct Facing<'a> {
 
 impl<'a> Facing<'a> {
     fn new(rest: &[Vec2], fitted: &[Vec2], triangles: &'a [[u32; 3]]) -> Self {
-        let rest_areas: Vec<f32> = triangles.iter().map(|&t| signed_area(rest, t)).collect();
+        let rest_areas: Vec<f32> = triangles
+            .iter()
+            .map(|&t| twice_signed_area_of(rest, t))
+            .collect();
         let facing = rest_areas
             .iter()
             .map(|&a| if a == 0.0 { 0.0 } else { a.signum() })
             .collect();
         // The fitted mesh's scale against the rest, for the kept areas.
-        let total =
-            |p: &[Vec2]| -> f32 { triangles.iter().map(|&t| signed_area(p, t).abs()).sum() };
+        let total = |p: &[Vec2]| -> f32 {
+            triangles
+                .iter()
+                .map(|&t| twice_signed_area_of(p, t).abs())
+                .sum()
+        };
         let scale = total(fitted) / total(rest).max(f32::MIN_POSITIVE);
         Facing {
             triangles,
@@ -635,7 +637,11 @@ mod tests {
     #[test]
     fn a_vertex_pushed_past_its_ring_is_brought_back_just_inside_it() {
         let (rest, triangles) = fan();
-        assert!(triangles.iter().all(|&t| signed_area(&rest, t) < 0.0));
+        assert!(
+            triangles
+                .iter()
+                .all(|&t| twice_signed_area_of(&rest, t) < 0.0)
+        );
         let mut fitted = rest.clone();
         fitted[0] = Vec2::new(14.0, 3.0);
         let contour = contour_square();
@@ -653,7 +659,11 @@ mod tests {
         let centre = fitted[0];
         assert!(centre.length() < 10.0 && centre.x > 5.0, "{centre}");
         assert!(fitted[1..] == rest[1..]);
-        assert!(triangles.iter().all(|&t| signed_area(&fitted, t) < 0.0));
+        assert!(
+            triangles
+                .iter()
+                .all(|&t| twice_signed_area_of(&fitted, t) < 0.0)
+        );
     }
 
     #[test]
@@ -697,11 +707,11 @@ mod tests {
             Vec2::new(5.0, 15.0),
         ];
         let triangles = [[0, 1, 2]];
-        assert!(signed_area(&rest, triangles[0]) < 0.0);
+        assert!(twice_signed_area_of(&rest, triangles[0]) < 0.0);
         let mut arc = [0.0, 86.0, 0.0];
         let mut fitted = [rest[0], track.at(86.0), rest[2]];
         assert!(fitted[1].distance(Vec2::new(14.0, 20.0)) < 1e-3);
-        assert!(signed_area(&fitted, triangles[0]) > 0.0);
+        assert!(twice_signed_area_of(&fitted, triangles[0]) > 0.0);
         // Its neighbours on the loop are corners 0 and 2, at 80 and 110.
         arc[0] = 80.0;
         arc[2] = 110.0;

@@ -6,6 +6,7 @@
 //! uses the nearest of its bone's triangles, with coordinates that extrapolate. A joint no
 //! vertex is weighted to keeps its offset from the nearest joint that is weighted.
 
+use crate::core::geometry::barycentric;
 use crate::core::template::SkinWeights;
 use bevy::math::{Vec2, Vec3};
 
@@ -156,17 +157,6 @@ pub fn place_joints(
             xy.extend(depth)
         })
         .collect()
-}
-
-/// Barycentric coordinates of `p` in the triangle, or `None` for a degenerate triangle.
-fn barycentric([a, b, c]: [Vec2; 3], p: Vec2) -> Option<Vec3> {
-    let area = (b - a).perp_dot(c - a);
-    if area.abs() < 1e-9 {
-        return None;
-    }
-    let wa = (b - p).perp_dot(c - p) / area;
-    let wb = (c - p).perp_dot(a - p) / area;
-    Some(Vec3::new(wa, wb, 1.0 - wa - wb))
 }
 
 #[cfg(test)]

@@ -80,13 +80,20 @@ pub fn character_material(texture: Handle<Image>, size: UVec2) -> CharacterMater
 }
 
 /// Renders [`CharacterMaterial`]: its shader and Bevy's material plugin for it. The
-/// [`crate::plugin::PictureCharacterPlugin`] adds it; add it yourself to show a character
-/// without that plugin.
+/// [`crate::PictureCharacterPlugins`] add it; add it yourself to show a character without
+/// them. Adding it again (the headless renderer adds it too) changes nothing.
 pub struct CharacterMaterialPlugin;
 
 impl Plugin for CharacterMaterialPlugin {
     fn build(&self, app: &mut App) {
+        if app.is_plugin_added::<MaterialPlugin<CharacterMaterial>>() {
+            return;
+        }
         embedded_asset!(app, "material.wgsl");
         app.add_plugins(MaterialPlugin::<CharacterMaterial>::default());
+    }
+
+    fn is_unique(&self) -> bool {
+        false
     }
 }

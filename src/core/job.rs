@@ -1,0 +1,303 @@
+//! A whole job, the one way every front end (the plugin, the tool, the editor) turns a
+//! picture into a character: the sources read into a [`Job`], then [`run`] finds the
+//! character's coverage (given, from alpha, or estimated), fits the template (§3–4.4) in a
+//! [`FitSession`] that is kept for re-solves, makes its texture (§4.5), retargets each
+//! motion onto the fitted skeleton, fits the props beside it (Fig. 6) and completes the
+//! picture behind them for a backdrop.
+
+use super::annotation::BodyPoints;
+use super::background::estimate_mask;
+use super::compose::SceneLayout;
+use super::fitted::{FitError, FittedCharacter};
+use super::inpaint::{Hole, InpaintError, complete};
+use super::mask::CoverageMask;
+use super::prop::{FittedProp, fit_prop};
+use super::request::{Correspondence, CorrespondenceSource, FitOptions, FitRequest, MaskSource};
+use super::session::FitSession;
+use super::template::TemplateModel;
+use super::texture::{CharacterTexture, transfer_texture, transfer_texture_behind};
+use crate::motion::bvh::Motion;
+use crate::motion::clip::{ClipError, retarget_onto};
+use crate::motion::mapping::JointMapOverrides;
+use crate::motion::retarget::Retargeted;
+use bevy::math::Vec3;
+use image::{GrayImage, Rgba, RgbaImage};
+use std::time::Instant;
+use thiserror::Error;
+
+/// How far (pixels) the hole left by the character and props is grown past their coverage
+/// before the picture is completed, so that their anti-aliased edges and strokes go too.
+const HOLE_MARGIN: u32 = 2;
+
+/// Everything a job works on, read out of its files or assets.
+#[derive(Clone, Debug)]
+pub struct Job {
+    pub picture: RgbaImage,
+    pub mask: MaskSource<GrayImage>,
+    pub correspondences: CorrespondenceSource<Vec<Correspondence>, BodyPoints>,
+    pub template: TemplateModel,
+    pub options: FitOptions,
+    /// Each motion's name and capture, to retarget onto the fitted character.
+    pub motions: Vec<(String, Motion)>,
+    /// The rigid objects in the picture to fit beside the character.
+    pub props: Vec<PropJob>,
+    /// Whether to complete the picture where the character and props were, for a backdrop.
+    pub backdrop: bool,
+}
+
+/// A rigid object in the picture: its coverage (a grey mask of the picture's size) and a
+/// template without a skin.
+#[derive(Clone, Debug)]
+pub struct PropJob {
+    pub mask: GrayImage,
+    pub template: TemplateModel,
+}
+
+/// Why a job failed. Each error names the input that was wrong and how to put it right.
+#[derive(Debug, Error)]
+pub enum JobError {
+    #[error(
+        "the {input} is {width}×{height} but the picture is {picture_width}×{picture_height}; give the mask made for this picture"
+    )]
+    MaskSize {
+        /// "mask" or "prop mask".
+        input: &'static str,
+        width: u32,
+        height: u32,
+        picture_width: u32,
+        picture_height: u32,
+    },
+    #[error(
+        "automatic correspondences are not available yet; give correspondences (a file of pairs) or the picture's joints (char_cfg.yaml)"
+    )]
+    AutomaticCorrespondences,
+    #[error(transparent)]
+    Fit(#[from] FitError),
+    #[error("motion `{name}`: {source}")]
+    Motion {
+        /// The motion's place in [`Job::motions`], and its name.
+        index: usize,
+        name: String,
+        source: ClipError,
+    },
+    #[error("prop {index}: {source}")]
+    Prop { index: usize, source: FitError },
+    #[error("the picture could not be completed for the backdrop: {0}")]
+    Backdrop(#[from] InpaintError),
+}
+
+/// A job done: the fitted character (its session kept for re-solves) with its texture and
+/// motions, the props, where they all lie, and the backdrop.
+pub struct FinishedJob {
+    pub picture: RgbaImage,
+    /// The character's coverage, as given or estimated.
+    pub mask: CoverageMask,
+    /// The picture's annotated joints, where the correspondences came from them.
+    pub joints: Option<BodyPoints>,
+    pub session: FitSession,
+    pub texture: CharacterTexture,
+    /// Each motion's name and its retargeted frames, in the job's order.
+    pub motions: Vec<(String, Retargeted)>,
+    pub props: Vec<TexturedProp>,
+    pub layout: SceneLayout,
+    /// The picture with the character and props taken out, completed, and the colour of the
+    /// ground under them.
+    pub backdrop: Option<Backdrop>,
+    /// How long the texture took (milliseconds); the fit's own stages are in its timings.
+    pub texture_ms: f64,
+}
+
+/// A prop fitted and textured (without what stands in front of it).
+pub struct TexturedProp {
+    pub prop: FittedProp,
+    pub texture: CharacterTexture,
+}
+
+/// The completed picture behind the scene and the ground's colour, taken from it.
+pub struct Backdrop {
+    pub picture: RgbaImage,
+    pub ground: Rgba<u8>,
+}
+
+impl Job {
+    /// The fit request this job poses: its coverage found, its correspondences given or its
+    /// joints named.
+    fn request(&self, mask: CoverageMask) -> Result<FitRequest, JobError> {
+        let (correspondences, joints) = match &self.correspondences {
+            CorrespondenceSource::Pairs(pairs) => (pairs.clone(), None),
+            CorrespondenceSource::Joints(joints) => (Vec::new(), Some(joints.clone())),
+            CorrespondenceSource::Automatic => return Err(JobError::AutomaticCorrespondences),
+        };
+        Ok(FitRequest {
+            template: self.template.clone(),
+            mask,
+            correspondences,
+            joints,
+            view: None,
+            options: self.options,
+        })
+    }
+}
+
+/// `mask` (the `input` named in errors) as coverage, if it is the picture's size.
+pub fn coverage(
+    mask: &GrayImage,
+    input: &'static str,
+    picture: &RgbaImage,
+) -> Result<CoverageMask, JobError> {
+    if mask.dimensions() != picture.dimensions() {
+        return Err(JobError::MaskSize {
+            input,
+            width: mask.width(),
+            height: mask.height(),
+            picture_width: picture.width(),
+            picture_height: picture.height(),
+        });
+    }
+    Ok(CoverageMask::from_gray(mask))
+}
+
+/// The character's coverage in `picture` from `source`.
+pub fn character_coverage(
+    source: &MaskSource<GrayImage>,
+    picture: &RgbaImage,
+) -> Result<CoverageMask, JobError> {
+    Ok(match source {
+        MaskSource::Alpha => CoverageMask::from_alpha(picture),
+        MaskSource::Image(mask) => coverage(mask, "mask", picture)?,
+        MaskSource::Automatic => estimate_mask(picture),
+    })
+}
+
+/// Runs the whole job.
+pub fn run(job: Job) -> Result<FinishedJob, JobError> {
+    let mask = character_coverage(&job.mask, &job.picture)?;
+    let prop_masks = job
+        .props
+        .iter()
+        .map(|prop| coverage(&prop.mask, "prop mask", &job.picture))
+        .collect::<Result<Vec<_>, _>>()?;
+    let request = job.request(mask.clone())?;
+    let session = FitSession::start(&request)?;
+    let fitted = session.fitted();
+    let started = Instant::now();
+    let texture = transfer_texture(&job.picture, &mask, fitted);
+    let texture_ms = started.elapsed().as_secs_f64() * 1e3;
+    let motions = retarget_motions(&job.motions, fitted)?;
+
+    let feet = lowest_point(&fitted.model.mesh.positions, 2.0 / fitted.view.scale);
+    let mut props = Vec::with_capacity(job.props.len());
+    for (index, (prop_job, prop_mask)) in job.props.iter().zip(&prop_masks).enumerate() {
+        let mut prop = fit_prop(&prop_job.template, prop_mask, &fitted.view)
+            .map_err(|source| JobError::Prop { index, source })?;
+        prop.carry(feet, &fitted.view);
+        // The character stands in front of its props: what it hides of them is not theirs.
+        let texture = transfer_texture_behind(&job.picture, prop_mask, Some(&mask), &prop.fitted);
+        props.push(TexturedProp { prop, texture });
+    }
+    let models: Vec<_> = std::iter::once(&fitted.model.mesh)
+        .chain(props.iter().map(|p| &p.prop.placed.mesh))
+        .collect();
+    let layout = SceneLayout::new(fitted.view, job.picture.dimensions(), &models);
+
+    let backdrop = if job.backdrop {
+        let holes: Vec<&CoverageMask> = std::iter::once(&mask).chain(&prop_masks).collect();
+        let picture = complete_without(&job.picture, &holes)?;
+        let ground = layout.ground_colour(&picture);
+        Some(Backdrop { picture, ground })
+    } else {
+        None
+    };
+    Ok(FinishedJob {
+        joints: request.joints,
+        picture: job.picture,
+        mask,
+        session,
+        texture,
+        motions,
+        props,
+        layout,
+        backdrop,
+        texture_ms,
+    })
+}
+
+impl FinishedJob {
+    /// The fitted character as it now is.
+    pub fn fitted(&self) -> &FittedCharacter {
+        self.session.fitted()
+    }
+
+    /// How long the fit and its texture took (milliseconds).
+    pub fn milliseconds(&self) -> f64 {
+        self.fitted().timings.total + self.texture_ms
+    }
+
+    /// Fits the character again to new `correspondences` by re-solving its session (nothing
+    /// is factored again), then makes its texture and retargets the job's `motions` anew.
+    /// The props and the backdrop stay. A set that cannot be used changes nothing.
+    pub fn refit(
+        &mut self,
+        correspondences: &[Correspondence],
+        motions: &[(String, Motion)],
+    ) -> Result<(), JobError> {
+        let fitted = self.session.set_correspondences(correspondences)?;
+        let started = Instant::now();
+        let texture = transfer_texture(&self.picture, &self.mask, fitted);
+        let texture_ms = started.elapsed().as_secs_f64() * 1e3;
+        self.motions = retarget_motions(motions, fitted)?;
+        self.texture = texture;
+        self.texture_ms = texture_ms;
+        Ok(())
+    }
+}
+
+/// Each of `motions` retargeted onto the fitted skeleton.
+fn retarget_motions(
+    motions: &[(String, Motion)],
+    fitted: &FittedCharacter,
+) -> Result<Vec<(String, Retargeted)>, JobError> {
+    motions
+        .iter()
+        .enumerate()
+        .map(|(index, (name, motion))| {
+            retarget_onto(motion, &fitted.model, &JointMapOverrides::default())
+                .map(|moved| (name.clone(), moved))
+                .map_err(|source| JobError::Motion {
+                    index,
+                    name: name.clone(),
+                    source,
+                })
+        })
+        .collect()
+}
+
+/// `picture` completed (exemplar inpainting) where the `covered` parts were, each grown by
+/// [`HOLE_MARGIN`].
+fn complete_without(
+    picture: &RgbaImage,
+    covered: &[&CoverageMask],
+) -> Result<RgbaImage, InpaintError> {
+    let (width, height) = picture.dimensions();
+    let holes: Vec<Hole> = covered
+        .iter()
+        .map(|mask| Hole::around(mask, HOLE_MARGIN))
+        .collect();
+    let inside = (0..width * height)
+        .map(|i| holes.iter().any(|h| h.contains(i % width, i / width)))
+        .collect();
+    complete(picture, &Hole::from_pixels(width, height, inside))
+}
+
+/// The middle of a character's lowest points (within `band` metres of the lowest): where it
+/// stands.
+fn lowest_point(positions: &[Vec3], band: f32) -> Vec3 {
+    let lowest = positions.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
+    let (lo, hi) = positions
+        .iter()
+        .filter(|p| p.y < lowest + band)
+        .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| {
+            (lo.min(p), hi.max(p))
+        });
+    ((lo + hi) / 2.0).with_y(lowest)
+}

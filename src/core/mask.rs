@@ -1,0 +1,65 @@
+//! The character's coverage of the picture, pixel by pixel: from the picture's alpha (a
+//! cut-out), from a separate grey mask, or estimated from the background
+//! ([`super::background`]). The contour loop (§3) is traced from it, and the fit keeps the
+//! skin inside it.
+
+use image::{GrayImage, RgbaImage};
+
+/// Coverage of the character at each pixel, 0 (background) to 1 (character).
+#[derive(Clone, Debug)]
+pub struct CoverageMask {
+    pub width: u32,
+    pub height: u32,
+    values: Vec<f32>,
+}
+
+/// Coverage at or above this counts as the character.
+pub const THRESHOLD: f32 = 0.5;
+
+impl CoverageMask {
+    /// The picture's alpha channel.
+    pub fn from_alpha(picture: &RgbaImage) -> Self {
+        CoverageMask {
+            width: picture.width(),
+            height: picture.height(),
+            values: picture.pixels().map(|p| p.0[3] as f32 / 255.0).collect(),
+        }
+    }
+
+    /// A separate grey mask: white is the character.
+    pub fn from_gray(mask: &GrayImage) -> Self {
+        CoverageMask {
+            width: mask.width(),
+            height: mask.height(),
+            values: mask.pixels().map(|p| p.0[0] as f32 / 255.0).collect(),
+        }
+    }
+
+    /// A mask from coverage values, row by row.
+    pub fn from_values(width: u32, height: u32, values: Vec<f32>) -> Self {
+        assert_eq!(
+            values.len(),
+            (width * height) as usize,
+            "one value per pixel"
+        );
+        CoverageMask {
+            width,
+            height,
+            values,
+        }
+    }
+
+    /// Every pixel's coverage, row by row.
+    pub fn values(&self) -> &[f32] {
+        &self.values
+    }
+
+    /// Coverage at pixel `(x, y)`; zero outside the picture.
+    pub fn get(&self, x: i64, y: i64) -> f32 {
+        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 {
+            0.0
+        } else {
+            self.values[(y * self.width as i64 + x) as usize]
+        }
+    }
+}

@@ -1,0 +1,148 @@
+//! What a fit is asked: the template, the character's coverage, the correspondences or the
+//! joints they come from, and the options; and the sources a whole job names them by
+//! ([`MaskSource`], [`CorrespondenceSource`]), one enum each for every front end.
+
+use super::annotation::BodyPoints;
+use super::deform::{silhouette::SilhouetteSpacing, skin::SkinEnergy};
+use super::landmark::Landmark;
+use super::mask::CoverageMask;
+use super::template::TemplateModel;
+use super::view::FittingView;
+use bevy::math::Vec2;
+use bevy::reflect::Reflect;
+use serde::{Deserialize, Serialize};
+use std::convert::Infallible;
+
+/// The template side of a correspondence.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TemplatePoint {
+    /// A vertex on the template's silhouette.
+    Vertex(u32),
+    /// A body place, found on the template's silhouette from its skeleton.
+    Landmark(Landmark),
+}
+
+/// One correspondence as the user gives it: a place on the template's silhouette and the
+/// picture point (pixels) it should go to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Correspondence {
+    pub template: TemplatePoint,
+    pub picture: Vec2,
+}
+
+impl Correspondence {
+    pub fn vertex(vertex: u32, picture: Vec2) -> Self {
+        Correspondence {
+            template: TemplatePoint::Vertex(vertex),
+            picture,
+        }
+    }
+
+    pub fn landmark(landmark: Landmark, picture: Vec2) -> Self {
+        Correspondence {
+            template: TemplatePoint::Landmark(landmark),
+            picture,
+        }
+    }
+}
+
+/// Everything a fit needs.
+#[derive(Clone, Debug)]
+pub struct FitRequest {
+    pub template: TemplateModel,
+    /// The character's coverage in the picture.
+    pub mask: CoverageMask,
+    /// Correspondences given by hand. When there are none, they come from `joints`.
+    pub correspondences: Vec<Correspondence>,
+    /// The picture's annotated joints (pixels), if any: the template is first posed to them
+    /// (§3), and without hand-given correspondences they give the correspondences too
+    /// (landmarks and both sides of each limb).
+    pub joints: Option<BodyPoints>,
+    /// The view to fit in; `None` places the template over the contour's bounding box.
+    pub view: Option<FittingView>,
+    pub options: FitOptions,
+}
+
+/// How to fit, where there is a choice.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FitOptions {
+    /// The skin fit's shape energy (§4.2).
+    pub energy: SkinEnergy,
+    /// How silhouette vertices are spread between correspondences (§4.1).
+    pub spacing: SilhouetteSpacing,
+}
+
+/// Where the character's coverage in the picture comes from. `Mask` is how a mask picture is
+/// held where the source is named: its pixels in a [`super::job::Job`], an asset handle in
+/// the plugin, a path in a project file or on the command line.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Reflect)]
+pub enum MaskSource<Mask> {
+    /// The picture's alpha (a cut-out).
+    Alpha,
+    /// A grey mask of the picture's size: white on the character.
+    Image(Mask),
+    /// Estimated from the picture's background ([`super::background`]): for a drawing on
+    /// paper, or a character on a plain background.
+    Automatic,
+}
+
+impl<Mask> Default for MaskSource<Mask> {
+    fn default() -> Self {
+        MaskSource::Alpha
+    }
+}
+
+impl<Mask> MaskSource<Mask> {
+    /// The same source with its mask picture turned into another form (loaded, say); the
+    /// first error stops it.
+    pub fn try_map<Other, E>(
+        &self,
+        f: impl FnOnce(&Mask) -> Result<Other, E>,
+    ) -> Result<MaskSource<Other>, E> {
+        Ok(match self {
+            MaskSource::Alpha => MaskSource::Alpha,
+            MaskSource::Image(mask) => MaskSource::Image(f(mask)?),
+            MaskSource::Automatic => MaskSource::Automatic,
+        })
+    }
+
+    /// The same source with its mask picture turned into another form.
+    pub fn map<Other>(&self, f: impl FnOnce(&Mask) -> Other) -> MaskSource<Other> {
+        let Ok(source) = self.try_map(|mask| Ok::<_, Infallible>(f(mask)));
+        source
+    }
+}
+
+/// How the template's silhouette is matched to the character's outline (§4.1). `Pairs` and
+/// `Joints` are how a correspondence file and a joints file are held where the source is
+/// named: read in a [`super::job::Job`], asset handles in the plugin, paths in a project file
+/// or on the command line.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Reflect)]
+pub enum CorrespondenceSource<Pairs, Joints> {
+    /// Correspondences placed by hand (by vertex or landmark, and a picture point), as a
+    /// correspondence file holds them ([`super::correspondence_file`]).
+    #[serde(alias = "File")]
+    Pairs(Pairs),
+    /// The picture's annotated joints (AnimatedDrawings' `char_cfg.yaml`): the template is
+    /// posed to them (§3) and the correspondences are found from them.
+    Joints(Joints),
+    /// Found from the picture alone. Not available yet: a job asking for it fails with
+    /// [`super::job::JobError::AutomaticCorrespondences`].
+    Automatic,
+}
+
+impl<Pairs, Joints> CorrespondenceSource<Pairs, Joints> {
+    /// The same source with its file turned into another form (loaded, say); the first
+    /// error stops it.
+    pub fn try_map<P, J, E>(
+        &self,
+        pairs: impl FnOnce(&Pairs) -> Result<P, E>,
+        joints: impl FnOnce(&Joints) -> Result<J, E>,
+    ) -> Result<CorrespondenceSource<P, J>, E> {
+        Ok(match self {
+            CorrespondenceSource::Pairs(p) => CorrespondenceSource::Pairs(pairs(p)?),
+            CorrespondenceSource::Joints(j) => CorrespondenceSource::Joints(joints(j)?),
+            CorrespondenceSource::Automatic => CorrespondenceSource::Automatic,
+        })
+    }
+}
