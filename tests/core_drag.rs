@@ -24,6 +24,20 @@ fn largest_distance(a: &[Vec2], b: &[Vec2]) -> f32 {
         .fold(0.0, f32::max)
 }
 
+/// The head top's correspondence (the one nearest the picture's top) of `fitted`: its index,
+/// where it is, and a place 12 px along the contour from there (over the head, away from its
+/// neighbours).
+fn head_top_moved(fitted: &FittedCharacter) -> (usize, Vec2, Vec2) {
+    let (index, &(_, at)) = fitted
+        .pinned
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.1.y.total_cmp(&b.1.1.y))
+        .unwrap();
+    let contour = &fitted.contour;
+    (index, at, contour.point_at(contour.arc_position(at) + 12.0))
+}
+
 #[test]
 fn a_dragged_correspondence_is_refitted_by_re_solving() {
     let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
@@ -42,16 +56,8 @@ fn a_dragged_correspondence_is_refitted_by_re_solving() {
         |fitted: &FittedCharacter| FitFigures::measure(fitted, &request.mask, Some(&joints));
     let before = figures(&started);
 
-    // The head top's correspondence (the one nearest the picture's top), 12 px along the
-    // contour: over the head, away from its neighbours.
-    let (index, &(_, at)) = started
-        .pinned
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1.1.y.total_cmp(&b.1.1.y))
-        .unwrap();
+    let (index, at, dragged_to) = head_top_moved(&started);
     let contour = &started.contour;
-    let dragged_to = contour.point_at(contour.arc_position(at) + 12.0);
     let dragged = session.drag(index, dragged_to).unwrap().clone();
     let after = figures(&dragged);
     eprintln!(
@@ -159,14 +165,7 @@ fn a_new_set_of_correspondences_is_fitted_by_re_solving_as_a_drag_is() {
     );
     let mut session = FitSession::start(&request).unwrap();
     let started = session.fitted().clone();
-    let (index, &(_, at)) = started
-        .pinned
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1.1.y.total_cmp(&b.1.1.y))
-        .unwrap();
-    let contour = &started.contour;
-    let moved_to = contour.point_at(contour.arc_position(at) + 12.0);
+    let (index, at, moved_to) = head_top_moved(&started);
     // The same move, given as a whole new set of vertex correspondences.
     let mut given: Vec<Correspondence> = started
         .pinned

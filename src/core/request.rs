@@ -75,21 +75,16 @@ pub struct FitOptions {
 /// Where the character's coverage in the picture comes from. `Mask` is how a mask picture is
 /// held where the source is named: its pixels in a [`super::job::Job`], an asset handle in
 /// the plugin, a path in a project file or on the command line.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Reflect)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, Reflect)]
 pub enum MaskSource<Mask> {
     /// The picture's alpha (a cut-out).
+    #[default]
     Alpha,
     /// A grey mask of the picture's size: white on the character.
     Image(Mask),
     /// Estimated from the picture's background ([`super::background`]): for a drawing on
     /// paper, or a character on a plain background.
     Automatic,
-}
-
-impl<Mask> Default for MaskSource<Mask> {
-    fn default() -> Self {
-        MaskSource::Alpha
-    }
 }
 
 impl<Mask> MaskSource<Mask> {

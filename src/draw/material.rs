@@ -19,7 +19,7 @@ use bevy::{
 pub const PAINT_REFLECTANCE: f32 = 0.2;
 
 /// The shader, embedded in the crate by [`CharacterMaterialPlugin`].
-const SHADER: &str = "embedded://bevy_picture_character/character/material.wgsl";
+const SHADER: &str = "embedded://bevy_picture_character/draw/material.wgsl";
 
 /// A fitted character's material.
 pub type CharacterMaterial = ExtendedMaterial<StandardMaterial, WellSeenColours>;
