@@ -73,6 +73,8 @@
 //!   retargeted, played as clips or fed live.
 //! * [`export`]: `.glb` files of a fitted character with its motions, and the fit's report.
 //! * [`draw`]: a fitted character as Bevy mesh, image and material assets.
+//! * `editor` (feature `editor`, on by default): the correspondence editor, its state and
+//!   actions apart from its egui panels and 3D view; `cargo run --example studio` opens it.
 //! * [`render`]: headless rendering to PNG, for tests, examples and the tool.
 //! * The `picture-character` tool (`src/bin/`): `fit`, `retarget`, `render` and `inspect`
 //!   from the command line.
@@ -80,6 +82,8 @@
 pub mod core;
 pub mod defaults;
 pub mod draw;
+#[cfg(feature = "editor")]
+pub mod editor;
 pub mod export;
 pub mod motion;
 pub mod plugin;

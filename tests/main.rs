@@ -14,6 +14,8 @@ mod core_silhouette;
 mod core_template;
 mod core_texture;
 mod default_assets;
+#[cfg(feature = "editor")]
+mod editor;
 mod export_character;
 mod motion_bvh;
 mod motion_play;

@@ -4,7 +4,7 @@
 //! gives exactly one result, from the newest inputs; a failed refit keeps the last good fit;
 //! a change of correspondences refits a playing character in place.
 
-use crate::common::{asset_app, asset_dir, height_under, output_dir};
+use crate::common::{asset_app_with, asset_dir, height_under, output_dir};
 use bevy::{
     animation::AnimationTargetId,
     mesh::{VertexAttributeValues, skinning::SkinnedMesh},
@@ -30,9 +30,9 @@ use std::time::{Duration, Instant};
 
 /// The messages the app sent, kept across frames.
 #[derive(Resource, Default)]
-struct Seen {
-    fitted: Vec<Entity>,
-    failed: Vec<(Entity, String)>,
+pub(crate) struct Seen {
+    pub fitted: Vec<Entity>,
+    pub failed: Vec<(Entity, String)>,
 }
 
 fn collect(
@@ -45,14 +45,19 @@ fn collect(
         .extend(failed.read().map(|m| (m.entity, m.error.to_string())));
 }
 
-fn app_in(folder: &Path) -> App {
-    let mut app = asset_app(folder);
+pub(crate) fn app_in(folder: &Path) -> App {
+    app_with(folder, |_| {})
+}
+
+/// As [`app_in`], with `plugins` added before the app is finished.
+pub(crate) fn app_with(folder: &Path, plugins: impl FnOnce(&mut App)) -> App {
+    let mut app = asset_app_with(folder, plugins);
     app.init_resource::<Seen>().add_systems(PostUpdate, collect);
     app
 }
 
 /// Updates `app` until `done` holds (true) or a minute has passed (false).
-fn update_until(app: &mut App, mut done: impl FnMut(&mut World) -> bool) -> bool {
+pub(crate) fn update_until(app: &mut App, mut done: impl FnMut(&mut World) -> bool) -> bool {
     let start = Instant::now();
     while start.elapsed() < Duration::from_secs(60) {
         app.update();
@@ -64,7 +69,7 @@ fn update_until(app: &mut App, mut done: impl FnMut(&mut World) -> bool) -> bool
     false
 }
 
-fn settled(world: &World, entities: &[Entity]) -> bool {
+pub(crate) fn settled(world: &World, entities: &[Entity]) -> bool {
     entities.iter().all(|&e| {
         matches!(
             world.get::<FitStatus>(e),
@@ -73,12 +78,12 @@ fn settled(world: &World, entities: &[Entity]) -> bool {
     })
 }
 
-fn load<A: Asset>(app: &App, path: &str) -> Handle<A> {
+pub(crate) fn load<A: Asset>(app: &App, path: &str) -> Handle<A> {
     app.world().resource::<AssetServer>().load(path.to_owned())
 }
 
 /// A character folder's cut-out, fitted with the mannequin by its joints.
-fn cutout_character(app: &App, folder: &str) -> PictureCharacter {
+pub(crate) fn cutout_character(app: &App, folder: &str) -> PictureCharacter {
     PictureCharacter::new(
         load(app, &format!("{folder}/cutout.png")),
         load::<CharacterTemplate>(app, paths::MANNEQUIN),
@@ -509,7 +514,7 @@ fn a_failed_refit_keeps_the_last_good_fit() {
 struct Observed(Vec<Entity>);
 
 /// How far the walk on `body` has played (seconds), once its player has started.
-fn walk_elapsed(world: &mut World, body: Entity) -> Option<f32> {
+pub(crate) fn walk_elapsed(world: &mut World, body: Entity) -> Option<f32> {
     let player = world.get::<AnimationPlayer>(body)?;
     player.playing_animations().next().map(|(_, a)| a.elapsed())
 }

@@ -119,26 +119,6 @@ pub struct Backdrop {
     pub ground: Rgba<u8>,
 }
 
-impl Job {
-    /// The fit request this job poses: its coverage found, its correspondences given or its
-    /// joints named.
-    fn request(&self, mask: CoverageMask) -> Result<FitRequest, JobError> {
-        let (correspondences, joints) = match &self.correspondences {
-            CorrespondenceSource::Pairs(pairs) => (pairs.clone(), None),
-            CorrespondenceSource::Joints(joints) => (Vec::new(), Some(joints.clone())),
-            CorrespondenceSource::Automatic => return Err(JobError::AutomaticCorrespondences),
-        };
-        Ok(FitRequest {
-            template: self.template.clone(),
-            mask,
-            correspondences,
-            joints,
-            view: None,
-            options: self.options,
-        })
-    }
-}
-
 /// `mask` (the `input` named in errors) as coverage, if it is the picture's size.
 pub fn coverage(
     mask: &GrayImage,
@@ -171,46 +151,73 @@ pub fn character_coverage(
 
 /// Runs the whole job.
 pub fn run(job: Job) -> Result<FinishedJob, JobError> {
-    let mask = character_coverage(&job.mask, &job.picture)?;
-    let prop_masks = job
-        .props
+    let Job {
+        picture,
+        mask,
+        correspondences,
+        template,
+        options,
+        motions,
+        props: prop_jobs,
+        backdrop,
+    } = job;
+    let mask = character_coverage(&mask, &picture)?;
+    let prop_masks = prop_jobs
         .iter()
-        .map(|prop| coverage(&prop.mask, "prop mask", &job.picture))
+        .map(|prop| coverage(&prop.mask, "prop mask", &picture))
         .collect::<Result<Vec<_>, _>>()?;
-    let request = job.request(mask.clone())?;
+    let (correspondences, joints) = match correspondences {
+        CorrespondenceSource::Pairs(pairs) => (pairs, None),
+        CorrespondenceSource::Joints(joints) => (Vec::new(), Some(joints)),
+        CorrespondenceSource::Automatic => return Err(JobError::AutomaticCorrespondences),
+    };
+    let request = FitRequest {
+        template,
+        mask: mask.clone(),
+        correspondences,
+        joints,
+        view: None,
+        options,
+    };
     let session = FitSession::start(&request)?;
     let fitted = session.fitted();
     let started = Instant::now();
-    let texture = transfer_texture(&job.picture, &mask, fitted);
+    let texture = transfer_texture(&picture, &mask, fitted);
     let texture_ms = started.elapsed().as_secs_f64() * 1e3;
-    let motions = retarget_motions(&job.motions, fitted)?;
+    let motions = retarget_motions(
+        motions.iter().map(|(name, motion)| (name.as_str(), motion)),
+        fitted,
+    )?;
 
     let feet = lowest_point(&fitted.model.mesh.positions, 2.0 / fitted.view.scale);
-    let mut props = Vec::with_capacity(job.props.len());
-    for (index, (prop_job, prop_mask)) in job.props.iter().zip(&prop_masks).enumerate() {
+    let mut props = Vec::with_capacity(prop_jobs.len());
+    for (index, (prop_job, prop_mask)) in prop_jobs.iter().zip(&prop_masks).enumerate() {
         let mut prop = fit_prop(&prop_job.template, prop_mask, &fitted.view)
             .map_err(|source| JobError::Prop { index, source })?;
         prop.carry(feet, &fitted.view);
         // The character stands in front of its props: what it hides of them is not theirs.
-        let texture = transfer_texture_behind(&job.picture, prop_mask, Some(&mask), &prop.fitted);
+        let texture = transfer_texture_behind(&picture, prop_mask, Some(&mask), &prop.fitted);
         props.push(TexturedProp { prop, texture });
     }
     let models: Vec<_> = std::iter::once(&fitted.model.mesh)
         .chain(props.iter().map(|p| &p.prop.placed.mesh))
         .collect();
-    let layout = SceneLayout::new(fitted.view, job.picture.dimensions(), &models);
+    let layout = SceneLayout::new(fitted.view, picture.dimensions(), &models);
 
-    let backdrop = if job.backdrop {
+    let backdrop = if backdrop {
         let holes: Vec<&CoverageMask> = std::iter::once(&mask).chain(&prop_masks).collect();
-        let picture = complete_without(&job.picture, &holes)?;
-        let ground = layout.ground_colour(&picture);
-        Some(Backdrop { picture, ground })
+        let completed = complete_without(&picture, &holes)?;
+        let ground = layout.ground_colour(&completed);
+        Some(Backdrop {
+            picture: completed,
+            ground,
+        })
     } else {
         None
     };
     Ok(FinishedJob {
         joints: request.joints,
-        picture: job.picture,
+        picture,
         mask,
         session,
         texture,
@@ -234,12 +241,12 @@ impl FinishedJob {
     }
 
     /// Fits the character again to new `correspondences` by re-solving its session (nothing
-    /// is factored again), then makes its texture and retargets the job's `motions` anew.
+    /// is factored again), then makes its texture and retargets `motions` (each named) anew.
     /// The props and the backdrop stay. A set that cannot be used changes nothing.
-    pub fn refit(
+    pub fn refit<'a>(
         &mut self,
         correspondences: &[Correspondence],
-        motions: &[(String, Motion)],
+        motions: impl IntoIterator<Item = (&'a str, &'a Motion)>,
     ) -> Result<(), JobError> {
         let fitted = self.session.set_correspondences(correspondences)?;
         let started = Instant::now();
@@ -253,19 +260,19 @@ impl FinishedJob {
 }
 
 /// Each of `motions` retargeted onto the fitted skeleton.
-fn retarget_motions(
-    motions: &[(String, Motion)],
+fn retarget_motions<'a>(
+    motions: impl IntoIterator<Item = (&'a str, &'a Motion)>,
     fitted: &FittedCharacter,
 ) -> Result<Vec<(String, Retargeted)>, JobError> {
     motions
-        .iter()
+        .into_iter()
         .enumerate()
         .map(|(index, (name, motion))| {
             retarget_onto(motion, &fitted.model, &JointMapOverrides::default())
-                .map(|moved| (name.clone(), moved))
+                .map(|moved| (name.to_owned(), moved))
                 .map_err(|source| JobError::Motion {
                     index,
-                    name: name.clone(),
+                    name: name.to_owned(),
                     source,
                 })
         })

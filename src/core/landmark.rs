@@ -100,6 +100,37 @@ pub enum OutlinePlace {
     },
 }
 
+impl OutlinePlace {
+    /// What a person calls this place: a landmark's file name (`left_hand`), or the limb,
+    /// where along it and which side (`left arm, elbow, outer`).
+    pub fn label(self) -> String {
+        match self {
+            OutlinePlace::Landmark(landmark) => landmark.name().into(),
+            OutlinePlace::Across {
+                limb,
+                station,
+                outer,
+            } => {
+                let (side, limb, bend) = match limb {
+                    Limb::Arm(side) => (side, "arm", "elbow"),
+                    Limb::Leg(side) => (side, "leg", "knee"),
+                };
+                let side = match side {
+                    Side::Left => "left",
+                    Side::Right => "right",
+                };
+                let station = match station {
+                    Station::UpperMiddle => "upper",
+                    Station::Bend => bend,
+                    Station::LowerMiddle => "lower",
+                };
+                let edge = if outer { "outer" } else { "inner" };
+                format!("{side} {limb}, {station}, {edge}")
+            }
+        }
+    }
+}
+
 /// The body joints the rules need, with the names they use.
 struct Body<'a>(&'a BodyPoints);
 

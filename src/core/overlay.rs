@@ -6,15 +6,72 @@ use super::annotation::BodyPoints;
 use super::fitted::FittedCharacter;
 use super::geometry::Folds;
 use super::raster::triangle_coverage;
-use bevy::math::{Vec2, Vec3};
+use bevy::math::Vec2;
 use image::{Rgba, RgbaImage};
 
-const YELLOW: [u8; 3] = [250, 200, 0];
-const BLUE: [u8; 3] = [30, 90, 255];
-const RED: [u8; 3] = [230, 20, 20];
-const GREEN: [u8; 3] = [0, 170, 60];
-const MAGENTA: [u8; 3] = [220, 0, 220];
-const ORANGE: [u8; 3] = [255, 120, 0];
+/// The overlay's colours, also the editor's.
+pub const YELLOW: [u8; 3] = [250, 200, 0];
+pub const BLUE: [u8; 3] = [30, 90, 255];
+pub const RED: [u8; 3] = [230, 20, 20];
+pub const GREEN: [u8; 3] = [0, 170, 60];
+pub const MAGENTA: [u8; 3] = [220, 0, 220];
+pub const ORANGE: [u8; 3] = [255, 120, 0];
+
+/// What the overlay draws of a fit, in picture pixels.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct OverlayShapes {
+    /// The contour loop C.
+    pub contour: Vec<Vec2>,
+    /// The fitted silhouette loop: the silhouette vertices where the fit put them.
+    pub silhouette: Vec<Vec2>,
+    /// The fitted skeleton's joints, and its bones as pairs of indices into them.
+    pub joints: Vec<Vec2>,
+    pub bones: Vec<(usize, usize)>,
+    /// The correspondences' picture ends, as [`FittedCharacter::pinned`].
+    pub pins: Vec<Vec2>,
+    /// The front-facing triangles the fit left folded.
+    pub folded: Vec<[Vec2; 3]>,
+}
+
+impl OverlayShapes {
+    pub fn of(fitted: &FittedCharacter) -> OverlayShapes {
+        let model = &fitted.model;
+        let view = fitted.view;
+        let after = view.project_all_xy(&model.mesh.positions);
+        let triangles = &model.mesh.triangles;
+        let before = view.project_all_xy(&fitted.posed.mesh.positions);
+        let folded = Folds::between(&before, &after, triangles)
+            .folded
+            .iter()
+            .map(|&t| triangles[t].map(|v| after[v as usize]))
+            .collect();
+        let (joints, bones) = match &model.skeleton {
+            Some(skeleton) => (
+                view.project_all_xy(&skeleton.rest_positions()),
+                skeleton
+                    .joints
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(j, joint)| Some((joint.parent?, j)))
+                    .collect(),
+            ),
+            None => (Vec::new(), Vec::new()),
+        };
+        OverlayShapes {
+            contour: fitted.contour.points.clone(),
+            silhouette: fitted
+                .silhouette
+                .vertices
+                .iter()
+                .map(|&v| after[v as usize])
+                .collect(),
+            joints,
+            bones,
+            pins: fitted.pinned.iter().map(|&(_, p)| p).collect(),
+            folded,
+        }
+    }
+}
 
 /// Draws the overlay on a faded copy of `picture`.
 pub fn draw_overlay(
@@ -28,21 +85,8 @@ pub fn draw_overlay(
         let fade = |c: u8| (255.0 - (255.0 - c as f32) * 0.45 * p[3] as f32 / 255.0) as u8;
         Rgba([fade(p[0]), fade(p[1]), fade(p[2]), 255])
     });
-    let model = &fitted.model;
-    let project = |positions: &[Vec3]| -> Vec<Vec2> {
-        positions
-            .iter()
-            .map(|&p| fitted.view.project_xy(p))
-            .collect()
-    };
-    let after = project(&model.mesh.positions);
-    let triangles = &model.mesh.triangles;
-    let folded = Folds::between(&project(&fitted.posed.mesh.positions), &after, triangles).folded;
-    let folded: Vec<[Vec2; 3]> = folded
-        .iter()
-        .map(|&t| triangles[t].map(|v| after[v as usize]))
-        .collect();
-    let shade = triangle_coverage(picture.width(), picture.height(), &folded);
+    let shapes = OverlayShapes::of(fitted);
+    let shade = triangle_coverage(picture.width(), picture.height(), &shapes.folded);
     let mut pen = Pen {
         canvas: &mut canvas,
     };
@@ -51,30 +95,15 @@ pub fn draw_overlay(
             pen.blend(x, y, ORANGE, 0.7 * shade.get(x, y));
         }
     }
-    pen.polyline(&fitted.contour.points, 1.5, YELLOW);
-    let outline: Vec<Vec2> = fitted
-        .silhouette
-        .vertices
-        .iter()
-        .map(|&v| after[v as usize])
-        .collect();
-    pen.polyline(&outline, 1.0, BLUE);
-    if let Some(skeleton) = &model.skeleton {
-        let joints: Vec<Vec2> = skeleton
-            .rest_positions()
-            .iter()
-            .map(|&p| fitted.view.project_xy(p))
-            .collect();
-        for (j, joint) in skeleton.joints.iter().enumerate() {
-            if let Some(parent) = joint.parent {
-                pen.line(joints[parent], joints[j], 1.2, GREEN);
-            }
-        }
-        for &p in &joints {
-            pen.disc(p, 2.0, GREEN);
-        }
+    pen.polyline(&shapes.contour, 1.5, YELLOW);
+    pen.polyline(&shapes.silhouette, 1.0, BLUE);
+    for &(parent, child) in &shapes.bones {
+        pen.line(shapes.joints[parent], shapes.joints[child], 1.2, GREEN);
     }
-    for &(_, p) in &fitted.pinned {
+    for &p in &shapes.joints {
+        pen.disc(p, 2.0, GREEN);
+    }
+    for &p in &shapes.pins {
         pen.disc(p, 3.0, RED);
     }
     for &p in annotated.into_iter().flat_map(|a| a.values()) {

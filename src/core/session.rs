@@ -81,6 +81,13 @@ pub struct FitSession {
     fitted: FittedCharacter,
 }
 
+/// Whether any of `correspondences` names a landmark rather than a vertex.
+fn names_landmarks(correspondences: &[Correspondence]) -> bool {
+    correspondences
+        .iter()
+        .any(|c| matches!(c.template, TemplatePoint::Landmark(_)))
+}
+
 /// What the fit knows before the skin fit: the posed template in its view, both loops and
 /// the correspondences placed on them.
 struct Setup {
@@ -105,10 +112,7 @@ fn set_up(request: &FitRequest, timings: &mut StageTimings) -> Result<Setup, Fit
     timings.contour = milliseconds(stage);
 
     let stage = Instant::now();
-    let names_landmarks = request
-        .correspondences
-        .iter()
-        .any(|c| matches!(c.template, TemplatePoint::Landmark(_)));
+    let names_landmarks = names_landmarks(&request.correspondences);
     let body = match &request.template.skeleton {
         Some(skeleton) if names_landmarks || request.joints.is_some() => {
             Some(Body::recognise(skeleton, request.template.skin.as_ref())?)
@@ -316,21 +320,52 @@ impl FitSession {
         correspondences: &[Correspondence],
     ) -> Result<&FittedCharacter, FitError> {
         let start = Instant::now();
-        let names_landmarks = correspondences
-            .iter()
-            .any(|c| matches!(c.template, TemplatePoint::Landmark(_)));
-        if names_landmarks && self.places.is_empty() {
+        if names_landmarks(correspondences) && self.places.is_empty() {
             // The first fit had no use for the body's places: found now, once.
             self.places = self.outline_places()?;
         }
+        let pairs = self.placed(correspondences, &self.places)?;
+        self.resolve(&pairs, start)
+    }
+
+    /// Whether [`FitSession::set_correspondences`] could fit `correspondences`, found
+    /// without fitting: the error it would give, if any. An editor asks before it moves a
+    /// correspondence, so that a move that would cross another is refused as it is made.
+    pub fn check(&self, correspondences: &[Correspondence]) -> Result<(), FitError> {
+        let places = if names_landmarks(correspondences) && self.places.is_empty() {
+            &self.outline_places()?
+        } else {
+            &self.places
+        };
         let fitted = &self.fitted;
-        let pairs = pairs_from_correspondences(
-            correspondences,
+        validate(
+            &self.placed(correspondences, places)?,
             &fitted.silhouette,
-            &self.places,
             &fitted.contour,
         )?;
-        self.resolve(&pairs, start)
+        Ok(())
+    }
+
+    /// Where the places the template's body marks (landmarks, the sides of its limbs) lie
+    /// on its outline, as positions in the silhouette loop: empty where the fit had no use
+    /// for them (no joints and no landmark was given).
+    pub fn places(&self) -> &TemplatePlaces {
+        &self.places
+    }
+
+    /// `correspondences` placed on the fit's loops, a landmark where `places` marks it.
+    fn placed(
+        &self,
+        correspondences: &[Correspondence],
+        places: &TemplatePlaces,
+    ) -> Result<Vec<LoopPair>, FitError> {
+        let fitted = &self.fitted;
+        Ok(pairs_from_correspondences(
+            correspondences,
+            &fitted.silhouette,
+            places,
+            &fitted.contour,
+        )?)
     }
 
     /// The places the posed template's body marks on its outline.

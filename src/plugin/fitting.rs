@@ -17,7 +17,7 @@ use super::error::PictureCharacterError;
 use super::job::{self, CharacterParts, FitJob, FitOutcome, character_parts};
 use super::spawn::{SceneAssets, add_assets, replace_character, spawn_fit};
 use crate::core::{
-    CorrespondenceSource,
+    Correspondence, CorrespondenceSource,
     job::{FinishedJob, JobError},
 };
 use crate::motion::bvh::Motion;
@@ -95,7 +95,7 @@ impl LoadedInputs<'_> {
     }
 
     /// Each of `spec`'s motions, named by its file, once loaded.
-    fn motions(&self, spec: &PictureCharacter) -> Result<Vec<(String, Motion)>, NotYet> {
+    fn motions(&self, spec: &PictureCharacter) -> Result<Vec<(String, &Motion)>, NotYet> {
         spec.motions
             .iter()
             .enumerate()
@@ -105,26 +105,36 @@ impl LoadedInputs<'_> {
                     .path()
                     .and_then(|p| p.path().file_stem())
                     .map_or_else(|| format!("motion {i}"), |s| s.to_string_lossy().into());
-                Ok((name, motion.clone()))
+                Ok((name, motion))
             })
             .collect()
     }
 
-    /// Re-solves `job` for the correspondences in `file` (`spec`'s) once loaded, and gives
-    /// the character's new assets.
+    /// Re-solves `fit` for the correspondences in `file` (`spec`'s) once loaded, and gives
+    /// the character's new assets: none where they are the set it was last fitted to.
     fn refit(
         &self,
         spec: &PictureCharacter,
         file: &Handle<CorrespondenceSet>,
-        job: &mut FinishedJob,
-    ) -> Result<CharacterParts, NotYet> {
+        fit: &mut CharacterFit,
+    ) -> Result<Option<CharacterParts>, NotYet> {
         let correspondences = &self
             .ready(&self.correspondences, file, "correspondence file")?
             .0;
+        if fit.fitted_to.as_ref() == Some(correspondences) {
+            return Ok(None);
+        }
         let motions = self.motions(spec)?;
-        job.refit(correspondences, &motions)
+        fit.job
+            .refit(
+                correspondences,
+                motions
+                    .iter()
+                    .map(|(name, motion)| (name.as_str(), *motion)),
+            )
             .map_err(PictureCharacterError::from)?;
-        Ok(character_parts(job, spec.root())?)
+        fit.fitted_to = Some(correspondences.clone());
+        Ok(Some(character_parts(&fit.job, spec.root())?))
     }
 }
 
@@ -160,7 +170,12 @@ impl FitInputs<'_> {
                     .clone())
             },
         )?;
-        let motions = self.loaded.motions(spec)?;
+        let motions = self
+            .loaded
+            .motions(spec)?
+            .into_iter()
+            .map(|(name, motion)| (name, motion.clone()))
+            .collect();
         let mut props = Vec::with_capacity(spec.props.len());
         for prop in &spec.props {
             let mask = self
@@ -210,9 +225,21 @@ fn modified<A: Asset>(
 pub(crate) struct CharacterFit {
     job: FinishedJob,
     inputs: PictureCharacter,
+    /// The correspondences of its last refit in place: a refit to the same set (the file
+    /// saved unchanged, or an edit the editor has refitted already) does nothing.
+    fitted_to: Option<Vec<Correspondence>>,
 }
 
-/// Marks a fitted character whose correspondences alone changed: it is refitted in place.
+impl CharacterFit {
+    /// The finished job, as its last refit left it.
+    pub(crate) fn job(&self) -> &FinishedJob {
+        &self.job
+    }
+}
+
+/// Marks a fitted character whose correspondences alone changed: it is refitted in place,
+/// in the frame the mark is applied (an editor marks it as it changes the correspondences,
+/// rather than wait for the asset's change to be announced a frame later).
 #[derive(Component)]
 pub(crate) struct RefitInPlace;
 
@@ -324,9 +351,14 @@ pub(crate) fn finish_fits(
                 let (fit_assets, job) = add_assets(outcome, &mut assets);
                 let parts = spawn_fit(&mut commands, entity, fit_assets, &job);
                 let inputs = spec.clone();
-                commands
-                    .entity(entity)
-                    .insert((parts, CharacterFit { job, inputs }));
+                commands.entity(entity).insert((
+                    parts,
+                    CharacterFit {
+                        job,
+                        inputs,
+                        fitted_to: None,
+                    },
+                ));
                 succeed(entity, &mut commands, &mut status, &mut fitted);
             }
             Err(error) => fail(entity, error, &mut commands, &mut status, &mut failures),
@@ -365,13 +397,14 @@ pub(crate) fn refit_in_place(
             commands.entity(entity).remove::<RefitInPlace>();
             continue;
         }
-        let result = inputs.refit(spec, file, &mut fit.job);
+        let result = inputs.refit(spec, file, &mut fit);
         if matches!(result, Err(NotYet::Loading)) {
             continue;
         }
         commands.entity(entity).remove::<RefitInPlace>();
         match result {
-            Ok(parts) => {
+            Ok(None) => fit.inputs = spec.clone(),
+            Ok(Some(parts)) => {
                 replace_character(&mut character, parts, &fit.job, &mut assets, &mut joints);
                 fit.inputs = spec.clone();
                 succeed(entity, &mut commands, &mut status, &mut fitted);

@@ -18,6 +18,7 @@ pub use components::{
     FittedPictureCharacter, PictureCharacter, PictureProp,
 };
 pub use error::PictureCharacterError;
+pub(crate) use fitting::{CharacterFit, RefitInPlace};
 pub use project::{CharacterProject, PictureCharacterProject};
 
 use crate::core::FitOptions;

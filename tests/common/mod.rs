@@ -244,6 +244,11 @@ pub fn bvh_files(data: &Path) -> Vec<PathBuf> {
 /// A Bevy app with the default plugins and [`PictureCharacterPlugins`] but no renderer and no
 /// window, its assets in `folder`: assets load and characters are fitted, nothing draws.
 pub fn asset_app(folder: &Path) -> bevy::app::App {
+    asset_app_with(folder, |_| {})
+}
+
+/// As [`asset_app`], with `plugins` added before the app is finished.
+pub fn asset_app_with(folder: &Path, plugins: impl FnOnce(&mut bevy::app::App)) -> bevy::app::App {
     use bevy::app::PluginGroup;
     let mut app = bevy::app::App::new();
     app.add_plugins(
@@ -269,6 +274,7 @@ pub fn asset_app(folder: &Path) -> bevy::app::App {
             .disable::<bevy::log::LogPlugin>(),
     )
     .add_plugins(bevy_picture_character::PictureCharacterPlugins);
+    plugins(&mut app);
     app.finish();
     app.cleanup();
     app

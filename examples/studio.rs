@@ -1,0 +1,213 @@
+//! The studio: the correspondence editor in a window, on a picture character. It opens on the
+//! project's arms-out drawing with the mannequin (fitted by its joints, walking), or on a
+//! project file or a picture (with its `char_cfg.yaml` beside it) in the asset folder.
+//!
+//! ```text
+//! cargo run --release --example studio [-- ASSET_PATH]
+//! cargo run --release --example studio -- [ASSET_PATH] --frames 30 --screenshot studio.png
+//! ```
+//!
+//! With `--frames N --screenshot FILE` it runs N frames after the character is fitted, saves
+//! the window as a PNG and exits (for the README's pictures, and for checks).
+
+use bevy::{
+    prelude::*,
+    render::view::screenshot::{Screenshot, save_to_disk},
+    window::WindowResolution,
+};
+use bevy_picture_character::{
+    core::CorrespondenceSource,
+    defaults::paths,
+    editor::{CharacterEditor, EditorCamera, PictureCharacterEditorPlugin},
+    plugin::AnnotatedJoints,
+    prelude::*,
+    render::sunlight,
+};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// The project's asset folder, wherever the example is run from.
+const ASSETS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets");
+
+/// What to open, and whether to take a screenshot and stop.
+#[derive(Resource, Clone, Debug)]
+struct Options {
+    /// A project file or a picture, relative to the asset folder.
+    open: String,
+    screenshot: Option<(u32, PathBuf)>,
+}
+
+fn parse(mut args: impl Iterator<Item = String>) -> Result<Options, String> {
+    let mut open = None;
+    let (mut frames, mut screenshot) = (None, None);
+    while let Some(arg) = args.next() {
+        match arg.as_str() {
+            "--frames" => {
+                let n = args.next().ok_or("--frames needs a number")?;
+                frames = Some(
+                    n.parse()
+                        .map_err(|_| format!("--frames {n}: not a number"))?,
+                );
+            }
+            "--screenshot" => {
+                screenshot = Some(PathBuf::from(
+                    args.next().ok_or("--screenshot needs a file")?,
+                ))
+            }
+            path if !path.starts_with("--") && open.is_none() => open = Some(path.to_owned()),
+            other => return Err(format!("unexpected argument `{other}`")),
+        }
+    }
+    let screenshot = match (frames, screenshot) {
+        (frames, Some(file)) => Some((frames.unwrap_or(30), file)),
+        (Some(_), None) => return Err("--frames goes with --screenshot FILE".into()),
+        (None, None) => None,
+    };
+    Ok(Options {
+        open: open.unwrap_or_else(|| paths::ARMS_OUT_PROJECT.into()),
+        screenshot,
+    })
+}
+
+/// A picture's character: the mannequin fitted by the joints beside it, walking.
+fn picture_character(path: &str, assets: &AssetServer) -> Result<PictureCharacter, String> {
+    let folder = Path::new(path).parent().unwrap_or(Path::new(""));
+    let joints = folder.join("char_cfg.yaml");
+    if !Path::new(ASSETS).join(&joints).is_file() {
+        return Err(format!(
+            "{path}: no char_cfg.yaml beside the picture; give its joints there, or a project file"
+        ));
+    }
+    Ok(PictureCharacter::new(
+        assets.load(path.to_owned()),
+        assets.load(paths::MANNEQUIN),
+        CorrespondenceSource::Joints(assets.load::<AnnotatedJoints>(joints)),
+    )
+    .with_motion(assets.load(paths::WALK))
+    .with_motion(assets.load(paths::WAVE)))
+}
+
+fn setup(
+    mut commands: Commands,
+    assets: Res<AssetServer>,
+    options: Res<Options>,
+    mut exit: MessageWriter<AppExit>,
+) {
+    if options.open.ends_with(".picchar.ron") {
+        commands.spawn(PictureCharacterProject(assets.load(options.open.clone())));
+    } else {
+        match picture_character(&options.open, &assets) {
+            Ok(character) => {
+                commands.spawn(character);
+            }
+            Err(error) => {
+                eprintln!("error: {error}");
+                exit.write(AppExit::error());
+                return;
+            }
+        }
+    }
+    commands.spawn(EditorCamera::default());
+    commands.spawn(sunlight(Vec3::new(0.4, -1.0, -0.6), 6_000.0, 20.0));
+    commands.insert_resource(GlobalAmbientLight {
+        brightness: 800.0,
+        ..default()
+    });
+}
+
+/// A ground under the character's feet, once it is first fitted, to take its shadow.
+fn add_ground(
+    fitted: On<CharacterFitted>,
+    mut commands: Commands,
+    characters: Query<&FittedPictureCharacter>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+    mut done: Local<bool>,
+) {
+    let Ok(character) = characters.get(fitted.entity) else {
+        return;
+    };
+    if std::mem::replace(&mut *done, true) {
+        return;
+    }
+    let (lo, hi) = character.fit.model.mesh.bounds();
+    let size = 4.0 * (hi - lo).max_element();
+    commands.spawn((
+        Mesh3d(meshes.add(Plane3d::default().mesh().size(size, size))),
+        MeshMaterial3d(materials.add(Color::srgb(0.55, 0.6, 0.55))),
+        Transform::from_translation(((lo + hi) / 2.0).with_y(lo.y)),
+    ));
+}
+
+/// With `--screenshot`: N frames after the character is fitted, the window is saved; once
+/// the file is there the studio exits.
+fn screenshot(
+    mut commands: Commands,
+    options: Res<Options>,
+    editor: Res<CharacterEditor>,
+    statuses: Query<&FitStatus>,
+    mut frames: Local<u32>,
+    mut exit: MessageWriter<AppExit>,
+) {
+    let Some((wanted, file)) = &options.screenshot else {
+        return;
+    };
+    let settled = editor
+        .target
+        .and_then(|t| statuses.get(t).ok())
+        .is_some_and(FitStatus::is_settled);
+    if !settled && *frames == 0 {
+        return;
+    }
+    *frames += 1;
+    if *frames == *wanted {
+        commands
+            .spawn(Screenshot::primary_window())
+            .observe(save_to_disk(file.clone()));
+    } else if *frames > *wanted && file.is_file() {
+        println!("wrote {}", file.display());
+        exit.write(AppExit::Success);
+    }
+}
+
+fn main() -> ExitCode {
+    let options = match parse(std::env::args().skip(1)) {
+        Ok(options) => options,
+        Err(error) => {
+            eprintln!("error: {error}");
+            eprintln!("usage: studio [ASSET_PATH] [--frames N --screenshot FILE]");
+            return ExitCode::from(2);
+        }
+    };
+    if let Some((_, file)) = &options.screenshot {
+        // A file from an earlier run must not end the run before this one's is saved.
+        let _ = std::fs::remove_file(file);
+    }
+    let exit = App::new()
+        .add_plugins((
+            DefaultPlugins
+                .set(WindowPlugin {
+                    primary_window: Some(Window {
+                        title: "picture character studio".into(),
+                        resolution: WindowResolution::new(1440, 810),
+                        ..default()
+                    }),
+                    ..default()
+                })
+                .set(AssetPlugin {
+                    file_path: ASSETS.into(),
+                    ..default()
+                }),
+            PictureCharacterPlugins,
+            PictureCharacterEditorPlugin,
+        ))
+        .insert_resource(options)
+        .add_systems(Startup, setup)
+        .add_systems(Update, screenshot)
+        .add_observer(add_ground)
+        .run();
+    match exit {
+        AppExit::Success => ExitCode::SUCCESS,
+        AppExit::Error(_) => ExitCode::FAILURE,
+    }
+}

@@ -1,0 +1,341 @@
+//! What a person does in the editor, as [`EditorAction`] messages that the panels (or a
+//! test, or a game's own UI) write and ordinary systems apply: the correspondences edited
+//! (each change kept for undo, a drag that would cross another refused), the character
+//! refitted in place in the frame of the change, and its motions played, paused, sped and
+//! scrubbed.
+//!
+//! The character being edited ([`CharacterEditor::target`]) is adopted when it is first
+//! fitted: its correspondences, whatever they came from (joints, landmarks or a file),
+//! become a set of vertex pairs in a correspondence asset of its own, which every edit
+//! changes and the plugin re-solves for ([`crate::core::FitSession`]: nothing is factored
+//! again).
+
+use super::history::CorrespondenceEdits;
+use crate::core::{
+    Correspondence, CorrespondenceSource, TemplatePoint, landmark::OutlinePlace,
+    metrics::FitFigures, overlay::OverlayShapes,
+};
+use crate::motion::play::PlayMotion;
+use crate::plugin::{
+    CharacterFit, CharacterFitFailed, CharacterFitted, CorrespondenceSet, FitStatus,
+    FittedPictureCharacter, PictureCharacter, RefitInPlace,
+};
+use bevy::prelude::*;
+use std::collections::HashMap;
+
+/// One thing a person does in the editor.
+#[derive(Message, Clone, Debug, PartialEq)]
+pub enum EditorAction {
+    /// Starts dragging correspondence `index`: the whole drag is one step to undo.
+    BeginDrag(usize),
+    /// Moves correspondence `index`'s picture end to the contour point nearest `to`
+    /// (picture pixels); refused, and said why, where it would cross another.
+    DragTo {
+        index: usize,
+        to: Vec2,
+    },
+    EndDrag,
+    /// Pins the silhouette vertex the fit put nearest `at` (picture pixels) to the contour
+    /// point nearest `at`.
+    Add {
+        at: Vec2,
+    },
+    Delete(usize),
+    Select(Option<usize>),
+    Undo,
+    Redo,
+    /// Plays the character's clip `index` (cross-faded from the one playing).
+    Play(usize),
+    /// The playing clip's speed: 1 as captured, 0 paused.
+    SetSpeed(f32),
+    /// Puts the playing clip at `seconds`.
+    Seek(f32),
+}
+
+/// The editor's state: which character it edits, its correspondences with their history,
+/// what is selected, and the fit as the overlay shows it.
+#[derive(Resource, Default)]
+pub struct CharacterEditor {
+    /// The character being edited; the first one fitted, unless set.
+    pub target: Option<Entity>,
+    pub selected: Option<usize>,
+    /// Why the last edit was refused, or the last fit failed; cleared by the next edit made.
+    pub message: Option<String>,
+    /// The correspondence whose last move was refused (it would have crossed another).
+    pub refused: Option<usize>,
+    editing: Option<Editing>,
+    view: Option<FitView>,
+}
+
+/// The correspondences of the adopted character and the asset they are kept in.
+struct Editing {
+    character: Entity,
+    edits: CorrespondenceEdits,
+    file: Handle<CorrespondenceSet>,
+}
+
+/// The fit as the editor shows it, measured each time the character is fitted.
+pub struct FitView {
+    pub shapes: OverlayShapes,
+    pub figures: FitFigures,
+    /// The re-solve's (or the first fit's) time, milliseconds.
+    pub fit_ms: f64,
+    /// Each silhouette position's body place, for the correspondences' labels.
+    places: HashMap<usize, OutlinePlace>,
+    /// Each silhouette vertex's position in the silhouette loop.
+    positions: HashMap<u32, usize>,
+}
+
+impl CharacterEditor {
+    /// The correspondences being edited, once a character is adopted.
+    pub fn correspondences(&self) -> &[Correspondence] {
+        self.editing.as_ref().map_or(&[], |e| e.edits.current())
+    }
+
+    pub fn can_undo(&self) -> bool {
+        self.editing.as_ref().is_some_and(|e| e.edits.can_undo())
+    }
+
+    pub fn can_redo(&self) -> bool {
+        self.editing.as_ref().is_some_and(|e| e.edits.can_redo())
+    }
+
+    pub fn is_dragging(&self) -> bool {
+        self.editing.as_ref().is_some_and(|e| e.edits.is_dragging())
+    }
+
+    /// The fit as last measured.
+    pub fn view(&self) -> Option<&FitView> {
+        self.view.as_ref()
+    }
+
+    /// What a person calls correspondence `c`: its landmark or body place, or its vertex.
+    pub fn label(&self, c: &Correspondence) -> String {
+        match c.template {
+            TemplatePoint::Landmark(landmark) => landmark.name().into(),
+            TemplatePoint::Vertex(vertex) => self
+                .view
+                .as_ref()
+                .and_then(|view| view.places.get(view.positions.get(&vertex)?))
+                .map_or_else(|| format!("vertex {vertex}"), |place| place.label()),
+        }
+    }
+}
+
+/// Chooses the character to edit (the first fitted), adopts it when it is fitted, and
+/// measures each fit of it for the overlay and the figures; a failed fit is the message.
+pub(crate) fn follow_fits(
+    mut editor: ResMut<CharacterEditor>,
+    mut fitted: MessageReader<CharacterFitted>,
+    mut failed: MessageReader<CharacterFitFailed>,
+    mut characters: Query<(
+        &mut PictureCharacter,
+        &FittedPictureCharacter,
+        &CharacterFit,
+    )>,
+    mut files: ResMut<Assets<CorrespondenceSet>>,
+) {
+    for failure in failed.read() {
+        if editor.target.is_none_or(|t| t == failure.entity) {
+            editor.message = Some(failure.error.to_string());
+        }
+    }
+    for message in fitted.read() {
+        let entity = message.entity;
+        if *editor.target.get_or_insert(entity) != entity {
+            continue;
+        }
+        let Ok((mut spec, character, fit)) = characters.get_mut(entity) else {
+            continue;
+        };
+        let job = fit.job();
+        let fitted = job.fitted();
+        let positions: HashMap<u32, usize> = fitted
+            .silhouette
+            .vertices
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| (v, i))
+            .collect();
+        editor.view = Some(FitView {
+            shapes: OverlayShapes::of(fitted),
+            figures: FitFigures::measure(fitted, &job.mask, job.joints.as_ref()),
+            fit_ms: fitted.timings.total,
+            places: job.session.places().iter().map(|(&p, &i)| (i, p)).collect(),
+            positions,
+        });
+        let adopted = editor.editing.as_ref().is_some_and(|e| {
+            e.character == entity
+                && spec.correspondences == CorrespondenceSource::Pairs(e.file.clone())
+        });
+        if !adopted {
+            // The fit's own correspondences, as vertex pairs the editor changes: the refit
+            // this asks for re-solves to the same pairs.
+            let pairs: Vec<Correspondence> = character
+                .fit
+                .pinned
+                .iter()
+                .map(|&(vertex, at)| Correspondence::vertex(vertex, at))
+                .collect();
+            let file = files.add(CorrespondenceSet(pairs.clone()));
+            spec.correspondences = CorrespondenceSource::Pairs(file.clone());
+            editor.editing = Some(Editing {
+                character: entity,
+                edits: CorrespondenceEdits::new(pairs),
+                file,
+            });
+        }
+    }
+}
+
+/// What an action asks of the correspondences.
+enum Change {
+    /// Nothing (a selection, a playback action, an edit with nothing to do).
+    None,
+    /// This set, to be checked: one step of the drag in progress, or a change of its own.
+    Drag(Vec<Correspondence>),
+    Edit(Vec<Correspondence>),
+    /// An undo or redo, already made: each set in the history was fitted once.
+    Restored,
+}
+
+/// Applies the editor's actions: an edit that can be fitted changes the correspondences
+/// (and their asset) and marks the character for a refit in place, which the plugin does
+/// in this frame; one that cannot is refused with the reason, and changes nothing.
+pub(crate) fn apply_actions(
+    mut commands: Commands,
+    mut actions: MessageReader<EditorAction>,
+    mut editor: ResMut<CharacterEditor>,
+    mut files: ResMut<Assets<CorrespondenceSet>>,
+    characters: Query<(&CharacterFit, &FittedPictureCharacter, &FitStatus)>,
+    mut players: Query<(&mut PlayMotion, &mut AnimationPlayer, &AnimationTransitions)>,
+) {
+    let editor = &mut *editor;
+    for action in actions.read() {
+        let Some(editing) = editor.editing.as_mut() else {
+            continue;
+        };
+        let Ok((fit, character, status)) = characters.get(editing.character) else {
+            continue;
+        };
+        let fitted = fit.job().fitted();
+        let contour = &fitted.contour;
+        let edits = &mut editing.edits;
+        let change = match *action {
+            EditorAction::BeginDrag(index) => {
+                edits.begin_drag();
+                editor.selected = Some(index);
+                Change::None
+            }
+            EditorAction::DragTo { index, to } => {
+                let mut next = edits.current().to_vec();
+                match next.get_mut(index) {
+                    Some(moved) => {
+                        moved.picture = contour.point_at(contour.arc_position(to));
+                        Change::Drag(next)
+                    }
+                    None => Change::None,
+                }
+            }
+            EditorAction::EndDrag => {
+                edits.end_drag();
+                Change::None
+            }
+            EditorAction::Add { at } => {
+                let current = edits.current();
+                let taken = |vertex: u32| {
+                    current
+                        .iter()
+                        .any(|c| c.template == TemplatePoint::Vertex(vertex))
+                };
+                let placed = contour.point_at(contour.arc_position(at));
+                let nearest = fitted
+                    .silhouette
+                    .vertices
+                    .iter()
+                    .zip(&fitted.silhouette_targets)
+                    .filter(|&(&v, _)| !taken(v))
+                    .min_by(|a, b| a.1.distance(placed).total_cmp(&b.1.distance(placed)));
+                match nearest {
+                    Some((&vertex, _)) => {
+                        let mut next = current.to_vec();
+                        next.push(Correspondence::vertex(vertex, placed));
+                        editor.selected = Some(next.len() - 1);
+                        Change::Edit(next)
+                    }
+                    None => Change::None,
+                }
+            }
+            EditorAction::Delete(index) if index < edits.current().len() => {
+                let mut next = edits.current().to_vec();
+                next.remove(index);
+                editor.selected = None;
+                Change::Edit(next)
+            }
+            EditorAction::Delete(_) => Change::None,
+            EditorAction::Select(index) => {
+                editor.selected = index;
+                Change::None
+            }
+            EditorAction::Undo if edits.undo() => Change::Restored,
+            EditorAction::Redo if edits.redo() => Change::Restored,
+            EditorAction::Undo | EditorAction::Redo => Change::None,
+            EditorAction::Play(index) => {
+                if let (Some((_, clip)), Ok((mut play, ..))) =
+                    (character.clips.get(index), players.get_mut(character.body))
+                {
+                    play.clip = clip.clone();
+                }
+                Change::None
+            }
+            EditorAction::SetSpeed(speed) => {
+                if let Ok((mut play, ..)) = players.get_mut(character.body) {
+                    play.speed = speed;
+                }
+                Change::None
+            }
+            EditorAction::Seek(seconds) => {
+                if let Ok((_, mut player, transitions)) = players.get_mut(character.body)
+                    && let Some(active) = transitions
+                        .get_main_animation()
+                        .and_then(|node| player.animation_mut(node))
+                {
+                    active.seek_to(seconds);
+                }
+                Change::None
+            }
+        };
+        let (next, dragged) = match change {
+            Change::None => continue,
+            Change::Restored => (None, false),
+            Change::Drag(next) => (Some(next), true),
+            Change::Edit(next) => (Some(next), false),
+        };
+        if let Some(next) = next {
+            if let Err(error) = fit.job().session.check(&next) {
+                editor.message = Some(format!("not done: {error}"));
+                editor.refused = match *action {
+                    EditorAction::DragTo { index, .. } => Some(index),
+                    _ => None,
+                };
+                continue;
+            }
+            if dragged {
+                edits.drag(next);
+            } else {
+                edits.change(next);
+            }
+        }
+        editor.message = None;
+        editor.refused = None;
+        if let Some(mut file) = files.get_mut(&editing.file) {
+            file.0 = edits.current().to_vec();
+        }
+        if status.is_settled() {
+            commands.entity(editing.character).insert(RefitInPlace);
+        }
+        if editor.selected.is_some_and(|i| i >= edits.current().len()) {
+            editor.selected = None;
+        }
+    }
+}

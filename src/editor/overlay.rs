@@ -1,0 +1,184 @@
+//! The paper's Fig. 1 as an egui widget: the picture, the contour loop in yellow, the fitted
+//! silhouette loop in blue, the correspondences in red with their names, the fitted skeleton
+//! in green and the folded triangles in orange. A press on a correspondence and a drag move
+//! it along the contour; a click selects one, a double click on the outline adds one. The
+//! widget only reads what it draws and returns [`EditorAction`]s, so it is tested as it is
+//! used, in egui alone.
+
+use super::edit::EditorAction;
+use crate::core::overlay::{BLUE, GREEN, ORANGE, OverlayShapes, RED, YELLOW};
+use bevy::math::Vec2;
+use bevy_egui::egui::{
+    self, Align2, Color32, FontId, Pos2, Rect, Sense, Shape, Stroke, TextureId, Ui,
+};
+
+/// How near (points on screen) a press must be to a correspondence to take it.
+pub const PICK_RADIUS: f32 = 10.0;
+
+/// What the overlay draws.
+pub struct Overlay<'a> {
+    /// The picture, as egui knows it (none draws the lines on white).
+    pub picture: Option<TextureId>,
+    /// The picture's size in pixels.
+    pub size: Vec2,
+    pub shapes: &'a OverlayShapes,
+    /// The correspondences' picture ends, and their names.
+    pub pins: &'a [(Vec2, String)],
+    pub selected: Option<usize>,
+    pub refused: Option<usize>,
+}
+
+/// Where the picture is drawn in the widget: scaled to fit, centred.
+#[derive(Clone, Copy, Debug)]
+pub struct PictureFrame {
+    origin: Pos2,
+    scale: f32,
+}
+
+impl PictureFrame {
+    pub fn within(rect: Rect, size: Vec2) -> PictureFrame {
+        let scale = (rect.width() / size.x.max(1.0)).min(rect.height() / size.y.max(1.0));
+        let drawn = egui::vec2(size.x, size.y) * scale;
+        PictureFrame {
+            origin: rect.center() - drawn / 2.0,
+            scale,
+        }
+    }
+
+    pub fn to_screen(&self, p: Vec2) -> Pos2 {
+        self.origin + egui::vec2(p.x, p.y) * self.scale
+    }
+
+    pub fn to_picture(&self, p: Pos2) -> Vec2 {
+        let d = (p - self.origin) / self.scale;
+        Vec2::new(d.x, d.y)
+    }
+}
+
+fn colour([r, g, b]: [u8; 3]) -> Color32 {
+    Color32::from_rgb(r, g, b)
+}
+
+impl Overlay<'_> {
+    /// Draws the overlay in the space `ui` has left and returns what the pointer did.
+    pub fn show(&self, ui: &mut Ui) -> (PictureFrame, Vec<EditorAction>) {
+        let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::click_and_drag());
+        let frame = PictureFrame::within(response.rect, self.size);
+        self.paint(&painter, &frame);
+
+        let mut actions = Vec::new();
+        // The correspondence a drag took, kept by egui while the drag lasts.
+        let dragging_id = response.id.with("dragging");
+        let nearest = |at: Pos2| {
+            self.pins
+                .iter()
+                .enumerate()
+                .map(|(i, (p, _))| (i, frame.to_screen(*p).distance(at)))
+                .filter(|&(_, d)| d <= PICK_RADIUS)
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(i, _)| i)
+        };
+        if response.drag_started()
+            && let Some(index) = ui
+                .ctx()
+                .input(|i| i.pointer.press_origin())
+                .and_then(nearest)
+        {
+            ui.ctx().data_mut(|d| d.insert_temp(dragging_id, index));
+            actions.push(EditorAction::BeginDrag(index));
+        }
+        let dragging: Option<usize> = ui.ctx().data(|d| d.get_temp(dragging_id));
+        if let Some(index) = dragging {
+            if response.dragged()
+                && response.drag_delta() != egui::Vec2::ZERO
+                && let Some(at) = response.interact_pointer_pos()
+            {
+                actions.push(EditorAction::DragTo {
+                    index,
+                    to: frame.to_picture(at),
+                });
+            }
+            if response.drag_stopped() {
+                ui.ctx().data_mut(|d| d.remove::<usize>(dragging_id));
+                actions.push(EditorAction::EndDrag);
+            }
+        }
+        if let Some(at) = response.interact_pointer_pos() {
+            if response.double_clicked() {
+                actions.push(EditorAction::Add {
+                    at: frame.to_picture(at),
+                });
+            } else if response.clicked() {
+                actions.push(EditorAction::Select(nearest(at)));
+            }
+        }
+        (frame, actions)
+    }
+
+    fn paint(&self, painter: &egui::Painter, frame: &PictureFrame) {
+        let picture = Rect::from_min_max(frame.to_screen(Vec2::ZERO), frame.to_screen(self.size));
+        painter.rect_filled(picture, 0.0, Color32::WHITE);
+        if let Some(texture) = self.picture {
+            // Faded toward white, so the lines read over any picture.
+            let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
+            painter.image(texture, picture, uv, Color32::from_white_alpha(120));
+        }
+        let screen =
+            |points: &[Vec2]| -> Vec<Pos2> { points.iter().map(|&p| frame.to_screen(p)).collect() };
+        let shapes = self.shapes;
+        // The folded triangles as one plain mesh: they are often slivers, which egui's
+        // feathered polygons draw as long spikes.
+        let fold = colour(ORANGE).gamma_multiply(0.7);
+        let mut folds = egui::Mesh::default();
+        for triangle in &shapes.folded {
+            let first = folds.vertices.len() as u32;
+            for &corner in triangle {
+                folds.colored_vertex(frame.to_screen(corner), fold);
+            }
+            folds.add_triangle(first, first + 1, first + 2);
+        }
+        painter.add(Shape::mesh(folds));
+        painter.add(Shape::closed_line(
+            screen(&shapes.contour),
+            Stroke::new(2.0, colour(YELLOW)),
+        ));
+        painter.add(Shape::closed_line(
+            screen(&shapes.silhouette),
+            Stroke::new(1.5, colour(BLUE)),
+        ));
+        let joints = screen(&shapes.joints);
+        for &(parent, child) in &shapes.bones {
+            painter.line_segment(
+                [joints[parent], joints[child]],
+                Stroke::new(1.5, colour(GREEN)),
+            );
+        }
+        for &joint in &joints {
+            painter.circle_filled(joint, 2.5, colour(GREEN));
+        }
+        for (i, (p, label)) in self.pins.iter().enumerate() {
+            let at = frame.to_screen(*p);
+            let red = if self.refused == Some(i) {
+                Color32::from_rgb(120, 0, 0)
+            } else {
+                colour(RED)
+            };
+            painter.circle_filled(at, 4.5, red);
+            let selected = self.selected == Some(i);
+            if selected {
+                painter.circle_stroke(at, 8.0, Stroke::new(2.0, red));
+            }
+            // Landmarks are named; the many pairs across the limbs only when selected.
+            if !selected && label.contains(',') {
+                continue;
+            }
+            painter.text(
+                at + egui::vec2(7.0, -4.0),
+                Align2::LEFT_BOTTOM,
+                label,
+                FontId::proportional(11.0),
+                red,
+            );
+        }
+    }
+}

@@ -1,0 +1,273 @@
+//! The editor's window: on the left the picture with the fit over it ([`Overlay`]), in the
+//! middle the character in 3D (the camera's viewport, [`super::view3d`]), and on the right
+//! the fit's state and figures, undo and redo, the correspondences and the motions. The
+//! panels read the editor's state and write [`EditorAction`]s; they change nothing
+//! themselves.
+
+use super::edit::{CharacterEditor, EditorAction};
+use super::overlay::Overlay;
+use super::view3d::View3d;
+use crate::motion::play::PlayMotion;
+use crate::plugin::{FitStatus, FittedPictureCharacter, PictureCharacter};
+use bevy::ecs::system::SystemParam;
+use bevy::prelude::*;
+use bevy::window::PrimaryWindow;
+use bevy_egui::{
+    EguiContexts, EguiTextureHandle,
+    egui::{self, Color32, LayerId, RichText, Ui, UiBuilder},
+};
+
+/// The playing clip: its place in the character's clips, time, length and speed.
+pub struct Playing {
+    pub index: Option<usize>,
+    pub seconds: f32,
+    pub length: f32,
+    pub speed: f32,
+}
+
+/// What the panels show of the characters: their inputs, fits and playing clips.
+#[derive(SystemParam)]
+pub(crate) struct Shown<'w, 's> {
+    characters: Query<
+        'w,
+        's,
+        (
+            &'static PictureCharacter,
+            &'static FitStatus,
+            Option<&'static FittedPictureCharacter>,
+        ),
+    >,
+    players: Query<
+        'w,
+        's,
+        (
+            &'static PlayMotion,
+            &'static AnimationPlayer,
+            &'static AnimationTransitions,
+        ),
+    >,
+    clips: Res<'w, Assets<AnimationClip>>,
+    images: Res<'w, Assets<Image>>,
+}
+
+/// The panels, each frame.
+pub(crate) fn editor_panels(
+    mut contexts: EguiContexts,
+    editor: Res<CharacterEditor>,
+    shown: Shown,
+    window: Single<&Window, With<PrimaryWindow>>,
+    mut view3d: ResMut<View3d>,
+    mut actions: MessageWriter<EditorAction>,
+) -> Result {
+    let Shown {
+        characters,
+        players,
+        clips,
+        images,
+    } = shown;
+    let target = editor.target.and_then(|t| characters.get(t).ok());
+    let picture = target.map(|(spec, ..)| {
+        let size = images
+            .get(&spec.picture)
+            .map_or(Vec2::ONE, |image| image.size().as_vec2());
+        (
+            contexts.add_image(EguiTextureHandle::Weak(spec.picture.id())),
+            size,
+        )
+    });
+    let playing = target.and_then(|(_, _, fitted)| fitted).and_then(|fitted| {
+        let (play, player, transitions) = players.get(fitted.body).ok()?;
+        let active = player.animation(transitions.get_main_animation()?)?;
+        Some(Playing {
+            index: fitted.clips.iter().position(|(_, c)| *c == play.clip),
+            seconds: active.seek_time(),
+            length: clips.get(&play.clip).map_or(0.0, |c| c.duration()),
+            speed: play.speed,
+        })
+    });
+    let ctx = contexts.ctx_mut()?;
+    let mut root = Ui::new(
+        ctx.clone(),
+        "picture character editor".into(),
+        UiBuilder::new()
+            .layer_id(LayerId::background())
+            .max_rect(ctx.viewport_rect()),
+    );
+    let mut done = Vec::new();
+    let right = egui::Panel::right("editor controls")
+        .resizable(true)
+        .default_size(280.0)
+        .show(&mut root, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                controls(
+                    ui,
+                    &editor,
+                    target.map(|(_, s, f)| (s, f)),
+                    &playing,
+                    &mut done,
+                );
+            });
+        })
+        .response
+        .rect;
+    let left = egui::Panel::left("editor picture")
+        .resizable(true)
+        // Fixed sizes: on the first frames the window's size is not known yet.
+        .default_size(560.0)
+        .min_size(240.0)
+        .show(&mut root, |ui| {
+            let (Some(view), Some((texture, size))) = (editor.view(), picture) else {
+                ui.centered_and_justified(|ui| ui.label("Waiting for the fit…"));
+                return;
+            };
+            let pins: Vec<(Vec2, String)> = editor
+                .correspondences()
+                .iter()
+                .map(|c| (c.picture, editor.label(c)))
+                .collect();
+            let overlay = Overlay {
+                picture: Some(texture),
+                size,
+                shapes: &view.shapes,
+                pins: &pins,
+                selected: editor.selected,
+                refused: editor.refused,
+            };
+            done.extend(overlay.show(ui).1);
+        })
+        .response
+        .rect;
+    // The 3D view takes what the panels leave, in physical pixels.
+    let scale = window.scale_factor();
+    let (lo, hi) = (left.right() * scale, right.left() * scale);
+    view3d.viewport = (hi > lo + 1.0)
+        .then(|| URect::new(lo as u32, 0, hi as u32, window.physical_height().max(1)));
+    actions.write_batch(done);
+    Ok(())
+}
+
+/// The right panel: the fit's state and figures, undo and redo, the correspondences, the
+/// motions. `target` is the edited character's status and fit, `playing` its clip.
+pub fn controls(
+    ui: &mut Ui,
+    editor: &CharacterEditor,
+    target: Option<(&FitStatus, Option<&FittedPictureCharacter>)>,
+    playing: &Option<Playing>,
+    done: &mut Vec<EditorAction>,
+) {
+    ui.heading("Fit");
+    match target.map(|(status, _)| status) {
+        None => {
+            ui.label("No character yet.");
+        }
+        Some(FitStatus::Queued) => {
+            ui.label("Loading the inputs…");
+        }
+        Some(FitStatus::Fitting) => {
+            ui.horizontal(|ui| {
+                ui.spinner();
+                ui.label("Fitting…");
+            });
+        }
+        Some(FitStatus::Fitted) => {
+            ui.label("Fitted.");
+        }
+        Some(FitStatus::Failed(_)) => {
+            ui.label(
+                RichText::new("The last fit failed; the one before stays.").color(Color32::RED),
+            );
+        }
+    }
+    if let Some(view) = editor.view() {
+        let figures = &view.figures;
+        egui::Grid::new("figures").show(ui, |ui| {
+            ui.label("IoU");
+            ui.label(format!("{:.4}", figures.iou));
+            ui.end_row();
+            ui.label("IoU the outline allows");
+            ui.label(format!("{:.4}", figures.bound_iou));
+            ui.end_row();
+            ui.label("Folded triangles");
+            ui.label(format!(
+                "{} ({:.2}%)",
+                figures.folded_triangles,
+                100.0 * figures.folded_fraction
+            ));
+            ui.end_row();
+            ui.label("Last fit");
+            ui.label(format!("{:.1} ms", view.fit_ms));
+            ui.end_row();
+        });
+    }
+    if let Some(message) = &editor.message {
+        ui.label(RichText::new(message).color(Color32::RED));
+    }
+
+    ui.separator();
+    ui.horizontal(|ui| {
+        ui.heading("Correspondences");
+    });
+    ui.horizontal(|ui| {
+        if ui
+            .add_enabled(editor.can_undo(), egui::Button::new("Undo"))
+            .on_hover_text("Ctrl+Z")
+            .clicked()
+        {
+            done.push(EditorAction::Undo);
+        }
+        if ui
+            .add_enabled(editor.can_redo(), egui::Button::new("Redo"))
+            .on_hover_text("Ctrl+Shift+Z")
+            .clicked()
+        {
+            done.push(EditorAction::Redo);
+        }
+    });
+    ui.label("Drag a red point along the outline; double-click the outline to add one.");
+    for (i, c) in editor.correspondences().iter().enumerate() {
+        ui.horizontal(|ui| {
+            let selected = editor.selected == Some(i);
+            if ui.selectable_label(selected, editor.label(c)).clicked() {
+                done.push(EditorAction::Select((!selected).then_some(i)));
+            }
+            if ui.small_button("✖").on_hover_text("Delete").clicked() {
+                done.push(EditorAction::Delete(i));
+            }
+        });
+    }
+
+    ui.separator();
+    ui.heading("Motion");
+    let Some(fitted) = target.and_then(|(_, fitted)| fitted) else {
+        return;
+    };
+    for (i, (name, _)) in fitted.clips.iter().enumerate() {
+        let current = playing.as_ref().and_then(|p| p.index) == Some(i);
+        if ui.selectable_label(current, name).clicked() {
+            done.push(EditorAction::Play(i));
+        }
+    }
+    if let Some(playing) = playing {
+        ui.horizontal(|ui| {
+            let paused = playing.speed == 0.0;
+            if ui.button(if paused { "Play" } else { "Pause" }).clicked() {
+                done.push(EditorAction::SetSpeed(if paused { 1.0 } else { 0.0 }));
+            }
+            let mut speed = playing.speed;
+            if ui
+                .add(egui::Slider::new(&mut speed, 0.0..=2.0).text("speed"))
+                .changed()
+            {
+                done.push(EditorAction::SetSpeed(speed));
+            }
+        });
+        let length = playing.length.max(f32::EPSILON);
+        let mut seconds = playing.seconds % length;
+        if ui
+            .add(egui::Slider::new(&mut seconds, 0.0..=length).text("s"))
+            .changed()
+        {
+            done.push(EditorAction::Seek(seconds));
+        }
+    }
+}
