@@ -1,6 +1,7 @@
 //! The studio: the correspondence editor in a window, on a picture character. It opens on the
 //! project's arms-out drawing with the mannequin (fitted by its joints, walking), or on a
-//! project file or a picture (with its `char_cfg.yaml` beside it) in the asset folder.
+//! project file or a picture (with its `char_cfg.yaml` beside it) in the asset folder. Its
+//! recent projects are kept in `$XDG_CONFIG_HOME/bevy_picture_character/recent.ron`.
 //!
 //! ```text
 //! cargo run --release --example studio [-- ASSET_PATH]
@@ -16,14 +17,15 @@ use bevy::{
     window::WindowResolution,
 };
 use bevy_picture_character::{
-    core::CorrespondenceSource,
     defaults::paths,
-    editor::{CharacterEditor, EditorCamera, PictureCharacterEditorPlugin},
-    plugin::AnnotatedJoints,
+    editor::{
+        CharacterEditor, EditorCamera, EditorFiles, PictureCharacterEditorPlugin,
+        files::picture_character,
+    },
     prelude::*,
     render::sunlight,
 };
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// The project's asset folder, wherever the example is run from.
@@ -69,34 +71,20 @@ fn parse(mut args: impl Iterator<Item = String>) -> Result<Options, String> {
     })
 }
 
-/// A picture's character: the mannequin fitted by the joints beside it, walking.
-fn picture_character(path: &str, assets: &AssetServer) -> Result<PictureCharacter, String> {
-    let folder = Path::new(path).parent().unwrap_or(Path::new(""));
-    let joints = folder.join("char_cfg.yaml");
-    if !Path::new(ASSETS).join(&joints).is_file() {
-        return Err(format!(
-            "{path}: no char_cfg.yaml beside the picture; give its joints there, or a project file"
-        ));
-    }
-    Ok(PictureCharacter::new(
-        assets.load(path.to_owned()),
-        assets.load(paths::MANNEQUIN),
-        CorrespondenceSource::Joints(assets.load::<AnnotatedJoints>(joints)),
-    )
-    .with_motion(assets.load(paths::WALK))
-    .with_motion(assets.load(paths::WAVE)))
-}
-
 fn setup(
     mut commands: Commands,
     assets: Res<AssetServer>,
+    files: Res<EditorFiles>,
     options: Res<Options>,
     mut exit: MessageWriter<AppExit>,
 ) {
     if options.open.ends_with(".picchar.ron") {
         commands.spawn(PictureCharacterProject(assets.load(options.open.clone())));
     } else {
-        match picture_character(&options.open, &assets) {
+        // A picture: the mannequin fitted by the joints beside it, walking and waving.
+        let motions = vec![assets.load(paths::WALK), assets.load(paths::WAVE)];
+        let template = assets.load(paths::MANNEQUIN);
+        match picture_character(&files, &options.open, template, motions, &assets) {
             Ok(character) => {
                 commands.spawn(character);
             }
@@ -183,7 +171,16 @@ fn main() -> ExitCode {
         // A file from an earlier run must not end the run before this one's is saved.
         let _ = std::fs::remove_file(file);
     }
+    let mut files = EditorFiles::in_folder(ASSETS);
+    // The recent projects, kept where the desktop keeps programs' settings.
+    let config = std::env::var_os("XDG_CONFIG_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|home| PathBuf::from(home).join(".config")));
+    if let Some(config) = config {
+        files = files.remembering_recent(config.join("bevy_picture_character/recent.ron"));
+    }
     let exit = App::new()
+        .insert_resource(files)
         .add_plugins((
             DefaultPlugins
                 .set(WindowPlugin {

@@ -1,12 +1,13 @@
 //! Dragging a correspondence: a fit session re-solves its factored system, so a moved
 //! correspondence lands where it was dragged, the fit stays as good as a new one, and a
-//! drag that would make the correspondences cross changes nothing.
+//! drag that would make the correspondences cross changes nothing; settled, the fit is a
+//! first fit's of the same correspondences, bit for bit.
 
 use crate::common::{AnnotatedRequest, annotated_request, asset_dir, load, output_dir};
 use bevy::math::Vec2;
 use bevy_picture_character::{
     core::{
-        Correspondence, FitError, FitOptions, FitRequest, FitSession, FittedCharacter,
+        Correspondence, FitError, FitOptions, FitRequest, FitSession, FittedCharacter, Refit,
         correspond::CorrespondenceError, fit, metrics::FitFigures, overlay::draw_overlay,
     },
     defaults::paths,
@@ -173,7 +174,10 @@ fn a_new_set_of_correspondences_is_fitted_by_re_solving_as_a_drag_is() {
         .map(|&(v, p)| Correspondence::vertex(v, p))
         .collect();
     given[index].picture = moved_to;
-    let refitted = session.set_correspondences(&given).unwrap().clone();
+    let refitted = session
+        .set_correspondences(&given, Refit::Resolve)
+        .unwrap()
+        .clone();
     let t = refitted.timings;
     assert_eq!(
         (t.contour, t.pose, t.silhouette, t.factor),
@@ -190,7 +194,7 @@ fn a_new_set_of_correspondences_is_fitted_by_re_solving_as_a_drag_is() {
     let mut off = given.clone();
     off[0] = Correspondence::vertex(u32::MAX, at);
     assert!(matches!(
-        session.set_correspondences(&off),
+        session.set_correspondences(&off, Refit::Resolve),
         Err(FitError::Correspondence(
             CorrespondenceError::NotOnSilhouette { index: 0, .. }
         ))
@@ -199,4 +203,43 @@ fn a_new_set_of_correspondences_is_fitted_by_re_solving_as_a_drag_is() {
         fitted_in_picture(session.fitted()),
         fitted_in_picture(&refitted)
     );
+}
+
+#[test]
+fn a_settled_refit_is_a_first_fit_of_its_correspondences_bit_for_bit() {
+    let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
+    let AnnotatedRequest { request, .. } = annotated_request(
+        &mannequin,
+        &asset_dir().join(paths::CHARACTERS[0]),
+        FitOptions::default(),
+    );
+    let mut session = FitSession::start(&request).unwrap();
+    let (index, _, moved_to) = head_top_moved(session.fitted());
+    let mut given: Vec<Correspondence> = session
+        .fitted()
+        .pinned
+        .iter()
+        .map(|&(v, p)| Correspondence::vertex(v, p))
+        .collect();
+    given[index].picture = moved_to;
+    // Dragged there (re-solved), then settled.
+    session.set_correspondences(&given, Refit::Resolve).unwrap();
+    let settled = session.settle().unwrap().clone();
+    let t = settled.timings;
+    assert_eq!((t.contour, t.pose, t.silhouette), (0.0, 0.0, 0.0));
+    assert!(t.factor > 0.0, "the skin is factored afresh");
+
+    // The same correspondences fitted from the start, on the same pose.
+    let first = fit(&FitRequest {
+        correspondences: given.clone(),
+        ..request.clone()
+    })
+    .unwrap();
+    assert_eq!(first.pinned, settled.pinned);
+    assert_eq!(first.silhouette_targets, settled.silhouette_targets);
+    assert_eq!(first.model.mesh.positions, settled.model.mesh.positions);
+    // And so is a set settled straight away.
+    let mut other = FitSession::start(&request).unwrap();
+    let again = other.set_correspondences(&given, Refit::Settle).unwrap();
+    assert_eq!(again.model.mesh.positions, first.model.mesh.positions);
 }

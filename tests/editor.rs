@@ -8,7 +8,7 @@
 
 use crate::common::asset_dir;
 use crate::plugin_fit::{Seen, app_with, cutout_character, load, update_until, walk_elapsed};
-use bevy::{mesh::VertexAttributeValues, prelude::*};
+use bevy::{animation::RepeatAnimation, mesh::VertexAttributeValues, prelude::*};
 use bevy_egui::egui;
 use bevy_picture_character::{
     core::{Correspondence, overlay::OverlayShapes},
@@ -118,14 +118,20 @@ fn a_drag_refits_the_character_in_each_frame_and_undo_restores_it_exactly() {
         assert_ne!(now, last, "step {step} moved the mesh");
         last = now;
     }
-    act(&mut app, EditorAction::EndDrag);
-    let dragged = fitted(&app, entity);
-    let timings = dragged.fit.timings;
+    // Each step re-solved.
+    let timings = fitted(&app, entity).fit.timings;
     assert_eq!(
         (timings.contour, timings.factor),
         (0.0, 0.0),
         "re-solves only"
     );
+    act(&mut app, EditorAction::EndDrag);
+    // Where it ended, the skin is fitted afresh (its holds chosen anew), the outline kept.
+    let dragged = fitted(&app, entity);
+    let timings = dragged.fit.timings;
+    assert_eq!(timings.contour, 0.0);
+    assert!(timings.factor > 0.0, "settled");
+    let last = mesh_positions(&app, entity);
     // The mesh moved the way the drag went: the vertex at the head's top went along the
     // outline from where it was, and the drag moved it about 12 px.
     let c = editor(&app).correspondences()[head];
@@ -353,4 +359,60 @@ fn pressing_undo_after_deleting_a_correspondence_restores_it() {
     assert_eq!(fitted(&app, entity).fit.pinned.len(), pairs.len());
     press(&mut app, entity, "Redo");
     assert_eq!(editor(&app).correspondences(), &pairs[1..]);
+}
+
+/// The playing clip's repeat mode, time and whether it has ended.
+fn playing_clip(app: &App, entity: Entity) -> (RepeatAnimation, f32, bool) {
+    let body = fitted(app, entity).body;
+    let world = app.world();
+    let player = world.get::<AnimationPlayer>(body).unwrap();
+    let transitions = world.get::<AnimationTransitions>(body).unwrap();
+    let active = player
+        .animation(transitions.get_main_animation().unwrap())
+        .unwrap();
+    (
+        active.repeat_mode(),
+        active.seek_time(),
+        active.is_finished(),
+    )
+}
+
+#[test]
+fn a_clip_not_looped_stops_at_its_end_and_looped_again_goes_on() {
+    let (mut app, entity) = editing_app();
+    assert_eq!(playing_clip(&app, entity).0, RepeatAnimation::Forever);
+    act(&mut app, EditorAction::SetLoop(false));
+    app.update();
+    assert_eq!(playing_clip(&app, entity).0, RepeatAnimation::Never);
+    // Put just before the walk's end: it ends there and stays.
+    let clip = fitted(&app, entity).clips[0].1.clone();
+    let length = app
+        .world()
+        .resource::<Assets<AnimationClip>>()
+        .get(&clip)
+        .unwrap()
+        .duration();
+    act(&mut app, EditorAction::Seek(length - 0.05));
+    assert!(update_until(&mut app, |w| {
+        let body = w.get::<FittedPictureCharacter>(entity).unwrap().body;
+        let player = w.get::<AnimationPlayer>(body).unwrap();
+        player.all_finished()
+    }));
+    let (_, ended_at, finished) = playing_clip(&app, entity);
+    assert!(finished);
+    for _ in 0..5 {
+        app.update();
+    }
+    assert_eq!(
+        playing_clip(&app, entity).1,
+        ended_at,
+        "it stays at the end"
+    );
+    act(&mut app, EditorAction::SetLoop(true));
+    for _ in 0..5 {
+        app.update();
+    }
+    let (repeat, now, finished) = playing_clip(&app, entity);
+    assert_eq!(repeat, RepeatAnimation::Forever);
+    assert!(!finished && now != ended_at, "{now} after {ended_at}");
 }

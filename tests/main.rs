@@ -16,6 +16,8 @@ mod core_texture;
 mod default_assets;
 #[cfg(feature = "editor")]
 mod editor;
+#[cfg(feature = "editor")]
+mod editor_files;
 mod export_character;
 mod motion_bvh;
 mod motion_play;

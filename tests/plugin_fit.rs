@@ -554,8 +554,13 @@ fn a_change_of_correspondences_refits_a_playing_character_in_place() {
         .resource_mut::<Assets<CorrespondenceSet>>()
         .add(CorrespondenceSet(pairs));
     let played = walk_elapsed(app.world_mut(), first.body).unwrap();
+    // On the same pose: the joints kept.
+    let joints = spec.correspondences.joints().unwrap().clone();
     app.world_mut().entity_mut(entity).insert(PictureCharacter {
-        correspondences: CorrespondenceSource::Pairs(file.clone()),
+        correspondences: CorrespondenceSource::Posed {
+            joints,
+            pairs: file.clone(),
+        },
         ..spec
     });
     // Refitted in the frame of the change.
@@ -577,13 +582,10 @@ fn a_change_of_correspondences_refits_a_playing_character_in_place() {
         second.fit.pinned, first.fit.pinned,
         "the moved pair was used"
     );
-    // One re-solve: no contour, silhouette loop or factorisation.
+    // The skin fitted afresh, on the outline and silhouette loop of the first fit.
     let timings = second.fit.timings;
-    assert_eq!(
-        (timings.contour, timings.silhouette, timings.factor),
-        (0.0, 0.0, 0.0)
-    );
-    assert!(timings.solve > 0.0);
+    assert_eq!((timings.contour, timings.silhouette), (0.0, 0.0));
+    assert!(timings.factor > 0.0 && timings.solve > 0.0);
     // The same entities and assets, their contents the refit's.
     assert_eq!(
         (second.body, &second.joints, &second.mesh, &second.clips),
@@ -647,6 +649,6 @@ fn a_change_of_correspondences_refits_a_playing_character_in_place() {
     assert!(update_until(&mut app, |w| w.resource::<Observed>().0.len() == 3));
     let third = refitted(&app);
     assert_eq!((third.body, &third.mesh), (first.body, &first.mesh));
-    assert_eq!(third.fit.timings.factor, 0.0);
+    assert_eq!(third.fit.timings.contour, 0.0);
     assert!(third.fit.pinned[0].1.distance(moved_back) < 1e-3);
 }

@@ -117,6 +117,12 @@ impl ContourLoop {
         best_s
     }
 
+    /// The point of the loop nearest to `p`: where a point dragged to `p` along the loop
+    /// goes.
+    pub fn nearest_point(&self, p: Vec2) -> Vec2 {
+        self.point_at(self.arc_position(p))
+    }
+
     /// The bounding box's corners (least and greatest coordinates).
     pub fn bounds(&self) -> (Vec2, Vec2) {
         self.points.iter().fold(

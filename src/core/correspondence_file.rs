@@ -39,19 +39,63 @@ pub enum CorrespondenceFileError {
 
 #[derive(Serialize, Deserialize)]
 struct File {
-    correspondences: Vec<Entry>,
+    correspondences: Vec<CorrespondenceEntry>,
 }
 
-#[derive(Serialize, Deserialize)]
-struct Entry {
+/// One correspondence as a file holds it: the template side by vertex index or landmark
+/// name. Project files list them too ([`crate::plugin::project`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CorrespondenceEntry {
     template: Spot,
     picture: (f32, f32),
 }
 
-#[derive(Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 enum Spot {
     Vertex(u32),
     Landmark(String),
+}
+
+impl From<&Correspondence> for CorrespondenceEntry {
+    fn from(c: &Correspondence) -> Self {
+        CorrespondenceEntry {
+            template: match c.template {
+                TemplatePoint::Vertex(v) => Spot::Vertex(v),
+                TemplatePoint::Landmark(l) => Spot::Landmark(l.name().to_owned()),
+            },
+            picture: (c.picture.x, c.picture.y),
+        }
+    }
+}
+
+/// The correspondences `entries` hold; `path` names their file in errors.
+pub fn read_entries(
+    entries: &[CorrespondenceEntry],
+    path: &str,
+) -> Result<Vec<Correspondence>, CorrespondenceFileError> {
+    entries
+        .iter()
+        .enumerate()
+        .map(|(index, entry)| {
+            let template = match &entry.template {
+                Spot::Vertex(v) => TemplatePoint::Vertex(*v),
+                Spot::Landmark(name) => {
+                    TemplatePoint::Landmark(Landmark::from_name(name).ok_or_else(|| {
+                        CorrespondenceFileError::UnknownLandmark {
+                            path: path.to_owned(),
+                            index,
+                            name: name.clone(),
+                            known: Landmark::ALL.map(Landmark::name).join(", "),
+                        }
+                    })?)
+                }
+            };
+            Ok(Correspondence {
+                template,
+                picture: Vec2::new(entry.picture.0, entry.picture.1),
+            })
+        })
+        .collect()
 }
 
 /// Reads the correspondences in the file at `path`.
@@ -73,48 +117,17 @@ pub fn parse_correspondences(
         path: path.to_owned(),
         message: e.to_string(),
     })?;
-    file.correspondences
-        .into_iter()
-        .enumerate()
-        .map(|(index, entry)| {
-            let template = match entry.template {
-                Spot::Vertex(v) => TemplatePoint::Vertex(v),
-                Spot::Landmark(name) => {
-                    TemplatePoint::Landmark(Landmark::from_name(&name).ok_or_else(|| {
-                        CorrespondenceFileError::UnknownLandmark {
-                            path: path.to_owned(),
-                            index,
-                            name,
-                            known: Landmark::ALL.map(Landmark::name).join(", "),
-                        }
-                    })?)
-                }
-            };
-            Ok(Correspondence {
-                template,
-                picture: Vec2::new(entry.picture.0, entry.picture.1),
-            })
-        })
-        .collect()
+    read_entries(&file.correspondences, path)
 }
 
-/// Writes `correspondences` to `path`, atomically: to a file beside it, then renamed over
-/// it, so a failed save leaves the old file whole.
+/// Writes `correspondences` to `path`, atomically ([`write_atomically`]), so a failed save
+/// leaves the old file whole.
 pub fn save_correspondences(
     path: &Path,
     correspondences: &[Correspondence],
 ) -> Result<(), CorrespondenceFileError> {
     let file = File {
-        correspondences: correspondences
-            .iter()
-            .map(|c| Entry {
-                template: match c.template {
-                    TemplatePoint::Vertex(v) => Spot::Vertex(v),
-                    TemplatePoint::Landmark(l) => Spot::Landmark(l.name().to_owned()),
-                },
-                picture: (c.picture.x, c.picture.y),
-            })
-            .collect(),
+        correspondences: correspondences.iter().map(Into::into).collect(),
     };
     let shown = path.display().to_string();
     let text =
@@ -124,13 +137,30 @@ pub fn save_correspondences(
                 message: e.to_string(),
             }
         })?;
-    let io = |source| CorrespondenceFileError::Io {
-        path: shown.clone(),
+    write_atomically(path, text.as_bytes()).map_err(|source| CorrespondenceFileError::Io {
+        path: shown,
         source,
-    };
-    let partial = path.with_extension("partial");
-    std::fs::write(&partial, text).map_err(io)?;
-    std::fs::rename(&partial, path).map_err(io)
+    })
+}
+
+/// Replaces the file at `path` with `bytes` whole or not at all: they are written to a file
+/// beside it, flushed to the disk, and renamed over it, so a crash or a full disk during
+/// the write leaves the old file as it was.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut partial = path.as_os_str().to_owned();
+    partial.push(".partial");
+    let partial = std::path::PathBuf::from(partial);
+    let written = std::fs::File::create(&partial).and_then(|mut file| {
+        std::io::Write::write_all(&mut file, bytes)?;
+        file.sync_all()
+    });
+    match written.and_then(|()| std::fs::rename(&partial, path)) {
+        Ok(()) => Ok(()),
+        Err(error) => {
+            let _ = std::fs::remove_file(&partial);
+            Err(error)
+        }
+    }
 }
 
 #[cfg(test)]
@@ -150,7 +180,7 @@ mod tests {
         let path = dir.join("pairs.ron");
         save_correspondences(&path, &pairs).unwrap();
         assert_eq!(load_correspondences(&path).unwrap(), pairs);
-        assert!(!path.with_extension("partial").exists());
+        assert!(!dir.join("pairs.ron.partial").exists());
     }
 
     #[test]

@@ -13,7 +13,7 @@ use super::inpaint::{Hole, InpaintError, complete};
 use super::mask::CoverageMask;
 use super::prop::{FittedProp, fit_prop};
 use super::request::{Correspondence, CorrespondenceSource, FitOptions, FitRequest, MaskSource};
-use super::session::FitSession;
+use super::session::{FitSession, Refit};
 use super::template::TemplateModel;
 use super::texture::{CharacterTexture, transfer_texture, transfer_texture_behind};
 use crate::motion::bvh::Motion;
@@ -169,6 +169,7 @@ pub fn run(job: Job) -> Result<FinishedJob, JobError> {
     let (correspondences, joints) = match correspondences {
         CorrespondenceSource::Pairs(pairs) => (pairs, None),
         CorrespondenceSource::Joints(joints) => (Vec::new(), Some(joints)),
+        CorrespondenceSource::Posed { joints, pairs } => (pairs, Some(joints)),
         CorrespondenceSource::Automatic => return Err(JobError::AutomaticCorrespondences),
     };
     let request = FitRequest {
@@ -240,15 +241,17 @@ impl FinishedJob {
         self.fitted().timings.total + self.texture_ms
     }
 
-    /// Fits the character again to new `correspondences` by re-solving its session (nothing
-    /// is factored again), then makes its texture and retargets `motions` (each named) anew.
-    /// The props and the backdrop stay. A set that cannot be used changes nothing.
+    /// Fits the character again to new `correspondences` in its session (by re-solving, or
+    /// fitting the skin afresh: `how`), then makes its texture and retargets `motions` (each
+    /// named) anew. The props and the backdrop stay. A set that cannot be used changes
+    /// nothing.
     pub fn refit<'a>(
         &mut self,
         correspondences: &[Correspondence],
+        how: Refit,
         motions: impl IntoIterator<Item = (&'a str, &'a Motion)>,
     ) -> Result<(), JobError> {
-        let fitted = self.session.set_correspondences(correspondences)?;
+        let fitted = self.session.set_correspondences(correspondences, how)?;
         let started = Instant::now();
         let texture = transfer_texture(&self.picture, &self.mask, fitted);
         let texture_ms = started.elapsed().as_secs_f64() * 1e3;

@@ -55,4 +55,4 @@ pub use fitted::{FitError, FittedCharacter, StageTimings};
 pub use request::{
     Correspondence, CorrespondenceSource, FitOptions, FitRequest, MaskSource, TemplatePoint,
 };
-pub use session::{FitSession, fit};
+pub use session::{FitSession, Refit, fit};

@@ -121,6 +121,10 @@ pub enum CorrespondenceSource<Pairs, Joints> {
     /// The picture's annotated joints (AnimatedDrawings' `char_cfg.yaml`): the template is
     /// posed to them (§3) and the correspondences are found from them.
     Joints(Joints),
+    /// Correspondences placed by hand on the template posed to the picture's joints: what a
+    /// fit from joints becomes once a person has edited its correspondences (the pose stays
+    /// the joints', the pairs are theirs).
+    Posed { joints: Joints, pairs: Pairs },
     /// Found from the picture alone. Not available yet: a job asking for it fails with
     /// [`super::job::JobError::AutomaticCorrespondences`].
     Automatic,
@@ -137,7 +141,49 @@ impl<Pairs, Joints> CorrespondenceSource<Pairs, Joints> {
         Ok(match self {
             CorrespondenceSource::Pairs(p) => CorrespondenceSource::Pairs(pairs(p)?),
             CorrespondenceSource::Joints(j) => CorrespondenceSource::Joints(joints(j)?),
+            CorrespondenceSource::Posed {
+                joints: j,
+                pairs: p,
+            } => CorrespondenceSource::Posed {
+                joints: joints(j)?,
+                pairs: pairs(p)?,
+            },
             CorrespondenceSource::Automatic => CorrespondenceSource::Automatic,
         })
+    }
+
+    /// The pairs given by hand, if any.
+    pub fn pairs(&self) -> Option<&Pairs> {
+        match self {
+            CorrespondenceSource::Pairs(pairs) | CorrespondenceSource::Posed { pairs, .. } => {
+                Some(pairs)
+            }
+            CorrespondenceSource::Joints(_) | CorrespondenceSource::Automatic => None,
+        }
+    }
+
+    /// The joints the template is posed to, if any.
+    pub fn joints(&self) -> Option<&Joints> {
+        match self {
+            CorrespondenceSource::Joints(joints) | CorrespondenceSource::Posed { joints, .. } => {
+                Some(joints)
+            }
+            CorrespondenceSource::Pairs(_) | CorrespondenceSource::Automatic => None,
+        }
+    }
+
+    /// `pairs` in place of the correspondences this source gives, on the same pose: what
+    /// a fit of this source becomes when its correspondences are edited.
+    pub fn with_pairs(&self, pairs: Pairs) -> Self
+    where
+        Joints: Clone,
+    {
+        match self.joints() {
+            Some(joints) => CorrespondenceSource::Posed {
+                joints: joints.clone(),
+                pairs,
+            },
+            None => CorrespondenceSource::Pairs(pairs),
+        }
     }
 }

@@ -9,13 +9,14 @@
 //! solve of the last factorisation (for as-rigid-as-possible, its rounds too), the unfolding
 //! and the skeleton and thickness stages; nothing is factored again.
 //!
-//! The holds that keep the skin inside the outline stay as the session's first fit chose
+//! The holds that keep the skin inside the outline stay as the last full skin fit chose
 //! them, at their places: the outline does not change during a drag, so they still lie
-//! inside it, but vertices the drag carries out are not held. When the drag ends, a new fit
-//! with the request's correspondences set from [`FittedCharacter::pinned`] chooses the holds
-//! afresh.
+//! inside it, but vertices the drag carries out are not held. When the drag ends, a refit
+//! that settles ([`Refit::Settle`]) fits the skin afresh and chooses the holds anew: the
+//! same fit, bit for bit, as a first fit of those correspondences, without the contour, the
+//! pose, the silhouette loop or the rig again.
 
-use super::body::Body;
+use super::body::{Body, Region};
 use super::contour::{ContourLoop, DEFAULT_SPACING, contour_loop};
 use super::correspond::{
     LoopPair, TemplatePlaces, pairs_from_correspondences, pairs_from_joints, validate,
@@ -24,7 +25,7 @@ use super::deform::{
     inside::{HeldSkin, fit_inside},
     silhouette::{SilhouetteSpacing, fit_silhouette},
     skeleton::{self, JointAnchor},
-    skin::SkinMesh,
+    skin::{SkinEnergy, SkinMesh},
     thickness,
     unfold::unfold,
 };
@@ -66,6 +67,10 @@ fn milliseconds(since: Instant) -> f64 {
 pub struct FitSession {
     mask: CoverageMask,
     spacing: SilhouetteSpacing,
+    energy: SkinEnergy,
+    /// Each vertex's body region, where the template has a body: the holds pull a vertex
+    /// along its own limb.
+    regions: Option<Vec<Region>>,
     /// The silhouette vertices' places before the fit (pixels).
     outline: Vec<Vec2>,
     /// Where the template's joints mark landmarks on its outline, for correspondences
@@ -213,7 +218,6 @@ impl FitSession {
             .map(|&p| setup.view.project(p))
             .collect();
 
-        let stage = Instant::now();
         let template = &setup.template;
         let regions = setup
             .body
@@ -221,19 +225,15 @@ impl FitSession {
             .zip(template.skeleton.as_ref().zip(template.skin.as_ref()))
             .map(|(body, (skeleton, skin))| body.vertex_regions(skeleton, skin))
             .filter(|regions| regions.len() == mesh.positions.len());
-        let mut skin = fit_inside(
-            &skin_mesh(template, &projected),
-            request.options.energy,
-            &setup.silhouette.vertices,
-            &targets,
-            &request.mask,
-            &setup.contour,
-            regions.as_deref(),
-        )?;
-        // The last solve of the fit is the re-solve a drag repeats.
-        timings.factor = milliseconds(stage) - skin.solve_ms;
-        timings.solve = skin.solve_ms;
-        let skin_positions = std::mem::take(&mut skin.fitted);
+        let skin = HeldFit {
+            mesh: skin_mesh(template, &projected),
+            energy: request.options.energy,
+            silhouette: &setup.silhouette,
+            mask: &request.mask,
+            contour: &setup.contour,
+            regions: regions.as_deref(),
+        };
+        let (skin, skin_positions) = skin.fit(&targets, &mut timings)?;
 
         // The skeleton's anchors, and the bones' distances to the outline for the thickness
         // stage, found once for the session.
@@ -273,6 +273,8 @@ impl FitSession {
         Ok(FitSession {
             mask: request.mask.clone(),
             spacing: request.options.spacing,
+            energy: request.options.energy,
+            regions,
             outline: setup.outline,
             places: setup.places,
             pairs: setup.pairs,
@@ -308,16 +310,17 @@ impl FitSession {
             });
         };
         pair.contour = self.fitted.contour.arc_position(picture);
-        self.resolve(&pairs, start)
+        self.refit(&pairs, Refit::Resolve, start)
     }
 
-    /// Fits again to a new set of correspondences by re-solving, as a drag does: the
-    /// template, the picture and the outline stay, so nothing is factored again. A set that
-    /// cannot be used (a vertex off the silhouette, crossing pairs) changes nothing; the
-    /// error says why.
+    /// Fits again to a new set of correspondences: by re-solving, as a drag does, or by
+    /// fitting the skin afresh ([`Refit`]). The template, the picture and the outline stay.
+    /// A set that cannot be used (a vertex off the silhouette, crossing pairs) changes
+    /// nothing; the error says why.
     pub fn set_correspondences(
         &mut self,
         correspondences: &[Correspondence],
+        how: Refit,
     ) -> Result<&FittedCharacter, FitError> {
         let start = Instant::now();
         if names_landmarks(correspondences) && self.places.is_empty() {
@@ -325,7 +328,14 @@ impl FitSession {
             self.places = self.outline_places()?;
         }
         let pairs = self.placed(correspondences, &self.places)?;
-        self.resolve(&pairs, start)
+        self.refit(&pairs, how, start)
+    }
+
+    /// Fits the skin afresh for the correspondences it now has ([`Refit::Settle`]): what
+    /// ends a drag.
+    pub fn settle(&mut self) -> Result<&FittedCharacter, FitError> {
+        let pairs = self.pairs.clone();
+        self.refit(&pairs, Refit::Settle, Instant::now())
     }
 
     /// Whether [`FitSession::set_correspondences`] could fit `correspondences`, found
@@ -379,11 +389,12 @@ impl FitSession {
         Ok(body.outline_places(skeleton, &self.fitted.view, &self.outline))
     }
 
-    /// Validates `pairs`, then the silhouette fit, one solve and the stages after it, timed
-    /// from `start` (when the pairs began to be placed).
-    fn resolve(
+    /// Validates `pairs`, then the silhouette fit, the skin (one solve, or fitted afresh)
+    /// and the stages after it, timed from `start` (when the pairs began to be placed).
+    fn refit(
         &mut self,
         pairs: &[LoopPair],
+        how: Refit,
         start: Instant,
     ) -> Result<&FittedCharacter, FitError> {
         let mut timings = StageTimings::default();
@@ -395,9 +406,27 @@ impl FitSession {
         let arcs = fit_silhouette(&self.outline, &pairs, contour, self.spacing);
         let targets = contour.points_at(&arcs);
         timings.silhouette_fit = milliseconds(stage);
-        let stage = Instant::now();
-        let skin_positions = self.skin.system.solve(&targets, &self.skin.places)?;
-        timings.solve = milliseconds(stage);
+        let skin_positions = match how {
+            Refit::Resolve => {
+                let stage = Instant::now();
+                let positions = self.skin.system.solve(&targets, &self.skin.places)?;
+                timings.solve = milliseconds(stage);
+                positions
+            }
+            Refit::Settle => {
+                let skin = HeldFit {
+                    mesh: skin_mesh(&fitted.posed, &self.projected),
+                    energy: self.energy,
+                    silhouette: &fitted.silhouette,
+                    mask: &self.mask,
+                    contour,
+                    regions: self.regions.as_deref(),
+                };
+                let (skin, positions) = skin.fit(&targets, &mut timings)?;
+                self.skin = skin;
+                positions
+            }
+        };
         let frame = Frame {
             posed: &fitted.posed,
             view: &fitted.view,
@@ -416,6 +445,53 @@ impl FitSession {
         timings.total = milliseconds(start);
         fitted.timings = timings;
         Ok(fitted)
+    }
+}
+
+/// How far a refit to new correspondences goes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Refit {
+    /// One solve of the factored skin, its holds kept where they are: a drag's step, in
+    /// milliseconds.
+    Resolve,
+    /// The skin factored and fitted afresh, its holds chosen anew: the fit a first fit of
+    /// the same correspondences gives, bit for bit.
+    Settle,
+}
+
+/// What the skin fit held inside the outline (§4.2) works on, which a session keeps.
+struct HeldFit<'a> {
+    mesh: SkinMesh<'a>,
+    energy: SkinEnergy,
+    silhouette: &'a SilhouetteLoop,
+    mask: &'a CoverageMask,
+    contour: &'a ContourLoop,
+    regions: Option<&'a [Region]>,
+}
+
+impl HeldFit<'_> {
+    /// The skin fitted with the silhouette vertices at `targets`: its factored system and
+    /// holds, and its positions; timed into `timings`.
+    fn fit(
+        &self,
+        targets: &[Vec2],
+        timings: &mut StageTimings,
+    ) -> Result<(HeldSkin, Vec<Vec2>), FitError> {
+        let stage = Instant::now();
+        let mut skin = fit_inside(
+            &self.mesh,
+            self.energy,
+            &self.silhouette.vertices,
+            targets,
+            self.mask,
+            self.contour,
+            self.regions,
+        )?;
+        // The last solve of the fit is the re-solve a drag repeats.
+        timings.factor = milliseconds(stage) - skin.solve_ms;
+        timings.solve = skin.solve_ms;
+        let positions = std::mem::take(&mut skin.fitted);
+        Ok((skin, positions))
     }
 }
 

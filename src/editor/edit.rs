@@ -12,8 +12,8 @@
 
 use super::history::CorrespondenceEdits;
 use crate::core::{
-    Correspondence, CorrespondenceSource, TemplatePoint, landmark::OutlinePlace,
-    metrics::FitFigures, overlay::OverlayShapes,
+    Correspondence, Refit, TemplatePoint, landmark::OutlinePlace, metrics::FitFigures,
+    overlay::OverlayShapes,
 };
 use crate::motion::play::PlayMotion;
 use crate::plugin::{
@@ -50,6 +50,28 @@ pub enum EditorAction {
     SetSpeed(f32),
     /// Puts the playing clip at `seconds`.
     Seek(f32),
+    /// Whether the playing clip starts again when it ends.
+    SetLoop(bool),
+    /// Opens a project (`.picchar.ron`) or a picture (with its `char_cfg.yaml` beside it,
+    /// fitted with the open character's template and motions), a path in the asset folder,
+    /// in place of the character; the character stays until the new one is fitted.
+    Open(String),
+    /// Saves the character to its project ([`super::EditorFiles::project`]).
+    Save,
+    /// Saves the character to the project at this path in the asset folder, which it then
+    /// saves to.
+    SaveAs(String),
+    /// Opens the unsaved work found beside the project ([`super::EditorFiles::recovery`]).
+    Recover,
+    /// Deletes the unsaved work found beside the project.
+    DiscardRecovery,
+    /// Writes the character with its motions as a `.glb` at this path in the asset folder.
+    Export(String),
+    /// Adds the BVH at this path on disk to the character's motions (copied into the asset
+    /// folder if it is outside it); the character is fitted again with it.
+    AddMotion(std::path::PathBuf),
+    /// Takes the character's motion `index` away.
+    RemoveMotion(usize),
 }
 
 /// The editor's state: which character it edits, its correspondences with their history,
@@ -98,6 +120,20 @@ impl CharacterEditor {
 
     pub fn can_redo(&self) -> bool {
         self.editing.as_ref().is_some_and(|e| e.edits.can_redo())
+    }
+
+    /// The character whose correspondences are being edited, once one is adopted.
+    pub fn edited(&self) -> Option<Entity> {
+        self.editing.as_ref().map(|e| e.character)
+    }
+
+    /// Edits `character` from now on (adopted when it is next fitted), the one before
+    /// forgotten.
+    pub(crate) fn edit(&mut self, character: Entity) {
+        *self = CharacterEditor {
+            target: Some(character),
+            ..default()
+        };
     }
 
     pub fn is_dragging(&self) -> bool {
@@ -165,20 +201,33 @@ pub(crate) fn follow_fits(
             positions,
         });
         let adopted = editor.editing.as_ref().is_some_and(|e| {
-            e.character == entity
-                && spec.correspondences == CorrespondenceSource::Pairs(e.file.clone())
+            e.character == entity && spec.correspondences.pairs() == Some(&e.file)
         });
         if !adopted {
-            // The fit's own correspondences, as vertex pairs the editor changes: the refit
-            // this asks for re-solves to the same pairs.
-            let pairs: Vec<Correspondence> = character
-                .fit
-                .pinned
-                .iter()
-                .map(|&(vertex, at)| Correspondence::vertex(vertex, at))
-                .collect();
+            // The fit's own correspondences, as vertex pairs the editor changes, on the same
+            // pose: the refit this asks for re-solves to the same pairs.
+            let given = spec
+                .correspondences
+                .pairs()
+                .and_then(|file| files.get(file))
+                .map(|file| file.0.clone())
+                .filter(|pairs| {
+                    pairs
+                        .iter()
+                        .all(|c| matches!(c.template, TemplatePoint::Vertex(_)))
+                });
+            // Vertex pairs given (a project the editor saved) are kept as they are, so that
+            // it edits what it saved.
+            let pairs: Vec<Correspondence> = given.unwrap_or_else(|| {
+                character
+                    .fit
+                    .pinned
+                    .iter()
+                    .map(|&(vertex, at)| Correspondence::vertex(vertex, at))
+                    .collect()
+            });
             let file = files.add(CorrespondenceSet(pairs.clone()));
-            spec.correspondences = CorrespondenceSource::Pairs(file.clone());
+            spec.correspondences = spec.correspondences.with_pairs(file.clone());
             editor.editing = Some(Editing {
                 character: entity,
                 edits: CorrespondenceEdits::new(pairs),
@@ -197,6 +246,8 @@ enum Change {
     Edit(Vec<Correspondence>),
     /// An undo or redo, already made: each set in the history was fitted once.
     Restored,
+    /// None, but the set the drag re-solved for is fitted afresh: the drag ended.
+    Settle,
 }
 
 /// Applies the editor's actions: an edit that can be fitted changes the correspondences
@@ -231,7 +282,7 @@ pub(crate) fn apply_actions(
                 let mut next = edits.current().to_vec();
                 match next.get_mut(index) {
                     Some(moved) => {
-                        moved.picture = contour.point_at(contour.arc_position(to));
+                        moved.picture = contour.nearest_point(to);
                         Change::Drag(next)
                     }
                     None => Change::None,
@@ -239,7 +290,7 @@ pub(crate) fn apply_actions(
             }
             EditorAction::EndDrag => {
                 edits.end_drag();
-                Change::None
+                Change::Settle
             }
             EditorAction::Add { at } => {
                 let current = edits.current();
@@ -248,7 +299,7 @@ pub(crate) fn apply_actions(
                         .iter()
                         .any(|c| c.template == TemplatePoint::Vertex(vertex))
                 };
-                let placed = contour.point_at(contour.arc_position(at));
+                let placed = contour.nearest_point(at);
                 let nearest = fitted
                     .silhouette
                     .vertices
@@ -304,10 +355,27 @@ pub(crate) fn apply_actions(
                 }
                 Change::None
             }
+            EditorAction::SetLoop(looped) => {
+                if let Ok((mut play, ..)) = players.get_mut(character.body) {
+                    play.looped = looped;
+                }
+                Change::None
+            }
+            // The files' actions ([`super::files`]).
+            EditorAction::Open(_)
+            | EditorAction::Save
+            | EditorAction::SaveAs(_)
+            | EditorAction::Recover
+            | EditorAction::DiscardRecovery
+            | EditorAction::Export(_)
+            | EditorAction::AddMotion(_)
+            | EditorAction::RemoveMotion(_) => Change::None,
         };
+        // A drag's end changes nothing: what a refused step said stays said.
+        let settling = matches!(change, Change::Settle);
         let (next, dragged) = match change {
             Change::None => continue,
-            Change::Restored => (None, false),
+            Change::Restored | Change::Settle => (None, false),
             Change::Drag(next) => (Some(next), true),
             Change::Edit(next) => (Some(next), false),
         };
@@ -326,13 +394,24 @@ pub(crate) fn apply_actions(
                 edits.change(next);
             }
         }
-        editor.message = None;
-        editor.refused = None;
+        if !settling {
+            editor.message = None;
+            editor.refused = None;
+        }
         if let Some(mut file) = files.get_mut(&editing.file) {
             file.0 = edits.current().to_vec();
         }
         if status.is_settled() {
-            commands.entity(editing.character).insert(RefitInPlace);
+            // A drag's steps re-solve, in milliseconds; the fit it ends on, and every other
+            // change, is fitted afresh, as a first fit of the same set would be.
+            let how = if dragged {
+                Refit::Resolve
+            } else {
+                Refit::Settle
+            };
+            commands
+                .entity(editing.character)
+                .insert(RefitInPlace::Asked(how));
         }
         if editor.selected.is_some_and(|i| i >= edits.current().len()) {
             editor.selected = None;

@@ -28,16 +28,21 @@
 //! ```
 
 pub mod edit;
+pub mod files;
 pub mod history;
 pub mod overlay;
 pub mod panels;
 pub mod view3d;
 
 pub use edit::{CharacterEditor, EditorAction};
+pub use files::EditorFiles;
 pub use view3d::{EditorCamera, View3d};
 
 use crate::plugin::PictureCharacterSystems;
-use bevy::{prelude::*, transform::TransformSystems};
+use bevy::{
+    asset::io::file::FileAssetReader, prelude::*, transform::TransformSystems,
+    window::FileDragAndDrop,
+};
 use bevy_egui::{
     EguiGlobalSettings, EguiPlugin, EguiPrimaryContextPass, PrimaryEguiContext,
     input::EguiWantsInput,
@@ -45,7 +50,9 @@ use bevy_egui::{
 
 /// The editor's state and the systems that apply its actions, without a window: each frame,
 /// before the fitting systems, the fits of the edited character are followed and the
-/// actions applied, so an edit is refitted in the frame it is applied.
+/// actions applied, so an edit is refitted in the frame it is applied; then its project is
+/// kept ([`files`]). The files are in the `AssetPlugin`'s folder unless the app inserts
+/// its own [`EditorFiles`].
 pub struct CharacterEditingPlugin;
 
 /// The editor's systems, in the order they run in `Update`, before the plugin's
@@ -55,11 +62,25 @@ pub struct CharacterEditorSystems;
 
 impl Plugin for CharacterEditingPlugin {
     fn build(&self, app: &mut App) {
+        if !app.world().contains_resource::<EditorFiles>() {
+            let folder = app
+                .get_added_plugins::<AssetPlugin>()
+                .first()
+                .map_or_else(|| "assets".into(), |assets| assets.file_path.clone());
+            let files = EditorFiles::in_folder(FileAssetReader::get_base_path().join(folder));
+            app.insert_resource(files);
+        }
         app.init_resource::<CharacterEditor>()
             .add_message::<EditorAction>()
             .add_systems(
                 Update,
-                (edit::follow_fits, edit::apply_actions)
+                (
+                    files::follow_opening,
+                    edit::follow_fits,
+                    edit::apply_actions,
+                    files::apply_file_actions,
+                    files::keep_project,
+                )
                     .chain()
                     .in_set(CharacterEditorSystems)
                     .before(PictureCharacterSystems),
@@ -69,7 +90,9 @@ impl Plugin for CharacterEditingPlugin {
 
 /// The editor in a window: [`CharacterEditingPlugin`], egui's plugin (if the app has not
 /// added it), the panels, the shortcuts (Ctrl+Z undoes, Ctrl+Shift+Z or Ctrl+Y redoes,
-/// Delete deletes the selected correspondence) and the 3D view for each [`EditorCamera`].
+/// Delete deletes the selected correspondence, Ctrl+S saves), files dropped on the window
+/// (a BVH is added to the motions, a project or a picture opened) and the 3D view for each
+/// [`EditorCamera`].
 pub struct PictureCharacterEditorPlugin;
 
 impl Plugin for PictureCharacterEditorPlugin {
@@ -89,7 +112,7 @@ impl Plugin for PictureCharacterEditorPlugin {
             .add_systems(
                 Update,
                 (
-                    shortcuts.before(CharacterEditorSystems),
+                    (shortcuts, dropped_files).before(CharacterEditorSystems),
                     (
                         view3d::aim_at_character,
                         view3d::orbit,
@@ -148,7 +171,37 @@ fn shortcuts(
     if ctrl && keys.just_pressed(KeyCode::KeyY) {
         actions.write(EditorAction::Redo);
     }
+    if ctrl && keys.just_pressed(KeyCode::KeyS) {
+        actions.write(EditorAction::Save);
+    }
     if let (true, Some(index)) = (keys.just_pressed(KeyCode::Delete), editor.selected) {
         actions.write(EditorAction::Delete(index));
+    }
+}
+
+/// A file dropped on the window: a BVH is added to the character's motions; a project or a
+/// picture in the asset folder is opened.
+fn dropped_files(
+    mut dropped: MessageReader<FileDragAndDrop>,
+    files: Res<EditorFiles>,
+    mut actions: MessageWriter<EditorAction>,
+) {
+    for drop in dropped.read() {
+        let FileDragAndDrop::DroppedFile { path_buf, .. } = drop else {
+            continue;
+        };
+        let is_motion = path_buf
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("bvh"));
+        actions.write(if is_motion {
+            EditorAction::AddMotion(path_buf.clone())
+        } else {
+            // Refused, and said why, where it is not in the asset folder.
+            EditorAction::Open(
+                files
+                    .asset_path(&path_buf.to_string_lossy())
+                    .unwrap_or_else(|_| path_buf.to_string_lossy().into_owned()),
+            )
+        });
     }
 }

@@ -5,6 +5,7 @@
 //! themselves.
 
 use super::edit::{CharacterEditor, EditorAction};
+use super::files::{EditorFiles, Notice};
 use super::overlay::Overlay;
 use super::view3d::View3d;
 use crate::motion::play::PlayMotion;
@@ -23,9 +24,14 @@ pub struct Playing {
     pub seconds: f32,
     pub length: f32,
     pub speed: f32,
+    pub looped: bool,
 }
 
-/// What the panels show of the characters: their inputs, fits and playing clips.
+/// What the project panel's path field holds.
+#[derive(Default)]
+pub struct PathField(pub String);
+
+/// What the panels show: the characters' inputs, fits and playing clips, and the files.
 #[derive(SystemParam)]
 pub(crate) struct Shown<'w, 's> {
     characters: Query<
@@ -48,12 +54,14 @@ pub(crate) struct Shown<'w, 's> {
     >,
     clips: Res<'w, Assets<AnimationClip>>,
     images: Res<'w, Assets<Image>>,
+    files: Res<'w, EditorFiles>,
 }
 
 /// The panels, each frame.
 pub(crate) fn editor_panels(
     mut contexts: EguiContexts,
     editor: Res<CharacterEditor>,
+    mut field: Local<PathField>,
     shown: Shown,
     window: Single<&Window, With<PrimaryWindow>>,
     mut view3d: ResMut<View3d>,
@@ -64,6 +72,7 @@ pub(crate) fn editor_panels(
         players,
         clips,
         images,
+        files,
     } = shown;
     let target = editor.target.and_then(|t| characters.get(t).ok());
     let picture = target.map(|(spec, ..)| {
@@ -83,6 +92,7 @@ pub(crate) fn editor_panels(
             seconds: active.seek_time(),
             length: clips.get(&play.clip).map_or(0.0, |c| c.duration()),
             speed: play.speed,
+            looped: play.looped,
         })
     });
     let ctx = contexts.ctx_mut()?;
@@ -99,6 +109,8 @@ pub(crate) fn editor_panels(
         .default_size(280.0)
         .show(&mut root, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
+                project_controls(ui, &files, &mut field, &mut done);
+                ui.separator();
                 controls(
                     ui,
                     &editor,
@@ -144,6 +156,99 @@ pub(crate) fn editor_panels(
         .then(|| URect::new(lo as u32, 0, hi as u32, window.physical_height().max(1)));
     actions.write_batch(done);
     Ok(())
+}
+
+/// The right panel's top: the project (its path, whether it is saved, unsaved work found
+/// beside it), a path field to open, save as or export to, the recent projects, and what
+/// the last of those did.
+pub fn project_controls(
+    ui: &mut Ui,
+    files: &EditorFiles,
+    field: &mut PathField,
+    done: &mut Vec<EditorAction>,
+) {
+    ui.heading("Project");
+    ui.label(match &files.project {
+        Some(project) if files.is_unsaved() => format!("{project} (unsaved changes)"),
+        Some(project) => project.clone(),
+        None => "No project yet.".into(),
+    });
+    if let Some(recovery) = &files.recovery {
+        let age = recovery.written.elapsed().unwrap_or_default().as_secs();
+        let age = match age {
+            0..60 => format!("{age} s"),
+            60..3600 => format!("{} min", age / 60),
+            _ => format!("{} h", age / 3600),
+        };
+        ui.group(|ui| {
+            ui.label(
+                RichText::new(format!(
+                    "Unsaved work from {age} ago was found beside this project."
+                ))
+                .strong(),
+            );
+            ui.horizontal(|ui| {
+                if ui.button("Recover").clicked() {
+                    done.push(EditorAction::Recover);
+                }
+                if ui.button("Discard").clicked() {
+                    done.push(EditorAction::DiscardRecovery);
+                }
+            });
+        });
+    }
+    if ui
+        .add_enabled(files.project.is_some(), egui::Button::new("Save"))
+        .on_hover_text("Ctrl+S")
+        .clicked()
+    {
+        done.push(EditorAction::Save);
+    }
+    ui.add(
+        egui::TextEdit::singleline(&mut field.0)
+            .hint_text("a path in the asset folder")
+            .desired_width(f32::INFINITY),
+    );
+    ui.horizontal(|ui| {
+        let typed = field.0.trim().to_owned();
+        let button =
+            |ui: &mut Ui, label| ui.add_enabled(!typed.is_empty(), egui::Button::new(label));
+        if button(ui, "Open").clicked() {
+            done.push(EditorAction::Open(typed.clone()));
+        }
+        if button(ui, "Save as").clicked() {
+            done.push(EditorAction::SaveAs(typed.clone()));
+        }
+        if button(ui, "Export .glb").clicked() {
+            done.push(EditorAction::Export(typed.clone()));
+        }
+    });
+    if !files.recent.is_empty() {
+        egui::ComboBox::from_id_salt("recent projects")
+            .selected_text("Open a recent project")
+            .show_ui(ui, |ui| {
+                for project in &files.recent {
+                    if ui.selectable_label(false, project).clicked() {
+                        done.push(EditorAction::Open(project.clone()));
+                    }
+                }
+            });
+    }
+    if files.is_opening() {
+        ui.horizontal(|ui| {
+            ui.spinner();
+            ui.label("Opening…");
+        });
+    }
+    match &files.notice {
+        Some(Notice::Done(done)) => {
+            ui.label(done);
+        }
+        Some(Notice::Failed(why)) => {
+            ui.label(RichText::new(why).color(Color32::RED));
+        }
+        None => {}
+    }
 }
 
 /// The right panel: the fit's state and figures, undo and redo, the correspondences, the
@@ -241,17 +346,27 @@ pub fn controls(
     let Some(fitted) = target.and_then(|(_, fitted)| fitted) else {
         return;
     };
+    ui.label("Drop a .bvh file on the window to add a motion.");
     for (i, (name, _)) in fitted.clips.iter().enumerate() {
-        let current = playing.as_ref().and_then(|p| p.index) == Some(i);
-        if ui.selectable_label(current, name).clicked() {
-            done.push(EditorAction::Play(i));
-        }
+        ui.horizontal(|ui| {
+            let current = playing.as_ref().and_then(|p| p.index) == Some(i);
+            if ui.selectable_label(current, name).clicked() {
+                done.push(EditorAction::Play(i));
+            }
+            if ui.small_button("✖").on_hover_text("Remove").clicked() {
+                done.push(EditorAction::RemoveMotion(i));
+            }
+        });
     }
     if let Some(playing) = playing {
         ui.horizontal(|ui| {
             let paused = playing.speed == 0.0;
             if ui.button(if paused { "Play" } else { "Pause" }).clicked() {
                 done.push(EditorAction::SetSpeed(if paused { 1.0 } else { 0.0 }));
+            }
+            let mut looped = playing.looped;
+            if ui.checkbox(&mut looped, "Loop").changed() {
+                done.push(EditorAction::SetLoop(looped));
             }
             let mut speed = playing.speed;
             if ui

@@ -36,8 +36,8 @@ pub struct EditorCamera {
     pub yaw: f32,
     pub pitch: f32,
     pub distance: f32,
-    /// Whether it has been aimed at a fitted character yet.
-    aimed: bool,
+    /// The character it was last aimed at: a character opened in its place is aimed at anew.
+    aimed_at: Option<Entity>,
 }
 
 impl Default for EditorCamera {
@@ -47,7 +47,7 @@ impl Default for EditorCamera {
             yaw: 0.4,
             pitch: 0.15,
             distance: 4.0,
-            aimed: false,
+            aimed_at: None,
         }
     }
 }
@@ -61,21 +61,24 @@ impl EditorCamera {
     }
 }
 
-/// Aims each camera at the character being edited, once it is first fitted: its middle,
-/// from far enough to see all of it.
+/// Aims each camera at the character being edited, once it is first fitted (and at each
+/// character opened in its place): its middle, from far enough to see all of it.
 pub(crate) fn aim_at_character(
     editor: Res<CharacterEditor>,
     characters: Query<(&FittedPictureCharacter, &GlobalTransform)>,
     mut cameras: Query<&mut EditorCamera>,
 ) {
-    let Some((character, placed)) = editor.target.and_then(|t| characters.get(t).ok()) else {
+    let Some(target) = editor.target else {
         return;
     };
-    for mut camera in cameras.iter_mut().filter(|c| !c.aimed) {
+    let Ok((character, placed)) = characters.get(target) else {
+        return;
+    };
+    for mut camera in cameras.iter_mut().filter(|c| c.aimed_at != Some(target)) {
         let (lo, hi) = character.fit.model.mesh.bounds();
         camera.focus = placed.transform_point((lo + hi) / 2.0);
         camera.distance = 1.6 * (hi - lo).max_element().max(0.1);
-        camera.aimed = true;
+        camera.aimed_at = Some(target);
     }
 }
 

@@ -1,11 +1,11 @@
 //! Playing clips on a character's joints: a [`PlayMotion`] on an entity finds the named joint
 //! entities below it (spawned by the plugin, or by a glTF scene of the same skeleton), gives
 //! each its [`joint_target`] id, and plays the clip through an
-//! `AnimationGraph` and `AnimationPlayer` — looped, at the given speed. Changing the clip
+//! `AnimationGraph` and `AnimationPlayer` — looped (or not), at the given speed. Changing the clip
 //! cross-fades to the new one over [`PlayMotion::fade`].
 
 use super::clip::joint_target;
-use bevy::animation::AnimatedBy;
+use bevy::animation::{AnimatedBy, RepeatAnimation};
 use bevy::prelude::*;
 use std::time::Duration;
 
@@ -15,6 +15,8 @@ pub struct PlayMotion {
     pub clip: Handle<AnimationClip>,
     /// 1 is the capture's own speed.
     pub speed: f32,
+    /// Whether the clip starts again when it ends (by default), or stops on its last frame.
+    pub looped: bool,
     /// How long a change of clip takes to blend from the old to the new.
     pub fade: Duration,
 }
@@ -24,7 +26,16 @@ impl PlayMotion {
         PlayMotion {
             clip,
             speed: 1.0,
+            looped: true,
             fade: Duration::from_millis(300),
+        }
+    }
+
+    fn repeat(&self) -> RepeatAnimation {
+        if self.looped {
+            RepeatAnimation::Forever
+        } else {
+            RepeatAnimation::Never
         }
     }
 }
@@ -71,7 +82,7 @@ fn start_playing(
         transitions
             .play(&mut player, node, Duration::ZERO)
             .set_speed(play.speed)
-            .repeat();
+            .set_repeat(play.repeat());
         commands.entity(character).insert((
             player,
             transitions,
@@ -81,7 +92,7 @@ fn start_playing(
     }
 }
 
-/// A [`PlayMotion`] whose clip or speed changed: cross-fade to the clip at the new speed.
+/// A [`PlayMotion`] whose clip, speed or looping changed: cross-fade to the clip, played so.
 fn change_clip(
     mut changed: Query<
         (
@@ -110,13 +121,13 @@ fn change_clip(
         };
         if transitions.get_main_animation() == Some(node) {
             if let Some(active) = player.animation_mut(node) {
-                active.set_speed(play.speed);
+                active.set_speed(play.speed).set_repeat(play.repeat());
             }
             continue;
         }
         transitions
             .play(&mut player, node, play.fade)
             .set_speed(play.speed)
-            .repeat();
+            .set_repeat(play.repeat());
     }
 }

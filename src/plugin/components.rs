@@ -100,14 +100,16 @@ impl PictureCharacter {
     }
 
     /// Whether this character can be refitted in place from a fit of `fitted`: it differs
-    /// from it in its correspondences alone, and those are a correspondence file, so the fit
-    /// re-solves for them (the template, the picture and its outline are the same).
+    /// from it in its correspondences alone, and those are a correspondence file on the
+    /// same pose, so the fit re-solves for them (the template, its pose, the picture and its
+    /// outline are the same).
     pub fn refits_in_place_from(&self, fitted: &PictureCharacter) -> bool {
         let same_but_correspondences = PictureCharacter {
             correspondences: self.correspondences.clone(),
             ..fitted.clone()
         };
-        matches!(self.correspondences, CorrespondenceSource::Pairs(_))
+        self.correspondences.pairs().is_some()
+            && self.correspondences.joints() == fitted.correspondences.joints()
             && same_but_correspondences == *self
     }
 
@@ -126,15 +128,16 @@ impl PictureCharacter {
             MaskSource::Image(mask) => Some(mask.id().untyped()),
             MaskSource::Alpha | MaskSource::Automatic => None,
         };
-        let correspondences = match &self.correspondences {
-            CorrespondenceSource::Pairs(file) => Some(file.id().untyped()),
-            CorrespondenceSource::Joints(joints) => Some(joints.id().untyped()),
-            CorrespondenceSource::Automatic => None,
-        };
+        let correspondences = [
+            self.correspondences.pairs().map(|file| file.id().untyped()),
+            self.correspondences
+                .joints()
+                .map(|joints| joints.id().untyped()),
+        ];
         [self.picture.id().untyped(), self.template.id().untyped()]
             .into_iter()
             .chain(mask)
-            .chain(correspondences)
+            .chain(correspondences.into_iter().flatten())
             .chain(self.motions.iter().map(|m| m.id().untyped()))
             .chain(
                 self.props

@@ -17,7 +17,7 @@ use super::error::PictureCharacterError;
 use super::job::{self, CharacterParts, FitJob, FitOutcome, character_parts};
 use super::spawn::{SceneAssets, add_assets, replace_character, spawn_fit};
 use crate::core::{
-    Correspondence, CorrespondenceSource,
+    Correspondence, CorrespondenceSource, Refit,
     job::{FinishedJob, JobError},
 };
 use crate::motion::bvh::Motion;
@@ -110,30 +110,39 @@ impl LoadedInputs<'_> {
             .collect()
     }
 
-    /// Re-solves `fit` for the correspondences in `file` (`spec`'s) once loaded, and gives
-    /// the character's new assets: none where they are the set it was last fitted to.
+    /// Refits `fit` (as far as `mark` says) to the correspondences in `file` (`spec`'s) once
+    /// loaded, and gives the character's new assets: none where it is fitted so already.
     fn refit(
         &self,
         spec: &PictureCharacter,
         file: &Handle<CorrespondenceSet>,
+        mark: RefitInPlace,
         fit: &mut CharacterFit,
     ) -> Result<Option<CharacterParts>, NotYet> {
         let correspondences = &self
             .ready(&self.correspondences, file, "correspondence file")?
             .0;
-        if fit.fitted_to.as_ref() == Some(correspondences) {
+        let how = match mark {
+            RefitInPlace::Changed => Refit::Settle,
+            RefitInPlace::Asked(how) => how,
+        };
+        if let Some((fitted, last)) = &fit.fitted_to
+            && fitted == correspondences
+            && (*last == Refit::Settle || mark != RefitInPlace::Asked(Refit::Settle))
+        {
             return Ok(None);
         }
         let motions = self.motions(spec)?;
         fit.job
             .refit(
                 correspondences,
+                how,
                 motions
                     .iter()
                     .map(|(name, motion)| (name.as_str(), *motion)),
             )
             .map_err(PictureCharacterError::from)?;
-        fit.fitted_to = Some(correspondences.clone());
+        fit.fitted_to = Some((correspondences.clone(), how));
         Ok(Some(character_parts(&fit.job, spec.root())?))
     }
 }
@@ -225,9 +234,10 @@ fn modified<A: Asset>(
 pub(crate) struct CharacterFit {
     job: FinishedJob,
     inputs: PictureCharacter,
-    /// The correspondences of its last refit in place: a refit to the same set (the file
-    /// saved unchanged, or an edit the editor has refitted already) does nothing.
-    fitted_to: Option<Vec<Correspondence>>,
+    /// The correspondences of its last refit in place, and how far it went: a refit to the
+    /// same set (the file saved unchanged, or an edit the editor has refitted already) does
+    /// nothing, unless it settles a set only re-solved.
+    fitted_to: Option<(Vec<Correspondence>, Refit)>,
 }
 
 impl CharacterFit {
@@ -238,10 +248,17 @@ impl CharacterFit {
 }
 
 /// Marks a fitted character whose correspondences alone changed: it is refitted in place,
-/// in the frame the mark is applied (an editor marks it as it changes the correspondences,
-/// rather than wait for the asset's change to be announced a frame later).
-#[derive(Component)]
-pub(crate) struct RefitInPlace;
+/// in the frame the mark is applied.
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub(crate) enum RefitInPlace {
+    /// Its correspondence file (or the source naming it) changed: the skin is fitted afresh
+    /// for the set, unless the character is fitted to that set already.
+    Changed,
+    /// As an editor asks, as it changes the correspondences (rather than wait for the
+    /// asset's change to be announced a frame later): a drag's step re-solves; a settle fits
+    /// the skin afresh, even for the set the step re-solved for.
+    Asked(Refit),
+}
 
 /// When one of a character's inputs changed: marks it for a refit in place where only its
 /// correspondence file did (and it has a settled fit to re-solve), and changed (so that it
@@ -274,7 +291,7 @@ pub(crate) fn refit_changed_inputs(
             // A fit in flight read the file before it changed: that one starts again.
             if status.is_settled() && fit.is_some_and(|fit| spec.refits_in_place_from(&fit.inputs))
             {
-                commands.entity(entity).insert(RefitInPlace);
+                commands.entity(entity).insert_if_new(RefitInPlace::Changed);
             } else {
                 spec.set_changed();
             }
@@ -300,7 +317,7 @@ pub(crate) fn start_fits(
         if spec.is_changed() {
             if status.is_settled() && fit.is_some_and(|fit| spec.refits_in_place_from(&fit.inputs))
             {
-                commands.entity(entity).insert(RefitInPlace);
+                commands.entity(entity).insert_if_new(RefitInPlace::Changed);
                 continue;
             }
             commands.entity(entity).remove::<(FitTask, RefitInPlace)>();
@@ -371,24 +388,22 @@ pub(crate) fn finish_fits(
 /// updated where they are, so a playing motion goes on through the refit.
 pub(crate) fn refit_in_place(
     mut commands: Commands,
-    mut characters: Query<
-        (
-            Entity,
-            &PictureCharacter,
-            &mut CharacterFit,
-            &mut FittedPictureCharacter,
-            &mut FitStatus,
-        ),
-        With<RefitInPlace>,
-    >,
+    mut characters: Query<(
+        Entity,
+        &PictureCharacter,
+        &mut CharacterFit,
+        &mut FittedPictureCharacter,
+        &mut FitStatus,
+        &RefitInPlace,
+    )>,
     inputs: LoadedInputs,
     mut assets: SceneAssets,
     mut joints: Query<&mut Transform>,
     mut fitted: MessageWriter<CharacterFitted>,
     mut failures: MessageWriter<CharacterFitFailed>,
 ) {
-    for (entity, spec, mut fit, mut character, mut status) in &mut characters {
-        let CorrespondenceSource::Pairs(file) = &spec.correspondences else {
+    for (entity, spec, mut fit, mut character, mut status, refit) in &mut characters {
+        let Some(file) = spec.correspondences.pairs() else {
             // Its source changed since it was marked: it is being fitted afresh.
             commands.entity(entity).remove::<RefitInPlace>();
             continue;
@@ -397,7 +412,7 @@ pub(crate) fn refit_in_place(
             commands.entity(entity).remove::<RefitInPlace>();
             continue;
         }
-        let result = inputs.refit(spec, file, &mut fit);
+        let result = inputs.refit(spec, file, *refit, &mut fit);
         if matches!(result, Err(NotYet::Loading)) {
             continue;
         }

@@ -14,21 +14,35 @@
 //! ```
 //!
 //! `mask` is `Alpha` (the default), `Image(path)` or `Automatic` (estimated from the
-//! picture's background); `correspondences` is `Pairs(path)` (a correspondence file; `File`
-//! is read as the same), `Joints(path)` (a `char_cfg.yaml`) or `Automatic`; motions play in
-//! place unless `root_motion: true`. Spawn
-//! [`PictureCharacterProject`] with the project's handle: once the project has loaded, the
-//! entity gets its [`PictureCharacter`], and a change to the file on disk (with Bevy's file
-//! watcher) fits it again.
+//! picture's background). `correspondences` is `Joints(path)` (a `char_cfg.yaml`: the
+//! template is posed to them and the correspondences found from them), `Pairs(pairs)`,
+//! `Posed(joints: path, pairs: pairs)` (pairs on the template posed to the joints: what the
+//! editor saves once a fit from joints is edited) or `Automatic`; `pairs` are a
+//! correspondence file's path (`File(path)` is read as `Pairs(path)`) or listed in the
+//! project, as a correspondence file lists them:
+//! `[(template: Vertex(4711), picture: (140.0, 388.0)), …]`. Motions play in place unless
+//! `root_motion: true`.
+//!
+//! Spawn [`PictureCharacterProject`] with the project's handle: once the project has loaded,
+//! the entity gets its [`PictureCharacter`], and a change to the file on disk (with Bevy's
+//! file watcher) fits it again. [`project_text`] writes a character back as a project.
 
+use super::assets::CorrespondenceSet;
 use super::components::{CharacterFitFailed, FitStatus, PictureCharacter, PictureProp};
 use super::error::PictureCharacterError;
 use super::fitting::fail;
-use crate::core::{CorrespondenceSource, MaskSource};
-use bevy::asset::{AssetLoader, AssetPath, LoadContext, LoadState, io::Reader};
+use crate::core::{
+    Correspondence, CorrespondenceSource, MaskSource,
+    correspondence_file::{CorrespondenceEntry, read_entries},
+};
+use bevy::asset::{
+    AssetLoader, AssetPath, LoadContext, LoadState,
+    io::{AssetSourceId, Reader},
+};
 use bevy::prelude::*;
-use serde::Deserialize;
-use std::path::Component as PathPart;
+use serde::{Deserialize, Deserializer, Serialize, Serializer, de};
+use std::fmt;
+use std::path::{Component as PathPart, Path};
 use thiserror::Error;
 
 /// A loaded project: the character it describes, its inputs loading or loaded.
@@ -43,7 +57,7 @@ pub struct CharacterProject {
 #[require(Transform, Visibility, FitStatus)]
 pub struct PictureCharacterProject(pub Handle<CharacterProject>);
 
-/// Why a project file could not be read.
+/// Why a project file could not be read or written.
 #[derive(Debug, Error)]
 pub enum ProjectError {
     #[error("could not read the project file: {0}")]
@@ -58,29 +72,105 @@ pub enum ProjectError {
     },
     #[error("{field}: `{path}` leads outside the asset folder; keep the project's files inside it")]
     OutsideAssetFolder { field: &'static str, path: String },
+    #[error("{field}: the listed correspondences are not valid: {reason}")]
+    Correspondences { field: &'static str, reason: String },
+    #[error(
+        "{field}: it was made in the app, not loaded from a file, so a project cannot name it; save it in the asset folder and load it from there"
+    )]
+    NotAFile { field: &'static str },
 }
 
-#[derive(Deserialize)]
+#[derive(Serialize, Deserialize)]
 struct ProjectFile {
     picture: String,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_alpha")]
     mask: MaskSource<String>,
     template: String,
-    correspondences: CorrespondenceSource<String, String>,
-    #[serde(default)]
+    correspondences: CorrespondenceSource<ProjectPairs, String>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     motions: Vec<String>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_false")]
     root_motion: bool,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     props: Vec<PropEntry>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_false")]
     backdrop: bool,
 }
 
-#[derive(Deserialize)]
+fn is_alpha(mask: &MaskSource<String>) -> bool {
+    *mask == MaskSource::Alpha
+}
+
+fn is_false(flag: &bool) -> bool {
+    !flag
+}
+
+#[derive(Serialize, Deserialize)]
 struct PropEntry {
     mask: String,
     template: String,
+}
+
+/// A project's pairs: a correspondence file's path, or listed in the project itself.
+enum ProjectPairs {
+    File(String),
+    Listed(Vec<CorrespondenceEntry>),
+}
+
+impl Serialize for ProjectPairs {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self {
+            ProjectPairs::File(path) => serializer.serialize_str(path),
+            ProjectPairs::Listed(entries) => entries.serialize(serializer),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for ProjectPairs {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct PairsVisitor;
+        impl<'de> de::Visitor<'de> for PairsVisitor {
+            type Value = ProjectPairs;
+
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a correspondence file's path, or a list of correspondences")
+            }
+
+            fn visit_str<E: de::Error>(self, path: &str) -> Result<ProjectPairs, E> {
+                Ok(ProjectPairs::File(path.to_owned()))
+            }
+
+            fn visit_seq<A: de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<ProjectPairs, A::Error> {
+                let mut entries = Vec::new();
+                while let Some(entry) = seq.next_element()? {
+                    entries.push(entry);
+                }
+                Ok(ProjectPairs::Listed(entries))
+            }
+        }
+        deserializer.deserialize_any(PairsVisitor)
+    }
+}
+
+/// A project's pairs, checked: a correspondence file in the asset folder, or read.
+enum PairsAt {
+    File(AssetPath<'static>),
+    Listed(Vec<Correspondence>),
+}
+
+impl PairsAt {
+    /// The pairs as an asset: the file's, or the project's own (labelled `correspondences`).
+    fn load(self, context: &mut LoadContext) -> Handle<CorrespondenceSet> {
+        match self {
+            PairsAt::File(path) => context.load(path),
+            PairsAt::Listed(pairs) => {
+                context.add_labeled_asset("correspondences", CorrespondenceSet(pairs))
+            }
+        }
+    }
 }
 
 /// Reads `.picchar.ron` files into [`CharacterProject`]s.
@@ -133,7 +223,17 @@ impl AssetLoader for CharacterProjectLoader {
         let template = resolve(context, "template", &file.template)?;
         let mask = file.mask.try_map(|path| resolve(context, "mask", path))?;
         let correspondences = file.correspondences.try_map(
-            |path| resolve(context, "correspondences", path),
+            |pairs| match pairs {
+                ProjectPairs::File(path) => {
+                    Ok(PairsAt::File(resolve(context, "correspondences", path)?))
+                }
+                ProjectPairs::Listed(entries) => read_entries(entries, "the project")
+                    .map(PairsAt::Listed)
+                    .map_err(|e| ProjectError::Correspondences {
+                        field: "correspondences",
+                        reason: e.to_string(),
+                    }),
+            },
             |path| resolve(context, "correspondences", path),
         )?;
         let motions = file
@@ -157,12 +257,16 @@ impl AssetLoader for CharacterProjectLoader {
             context.load(picture),
             context.load(template),
             match correspondences {
-                CorrespondenceSource::Pairs(path) => {
-                    CorrespondenceSource::Pairs(context.load(path))
+                CorrespondenceSource::Pairs(pairs) => {
+                    CorrespondenceSource::Pairs(pairs.load(context))
                 }
                 CorrespondenceSource::Joints(path) => {
                     CorrespondenceSource::Joints(context.load(path))
                 }
+                CorrespondenceSource::Posed { joints, pairs } => CorrespondenceSource::Posed {
+                    joints: context.load(joints),
+                    pairs: pairs.load(context),
+                },
                 CorrespondenceSource::Automatic => CorrespondenceSource::Automatic,
             },
         );
@@ -183,6 +287,83 @@ impl AssetLoader for CharacterProjectLoader {
     fn extensions(&self) -> &[&str] {
         &["picchar.ron"]
     }
+}
+
+/// `character` as a project file at `at` (an asset path) holds it: each input by its path
+/// relative to the project, and `pairs`, where given, listed in the project in place of the
+/// correspondence file. Loading the text from `at` gives the same character. What the
+/// editor saves (atomically: [`crate::core::correspondence_file::write_atomically`]).
+pub fn project_text(
+    character: &PictureCharacter,
+    pairs: Option<&[Correspondence]>,
+    at: &AssetPath,
+) -> Result<String, ProjectError> {
+    let folder = at.path().parent().unwrap_or(Path::new(""));
+    let pairs_of = |file: &Handle<CorrespondenceSet>| {
+        Ok(match pairs {
+            Some(pairs) => ProjectPairs::Listed(pairs.iter().map(Into::into).collect()),
+            None => ProjectPairs::File(named(folder, "correspondences", file)?),
+        })
+    };
+    let file = ProjectFile {
+        picture: named(folder, "picture", &character.picture)?,
+        mask: character.mask.try_map(|mask| named(folder, "mask", mask))?,
+        template: named(folder, "template", &character.template)?,
+        correspondences: character
+            .correspondences
+            .try_map(pairs_of, |joints| named(folder, "correspondences", joints))?,
+        motions: character
+            .motions
+            .iter()
+            .map(|motion| named(folder, "motions", motion))
+            .collect::<Result<_, _>>()?,
+        root_motion: character.root_motion,
+        props: character
+            .props
+            .iter()
+            .map(|prop| {
+                Ok(PropEntry {
+                    mask: named(folder, "props.mask", &prop.mask)?,
+                    template: named(folder, "props.template", &prop.template)?,
+                })
+            })
+            .collect::<Result<_, ProjectError>>()?,
+        backdrop: character.backdrop,
+    };
+    // Each correspondence on a line of its own.
+    let pretty = ron::ser::PrettyConfig::new().depth_limit(3);
+    let text = ron::ser::to_string_pretty(&file, pretty)
+        .map_err(|e| ProjectError::Syntax(e.to_string()))?;
+    Ok(format!(
+        "// A picture character (bevy_picture_character's project file).\n{text}\n"
+    ))
+}
+
+/// The path of `handle`'s file as a project in `folder` names it: relative to the folder,
+/// or with its source where that is not the asset folder.
+fn named<A: Asset>(
+    folder: &Path,
+    field: &'static str,
+    handle: &Handle<A>,
+) -> Result<String, ProjectError> {
+    let path = handle
+        .path()
+        .filter(|path| path.label().is_none())
+        .ok_or(ProjectError::NotAFile { field })?;
+    let file = path.path();
+    if let AssetSourceId::Name(source) = path.source() {
+        return Ok(format!("{source}://{}", file.to_string_lossy()));
+    }
+    let (mut from, mut to) = (folder.components().peekable(), file.components().peekable());
+    while from.peek().is_some() && from.peek() == to.peek() {
+        from.next();
+        to.next();
+    }
+    let parts: Vec<String> = from
+        .map(|_| "..".to_owned())
+        .chain(to.map(|part| part.as_os_str().to_string_lossy().into_owned()))
+        .collect();
+    Ok(parts.join("/"))
 }
 
 /// Gives each [`PictureCharacterProject`] its character once the project has loaded, and

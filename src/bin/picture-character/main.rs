@@ -125,17 +125,20 @@ fn command() -> Command {
                 ))
                 .arg(path(
                     "correspondences",
-                    "Correspondences in RON (template vertex or landmark to picture point)",
+                    "Correspondences in RON (template vertex or landmark to picture point); with \
+                     --joints, in place of those found from them, on the template posed to them",
                 ))
                 .arg(
                     Arg::new("auto")
                         .long("auto")
                         .action(ArgAction::SetTrue)
+                        .conflicts_with_all(["joints", "correspondences"])
                         .help("Find the correspondences automatically (not available yet)"),
                 )
                 .group(
                     ArgGroup::new("correspond")
                         .args(["joints", "correspondences", "auto"])
+                        .multiple(true)
                         .conflicts_with("drawings"),
                 )
                 .arg(
@@ -267,8 +270,9 @@ fn fit_command(arguments: &ArgMatches) -> Result<(), Failure> {
     let drawing = match path("picture") {
         Some(picture) => {
             let correspondences = match (path("joints"), path("correspondences")) {
-                (Some(joints), _) => CorrespondenceSource::Joints(joints),
-                (_, Some(pairs)) => CorrespondenceSource::Pairs(pairs),
+                (Some(joints), Some(pairs)) => CorrespondenceSource::Posed { joints, pairs },
+                (Some(joints), None) => CorrespondenceSource::Joints(joints),
+                (None, Some(pairs)) => CorrespondenceSource::Pairs(pairs),
                 _ if arguments.get_flag("auto") => {
                     return Err(Failure::Usage(
                         JobError::AutomaticCorrespondences.to_string(),

@@ -1,0 +1,386 @@
+//! The editor's files, as a person uses them: an edited character saved to a project opens
+//! again to the same fit, bit for bit; a corrupt project is an error in the UI that names
+//! it, and the file and the character open stay as they were; a process killed during an
+//! edit loses at most the autosave interval, and its work is offered back; a BVH from
+//! outside the asset folder is added to the motions (and one that is not a motion changes
+//! nothing); the `.glb` is exported with the motions.
+
+use crate::common::{asset_dir, output_dir};
+use crate::plugin_fit::{app_with, update_until};
+use bevy::prelude::*;
+use bevy_picture_character::{
+    core::Correspondence,
+    defaults::paths,
+    editor::{
+        CharacterEditingPlugin, CharacterEditor, EditorAction, EditorFiles,
+        files::{Notice, autosave_path},
+        panels::{PathField, controls, project_controls},
+    },
+    plugin::{FitStatus, FittedPictureCharacter, PictureCharacterProject},
+};
+use egui_kittest::{Harness, kittest::Queryable};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// The edited project, as the test folders hold it.
+const PROJECT: &str = paths::ARMS_OUT_PROJECT;
+
+/// A fresh asset folder for test `name` with the arms-out project, its template and motions.
+fn project_folder(name: &str) -> PathBuf {
+    let folder = output_dir().join("editor_files").join(name);
+    let _ = std::fs::remove_dir_all(&folder);
+    let project = Path::new(PROJECT).parent().unwrap();
+    for file in [
+        PROJECT,
+        &format!("{}/cutout.png", project.display()),
+        &format!("{}/char_cfg.yaml", project.display()),
+        paths::MANNEQUIN,
+        paths::WALK,
+        paths::WAVE,
+    ] {
+        let to = folder.join(file);
+        std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+        std::fs::copy(asset_dir().join(file), to).unwrap();
+    }
+    folder
+}
+
+/// An app editing the project in `folder`, autosaving every `autosave`, once the editor has
+/// adopted the character.
+fn editing(folder: &Path, autosave: Duration) -> (App, Entity) {
+    let mut app = app_with(folder, |app| {
+        let mut files = EditorFiles::in_folder(folder);
+        files.autosave_every = autosave;
+        app.insert_resource(files)
+            .add_plugins(CharacterEditingPlugin);
+    });
+    let project = app.world().resource::<AssetServer>().load(PROJECT);
+    let entity = app.world_mut().spawn(PictureCharacterProject(project)).id();
+    assert!(update_until(&mut app, |w| adopted(w) == Some(entity)));
+    (app, entity)
+}
+
+/// The character the editor edits, once adopted and refitted to its own correspondences.
+fn adopted(world: &mut World) -> Option<Entity> {
+    let entity = world.resource::<CharacterEditor>().edited()?;
+    world
+        .get::<FitStatus>(entity)
+        .is_some_and(|s| matches!(s, FitStatus::Fitted))
+        .then_some(entity)
+}
+
+fn editor(app: &App) -> &CharacterEditor {
+    app.world().resource::<CharacterEditor>()
+}
+
+fn files(app: &App) -> &EditorFiles {
+    app.world().resource::<EditorFiles>()
+}
+
+fn act(app: &mut App, action: EditorAction) {
+    app.world_mut().write_message(action);
+    app.update();
+}
+
+fn done(app: &App) -> String {
+    match &files(app).notice {
+        Some(Notice::Done(done)) => done.clone(),
+        other => panic!("the file action failed: {other:?}"),
+    }
+}
+
+fn failed(app: &App) -> String {
+    match &files(app).notice {
+        Some(Notice::Failed(why)) => why.clone(),
+        other => panic!("the file action should have failed: {other:?}"),
+    }
+}
+
+fn fitted(app: &App, entity: Entity) -> FittedPictureCharacter {
+    app.world()
+        .get::<FittedPictureCharacter>(entity)
+        .unwrap()
+        .clone()
+}
+
+/// Drags correspondence `index` `along` pixels along the outline, in two steps.
+fn drag(app: &mut App, entity: Entity, index: usize, along: f32) {
+    act(app, EditorAction::BeginDrag(index));
+    for _ in 0..2 {
+        let contour = fitted(app, entity).fit.contour.clone();
+        let at = editor(app).correspondences()[index].picture;
+        let to = contour.point_at(contour.arc_position(at) + along / 2.0);
+        act(app, EditorAction::DragTo { index, to });
+    }
+    act(app, EditorAction::EndDrag);
+    assert_eq!(editor(app).message, None);
+}
+
+/// Updates until the character being opened takes the edited one's place, or fails.
+fn open(app: &mut App, path: &str) {
+    act(app, EditorAction::Open(path.into()));
+    assert!(update_until(app, |w| !w
+        .resource::<EditorFiles>()
+        .is_opening()));
+    app.update();
+}
+
+#[test]
+fn a_saved_project_opens_to_the_same_fit_bit_for_bit() {
+    let folder = project_folder("saved");
+    let (mut app, entity) = editing(&folder, Duration::from_secs(600));
+    assert!(!files(&app).is_unsaved(), "as opened");
+    assert_eq!(files(&app).project.as_deref(), Some(PROJECT));
+    drag(&mut app, entity, 2, 9.0);
+    act(&mut app, EditorAction::Delete(5));
+    assert!(files(&app).is_unsaved());
+    let pairs: Vec<Correspondence> = editor(&app).correspondences().to_vec();
+    let before = fitted(&app, entity);
+
+    let saved = "pictures/arms_out/edited.picchar.ron";
+    act(&mut app, EditorAction::SaveAs(saved.into()));
+    assert_eq!(done(&app), format!("saved {saved}"));
+    assert!(!files(&app).is_unsaved());
+    assert_eq!(files(&app).project.as_deref(), Some(saved));
+    assert_eq!(files(&app).recent.first().map(String::as_str), Some(saved));
+    let text = std::fs::read_to_string(folder.join(saved)).unwrap();
+    // Paths relative to the project, the pose kept from the joints, the pairs listed.
+    assert!(
+        text.contains(r#"template: "../../templates/mannequin.glb""#),
+        "{text}"
+    );
+    assert!(text.contains(r#"joints: "char_cfg.yaml""#), "{text}");
+    assert_eq!(text.matches("Vertex(").count(), pairs.len(), "{text}");
+    assert!(!folder.join(format!("{saved}.partial")).exists());
+
+    // Opened in its place: the same correspondences and the same fit, bit for bit.
+    open(&mut app, saved);
+    let reopened = editor(&app).edited().expect("the saved project is edited");
+    assert_ne!(reopened, entity);
+    assert!(app.world().get_entity(entity).is_err(), "the old one went");
+    assert_eq!(editor(&app).correspondences(), pairs);
+    let after = fitted(&app, reopened);
+    assert_eq!(after.fit.pinned, before.fit.pinned);
+    assert_eq!(
+        after.fit.model.mesh.positions,
+        before.fit.model.mesh.positions
+    );
+    assert_eq!(
+        after
+            .fit
+            .model
+            .skeleton
+            .as_ref()
+            .map(|s| s.rest_positions()),
+        before
+            .fit
+            .model
+            .skeleton
+            .as_ref()
+            .map(|s| s.rest_positions())
+    );
+    assert_eq!(files(&app).project.as_deref(), Some(saved));
+    assert!(!files(&app).is_unsaved(), "as saved");
+    // Saved again unchanged, it is the same file.
+    act(&mut app, EditorAction::Save);
+    assert_eq!(std::fs::read_to_string(folder.join(saved)).unwrap(), text);
+}
+
+#[test]
+fn a_corrupt_project_is_an_error_in_the_ui_and_changes_nothing() {
+    let folder = project_folder("corrupt");
+    let (mut app, entity) = editing(&folder, Duration::from_secs(600));
+    let positions = fitted(&app, entity).fit.model.mesh.positions.clone();
+    let broken = "pictures/arms_out/broken.picchar.ron";
+    let bytes = b"(picture: \"cutout.png\", template: [1, 2".to_vec();
+    std::fs::write(folder.join(broken), &bytes).unwrap();
+    open(&mut app, broken);
+    let message = editor(&app).message.clone().expect("the failure is said");
+    assert!(message.contains(broken), "{message}");
+    assert!(message.contains("not valid"), "{message}");
+    assert_eq!(std::fs::read(folder.join(broken)).unwrap(), bytes);
+    // The character open stays, as it was, and is still the one edited and saved.
+    assert_eq!(editor(&app).edited(), Some(entity));
+    assert_eq!(fitted(&app, entity).fit.model.mesh.positions, positions);
+    assert_eq!(files(&app).project.as_deref(), Some(PROJECT));
+    let world = app.world_mut();
+    assert_eq!(
+        world.query::<&FittedPictureCharacter>().iter(world).count(),
+        1
+    );
+
+    // The panel shows it, in red, naming the file.
+    {
+        let world = app.world();
+        let editor = world.resource::<CharacterEditor>();
+        let status = world.get::<FitStatus>(entity).unwrap();
+        let fitted = world.get::<FittedPictureCharacter>(entity);
+        let harness = Harness::new_ui(|ui| {
+            controls(ui, editor, Some((status, fitted)), &None, &mut Vec::new())
+        });
+        harness.get_by_label_contains(broken);
+    }
+
+    // Paths out of the folder, files that are not there, files of no known kind: refused.
+    for (path, says) in [
+        ("../../outside.picchar.ron", "outside the asset folder"),
+        ("pictures/none.picchar.ron", "no such file"),
+        ("templates/mannequin.glb", "open a project"),
+    ] {
+        act(&mut app, EditorAction::Open(path.into()));
+        let why = failed(&app);
+        assert!(why.contains(says), "{path}: {why}");
+        assert!(!files(&app).is_opening());
+    }
+    // The notice is in the project panel, the field's path opened with its button.
+    let files = files(&app).clone();
+    let mut field = PathField("pictures/arms_out/cutout.png".into());
+    let mut harness = Harness::new_ui_state(
+        |ui, actions: &mut Vec<EditorAction>| project_controls(ui, &files, &mut field, actions),
+        Vec::new(),
+    );
+    harness.get_by_label_contains("open a project");
+    harness.get_by_label("Open").click();
+    harness.run();
+    assert_eq!(
+        harness.state(),
+        &[EditorAction::Open("pictures/arms_out/cutout.png".into())]
+    );
+}
+
+/// The child process of [`a_kill_during_an_edit_loses_at_most_the_autosave_interval`]: edits
+/// the project in the folder it is given, twice, and runs until it is killed.
+#[test]
+#[ignore = "the child process of a_kill_during_an_edit_loses_at_most_the_autosave_interval"]
+fn autosave_child() {
+    let folder = PathBuf::from(
+        std::env::var_os("PICCHAR_AUTOSAVE_CHILD")
+            .expect("run by its parent test, which names the folder"),
+    );
+    let (mut app, entity) = editing(&folder, AUTOSAVE);
+    act(&mut app, EditorAction::Delete(0));
+    let first = Instant::now();
+    while first.elapsed() < 2 * AUTOSAVE {
+        app.update();
+    }
+    drag(&mut app, entity, 3, 7.0);
+    let pairs = editor(&app).correspondences().len();
+    std::fs::write(folder.join("edited"), pairs.to_string()).unwrap();
+    // Bounded, should the parent not kill it.
+    let edited = Instant::now();
+    while edited.elapsed() < Duration::from_secs(120) {
+        app.update();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+const AUTOSAVE: Duration = Duration::from_millis(500);
+
+#[test]
+fn a_kill_during_an_edit_loses_at_most_the_autosave_interval() {
+    let folder = project_folder("killed");
+    let mut child = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["editor_files::autosave_child", "--exact", "--ignored"])
+        .env("PICCHAR_AUTOSAVE_CHILD", &folder)
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let marker = folder.join("edited");
+    let start = Instant::now();
+    while !marker.exists() && start.elapsed() < Duration::from_secs(120) {
+        assert!(child.try_wait().unwrap().is_none(), "the child ended early");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let pairs: usize = std::fs::read_to_string(&marker).unwrap().parse().unwrap();
+    // Killed one interval (and a margin for a frame) after its last edit.
+    std::thread::sleep(AUTOSAVE + Duration::from_millis(300));
+    child.kill().unwrap();
+    child.wait().unwrap();
+
+    let autosave = folder.join(autosave_path(PROJECT));
+    let text = std::fs::read_to_string(&autosave).expect("the autosave is beside the project");
+    assert_eq!(text.matches("Vertex(").count(), pairs, "{text}");
+    // The project itself was not touched.
+    assert_eq!(
+        std::fs::read(folder.join(PROJECT)).unwrap(),
+        std::fs::read(asset_dir().join(PROJECT)).unwrap()
+    );
+
+    // Opened again, the project offers the work back; recovered, it is the last edit.
+    let (mut app, _) = editing(&folder, Duration::from_secs(600));
+    let recovery = files(&app)
+        .recovery
+        .clone()
+        .expect("the work is offered back");
+    assert_eq!(recovery.autosave, autosave_path(PROJECT));
+    act(&mut app, EditorAction::Recover);
+    assert!(update_until(&mut app, |w| !w
+        .resource::<EditorFiles>()
+        .is_opening()));
+    app.update();
+    assert_eq!(editor(&app).correspondences().len(), pairs);
+    assert_eq!(files(&app).project.as_deref(), Some(PROJECT));
+    assert!(files(&app).is_unsaved(), "recovered, not saved");
+    act(&mut app, EditorAction::Save);
+    assert!(!autosave.exists(), "saved: the autosave goes");
+}
+
+#[test]
+fn a_motion_from_outside_is_added_and_the_character_exported_with_it() {
+    let folder = project_folder("motions");
+    let (mut app, entity) = editing(&folder, Duration::from_secs(600));
+    let clips = fitted(&app, entity).clips.len();
+    let outside = output_dir().join("editor_files/dropped");
+    std::fs::create_dir_all(&outside).unwrap();
+    let dropped = outside.join("wave_again.bvh");
+    std::fs::copy(asset_dir().join(paths::WAVE), &dropped).unwrap();
+    let garbage = outside.join("garbage.bvh");
+    std::fs::write(&garbage, "HIERARCHY\nROOT").unwrap();
+
+    act(&mut app, EditorAction::AddMotion(garbage.clone()));
+    assert!(failed(&app).contains("garbage.bvh"), "{}", failed(&app));
+    app.update();
+    assert!(matches!(
+        app.world().get::<FitStatus>(entity),
+        Some(FitStatus::Fitted)
+    ));
+
+    act(&mut app, EditorAction::AddMotion(dropped));
+    assert!(
+        done(&app).contains("motions/wave_again.bvh"),
+        "{}",
+        done(&app)
+    );
+    assert!(folder.join("motions/wave_again.bvh").is_file(), "copied in");
+    assert!(update_until(&mut app, |w| {
+        w.get::<FittedPictureCharacter>(entity)
+            .is_some_and(|f| f.clips.len() == clips + 1)
+    }));
+    assert_eq!(editor(&app).edited(), Some(entity), "still edited");
+    assert!(files(&app).is_unsaved());
+    let names: Vec<String> = fitted(&app, entity)
+        .clips
+        .iter()
+        .map(|(n, _)| n.clone())
+        .collect();
+    assert!(names.contains(&"wave_again".to_owned()), "{names:?}");
+
+    act(
+        &mut app,
+        EditorAction::Export("exported/arms_out.glb".into()),
+    );
+    assert!(
+        done(&app).contains(&format!("{} motions", clips + 1)),
+        "{}",
+        done(&app)
+    );
+    let (document, _, _) = gltf::import(folder.join("exported/arms_out.glb")).unwrap();
+    assert_eq!(document.animations().count(), clips + 1);
+    assert!(document.skins().count() == 1);
+
+    act(&mut app, EditorAction::RemoveMotion(clips));
+    assert!(update_until(&mut app, |w| {
+        w.get::<FittedPictureCharacter>(entity)
+            .is_some_and(|f| f.clips.len() == clips)
+    }));
+}
