@@ -61,7 +61,9 @@
 //! [`CharacterFitted`](plugin::CharacterFitted) is sent and triggered on the entity, or a
 //! [`CharacterFitFailed`](plugin::CharacterFitFailed) that says which input was wrong.
 //! Changing the correspondences refits the character in place in the same frame (the motion
-//! plays on); any other change fits it again in the background.
+//! plays on): a drag's steps by re-solving, anything else by fitting the skin afresh, which
+//! gives the fit a first fit of those correspondences would; any other change fits it again
+//! in the background.
 //!
 //! ## Where to look next
 //!
@@ -74,7 +76,9 @@
 //! * [`export`]: `.glb` files of a fitted character with its motions, and the fit's report.
 //! * [`draw`]: a fitted character as Bevy mesh, image and material assets.
 //! * `editor` (feature `editor`, on by default): the correspondence editor, its state and
-//!   actions apart from its egui panels and 3D view; `cargo run --example studio` opens it.
+//!   actions apart from its egui panels and 3D view, and its files (projects saved and
+//!   opened, autosave and recovery, `.glb` export, motions added); `cargo run --example
+//!   studio` opens it.
 //! * [`render`]: headless rendering to PNG, for tests, examples and the tool.
 //! * The `picture-character` tool (`src/bin/`): `fit`, `retarget`, `render` and `inspect`
 //!   from the command line.

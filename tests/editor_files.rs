@@ -26,7 +26,7 @@ use std::time::{Duration, Instant};
 const PROJECT: &str = paths::ARMS_OUT_PROJECT;
 
 /// A fresh asset folder for test `name` with the arms-out project, its template and motions.
-fn project_folder(name: &str) -> PathBuf {
+pub(crate) fn project_folder(name: &str) -> PathBuf {
     let folder = output_dir().join("editor_files").join(name);
     let _ = std::fs::remove_dir_all(&folder);
     let project = Path::new(PROJECT).parent().unwrap();

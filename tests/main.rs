@@ -18,6 +18,8 @@ mod default_assets;
 mod editor;
 #[cfg(feature = "editor")]
 mod editor_files;
+#[cfg(feature = "editor")]
+mod editor_window;
 mod export_character;
 mod motion_bvh;
 mod motion_play;

@@ -107,6 +107,7 @@ impl Plugin for PictureCharacterEditorPlugin {
             .auto_create_primary_context = false;
         app.add_plugins(CharacterEditingPlugin)
             .init_resource::<View3d>()
+            .init_resource::<panels::PanelLayout>()
             .add_systems(Startup, (skeleton_in_front, panels_camera))
             .add_systems(EguiPrimaryContextPass, panels::editor_panels)
             .add_systems(

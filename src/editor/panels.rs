@@ -6,7 +6,7 @@
 
 use super::edit::{CharacterEditor, EditorAction};
 use super::files::{EditorFiles, Notice};
-use super::overlay::Overlay;
+use super::overlay::{Overlay, PictureFrame};
 use super::view3d::View3d;
 use crate::motion::play::PlayMotion;
 use crate::plugin::{FitStatus, FittedPictureCharacter, PictureCharacter};
@@ -25,6 +25,21 @@ pub struct Playing {
     pub length: f32,
     pub speed: f32,
     pub looped: bool,
+}
+
+/// Where the panels put the picture on screen (egui points: the window's logical pixels),
+/// for what points at it from outside egui (a tool, a test that moves the pointer).
+#[derive(Resource, Default)]
+pub struct PanelLayout {
+    pub picture: Option<PictureFrame>,
+}
+
+/// Where the panels lay things out: the window, the 3D view's viewport, the picture.
+#[derive(SystemParam)]
+pub(crate) struct Placement<'w, 's> {
+    window: Single<'w, 's, &'static Window, With<PrimaryWindow>>,
+    view3d: ResMut<'w, View3d>,
+    layout: ResMut<'w, PanelLayout>,
 }
 
 /// What the project panel's path field holds.
@@ -63,10 +78,14 @@ pub(crate) fn editor_panels(
     editor: Res<CharacterEditor>,
     mut field: Local<PathField>,
     shown: Shown,
-    window: Single<&Window, With<PrimaryWindow>>,
-    mut view3d: ResMut<View3d>,
+    placement: Placement,
     mut actions: MessageWriter<EditorAction>,
 ) -> Result {
+    let Placement {
+        window,
+        mut view3d,
+        mut layout,
+    } = placement;
     let Shown {
         characters,
         players,
@@ -145,7 +164,9 @@ pub(crate) fn editor_panels(
                 selected: editor.selected,
                 refused: editor.refused,
             };
-            done.extend(overlay.show(ui).1);
+            let (frame, actions) = overlay.show(ui);
+            layout.picture = Some(frame);
+            done.extend(actions);
         })
         .response
         .rect;
