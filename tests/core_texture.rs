@@ -13,7 +13,8 @@ use bevy_picture_character::{
         prop::fit_prop,
         template::TemplateModel,
         texture::{
-            PADDING, draw_textured, head, texture_psnr, transfer_texture, transfer_texture_behind,
+            PADDING, draw_textured, head, inset_region, texture_psnr, transfer_texture,
+            transfer_texture_behind,
         },
         view::FittingView,
     },
@@ -112,15 +113,16 @@ fn the_back_of_the_head_wears_the_head_outline_not_the_face() {
         let character: Vec<bool> = (0..w * h)
             .map(|i| mask.get((i % w + ox) as i64, (i / w + oy) as i64) >= THRESHOLD)
             .collect();
+        let inset = texture.stroke as i64 + 1;
+        let inside = inset_region(&character, w, h, inset as u32);
         let crop = head::Crop {
             width: w,
             height: h,
             origin: Vec2::new(ox as f32, oy as f32),
-            character: &character,
+            inside: &inside,
         };
-        let inset = texture.stroke as i64 + 1;
         let body = fitted.body.as_ref().expect("a humanoid fit");
-        let back = head::back_of_head(&fitted.model, body, &fitted.view, &crop, inset as u32);
+        let back = head::back_of_head(&fitted.model, body, &fitted.view, &crop);
         eprintln!(
             "{name}: {} vertices on the back of the head, inset {inset} px",
             back.len()

@@ -15,7 +15,7 @@ use super::prop::{FittedProp, fit_prop};
 use super::request::{Correspondence, CorrespondenceSource, FitOptions, FitRequest, MaskSource};
 use super::session::{FitSession, Refit};
 use super::template::TemplateModel;
-use super::texture::{CharacterTexture, transfer_texture, transfer_texture_behind};
+use super::texture::{CharacterTexture, TextureCrop, transfer_texture_behind};
 use crate::motion::bvh::Motion;
 use crate::motion::clip::{ClipError, retarget_onto};
 use crate::motion::mapping::JointMapOverrides;
@@ -96,6 +96,8 @@ pub struct FinishedJob {
     pub joints: Option<BodyPoints>,
     pub session: FitSession,
     pub texture: CharacterTexture,
+    /// The picture's part of the character's texture, which each refit's texture shares.
+    pub texture_crop: TextureCrop,
     /// Each motion's name and its retargeted frames, in the job's order.
     pub motions: Vec<(String, Retargeted)>,
     pub props: Vec<TexturedProp>,
@@ -183,7 +185,8 @@ pub fn run(job: Job) -> Result<FinishedJob, JobError> {
     let session = FitSession::start(&request)?;
     let fitted = session.fitted();
     let started = Instant::now();
-    let texture = transfer_texture(&picture, &mask, fitted);
+    let texture_crop = TextureCrop::new(&picture, &mask, None);
+    let texture = texture_crop.texture(fitted);
     let texture_ms = started.elapsed().as_secs_f64() * 1e3;
     let motions = retarget_motions(
         motions.iter().map(|(name, motion)| (name.as_str(), motion)),
@@ -222,6 +225,7 @@ pub fn run(job: Job) -> Result<FinishedJob, JobError> {
         mask,
         session,
         texture,
+        texture_crop,
         motions,
         props,
         layout,
@@ -242,8 +246,8 @@ impl FinishedJob {
     }
 
     /// Fits the character again to new `correspondences` in its session (by re-solving, or
-    /// fitting the skin afresh: `how`), then makes its texture and retargets `motions` (each
-    /// named) anew. The props and the backdrop stay. A set that cannot be used changes
+    /// fitting the skin afresh: `how`), then gives its texture new coordinates (on the same
+    /// crop of the picture) and retargets `motions` (each named) anew. The props and the backdrop stay. A set that cannot be used changes
     /// nothing.
     pub fn refit<'a>(
         &mut self,
@@ -253,7 +257,10 @@ impl FinishedJob {
     ) -> Result<(), JobError> {
         let fitted = self.session.set_correspondences(correspondences, how)?;
         let started = Instant::now();
-        let texture = transfer_texture(&self.picture, &self.mask, fitted);
+        let texture = match how {
+            Refit::Resolve => self.texture_crop.texture_following(fitted, &self.texture),
+            Refit::Settle => self.texture_crop.texture(fitted),
+        };
         let texture_ms = started.elapsed().as_secs_f64() * 1e3;
         self.motions = retarget_motions(motions, fitted)?;
         self.texture = texture;

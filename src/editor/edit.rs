@@ -193,9 +193,15 @@ pub(crate) fn follow_fits(
             .enumerate()
             .map(|(i, &v)| (v, i))
             .collect();
+        // Measuring the fit rasterises it over the picture (longer than a re-solve): a drag's
+        // steps show the figures of the fit it began from, and its end measures them anew.
+        let figures = match &editor.view {
+            Some(view) if editor.is_dragging() => view.figures,
+            _ => FitFigures::measure(fitted, &job.mask, job.joints.as_ref()),
+        };
         editor.view = Some(FitView {
             shapes: OverlayShapes::of(fitted),
-            figures: FitFigures::measure(fitted, &job.mask, job.joints.as_ref()),
+            figures,
             fit_ms: fitted.timings.total,
             places: job.session.places().iter().map(|(&p, &i)| (i, p)).collect(),
             positions,

@@ -10,7 +10,7 @@
 //! where it is.
 
 use super::head::Crop;
-use super::{inset_region, nearest_marked};
+use super::nearest_marked;
 use crate::core::raster::sample_spans;
 use crate::core::template::TriMesh;
 use bevy::math::Vec2;
@@ -26,9 +26,9 @@ pub const GRAZING: f32 = 0.6;
 pub const SQUARE: f32 = 0.85;
 
 /// The second texture coordinates of `mesh`'s vertices, given their first ones `uvs` over
-/// `crop`: those seen at a grazing angle move to the nearest texel seen squarely at least
-/// `inset` pixels inside the character, those seen squarely keep theirs.
-pub fn well_seen_uvs(mesh: &TriMesh, uvs: &[Vec2], crop: &Crop, inset: u32) -> Vec<Vec2> {
+/// `crop`: those seen at a grazing angle move to the nearest texel seen squarely inside the
+/// character's stroke ([`Crop::inside`]), those seen squarely keep theirs.
+pub fn well_seen_uvs(mesh: &TriMesh, uvs: &[Vec2], crop: &Crop) -> Vec<Vec2> {
     let size = Vec2::new(crop.width as f32, crop.height as f32);
     let normals = mesh.vertex_normals();
     let square: Vec<[Vec2; 3]> = mesh
@@ -37,7 +37,7 @@ pub fn well_seen_uvs(mesh: &TriMesh, uvs: &[Vec2], crop: &Crop, inset: u32) -> V
         .filter(|t| t.iter().all(|&v| normals[v as usize].z >= SQUARE))
         .map(|t| t.map(|v| uvs[v as usize] * size))
         .collect();
-    let mut well_seen = inset_region(crop.character, crop.width, crop.height, inset);
+    let mut well_seen = crop.inside.to_vec();
     let mut seen_squarely = vec![false; well_seen.len()];
     sample_spans(crop.width, crop.height, &square, 1, |_, y, first, last| {
         let row = (y * crop.width) as usize;
@@ -81,11 +81,12 @@ mod tests {
         let character: Vec<bool> = (0..400)
             .map(|i| (2..18).contains(&(i % 20)) && (2..18).contains(&(i / 20)))
             .collect();
+        let inside = crate::core::texture::inset_region(&character, 20, 20, 3);
         let crop = Crop {
             width: 20,
             height: 20,
             origin: Vec2::ZERO,
-            character: &character,
+            inside: &inside,
         };
         let positions = vec![
             Vec3::ZERO,
@@ -112,7 +113,7 @@ mod tests {
         ]
         .map(|p| p / 20.0)
         .into();
-        let moved = well_seen_uvs(&mesh, &uvs, &crop, 3);
+        let moved = well_seen_uvs(&mesh, &uvs, &crop);
         // The facing vertices keep their coordinates; the edge-on ones move three pixels in
         // from the outside (x = 1), into the facing triangle: x = 4, two pixels away.
         assert_eq!(&moved[..3], &uvs[..3]);
@@ -136,7 +137,7 @@ mod tests {
             .copied()
             .chain(uvs[3..].iter().copied())
             .collect();
-        let far = well_seen_uvs(&mesh, &uvs_right, &crop, 3)[4] * 20.0;
+        let far = well_seen_uvs(&mesh, &uvs_right, &crop)[4] * 20.0;
         assert!(far.x >= 12.0, "{far}");
 
         // Halfway between square and edge-on, a share of the way there.
@@ -154,7 +155,7 @@ mod tests {
             bridges: Vec::new(),
         };
         let uvs_tilted: Vec<Vec2> = [uvs[3], uvs[4], uvs[5], uvs[0], uvs[1], uvs[2]].into();
-        let half = well_seen_uvs(&tilted, &uvs_tilted, &crop, 3)[0] * 20.0;
+        let half = well_seen_uvs(&tilted, &uvs_tilted, &crop)[0] * 20.0;
         let share = (SQUARE - std::f32::consts::FRAC_1_SQRT_2) / (SQUARE - GRAZING);
         assert!((half.x - (2.5 + share * 2.0)).abs() < 1e-3, "{half}");
     }

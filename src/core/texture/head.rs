@@ -5,7 +5,7 @@
 //! not outline. The head is found from the skin: the vertices
 //! weighted mostly to the head joint and the joints below it.
 
-use super::{faces_viewer, inset_region, nearest_marked};
+use super::{faces_viewer, nearest_marked};
 use crate::core::body::Body;
 use crate::core::raster::sample_spans;
 use crate::core::template::TemplateModel;
@@ -22,12 +22,13 @@ const HEAD_WEIGHT: f32 = 0.5;
 const FACING_AWAY: f32 = 0.2;
 
 /// A crop of the picture that the texture is made of: its size, its top-left corner in the
-/// picture, and which of its pixels are the character's.
+/// picture, and which of its pixels are the character's, a stroke's width in from its
+/// outline and more ([`super::inset_region`]: the first pixels past the stroke).
 pub struct Crop<'a> {
     pub width: u32,
     pub height: u32,
     pub origin: Vec2,
-    pub character: &'a [bool],
+    pub inside: &'a [bool],
 }
 
 /// New texture coordinates (over the crop) for the vertices on the back of the head, or
@@ -37,7 +38,6 @@ pub fn back_of_head(
     body: &Body,
     view: &FittingView,
     crop: &Crop,
-    inset: u32,
 ) -> Vec<(u32, Vec2)> {
     let neck = body.head_root();
     let (Some(skeleton), Some(skin), Some(head)) = (&model.skeleton, &model.skin, neck) else {
@@ -89,8 +89,7 @@ pub fn back_of_head(
     });
     // Its edge along the character's outline (the hair round the top and sides), a stroke's
     // width in; the edge it shares with the neck does not count.
-    let inside = inset_region(crop.character, crop.width, crop.height, inset);
-    let edge: Vec<bool> = region_edge(&inside, crop.width, crop.height)
+    let edge: Vec<bool> = region_edge(crop.inside, crop.width, crop.height)
         .into_iter()
         .zip(&drawn)
         .map(|(e, &d)| e && d)

@@ -39,6 +39,8 @@ pub struct CharacterTexture {
     /// Where each vertex seen at a grazing angle by the fitting view takes its colour when
     /// its texture would be stretched on screen ([`grazing`]); the others' `uvs`.
     pub well_seen_uvs: Vec<Vec2>,
+    /// The vertices on the back of the head and their coordinates ([`head`]), as in `uvs`.
+    pub back_of_head: Vec<(u32, Vec2)>,
     /// The crop's top-left corner in the picture (pixels).
     pub origin: (u32, u32),
     /// The outline's stroke width (pixels), measured from the picture ([`stroke`]).
@@ -64,90 +66,171 @@ pub fn transfer_texture_behind(
     in_front: Option<&CoverageMask>,
     fitted: &FittedCharacter,
 ) -> CharacterTexture {
-    let (width, height) = picture.dimensions();
-    let inside = |x: u32, y: u32| mask.get(x as i64, y as i64) >= THRESHOLD;
-    // The crop: the character's pixels and a margin.
-    let (mut lo, mut hi) = ((width, height), (0, 0));
-    for y in 0..height {
-        for x in 0..width {
-            if inside(x, y) {
-                lo = (lo.0.min(x), lo.1.min(y));
-                hi = (hi.0.max(x + 1), hi.1.max(y + 1));
+    TextureCrop::new(picture, mask, in_front).texture(fitted)
+}
+
+/// The picture's part of a character's texture, the same for every fit of it: the crop,
+/// its colours carried past the outline, which of its pixels are the character's, and the
+/// outline's stroke. Made once, it textures each refit in the time its texture
+/// coordinates take.
+#[derive(Clone, Debug)]
+pub struct TextureCrop {
+    /// The picture cropped to the character and padded, its colours carried out.
+    image: RgbaImage,
+    /// Which of the crop's pixels are the character's, the first past its stroke and in.
+    inside: Vec<bool>,
+    /// The crop's top-left corner in the picture (pixels).
+    origin: (u32, u32),
+    stroke: u32,
+}
+
+impl TextureCrop {
+    /// The crop of `picture` around the character (covering `mask`), without what stands
+    /// `in_front` of it.
+    pub fn new(
+        picture: &RgbaImage,
+        mask: &CoverageMask,
+        in_front: Option<&CoverageMask>,
+    ) -> TextureCrop {
+        let (width, height) = picture.dimensions();
+        let inside = |x: u32, y: u32| mask.get(x as i64, y as i64) >= THRESHOLD;
+        // The crop: the character's pixels and a margin.
+        let (mut lo, mut hi) = ((width, height), (0, 0));
+        for y in 0..height {
+            for x in 0..width {
+                if inside(x, y) {
+                    lo = (lo.0.min(x), lo.1.min(y));
+                    hi = (hi.0.max(x + 1), hi.1.max(y + 1));
+                }
             }
         }
-    }
-    if lo.0 >= hi.0 {
-        lo = (0, 0);
-        hi = (width, height);
-    }
-    let origin = (lo.0.saturating_sub(PADDING), lo.1.saturating_sub(PADDING));
-    let end = ((hi.0 + PADDING).min(width), (hi.1 + PADDING).min(height));
-    let size = (end.0 - origin.0, end.1 - origin.1);
-    let mut image = RgbaImage::from_fn(size.0, size.1, |x, y| {
-        let mut p = *picture.get_pixel(x + origin.0, y + origin.1);
-        p.0[3] = 255;
-        p
-    });
-    let known: Vec<bool> = (0..size.0 * size.1)
-        .map(|i| inside(i % size.0 + origin.0, i / size.0 + origin.1))
-        .collect();
-    if let Some(in_front) = in_front {
-        // What stands in front is cut out of the crop and completed from the rest of it
-        // (exemplar inpainting): the object's own colours and strokes carry on under it. Were
-        // none of the object to be seen, there would be nothing of it to complete from.
-        let hidden: Vec<bool> = (0..size.0 * size.1)
-            .map(|i| {
-                let (x, y) = (i % size.0 + origin.0, i / size.0 + origin.1);
-                in_front.get(x as i64, y as i64) > 0.0
-            })
+        if lo.0 >= hi.0 {
+            lo = (0, 0);
+            hi = (width, height);
+        }
+        let origin = (lo.0.saturating_sub(PADDING), lo.1.saturating_sub(PADDING));
+        let end = ((hi.0 + PADDING).min(width), (hi.1 + PADDING).min(height));
+        let size = (end.0 - origin.0, end.1 - origin.1);
+        let mut image = RgbaImage::from_fn(size.0, size.1, |x, y| {
+            let mut p = *picture.get_pixel(x + origin.0, y + origin.1);
+            p.0[3] = 255;
+            p
+        });
+        let known: Vec<bool> = (0..size.0 * size.1)
+            .map(|i| inside(i % size.0 + origin.0, i / size.0 + origin.1))
             .collect();
-        let seen = known.iter().zip(&hidden).any(|(&k, &h)| k && !h);
-        if seen && let Ok(done) = complete(&image, &Hole::from_pixels(size.0, size.1, hidden)) {
-            image = done;
+        if let Some(in_front) = in_front {
+            // What stands in front is cut out of the crop and completed from the rest of it
+            // (exemplar inpainting): the object's own colours and strokes carry on under it.
+            // Were none of the object to be seen, there would be nothing of it to complete
+            // from.
+            let hidden: Vec<bool> = (0..size.0 * size.1)
+                .map(|i| {
+                    let (x, y) = (i % size.0 + origin.0, i / size.0 + origin.1);
+                    in_front.get(x as i64, y as i64) > 0.0
+                })
+                .collect();
+            let seen = known.iter().zip(&hidden).any(|(&k, &h)| k && !h);
+            if seen && let Ok(done) = complete(&image, &Hole::from_pixels(size.0, size.1, hidden)) {
+                image = done;
+            }
+        }
+        let stroke = stroke::stroke_width(&image, &known, hi.1 - lo.1);
+        let inside = inset_region(&known, size.0, size.1, stroke + 1);
+        carry_colours_out(&mut image, known, PADDING);
+        TextureCrop {
+            image,
+            inside,
+            origin,
+            stroke,
         }
     }
 
-    let view = fitted.view;
-    let scale = Vec2::new(size.0 as f32, size.1 as f32);
-    let offset = Vec2::new(origin.0 as f32, origin.1 as f32);
-    let mut uvs: Vec<Vec2> = fitted
-        .model
-        .mesh
-        .positions
-        .iter()
-        .map(|&p| (view.project_xy(p) - offset) / scale)
-        .collect();
-    let body = fitted.body.clone().or_else(|| {
-        let skeleton = fitted.model.skeleton.as_ref()?;
-        Body::recognise(skeleton, fitted.model.skin.as_ref()).ok()
-    });
-    let crop = head::Crop {
-        width: size.0,
-        height: size.1,
-        origin: offset,
-        character: &known,
-    };
-    let stroke = stroke::stroke_width(&image, &known, hi.1 - lo.1);
-    // The first pixels past the stroke.
-    let inset = stroke + 1;
-    if let Some(body) = body {
-        for (v, uv) in head::back_of_head(&fitted.model, &body, &view, &crop, inset) {
+    /// The texture of `fitted`: every vertex's coordinates where it lands in the crop, the
+    /// back of the head's and the grazing surfaces' their own.
+    pub fn texture(&self, fitted: &FittedCharacter) -> CharacterTexture {
+        let size = self.image.dimensions();
+        let view = fitted.view;
+        let offset = Vec2::new(self.origin.0 as f32, self.origin.1 as f32);
+        let mut uvs = self.uvs(fitted);
+        let body = fitted.body.clone().or_else(|| {
+            let skeleton = fitted.model.skeleton.as_ref()?;
+            Body::recognise(skeleton, fitted.model.skin.as_ref()).ok()
+        });
+        let crop = head::Crop {
+            width: size.0,
+            height: size.1,
+            origin: offset,
+            inside: &self.inside,
+        };
+        let back_of_head = body.map_or_else(Vec::new, |body| {
+            head::back_of_head(&fitted.model, &body, &view, &crop)
+        });
+        for &(v, uv) in &back_of_head {
             uvs[v as usize] = uv;
         }
+        // A rigid object's flat faces seen at a grazing angle are the bands of the picture
+        // that show them (a box's top, drawn from a little above): they keep the picture's
+        // colours.
+        let well_seen_uvs = match fitted.model.skeleton {
+            Some(_) => grazing::well_seen_uvs(&fitted.model.mesh, &uvs, &crop),
+            None => uvs.clone(),
+        };
+        CharacterTexture {
+            image: self.image.clone(),
+            uvs,
+            well_seen_uvs,
+            back_of_head,
+            origin: self.origin,
+            stroke: self.stroke,
+        }
     }
-    // A rigid object's flat faces seen at a grazing angle are the bands of the picture that
-    // show them (a box's top, drawn from a little above): they keep the picture's colours.
-    let well_seen_uvs = match fitted.model.skeleton {
-        Some(_) => grazing::well_seen_uvs(&fitted.model.mesh, &uvs, &crop, inset),
-        None => uvs.clone(),
-    };
-    carry_colours_out(&mut image, known, PADDING);
-    CharacterTexture {
-        image,
-        uvs,
-        well_seen_uvs,
-        origin,
-        stroke,
+
+    /// The texture of `fitted` as a drag's step has it, in a fraction of the time: every
+    /// vertex's coordinates where it lands in the crop, but the back of the head's and the
+    /// grazing surfaces' those of `last` (finding them again takes longer than the step's
+    /// re-solve; where the drag ends they are found anew).
+    pub fn texture_following(
+        &self,
+        fitted: &FittedCharacter,
+        last: &CharacterTexture,
+    ) -> CharacterTexture {
+        let mut uvs = self.uvs(fitted);
+        for &(v, uv) in &last.back_of_head {
+            uvs[v as usize] = uv;
+        }
+        let well_seen_uvs = uvs
+            .iter()
+            .zip(last.uvs.iter().zip(&last.well_seen_uvs))
+            .map(
+                |(&uv, (last_uv, &well_seen))| {
+                    if well_seen != *last_uv { well_seen } else { uv }
+                },
+            )
+            .collect();
+        CharacterTexture {
+            image: self.image.clone(),
+            uvs,
+            well_seen_uvs,
+            back_of_head: last.back_of_head.clone(),
+            origin: self.origin,
+            stroke: self.stroke,
+        }
+    }
+
+    /// Each vertex of `fitted` where it lands in the crop, as texture coordinates.
+    fn uvs(&self, fitted: &FittedCharacter) -> Vec<Vec2> {
+        let (width, height) = self.image.dimensions();
+        let scale = Vec2::new(width as f32, height as f32);
+        let offset = Vec2::new(self.origin.0 as f32, self.origin.1 as f32);
+        let view = fitted.view;
+        fitted
+            .model
+            .mesh
+            .positions
+            .iter()
+            .map(|&p| (view.project_xy(p) - offset) / scale)
+            .collect()
     }
 }
 
@@ -197,7 +280,7 @@ fn faces_viewer(mesh: &TriMesh, triangle: &[u32; 3]) -> bool {
 }
 
 /// The `known` pixels at least `inset` pixels (chessboard) from any unknown one.
-fn inset_region(known: &[bool], width: u32, height: u32, inset: u32) -> Vec<bool> {
+pub fn inset_region(known: &[bool], width: u32, height: u32, inset: u32) -> Vec<bool> {
     let unknown: Vec<bool> = known.iter().map(|&k| !k).collect();
     let nearest = nearest_marked(width, height, &unknown);
     (0..width * height)
