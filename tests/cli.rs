@@ -676,3 +676,69 @@ fn cut_out_characters_are_fitted_through_their_alpha() {
         assert!(iou > 0.85, "{name}: IoU {iou}");
     }
 }
+
+#[test]
+fn correspondences_placed_by_hand_are_fitted_on_the_pose_of_the_joints() {
+    let folder = asset_dir().join(paths::CHARACTERS[0]);
+    let picture = folder.join("cutout.png");
+    let pairs = cli_dir().join("arms_out_landmarks.ron");
+    let cutout = image::open(&picture).unwrap().to_rgba8();
+    std::fs::write(&pairs, cutout_landmarks(&cutout)).unwrap();
+    let (picture, pairs) = (text(&picture), text(&pairs));
+    let template = text(&asset_dir().join(paths::MANNEQUIN));
+    let joints = text(&folder.join("char_cfg.yaml"));
+    let fit = |name: &str, posed: bool| {
+        let (out, report) = (
+            text(&cli_dir().join(format!("{name}.glb"))),
+            text(&cli_dir().join(format!("{name}.json"))),
+        );
+        let mut arguments = vec![
+            "fit",
+            "--picture",
+            &picture,
+            "--template",
+            &template,
+            "--correspondences",
+            &pairs,
+            "--out",
+            &out,
+            "--report",
+            &report,
+            "--force",
+        ];
+        if posed {
+            arguments.extend(["--joints", joints.as_str()]);
+        }
+        let output = tool(&arguments);
+        assert!(output.status.success(), "{name}: {}", stderr(&output));
+        read_json(Path::new(&report))
+    };
+    // With the joints: the template posed to them, fitted to the hand-placed pairs, and
+    // measured against the joints.
+    let posed = fit("arms_out_posed", true);
+    let unposed = fit("arms_out_unposed", false);
+    for report in [&posed, &unposed] {
+        let iou = report["silhouette_iou"].as_f64().unwrap();
+        assert!(iou >= 0.9, "IoU {iou}");
+    }
+    let error = posed["joint_error_rel"]
+        .as_f64()
+        .expect("measured by the joints");
+    assert!(error < 0.1, "joint error {error}");
+    assert!(unposed["joint_error_rel"].is_null());
+
+    // Found automatically and given by hand at once: a usage error.
+    let both = tool(&[
+        "fit",
+        "--picture",
+        &picture,
+        "--template",
+        &template,
+        "--joints",
+        &joints,
+        "--auto",
+        "--out",
+        &text(&cli_dir().join("never.glb")),
+    ]);
+    assert_eq!(both.status.code(), Some(2), "{}", stderr(&both));
+}
