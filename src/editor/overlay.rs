@@ -8,9 +8,7 @@
 use super::edit::EditorAction;
 use crate::core::overlay::{BLUE, GREEN, ORANGE, OverlayShapes, RED, YELLOW};
 use bevy::math::Vec2;
-use bevy_egui::egui::{
-    self, Align2, Color32, FontId, Pos2, Rect, Sense, Shape, Stroke, TextureId, Ui,
-};
+use bevy_egui::egui::{self, Color32, FontId, Pos2, Rect, Sense, Shape, Stroke, TextureId, Ui};
 
 /// How near (points on screen) a press must be to a correspondence to take it.
 pub const PICK_RADIUS: f32 = 10.0;
@@ -156,6 +154,16 @@ impl Overlay<'_> {
         for &joint in &joints {
             painter.circle_filled(joint, 2.5, colour(GREEN));
         }
+        // Labels go out from the character's middle (two close pins, the sides of the neck,
+        // name themselves apart), unless that would leave the picture: then inwards.
+        let (lo, hi) = shapes
+            .contour
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p.x), hi.max(p.x))
+            });
+        let middle = (lo + hi) / 2.0;
+        let shown = Rect::from_min_max(frame.to_screen(Vec2::ZERO), frame.to_screen(self.size));
         for (i, (p, label)) in self.pins.iter().enumerate() {
             let at = frame.to_screen(*p);
             let red = if self.refused == Some(i) {
@@ -172,13 +180,20 @@ impl Overlay<'_> {
             if !selected && label.contains(',') {
                 continue;
             }
-            painter.text(
-                at + egui::vec2(7.0, -4.0),
-                Align2::LEFT_BOTTOM,
-                label,
-                FontId::proportional(11.0),
-                red,
-            );
+            let galley = painter.layout_no_wrap(label.clone(), FontId::proportional(11.0), red);
+            let width = galley.size().x;
+            let left_of = |side: f32| {
+                if side < 0.0 {
+                    at.x - 7.0 - width
+                } else {
+                    at.x + 7.0
+                }
+            };
+            let outwards = if p.x < middle { -1.0 } else { 1.0 };
+            let fits = |side| (shown.left()..=shown.right() - width).contains(&left_of(side));
+            let side = if fits(outwards) { outwards } else { -outwards };
+            let corner = Pos2::new(left_of(side), at.y - 4.0 - galley.size().y);
+            painter.galley(corner, galley, red);
         }
     }
 }
