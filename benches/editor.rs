@@ -12,9 +12,10 @@
 //! cargo bench --bench editor
 //! ```
 
+mod common;
+
 use bevy::{mesh::VertexAttributeValues, prelude::*};
 use bevy_picture_character::{
-    PictureCharacterPlugins,
     core::{
         CorrespondenceSource,
         subdivide::subdivide,
@@ -26,44 +27,13 @@ use bevy_picture_character::{
         AnnotatedJoints, CharacterTemplate, FitStatus, FittedPictureCharacter, PictureCharacter,
     },
 };
+use common::{ASSETS, headless_app};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
 /// How many drag steps are timed at each size, and how many drags' ends.
 const STEPS: usize = 40;
 const ENDS: usize = 4;
-
-const ASSETS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets");
-
-fn app() -> App {
-    let mut app = App::new();
-    app.add_plugins(
-        DefaultPlugins
-            .set(bevy::render::RenderPlugin {
-                render_creation: bevy::render::settings::WgpuSettings {
-                    backends: None,
-                    ..default()
-                }
-                .into(),
-                ..default()
-            })
-            .set(WindowPlugin {
-                primary_window: None,
-                exit_condition: bevy::window::ExitCondition::DontExit,
-                ..default()
-            })
-            .set(AssetPlugin {
-                file_path: ASSETS.into(),
-                ..default()
-            })
-            .disable::<bevy::winit::WinitPlugin>()
-            .disable::<bevy::log::LogPlugin>(),
-    )
-    .add_plugins((PictureCharacterPlugins, CharacterEditingPlugin));
-    app.finish();
-    app.cleanup();
-    app
-}
 
 fn update_until(app: &mut App, mut done: impl FnMut(&mut World) -> bool) {
     let start = Instant::now();
@@ -97,7 +67,9 @@ fn median(mut values: Vec<f64>) -> f64 {
 }
 
 fn drag_at(parts: u32) {
-    let mut app = app();
+    let mut app = headless_app(|app| {
+        app.add_plugins(CharacterEditingPlugin);
+    });
     let template = load_template(
         &Path::new(ASSETS).join(paths::MANNEQUIN),
         &TemplateOptions::default(),
@@ -130,9 +102,7 @@ fn drag_at(parts: u32) {
     }
     let editor = app.world().resource::<CharacterEditor>();
     let head = editor
-        .correspondences()
-        .iter()
-        .position(|c| editor.label(c) == "head_top")
+        .index_of("head_top")
         .expect("a correspondence at the head's top");
     let from = editor.correspondences()[head].picture;
     let fitted = app.world().get::<FittedPictureCharacter>(entity).unwrap();

@@ -9,51 +9,22 @@
 //! cargo bench --bench frames
 //! ```
 
+mod common;
+
 use bevy::prelude::*;
 use bevy_picture_character::{
-    PictureCharacterPlugins,
     core::CorrespondenceSource,
     defaults::paths,
     plugin::{AnnotatedJoints, CharacterTemplate, FitStatus, PictureCharacter},
 };
+use common::headless_app;
 use std::time::{Duration, Instant};
 
 /// How many fits are timed.
 const FITS: usize = 8;
 
-fn app(assets: &str) -> App {
-    let mut app = App::new();
-    app.add_plugins(
-        DefaultPlugins
-            .set(bevy::render::RenderPlugin {
-                render_creation: bevy::render::settings::WgpuSettings {
-                    backends: None,
-                    ..default()
-                }
-                .into(),
-                ..default()
-            })
-            .set(WindowPlugin {
-                primary_window: None,
-                exit_condition: bevy::window::ExitCondition::DontExit,
-                ..default()
-            })
-            .set(AssetPlugin {
-                file_path: assets.into(),
-                ..default()
-            })
-            .disable::<bevy::winit::WinitPlugin>()
-            .disable::<bevy::log::LogPlugin>(),
-    )
-    .add_plugins(PictureCharacterPlugins);
-    app.finish();
-    app.cleanup();
-    app
-}
-
 fn main() {
-    let assets = concat!(env!("CARGO_MANIFEST_DIR"), "/assets");
-    let mut app = app(assets);
+    let mut app = headless_app(|_| {});
     let server = app.world().resource::<AssetServer>().clone();
     let spec = PictureCharacter::new(
         server.load(format!("{}/cutout.png", paths::CHARACTERS[0])),

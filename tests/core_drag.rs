@@ -88,11 +88,7 @@ fn a_dragged_correspondence_is_refitted_by_re_solving() {
     // As good a fit as the first, and as a new fit with the correspondences where the drag
     // left them.
     let refit = fit(&FitRequest {
-        correspondences: dragged
-            .pinned
-            .iter()
-            .map(|&(v, p)| Correspondence::vertex(v, p))
-            .collect(),
+        correspondences: dragged.pinned_correspondences(),
         ..request.clone()
     })
     .unwrap();
@@ -168,11 +164,7 @@ fn a_new_set_of_correspondences_is_fitted_by_re_solving_as_a_drag_is() {
     let started = session.fitted().clone();
     let (index, at, moved_to) = head_top_moved(&started);
     // The same move, given as a whole new set of vertex correspondences.
-    let mut given: Vec<Correspondence> = started
-        .pinned
-        .iter()
-        .map(|&(v, p)| Correspondence::vertex(v, p))
-        .collect();
+    let mut given = started.pinned_correspondences();
     given[index].picture = moved_to;
     let refitted = session
         .set_correspondences(&given, Refit::Resolve)
@@ -215,12 +207,7 @@ fn a_settled_refit_is_a_first_fit_of_its_correspondences_bit_for_bit() {
     );
     let mut session = FitSession::start(&request).unwrap();
     let (index, _, moved_to) = head_top_moved(session.fitted());
-    let mut given: Vec<Correspondence> = session
-        .fitted()
-        .pinned
-        .iter()
-        .map(|&(v, p)| Correspondence::vertex(v, p))
-        .collect();
+    let mut given = session.fitted().pinned_correspondences();
     given[index].picture = moved_to;
     // Dragged there (re-solved), then settled.
     session.set_correspondences(&given, Refit::Resolve).unwrap();

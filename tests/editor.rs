@@ -97,9 +97,8 @@ fn a_drag_refits_the_character_in_each_frame_and_undo_restores_it_exactly() {
     let played = walk_elapsed(app.world_mut(), before.body).unwrap();
 
     // The head's top dragged 12 px along the outline, in four steps.
-    let head = pairs_before
-        .iter()
-        .position(|c| editor(&app).label(c) == "head_top")
+    let head = editor(&app)
+        .index_of("head_top")
         .expect("a correspondence at the head's top");
     act(&mut app, EditorAction::BeginDrag(head));
     let mut last = positions_before.clone();

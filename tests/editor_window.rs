@@ -113,7 +113,7 @@ fn screenshot(world: &mut World, name: &str) {
         .observe(save_to_disk(file));
 }
 
-/// Plays the script, one step a frame, as exclusive system: input messages written as
+/// Plays the script, one step a frame (an exclusive system): input messages written as
 /// winit writes them, what the character is like recorded, the window saved.
 fn play(world: &mut World) {
     let window = world
@@ -172,9 +172,7 @@ fn play(world: &mut World) {
         0 => {
             let editor = world.resource::<CharacterEditor>();
             let head = editor
-                .correspondences()
-                .iter()
-                .position(|c| editor.label(c) == "head_top")
+                .index_of("head_top")
                 .expect("a correspondence at the head's top");
             let from = editor.correspondences()[head].picture;
             let fitted = world.get::<FittedPictureCharacter>(entity).unwrap();

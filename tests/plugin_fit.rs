@@ -12,7 +12,7 @@ use bevy::{
 };
 use bevy_picture_character::{
     core::{
-        Correspondence, CorrespondenceSource, MaskSource,
+        CorrespondenceSource, MaskSource,
         contour::{DEFAULT_SPACING, contour_loop},
         job::JobError,
         mask::CoverageMask,
@@ -542,12 +542,7 @@ fn a_change_of_correspondences_refits_a_playing_character_in_place() {
 
     // The first fit's correspondences as a file, the first moved 8 px along the outline.
     let contour = &first.fit.contour;
-    let mut pairs: Vec<Correspondence> = first
-        .fit
-        .pinned
-        .iter()
-        .map(|&(vertex, at)| Correspondence::vertex(vertex, at))
-        .collect();
+    let mut pairs = first.fit.pinned_correspondences();
     pairs[0].picture = contour.point_at(contour.arc_position(pairs[0].picture) + 8.0);
     let file = app
         .world_mut()

@@ -5,6 +5,7 @@
 use super::body::{Body, humanoid::HumanoidError};
 use super::contour::{ContourError, ContourLoop};
 use super::correspond::CorrespondenceError;
+use super::request::Correspondence;
 use super::silhouette::{SilhouetteError, SilhouetteLoop};
 use super::solve::SolveError;
 use super::template::TemplateModel;
@@ -30,6 +31,17 @@ pub struct FittedCharacter {
     /// The correspondences the fit used: a silhouette vertex and its contour point (pixels).
     pub pinned: Vec<(u32, Vec2)>,
     pub timings: StageTimings,
+}
+
+impl FittedCharacter {
+    /// The correspondences the fit used, as vertex pairs: given back to a fit of the same
+    /// template, they pin the same vertices to the same points.
+    pub fn pinned_correspondences(&self) -> Vec<Correspondence> {
+        self.pinned
+            .iter()
+            .map(|&(vertex, at)| Correspondence::vertex(vertex, at))
+            .collect()
+    }
 }
 
 /// Milliseconds spent in each stage. After a re-solve (a drag, new correspondences), the

@@ -247,8 +247,8 @@ impl FinishedJob {
 
     /// Fits the character again to new `correspondences` in its session (by re-solving, or
     /// fitting the skin afresh: `how`), then gives its texture new coordinates (on the same
-    /// crop of the picture) and retargets `motions` (each named) anew. The props and the backdrop stay. A set that cannot be used changes
-    /// nothing.
+    /// crop of the picture) and retargets `motions` (each named) anew. The props and the
+    /// backdrop stay. A set that cannot be used changes nothing.
     pub fn refit<'a>(
         &mut self,
         correspondences: &[Correspondence],

@@ -145,6 +145,13 @@ impl CharacterEditor {
         self.view.as_ref()
     }
 
+    /// The correspondence a person calls `label` ([`CharacterEditor::label`]), if any.
+    pub fn index_of(&self, label: &str) -> Option<usize> {
+        self.correspondences()
+            .iter()
+            .position(|c| self.label(c) == label)
+    }
+
     /// What a person calls correspondence `c`: its landmark or body place, or its vertex.
     pub fn label(&self, c: &Correspondence) -> String {
         match c.template {
@@ -224,14 +231,7 @@ pub(crate) fn follow_fits(
                 });
             // Vertex pairs given (a project the editor saved) are kept as they are, so that
             // it edits what it saved.
-            let pairs: Vec<Correspondence> = given.unwrap_or_else(|| {
-                character
-                    .fit
-                    .pinned
-                    .iter()
-                    .map(|&(vertex, at)| Correspondence::vertex(vertex, at))
-                    .collect()
-            });
+            let pairs = given.unwrap_or_else(|| character.fit.pinned_correspondences());
             let file = files.add(CorrespondenceSet(pairs.clone()));
             spec.correspondences = spec.correspondences.with_pairs(file.clone());
             editor.editing = Some(Editing {
@@ -267,6 +267,10 @@ pub(crate) fn apply_actions(
     characters: Query<(&CharacterFit, &FittedPictureCharacter, &FitStatus)>,
     mut players: Query<(&mut PlayMotion, &mut AnimationPlayer, &AnimationTransitions)>,
 ) {
+    if actions.is_empty() {
+        // Untouched: what follows the editor's changes (its project, say) sees none.
+        return;
+    }
     let editor = &mut *editor;
     for action in actions.read() {
         let Some(editing) = editor.editing.as_mut() else {

@@ -48,8 +48,9 @@ pub struct EditorFiles {
     pub recovery: Option<Recovery>,
     /// What the last file action did, or why it could not.
     pub notice: Option<Notice>,
-    /// Whether the character has changes its project does not hold.
-    unsaved: bool,
+    /// The project's text as the character now is, made when it changes; none where it
+    /// cannot be saved.
+    current: Option<String>,
     /// The project's text as last saved or opened; none for a character never saved.
     saved: Option<String>,
     /// The text last autosaved, and when.
@@ -105,7 +106,7 @@ impl EditorFiles {
             project: None,
             recovery: None,
             notice: None,
-            unsaved: false,
+            current: None,
             saved: None,
             autosaved: None,
             set_up_for: None,
@@ -126,7 +127,7 @@ impl EditorFiles {
 
     /// Whether the character has changes its project does not hold.
     pub fn is_unsaved(&self) -> bool {
-        self.unsaved
+        self.current.is_none() || self.saved != self.current
     }
 
     /// Whether a character is being opened.
@@ -402,8 +403,8 @@ fn save(
         let _ = std::fs::remove_file(files.on_disk(&autosave_path(&old)));
     }
     files.project = Some(project.to_owned());
+    files.current = Some(text.clone());
     files.saved = Some(text);
-    files.unsaved = false;
     files.recovery = None;
     files.remember(project);
     Ok(format!("saved {project}"))
@@ -532,18 +533,20 @@ fn copy_into_motions(files: &EditorFiles, file: &Path, bytes: &[u8]) -> Result<S
 }
 
 /// Keeps the project: set up for each character the editor adopts (where it saves, what it
-/// holds, unsaved work found beside it), whether the character now differs from it, and
-/// the autosave of that difference every [`EditorFiles::autosave_every`].
+/// holds, unsaved work found beside it), its text made again when the character changes,
+/// and that text autosaved, if it is not the project's, every
+/// [`EditorFiles::autosave_every`].
 pub(crate) fn keep_project(
     mut files: ResMut<EditorFiles>,
     editor: Res<CharacterEditor>,
-    characters: Query<(&PictureCharacter, Option<&PictureCharacterProject>)>,
+    characters: Query<(Ref<PictureCharacter>, Option<&PictureCharacterProject>)>,
 ) {
-    let Some((spec, project_of)) = editor.edited().and_then(|e| characters.get(e).ok()) else {
+    let edited = editor.edited();
+    let Some((spec, project_of)) = edited.and_then(|e| characters.get(e).ok()) else {
         return;
     };
-    let edited = editor.edited();
-    if files.set_up_for != edited {
+    let set_up = files.set_up_for == edited;
+    if !set_up {
         files.set_up_for = edited;
         let opened = files.opening.take().filter(|o| Some(o.entity) == edited);
         let (project, origin) = match (opened, project_of.and_then(|p| p.0.path())) {
@@ -559,7 +562,7 @@ pub(crate) fn keep_project(
         };
         match origin {
             Origin::Project => {
-                files.saved = text_of(spec, editor.correspondences(), &project).ok();
+                files.saved = text_of(&spec, editor.correspondences(), &project).ok();
                 files.remember(&project);
             }
             Origin::Picture => files.saved = None,
@@ -576,28 +579,33 @@ pub(crate) fn keep_project(
     let Some(project) = files.project.clone() else {
         return;
     };
-    let text = match text_of(spec, editor.correspondences(), &project) {
-        Ok(text) => text,
-        Err(error) => {
-            files.unsaved = true;
-            let notice = Some(Notice::Failed(format!(
-                "this character cannot be saved: {error}"
-            )));
-            if files.notice != notice {
-                files.notice = notice;
+    if !set_up || editor.is_changed() || spec.is_changed() || files.current.is_none() {
+        match text_of(&spec, editor.correspondences(), &project) {
+            Ok(text) => files.current = Some(text),
+            Err(error) => {
+                files.current = None;
+                let notice = Some(Notice::Failed(format!(
+                    "this character cannot be saved: {error}"
+                )));
+                if files.notice != notice {
+                    files.notice = notice;
+                }
+                return;
             }
-            return;
         }
-    };
-    files.unsaved = files.saved.as_ref() != Some(&text);
+    }
     let due = files
         .autosaved
         .as_ref()
         .is_none_or(|(_, at)| at.elapsed() >= files.autosave_every);
     let written = files.autosaved.as_ref().map(|(t, _)| t);
-    if !files.unsaved || !due || files.recovery.is_some() || written == Some(&text) {
+    if !files.is_unsaved() || !due || files.recovery.is_some() || written == files.current.as_ref()
+    {
         return;
     }
+    let Some(text) = files.current.clone() else {
+        return;
+    };
     match write_file(&files.on_disk(&autosave_path(&project)), text.as_bytes()) {
         Ok(()) => files.autosaved = Some((text, Instant::now())),
         Err(error) => {

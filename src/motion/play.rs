@@ -1,8 +1,8 @@
 //! Playing clips on a character's joints: a [`PlayMotion`] on an entity finds the named joint
 //! entities below it (spawned by the plugin, or by a glTF scene of the same skeleton), gives
-//! each its [`joint_target`] id, and plays the clip through an
-//! `AnimationGraph` and `AnimationPlayer` — looped (or not), at the given speed. Changing the clip
-//! cross-fades to the new one over [`PlayMotion::fade`].
+//! each its [`joint_target`] id, and plays the clip through an `AnimationGraph` and
+//! `AnimationPlayer`, looped (or not), at the given speed. Changing the clip cross-fades to
+//! the new one over [`PlayMotion::fade`].
 
 use super::clip::joint_target;
 use bevy::animation::{AnimatedBy, RepeatAnimation};
