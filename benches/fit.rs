@@ -95,6 +95,7 @@ fn stages_at(c: &mut Criterion, template: &TemplateModel) {
             mask,
             correspondences,
             joints: None,
+            pose: Default::default(),
             view: Some(VIEW),
             options: FitOptions::default(),
         };

@@ -6,10 +6,12 @@
 //! ```text
 //! cargo run --release --example studio [-- ASSET_PATH]
 //! cargo run --release --example studio -- [ASSET_PATH] --frames 30 --screenshot studio.png
+//! cargo run --release --example studio -- pictures/room_scene/scene.picchar.ron --through-picture
 //! ```
 //!
 //! With `--frames N --screenshot FILE` it runs N frames after the character is fitted, saves
 //! the window as a PNG and exits (for the README's pictures, and for checks).
+//! `--through-picture` opens the 3D view on the picture's matching camera, not orbiting.
 
 use bevy::{
     prelude::*,
@@ -19,7 +21,7 @@ use bevy::{
 use bevy_picture_character::{
     defaults::paths,
     editor::{
-        CharacterEditor, EditorCamera, EditorFiles, PictureCharacterEditorPlugin,
+        CharacterEditor, EditorCamera, EditorFiles, Eye, PictureCharacterEditorPlugin, View3d,
         files::picture_character,
     },
     prelude::*,
@@ -37,11 +39,13 @@ struct Options {
     /// A project file or a picture, relative to the asset folder.
     open: String,
     screenshot: Option<(u32, PathBuf)>,
+    through_picture: bool,
 }
 
 fn parse(mut args: impl Iterator<Item = String>) -> Result<Options, String> {
     let mut open = None;
     let (mut frames, mut screenshot) = (None, None);
+    let mut through_picture = false;
     while let Some(arg) = args.next() {
         match arg.as_str() {
             "--frames" => {
@@ -56,6 +60,7 @@ fn parse(mut args: impl Iterator<Item = String>) -> Result<Options, String> {
                     args.next().ok_or("--screenshot needs a file")?,
                 ))
             }
+            "--through-picture" => through_picture = true,
             path if !path.starts_with("--") && open.is_none() => open = Some(path.to_owned()),
             other => return Err(format!("unexpected argument `{other}`")),
         }
@@ -68,6 +73,7 @@ fn parse(mut args: impl Iterator<Item = String>) -> Result<Options, String> {
     Ok(Options {
         open: open.unwrap_or_else(|| paths::ARMS_OUT_PROJECT.into()),
         screenshot,
+        through_picture,
     })
 }
 
@@ -103,7 +109,8 @@ fn setup(
     });
 }
 
-/// A ground under the character's feet, once it is first fitted, to take its shadow.
+/// A ground under the character's feet, once it is first fitted, to take its shadow (unless
+/// its scene has one).
 fn add_ground(
     fitted: On<CharacterFitted>,
     mut commands: Commands,
@@ -115,7 +122,7 @@ fn add_ground(
     let Ok(character) = characters.get(fitted.entity) else {
         return;
     };
-    if std::mem::replace(&mut *done, true) {
+    if std::mem::replace(&mut *done, true) || character.ground.is_some() {
         return;
     }
     let (lo, hi) = character.fit.model.mesh.bounds();
@@ -163,7 +170,9 @@ fn main() -> ExitCode {
         Ok(options) => options,
         Err(error) => {
             eprintln!("error: {error}");
-            eprintln!("usage: studio [ASSET_PATH] [--frames N --screenshot FILE]");
+            eprintln!(
+                "usage: studio [ASSET_PATH] [--frames N --screenshot FILE] [--through-picture]"
+            );
             return ExitCode::from(2);
         }
     };
@@ -179,8 +188,16 @@ fn main() -> ExitCode {
     if let Some(config) = config {
         files = files.remembering_recent(config.join("bevy_picture_character/recent.ron"));
     }
+    let view = View3d {
+        eye: match options.through_picture {
+            true => Eye::Picture,
+            false => Eye::Orbit,
+        },
+        ..default()
+    };
     let exit = App::new()
         .insert_resource(files)
+        .insert_resource(view)
         .add_plugins((
             DefaultPlugins
                 .set(WindowPlugin {

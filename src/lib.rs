@@ -76,9 +76,10 @@
 //! * [`export`]: `.glb` files of a fitted character with its motions, and the fit's report.
 //! * [`draw`]: a fitted character as Bevy mesh, image and material assets.
 //! * `editor` (feature `editor`, on by default): the correspondence editor, its state and
-//!   actions apart from its egui panels and 3D view, and its files (projects saved and
-//!   opened, autosave and recovery, `.glb` export, motions added); `cargo run --example
-//!   studio` opens it.
+//!   actions apart from its egui panels and 3D view (correspondences dragged, added and
+//!   deleted; joints turned by hand; strokes painted on the texture; all undoable), and its
+//!   files (projects saved and opened, autosave and recovery, `.glb` export, motions
+//!   added); `cargo run --example studio` opens it.
 //! * [`render`]: headless rendering to PNG, for tests, examples and the tool.
 //! * The `picture-character` tool (`src/bin/`): `fit`, `retarget`, `render` and `inspect`
 //!   from the command line.

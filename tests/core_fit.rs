@@ -85,6 +85,7 @@ fn fit_in_view(
         template: model.clone(),
         mask: mask.clone(),
         joints: None,
+        pose: Default::default(),
         view: Some(*view),
         options,
     };

@@ -2,14 +2,16 @@
 //! template's joints are recognised, every annotation reads, a posed template points its
 //! bones where the annotation does, and landmark correspondences work on any template.
 
-use crate::common::{asset_dir, load, testdata};
-use bevy::math::Vec2;
+use crate::common::{annotated_request, asset_dir, load, testdata};
+use bevy::math::{Quat, Vec2};
 use bevy_picture_character::{
     core::{
-        Correspondence, FitError, FitOptions, FitRequest,
+        Correspondence, FitError, FitOptions, FitRequest, FitSession, OffOutline, PoseTurns,
+        TemplatePoint,
         annotation::Annotation,
         body::humanoid::{BodyJoint, Humanoid, Limb, Side},
         contour::{DEFAULT_SPACING, contour_loop},
+        correspond::CorrespondenceError,
         fit,
         landmark::{Landmark, OutlinePlace, find_places},
         mask::CoverageMask,
@@ -280,7 +282,7 @@ fn a_posed_template_points_its_bones_along_the_annotation() {
                 .unwrap()
                 .body_points()
                 .unwrap();
-        let posed = adjust_pose(&model, &humanoid, &joints);
+        let posed = adjust_pose(&model, &humanoid, Some(&joints), &Default::default());
         let before = model.skeleton.as_ref().unwrap().rest_positions();
         let after = posed.skeleton.as_ref().unwrap().rest_positions();
         for side in Side::BOTH {
@@ -311,6 +313,162 @@ fn a_posed_template_points_its_bones_along_the_annotation() {
             file.display()
         );
     }
+}
+
+/// Whether joint `j` hangs, at any depth, from `above` (or is it).
+fn hangs_from(skeleton: &Skeleton, above: usize, j: usize) -> bool {
+    j == above || is_ancestor(skeleton, above, j)
+}
+
+#[test]
+fn a_turn_by_hand_turns_the_joint_and_all_below_it_after_the_picture_s_pose() {
+    let Some(data) =
+        testdata("a_turn_by_hand_turns_the_joint_and_all_below_it_after_the_picture_s_pose")
+    else {
+        return;
+    };
+    let joints = Annotation::load(&data.join("characters/animated-drawings/char4/char_cfg.yaml"))
+        .unwrap()
+        .body_points()
+        .unwrap();
+    let elbow = BodyJoint::LowerArm(Side::Left);
+    let hip = BodyJoint::UpperLeg(Side::Right);
+    let turns = PoseTurns::default().with(elbow, 30.0).with(hip, -20.0);
+    for file in [
+        asset_dir().join(paths::MANNEQUIN),
+        data.join("gltf/cc0-humanoids/quaternius_ual2_mannequin_female.glb"),
+    ] {
+        let model = load(&file);
+        let humanoid = classify(&model);
+        let skeleton = model.skeleton.as_ref().unwrap();
+        // After the picture's pose, and from the rest pose.
+        for targets in [Some(&joints), None] {
+            let unturned = adjust_pose(&model, &humanoid, targets, &PoseTurns::default());
+            let turned = adjust_pose(&model, &humanoid, targets, &turns);
+            let before = unturned.skeleton.as_ref().unwrap().rest_positions();
+            let after = turned.skeleton.as_ref().unwrap().rest_positions();
+            for (joint, degrees) in [(elbow, 30.0f32), (hip, -20.0)] {
+                let pivot = humanoid.joint(joint);
+                for j in 0..before.len() {
+                    if hangs_from(skeleton, pivot, j) {
+                        // Counter-clockwise as the picture shows it: about +Z, y up.
+                        let wanted = Quat::from_rotation_z(degrees.to_radians())
+                            * (before[j] - before[pivot]);
+                        let moved = after[j] - after[pivot];
+                        assert!(
+                            moved.distance(wanted) < 1e-4,
+                            "{}: joint {j} below {joint:?} is at {moved}, not {wanted}",
+                            file.display()
+                        );
+                    }
+                }
+            }
+            // What hangs from neither stays where the picture's pose put it.
+            for j in 0..before.len() {
+                let turned_joint = [elbow, hip]
+                    .iter()
+                    .any(|&joint| hangs_from(skeleton, humanoid.joint(joint), j));
+                if !turned_joint {
+                    assert_eq!(after[j], before[j], "{}: joint {j}", file.display());
+                }
+            }
+            // No turns by hand: the picture's pose alone, bit for bit.
+            assert_eq!(
+                adjust_pose(
+                    &model,
+                    &humanoid,
+                    targets,
+                    &PoseTurns::default().with(elbow, 0.0)
+                )
+                .mesh
+                .positions,
+                unturned.mesh.positions
+            );
+        }
+    }
+
+    // A rigid template has no joints to turn.
+    let mask = CoverageMask::from_gray(
+        &image::open(data.join("characters/animated-drawings/char4/mask.png"))
+            .unwrap()
+            .to_luma8(),
+    );
+    let request = FitRequest {
+        template: load(&asset_dir().join(paths::BOX)),
+        mask,
+        correspondences: Vec::new(),
+        joints: None,
+        pose: turns,
+        view: None,
+        options: FitOptions::default(),
+    };
+    assert!(matches!(fit(&request), Err(FitError::PoseOnRigid)));
+}
+
+/// A correspondence on a vertex inside the template's outline is refused, unless the fit
+/// is asked to carry it to the outline (what a new pose asks): then it pins the silhouette
+/// vertex nearest that vertex, at the same picture point.
+#[test]
+fn a_vertex_off_the_outline_is_refused_or_carried_to_the_nearest_on_it() {
+    let Some(data) =
+        testdata("a_vertex_off_the_outline_is_refused_or_carried_to_the_nearest_on_it")
+    else {
+        return;
+    };
+    let template = load(&asset_dir().join(paths::MANNEQUIN));
+    let annotated = annotated_request(
+        &template,
+        &data.join("characters/animated-drawings/char4"),
+        FitOptions::default(),
+    );
+    let mut session_request = annotated.request.clone();
+    let first = fit(&session_request).unwrap();
+    let mut pairs = first.pinned_correspondences();
+    // The first pair's vertex swapped for the vertex nearest it that is not on the outline.
+    let (vertex, at) = first.pinned[0];
+    let on_outline = &first.silhouette.vertices;
+    let place = |v: u32| {
+        first
+            .view
+            .project_xy(first.posed.mesh.positions[v as usize])
+    };
+    let inner = (0..first.posed.mesh.positions.len() as u32)
+        .filter(|v| !on_outline.contains(v))
+        .min_by(|&a, &b| {
+            place(a)
+                .distance(place(vertex))
+                .total_cmp(&place(b).distance(place(vertex)))
+        })
+        .unwrap();
+    pairs[0] = Correspondence::vertex(inner, at);
+    session_request.correspondences = pairs.clone();
+    match fit(&session_request) {
+        Err(FitError::Correspondence(CorrespondenceError::NotOnSilhouette {
+            index: 0,
+            vertex,
+        })) => {
+            assert_eq!(vertex, inner)
+        }
+        other => panic!("refused: {:?}", other.err()),
+    }
+    session_request.options.off_outline = OffOutline::Carry;
+    let session = FitSession::start(&session_request).unwrap();
+    let carried = session.first_correspondences();
+    assert_eq!(carried.len(), pairs.len());
+    assert_eq!(carried[1..], pairs[1..]);
+    let TemplatePoint::Vertex(to) = carried[0].template else {
+        panic!("a vertex pair");
+    };
+    assert!(on_outline.contains(&to));
+    assert!(place(to).distance(place(inner)) <= place(vertex).distance(place(inner)) + 1e-3);
+    assert_eq!(carried[0].picture, at);
+    // Given back as carried, they fit the same, bit for bit.
+    session_request.correspondences = carried.to_vec();
+    session_request.options.off_outline = OffOutline::Refuse;
+    assert_eq!(
+        fit(&session_request).unwrap().model.mesh.positions,
+        session.fitted().model.mesh.positions
+    );
 }
 
 #[test]
@@ -362,6 +520,7 @@ fn landmark_correspondences_fit_without_vertex_numbers() {
         mask,
         correspondences,
         joints: None,
+        pose: Default::default(),
         view: Some(view),
         options: FitOptions::default(),
     };

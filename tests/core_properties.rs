@@ -59,8 +59,13 @@ fn random_valid_correspondences_never_panic_or_give_nan() {
                 mask: mask.clone(),
                 correspondences,
                 joints: None,
+                pose: Default::default(),
                 view: Some(view),
-                options: FitOptions { energy, spacing },
+                options: FitOptions {
+                    energy,
+                    spacing,
+                    ..FitOptions::default()
+                },
             };
             let fitted = fit(&request).map_err(|e| TestCaseError::fail(e.to_string()))?;
             let finite = |p: &bevy::math::Vec3| p.is_finite();

@@ -2,23 +2,29 @@
 //! a drag refits it in the frame of the step, along the way the drag went; undo restores
 //! the fit bit for bit; a drag that would cross another correspondence is refused, says why
 //! and changes nothing; deleting and adding correspondences; the joints and the playing
-//! motion survive it all. Its egui overlay and panels, driven by pointer events
-//! (egui_kittest): a press and a drag on a correspondence give the drag's actions, and
-//! pressing "Undo" after a deletion restores the correspondence.
+//! motion survive it all; a joint turned by hand fits it afresh on the turned template, a
+//! stroke of the brush repaints its texture in the stroke's frames, and undo restores each. Its egui overlay and panels, driven by pointer events (egui_kittest): a
+//! press and a drag on a correspondence give the drag's actions, pressing "Undo" after a
+//! deletion restores the correspondence, and "Straighten" takes a joint's turn away.
 
 use crate::common::asset_dir;
 use crate::plugin_fit::{Seen, app_with, cutout_character, load, update_until, walk_elapsed};
-use bevy::{animation::RepeatAnimation, mesh::VertexAttributeValues, prelude::*};
+use bevy::{animation::RepeatAnimation, asset::AssetPath, mesh::VertexAttributeValues, prelude::*};
 use bevy_egui::egui;
 use bevy_picture_character::{
-    core::{Correspondence, overlay::OverlayShapes},
+    core::{
+        Correspondence,
+        body::humanoid::{BodyJoint, Side},
+        overlay::OverlayShapes,
+        texture::paint::TexturePaint,
+    },
     defaults::paths,
     editor::{
-        CharacterEditingPlugin, CharacterEditor, EditorAction,
+        Brush, CharacterEditingPlugin, CharacterEditor, EditorAction, Tool,
         overlay::{Overlay, PictureFrame},
-        panels::controls,
+        panels::{TurnSlider, controls, pose_controls},
     },
-    plugin::{FitStatus, FittedPictureCharacter},
+    plugin::{FitStatus, FittedPictureCharacter, PictureCharacter, project::project_text},
 };
 use egui_kittest::{Harness, kittest::Queryable};
 
@@ -54,6 +60,17 @@ fn mesh_positions(app: &App, entity: Entity) -> Vec<[f32; 3]> {
         Some(VertexAttributeValues::Float32x3(p)) => p.clone(),
         _ => panic!("the mesh's positions"),
     }
+}
+
+/// Two fits are the same, bit for bit: the same pairs pinned, the same posed template, the
+/// same fitted mesh and skeleton.
+pub(crate) fn assert_same_fit(a: &FittedPictureCharacter, b: &FittedPictureCharacter) {
+    assert_eq!(a.fit.pinned, b.fit.pinned);
+    assert_eq!(a.fit.posed.mesh.positions, b.fit.posed.mesh.positions);
+    assert_eq!(a.fit.model.mesh.positions, b.fit.model.mesh.positions);
+    let joints =
+        |f: &FittedPictureCharacter| f.fit.model.skeleton.as_ref().map(|s| s.rest_positions());
+    assert_eq!(joints(a), joints(b));
 }
 
 fn editor(app: &App) -> &CharacterEditor {
@@ -143,11 +160,7 @@ fn a_drag_refits_the_character_in_each_frame_and_undo_restores_it_exactly() {
     assert_eq!(editor(&app).correspondences(), pairs_before);
     assert_eq!(mesh_positions(&app, entity), positions_before);
     let undone = fitted(&app, entity);
-    assert_eq!(undone.fit.pinned, before.fit.pinned);
-    assert_eq!(
-        undone.fit.model.mesh.positions,
-        before.fit.model.mesh.positions
-    );
+    assert_same_fit(&undone, &before);
     // Redo makes it again.
     act(&mut app, EditorAction::Redo);
     assert_eq!(mesh_positions(&app, entity), last);
@@ -162,6 +175,226 @@ fn a_drag_refits_the_character_in_each_frame_and_undo_restores_it_exactly() {
     );
     let playing = walk_elapsed(app.world_mut(), before.body).unwrap();
     assert!(playing > played, "{playing} after {played}");
+}
+
+/// The fit's posed template's bone from `joint` to `to`, in the view's plane.
+fn bone(fitted: &FittedPictureCharacter, joint: BodyJoint, to: BodyJoint) -> Vec2 {
+    let fit = &fitted.fit;
+    let humanoid = fit.body.as_ref().and_then(|b| b.humanoid()).unwrap();
+    let joints = fit.posed.skeleton.as_ref().unwrap().rest_positions();
+    (joints[humanoid.joint(to)] - joints[humanoid.joint(joint)]).truncate()
+}
+
+#[test]
+fn turning_a_joint_refits_on_the_turned_template_and_undo_restores_the_fit_exactly() {
+    let (mut app, entity) = editing_app();
+    let before = fitted(&app, entity);
+    let positions_before = mesh_positions(&app, entity);
+    let pairs_before = editor(&app).correspondences().to_vec();
+    let played = walk_elapsed(app.world_mut(), before.body).unwrap();
+    let (elbow, wrist) = (BodyJoint::LowerArm(Side::Left), BodyJoint::Hand(Side::Left));
+
+    act(
+        &mut app,
+        EditorAction::Turn {
+            joint: elbow,
+            degrees: 25.0,
+        },
+    );
+    app.update();
+    assert_eq!(editor(&app).message, None);
+    assert_eq!(editor(&app).pose().map(|p| p.get(elbow)), Some(25.0));
+    assert_eq!(editor(&app).joint, Some(elbow));
+    let turned = fitted(&app, entity);
+    // The template's forearm turned 25° counter-clockwise as the picture shows it (y down).
+    let angle = bone(&before, elbow, wrist)
+        .angle_to(bone(&turned, elbow, wrist))
+        .to_degrees();
+    assert!((angle - 25.0).abs() < 0.01, "turned {angle}°");
+    let upper = BodyJoint::UpperArm(Side::Left);
+    assert_eq!(bone(&turned, upper, elbow), bone(&before, upper, elbow));
+    // Fitted afresh to the same outline: every pair on the new outline, the fit still good.
+    let positions_turned = mesh_positions(&app, entity);
+    assert_ne!(positions_turned, positions_before);
+    let pairs = editor(&app).correspondences().to_vec();
+    assert_eq!(turned.fit.pinned.len(), pairs.len());
+    assert!(
+        pairs.len() + 2 >= pairs_before.len(),
+        "{} pairs",
+        pairs.len()
+    );
+    let iou = editor(&app).view().unwrap().figures.iou;
+    assert!(iou > 0.9, "IoU {iou}");
+    assert!(files_unsaved_text(&app, entity).contains("pose: {"));
+
+    // One undo restores the pose, the pairs and the fit, bit for bit; redo turns it again.
+    act(&mut app, EditorAction::Undo);
+    app.update();
+    assert_eq!(editor(&app).pose().map(|p| p.is_empty()), Some(true));
+    assert_eq!(editor(&app).correspondences(), pairs_before);
+    assert_eq!(mesh_positions(&app, entity), positions_before);
+    let undone = fitted(&app, entity);
+    assert_same_fit(&undone, &before);
+    act(&mut app, EditorAction::Redo);
+    app.update();
+    assert_eq!(editor(&app).correspondences(), pairs);
+    assert_eq!(mesh_positions(&app, entity), positions_turned);
+
+    // The same entities throughout, and the motion played on.
+    assert_eq!((undone.body, &undone.joints), (before.body, &before.joints));
+    let playing = walk_elapsed(app.world_mut(), before.body).unwrap();
+    assert!(playing > played, "{playing} after {played}");
+}
+
+/// The character's project as the editor would save it now.
+fn files_unsaved_text(app: &App, entity: Entity) -> String {
+    let spec = app.world().get::<PictureCharacter>(entity).unwrap();
+    let at = AssetPath::from("pictures/arms_out/turned.picchar.ron");
+    project_text(spec, Some(editor(app).correspondences()), &at).unwrap()
+}
+
+#[test]
+fn straightening_the_picked_joint_in_the_pose_panel_takes_its_turn_away() {
+    let (mut app, entity) = editing_app();
+    let knee = BodyJoint::LowerLeg(Side::Right);
+    act(
+        &mut app,
+        EditorAction::Turn {
+            joint: knee,
+            degrees: -10.0,
+        },
+    );
+    app.update();
+    let turned = mesh_positions(&app, entity);
+    let mut actions = Vec::new();
+    {
+        let world = app.world();
+        let editor = world.resource::<CharacterEditor>();
+        let fitted = world.get::<FittedPictureCharacter>(entity).unwrap();
+        let humanoid = fitted.fit.body.as_ref().and_then(|b| b.humanoid()).unwrap();
+        let joints: Vec<BodyJoint> = humanoid.parts().into_iter().map(|(j, _)| j).collect();
+        let mut slider = TurnSlider::default();
+        let mut harness = Harness::new_ui_state(
+            |ui, done: &mut Vec<EditorAction>| {
+                pose_controls(ui, editor, &joints, &mut slider, done)
+            },
+            Vec::new(),
+        );
+        // The joint's turn is listed.
+        harness.get_by_label(&format!("{}: -10°", knee.describe()));
+        harness.get_by_label("Straighten").click();
+        harness.run();
+        actions.extend(harness.state().iter().cloned());
+    }
+    assert_eq!(
+        actions,
+        [EditorAction::Turn {
+            joint: knee,
+            degrees: 0.0
+        }]
+    );
+    for action in actions {
+        act(&mut app, action);
+    }
+    app.update();
+    assert_eq!(editor(&app).pose().map(|p| p.is_empty()), Some(true));
+    assert_ne!(mesh_positions(&app, entity), turned);
+}
+
+/// The character's texture as the frame draws it.
+pub(crate) fn texture(app: &App, entity: Entity) -> image::RgbaImage {
+    let handle = fitted(app, entity).texture;
+    let image = app
+        .world()
+        .resource::<Assets<Image>>()
+        .get(&handle)
+        .unwrap();
+    image.clone().try_into_dynamic().unwrap().to_rgba8()
+}
+
+#[test]
+fn a_stroke_of_the_brush_repaints_the_texture_in_its_frame_and_undo_takes_it_back() {
+    let (mut app, entity) = editing_app();
+    let before = texture(&app, entity);
+    let positions = mesh_positions(&app, entity);
+    // Down the middle of the character, from its chest.
+    let contour = fitted(&app, entity).fit.contour.clone();
+    let (lo, hi) = contour.points.iter().fold(
+        (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY)),
+        |(lo, hi), &p| (lo.min(p), hi.max(p)),
+    );
+    let start = Vec2::new((lo.x + hi.x) / 2.0, lo.y + 0.4 * (hi.y - lo.y));
+    // The brush takes the picture's colour where it is picked.
+    act(&mut app, EditorAction::SetTool(Tool::PickColour));
+    act(&mut app, EditorAction::PickColour { at: start });
+    let spec = app.world().get::<PictureCharacter>(entity).unwrap();
+    let picture = app
+        .world()
+        .resource::<Assets<Image>>()
+        .get(&spec.picture)
+        .unwrap();
+    let picked = picture
+        .clone()
+        .try_into_dynamic()
+        .unwrap()
+        .to_rgba8()
+        .get_pixel(start.x as u32, start.y as u32)
+        .0;
+    assert_eq!(editor(&app).brush.colour[..3], picked[..3]);
+    assert_eq!(editor(&app).tool, Tool::Paint);
+
+    let red = [250, 10, 10, 255];
+    act(
+        &mut app,
+        EditorAction::SetBrush(Brush {
+            radius: 5.0,
+            colour: red,
+        }),
+    );
+    act(&mut app, EditorAction::BeginStroke { at: start });
+    let dab = texture(&app, entity);
+    let painted = |image: &image::RgbaImage| image.pixels().filter(|p| p.0 == red).count();
+    // A disc of radius 5: about 80 pixels, in the frame of the press.
+    assert!((60..=100).contains(&painted(&dab)), "{}", painted(&dab));
+    act(
+        &mut app,
+        EditorAction::StrokeTo {
+            at: start + Vec2::new(0.0, 30.0),
+        },
+    );
+    let stroke = texture(&app, entity);
+    // And the capsule down 30 px with the next step: about 80 + 300.
+    assert!(
+        (330..=430).contains(&painted(&stroke)),
+        "{}",
+        painted(&stroke)
+    );
+    // Nothing but the stroke changed, and the fit did not move.
+    let changed: Vec<(u32, u32)> = before
+        .enumerate_pixels()
+        .filter(|&(x, y, p)| stroke.get_pixel(x, y) != p)
+        .map(|(x, y, _)| (x, y))
+        .collect();
+    let (xs, ys): (Vec<u32>, Vec<u32>) = changed.iter().copied().unzip();
+    let width = xs.iter().max().unwrap() - xs.iter().min().unwrap() + 1;
+    let height = ys.iter().max().unwrap() - ys.iter().min().unwrap() + 1;
+    assert!(
+        (10..=12).contains(&width) && (40..=42).contains(&height),
+        "{width}×{height}"
+    );
+    assert_eq!(mesh_positions(&app, entity), positions);
+    act(&mut app, EditorAction::EndStroke);
+    let strokes = editor(&app).paint().unwrap().0.clone();
+    assert_eq!(strokes.len(), 1);
+    assert_eq!(strokes[0].points.len(), 2);
+    assert!(files_unsaved_text(&app, entity).contains("paint: ["));
+
+    // The whole stroke is one step: undone, the texture is the picture's again, bit for bit.
+    act(&mut app, EditorAction::Undo);
+    assert_eq!(texture(&app, entity), before);
+    assert_eq!(editor(&app).paint().map(|p| p.is_empty()), Some(true));
+    act(&mut app, EditorAction::Redo);
+    assert_eq!(texture(&app, entity), stroke);
 }
 
 #[test]
@@ -247,6 +480,10 @@ fn overlay_harness(
                     pins: &pins,
                     selected: None,
                     refused: None,
+                    body: &[],
+                    joint: None,
+                    tool: Tool::Correspondences,
+                    paint: &TexturePaint::default(),
                 };
                 let (frame, actions) = overlay.show(ui);
                 seen.0 = frame;

@@ -1,18 +1,22 @@
-//! The editor's files, as a person uses them: an edited character saved to a project opens
-//! again to the same fit, bit for bit; a corrupt project is an error in the UI that names
-//! it, and the file and the character open stay as they were; a process killed during an
-//! edit loses at most the autosave interval, and its work is offered back; a BVH from
-//! outside the asset folder is added to the motions (and one that is not a motion changes
-//! nothing); the `.glb` is exported with the motions.
+//! The editor's files, as a person uses them: an edited character (its pairs and pose)
+//! saved to a project opens again to the same fit, bit for bit; a corrupt project is an
+//! error in the UI that names it, and the file and the character open stay as they were; a
+//! process killed during an edit loses at most the autosave interval, and its work is
+//! offered back; a BVH from outside the asset folder is added to the motions (and one that
+//! is not a motion changes nothing); the `.glb` is exported with the motions.
 
 use crate::common::{asset_dir, output_dir};
+use crate::editor::{assert_same_fit, texture};
 use crate::plugin_fit::{app_with, update_until};
 use bevy::prelude::*;
 use bevy_picture_character::{
-    core::Correspondence,
+    core::{
+        Correspondence,
+        body::humanoid::{BodyJoint, Side},
+    },
     defaults::paths,
     editor::{
-        CharacterEditingPlugin, CharacterEditor, EditorAction, EditorFiles,
+        CharacterEditingPlugin, CharacterEditor, EditorAction, EditorFiles, Tool,
         files::{Notice, autosave_path},
         panels::{PathField, controls, project_controls},
     },
@@ -133,8 +137,30 @@ fn a_saved_project_opens_to_the_same_fit_bit_for_bit() {
     assert_eq!(files(&app).project.as_deref(), Some(PROJECT));
     drag(&mut app, entity, 2, 9.0);
     act(&mut app, EditorAction::Delete(5));
+    // A joint turned by hand: fitted afresh, its pairs carried to the new outline.
+    let turn = EditorAction::Turn {
+        joint: BodyJoint::LowerArm(Side::Right),
+        degrees: -15.0,
+    };
+    act(&mut app, turn);
+    app.update();
+    assert_eq!(editor(&app).message, None);
+    // And a stroke painted on the texture.
+    let at = editor(&app).correspondences()[0].picture;
+    act(&mut app, EditorAction::SetTool(Tool::Paint));
+    act(&mut app, EditorAction::BeginStroke { at });
+    act(
+        &mut app,
+        EditorAction::StrokeTo {
+            at: at + Vec2::new(-8.0, 8.0),
+        },
+    );
+    act(&mut app, EditorAction::EndStroke);
     assert!(files(&app).is_unsaved());
     let pairs: Vec<Correspondence> = editor(&app).correspondences().to_vec();
+    let pose = editor(&app).pose().cloned();
+    let paint = editor(&app).paint().cloned();
+    let painted = texture(&app, entity);
     let before = fitted(&app, entity);
 
     let saved = "pictures/arms_out/edited.picchar.ron";
@@ -150,6 +176,8 @@ fn a_saved_project_opens_to_the_same_fit_bit_for_bit() {
         "{text}"
     );
     assert!(text.contains(r#"joints: "char_cfg.yaml""#), "{text}");
+    assert!(text.contains("pose: {"), "{text}");
+    assert!(text.contains("paint: ["), "{text}");
     assert_eq!(text.matches("Vertex(").count(), pairs.len(), "{text}");
     assert!(!folder.join(format!("{saved}.partial")).exists());
 
@@ -159,26 +187,10 @@ fn a_saved_project_opens_to_the_same_fit_bit_for_bit() {
     assert_ne!(reopened, entity);
     assert!(app.world().get_entity(entity).is_err(), "the old one went");
     assert_eq!(editor(&app).correspondences(), pairs);
-    let after = fitted(&app, reopened);
-    assert_eq!(after.fit.pinned, before.fit.pinned);
-    assert_eq!(
-        after.fit.model.mesh.positions,
-        before.fit.model.mesh.positions
-    );
-    assert_eq!(
-        after
-            .fit
-            .model
-            .skeleton
-            .as_ref()
-            .map(|s| s.rest_positions()),
-        before
-            .fit
-            .model
-            .skeleton
-            .as_ref()
-            .map(|s| s.rest_positions())
-    );
+    assert_eq!(editor(&app).pose().cloned(), pose);
+    assert_eq!(editor(&app).paint().cloned(), paint);
+    assert_eq!(texture(&app, reopened), painted);
+    assert_same_fit(&fitted(&app, reopened), &before);
     assert_eq!(files(&app).project.as_deref(), Some(saved));
     assert!(!files(&app).is_unsaved(), "as saved");
     // Saved again unchanged, it is the same file.

@@ -2,8 +2,11 @@
 //! winit and lavapipe. The arms-out project opens fitted and walking; a correspondence is
 //! dragged with the pointer (the window's input messages, as winit writes them: a move onto
 //! it, a press, moves along the outline, a release) and the fitted silhouette and mesh
-//! follow the drag; Ctrl+Z restores them exactly; the joints and the walk go on. Each step's
-//! window is saved under `target/test-output/editor_window/`.
+//! follow the drag; Ctrl+Z restores them exactly; the joints and the walk go on. Then B takes
+//! the brush and a drag down the chest paints the character's texture, the mesh untouched;
+//! the 3D view in wireframe draws the mesh's edges over it, and through the picture's camera
+//! it is a viewport of the picture's shape. Each step's window is saved under
+//! `target/test-output/editor_window/`.
 
 use crate::common::{RENDER_LOCK, gpu_or_skip, output_dir};
 use crate::editor_files::project_folder;
@@ -23,8 +26,8 @@ use bevy::{
 use bevy_picture_character::{
     defaults::paths,
     editor::{
-        CharacterEditor, EditorCamera, EditorFiles, PictureCharacterEditorPlugin,
-        panels::PanelLayout,
+        Brush, CharacterEditor, EditorCamera, EditorFiles, Eye, PictureCharacterEditorPlugin,
+        Shading, View3d, panels::PanelLayout,
     },
     plugin::{FitStatus, FittedPictureCharacter, PictureCharacterProject},
     prelude::PictureCharacterPlugins,
@@ -33,6 +36,16 @@ use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
+
+/// The windows the script saves.
+const SHOTS: [&str; 6] = [
+    "1-opened.png",
+    "2-dragged.png",
+    "3-undone.png",
+    "4-painted.png",
+    "5-wireframe.png",
+    "6-through-the-picture.png",
+];
 
 fn shots() -> PathBuf {
     let dir = output_dir().join("editor_window");
@@ -47,18 +60,27 @@ struct Seen {
     /// The head top's silhouette vertex: where the fit put it (pixels).
     head_at: Vec2,
     mesh: Vec<[f32; 3]>,
+    /// The texture's pixels.
+    texture: Vec<u8>,
     joints: Vec<Entity>,
     walked: f32,
 }
 
-/// The script's record: before the drag, after it, after Ctrl+Z, and where it dragged to.
+/// The script's record: before the drag, after it, after Ctrl+Z, after the brush's stroke,
+/// and where it dragged to.
 #[derive(Clone, Debug, Default)]
 struct Record {
     before: Seen,
     dragged: Seen,
     undone: Seen,
+    painted: Seen,
     head: usize,
     to: Vec2,
+    /// The 3D view's viewport (physical pixels) orbiting, and through the picture's camera,
+    /// and the picture's size.
+    orbiting: Option<URect>,
+    through_picture: Option<URect>,
+    picture: Vec2,
 }
 
 /// The script: frames counted from when the character is ready, and what it recorded.
@@ -67,8 +89,10 @@ struct Script {
     ready_at: Option<u32>,
     frame: u32,
     record: Arc<Mutex<Record>>,
-    /// The picture points the pointer goes through, the drag's start first.
+    /// The picture points the pointer goes through, the drag's start first, and the
+    /// brush's.
     path: Vec<Vec2>,
+    stroke: Vec<Vec2>,
 }
 
 fn seen(world: &mut World, entity: Entity, head: usize) -> Seen {
@@ -94,14 +118,33 @@ fn seen(world: &mut World, entity: Entity, head: usize) -> Seen {
         panic!("the mesh's positions");
     };
     let mesh = mesh.clone();
+    let texture = world
+        .resource::<Assets<Image>>()
+        .get(&fitted.texture)
+        .unwrap();
+    let texture = texture.data.clone().unwrap();
     let walked = walk_elapsed(world, fitted.body).unwrap_or(0.0);
     Seen {
         pins,
         head_at,
         mesh,
+        texture,
         joints: fitted.joints.clone(),
         walked,
     }
+}
+
+/// The 3D view's viewport (physical pixels).
+fn viewport(world: &mut World) -> Option<URect> {
+    let camera = world
+        .query_filtered::<&Camera, With<EditorCamera>>()
+        .single(world)
+        .ok()?;
+    let viewport = camera.viewport.as_ref()?;
+    Some(URect::from_corners(
+        viewport.physical_position,
+        viewport.physical_position + viewport.physical_size,
+    ))
 }
 
 fn screenshot(world: &mut World, name: &str) {
@@ -157,7 +200,13 @@ fn play(world: &mut World) {
         world.write_message(WindowEvent::MouseButtonInput(input));
         world.write_message(input);
     };
-    let key = |world: &mut World, key_code, logical_key, state| {
+    let key = |world: &mut World, key_code, state| {
+        let logical_key = match key_code {
+            KeyCode::ControlLeft => Key::Control,
+            KeyCode::KeyZ => Key::Character("z".into()),
+            KeyCode::KeyB => Key::Character("b".into()),
+            other => panic!("the script presses no {other:?}"),
+        };
         world.write_message(KeyboardInput {
             key_code,
             logical_key,
@@ -168,6 +217,7 @@ fn play(world: &mut World) {
         });
     };
     let steps = script.path.len() as i64;
+    let strokes = script.stroke.len() as i64;
     match t {
         0 => {
             let editor = world.resource::<CharacterEditor>();
@@ -181,6 +231,15 @@ fn play(world: &mut World) {
             // 16 px along the outline, in eight moves.
             script.path = (0..=8)
                 .map(|i| contour.point_at(along + 2.0 * i as f32))
+                .collect();
+            // Down the middle of the chest, 24 px.
+            let (lo, hi) = contour.points.iter().fold(
+                (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY)),
+                |(lo, hi), &p| (lo.min(p), hi.max(p)),
+            );
+            let chest = Vec2::new((lo.x + hi.x) / 2.0, lo.y + 0.35 * (hi.y - lo.y));
+            script.stroke = (0..=6)
+                .map(|i| chest + Vec2::new(0.0, 4.0 * i as f32))
                 .collect();
             record.head = head;
             record.to = *script.path.last().unwrap();
@@ -198,41 +257,53 @@ fn play(world: &mut World) {
             record.dragged = seen(world, entity, record.head);
             screenshot(world, "2-dragged.png");
         }
-        t if t == 11 + steps => key(
-            world,
-            KeyCode::ControlLeft,
-            Key::Control,
-            ButtonState::Pressed,
-        ),
-        t if t == 12 + steps => key(
-            world,
-            KeyCode::KeyZ,
-            Key::Character("z".into()),
-            ButtonState::Pressed,
-        ),
+        t if t == 11 + steps => key(world, KeyCode::ControlLeft, ButtonState::Pressed),
+        t if t == 12 + steps => key(world, KeyCode::KeyZ, ButtonState::Pressed),
         t if t == 13 + steps => {
-            key(
-                world,
-                KeyCode::KeyZ,
-                Key::Character("z".into()),
-                ButtonState::Released,
-            );
-            key(
-                world,
-                KeyCode::ControlLeft,
-                Key::Control,
-                ButtonState::Released,
-            );
+            key(world, KeyCode::KeyZ, ButtonState::Released);
+            key(world, KeyCode::ControlLeft, ButtonState::Released);
         }
         t if t == 20 + steps => {
             record.undone = seen(world, entity, record.head);
             screenshot(world, "3-undone.png");
         }
-        t if t > 20 + steps => {
-            let saved = ["1-opened.png", "2-dragged.png", "3-undone.png"]
-                .iter()
-                .all(|name| shots().join(name).is_file());
-            if saved || t > 200 + steps {
+        // B: the brush; then a stroke down the chest.
+        t if t == 21 + steps => {
+            key(world, KeyCode::KeyB, ButtonState::Pressed);
+        }
+        t if t == 22 + steps => {
+            key(world, KeyCode::KeyB, ButtonState::Released);
+            pointer(world, script.stroke[0]);
+        }
+        t if t == 24 + steps => button(world, ButtonState::Pressed),
+        t if (25 + steps..25 + steps + strokes).contains(&t) => {
+            pointer(world, script.stroke[(t - 25 - steps) as usize]);
+        }
+        t if t == 26 + steps + strokes => button(world, ButtonState::Released),
+        t if t == 32 + steps + strokes => {
+            record.painted = seen(world, entity, record.head);
+            record.orbiting = viewport(world);
+            screenshot(world, "4-painted.png");
+        }
+        // The View panel's buttons: wireframe, then the picture's camera.
+        t if t == 33 + steps + strokes => {
+            world.resource_mut::<View3d>().shading = Shading::Wireframe
+        }
+        t if t == 40 + steps + strokes => screenshot(world, "5-wireframe.png"),
+        t if t == 41 + steps + strokes => {
+            let mut view = world.resource_mut::<View3d>();
+            view.shading = Shading::Textured;
+            view.eye = Eye::Picture;
+        }
+        t if t == 48 + steps + strokes => {
+            record.through_picture = viewport(world);
+            let fitted = world.get::<FittedPictureCharacter>(entity).unwrap();
+            record.picture = fitted.layout.size();
+            screenshot(world, "6-through-the-picture.png");
+        }
+        t if t > 48 + steps + strokes => {
+            let saved = SHOTS.iter().all(|name| shots().join(name).is_file());
+            if saved || t > 200 + steps + strokes {
                 world.write_message(AppExit::Success);
             }
         }
@@ -294,6 +365,7 @@ fn window_child() {
             frame: 0,
             record: record.clone(),
             path: Vec::new(),
+            stroke: Vec::new(),
         })
         .add_systems(Startup, setup)
         .add_systems(Update, play)
@@ -304,8 +376,12 @@ fn window_child() {
         before,
         dragged,
         undone,
+        painted,
         head,
         to,
+        orbiting,
+        through_picture,
+        picture,
     } = record;
     assert!(!before.pins.is_empty(), "the script ran");
 
@@ -340,6 +416,36 @@ fn window_child() {
         before.walked,
         undone.walked
     );
+    // The brush's stroke: the texture painted (the default brush's dark grey), the mesh and
+    // the correspondences as they were.
+    let dark = |texture: &[u8]| {
+        texture
+            .chunks(4)
+            .filter(|p| p[..3] == Brush::default().colour[..3])
+            .count()
+    };
+    let more = dark(&painted.texture) - dark(&undone.texture);
+    assert!(more > 100, "{more} pixels painted");
+    assert_eq!(painted.mesh, undone.mesh);
+    assert_eq!(painted.pins, undone.pins);
+    // Through the picture's camera, the view is the largest part of the orbit's of the
+    // picture's shape, in its middle.
+    let (orbiting, through) = (orbiting.unwrap(), through_picture.unwrap());
+    let shape = |rect: URect| rect.width() as f32 / rect.height() as f32;
+    assert!(
+        (shape(through) - picture.x / picture.y).abs() < 0.01,
+        "{through:?} for {picture}"
+    );
+    assert!(orbiting.contains(through.min) && orbiting.contains(through.max - UVec2::ONE));
+    assert!(through.width() == orbiting.width() || through.height() == orbiting.height());
+    std::fs::write(
+        shots().join("viewport.txt"),
+        format!(
+            "{} {} {} {}",
+            orbiting.min.x, orbiting.min.y, orbiting.max.x, orbiting.max.y
+        ),
+    )
+    .unwrap();
 }
 
 /// The Xvfb binary, if the machine has one.
@@ -410,8 +516,30 @@ fn a_pointer_drag_in_the_window_refits_and_ctrl_z_restores_it() {
         finished.is_some_and(|s| s.success()),
         "the window's script failed: {shown}"
     );
-    for name in ["1-opened.png", "2-dragged.png", "3-undone.png"] {
+    for name in SHOTS {
         let shot = image::open(shots().join(name)).unwrap().to_rgb8();
         assert_eq!(shot.dimensions(), (1440, 810), "{name}");
     }
+    // In wireframe the mesh's edges are drawn over the clay: the 3D view's sharp changes of
+    // brightness (the textured character has them only at its outline and stripes, the
+    // background none) multiply.
+    let corners: Vec<u32> = std::fs::read_to_string(shots().join("viewport.txt"))
+        .unwrap()
+        .split(' ')
+        .map(|n| n.parse().unwrap())
+        .collect();
+    let edges = |name: &str| {
+        let shot = image::open(shots().join(name)).unwrap().to_luma8();
+        (corners[1]..corners[3])
+            .flat_map(|y| (corners[0]..corners[2] - 1).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                shot.get_pixel(x, y).0[0].abs_diff(shot.get_pixel(x + 1, y).0[0]) > 50
+            })
+            .count()
+    };
+    let (textured, wired) = (edges("4-painted.png"), edges("5-wireframe.png"));
+    assert!(
+        wired > 3 * textured.max(100),
+        "{wired} sharp changes in wireframe, {textured} textured"
+    );
 }

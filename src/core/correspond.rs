@@ -11,6 +11,7 @@ use super::contour::ContourLoop;
 use super::landmark::{Landmark, OutlinePlace, find_places, uncrossed};
 use super::request::{Correspondence, TemplatePoint};
 use super::silhouette::SilhouetteLoop;
+use bevy::math::Vec2;
 use std::collections::HashMap;
 use thiserror::Error;
 
@@ -89,6 +90,52 @@ pub fn pairs_from_correspondences(
                 silhouette: position,
                 contour: contour.arc_position(c.picture),
             })
+        })
+        .collect()
+}
+
+/// `correspondences` with each vertex that is not on the silhouette carried to the silhouette
+/// vertex nearest it in the view (`outline` holds the silhouette vertices' places, and
+/// `place` gives any vertex's); one carried where another correspondence pins that vertex
+/// is dropped. Landmarks stay as they are.
+pub fn carried_onto_outline(
+    correspondences: &[Correspondence],
+    silhouette: &SilhouetteLoop,
+    outline: &[Vec2],
+    place: impl Fn(u32) -> Vec2,
+) -> Vec<Correspondence> {
+    let on_outline: HashMap<u32, usize> = silhouette
+        .vertices
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| (v, i))
+        .collect();
+    let pinned: Vec<u32> = correspondences
+        .iter()
+        .filter_map(|c| match c.template {
+            TemplatePoint::Vertex(v) if on_outline.contains_key(&v) => Some(v),
+            _ => None,
+        })
+        .collect();
+    let mut carried_to = Vec::new();
+    correspondences
+        .iter()
+        .filter_map(|c| {
+            let TemplatePoint::Vertex(vertex) = c.template else {
+                return Some(*c);
+            };
+            if on_outline.contains_key(&vertex) {
+                return Some(*c);
+            }
+            let at = place(vertex);
+            let nearest = (0..outline.len())
+                .min_by(|&a, &b| outline[a].distance(at).total_cmp(&outline[b].distance(at)))?;
+            let to = silhouette.vertices[nearest];
+            if pinned.contains(&to) || carried_to.contains(&to) {
+                return None;
+            }
+            carried_to.push(to);
+            Some(Correspondence::vertex(to, c.picture))
         })
         .collect()
 }

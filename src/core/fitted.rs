@@ -86,6 +86,10 @@ pub enum FitError {
         "landmarks need a template with a skeleton; this template is rigid, so give vertex correspondences"
     )]
     LandmarksOnRigid,
+    #[error(
+        "a pose adjustment needs a template with a skeleton; this template is rigid, so leave its pose as it is"
+    )]
+    PoseOnRigid,
     #[error("skin fit: {0}")]
     Skin(#[from] SolveError),
     #[error("there is no correspondence {index} to move: the fit has {count}")]

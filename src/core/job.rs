@@ -11,11 +11,14 @@ use super::compose::SceneLayout;
 use super::fitted::{FitError, FittedCharacter};
 use super::inpaint::{Hole, InpaintError, complete};
 use super::mask::CoverageMask;
+use super::pose::PoseTurns;
 use super::prop::{FittedProp, fit_prop};
-use super::request::{Correspondence, CorrespondenceSource, FitOptions, FitRequest, MaskSource};
+use super::request::{
+    Correspondence, CorrespondenceSource, FitOptions, FitRequest, MaskSource, OffOutline,
+};
 use super::session::{FitSession, Refit};
 use super::template::TemplateModel;
-use super::texture::{CharacterTexture, TextureCrop, transfer_texture_behind};
+use super::texture::{CharacterTexture, TextureCrop, paint::TexturePaint, transfer_texture_behind};
 use crate::motion::bvh::Motion;
 use crate::motion::clip::{ClipError, retarget_onto};
 use crate::motion::mapping::JointMapOverrides;
@@ -36,6 +39,10 @@ pub struct Job {
     pub mask: MaskSource<GrayImage>,
     pub correspondences: CorrespondenceSource<Vec<Correspondence>, BodyPoints>,
     pub template: TemplateModel,
+    /// Turns of the template's joints by hand, after the pose from the joints (§3).
+    pub pose: PoseTurns,
+    /// Strokes painted on the texture by hand (§4.5).
+    pub paint: TexturePaint,
     pub options: FitOptions,
     /// Each motion's name and capture, to retarget onto the fitted character.
     pub motions: Vec<(String, Motion)>,
@@ -94,9 +101,15 @@ pub struct FinishedJob {
     pub mask: CoverageMask,
     /// The picture's annotated joints, where the correspondences came from them.
     pub joints: Option<BodyPoints>,
+    /// The template as given (before its pose is adjusted), the turns of its joints by hand,
+    /// and the options it is fitted with: what a change of pose fits afresh.
+    pub template: TemplateModel,
+    pub pose: PoseTurns,
+    pub options: FitOptions,
     pub session: FitSession,
     pub texture: CharacterTexture,
-    /// The picture's part of the character's texture, which each refit's texture shares.
+    /// The picture's part of the character's texture (with the strokes painted on it by
+    /// hand), which each refit's texture shares.
     pub texture_crop: TextureCrop,
     /// Each motion's name and its retargeted frames, in the job's order.
     pub motions: Vec<(String, Retargeted)>,
@@ -158,6 +171,8 @@ pub fn run(job: Job) -> Result<FinishedJob, JobError> {
         mask,
         correspondences,
         template,
+        pose,
+        paint,
         options,
         motions,
         props: prop_jobs,
@@ -179,13 +194,15 @@ pub fn run(job: Job) -> Result<FinishedJob, JobError> {
         mask: mask.clone(),
         correspondences,
         joints,
+        pose,
         view: None,
         options,
     };
     let session = FitSession::start(&request)?;
     let fitted = session.fitted();
     let started = Instant::now();
-    let texture_crop = TextureCrop::new(&picture, &mask, None);
+    let mut texture_crop = TextureCrop::new(&picture, &mask, None);
+    texture_crop.set_paint(&paint);
     let texture = texture_crop.texture(fitted);
     let texture_ms = started.elapsed().as_secs_f64() * 1e3;
     let motions = retarget_motions(
@@ -221,6 +238,9 @@ pub fn run(job: Job) -> Result<FinishedJob, JobError> {
     };
     Ok(FinishedJob {
         joints: request.joints,
+        template: request.template,
+        pose: request.pose,
+        options,
         picture,
         mask,
         session,
@@ -261,8 +281,56 @@ impl FinishedJob {
             Refit::Resolve => self.texture_crop.texture_following(fitted, &self.texture),
             Refit::Settle => self.texture_crop.texture(fitted),
         };
+        self.retextured(texture, started, motions)
+    }
+
+    /// Fits the character afresh with its joints turned by hand as `pose` says, to
+    /// `correspondences` (each vertex the new pose takes off the outline carried to the
+    /// nearest one on it: [`OffOutline::Carry`]), then textures it on the same crop of the
+    /// picture and retargets `motions` anew. The props and the backdrop stay. A pose that
+    /// cannot be fitted changes nothing.
+    pub fn repose<'a>(
+        &mut self,
+        pose: &PoseTurns,
+        correspondences: &[Correspondence],
+        motions: impl IntoIterator<Item = (&'a str, &'a Motion)>,
+    ) -> Result<(), JobError> {
+        let request = FitRequest {
+            template: self.template.clone(),
+            mask: self.mask.clone(),
+            correspondences: correspondences.to_vec(),
+            joints: self.joints.clone(),
+            pose: pose.clone(),
+            view: None,
+            options: FitOptions {
+                off_outline: OffOutline::Carry,
+                ..self.options
+            },
+        };
+        self.session = FitSession::start(&request)?;
+        self.pose = request.pose;
+        let started = Instant::now();
+        let texture = self.texture_crop.texture(self.session.fitted());
+        self.retextured(texture, started, motions)
+    }
+
+    /// Paints `paint` on the character's texture in place of the strokes it had: the fit
+    /// stays.
+    pub fn repaint(&mut self, paint: &TexturePaint) {
+        self.texture_crop.set_paint(paint);
+        self.texture.image = self.texture_crop.painted().clone();
+    }
+
+    /// Takes `texture` (made since `started`) and `motions` retargeted onto the fit as it
+    /// now is.
+    fn retextured<'a>(
+        &mut self,
+        texture: CharacterTexture,
+        started: Instant,
+        motions: impl IntoIterator<Item = (&'a str, &'a Motion)>,
+    ) -> Result<(), JobError> {
         let texture_ms = started.elapsed().as_secs_f64() * 1e3;
-        self.motions = retarget_motions(motions, fitted)?;
+        self.motions = retarget_motions(motions, self.session.fitted())?;
         self.texture = texture;
         self.texture_ms = texture_ms;
         Ok(())

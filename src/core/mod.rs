@@ -52,7 +52,9 @@ pub mod texture;
 pub mod view;
 
 pub use fitted::{FitError, FittedCharacter, StageTimings};
+pub use pose::PoseTurns;
 pub use request::{
-    Correspondence, CorrespondenceSource, FitOptions, FitRequest, MaskSource, TemplatePoint,
+    Correspondence, CorrespondenceSource, FitOptions, FitRequest, MaskSource, OffOutline,
+    TemplatePoint,
 };
 pub use session::{FitSession, Refit, fit};

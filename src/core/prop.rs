@@ -10,6 +10,7 @@
 use super::contour::{DEFAULT_SPACING, contour_loop};
 use super::fitted::{FitError, FittedCharacter};
 use super::mask::CoverageMask;
+use super::pose::PoseTurns;
 use super::request::{Correspondence, FitOptions, FitRequest};
 use super::session::fit;
 use super::silhouette::silhouette_loop;
@@ -79,6 +80,7 @@ pub fn fit_prop(
         mask: mask.clone(),
         correspondences,
         joints: None,
+        pose: PoseTurns::default(),
         view: Some(view),
         options: FitOptions::default(),
     })?;

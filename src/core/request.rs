@@ -6,6 +6,7 @@ use super::annotation::BodyPoints;
 use super::deform::{silhouette::SilhouetteSpacing, skin::SkinEnergy};
 use super::landmark::Landmark;
 use super::mask::CoverageMask;
+use super::pose::PoseTurns;
 use super::template::TemplateModel;
 use super::view::FittingView;
 use bevy::math::Vec2;
@@ -58,6 +59,8 @@ pub struct FitRequest {
     /// (§3), and without hand-given correspondences they give the correspondences too
     /// (landmarks and both sides of each limb).
     pub joints: Option<BodyPoints>,
+    /// Turns of the template's joints by hand, after the pose from `joints` (§3).
+    pub pose: PoseTurns,
     /// The view to fit in; `None` places the template over the contour's bounding box.
     pub view: Option<FittingView>,
     pub options: FitOptions,
@@ -70,6 +73,21 @@ pub struct FitOptions {
     pub energy: SkinEnergy,
     /// How silhouette vertices are spread between correspondences (§4.1).
     pub spacing: SilhouetteSpacing,
+    /// What becomes of a correspondence whose vertex is not on the silhouette.
+    pub off_outline: OffOutline,
+}
+
+/// What becomes of a correspondence given on a vertex that is not on the template's
+/// silhouette in the fit's view.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum OffOutline {
+    /// It is refused (a file naming an inner vertex is a mistake to put right).
+    #[default]
+    Refuse,
+    /// It is carried to the silhouette vertex nearest to that vertex in the view (dropped
+    /// where another correspondence has that vertex): what a change of pose asks, since
+    /// the vertices on the outline change with the pose.
+    Carry,
 }
 
 /// Where the character's coverage in the picture comes from. `Mask` is how a mask picture is

@@ -19,7 +19,8 @@
 use super::body::{Body, Region};
 use super::contour::{ContourLoop, DEFAULT_SPACING, contour_loop};
 use super::correspond::{
-    LoopPair, TemplatePlaces, pairs_from_correspondences, pairs_from_joints, validate,
+    LoopPair, TemplatePlaces, carried_onto_outline, pairs_from_correspondences, pairs_from_joints,
+    validate,
 };
 use super::deform::{
     inside::{HeldSkin, fit_inside},
@@ -31,7 +32,7 @@ use super::deform::{
 };
 use super::fitted::{FitError, FittedCharacter, StageTimings};
 use super::mask::CoverageMask;
-use super::request::{Correspondence, FitRequest, TemplatePoint};
+use super::request::{Correspondence, FitRequest, OffOutline, TemplatePoint};
 use super::silhouette::{SilhouetteLoop, silhouette_loop};
 use super::template::TemplateModel;
 use super::view::FittingView;
@@ -78,6 +79,8 @@ pub struct FitSession {
     places: TemplatePlaces,
     /// The correspondences on both loops, in silhouette order (as [`FittedCharacter::pinned`]).
     pairs: Vec<LoopPair>,
+    /// The correspondences the first fit was given, as it used them.
+    first: Vec<Correspondence>,
     /// The posed template's vertices in the fitting view (pixels and depth).
     projected: Vec<Vec3>,
     skin: HeldSkin,
@@ -105,6 +108,9 @@ struct Setup {
     /// The silhouette vertices' places in the picture before the fit (pixels).
     outline: Vec<Vec2>,
     places: TemplatePlaces,
+    /// The correspondences given, each vertex off the outline carried where the options
+    /// say so ([`OffOutline`]); none where they came from the joints.
+    given: Vec<Correspondence>,
     /// Validated: sorted along the silhouette, in the same cyclic order on the contour.
     pairs: Vec<LoopPair>,
 }
@@ -118,15 +124,17 @@ fn set_up(request: &FitRequest, timings: &mut StageTimings) -> Result<Setup, Fit
 
     let stage = Instant::now();
     let names_landmarks = names_landmarks(&request.correspondences);
+    let posed = request.joints.is_some() || !request.pose.is_empty();
     let body = match &request.template.skeleton {
-        Some(skeleton) if names_landmarks || request.joints.is_some() => {
+        Some(skeleton) if names_landmarks || posed => {
             Some(Body::recognise(skeleton, request.template.skin.as_ref())?)
         }
         None if names_landmarks => return Err(FitError::LandmarksOnRigid),
+        None if posed => return Err(FitError::PoseOnRigid),
         _ => None,
     };
-    let template = match (&body, &request.joints) {
-        (Some(body), Some(joints)) => body.pose(&request.template, joints),
+    let template = match &body {
+        Some(body) if posed => body.pose(&request.template, request.joints.as_ref(), &request.pose),
         _ => request.template.clone(),
     };
     timings.pose = milliseconds(stage);
@@ -149,12 +157,20 @@ fn set_up(request: &FitRequest, timings: &mut StageTimings) -> Result<Setup, Fit
         (Some(body), Some(skeleton)) => body.outline_places(skeleton, &view, &outline),
         _ => TemplatePlaces::new(),
     };
-    let pairs = if request.correspondences.is_empty()
+    let given = match request.options.off_outline {
+        OffOutline::Refuse => request.correspondences.clone(),
+        OffOutline::Carry => {
+            carried_onto_outline(&request.correspondences, &silhouette, &outline, |v| {
+                view.project_xy(mesh.positions[v as usize])
+            })
+        }
+    };
+    let pairs = if given.is_empty()
         && let Some(joints) = &request.joints
     {
         pairs_from_joints(&places, &contour, joints)
     } else {
-        pairs_from_correspondences(&request.correspondences, &silhouette, &places, &contour)?
+        pairs_from_correspondences(&given, &silhouette, &places, &contour)?
     };
     let pairs = validate(&pairs, &silhouette, &contour)?;
     timings.correspond = milliseconds(stage);
@@ -166,6 +182,7 @@ fn set_up(request: &FitRequest, timings: &mut StageTimings) -> Result<Setup, Fit
         silhouette,
         outline,
         places,
+        given,
         pairs,
     })
 }
@@ -278,6 +295,7 @@ impl FitSession {
             outline: setup.outline,
             places: setup.places,
             pairs: setup.pairs,
+            first: setup.given,
             projected,
             skin,
             rig,
@@ -288,6 +306,14 @@ impl FitSession {
     /// The fit as it now is.
     pub fn fitted(&self) -> &FittedCharacter {
         &self.fitted
+    }
+
+    /// The correspondences the session's first fit was given, as it used them: a vertex the
+    /// pose took off the outline carried onto it, where the options asked that
+    /// ([`OffOutline::Carry`]). Given back with the same template, pose and picture (and
+    /// [`OffOutline::Refuse`]), they fit the same, bit for bit.
+    pub fn first_correspondences(&self) -> &[Correspondence] {
+        &self.first
     }
 
     /// The fit as it now is, the session given up.

@@ -1,19 +1,25 @@
 //! What a person does in the editor, as [`EditorAction`] messages that the panels (or a
 //! test, or a game's own UI) write and ordinary systems apply: the correspondences edited
-//! (each change kept for undo, a drag that would cross another refused), the character
-//! refitted in place in the frame of the change, and its motions played, paused, sped and
-//! scrubbed.
+//! and the template's joints turned, strokes painted on the texture (each change kept for
+//! undo, a drag that would cross another refused), the character refitted or repainted in
+//! place in the frame of the change, and its motions played, paused, sped and scrubbed.
 //!
 //! The character being edited ([`CharacterEditor::target`]) is adopted when it is first
 //! fitted: its correspondences, whatever they came from (joints, landmarks or a file),
 //! become a set of vertex pairs in a correspondence asset of its own, which every edit
 //! changes and the plugin re-solves for ([`crate::core::FitSession`]: nothing is factored
-//! again).
+//! again). A turn of a joint (§3's pose adjustment by hand) fits the character afresh on
+//! the turned template; the correspondences whose vertices the new pose takes off the
+//! outline are carried to the nearest ones on it, as part of that turn.
 
-use super::history::CorrespondenceEdits;
+use super::history::Edits;
 use crate::core::{
-    Correspondence, Refit, TemplatePoint, landmark::OutlinePlace, metrics::FitFigures,
+    Correspondence, PoseTurns, Refit, TemplatePoint,
+    body::humanoid::BodyJoint,
+    landmark::OutlinePlace,
+    metrics::FitFigures,
     overlay::OverlayShapes,
+    texture::paint::{BrushStroke, TexturePaint},
 };
 use crate::motion::play::PlayMotion;
 use crate::plugin::{
@@ -42,6 +48,32 @@ pub enum EditorAction {
     },
     Delete(usize),
     Select(Option<usize>),
+    /// Picks the joint the pose controls turn.
+    PickJoint(Option<BodyJoint>),
+    /// Turns `joint` (and all that hangs from it) by hand to `degrees` about the view axis,
+    /// counter-clockwise as the picture shows it ([`PoseTurns`]); the character is fitted
+    /// afresh on the turned template.
+    Turn {
+        joint: BodyJoint,
+        degrees: f32,
+    },
+    /// What a press and a drag on the picture do from now on.
+    SetTool(Tool),
+    SetBrush(Brush),
+    /// Takes the brush's colour from the picture at `at` (pixels), and paints with it.
+    PickColour {
+        at: Vec2,
+    },
+    /// Starts a stroke of the brush at `at` (picture pixels): the whole stroke is one step
+    /// to undo, and the texture is repainted at each of its steps.
+    BeginStroke {
+        at: Vec2,
+    },
+    /// Takes the stroke in progress on to `at`.
+    StrokeTo {
+        at: Vec2,
+    },
+    EndStroke,
     Undo,
     Redo,
     /// Plays the character's clip `index` (cross-faded from the one playing).
@@ -74,13 +106,54 @@ pub enum EditorAction {
     RemoveMotion(usize),
 }
 
-/// The editor's state: which character it edits, its correspondences with their history,
-/// what is selected, and the fit as the overlay shows it.
+/// What the editor changes of a character: its correspondences, the turns of its joints and
+/// the strokes painted on its texture.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CharacterEdit {
+    pub correspondences: Vec<Correspondence>,
+    pub pose: PoseTurns,
+    pub paint: TexturePaint,
+}
+
+/// What a press and a drag on the picture do.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Tool {
+    /// Move, add and select correspondences; pick the skeleton's joints.
+    #[default]
+    Correspondences,
+    /// Paint on the character's texture with the brush.
+    Paint,
+    /// Take the brush's colour from the picture.
+    PickColour,
+}
+
+/// The brush strokes are painted with: its radius (picture pixels) and colour (sRGBA).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Brush {
+    pub radius: f32,
+    pub colour: [u8; 4],
+}
+
+impl Default for Brush {
+    fn default() -> Self {
+        Brush {
+            radius: 4.0,
+            colour: [40, 40, 40, 255],
+        }
+    }
+}
+
+/// The editor's state: which character it edits, its correspondences and pose with their
+/// history, what is selected, and the fit as the overlay shows it.
 #[derive(Resource, Default)]
 pub struct CharacterEditor {
     /// The character being edited; the first one fitted, unless set.
     pub target: Option<Entity>,
     pub selected: Option<usize>,
+    /// The joint the pose controls turn.
+    pub joint: Option<BodyJoint>,
+    pub tool: Tool,
+    pub brush: Brush,
     /// Why the last edit was refused, or the last fit failed; cleared by the next edit made.
     pub message: Option<String>,
     /// The correspondence whose last move was refused (it would have crossed another).
@@ -89,11 +162,15 @@ pub struct CharacterEditor {
     view: Option<FitView>,
 }
 
-/// The correspondences of the adopted character and the asset they are kept in.
+/// The correspondences and pose of the adopted character, and the asset the
+/// correspondences are kept in.
 struct Editing {
     character: Entity,
-    edits: CorrespondenceEdits,
+    edits: Edits<CharacterEdit>,
     file: Handle<CorrespondenceSet>,
+    /// Whether a new pose was asked and its fit has not come yet: the pairs it carries to
+    /// the new outline become the change's.
+    reposing: bool,
 }
 
 /// The fit as the editor shows it, measured each time the character is fitted.
@@ -111,7 +188,19 @@ pub struct FitView {
 impl CharacterEditor {
     /// The correspondences being edited, once a character is adopted.
     pub fn correspondences(&self) -> &[Correspondence] {
-        self.editing.as_ref().map_or(&[], |e| e.edits.current())
+        self.editing
+            .as_ref()
+            .map_or(&[], |e| &e.edits.current().correspondences)
+    }
+
+    /// The turns of the template's joints by hand, once a character is adopted.
+    pub fn pose(&self) -> Option<&PoseTurns> {
+        self.editing.as_ref().map(|e| &e.edits.current().pose)
+    }
+
+    /// The strokes painted on the texture by hand, once a character is adopted.
+    pub fn paint(&self) -> Option<&TexturePaint> {
+        self.editing.as_ref().map(|e| &e.edits.current().paint)
     }
 
     pub fn can_undo(&self) -> bool {
@@ -178,9 +267,20 @@ pub(crate) fn follow_fits(
     )>,
     mut files: ResMut<Assets<CorrespondenceSet>>,
 ) {
+    let editor = &mut *editor;
     for failure in failed.read() {
         if editor.target.is_none_or(|t| t == failure.entity) {
             editor.message = Some(failure.error.to_string());
+        }
+        // A turn that could not be fitted is taken back: the fit of the pose before stays.
+        if let Some(editing) = editor.editing.as_mut()
+            && editing.character == failure.entity
+            && std::mem::take(&mut editing.reposing)
+            && editing.edits.retract()
+            && let Ok((mut spec, ..)) = characters.get_mut(failure.entity)
+        {
+            spec.pose = editing.edits.current().pose.clone();
+            editor.message = Some(format!("not done: {}", failure.error));
         }
     }
     for message in fitted.read() {
@@ -216,6 +316,21 @@ pub(crate) fn follow_fits(
         let adopted = editor.editing.as_ref().is_some_and(|e| {
             e.character == entity && spec.correspondences.pairs() == Some(&e.file)
         });
+        if let Some(editing) = editor.editing.as_mut().filter(|_| adopted)
+            && std::mem::take(&mut editing.reposing)
+        {
+            // The turn's pairs are those it carried to the new outline.
+            let carried = CharacterEdit {
+                correspondences: fit.job().session.first_correspondences().to_vec(),
+                ..editing.edits.current().clone()
+            };
+            if carried != *editing.edits.current() {
+                if let Some(mut file) = files.get_mut(&editing.file) {
+                    file.0 = carried.correspondences.clone();
+                }
+                editing.edits.amend(carried);
+            }
+        }
         if !adopted {
             // The fit's own correspondences, as vertex pairs the editor changes, on the same
             // pose: the refit this asks for re-solves to the same pairs.
@@ -236,20 +351,25 @@ pub(crate) fn follow_fits(
             spec.correspondences = spec.correspondences.with_pairs(file.clone());
             editor.editing = Some(Editing {
                 character: entity,
-                edits: CorrespondenceEdits::new(pairs),
+                edits: Edits::new(CharacterEdit {
+                    correspondences: pairs,
+                    pose: spec.pose.clone(),
+                    paint: spec.paint.clone(),
+                }),
                 file,
+                reposing: false,
             });
         }
     }
 }
 
-/// What an action asks of the correspondences.
+/// What an action asks of the correspondences and the pose.
 enum Change {
     /// Nothing (a selection, a playback action, an edit with nothing to do).
     None,
     /// This set, to be checked: one step of the drag in progress, or a change of its own.
-    Drag(Vec<Correspondence>),
-    Edit(Vec<Correspondence>),
+    Drag(CharacterEdit),
+    Edit(CharacterEdit),
     /// An undo or redo, already made: each set in the history was fitted once.
     Restored,
     /// None, but the set the drag re-solved for is fitted afresh: the drag ended.
@@ -257,14 +377,20 @@ enum Change {
 }
 
 /// Applies the editor's actions: an edit that can be fitted changes the correspondences
-/// (and their asset) and marks the character for a refit in place, which the plugin does
-/// in this frame; one that cannot is refused with the reason, and changes nothing.
+/// (and their asset) or the character's pose, and marks the character for a refit in
+/// place, which the plugin does in this frame; one that cannot is refused with the reason,
+/// and changes nothing.
 pub(crate) fn apply_actions(
     mut commands: Commands,
     mut actions: MessageReader<EditorAction>,
     mut editor: ResMut<CharacterEditor>,
     mut files: ResMut<Assets<CorrespondenceSet>>,
-    characters: Query<(&CharacterFit, &FittedPictureCharacter, &FitStatus)>,
+    mut characters: Query<(
+        &mut PictureCharacter,
+        &CharacterFit,
+        &FittedPictureCharacter,
+        &FitStatus,
+    )>,
     mut players: Query<(&mut PlayMotion, &mut AnimationPlayer, &AnimationTransitions)>,
 ) {
     if actions.is_empty() {
@@ -276,7 +402,7 @@ pub(crate) fn apply_actions(
         let Some(editing) = editor.editing.as_mut() else {
             continue;
         };
-        let Ok((fit, character, status)) = characters.get(editing.character) else {
+        let Ok((mut spec, fit, character, status)) = characters.get_mut(editing.character) else {
             continue;
         };
         let fitted = fit.job().fitted();
@@ -289,8 +415,8 @@ pub(crate) fn apply_actions(
                 Change::None
             }
             EditorAction::DragTo { index, to } => {
-                let mut next = edits.current().to_vec();
-                match next.get_mut(index) {
+                let mut next = edits.current().clone();
+                match next.correspondences.get_mut(index) {
                     Some(moved) => {
                         moved.picture = contour.nearest_point(to);
                         Change::Drag(next)
@@ -303,7 +429,7 @@ pub(crate) fn apply_actions(
                 Change::Settle
             }
             EditorAction::Add { at } => {
-                let current = edits.current();
+                let current = &edits.current().correspondences;
                 let taken = |vertex: u32| {
                     current
                         .iter()
@@ -319,17 +445,18 @@ pub(crate) fn apply_actions(
                     .min_by(|a, b| a.1.distance(placed).total_cmp(&b.1.distance(placed)));
                 match nearest {
                     Some((&vertex, _)) => {
-                        let mut next = current.to_vec();
-                        next.push(Correspondence::vertex(vertex, placed));
-                        editor.selected = Some(next.len() - 1);
+                        let mut next = edits.current().clone();
+                        next.correspondences
+                            .push(Correspondence::vertex(vertex, placed));
+                        editor.selected = Some(next.correspondences.len() - 1);
                         Change::Edit(next)
                     }
                     None => Change::None,
                 }
             }
-            EditorAction::Delete(index) if index < edits.current().len() => {
-                let mut next = edits.current().to_vec();
-                next.remove(index);
+            EditorAction::Delete(index) if index < edits.current().correspondences.len() => {
+                let mut next = edits.current().clone();
+                next.correspondences.remove(index);
                 editor.selected = None;
                 Change::Edit(next)
             }
@@ -337,6 +464,61 @@ pub(crate) fn apply_actions(
             EditorAction::Select(index) => {
                 editor.selected = index;
                 Change::None
+            }
+            EditorAction::PickJoint(joint) => {
+                editor.joint = joint;
+                Change::None
+            }
+            EditorAction::Turn { joint, degrees } => {
+                editor.joint = Some(joint);
+                Change::Edit(CharacterEdit {
+                    pose: edits.current().pose.with(joint, degrees),
+                    ..edits.current().clone()
+                })
+            }
+            EditorAction::SetTool(tool) => {
+                editor.tool = tool;
+                Change::None
+            }
+            EditorAction::SetBrush(brush) => {
+                editor.brush = brush;
+                Change::None
+            }
+            EditorAction::PickColour { at } => {
+                let picture = &fit.job().picture;
+                let (x, y) = (at.x.floor(), at.y.floor());
+                if x >= 0.0 && y >= 0.0 && x < picture.width() as f32 && y < picture.height() as f32
+                {
+                    let [r, g, b, _] = picture.get_pixel(x as u32, y as u32).0;
+                    editor.brush.colour = [r, g, b, editor.brush.colour[3]];
+                    editor.tool = Tool::Paint;
+                }
+                Change::None
+            }
+            EditorAction::BeginStroke { at } => {
+                edits.begin_drag();
+                let mut next = edits.current().clone();
+                next.paint.0.push(BrushStroke {
+                    radius: editor.brush.radius,
+                    colour: editor.brush.colour,
+                    points: vec![at],
+                });
+                Change::Drag(next)
+            }
+            EditorAction::StrokeTo { at } if edits.is_dragging() => {
+                let mut next = edits.current().clone();
+                match next.paint.0.last_mut() {
+                    Some(stroke) => {
+                        stroke.points.push(at);
+                        Change::Drag(next)
+                    }
+                    None => Change::None,
+                }
+            }
+            EditorAction::StrokeTo { .. } => Change::None,
+            EditorAction::EndStroke => {
+                edits.end_drag();
+                Change::Settle
             }
             EditorAction::Undo if edits.undo() => Change::Restored,
             EditorAction::Redo if edits.redo() => Change::Restored,
@@ -390,7 +572,8 @@ pub(crate) fn apply_actions(
             Change::Edit(next) => (Some(next), false),
         };
         if let Some(next) = next {
-            if let Err(error) = fit.job().session.check(&next) {
+            let moved = next.correspondences != edits.current().correspondences;
+            if moved && let Err(error) = fit.job().session.check(&next.correspondences) {
                 editor.message = Some(format!("not done: {error}"));
                 editor.refused = match *action {
                     EditorAction::DragTo { index, .. } => Some(index),
@@ -409,7 +592,16 @@ pub(crate) fn apply_actions(
             editor.refused = None;
         }
         if let Some(mut file) = files.get_mut(&editing.file) {
-            file.0 = edits.current().to_vec();
+            file.0 = edits.current().correspondences.clone();
+        }
+        // A new pose (turned, or undone) fits the character afresh on the turned template;
+        // new paint repaints its texture.
+        if spec.pose != edits.current().pose {
+            spec.pose = edits.current().pose.clone();
+            editing.reposing = true;
+        }
+        if spec.paint != edits.current().paint {
+            spec.paint = edits.current().paint.clone();
         }
         if status.is_settled() {
             // A drag's steps re-solve, in milliseconds; the fit it ends on, and every other
@@ -423,7 +615,10 @@ pub(crate) fn apply_actions(
                 .entity(editing.character)
                 .insert(RefitInPlace::Asked(how));
         }
-        if editor.selected.is_some_and(|i| i >= edits.current().len()) {
+        if editor
+            .selected
+            .is_some_and(|i| i >= edits.current().correspondences.len())
+        {
             editor.selected = None;
         }
     }

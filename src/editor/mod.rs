@@ -7,7 +7,8 @@
 //! for undo and redo, the character refitted in place by the plugin's fit session — so a
 //! game's own UI, or a test, can drive it without egui. [`PictureCharacterEditorPlugin`]
 //! adds the window: egui panels that write those actions ([`panels`], [`overlay`]), the
-//! keyboard's shortcuts, and an orbiting 3D view of the character ([`view3d`]).
+//! keyboard's shortcuts, and a 3D view of the character, orbiting it or through the
+//! picture's matching camera ([`view3d`]).
 //!
 //! ```no_run
 //! use bevy::prelude::*;
@@ -34,9 +35,9 @@ pub mod overlay;
 pub mod panels;
 pub mod view3d;
 
-pub use edit::{CharacterEditor, EditorAction};
+pub use edit::{Brush, CharacterEditor, EditorAction, Tool};
 pub use files::EditorFiles;
-pub use view3d::{EditorCamera, View3d};
+pub use view3d::{EditorCamera, Eye, Shading, View3d};
 
 use crate::plugin::PictureCharacterSystems;
 use bevy::{
@@ -90,7 +91,9 @@ impl Plugin for CharacterEditingPlugin {
 
 /// The editor in a window: [`CharacterEditingPlugin`], egui's plugin (if the app has not
 /// added it), the panels, the shortcuts (Ctrl+Z undoes, Ctrl+Shift+Z or Ctrl+Y redoes,
-/// Delete deletes the selected correspondence, Ctrl+S saves), files dropped on the window
+/// Delete deletes the selected correspondence, Ctrl+S saves; B takes the brush, I the
+/// colour picker, Escape the correspondences back, as painting programs have them), files
+/// dropped on the window
 /// (a BVH is added to the motions, a project or a picture opened) and the 3D view for each
 /// [`EditorCamera`].
 pub struct PictureCharacterEditorPlugin;
@@ -108,7 +111,10 @@ impl Plugin for PictureCharacterEditorPlugin {
         app.add_plugins(CharacterEditingPlugin)
             .init_resource::<View3d>()
             .init_resource::<panels::PanelLayout>()
-            .add_systems(Startup, (skeleton_in_front, panels_camera))
+            .add_systems(
+                Startup,
+                (skeleton_in_front, panels_camera, view3d::view_materials),
+            )
             .add_systems(EguiPrimaryContextPass, panels::editor_panels)
             .add_systems(
                 Update,
@@ -118,6 +124,8 @@ impl Plugin for PictureCharacterEditorPlugin {
                         view3d::aim_at_character,
                         view3d::orbit,
                         view3d::place_cameras,
+                        view3d::shade_character,
+                        view3d::wire_character,
                     )
                         .chain()
                         .after(PictureCharacterSystems),
@@ -177,6 +185,15 @@ fn shortcuts(
     }
     if let (true, Some(index)) = (keys.just_pressed(KeyCode::Delete), editor.selected) {
         actions.write(EditorAction::Delete(index));
+    }
+    for (key, tool) in [
+        (KeyCode::KeyB, Tool::Paint),
+        (KeyCode::KeyI, Tool::PickColour),
+        (KeyCode::Escape, Tool::Correspondences),
+    ] {
+        if !ctrl && keys.just_pressed(key) {
+            actions.write(EditorAction::SetTool(tool));
+        }
     }
 }
 

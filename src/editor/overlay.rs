@@ -1,12 +1,17 @@
 //! The paper's Fig. 1 as an egui widget: the picture, the contour loop in yellow, the fitted
 //! silhouette loop in blue, the correspondences in red with their names, the fitted skeleton
 //! in green and the folded triangles in orange. A press on a correspondence and a drag move
-//! it along the contour; a click selects one, a double click on the outline adds one. The
+//! it along the contour; a click selects one, or picks the skeleton's joint under it for the
+//! pose controls; a double click on the outline adds one. With the brush ([`Tool::Paint`])
+//! a drag paints a stroke on the texture (drawn over the picture as it is painted), and with
+//! the colour picker a click takes the brush's colour from the picture. The
 //! widget only reads what it draws and returns [`EditorAction`]s, so it is tested as it is
 //! used, in egui alone.
 
-use super::edit::EditorAction;
+use super::edit::{EditorAction, Tool};
+use crate::core::body::humanoid::BodyJoint;
 use crate::core::overlay::{BLUE, GREEN, ORANGE, OverlayShapes, RED, YELLOW};
+use crate::core::texture::paint::TexturePaint;
 use bevy::math::Vec2;
 use bevy_egui::egui::{self, Color32, FontId, Pos2, Rect, Sense, Shape, Stroke, TextureId, Ui};
 
@@ -24,6 +29,13 @@ pub struct Overlay<'a> {
     pub pins: &'a [(Vec2, String)],
     pub selected: Option<usize>,
     pub refused: Option<usize>,
+    /// Which of the skeleton's joints ([`OverlayShapes::joints`]) is which body joint, for
+    /// a click to pick, and the one picked.
+    pub body: &'a [(BodyJoint, usize)],
+    pub joint: Option<BodyJoint>,
+    /// What a press and a drag do, and the strokes painted so far.
+    pub tool: Tool,
+    pub paint: &'a TexturePaint,
 }
 
 /// Where the picture is drawn in the widget: scaled to fit, centred.
@@ -63,7 +75,28 @@ impl Overlay<'_> {
         let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::click_and_drag());
         let frame = PictureFrame::within(response.rect, self.size);
         self.paint(&painter, &frame);
+        let actions = match self.tool {
+            Tool::Correspondences => self.edit_correspondences(ui, &response, &frame),
+            Tool::Paint => paint_strokes(ui, &response, &frame),
+            Tool::PickColour => response
+                .interact_pointer_pos()
+                .filter(|_| response.clicked())
+                .map(|at| EditorAction::PickColour {
+                    at: frame.to_picture(at),
+                })
+                .into_iter()
+                .collect(),
+        };
+        (frame, actions)
+    }
 
+    /// What a press, a drag and a click do to the correspondences and the joints.
+    fn edit_correspondences(
+        &self,
+        ui: &Ui,
+        response: &egui::Response,
+        frame: &PictureFrame,
+    ) -> Vec<EditorAction> {
         let mut actions = Vec::new();
         // The correspondence a drag took, kept by egui while the drag lasts.
         let dragging_id = response.id.with("dragging");
@@ -107,10 +140,22 @@ impl Overlay<'_> {
                     at: frame.to_picture(at),
                 });
             } else if response.clicked() {
-                actions.push(EditorAction::Select(nearest(at)));
+                let pin = nearest(at);
+                let joint = self
+                    .body
+                    .iter()
+                    .filter_map(|&(joint, j)| {
+                        let d = frame.to_screen(*self.shapes.joints.get(j)?).distance(at);
+                        (d <= PICK_RADIUS).then_some((joint, d))
+                    })
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                actions.push(match (pin, joint) {
+                    (None, Some((joint, _))) => EditorAction::PickJoint(Some(joint)),
+                    _ => EditorAction::Select(pin),
+                });
             }
         }
-        (frame, actions)
+        actions
     }
 
     fn paint(&self, painter: &egui::Painter, frame: &PictureFrame) {
@@ -154,6 +199,26 @@ impl Overlay<'_> {
         for &joint in &joints {
             painter.circle_filled(joint, 2.5, colour(GREEN));
         }
+        for stroke in &self.paint.0 {
+            let [r, g, b, a] = stroke.colour;
+            let ink = Color32::from_rgba_unmultiplied(r, g, b, a);
+            let width = stroke.radius * frame.scale;
+            let path = screen(&stroke.points);
+            for &at in &path {
+                painter.circle_filled(at, width, ink);
+            }
+            for pair in path.windows(2) {
+                painter.line_segment([pair[0], pair[1]], Stroke::new(2.0 * width, ink));
+            }
+        }
+        let picked = self
+            .body
+            .iter()
+            .find(|&&(joint, _)| Some(joint) == self.joint)
+            .and_then(|&(_, j)| joints.get(j));
+        if let Some(&at) = picked {
+            painter.circle_stroke(at, 7.0, Stroke::new(2.0, colour(GREEN)));
+        }
         // Labels go out from the character's middle (two close pins, the sides of the neck,
         // name themselves apart), unless that would leave the picture: then inwards.
         let (lo, hi) = shapes
@@ -196,4 +261,39 @@ impl Overlay<'_> {
             painter.galley(corner, galley, red);
         }
     }
+}
+
+/// A drag's stroke of the brush: begun where it was pressed, taken on with the pointer and
+/// ended where it is let go; a click is a dab.
+fn paint_strokes(ui: &Ui, response: &egui::Response, frame: &PictureFrame) -> Vec<EditorAction> {
+    let mut actions = Vec::new();
+    if response.drag_started()
+        && let Some(at) = ui.ctx().input(|i| i.pointer.press_origin())
+    {
+        actions.push(EditorAction::BeginStroke {
+            at: frame.to_picture(at),
+        });
+    }
+    if response.dragged()
+        && response.drag_delta() != egui::Vec2::ZERO
+        && let Some(at) = response.interact_pointer_pos()
+    {
+        actions.push(EditorAction::StrokeTo {
+            at: frame.to_picture(at),
+        });
+    }
+    if response.drag_stopped() {
+        actions.push(EditorAction::EndStroke);
+    }
+    if response.clicked()
+        && let Some(at) = response.interact_pointer_pos()
+    {
+        actions.extend([
+            EditorAction::BeginStroke {
+                at: frame.to_picture(at),
+            },
+            EditorAction::EndStroke,
+        ]);
+    }
+    actions
 }

@@ -1,13 +1,15 @@
 //! The editor's window: on the left the picture with the fit over it ([`Overlay`]), in the
 //! middle the character in 3D (the camera's viewport, [`super::view3d`]), and on the right
-//! the fit's state and figures, undo and redo, the correspondences and the motions. The
+//! the fit's state and figures, undo and redo, the correspondences, the pose, the brush
+//! and the motions. The
 //! panels read the editor's state and write [`EditorAction`]s; they change nothing
 //! themselves.
 
-use super::edit::{CharacterEditor, EditorAction};
+use super::edit::{Brush, CharacterEditor, EditorAction, Tool};
 use super::files::{EditorFiles, Notice};
 use super::overlay::{Overlay, PictureFrame};
-use super::view3d::View3d;
+use super::view3d::{Eye, Shading, View3d};
+use crate::core::{body::humanoid::BodyJoint, texture::paint::TexturePaint};
 use crate::motion::play::PlayMotion;
 use crate::plugin::{FitStatus, FittedPictureCharacter, PictureCharacter};
 use bevy::ecs::system::SystemParam;
@@ -46,6 +48,11 @@ pub(crate) struct Placement<'w, 's> {
 #[derive(Default)]
 pub struct PathField(pub String);
 
+/// The turn the pose slider is being dragged to, not yet fitted: a turn is fitted when the
+/// slider is let go (each is a fit afresh, too long for every step of a drag).
+#[derive(Default)]
+pub struct TurnSlider(pub Option<(BodyJoint, f32)>);
+
 /// What the panels show: the characters' inputs, fits and playing clips, and the files.
 #[derive(SystemParam)]
 pub(crate) struct Shown<'w, 's> {
@@ -77,6 +84,7 @@ pub(crate) fn editor_panels(
     mut contexts: EguiContexts,
     editor: Res<CharacterEditor>,
     mut field: Local<PathField>,
+    mut turning: Local<TurnSlider>,
     shown: Shown,
     placement: Placement,
     mut actions: MessageWriter<EditorAction>,
@@ -94,6 +102,11 @@ pub(crate) fn editor_panels(
         files,
     } = shown;
     let target = editor.target.and_then(|t| characters.get(t).ok());
+    // The template's body joints, and which of the fitted skeleton's joints each is.
+    let body: Vec<(BodyJoint, usize)> = target
+        .and_then(|(_, _, fitted)| fitted?.fit.body.as_ref()?.humanoid())
+        .map(|humanoid| humanoid.parts())
+        .unwrap_or_default();
     let picture = target.map(|(spec, ..)| {
         let size = images
             .get(&spec.picture)
@@ -123,12 +136,15 @@ pub(crate) fn editor_panels(
             .max_rect(ctx.viewport_rect()),
     );
     let mut done = Vec::new();
+    let no_paint = TexturePaint::default();
     let right = egui::Panel::right("editor controls")
         .resizable(true)
         .default_size(280.0)
         .show(&mut root, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 project_controls(ui, &files, &mut field, &mut done);
+                ui.separator();
+                view_controls(ui, &mut view3d);
                 ui.separator();
                 controls(
                     ui,
@@ -137,6 +153,11 @@ pub(crate) fn editor_panels(
                     &playing,
                     &mut done,
                 );
+                ui.separator();
+                let joints: Vec<BodyJoint> = body.iter().map(|&(joint, _)| joint).collect();
+                pose_controls(ui, &editor, &joints, &mut turning, &mut done);
+                ui.separator();
+                paint_controls(ui, &editor, &mut done);
             });
         })
         .response
@@ -163,6 +184,10 @@ pub(crate) fn editor_panels(
                 pins: &pins,
                 selected: editor.selected,
                 refused: editor.refused,
+                body: &body,
+                joint: editor.joint,
+                tool: editor.tool,
+                paint: editor.paint().unwrap_or(&no_paint),
             };
             let (frame, actions) = overlay.show(ui);
             layout.picture = Some(frame);
@@ -405,5 +430,151 @@ pub fn controls(
         {
             done.push(EditorAction::Seek(seconds));
         }
+    }
+}
+
+/// How the 3D view shows the character: textured, in clay or in wireframe, with its
+/// skeleton or not, orbited or through the picture's camera. The view's own settings, not
+/// edits: nothing to undo.
+pub fn view_controls(ui: &mut Ui, view: &mut View3d) {
+    ui.heading("View");
+    ui.horizontal(|ui| {
+        for (shading, label) in [
+            (Shading::Textured, "Textured"),
+            (Shading::Shaded, "Clay"),
+            (Shading::Wireframe, "Wireframe"),
+        ] {
+            ui.selectable_value(&mut view.shading, shading, label);
+        }
+        ui.checkbox(&mut view.skeleton, "Skeleton");
+    });
+    ui.horizontal(|ui| {
+        ui.selectable_value(&mut view.eye, Eye::Orbit, "Orbit")
+            .on_hover_text("Drag over the view to turn, scroll to come nearer");
+        ui.selectable_value(&mut view.eye, Eye::Picture, "Through the picture")
+            .on_hover_text("The scene as the picture was drawn: backdrop, props and shadows");
+    });
+}
+
+/// The pose controls (§3's pose adjustment by hand): the joint picked (from the list, or by
+/// a click on it in the picture) and its turn, fitted when the slider is let go; the joints
+/// turned so far. `joints` are the template's body joints.
+pub fn pose_controls(
+    ui: &mut Ui,
+    editor: &CharacterEditor,
+    joints: &[BodyJoint],
+    slider: &mut TurnSlider,
+    done: &mut Vec<EditorAction>,
+) {
+    ui.heading("Pose");
+    let Some(pose) = editor.pose().filter(|_| !joints.is_empty()) else {
+        ui.label("A template with a skeleton can be posed here.");
+        return;
+    };
+    ui.label("Pick a joint, here or on the green skeleton, and turn it to the picture's pose.");
+    let picked = editor.joint;
+    egui::ComboBox::from_id_salt("pose joint")
+        .selected_text(picked.map_or("Pick a joint", BodyJoint::describe))
+        .show_ui(ui, |ui| {
+            for &joint in joints {
+                if ui
+                    .selectable_label(picked == Some(joint), joint.describe())
+                    .clicked()
+                {
+                    done.push(EditorAction::PickJoint(Some(joint)));
+                }
+            }
+        });
+    if let Some(joint) = picked {
+        let mut degrees = match slider.0 {
+            Some((dragged, degrees)) if dragged == joint => degrees,
+            _ => pose.get(joint),
+        };
+        let response = ui.add(
+            egui::Slider::new(&mut degrees, -180.0..=180.0)
+                .suffix("°")
+                .text("turn"),
+        );
+        if response.dragged() {
+            slider.0 = Some((joint, degrees));
+        }
+        if response.drag_stopped() || (response.changed() && !response.dragged()) {
+            slider.0 = None;
+            if degrees != pose.get(joint) {
+                done.push(EditorAction::Turn { joint, degrees });
+            }
+        }
+        if ui
+            .add_enabled(pose.get(joint) != 0.0, egui::Button::new("Straighten"))
+            .on_hover_text("Take this joint's turn away")
+            .clicked()
+        {
+            done.push(EditorAction::Turn {
+                joint,
+                degrees: 0.0,
+            });
+        }
+    }
+    for (&joint, &degrees) in &pose.0 {
+        ui.label(format!("{}: {degrees:+.0}°", joint.describe()));
+    }
+}
+
+/// The brush (§4.5's touch-up by hand): what a drag on the picture does (edit the
+/// correspondences, paint, or take a colour from the picture), the brush's colour and
+/// radius, and how many strokes are painted.
+pub fn paint_controls(ui: &mut Ui, editor: &CharacterEditor, done: &mut Vec<EditorAction>) {
+    ui.heading("Texture");
+    let Some(paint) = editor.paint() else {
+        return;
+    };
+    ui.horizontal(|ui| {
+        for (tool, label, key) in [
+            (Tool::Correspondences, "Correspondences", "Escape"),
+            (Tool::Paint, "Brush", "B"),
+            (Tool::PickColour, "Pick colour", "I"),
+        ] {
+            if ui
+                .selectable_label(editor.tool == tool, label)
+                .on_hover_text(key)
+                .clicked()
+            {
+                done.push(EditorAction::SetTool(tool));
+            }
+        }
+    });
+    let Brush { radius, colour } = editor.brush;
+    let [r, g, b, a] = colour;
+    let mut ink = Color32::from_rgba_unmultiplied(r, g, b, a);
+    let mut size = radius;
+    ui.horizontal(|ui| {
+        let picked = egui::color_picker::color_edit_button_srgba(
+            ui,
+            &mut ink,
+            egui::color_picker::Alpha::OnlyBlend,
+        );
+        let sized = ui.add(
+            egui::Slider::new(&mut size, 0.5..=40.0)
+                .logarithmic(true)
+                .suffix(" px")
+                .text("radius"),
+        );
+        if picked.changed() || sized.changed() {
+            done.push(EditorAction::SetBrush(Brush {
+                radius: size,
+                colour: ink.to_srgba_unmultiplied(),
+            }));
+        }
+    });
+    ui.label(match editor.tool {
+        Tool::Paint => "Drag on the picture to paint; the 3D character shows it at once.",
+        Tool::PickColour => "Click the picture to take its colour.",
+        Tool::Correspondences => "Pick the brush to paint on the character's texture.",
+    });
+    if !paint.is_empty() {
+        ui.label(format!(
+            "{} strokes painted (Undo takes them back).",
+            paint.0.len()
+        ));
     }
 }

@@ -1,13 +1,20 @@
-//! The editor's 3D view: a camera that orbits the character being edited, in the part of the
-//! window the panels leave, with its skeleton drawn over it in green. Drag over the view to
-//! turn round the character, scroll to come nearer.
+//! The editor's 3D view, in the part of the window the panels leave: the character being
+//! edited, textured, in plain clay or with its triangles' edges drawn over the clay, its
+//! skeleton drawn over it in green; seen by a camera that orbits it (drag over the view to
+//! turn round the character, scroll to come nearer), or through the picture's matching
+//! camera, where it stands as it was drawn, with the backdrop, the props and the shadows.
 
 use super::edit::CharacterEditor;
+use crate::draw::CharacterMaterial;
 use crate::plugin::FittedPictureCharacter;
-use bevy::camera::Viewport;
+use bevy::asset::RenderAssetUsages;
+use bevy::camera::{Viewport, visibility::NoFrustumCulling};
+use bevy::ecs::{query::QueryItem, system::SystemParam};
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll};
+use bevy::mesh::{Indices, PrimitiveTopology, VertexAttributeValues, skinning::SkinnedMesh};
 use bevy::prelude::*;
 use bevy_egui::input::EguiWantsInput;
+use std::collections::BTreeSet;
 
 /// Where the 3D view is and what it shows.
 #[derive(Resource, Clone, Debug)]
@@ -16,6 +23,8 @@ pub struct View3d {
     pub viewport: Option<URect>,
     /// Whether the fitted skeleton is drawn over the character.
     pub skeleton: bool,
+    pub shading: Shading,
+    pub eye: Eye,
 }
 
 impl Default for View3d {
@@ -23,9 +32,64 @@ impl Default for View3d {
         View3d {
             viewport: None,
             skeleton: true,
+            shading: Shading::default(),
+            eye: Eye::default(),
         }
     }
 }
+
+/// How the 3D view draws the character.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Shading {
+    /// With its texture, lit: as a game draws it.
+    #[default]
+    Textured,
+    /// In plain clay, lit: its shape alone.
+    Shaded,
+    /// In plain clay with its triangles' edges drawn over it.
+    Wireframe,
+}
+
+/// Where the 3D view looks from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Eye {
+    /// A camera orbiting the character.
+    #[default]
+    Orbit,
+    /// The picture's matching camera ([`FittedPictureCharacter::matching_camera`]): the scene
+    /// as the picture was drawn, in a viewport of the picture's shape.
+    Picture,
+}
+
+/// The materials the view draws the character with where it is not textured.
+#[derive(Resource)]
+pub(crate) struct ViewMaterials {
+    clay: Handle<StandardMaterial>,
+    wire: Handle<StandardMaterial>,
+}
+
+/// Made once: a light clay, and dark unlit edges.
+pub(crate) fn view_materials(
+    mut commands: Commands,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    commands.insert_resource(ViewMaterials {
+        clay: materials.add(StandardMaterial {
+            base_color: Color::srgb(0.78, 0.74, 0.68),
+            perceptual_roughness: 0.8,
+            ..default()
+        }),
+        wire: materials.add(StandardMaterial {
+            base_color: Color::srgb(0.08, 0.1, 0.16),
+            unlit: true,
+            ..default()
+        }),
+    });
+}
+
+/// The edges of the character's mesh, skinned as it is, drawn over it in wireframe.
+#[derive(Component)]
+pub(crate) struct CharacterWire;
 
 /// The camera of the 3D view, orbiting `focus`.
 #[derive(Component, Clone, Copy, Debug)]
@@ -106,14 +170,38 @@ pub(crate) fn orbit(
     }
 }
 
-/// Puts each camera where its orbit says, in the view the panels leave.
+/// Puts each camera where its orbit (or the picture's matching camera) says, in the view
+/// the panels leave: all of it, or the largest part of it of the picture's shape.
 pub(crate) fn place_cameras(
     view: Res<View3d>,
-    mut cameras: Query<(&EditorCamera, &mut Camera, &mut Transform)>,
+    editor: Res<CharacterEditor>,
+    characters: Query<(&FittedPictureCharacter, &GlobalTransform)>,
+    mut cameras: Query<(&EditorCamera, &mut Camera, &mut Transform, &mut Projection)>,
 ) {
-    for (orbit, mut camera, mut transform) in &mut cameras {
-        *transform = orbit.transform();
-        let viewport = view.viewport.map(|rect| Viewport {
+    let through_picture = match view.eye {
+        Eye::Picture => editor.target.and_then(|t| characters.get(t).ok()),
+        Eye::Orbit => None,
+    };
+    for (orbit, mut camera, mut transform, mut projection) in &mut cameras {
+        let mut area = view.viewport;
+        let wanted = match through_picture {
+            Some((character, placed)) => {
+                let (matching, local) = character.matching_camera();
+                *transform = placed.compute_transform() * local;
+                area = area.map(|rect| of_shape(rect, character.layout.size()));
+                matching
+            }
+            None => {
+                *transform = orbit.transform();
+                Projection::Perspective(default())
+            }
+        };
+        if std::mem::discriminant(&*projection) != std::mem::discriminant(&wanted)
+            || through_picture.is_some()
+        {
+            *projection = wanted;
+        }
+        let viewport = area.map(|rect| Viewport {
             physical_position: rect.min,
             physical_size: rect.size().max(UVec2::ONE),
             ..default()
@@ -125,6 +213,163 @@ pub(crate) fn place_cameras(
             camera.viewport = viewport;
         }
     }
+}
+
+/// The largest part of `rect` of the shape of `size`, in its middle.
+fn of_shape(rect: URect, size: Vec2) -> URect {
+    let (width, height) = (rect.width() as f32, rect.height() as f32);
+    let scale = (width / size.x.max(1e-6)).min(height / size.y.max(1e-6));
+    let fitted = (size * scale).as_uvec2().max(UVec2::ONE).min(rect.size());
+    let min = rect.min + (rect.size() - fitted) / 2;
+    URect::from_corners(min, min + fitted)
+}
+
+/// A character's drawn mesh: its entity, mesh and skin, and whether it is drawn in clay.
+type DrawnMesh = (
+    Entity,
+    &'static Mesh3d,
+    Option<&'static SkinnedMesh>,
+    Has<MeshMaterial3d<StandardMaterial>>,
+);
+
+/// The character being edited, and the entity that draws its mesh.
+#[derive(SystemParam)]
+pub(crate) struct EditedMesh<'w, 's> {
+    editor: Res<'w, CharacterEditor>,
+    characters: Query<'w, 's, &'static FittedPictureCharacter>,
+    children: Query<'w, 's, &'static Children>,
+    drawn: Query<'w, 's, DrawnMesh, Without<CharacterWire>>,
+}
+
+impl EditedMesh<'_, '_> {
+    fn get(&self) -> Option<(&FittedPictureCharacter, QueryItem<'_, '_, DrawnMesh>)> {
+        let character = self.characters.get(self.editor.target?).ok()?;
+        let drawn = self
+            .children
+            .get(character.body)
+            .into_iter()
+            .flatten()
+            .find_map(|&child| self.drawn.get(child).ok())
+            .filter(|(_, mesh, ..)| mesh.0 == character.mesh)?;
+        Some((character, drawn))
+    }
+}
+
+/// Draws the character being edited with its own textured material, or in clay, as the
+/// view's shading says.
+pub(crate) fn shade_character(
+    mut commands: Commands,
+    view: Res<View3d>,
+    materials: Res<ViewMaterials>,
+    edited: EditedMesh,
+) {
+    let Some((character, (entity, _, _, in_clay))) = edited.get() else {
+        return;
+    };
+    let clay = view.shading != Shading::Textured;
+    if clay && !in_clay {
+        commands
+            .entity(entity)
+            .remove::<MeshMaterial3d<CharacterMaterial>>()
+            .insert(MeshMaterial3d(materials.clay.clone()));
+    } else if !clay && in_clay {
+        commands
+            .entity(entity)
+            .remove::<MeshMaterial3d<StandardMaterial>>()
+            .insert(MeshMaterial3d(character.material.clone()));
+    }
+}
+
+/// In wireframe, draws the edges of the edited character's mesh over it, skinned with it,
+/// made again whenever its mesh changes (each refit).
+pub(crate) fn wire_character(
+    mut commands: Commands,
+    view: Res<View3d>,
+    materials: Res<ViewMaterials>,
+    edited: EditedMesh,
+    wires: Query<(Entity, &Mesh3d, &ChildOf), With<CharacterWire>>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut changed: MessageReader<AssetEvent<Mesh>>,
+) {
+    let modified: Vec<AssetId<Mesh>> = changed
+        .read()
+        .filter_map(|event| match event {
+            AssetEvent::Modified { id } => Some(*id),
+            _ => None,
+        })
+        .collect();
+    let Some((character, (_, mesh, skin, _))) = edited.get() else {
+        return;
+    };
+    let wire = wires.iter().find(|(.., of)| of.parent() == character.body);
+    match (view.shading == Shading::Wireframe, wire) {
+        (true, None) => {
+            let Some(edges) = meshes.get(&mesh.0).map(edges_of) else {
+                return;
+            };
+            let mut spawned = commands.spawn((
+                CharacterWire,
+                Mesh3d(meshes.add(edges)),
+                MeshMaterial3d(materials.wire.clone()),
+                NoFrustumCulling,
+                ChildOf(character.body),
+            ));
+            if let Some(skin) = skin {
+                spawned.insert(skin.clone());
+            }
+        }
+        (true, Some((_, wire_mesh, _))) if modified.contains(&mesh.0.id()) => {
+            if let Some(edges) = meshes.get(&mesh.0).map(edges_of) {
+                let _ = meshes.insert(&wire_mesh.0, edges);
+            }
+        }
+        (false, Some((wire, ..))) => commands.entity(wire).despawn(),
+        _ => {}
+    }
+}
+
+/// How far (metres) the wireframe's edges stand out from the surface along its normals, so
+/// that the surface does not hide them (a depth bias, which would do it, is for triangles
+/// alone).
+const WIRE_LIFT: f32 = 0.003;
+
+/// The edges of `mesh`'s triangles as lines, with its positions (lifted off the surface)
+/// and skinning.
+fn edges_of(mesh: &Mesh) -> Mesh {
+    let mut edges = BTreeSet::new();
+    if let Some(indices) = mesh.indices() {
+        let corners: Vec<u32> = indices.iter().map(|i| i as u32).collect();
+        for triangle in corners.chunks_exact(3) {
+            for k in 0..3 {
+                let (a, b) = (triangle[k], triangle[(k + 1) % 3]);
+                edges.insert((a.min(b), a.max(b)));
+            }
+        }
+    }
+    let mut lines = Mesh::new(PrimitiveTopology::LineList, RenderAssetUsages::RENDER_WORLD);
+    if let (
+        Some(VertexAttributeValues::Float32x3(positions)),
+        Some(VertexAttributeValues::Float32x3(normals)),
+    ) = (
+        mesh.attribute(Mesh::ATTRIBUTE_POSITION),
+        mesh.attribute(Mesh::ATTRIBUTE_NORMAL),
+    ) {
+        let lifted: Vec<[f32; 3]> = positions
+            .iter()
+            .zip(normals)
+            .map(|(&p, &n)| (Vec3::from(p) + WIRE_LIFT * Vec3::from(n)).to_array())
+            .collect();
+        lines.insert_attribute(Mesh::ATTRIBUTE_POSITION, lifted);
+    }
+    for attribute in [Mesh::ATTRIBUTE_JOINT_INDEX, Mesh::ATTRIBUTE_JOINT_WEIGHT] {
+        if let Some(values) = mesh.attribute(attribute) {
+            lines.insert_attribute(attribute, values.clone());
+        }
+    }
+    lines.insert_indices(Indices::U32(
+        edges.into_iter().flat_map(|(a, b)| [a, b]).collect(),
+    ));
+    lines
 }
 
 /// The fitted skeleton, drawn over the character in green.

@@ -3,7 +3,10 @@
 
 use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 use super::error::PictureCharacterError;
-use crate::core::{CorrespondenceSource, FittedCharacter, MaskSource, compose::SceneLayout};
+use crate::core::{
+    CorrespondenceSource, FittedCharacter, MaskSource, PoseTurns, compose::SceneLayout,
+    texture::paint::TexturePaint,
+};
 use crate::draw::CharacterMaterial;
 use crate::motion::{bvh::Motion, clip::RootMotion};
 use bevy::{
@@ -48,6 +51,10 @@ pub struct PictureCharacter {
     pub mask: CharacterMask,
     pub template: Handle<CharacterTemplate>,
     pub correspondences: CharacterCorrespondences,
+    /// Turns of the template's joints by hand (§3), after the pose from the joints.
+    pub pose: PoseTurns,
+    /// Strokes painted on the character's texture by hand (§4.5).
+    pub paint: TexturePaint,
     /// BVH motions, retargeted onto the fitted skeleton; the first one plays.
     pub motions: Vec<Handle<Motion>>,
     /// Whether motions carry the character across the scene as they were captured; by
@@ -72,6 +79,8 @@ impl PictureCharacter {
             mask: MaskSource::Alpha,
             template,
             correspondences,
+            pose: PoseTurns::default(),
+            paint: TexturePaint::default(),
             motions: Vec::new(),
             root_motion: false,
             props: Vec::new(),
@@ -100,12 +109,14 @@ impl PictureCharacter {
     }
 
     /// Whether this character can be refitted in place from a fit of `fitted`: it differs
-    /// from it in its correspondences alone, and those are a correspondence file on the
-    /// same pose, so the fit re-solves for them (the template, its pose, the picture and its
-    /// outline are the same).
+    /// from it in its correspondences, its turns by hand and its paint alone, and those are
+    /// a correspondence file on the same joints, so the fit re-solves for them, or (for new
+    /// turns) fits its skin afresh on the same template, picture and outline.
     pub fn refits_in_place_from(&self, fitted: &PictureCharacter) -> bool {
         let same_but_correspondences = PictureCharacter {
             correspondences: self.correspondences.clone(),
+            pose: self.pose.clone(),
+            paint: self.paint.clone(),
             ..fitted.clone()
         };
         self.correspondences.pairs().is_some()

@@ -110,8 +110,9 @@ impl LoadedInputs<'_> {
             .collect()
     }
 
-    /// Refits `fit` (as far as `mark` says) to the correspondences in `file` (`spec`'s) once
-    /// loaded, and gives the character's new assets: none where it is fitted so already.
+    /// Refits `fit` (as far as `mark` says, or afresh for a new pose) to the correspondences
+    /// in `file` (`spec`'s) once loaded, with `spec`'s strokes painted on its texture, and
+    /// gives the character's new assets: none where it is so already.
     fn refit(
         &self,
         spec: &PictureCharacter,
@@ -122,6 +123,26 @@ impl LoadedInputs<'_> {
         let correspondences = &self
             .ready(&self.correspondences, file, "correspondence file")?
             .0;
+        let repainted = spec.paint != *fit.job.texture_crop.paint();
+        if repainted {
+            fit.job.repaint(&spec.paint);
+        }
+        if spec.pose != fit.job.pose {
+            let motions = self.motions(spec)?;
+            fit.job
+                .repose(
+                    &spec.pose,
+                    correspondences,
+                    motions
+                        .iter()
+                        .map(|(name, motion)| (name.as_str(), *motion)),
+                )
+                .map_err(PictureCharacterError::from)?;
+            // Fitted to the pairs it carried to the new outline.
+            let carried = fit.job.session.first_correspondences().to_vec();
+            fit.fitted_to = Some((carried, Refit::Settle));
+            return Ok(Some(character_parts(&fit.job, spec.root())?));
+        }
         let how = match mark {
             RefitInPlace::Changed => Refit::Settle,
             RefitInPlace::Asked(how) => how,
@@ -130,7 +151,10 @@ impl LoadedInputs<'_> {
             && fitted == correspondences
             && (*last == Refit::Settle || mark != RefitInPlace::Asked(Refit::Settle))
         {
-            return Ok(None);
+            return match repainted {
+                true => Ok(Some(character_parts(&fit.job, spec.root())?)),
+                false => Ok(None),
+            };
         }
         let motions = self.motions(spec)?;
         fit.job
@@ -201,6 +225,8 @@ impl FitInputs<'_> {
             mask,
             template: template.0.clone(),
             correspondences,
+            pose: spec.pose.clone(),
+            paint: spec.paint.clone(),
             options: self.settings.options,
             motions,
             props,

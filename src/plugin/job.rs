@@ -6,10 +6,11 @@
 
 use super::error::PictureCharacterError;
 use crate::core::{
-    Correspondence, CorrespondenceSource, FitOptions, MaskSource,
+    Correspondence, CorrespondenceSource, FitOptions, MaskSource, PoseTurns,
     annotation::BodyPoints,
     job::{self, FinishedJob, Job, PropJob},
     template::TemplateModel,
+    texture::paint::TexturePaint,
 };
 use crate::draw::{character_mesh, skinned_character_mesh, texture_image};
 use crate::motion::{
@@ -25,6 +26,8 @@ pub(crate) struct FitJob {
     pub mask: MaskSource<Image>,
     pub correspondences: CorrespondenceSource<Vec<Correspondence>, BodyPoints>,
     pub template: TemplateModel,
+    pub pose: PoseTurns,
+    pub paint: TexturePaint,
     pub options: FitOptions,
     /// Each motion's name and capture.
     pub motions: Vec<(String, Motion)>,
@@ -93,6 +96,8 @@ pub(crate) fn run(job: FitJob) -> Result<FitOutcome, PictureCharacterError> {
         mask,
         correspondences: job.correspondences,
         template: job.template,
+        pose: job.pose,
+        paint: job.paint,
         options: job.options,
         motions: job.motions,
         props,

@@ -20,7 +20,12 @@
 //! editor saves once a fit from joints is edited) or `Automatic`; `pairs` are a
 //! correspondence file's path (`File(path)` is read as `Pairs(path)`) or listed in the
 //! project, as a correspondence file lists them:
-//! `[(template: Vertex(4711), picture: (140.0, 388.0)), …]`. Motions play in place unless
+//! `[(template: Vertex(4711), picture: (140.0, 388.0)), …]`. `pose` turns the template's
+//! joints by hand (degrees, counter-clockwise as the picture shows them, after the pose
+//! from the joints): `pose: {UpperArm(Left): 20.0, LowerLeg(Right): -5.0}`. `paint` lists
+//! the strokes painted on the texture by hand, each a brush's radius and colour (pixels,
+//! sRGBA) and its path in the picture: `paint: [(radius: 4.0, colour: (200, 40, 40, 255),
+//! points: [(120.0, 300.0), (124.0, 306.0)])]`. Motions play in place unless
 //! `root_motion: true`.
 //!
 //! Spawn [`PictureCharacterProject`] with the project's handle: once the project has loaded,
@@ -32,8 +37,9 @@ use super::components::{CharacterFitFailed, FitStatus, PictureCharacter, Picture
 use super::error::PictureCharacterError;
 use super::fitting::fail;
 use crate::core::{
-    Correspondence, CorrespondenceSource, MaskSource,
+    Correspondence, CorrespondenceSource, MaskSource, PoseTurns,
     correspondence_file::{CorrespondenceEntry, read_entries},
+    texture::paint::TexturePaint,
 };
 use bevy::asset::{
     AssetLoader, AssetPath, LoadContext, LoadState,
@@ -87,6 +93,10 @@ struct ProjectFile {
     mask: MaskSource<String>,
     template: String,
     correspondences: CorrespondenceSource<ProjectPairs, String>,
+    #[serde(default, skip_serializing_if = "PoseTurns::is_empty")]
+    pose: PoseTurns,
+    #[serde(default, skip_serializing_if = "TexturePaint::is_empty")]
+    paint: TexturePaint,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     motions: Vec<String>,
     #[serde(default, skip_serializing_if = "is_false")]
@@ -279,6 +289,8 @@ impl AssetLoader for CharacterProjectLoader {
                 template: context.load(template),
             })
             .collect();
+        character.pose = file.pose;
+        character.paint = file.paint;
         character.backdrop = file.backdrop;
         character.root_motion = file.root_motion;
         Ok(CharacterProject { character })
@@ -312,6 +324,8 @@ pub fn project_text(
         correspondences: character
             .correspondences
             .try_map(pairs_of, |joints| named(folder, "correspondences", joints))?,
+        pose: character.pose.clone(),
+        paint: character.paint.clone(),
         motions: character
             .motions
             .iter()

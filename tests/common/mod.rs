@@ -162,6 +162,7 @@ pub fn annotated_request(
             mask,
             correspondences: Vec::new(),
             joints: Some(joints.clone()),
+            pose: Default::default(),
             view: None,
             options,
         },

@@ -6,12 +6,13 @@
 use super::{Failure, failed, file_stem, write_atomically};
 use bevy_picture_character::{
     core::{
-        CorrespondenceSource, FitOptions, FittedCharacter, MaskSource,
+        CorrespondenceSource, FitOptions, FittedCharacter, MaskSource, PoseTurns,
         annotation::Annotation,
         correspondence_file::load_correspondences,
         job::{self, Job, JobError},
         metrics::FitFigures,
         template::TemplateModel,
+        texture::paint::TexturePaint,
     },
     export::{model::character_glb, report::FitReport},
     motion::bvh::Motion,
@@ -125,6 +126,8 @@ pub fn fit_drawing(
         mask,
         correspondences,
         template: shared.template.clone(),
+        pose: PoseTurns::default(),
+        paint: TexturePaint::default(),
         options: FitOptions::default(),
         motions,
         props: Vec::new(),

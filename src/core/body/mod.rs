@@ -13,7 +13,7 @@ pub mod humanoid;
 use super::annotation::BodyPoints;
 use super::correspond::TemplatePlaces;
 use super::landmark::find_places;
-use super::pose::adjust_pose;
+use super::pose::{PoseTurns, adjust_pose};
 use super::template::{Skeleton, SkinWeights, TemplateModel};
 use super::view::FittingView;
 use bevy::math::Vec2;
@@ -58,10 +58,16 @@ impl Body {
         }
     }
 
-    /// `template` posed so that its bones point as the picture's `joints` do (§3).
-    pub fn pose(&self, template: &TemplateModel, joints: &BodyPoints) -> TemplateModel {
+    /// `template` posed so that its bones point as the picture's `joints` do (§3), if
+    /// given, then turned by hand as `turns` say.
+    pub fn pose(
+        &self,
+        template: &TemplateModel,
+        joints: Option<&BodyPoints>,
+        turns: &PoseTurns,
+    ) -> TemplateModel {
         match self {
-            Body::Humanoid(humanoid) => adjust_pose(template, humanoid, joints),
+            Body::Humanoid(humanoid) => adjust_pose(template, humanoid, joints, turns),
         }
     }
 

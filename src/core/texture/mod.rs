@@ -10,9 +10,11 @@
 //! which would show the face mirrored, takes the colours of the drawn head's edge instead
 //! ([`head`]). The surfaces the fitting view saw at a grazing angle get a second set of
 //! coordinates inside the outline, for the views that see them squarely ([`grazing`]).
+//! Strokes painted by hand go over the crop ([`paint`]).
 
 pub mod grazing;
 pub mod head;
+pub mod paint;
 pub mod stroke;
 
 use super::body::Body;
@@ -24,6 +26,7 @@ use super::raster::sample_spans;
 use super::template::TriMesh;
 use bevy::math::{Vec2, Vec3};
 use image::{Rgba, RgbaImage};
+use paint::TexturePaint;
 
 /// How far (pixels) the character's colours are carried past its outline, and the crop's
 /// margin around it.
@@ -70,13 +73,16 @@ pub fn transfer_texture_behind(
 }
 
 /// The picture's part of a character's texture, the same for every fit of it: the crop,
-/// its colours carried past the outline, which of its pixels are the character's, and the
-/// outline's stroke. Made once, it textures each refit in the time its texture
-/// coordinates take.
+/// its colours carried past the outline, which of its pixels are the character's, the
+/// outline's stroke, and the strokes painted on it by hand. Made once, it textures each
+/// refit in the time its texture coordinates take.
 #[derive(Clone, Debug)]
 pub struct TextureCrop {
     /// The picture cropped to the character and padded, its colours carried out.
     image: RgbaImage,
+    /// The strokes painted by hand, and the crop with them painted over it.
+    paint: TexturePaint,
+    painted: RgbaImage,
     /// Which of the crop's pixels are the character's, the first past its stroke and in.
     inside: Vec<bool>,
     /// The crop's top-left corner in the picture (pixels).
@@ -139,11 +145,32 @@ impl TextureCrop {
         let inside = inset_region(&known, size.0, size.1, stroke + 1);
         carry_colours_out(&mut image, known, PADDING);
         TextureCrop {
+            painted: image.clone(),
             image,
+            paint: TexturePaint::default(),
             inside,
             origin,
             stroke,
         }
+    }
+
+    /// The strokes painted on the crop by hand.
+    pub fn paint(&self) -> &TexturePaint {
+        &self.paint
+    }
+
+    /// Paints `paint` on the crop in place of the strokes it had.
+    pub fn set_paint(&mut self, paint: &TexturePaint) {
+        if *paint != self.paint {
+            self.painted = self.image.clone();
+            paint.paint(&mut self.painted, self.origin);
+            self.paint = paint.clone();
+        }
+    }
+
+    /// The crop with its strokes painted: the texture's image.
+    pub fn painted(&self) -> &RgbaImage {
+        &self.painted
     }
 
     /// The texture of `fitted`: every vertex's coordinates where it lands in the crop, the
@@ -177,7 +204,7 @@ impl TextureCrop {
             None => uvs.clone(),
         };
         CharacterTexture {
-            image: self.image.clone(),
+            image: self.painted.clone(),
             uvs,
             well_seen_uvs,
             back_of_head,
@@ -209,7 +236,7 @@ impl TextureCrop {
             )
             .collect();
         CharacterTexture {
-            image: self.image.clone(),
+            image: self.painted.clone(),
             uvs,
             well_seen_uvs,
             back_of_head: last.back_of_head.clone(),

@@ -16,11 +16,12 @@ mod shape;
 pub use limb::Limb;
 
 use crate::core::template::{Skeleton, SkinWeights};
+use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use thiserror::Error;
 
 /// The character's own left or right (a template faces +Z, so its left is +X).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum Side {
     Left,
     Right,
@@ -38,7 +39,7 @@ impl Side {
 }
 
 /// A body part's joint: where the bone of that part starts.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum BodyJoint {
     Hips,
     /// The lowest joint of the spine above the hips.
@@ -356,7 +357,7 @@ impl Humanoid {
             // The names fall short: the skeleton's shape may still say it all.
             let by_shape = shape::parts_by_shape(skeleton);
             if missing(&by_shape).is_some() {
-                return Err(HumanoidError::Missing(describe(part)));
+                return Err(HumanoidError::Missing(part.describe()));
             }
             joints = by_shape;
         }
@@ -382,30 +383,32 @@ impl Humanoid {
     }
 }
 
-/// Words for a part in an error message.
-fn describe(part: BodyJoint) -> &'static str {
-    match part {
-        BodyJoint::Hips => "hips",
-        BodyJoint::Spine => "spine",
-        BodyJoint::Chest => "chest",
-        BodyJoint::Neck => "neck",
-        BodyJoint::Head => "head",
-        BodyJoint::Clavicle(Side::Left) => "left clavicle",
-        BodyJoint::Clavicle(Side::Right) => "right clavicle",
-        BodyJoint::UpperArm(Side::Left) => "left upper arm (shoulder joint)",
-        BodyJoint::UpperArm(Side::Right) => "right upper arm (shoulder joint)",
-        BodyJoint::LowerArm(Side::Left) => "left forearm (elbow)",
-        BodyJoint::LowerArm(Side::Right) => "right forearm (elbow)",
-        BodyJoint::Hand(Side::Left) => "left hand (wrist)",
-        BodyJoint::Hand(Side::Right) => "right hand (wrist)",
-        BodyJoint::UpperLeg(Side::Left) => "left thigh (hip joint)",
-        BodyJoint::UpperLeg(Side::Right) => "right thigh (hip joint)",
-        BodyJoint::LowerLeg(Side::Left) => "left shin (knee)",
-        BodyJoint::LowerLeg(Side::Right) => "right shin (knee)",
-        BodyJoint::Foot(Side::Left) => "left foot (ankle)",
-        BodyJoint::Foot(Side::Right) => "right foot (ankle)",
-        BodyJoint::Toes(Side::Left) => "left toes",
-        BodyJoint::Toes(Side::Right) => "right toes",
+impl BodyJoint {
+    /// Words for the part, as an error message or a menu names it.
+    pub fn describe(self) -> &'static str {
+        match self {
+            BodyJoint::Hips => "hips",
+            BodyJoint::Spine => "spine",
+            BodyJoint::Chest => "chest",
+            BodyJoint::Neck => "neck",
+            BodyJoint::Head => "head",
+            BodyJoint::Clavicle(Side::Left) => "left clavicle",
+            BodyJoint::Clavicle(Side::Right) => "right clavicle",
+            BodyJoint::UpperArm(Side::Left) => "left upper arm (shoulder joint)",
+            BodyJoint::UpperArm(Side::Right) => "right upper arm (shoulder joint)",
+            BodyJoint::LowerArm(Side::Left) => "left forearm (elbow)",
+            BodyJoint::LowerArm(Side::Right) => "right forearm (elbow)",
+            BodyJoint::Hand(Side::Left) => "left hand (wrist)",
+            BodyJoint::Hand(Side::Right) => "right hand (wrist)",
+            BodyJoint::UpperLeg(Side::Left) => "left thigh (hip joint)",
+            BodyJoint::UpperLeg(Side::Right) => "right thigh (hip joint)",
+            BodyJoint::LowerLeg(Side::Left) => "left shin (knee)",
+            BodyJoint::LowerLeg(Side::Right) => "right shin (knee)",
+            BodyJoint::Foot(Side::Left) => "left foot (ankle)",
+            BodyJoint::Foot(Side::Right) => "right foot (ankle)",
+            BodyJoint::Toes(Side::Left) => "left toes",
+            BodyJoint::Toes(Side::Right) => "right toes",
+        }
     }
 }
 
