@@ -5,7 +5,9 @@
 //! back, a step a frame, as the overlay writes it from a pointer move. Each frame is timed
 //! from the step's action to the end of the update, by which the mesh asset holds the
 //! refitted vertices (a changed mesh is extracted for rendering at the end of the update it
-//! changed in). Also timed: the frame a drag ends in, where the skin is fitted afresh.
+//! changed in). Also timed: the frame a drag ends in, where the skin is fitted afresh; the
+//! frame a joint is turned in (the character fitted afresh on the turned template); and a
+//! brush stroke's steps (the texture repainted).
 //! Targets: within the frame at 18k (16 ms, the re-solve included), two frames at 72k.
 //!
 //! ```text
@@ -18,6 +20,7 @@ use bevy::{mesh::VertexAttributeValues, prelude::*};
 use bevy_picture_character::{
     core::{
         CorrespondenceSource,
+        body::humanoid::{BodyJoint, Side},
         subdivide::subdivide,
         template::{TemplateOptions, load_template},
     },
@@ -59,6 +62,14 @@ fn mesh_positions(world: &World, entity: Entity) -> Vec<[f32; 3]> {
 
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
+}
+
+/// How long the frame that applies `action` takes.
+fn timed(app: &mut App, action: EditorAction) -> f64 {
+    app.world_mut().write_message(action);
+    let frame = Instant::now();
+    app.update();
+    ms(frame.elapsed())
 }
 
 fn median(mut values: Vec<f64>) -> f64 {
@@ -143,6 +154,30 @@ fn drag_at(parts: u32) {
         median(steps),
         median(solves),
         median(ends),
+    );
+
+    // A joint turned by hand (fitted afresh on the turned template, in the frame), and the
+    // steps of a brush's stroke (the texture repainted).
+    let turns: Vec<f64> = [10.0, 0.0, 10.0, 0.0]
+        .into_iter()
+        .map(|degrees| {
+            let joint = BodyJoint::LowerArm(Side::Left);
+            timed(&mut app, EditorAction::Turn { joint, degrees })
+        })
+        .collect();
+    let chest = from + Vec2::new(0.0, 120.0);
+    timed(&mut app, EditorAction::BeginStroke { at: chest });
+    let strokes: Vec<f64> = (1..=STEPS)
+        .map(|i| {
+            let at = chest + Vec2::new(i as f32, 0.5 * i as f32);
+            timed(&mut app, EditorAction::StrokeTo { at })
+        })
+        .collect();
+    timed(&mut app, EditorAction::EndStroke);
+    println!(
+        "{vertices} vertices: a joint turned: median {:.1} ms; a brush's step: median {:.1} ms",
+        median(turns),
+        median(strokes),
     );
 }
 

@@ -3,7 +3,9 @@
 //! the fit bit for bit; a drag that would cross another correspondence is refused, says why
 //! and changes nothing; deleting and adding correspondences; the joints and the playing
 //! motion survive it all; a joint turned by hand fits it afresh on the turned template, a
-//! stroke of the brush repaints its texture in the stroke's frames, and undo restores each. Its egui overlay and panels, driven by pointer events (egui_kittest): a
+//! stroke of the brush repaints its texture in the stroke's frames, a correspondence's
+//! template end slides along the silhouette, both ends snap to landmarks, and undo restores
+//! each. Its egui overlay and panels, driven by pointer events (egui_kittest): a
 //! press and a drag on a correspondence give the drag's actions, pressing "Undo" after a
 //! deletion restores the correspondence, and "Straighten" takes a joint's turn away.
 
@@ -13,7 +15,7 @@ use bevy::{animation::RepeatAnimation, asset::AssetPath, mesh::VertexAttributeVa
 use bevy_egui::egui;
 use bevy_picture_character::{
     core::{
-        Correspondence,
+        Correspondence, TemplatePoint,
         body::humanoid::{BodyJoint, Side},
         overlay::OverlayShapes,
         texture::paint::TexturePaint,
@@ -398,6 +400,92 @@ fn a_stroke_of_the_brush_repaints_the_texture_in_its_frame_and_undo_takes_it_bac
 }
 
 #[test]
+fn a_template_end_slides_along_the_silhouette_and_both_ends_snap_to_landmarks() {
+    let (mut app, entity) = editing_app();
+    let before = fitted(&app, entity);
+    let pairs = editor(&app).correspondences().to_vec();
+    let head = editor(&app).index_of("head_top").unwrap();
+    let TemplatePoint::Vertex(landmark) = pairs[head].template else {
+        panic!("the editor keeps vertex pairs");
+    };
+    let silhouette = &before.fit.silhouette.vertices;
+    let placed = |k: usize| before.fit.silhouette_targets[k % silhouette.len()];
+    let at = silhouette.iter().position(|&v| v == landmark).unwrap();
+    let picture = pairs[head].picture;
+
+    // Slid six silhouette vertices along: that vertex of the template goes to the head's top.
+    act(&mut app, EditorAction::BeginDrag(head));
+    let slide = |index, to| EditorAction::SlideTemplate { index, to };
+    act(&mut app, slide(head, placed(at + 6) + Vec2::splat(0.3)));
+    let slid = editor(&app).correspondences()[head];
+    let six_along = silhouette[(at + 6) % silhouette.len()];
+    assert_eq!(slid, Correspondence::vertex(six_along, picture));
+    assert!(pinned_at(&app, entity, &slid).distance(picture) < 0.5);
+    assert_ne!(
+        fitted(&app, entity).fit.model.mesh.positions,
+        before.fit.model.mesh.positions
+    );
+    // A few pixels from the landmark it began on, it is not held there.
+    let near = placed(at) + (placed(at + 6) - placed(at)).normalize() * 4.0;
+    let nearest = |to: Vec2| {
+        (0..silhouette.len())
+            .min_by(|&a, &b| placed(a).distance(to).total_cmp(&placed(b).distance(to)))
+            .map(|k| silhouette[k])
+            .unwrap()
+    };
+    assert_ne!(
+        nearest(near),
+        landmark,
+        "a vertex nearer than the landmark's"
+    );
+    act(&mut app, slide(head, near));
+    assert_eq!(
+        editor(&app).correspondences()[head].template,
+        TemplatePoint::Vertex(nearest(near))
+    );
+    act(&mut app, EditorAction::EndDrag);
+    act(&mut app, EditorAction::Undo);
+    assert_eq!(editor(&app).correspondences(), pairs);
+    assert_same_fit(&fitted(&app, entity), &before);
+
+    // Another correspondence, added beside the head's top once its own is deleted, snaps to
+    // its landmarks: on the template and in the picture (where its joints mark it).
+    let contour = before.fit.contour.clone();
+    let along = |d: f32| contour.point_at(contour.arc_position(picture) + d);
+    act(&mut app, EditorAction::Delete(head));
+    act(&mut app, EditorAction::Add { at: along(15.0) });
+    let added = editor(&app).correspondences().len() - 1;
+    assert!(
+        editor(&app).correspondences()[added]
+            .picture
+            .distance(picture)
+            > 10.0
+    );
+    // Four pixels from where this fit put the landmark's vertex.
+    let now = fitted(&app, entity).fit.silhouette_targets.clone();
+    let placed_now = |k: usize| now[k % now.len()];
+    let near = placed_now(at) + (placed_now(at + 6) - placed_now(at)).normalize() * 4.0;
+    act(&mut app, EditorAction::BeginDrag(added));
+    act(&mut app, slide(added, near));
+    assert_eq!(
+        editor(&app).correspondences()[added].template,
+        TemplatePoint::Vertex(landmark),
+        "snapped to the template's head top"
+    );
+    act(
+        &mut app,
+        EditorAction::DragTo {
+            index: added,
+            to: along(4.0),
+        },
+    );
+    let snapped = editor(&app).correspondences()[added].picture;
+    assert!(snapped.distance(picture) < 0.05, "{snapped} for {picture}");
+    act(&mut app, EditorAction::EndDrag);
+    assert_eq!(editor(&app).message, None);
+}
+
+#[test]
 fn a_drag_that_would_cross_another_correspondence_is_refused_and_changes_nothing() {
     let (mut app, entity) = editing_app();
     let pairs = editor(&app).correspondences().to_vec();
@@ -556,6 +644,43 @@ fn a_press_and_a_drag_on_a_correspondence_in_the_overlay_are_the_drag_s_actions(
     );
 }
 
+#[test]
+fn a_shift_drag_on_a_correspondence_in_the_overlay_slides_its_template_end() {
+    let mut harness = overlay_harness(vec![(Vec2::new(90.0, 50.0), "left_hand".to_owned())]);
+    harness.run();
+    let frame = harness.state().0;
+    // Shift held down from here on.
+    harness.event(egui::Event::ModifiersChanged(egui::Modifiers::SHIFT));
+    harness.hover_at(frame.to_screen(Vec2::new(90.0, 50.0)));
+    harness.drag_at(frame.to_screen(Vec2::new(90.0, 50.0)));
+    harness.run();
+    for y in [55.0, 60.0] {
+        harness.hover_at(frame.to_screen(Vec2::new(90.0, y)));
+        harness.run();
+    }
+    harness.drop_at(frame.to_screen(Vec2::new(90.0, 60.0)));
+    harness.run();
+    let actions = &harness.state().1;
+    assert_eq!(
+        actions.first(),
+        Some(&EditorAction::BeginDrag(0)),
+        "{actions:?}"
+    );
+    assert_eq!(actions.last(), Some(&EditorAction::EndDrag), "{actions:?}");
+    assert!(
+        actions
+            .iter()
+            .any(|a| matches!(a, EditorAction::SlideTemplate { index: 0, .. })),
+        "{actions:?}"
+    );
+    assert!(
+        !actions
+            .iter()
+            .any(|a| matches!(a, EditorAction::DragTo { .. })),
+        "{actions:?}"
+    );
+}
+
 /// The panel's buttons pressed as a person presses them: the panel drawn from the app's
 /// editor, the button clicked, the action it gives applied in the app.
 fn press(app: &mut App, entity: Entity, label: &str) {
@@ -567,7 +692,7 @@ fn press(app: &mut App, entity: Entity, label: &str) {
         let fitted = world.get::<FittedPictureCharacter>(entity);
         let mut harness = Harness::new_ui_state(
             |ui, done: &mut Vec<EditorAction>| {
-                controls(ui, editor, Some((status, fitted)), &None, done)
+                controls(ui, editor, Some((status, None, fitted)), &None, done)
             },
             Vec::new(),
         );

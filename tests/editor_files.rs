@@ -228,7 +228,13 @@ fn a_corrupt_project_is_an_error_in_the_ui_and_changes_nothing() {
         let status = world.get::<FitStatus>(entity).unwrap();
         let fitted = world.get::<FittedPictureCharacter>(entity);
         let harness = Harness::new_ui(|ui| {
-            controls(ui, editor, Some((status, fitted)), &None, &mut Vec::new())
+            controls(
+                ui,
+                editor,
+                Some((status, None, fitted)),
+                &None,
+                &mut Vec::new(),
+            )
         });
         harness.get_by_label_contains(broken);
     }

@@ -2,7 +2,8 @@
 //! project file) becomes a fitted, skinned, textured character with its joints and clips;
 //! bad inputs become `CharacterFitFailed` with the error, and no panic; a change during a fit
 //! gives exactly one result, from the newest inputs; a failed refit keeps the last good fit;
-//! a change of correspondences refits a playing character in place.
+//! a change of correspondences refits a playing character in place; a running fit tells its
+//! stages.
 
 use crate::common::{asset_app_with, asset_dir, height_under, output_dir};
 use bevy::{
@@ -14,13 +15,13 @@ use bevy_picture_character::{
     core::{
         CorrespondenceSource, MaskSource,
         contour::{DEFAULT_SPACING, contour_loop},
-        job::JobError,
+        job::{JobError, JobStage},
         mask::CoverageMask,
     },
     defaults::paths,
     plugin::{
         AnnotatedJoints, CharacterFitFailed, CharacterFitted, CharacterTemplate, CorrespondenceSet,
-        FitStatus, FittedPictureCharacter, PictureCharacter, PictureCharacterError,
+        FitProgress, FitStatus, FittedPictureCharacter, PictureCharacter, PictureCharacterError,
         PictureCharacterProject,
     },
     prelude::{CharacterMaterial, PlayMotion},
@@ -218,9 +219,24 @@ fn a_project_file_gives_the_character_its_motions_and_the_scene_its_props() {
     let scene = load(&app, paths::ROOM_SCENE_PROJECT);
     let walker = app.world_mut().spawn(PictureCharacterProject(walker)).id();
     let scene = app.world_mut().spawn(PictureCharacterProject(scene)).id();
-    assert!(update_until(&mut app, |w| settled(w, &[walker, scene])));
+    let mut stages = Vec::new();
+    assert!(update_until(&mut app, |w| {
+        let stage = w.get::<FitProgress>(scene).and_then(FitProgress::stage);
+        if let Some(stage) = stage.filter(|s| stages.last() != Some(s)) {
+            stages.push(stage);
+        }
+        settled(w, &[walker, scene])
+    }));
     let world = app.world();
     assert_eq!(world.resource::<Seen>().failed, vec![]);
+    // While it ran, the scene's fit told the stages it was in, in order, the long ones among
+    // them; fitted, it has no progress left.
+    assert!(stages.windows(2).all(|w| w[0] < w[1]), "{stages:?}");
+    assert!(
+        stages.contains(&JobStage::Fit) && stages.contains(&JobStage::Backdrop),
+        "{stages:?}"
+    );
+    assert!(world.get::<FitProgress>(scene).is_none());
 
     let walker = world.get::<FittedPictureCharacter>(walker).unwrap();
     let names: Vec<&str> = walker.clips.iter().map(|(n, _)| n.as_str()).collect();

@@ -164,8 +164,57 @@ pub fn character_coverage(
     })
 }
 
+/// The parts of a job, in the order it does them: what a report of its progress names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum JobStage {
+    /// The character's coverage: given, from the picture's alpha, or estimated.
+    Coverage,
+    /// The template fitted to it (§3–4.4).
+    Fit,
+    /// Its texture (§4.5).
+    Texture,
+    /// The motions retargeted onto the fitted skeleton.
+    Motions,
+    /// The props fitted and textured.
+    Props,
+    /// The picture completed behind the character and props.
+    Backdrop,
+}
+
+impl JobStage {
+    pub const ALL: [JobStage; 6] = [
+        JobStage::Coverage,
+        JobStage::Fit,
+        JobStage::Texture,
+        JobStage::Motions,
+        JobStage::Props,
+        JobStage::Backdrop,
+    ];
+
+    /// What the job is doing in this stage, as a progress report says it.
+    pub fn describe(self) -> &'static str {
+        match self {
+            JobStage::Coverage => "finding the character",
+            JobStage::Fit => "fitting the template",
+            JobStage::Texture => "texturing",
+            JobStage::Motions => "retargeting the motions",
+            JobStage::Props => "fitting the props",
+            JobStage::Backdrop => "completing the picture behind",
+        }
+    }
+}
+
 /// Runs the whole job.
 pub fn run(job: Job) -> Result<FinishedJob, JobError> {
+    run_reporting(job, |_| {})
+}
+
+/// Runs the whole job, telling `starting` each of its stages as it starts, every stage in
+/// the order of [`JobStage::ALL`].
+pub fn run_reporting(
+    job: Job,
+    mut starting: impl FnMut(JobStage),
+) -> Result<FinishedJob, JobError> {
     let Job {
         picture,
         mask,
@@ -178,6 +227,7 @@ pub fn run(job: Job) -> Result<FinishedJob, JobError> {
         props: prop_jobs,
         backdrop,
     } = job;
+    starting(JobStage::Coverage);
     let mask = character_coverage(&mask, &picture)?;
     let prop_masks = prop_jobs
         .iter()
@@ -198,18 +248,22 @@ pub fn run(job: Job) -> Result<FinishedJob, JobError> {
         view: None,
         options,
     };
+    starting(JobStage::Fit);
     let session = FitSession::start(&request)?;
     let fitted = session.fitted();
+    starting(JobStage::Texture);
     let started = Instant::now();
     let mut texture_crop = TextureCrop::new(&picture, &mask, None);
     texture_crop.set_paint(&paint);
     let texture = texture_crop.texture(fitted);
     let texture_ms = started.elapsed().as_secs_f64() * 1e3;
+    starting(JobStage::Motions);
     let motions = retarget_motions(
         motions.iter().map(|(name, motion)| (name.as_str(), motion)),
         fitted,
     )?;
 
+    starting(JobStage::Props);
     let feet = lowest_point(&fitted.model.mesh.positions, 2.0 / fitted.view.scale);
     let mut props = Vec::with_capacity(prop_jobs.len());
     for (index, (prop_job, prop_mask)) in prop_jobs.iter().zip(&prop_masks).enumerate() {
@@ -225,6 +279,7 @@ pub fn run(job: Job) -> Result<FinishedJob, JobError> {
         .collect();
     let layout = SceneLayout::new(fitted.view, picture.dimensions(), &models);
 
+    starting(JobStage::Backdrop);
     let backdrop = if backdrop {
         let holes: Vec<&CoverageMask> = std::iter::once(&mask).chain(&prop_masks).collect();
         let completed = complete_without(&picture, &holes)?;

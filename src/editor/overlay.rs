@@ -1,7 +1,8 @@
 //! The paper's Fig. 1 as an egui widget: the picture, the contour loop in yellow, the fitted
 //! silhouette loop in blue, the correspondences in red with their names, the fitted skeleton
 //! in green and the folded triangles in orange. A press on a correspondence and a drag move
-//! it along the contour; a click selects one, or picks the skeleton's joint under it for the
+//! it along the contour (with Shift, its template end along the silhouette, under it); a
+//! click selects one, or picks the skeleton's joint under it for the
 //! pose controls; a double click on the outline adds one. With the brush ([`Tool::Paint`])
 //! a drag paints a stroke on the texture (drawn over the picture as it is painted), and with
 //! the colour picker a click takes the brush's colour from the picture. The
@@ -115,22 +116,27 @@ impl Overlay<'_> {
                 .input(|i| i.pointer.press_origin())
                 .and_then(nearest)
         {
-            ui.ctx().data_mut(|d| d.insert_temp(dragging_id, index));
+            // With Shift the drag takes the template's end, not the picture's.
+            let template = ui.input(|i| i.modifiers.shift);
+            ui.ctx()
+                .data_mut(|d| d.insert_temp(dragging_id, (index, template)));
             actions.push(EditorAction::BeginDrag(index));
         }
-        let dragging: Option<usize> = ui.ctx().data(|d| d.get_temp(dragging_id));
-        if let Some(index) = dragging {
+        let dragging: Option<(usize, bool)> = ui.ctx().data(|d| d.get_temp(dragging_id));
+        if let Some((index, template)) = dragging {
             if response.dragged()
                 && response.drag_delta() != egui::Vec2::ZERO
                 && let Some(at) = response.interact_pointer_pos()
             {
-                actions.push(EditorAction::DragTo {
-                    index,
-                    to: frame.to_picture(at),
+                let to = frame.to_picture(at);
+                actions.push(match template {
+                    true => EditorAction::SlideTemplate { index, to },
+                    false => EditorAction::DragTo { index, to },
                 });
             }
             if response.drag_stopped() {
-                ui.ctx().data_mut(|d| d.remove::<usize>(dragging_id));
+                ui.ctx()
+                    .data_mut(|d| d.remove::<(usize, bool)>(dragging_id));
                 actions.push(EditorAction::EndDrag);
             }
         }

@@ -9,9 +9,9 @@ use super::edit::{Brush, CharacterEditor, EditorAction, Tool};
 use super::files::{EditorFiles, Notice};
 use super::overlay::{Overlay, PictureFrame};
 use super::view3d::{Eye, Shading, View3d};
-use crate::core::{body::humanoid::BodyJoint, texture::paint::TexturePaint};
+use crate::core::{body::humanoid::BodyJoint, job::JobStage, texture::paint::TexturePaint};
 use crate::motion::play::PlayMotion;
-use crate::plugin::{FitStatus, FittedPictureCharacter, PictureCharacter};
+use crate::plugin::{FitProgress, FitStatus, FittedPictureCharacter, PictureCharacter};
 use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use bevy::window::PrimaryWindow;
@@ -62,6 +62,7 @@ pub(crate) struct Shown<'w, 's> {
         (
             &'static PictureCharacter,
             &'static FitStatus,
+            Option<&'static FitProgress>,
             Option<&'static FittedPictureCharacter>,
         ),
     >,
@@ -104,7 +105,7 @@ pub(crate) fn editor_panels(
     let target = editor.target.and_then(|t| characters.get(t).ok());
     // The template's body joints, and which of the fitted skeleton's joints each is.
     let body: Vec<(BodyJoint, usize)> = target
-        .and_then(|(_, _, fitted)| fitted?.fit.body.as_ref()?.humanoid())
+        .and_then(|(.., fitted)| fitted?.fit.body.as_ref()?.humanoid())
         .map(|humanoid| humanoid.parts())
         .unwrap_or_default();
     let picture = target.map(|(spec, ..)| {
@@ -116,7 +117,7 @@ pub(crate) fn editor_panels(
             size,
         )
     });
-    let playing = target.and_then(|(_, _, fitted)| fitted).and_then(|fitted| {
+    let playing = target.and_then(|(.., fitted)| fitted).and_then(|fitted| {
         let (play, player, transitions) = players.get(fitted.body).ok()?;
         let active = player.animation(transitions.get_main_animation()?)?;
         Some(Playing {
@@ -149,7 +150,7 @@ pub(crate) fn editor_panels(
                 controls(
                     ui,
                     &editor,
-                    target.map(|(_, s, f)| (s, f)),
+                    target.map(|(_, status, progress, fitted)| (status, progress, fitted)),
                     &playing,
                     &mut done,
                 );
@@ -298,16 +299,21 @@ pub fn project_controls(
 }
 
 /// The right panel: the fit's state and figures, undo and redo, the correspondences, the
-/// motions. `target` is the edited character's status and fit, `playing` its clip.
+/// motions. `target` is the edited character's status, its running fit's progress and its
+/// fit, `playing` its clip.
 pub fn controls(
     ui: &mut Ui,
     editor: &CharacterEditor,
-    target: Option<(&FitStatus, Option<&FittedPictureCharacter>)>,
+    target: Option<(
+        &FitStatus,
+        Option<&FitProgress>,
+        Option<&FittedPictureCharacter>,
+    )>,
     playing: &Option<Playing>,
     done: &mut Vec<EditorAction>,
 ) {
     ui.heading("Fit");
-    match target.map(|(status, _)| status) {
+    match target.map(|(status, ..)| status) {
         None => {
             ui.label("No character yet.");
         }
@@ -315,10 +321,15 @@ pub fn controls(
             ui.label("Loading the inputs…");
         }
         Some(FitStatus::Fitting) => {
-            ui.horizontal(|ui| {
-                ui.spinner();
-                ui.label("Fitting…");
-            });
+            let progress = target.and_then(|(_, progress, _)| progress);
+            let stage = progress
+                .and_then(FitProgress::stage)
+                .map_or("starting", JobStage::describe);
+            ui.add(
+                egui::ProgressBar::new(progress.map_or(0.0, FitProgress::fraction))
+                    .text(format!("Fitting: {stage}…"))
+                    .animate(true),
+            );
         }
         Some(FitStatus::Fitted) => {
             ui.label("Fitted.");
@@ -374,7 +385,10 @@ pub fn controls(
             done.push(EditorAction::Redo);
         }
     });
-    ui.label("Drag a red point along the outline; double-click the outline to add one.");
+    ui.label(
+        "Drag a red point along the outline (with Shift, slide the template under it \
+         instead; both snap to landmarks); double-click the outline to add one.",
+    );
     for (i, c) in editor.correspondences().iter().enumerate() {
         ui.horizontal(|ui| {
             let selected = editor.selected == Some(i);
@@ -389,7 +403,7 @@ pub fn controls(
 
     ui.separator();
     ui.heading("Motion");
-    let Some(fitted) = target.and_then(|(_, fitted)| fitted) else {
+    let Some(fitted) = target.and_then(|(.., fitted)| fitted) else {
         return;
     };
     ui.label("Drop a .bvh file on the window to add a motion.");

@@ -5,7 +5,7 @@ use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 use super::error::PictureCharacterError;
 use crate::core::{
     CorrespondenceSource, FittedCharacter, MaskSource, PoseTurns, compose::SceneLayout,
-    texture::paint::TexturePaint,
+    job::JobStage, texture::paint::TexturePaint,
 };
 use crate::draw::CharacterMaterial;
 use crate::motion::{bvh::Motion, clip::RootMotion};
@@ -14,6 +14,7 @@ use bevy::{
     prelude::*,
 };
 use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Where a [`PictureCharacter`]'s coverage comes from: the picture's alpha, a mask image,
 /// or an estimate from the picture's background.
@@ -166,7 +167,7 @@ pub enum FitStatus {
     /// Waiting for its inputs to load.
     #[default]
     Queued,
-    /// Being fitted in the background.
+    /// Being fitted in the background (its [`FitProgress`] says how far it has come).
     Fitting,
     /// Fitted: the entity has a [`FittedPictureCharacter`].
     Fitted,
@@ -178,6 +179,33 @@ impl FitStatus {
     /// Whether no fit is waiting or running: the last one is fitted or failed.
     pub fn is_settled(&self) -> bool {
         matches!(self, FitStatus::Fitted | FitStatus::Failed(_))
+    }
+}
+
+/// How far a [`PictureCharacter`]'s running fit has come: the stage its job is in, told by
+/// the task as it goes. On the entity while it is [`FitStatus::Fitting`].
+#[derive(Component, Clone, Debug, Default)]
+pub struct FitProgress(Arc<AtomicUsize>);
+
+impl FitProgress {
+    /// The stage the job is in, once it has started.
+    pub fn stage(&self) -> Option<JobStage> {
+        let started = self.0.load(Ordering::Relaxed);
+        started.checked_sub(1).map(|i| JobStage::ALL[i])
+    }
+
+    /// How much of the job is done, 0 to 1: the stages before the one it is in.
+    pub fn fraction(&self) -> f32 {
+        self.stage().map_or(0.0, |stage| {
+            let done = JobStage::ALL.iter().position(|&s| s == stage).unwrap_or(0);
+            done as f32 / JobStage::ALL.len() as f32
+        })
+    }
+
+    /// Tells it that the job is starting `stage` (from the task).
+    pub(crate) fn starting(&self, stage: JobStage) {
+        let i = JobStage::ALL.iter().position(|&s| s == stage).unwrap_or(0);
+        self.0.store(i + 1, Ordering::Relaxed);
     }
 }
 

@@ -11,7 +11,8 @@
 use super::FitSettings;
 use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 use super::components::{
-    CharacterFitFailed, CharacterFitted, FitStatus, FittedPictureCharacter, PictureCharacter,
+    CharacterFitFailed, CharacterFitted, FitProgress, FitStatus, FittedPictureCharacter,
+    PictureCharacter,
 };
 use super::error::PictureCharacterError;
 use super::job::{self, CharacterParts, FitJob, FitOutcome, character_parts};
@@ -346,7 +347,9 @@ pub(crate) fn start_fits(
                 commands.entity(entity).insert_if_new(RefitInPlace::Changed);
                 continue;
             }
-            commands.entity(entity).remove::<(FitTask, RefitInPlace)>();
+            commands
+                .entity(entity)
+                .remove::<(FitTask, FitProgress, RefitInPlace)>();
             *status = FitStatus::Queued;
         }
         if !matches!(*status, FitStatus::Queued) {
@@ -354,8 +357,10 @@ pub(crate) fn start_fits(
         }
         match inputs.job(&spec) {
             Ok(job) => {
-                let task = AsyncComputeTaskPool::get().spawn(async move { job::run(job) });
-                commands.entity(entity).insert(FitTask(task));
+                let progress = FitProgress::default();
+                let told = progress.clone();
+                let task = AsyncComputeTaskPool::get().spawn(async move { job::run(job, &told) });
+                commands.entity(entity).insert((FitTask(task), progress));
                 *status = FitStatus::Fitting;
             }
             Err(NotYet::Loading) => {}
@@ -385,7 +390,7 @@ pub(crate) fn finish_fits(
         let Some(result) = check_ready(&mut task.0) else {
             continue;
         };
-        commands.entity(entity).remove::<FitTask>();
+        commands.entity(entity).remove::<(FitTask, FitProgress)>();
         match result {
             Ok(outcome) => {
                 for part in previous.iter().flat_map(|p| p.parts()) {

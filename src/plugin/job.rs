@@ -4,6 +4,7 @@
 //! props' meshes, the backdrop), so that the frame that receives it only adds assets and
 //! spawns entities.
 
+use super::components::FitProgress;
 use super::error::PictureCharacterError;
 use crate::core::{
     Correspondence, CorrespondenceSource, FitOptions, MaskSource, PoseTurns,
@@ -73,8 +74,11 @@ fn grey(image: Image, input: &'static str) -> Result<GrayImage, PictureCharacter
     Ok(pixels(image, input)?.to_luma8())
 }
 
-/// Runs the whole job.
-pub(crate) fn run(job: FitJob) -> Result<FitOutcome, PictureCharacterError> {
+/// Runs the whole job, telling `progress` each stage as it starts.
+pub(crate) fn run(
+    job: FitJob,
+    progress: &FitProgress,
+) -> Result<FitOutcome, PictureCharacterError> {
     let root = job.root;
     let mask = match job.mask {
         MaskSource::Alpha => MaskSource::Alpha,
@@ -91,18 +95,21 @@ pub(crate) fn run(job: FitJob) -> Result<FitOutcome, PictureCharacterError> {
             })
         })
         .collect::<Result<Vec<_>, PictureCharacterError>>()?;
-    let finished = job::run(Job {
-        picture: pixels(job.picture, "picture")?.to_rgba8(),
-        mask,
-        correspondences: job.correspondences,
-        template: job.template,
-        pose: job.pose,
-        paint: job.paint,
-        options: job.options,
-        motions: job.motions,
-        props,
-        backdrop: job.backdrop,
-    })?;
+    let finished = job::run_reporting(
+        Job {
+            picture: pixels(job.picture, "picture")?.to_rgba8(),
+            mask,
+            correspondences: job.correspondences,
+            template: job.template,
+            pose: job.pose,
+            paint: job.paint,
+            options: job.options,
+            motions: job.motions,
+            props,
+            backdrop: job.backdrop,
+        },
+        |stage| progress.starting(stage),
+    )?;
     let character = character_parts(&finished, root)?;
     let props = finished
         .props
