@@ -52,7 +52,9 @@ pub struct PictureCharacter {
     pub mask: CharacterMask,
     pub template: Handle<CharacterTemplate>,
     pub correspondences: CharacterCorrespondences,
-    /// Turns of the template's joints by hand (§3), after the pose from the joints.
+    /// Turns of the template's joints by hand (§3), after the pose from the joints. With
+    /// turns, correspondences on vertices the turned template's outline lacks are carried
+    /// to the nearest it has ([`crate::core::OffOutline::Carry`]).
     pub pose: PoseTurns,
     /// Strokes painted on the character's texture by hand (§4.5).
     pub paint: TexturePaint,

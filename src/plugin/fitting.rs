@@ -18,7 +18,7 @@ use super::error::PictureCharacterError;
 use super::job::{self, CharacterParts, FitJob, FitOutcome, character_parts};
 use super::spawn::{SceneAssets, add_assets, replace_character, spawn_fit};
 use crate::core::{
-    Correspondence, CorrespondenceSource, Refit,
+    Correspondence, CorrespondenceSource, FitOptions, OffOutline, Refit,
     job::{FinishedJob, JobError},
 };
 use crate::motion::bvh::Motion;
@@ -228,7 +228,15 @@ impl FitInputs<'_> {
             correspondences,
             pose: spec.pose.clone(),
             paint: spec.paint.clone(),
-            options: self.settings.options,
+            options: FitOptions {
+                // Pairs placed on another pose (a turn asked while a fit ran) are carried onto
+                // this one's outline, as a refit in place carries them.
+                off_outline: match spec.pose.is_empty() {
+                    true => self.settings.options.off_outline,
+                    false => OffOutline::Carry,
+                },
+                ..self.settings.options
+            },
             motions,
             props,
             backdrop: spec.backdrop,
