@@ -28,6 +28,7 @@
 //!     .run();
 //! ```
 
+mod drag;
 pub mod edit;
 pub mod files;
 pub mod history;
@@ -35,6 +36,7 @@ pub mod overlay;
 pub mod panels;
 pub mod view3d;
 
+pub use drag::SNAP_PIXELS;
 pub use edit::{Brush, CharacterEditor, EditorAction, Tool};
 pub use files::EditorFiles;
 pub use view3d::{EditorCamera, Eye, Shading, View3d};
