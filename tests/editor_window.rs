@@ -5,7 +5,8 @@
 //! follow the drag; Ctrl+Z restores them exactly; the joints and the walk go on. Then B takes
 //! the brush and a drag down the chest paints the character's texture, the mesh untouched;
 //! the 3D view in wireframe draws the mesh's edges over it, and through the picture's camera
-//! it is a viewport of the picture's shape. Each step's window is saved under
+//! it is a viewport of the picture's shape, where a click on the left elbow picks it for the
+//! pose controls. Each step's window is saved under
 //! `target/test-output/editor_window/`.
 
 use crate::common::{RENDER_LOCK, gpu_or_skip, output_dir};
@@ -24,10 +25,11 @@ use bevy::{
     winit::WinitPlugin,
 };
 use bevy_picture_character::{
+    core::body::humanoid::{BodyJoint, Side},
     defaults::paths,
     editor::{
-        Brush, CharacterEditor, EditorCamera, EditorFiles, Eye, PictureCharacterEditorPlugin,
-        Shading, View3d, panels::PanelLayout,
+        Brush, CharacterEditor, EditorAction, EditorCamera, EditorFiles, Eye,
+        PictureCharacterEditorPlugin, Shading, View3d, panels::PanelLayout,
     },
     plugin::{FitStatus, FittedPictureCharacter, PictureCharacterProject},
     prelude::PictureCharacterPlugins,
@@ -81,6 +83,8 @@ struct Record {
     orbiting: Option<URect>,
     through_picture: Option<URect>,
     picture: Vec2,
+    /// The joint a click on the left elbow in the 3D view picked.
+    picked: Option<BodyJoint>,
 }
 
 /// The script: frames counted from when the character is ready, and what it recorded.
@@ -134,6 +138,19 @@ fn seen(world: &mut World, entity: Entity, head: usize) -> Seen {
     }
 }
 
+/// Where the 3D view draws the character's left elbow (logical window pixels).
+fn elbow_on_screen(world: &mut World, entity: Entity) -> Vec2 {
+    let fitted = world.get::<FittedPictureCharacter>(entity).unwrap();
+    let humanoid = fitted.fit.body.as_ref().and_then(|b| b.humanoid()).unwrap();
+    let joint = fitted.joints[humanoid.joint(BodyJoint::LowerArm(Side::Left))];
+    let at = world.get::<GlobalTransform>(joint).unwrap().translation();
+    let (camera, eye) = world
+        .query_filtered::<(&Camera, &GlobalTransform), With<EditorCamera>>()
+        .single(world)
+        .unwrap();
+    camera.world_to_viewport(eye, at).unwrap()
+}
+
 /// The 3D view's viewport (physical pixels).
 fn viewport(world: &mut World) -> Option<URect> {
     let camera = world
@@ -182,15 +199,16 @@ fn play(world: &mut World) {
         Vec2::new(p.x, p.y)
     };
     let mut record = script.record.lock().unwrap();
-    let pointer = |world: &mut World, p: Vec2| {
+    let pointer_on_screen = |world: &mut World, position: Vec2| {
         let moved = CursorMoved {
             window,
-            position: on_screen(p),
+            position,
             delta: None,
         };
         world.write_message(WindowEvent::CursorMoved(moved.clone()));
         world.write_message(moved);
     };
+    let pointer = |world: &mut World, p: Vec2| pointer_on_screen(world, on_screen(p));
     let button = |world: &mut World, state| {
         let input = MouseButtonInput {
             button: MouseButton::Left,
@@ -301,7 +319,20 @@ fn play(world: &mut World) {
             record.picture = fitted.layout.size();
             screenshot(world, "6-through-the-picture.png");
         }
-        t if t > 48 + steps + strokes => {
+        // Paused (the panel's Pause), a click on the left elbow in the 3D view.
+        t if t == 49 + steps + strokes => {
+            world.write_message(EditorAction::SetSpeed(0.0));
+        }
+        t if t == 52 + steps + strokes => {
+            let at = elbow_on_screen(world, entity);
+            pointer_on_screen(world, at);
+        }
+        t if t == 54 + steps + strokes => button(world, ButtonState::Pressed),
+        t if t == 55 + steps + strokes => button(world, ButtonState::Released),
+        t if t == 58 + steps + strokes => {
+            record.picked = world.resource::<CharacterEditor>().joint;
+        }
+        t if t > 58 + steps + strokes => {
             let saved = SHOTS.iter().all(|name| shots().join(name).is_file());
             if saved || t > 200 + steps + strokes {
                 world.write_message(AppExit::Success);
@@ -382,6 +413,7 @@ fn window_child() {
         orbiting,
         through_picture,
         picture,
+        picked,
     } = record;
     assert!(!before.pins.is_empty(), "the script ran");
 
@@ -438,6 +470,7 @@ fn window_child() {
     );
     assert!(orbiting.contains(through.min) && orbiting.contains(through.max - UVec2::ONE));
     assert!(through.width() == orbiting.width() || through.height() == orbiting.height());
+    assert_eq!(picked, Some(BodyJoint::LowerArm(Side::Left)));
     std::fs::write(
         shots().join("viewport.txt"),
         format!(

@@ -485,7 +485,10 @@ pub fn pose_controls(
         ui.label("A template with a skeleton can be posed here.");
         return;
     };
-    ui.label("Pick a joint, here or on the green skeleton, and turn it to the picture's pose.");
+    ui.label(
+        "Pick a joint, here or with a click on the skeleton (in the picture or in 3D), and \
+         turn it to the picture's pose.",
+    );
     let picked = editor.joint;
     egui::ComboBox::from_id_salt("pose joint")
         .selected_text(picked.map_or("Pick a joint", BodyJoint::describe))

@@ -2,9 +2,11 @@
 //! edited, textured, in plain clay or with its triangles' edges drawn over the clay, its
 //! skeleton drawn over it in green; seen by a camera that orbits it (drag over the view to
 //! turn round the character, scroll to come nearer), or through the picture's matching
-//! camera, where it stands as it was drawn, with the backdrop, the props and the shadows.
+//! camera, where it stands as it was drawn, with the backdrop, the props and the shadows. A
+//! click on a joint picks it for the pose controls.
 
-use super::edit::CharacterEditor;
+use super::edit::{CharacterEditor, EditorAction};
+use super::overlay::PICK_RADIUS;
 use crate::draw::CharacterMaterial;
 use crate::plugin::FittedPictureCharacter;
 use bevy::asset::RenderAssetUsages;
@@ -167,6 +169,87 @@ pub(crate) fn orbit(
         if scroll.delta.y != 0.0 {
             camera.distance = (camera.distance * (1.0 - 0.1 * scroll.delta.y)).max(0.05);
         }
+    }
+}
+
+/// How far (logical pixels) the pointer may move between a press and a release for them to
+/// be a click, not a turn of the camera.
+const CLICK_SLOP: f32 = 4.0;
+
+/// The primary button's clicks outside the panels: a press and a release without a drag
+/// between (which turns the camera). The pointer is followed by its moves, as winit
+/// reports them.
+#[derive(SystemParam)]
+pub(crate) struct Clicks<'w, 's> {
+    buttons: Res<'w, ButtonInput<MouseButton>>,
+    egui: Res<'w, EguiWantsInput>,
+    moves: MessageReader<'w, 's, CursorMoved>,
+    cursor: Local<'s, Option<Vec2>>,
+    pressed_at: Local<'s, Option<Vec2>>,
+}
+
+impl Clicks<'_, '_> {
+    /// Where (logical window pixels) the button was clicked in this frame, if it was.
+    fn clicked(&mut self) -> Option<Vec2> {
+        if let Some(moved) = self.moves.read().last() {
+            *self.cursor = Some(moved.position);
+        }
+        let cursor = (*self.cursor)?;
+        if self.egui.wants_pointer_input() || self.egui.is_pointer_over_area() {
+            *self.pressed_at = None;
+            return None;
+        }
+        if self.buttons.just_pressed(MouseButton::Left) {
+            *self.pressed_at = Some(cursor);
+        }
+        if !self.buttons.just_released(MouseButton::Left) {
+            return None;
+        }
+        self.pressed_at
+            .take()
+            .filter(|from| from.distance(cursor) <= CLICK_SLOP)
+            .map(|_| cursor)
+    }
+}
+
+/// A click on the 3D view picks the body joint drawn nearest it, within [`PICK_RADIUS`],
+/// for the pose controls.
+pub(crate) fn pick_joint(
+    mut clicks: Clicks,
+    editor: Res<CharacterEditor>,
+    characters: Query<&FittedPictureCharacter>,
+    placed: Query<&GlobalTransform>,
+    cameras: Query<(&Camera, &GlobalTransform), With<EditorCamera>>,
+    mut actions: MessageWriter<EditorAction>,
+) {
+    let Some(cursor) = clicks.clicked() else {
+        return;
+    };
+    let Some(character) = editor.target.and_then(|t| characters.get(t).ok()) else {
+        return;
+    };
+    let Some(humanoid) = character.fit.body.as_ref().and_then(|body| body.humanoid()) else {
+        return;
+    };
+    let Some((camera, eye)) = cameras.iter().find(|(camera, _)| {
+        camera
+            .logical_viewport_rect()
+            .is_some_and(|rect| rect.contains(cursor))
+    }) else {
+        return;
+    };
+    let nearest = humanoid
+        .parts()
+        .into_iter()
+        .filter_map(|(joint, j)| {
+            let at = placed.get(*character.joints.get(j)?).ok()?.translation();
+            let on_screen = camera.world_to_viewport(eye, at).ok()?;
+            Some((joint, on_screen.distance(cursor)))
+        })
+        .filter(|&(_, d)| d <= PICK_RADIUS)
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    if let Some((joint, _)) = nearest {
+        actions.write(EditorAction::PickJoint(Some(joint)));
     }
 }
 
