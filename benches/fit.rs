@@ -96,6 +96,7 @@ fn stages_at(c: &mut Criterion, template: &TemplateModel) {
             correspondences,
             joints: None,
             pose: Default::default(),
+            parts: Vec::new(),
             view: Some(VIEW),
             options: FitOptions::default(),
         };

@@ -86,6 +86,7 @@ fn fit_in_view(
         mask: mask.clone(),
         joints: None,
         pose: Default::default(),
+        parts: Vec::new(),
         view: Some(*view),
         options,
     };

@@ -399,6 +399,7 @@ fn a_turn_by_hand_turns_the_joint_and_all_below_it_after_the_picture_s_pose() {
         correspondences: Vec::new(),
         joints: None,
         pose: turns,
+        parts: Vec::new(),
         view: None,
         options: FitOptions::default(),
     };
@@ -521,6 +522,7 @@ fn landmark_correspondences_fit_without_vertex_numbers() {
         correspondences,
         joints: None,
         pose: Default::default(),
+        parts: Vec::new(),
         view: Some(view),
         options: FitOptions::default(),
     };

@@ -60,6 +60,7 @@ fn random_valid_correspondences_never_panic_or_give_nan() {
                 correspondences,
                 joints: None,
                 pose: Default::default(),
+                parts: Vec::new(),
                 view: Some(view),
                 options: FitOptions {
                     energy,

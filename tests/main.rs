@@ -9,6 +9,7 @@ mod core_drawings;
 mod core_fit;
 mod core_inpaint;
 mod core_landmarks;
+mod core_parts;
 mod core_properties;
 mod core_silhouette;
 mod core_template;

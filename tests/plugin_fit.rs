@@ -14,6 +14,7 @@ use bevy::{
 use bevy_picture_character::{
     core::{
         CorrespondenceSource, MaskSource,
+        body::humanoid::{Limb, Side},
         contour::{DEFAULT_SPACING, contour_loop},
         job::{JobError, JobStage},
         mask::CoverageMask,
@@ -217,15 +218,17 @@ fn a_project_file_gives_the_character_its_motions_and_the_scene_its_props() {
     let mut app = app_in(&asset_dir());
     let walker = load(&app, paths::ARMS_OUT_PROJECT);
     let scene = load(&app, paths::ROOM_SCENE_PROJECT);
+    let across = load(&app, paths::ARM_ACROSS_PROJECT);
     let walker = app.world_mut().spawn(PictureCharacterProject(walker)).id();
     let scene = app.world_mut().spawn(PictureCharacterProject(scene)).id();
+    let across = app.world_mut().spawn(PictureCharacterProject(across)).id();
     let mut stages = Vec::new();
     assert!(update_until(&mut app, |w| {
         let stage = w.get::<FitProgress>(scene).and_then(FitProgress::stage);
         if let Some(stage) = stage.filter(|s| stages.last() != Some(s)) {
             stages.push(stage);
         }
-        settled(w, &[walker, scene])
+        settled(w, &[walker, scene, across])
     }));
     let world = app.world();
     assert_eq!(world.resource::<Seen>().failed, vec![]);
@@ -242,6 +245,10 @@ fn a_project_file_gives_the_character_its_motions_and_the_scene_its_props() {
     let names: Vec<&str> = walker.clips.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(names, ["walk", "wave"]);
     assert!(walker.props.is_empty() && walker.backdrop.is_none());
+    // The arm drawn across the body is fitted to its own mask (§3).
+    let across = world.get::<FittedPictureCharacter>(across).unwrap();
+    let limbs: Vec<Limb> = across.fit.parts.iter().map(|p| p.limb).collect();
+    assert_eq!(limbs, [Limb::Arm(Side::Right)]);
 
     // The room: one prop (the books), the completed picture behind, a ground under the box.
     let room = world.get::<FittedPictureCharacter>(scene).unwrap();

@@ -5,6 +5,7 @@
 use super::body::{Body, humanoid::HumanoidError};
 use super::contour::{ContourError, ContourLoop};
 use super::correspond::CorrespondenceError;
+use super::part::{FittedPart, PartError};
 use super::request::Correspondence;
 use super::silhouette::{SilhouetteError, SilhouetteLoop};
 use super::solve::SolveError;
@@ -30,6 +31,8 @@ pub struct FittedCharacter {
     pub silhouette_targets: Vec<Vec2>,
     /// The correspondences the fit used: a silhouette vertex and its contour point (pixels).
     pub pinned: Vec<(u32, Vec2)>,
+    /// The limbs drawn in front of the body, each fitted to its own contour (§3).
+    pub parts: Vec<FittedPart>,
     pub timings: StageTimings,
 }
 
@@ -90,6 +93,12 @@ pub enum FitError {
         "a pose adjustment needs a template with a skeleton; this template is rigid, so leave its pose as it is"
     )]
     PoseOnRigid,
+    #[error(
+        "parts drawn in front need a template with a skeleton; this template is rigid, so give it one outline"
+    )]
+    PartsOnRigid,
+    #[error("part in front: {0}")]
+    Part(#[from] PartError),
     #[error("skin fit: {0}")]
     Skin(#[from] SolveError),
     #[error("there is no correspondence {index} to move: the fit has {count}")]

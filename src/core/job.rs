@@ -11,10 +11,12 @@ use super::compose::SceneLayout;
 use super::fitted::{FitError, FittedCharacter};
 use super::inpaint::{Hole, InpaintError, complete};
 use super::mask::CoverageMask;
+use super::part::OccludingPart;
 use super::pose::PoseTurns;
 use super::prop::{FittedProp, fit_prop};
 use super::request::{
     Correspondence, CorrespondenceSource, FitOptions, FitRequest, MaskSource, OffOutline,
+    PartSource,
 };
 use super::session::{FitSession, Refit};
 use super::template::TemplateModel;
@@ -41,6 +43,8 @@ pub struct Job {
     pub template: TemplateModel,
     /// Turns of the template's joints by hand, after the pose from the joints (§3).
     pub pose: PoseTurns,
+    /// Limbs drawn in front of the body, each with its own mask (§3).
+    pub parts: Vec<PartSource<GrayImage>>,
     /// Strokes painted on the texture by hand (§4.5).
     pub paint: TexturePaint,
     pub options: FitOptions,
@@ -67,7 +71,7 @@ pub enum JobError {
         "the {input} is {width}×{height} but the picture is {picture_width}×{picture_height}; give the mask made for this picture"
     )]
     MaskSize {
-        /// "mask" or "prop mask".
+        /// "mask", "part mask" or "prop mask".
         input: &'static str,
         width: u32,
         height: u32,
@@ -106,6 +110,8 @@ pub struct FinishedJob {
     pub template: TemplateModel,
     pub pose: PoseTurns,
     pub options: FitOptions,
+    /// The limbs drawn in front of the body, which a change of pose fits again.
+    pub parts: Vec<OccludingPart>,
     pub session: FitSession,
     pub texture: CharacterTexture,
     /// The picture's part of the character's texture (with the strokes painted on it by
@@ -221,6 +227,7 @@ pub fn run_reporting(
         correspondences,
         template,
         pose,
+        parts,
         paint,
         options,
         motions,
@@ -229,6 +236,15 @@ pub fn run_reporting(
     } = job;
     starting(JobStage::Coverage);
     let mask = character_coverage(&mask, &picture)?;
+    let parts = parts
+        .iter()
+        .map(|part| {
+            Ok(OccludingPart {
+                limb: part.limb,
+                mask: coverage(&part.mask, "part mask", &picture)?,
+            })
+        })
+        .collect::<Result<Vec<_>, JobError>>()?;
     let prop_masks = prop_jobs
         .iter()
         .map(|prop| coverage(&prop.mask, "prop mask", &picture))
@@ -245,6 +261,7 @@ pub fn run_reporting(
         correspondences,
         joints,
         pose,
+        parts,
         view: None,
         options,
     };
@@ -295,6 +312,7 @@ pub fn run_reporting(
         joints: request.joints,
         template: request.template,
         pose: request.pose,
+        parts: request.parts,
         options,
         picture,
         mask,
@@ -356,6 +374,7 @@ impl FinishedJob {
             correspondences: correspondences.to_vec(),
             joints: self.joints.clone(),
             pose: pose.clone(),
+            parts: self.parts.clone(),
             view: None,
             options: FitOptions {
                 off_outline: OffOutline::Carry,

@@ -12,7 +12,8 @@
 //!   [`contour`] (the character's coverage and its contour loop C, §3), [`annotation`] (AnimatedDrawings'
 //!   joints), [`body`] (the template's body plan: which joint is which part) and [`pose`] (pose
 //!   adjustment, §3), [`view`] (the fitting view), [`silhouette`] (the silhouette loop S),
-//!   [`landmark`] and [`correspond`] (correspondences S′, §4.1), [`deform`] (§4.1–4.4,
+//!   [`landmark`] and [`correspond`] (correspondences S′, §4.1), [`part`] (limbs drawn in
+//!   front of the body, each fitted to its own contour, §3), [`deform`] (§4.1–4.4,
 //!   silhouette, skin, skeleton, thickness), [`texture`] (§4.5), [`prop`] (rigid props),
 //!   [`inpaint`] and [`compose`] (the picture behind them, and where everything stands).
 //! * Below the stages: [`solve`] (quadratic energies and their sparse solves), [`geometry`]
@@ -38,6 +39,7 @@ pub mod landmark;
 pub mod mask;
 pub mod metrics;
 pub mod overlay;
+pub mod part;
 mod point_grid;
 pub mod pose;
 pub mod prop;
@@ -55,6 +57,6 @@ pub use fitted::{FitError, FittedCharacter, StageTimings};
 pub use pose::PoseTurns;
 pub use request::{
     Correspondence, CorrespondenceSource, FitOptions, FitRequest, MaskSource, OffOutline,
-    TemplatePoint,
+    PartSource, TemplatePoint,
 };
 pub use session::{FitSession, Refit, fit};

@@ -31,6 +31,9 @@ pub struct OverlayShapes {
     pub pins: Vec<Vec2>,
     /// The front-facing triangles the fit left folded.
     pub folded: Vec<[Vec2; 3]>,
+    /// Each part drawn in front (§3): its contour loop, and its silhouette loop where the
+    /// fit put it, drawn as the character's are.
+    pub parts: Vec<(Vec<Vec2>, Vec<Vec2>)>,
 }
 
 impl OverlayShapes {
@@ -57,19 +60,29 @@ impl OverlayShapes {
             ),
             None => (Vec::new(), Vec::new()),
         };
+        let fitted_loop = |vertices: &[u32]| vertices.iter().map(|&v| after[v as usize]).collect();
         OverlayShapes {
             contour: fitted.contour.points.clone(),
-            silhouette: fitted
-                .silhouette
-                .vertices
+            silhouette: fitted_loop(&fitted.silhouette.vertices),
+            parts: fitted
+                .parts
                 .iter()
-                .map(|&v| after[v as usize])
+                .map(|part| {
+                    let silhouette = fitted_loop(&part.silhouette.vertices);
+                    (part.contour.points.clone(), silhouette)
+                })
                 .collect(),
             joints,
             bones,
             pins: fitted.pinned.iter().map(|&(_, p)| p).collect(),
             folded,
         }
+    }
+
+    /// Each contour loop and its fitted silhouette: the character's, then each part's.
+    pub fn loops(&self) -> impl Iterator<Item = (&[Vec2], &[Vec2])> {
+        let part_loops = self.parts.iter().map(|(c, s)| (c.as_slice(), s.as_slice()));
+        std::iter::once((self.contour.as_slice(), self.silhouette.as_slice())).chain(part_loops)
     }
 }
 
@@ -95,8 +108,10 @@ pub fn draw_overlay(
             pen.blend(x, y, ORANGE, 0.7 * shade.get(x, y));
         }
     }
-    pen.polyline(&shapes.contour, 1.5, YELLOW);
-    pen.polyline(&shapes.silhouette, 1.0, BLUE);
+    for (contour, silhouette) in shapes.loops() {
+        pen.polyline(contour, 1.5, YELLOW);
+        pen.polyline(silhouette, 1.0, BLUE);
+    }
     for &(parent, child) in &shapes.bones {
         pen.line(shapes.joints[parent], shapes.joints[child], 1.2, GREEN);
     }

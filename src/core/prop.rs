@@ -81,6 +81,7 @@ pub fn fit_prop(
         correspondences,
         joints: None,
         pose: PoseTurns::default(),
+        parts: Vec::new(),
         view: Some(view),
         options: FitOptions::default(),
     })?;

@@ -3,9 +3,11 @@
 //! ([`MaskSource`], [`CorrespondenceSource`]), one enum each for every front end.
 
 use super::annotation::BodyPoints;
+use super::body::humanoid::Limb;
 use super::deform::{silhouette::SilhouetteSpacing, skin::SkinEnergy};
 use super::landmark::Landmark;
 use super::mask::CoverageMask;
+use super::part::OccludingPart;
 use super::pose::PoseTurns;
 use super::template::TemplateModel;
 use super::view::FittingView;
@@ -61,6 +63,8 @@ pub struct FitRequest {
     pub joints: Option<BodyPoints>,
     /// Turns of the template's joints by hand, after the pose from `joints` (§3).
     pub pose: PoseTurns,
+    /// Limbs drawn in front of the body, each with its own coverage (§3).
+    pub parts: Vec<OccludingPart>,
     /// The view to fit in; `None` places the template over the contour's bounding box.
     pub view: Option<FittingView>,
     pub options: FitOptions,
@@ -123,6 +127,36 @@ impl<Mask> MaskSource<Mask> {
     pub fn map<Other>(&self, f: impl FnOnce(&Mask) -> Other) -> MaskSource<Other> {
         let Ok(source) = self.try_map(|mask| Ok::<_, Infallible>(f(mask)));
         source
+    }
+}
+
+/// A limb drawn in front of the body (§3) and where the picture shows it: a grey mask of the
+/// picture's size, white on the part, held as [`MaskSource`] holds its mask (pixels in a
+/// job, an asset handle in the plugin, a path in a project file).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Reflect)]
+pub struct PartSource<Mask> {
+    pub limb: Limb,
+    pub mask: Mask,
+}
+
+impl<Mask> PartSource<Mask> {
+    /// The same part with its mask turned into another form (loaded, say).
+    pub fn try_map<Other, E>(
+        &self,
+        f: impl FnOnce(&Mask) -> Result<Other, E>,
+    ) -> Result<PartSource<Other>, E> {
+        Ok(PartSource {
+            limb: self.limb,
+            mask: f(&self.mask)?,
+        })
+    }
+
+    /// The same part with its mask turned into another form.
+    pub fn map<Other>(&self, f: impl FnOnce(&Mask) -> Other) -> PartSource<Other> {
+        PartSource {
+            limb: self.limb,
+            mask: f(&self.mask),
+        }
     }
 }
 

@@ -16,7 +16,7 @@
 //! same fit, bit for bit, as a first fit of those correspondences, without the contour, the
 //! pose, the silhouette loop or the rig again.
 
-use super::body::{Body, Region};
+use super::body::{Body, Region, humanoid::Limb};
 use super::contour::{ContourLoop, DEFAULT_SPACING, contour_loop};
 use super::correspond::{
     LoopPair, TemplatePlaces, carried_onto_outline, pairs_from_correspondences, pairs_from_joints,
@@ -32,6 +32,7 @@ use super::deform::{
 };
 use super::fitted::{FitError, FittedCharacter, StageTimings};
 use super::mask::CoverageMask;
+use super::part::{FittedPart, PartError, PartPins, fit_part};
 use super::request::{Correspondence, FitRequest, OffOutline, TemplatePoint};
 use super::silhouette::{SilhouetteLoop, silhouette_loop};
 use super::template::TemplateModel;
@@ -83,6 +84,9 @@ pub struct FitSession {
     first: Vec<Correspondence>,
     /// The posed template's vertices in the fitting view (pixels and depth).
     projected: Vec<Vec3>,
+    /// The vertices the skin fit pins: the silhouette's, then the parts' (`part_pins`).
+    pinned: Vec<u32>,
+    part_pins: PartPins,
     skin: HeldSkin,
     /// The skeleton's anchors and the thickness stage's measures before the fit.
     rig: Option<Rig>,
@@ -125,12 +129,14 @@ fn set_up(request: &FitRequest, timings: &mut StageTimings) -> Result<Setup, Fit
     let stage = Instant::now();
     let names_landmarks = names_landmarks(&request.correspondences);
     let posed = request.joints.is_some() || !request.pose.is_empty();
+    let has_parts = !request.parts.is_empty();
     let body = match &request.template.skeleton {
-        Some(skeleton) if names_landmarks || posed => {
+        Some(skeleton) if names_landmarks || posed || has_parts => {
             Some(Body::recognise(skeleton, request.template.skin.as_ref())?)
         }
         None if names_landmarks => return Err(FitError::LandmarksOnRigid),
         None if posed => return Err(FitError::PoseOnRigid),
+        None if has_parts => return Err(FitError::PartsOnRigid),
         _ => None,
     };
     let template = match &body {
@@ -198,6 +204,7 @@ struct Frame<'a> {
     mask: &'a CoverageMask,
     projected: &'a [Vec3],
     rig: Option<&'a Rig>,
+    part_pins: &'a PartPins,
 }
 
 /// The fitted shape: where the template's vertices and joints went.
@@ -242,15 +249,22 @@ impl FitSession {
             .zip(template.skeleton.as_ref().zip(template.skin.as_ref()))
             .map(|(body, (skeleton, skin))| body.vertex_regions(skeleton, skin))
             .filter(|regions| regions.len() == mesh.positions.len());
+        let stage = Instant::now();
+        let parts = fit_parts(request, &setup, regions.as_deref())?;
+        let flat: Vec<Vec2> = projected.iter().map(|p| p.truncate()).collect();
+        let part_pins = PartPins::new(&parts, &setup.silhouette.vertices, &flat);
+        let pinned = PartPins::after(&setup.silhouette.vertices, &part_pins.vertices);
+        timings.silhouette += milliseconds(stage);
         let skin = HeldFit {
             mesh: skin_mesh(template, &projected),
             energy: request.options.energy,
-            silhouette: &setup.silhouette,
+            pinned: &pinned,
             mask: &request.mask,
             contour: &setup.contour,
             regions: regions.as_deref(),
         };
-        let (skin, skin_positions) = skin.fit(&targets, &mut timings)?;
+        let (skin, skin_positions) =
+            skin.fit(&PartPins::after(&targets, &part_pins.targets), &mut timings)?;
 
         // The skeleton's anchors, and the bones' distances to the outline for the thickness
         // stage, found once for the session.
@@ -259,8 +273,7 @@ impl FitSession {
             template,
             &setup.view,
             &projected,
-            &setup.silhouette,
-            &setup.outline,
+            (&pinned, &PartPins::after(&setup.outline, &part_pins.before)),
         );
         timings.skeleton = milliseconds(stage);
         let frame = Frame {
@@ -271,6 +284,7 @@ impl FitSession {
             mask: &request.mask,
             projected: &projected,
             rig: rig.as_ref(),
+            part_pins: &part_pins,
         };
         let shape = frame.shape(skin_positions, &setup.pairs, &arcs, &mut timings);
         let mut model = setup.template.clone();
@@ -285,6 +299,7 @@ impl FitSession {
             silhouette: setup.silhouette,
             silhouette_targets: shape.targets,
             pinned: shape.pinned,
+            parts,
             timings,
         };
         Ok(FitSession {
@@ -297,6 +312,8 @@ impl FitSession {
             pairs: setup.pairs,
             first: setup.given,
             projected,
+            pinned,
+            part_pins,
             skin,
             rig,
             fitted,
@@ -435,7 +452,8 @@ impl FitSession {
         let skin_positions = match how {
             Refit::Resolve => {
                 let stage = Instant::now();
-                let positions = self.skin.system.solve(&targets, &self.skin.places)?;
+                let pinned = PartPins::after(&targets, &self.part_pins.targets);
+                let positions = self.skin.system.solve(&pinned, &self.skin.places)?;
                 timings.solve = milliseconds(stage);
                 positions
             }
@@ -443,12 +461,13 @@ impl FitSession {
                 let skin = HeldFit {
                     mesh: skin_mesh(&fitted.posed, &self.projected),
                     energy: self.energy,
-                    silhouette: &fitted.silhouette,
+                    pinned: &self.pinned,
                     mask: &self.mask,
                     contour,
                     regions: self.regions.as_deref(),
                 };
-                let (skin, positions) = skin.fit(&targets, &mut timings)?;
+                let pinned = PartPins::after(&targets, &self.part_pins.targets);
+                let (skin, positions) = skin.fit(&pinned, &mut timings)?;
                 self.skin = skin;
                 positions
             }
@@ -461,6 +480,7 @@ impl FitSession {
             mask: &self.mask,
             projected: &self.projected,
             rig: self.rig.as_ref(),
+            part_pins: &self.part_pins,
         };
         let shape = frame.shape(skin_positions, &pairs, &arcs, &mut timings);
         self.pairs = pairs;
@@ -489,14 +509,15 @@ pub enum Refit {
 struct HeldFit<'a> {
     mesh: SkinMesh<'a>,
     energy: SkinEnergy,
-    silhouette: &'a SilhouetteLoop,
+    /// The silhouette vertices, then the parts' pinned vertices.
+    pinned: &'a [u32],
     mask: &'a CoverageMask,
     contour: &'a ContourLoop,
     regions: Option<&'a [Region]>,
 }
 
 impl HeldFit<'_> {
-    /// The skin fitted with the silhouette vertices at `targets`: its factored system and
+    /// The skin fitted with the pinned vertices at `targets`: its factored system and
     /// holds, and its positions; timed into `timings`.
     fn fit(
         &self,
@@ -507,7 +528,7 @@ impl HeldFit<'_> {
         let mut skin = fit_inside(
             &self.mesh,
             self.energy,
-            &self.silhouette.vertices,
+            self.pinned,
             targets,
             self.mask,
             self.contour,
@@ -519,6 +540,33 @@ impl HeldFit<'_> {
         let positions = std::mem::take(&mut skin.fitted);
         Ok((skin, positions))
     }
+}
+
+/// Each of the request's parts drawn in front fitted to its own contour (§3), on the posed
+/// template of `setup` whose vertices hang from `regions`.
+fn fit_parts(
+    request: &FitRequest,
+    setup: &Setup,
+    regions: Option<&[Region]>,
+) -> Result<Vec<FittedPart>, FitError> {
+    let mut fitted: Vec<FittedPart> = Vec::new();
+    for part in &request.parts {
+        let limb = part.limb;
+        if fitted.iter().any(|f| f.limb == limb) {
+            return Err(PartError::Twice(limb).into());
+        }
+        if limb == Limb::Torso {
+            return Err(PartError::Trunk(limb).into());
+        }
+        let region = setup.body.as_ref().and_then(|body| body.limb_region(limb));
+        let (Some(regions), Some(region)) = (regions, region) else {
+            return Err(PartError::NotInTemplate(limb).into());
+        };
+        let mesh = (&setup.template.mesh, regions, region);
+        let spacing = request.options.spacing;
+        fitted.push(fit_part(part, &request.mask, mesh, &setup.view, spacing)?);
+    }
+    Ok(fitted)
 }
 
 /// The skin fit's view of `template` with its vertices `projected`.
@@ -545,7 +593,7 @@ impl Frame<'_> {
         let targets = unfold(
             &skin_mesh(self.posed, self.projected),
             &mut skin_positions,
-            self.silhouette,
+            (self.silhouette, &self.part_pins.vertices),
             pairs,
             (self.contour, self.mask),
             arcs,
@@ -574,8 +622,8 @@ impl Frame<'_> {
             let bones_after = thickness::bone_segments(&joints_after, &rig.parents);
             let after = thickness::silhouette_distances(
                 &bones_after,
-                &self.silhouette.vertices,
-                &targets,
+                &PartPins::after(&self.silhouette.vertices, &self.part_pins.vertices),
+                &PartPins::after(&targets, &self.part_pins.targets),
                 skin,
             );
             let depths = thickness::adjust_thickness(
@@ -643,13 +691,13 @@ struct Rig {
 
 impl Rig {
     /// The rig of a skinned `template` (none for a rigid one), whose vertices are
-    /// `projected` in `view` and whose silhouette vertices lie at `outline`.
+    /// `projected` in `view` and whose pinned vertices (the silhouette's, then the parts')
+    /// lie at `outline`.
     fn new(
         template: &TemplateModel,
         view: &FittingView,
         projected: &[Vec3],
-        silhouette: &SilhouetteLoop,
-        outline: &[Vec2],
+        (pinned, outline): (&[u32], &[Vec2]),
     ) -> Option<Rig> {
         let (skeleton, skin) = (template.skeleton.as_ref()?, template.skin.as_ref()?);
         let parents: Vec<Option<usize>> = skeleton.joints.iter().map(|j| j.parent).collect();
@@ -662,7 +710,7 @@ impl Rig {
             skeleton::anchor_joints(projected, &template.mesh.triangles, skin, &joints, &parents);
         let bone_distances_before = thickness::silhouette_distances(
             &thickness::bone_segments(&joints, &parents),
-            &silhouette.vertices,
+            pinned,
             outline,
             skin,
         );

@@ -38,6 +38,11 @@ pub mod paths {
     /// Project files (`.picchar.ron`) for the plugin: the arms-out cut-out walking (and
     /// waving), and the room scene composed (character, books, completed picture).
     pub const ARMS_OUT_PROJECT: &str = "pictures/arms_out/arms_out.picchar.ron";
+    /// A character with its right arm drawn across its body (the files of `CHARACTERS`,
+    /// and `right_arm_mask.png`, the arm's own), and its project: the arm fitted as a part
+    /// drawn in front (§3).
+    pub const ARM_ACROSS: &str = "pictures/arm_across";
+    pub const ARM_ACROSS_PROJECT: &str = "pictures/arm_across/arm_across.picchar.ron";
     pub const ROOM_SCENE_PROJECT: &str = "pictures/room_scene/scene.picchar.ron";
 }
 

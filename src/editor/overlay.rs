@@ -187,14 +187,17 @@ impl Overlay<'_> {
             folds.add_triangle(first, first + 1, first + 2);
         }
         painter.add(Shape::mesh(folds));
-        painter.add(Shape::closed_line(
-            screen(&shapes.contour),
-            Stroke::new(2.0, colour(YELLOW)),
-        ));
-        painter.add(Shape::closed_line(
-            screen(&shapes.silhouette),
-            Stroke::new(1.5, colour(BLUE)),
-        ));
+        // The character's loops, then those of each part drawn in front (§3).
+        for (contour, silhouette) in shapes.loops() {
+            painter.add(Shape::closed_line(
+                screen(contour),
+                Stroke::new(2.0, colour(YELLOW)),
+            ));
+            painter.add(Shape::closed_line(
+                screen(silhouette),
+                Stroke::new(1.5, colour(BLUE)),
+            ));
+        }
         let joints = screen(&shapes.joints);
         for &(parent, child) in &shapes.bones {
             painter.line_segment(

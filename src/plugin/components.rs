@@ -4,7 +4,7 @@
 use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 use super::error::PictureCharacterError;
 use crate::core::{
-    CorrespondenceSource, FittedCharacter, MaskSource, PoseTurns, compose::SceneLayout,
+    CorrespondenceSource, FittedCharacter, MaskSource, PartSource, PoseTurns, compose::SceneLayout,
     job::JobStage, texture::paint::TexturePaint,
 };
 use crate::draw::CharacterMaterial;
@@ -24,6 +24,10 @@ pub type CharacterMask = MaskSource<Handle<Image>>;
 /// file, the picture's annotated joints, or (not yet) the picture alone.
 pub type CharacterCorrespondences =
     CorrespondenceSource<Handle<CorrespondenceSet>, Handle<AnnotatedJoints>>;
+
+/// A limb drawn in front of the character's body (an arm across the chest, §3) and its mask:
+/// a grey image of the picture's size, white on the part.
+pub type CharacterPart = PartSource<Handle<Image>>;
 
 /// A rigid object in the picture (a box, a stack of books), fitted with a rigid template and
 /// placed beside the character (paper Fig. 6).
@@ -56,6 +60,8 @@ pub struct PictureCharacter {
     /// turns, correspondences on vertices the turned template's outline lacks are carried
     /// to the nearest it has ([`crate::core::OffOutline::Carry`]).
     pub pose: PoseTurns,
+    /// Limbs drawn in front of the body, each fitted to its own mask's outline (§3).
+    pub parts: Vec<CharacterPart>,
     /// Strokes painted on the character's texture by hand (§4.5).
     pub paint: TexturePaint,
     /// BVH motions, retargeted onto the fitted skeleton; the first one plays.
@@ -83,6 +89,7 @@ impl PictureCharacter {
             template,
             correspondences,
             pose: PoseTurns::default(),
+            parts: Vec::new(),
             paint: TexturePaint::default(),
             motions: Vec::new(),
             root_motion: false,
@@ -152,6 +159,7 @@ impl PictureCharacter {
             .into_iter()
             .chain(mask)
             .chain(correspondences.into_iter().flatten())
+            .chain(self.parts.iter().map(|p| p.mask.id().untyped()))
             .chain(self.motions.iter().map(|m| m.id().untyped()))
             .chain(
                 self.props

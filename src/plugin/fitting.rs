@@ -210,6 +210,15 @@ impl FitInputs<'_> {
             .into_iter()
             .map(|(name, motion)| (name, motion.clone()))
             .collect();
+        let parts = spec
+            .parts
+            .iter()
+            .map(|part| {
+                part.try_map(|mask| {
+                    Ok::<_, NotYet>(self.loaded.ready(&self.images, mask, "part mask")?.clone())
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         let mut props = Vec::with_capacity(spec.props.len());
         for prop in &spec.props {
             let mask = self
@@ -227,6 +236,7 @@ impl FitInputs<'_> {
             template: template.0.clone(),
             correspondences,
             pose: spec.pose.clone(),
+            parts,
             paint: spec.paint.clone(),
             options: FitOptions {
                 // Pairs placed on another pose (a turn asked while a fit ran) are carried onto

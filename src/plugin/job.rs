@@ -7,7 +7,7 @@
 use super::components::FitProgress;
 use super::error::PictureCharacterError;
 use crate::core::{
-    Correspondence, CorrespondenceSource, FitOptions, MaskSource, PoseTurns,
+    Correspondence, CorrespondenceSource, FitOptions, MaskSource, PartSource, PoseTurns,
     annotation::BodyPoints,
     job::{self, FinishedJob, Job, PropJob},
     template::TemplateModel,
@@ -28,6 +28,8 @@ pub(crate) struct FitJob {
     pub correspondences: CorrespondenceSource<Vec<Correspondence>, BodyPoints>,
     pub template: TemplateModel,
     pub pose: PoseTurns,
+    /// Each part drawn in front, with its mask image.
+    pub parts: Vec<PartSource<Image>>,
     pub paint: TexturePaint,
     pub options: FitOptions,
     /// Each motion's name and capture.
@@ -95,6 +97,11 @@ pub(crate) fn run(
             })
         })
         .collect::<Result<Vec<_>, PictureCharacterError>>()?;
+    let parts = job
+        .parts
+        .iter()
+        .map(|part| part.try_map(|mask| grey(mask.clone(), "part mask")))
+        .collect::<Result<Vec<_>, PictureCharacterError>>()?;
     let finished = job::run_reporting(
         Job {
             picture: pixels(job.picture, "picture")?.to_rgba8(),
@@ -102,6 +109,7 @@ pub(crate) fn run(
             correspondences: job.correspondences,
             template: job.template,
             pose: job.pose,
+            parts,
             paint: job.paint,
             options: job.options,
             motions: job.motions,

@@ -14,8 +14,8 @@ pub mod spawn;
 
 pub use assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 pub use components::{
-    CharacterCorrespondences, CharacterFitFailed, CharacterFitted, CharacterMask, FitProgress,
-    FitStatus, FittedPictureCharacter, PictureCharacter, PictureProp,
+    CharacterCorrespondences, CharacterFitFailed, CharacterFitted, CharacterMask, CharacterPart,
+    FitProgress, FitStatus, FittedPictureCharacter, PictureCharacter, PictureProp,
 };
 pub use error::PictureCharacterError;
 pub(crate) use fitting::{CharacterFit, RefitInPlace};

@@ -25,8 +25,10 @@
 //! from the joints): `pose: {UpperArm(Left): 20.0, LowerLeg(Right): -5.0}`. `paint` lists
 //! the strokes painted on the texture by hand, each a brush's radius and colour (pixels,
 //! sRGBA) and its path in the picture: `paint: [(radius: 4.0, colour: (200, 40, 40, 255),
-//! points: [(120.0, 300.0), (124.0, 306.0)])]`. Motions play in place unless
-//! `root_motion: true`.
+//! points: [(120.0, 300.0), (124.0, 306.0)])]`. `parts` lists limbs drawn in front of the
+//! body (an arm across the chest, §3), each with a mask of its own that the limb is fitted
+//! to: `parts: [(limb: Arm(Left), mask: "left_arm_mask.png")]` (`Head`, `Arm(Left|Right)`,
+//! `Leg(Left|Right)`). Motions play in place unless `root_motion: true`.
 //!
 //! Spawn [`PictureCharacterProject`] with the project's handle: once the project has loaded,
 //! the entity gets its [`PictureCharacter`], and a change to the file on disk (with Bevy's
@@ -37,7 +39,7 @@ use super::components::{CharacterFitFailed, FitStatus, PictureCharacter, Picture
 use super::error::PictureCharacterError;
 use super::fitting::fail;
 use crate::core::{
-    Correspondence, CorrespondenceSource, MaskSource, PoseTurns,
+    Correspondence, CorrespondenceSource, MaskSource, PartSource, PoseTurns,
     correspondence_file::{CorrespondenceEntry, read_entries},
     texture::paint::TexturePaint,
 };
@@ -95,6 +97,8 @@ struct ProjectFile {
     correspondences: CorrespondenceSource<ProjectPairs, String>,
     #[serde(default, skip_serializing_if = "PoseTurns::is_empty")]
     pose: PoseTurns,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    parts: Vec<PartSource<String>>,
     #[serde(default, skip_serializing_if = "TexturePaint::is_empty")]
     paint: TexturePaint,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -251,6 +255,11 @@ impl AssetLoader for CharacterProjectLoader {
             .iter()
             .map(|path| resolve(context, "motions", path))
             .collect::<Result<Vec<_>, _>>()?;
+        let parts = file
+            .parts
+            .iter()
+            .map(|part| part.try_map(|mask| resolve(context, "parts.mask", mask)))
+            .collect::<Result<Vec<_>, ProjectError>>()?;
         let props = file
             .props
             .iter()
@@ -290,6 +299,10 @@ impl AssetLoader for CharacterProjectLoader {
             })
             .collect();
         character.pose = file.pose;
+        character.parts = parts
+            .iter()
+            .map(|part| part.map(|mask| context.load(mask.clone())))
+            .collect();
         character.paint = file.paint;
         character.backdrop = file.backdrop;
         character.root_motion = file.root_motion;
@@ -325,6 +338,11 @@ pub fn project_text(
             .correspondences
             .try_map(pairs_of, |joints| named(folder, "correspondences", joints))?,
         pose: character.pose.clone(),
+        parts: character
+            .parts
+            .iter()
+            .map(|part| part.try_map(|mask| named(folder, "parts.mask", mask)))
+            .collect::<Result<_, _>>()?,
         paint: character.paint.clone(),
         motions: character
             .motions

@@ -163,6 +163,7 @@ pub fn annotated_request(
             correspondences: Vec::new(),
             joints: Some(joints.clone()),
             pose: Default::default(),
+            parts: Vec::new(),
             view: None,
             options,
         },

@@ -127,6 +127,7 @@ pub fn fit_drawing(
         correspondences,
         template: shared.template.clone(),
         pose: PoseTurns::default(),
+        parts: Vec::new(),
         paint: TexturePaint::default(),
         options: FitOptions::default(),
         motions,

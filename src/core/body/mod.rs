@@ -103,6 +103,13 @@ impl Body {
         }
     }
 
+    /// The region a humanoid's `limb` is, on a humanoid body.
+    pub fn limb_region(&self, limb: Limb) -> Option<Region> {
+        match self {
+            Body::Humanoid(_) => Some(humanoid_region(limb)),
+        }
+    }
+
     /// The joint the head hangs from (a humanoid's neck, or its head where it has no neck),
     /// if the body has a head.
     pub fn head_root(&self) -> Option<usize> {

@@ -15,12 +15,13 @@ use bevy::math::Vec2;
 use std::collections::HashMap;
 
 /// Unfolds what the skin fit left folded in `fitted`, the silhouette vertices starting at
-/// contour arc lengths `loop_arc` (in silhouette order), inside `mask`; returns where the
+/// contour arc lengths `loop_arc` (in silhouette order) and the `fixed` vertices (pinned
+/// inside the outline: a part's, drawn in front) staying, inside `mask`; returns where the
 /// silhouette vertices end (pixels, in silhouette order).
 pub fn unfold(
     mesh: &SkinMesh,
     fitted: &mut [Vec2],
-    silhouette: &SilhouetteLoop,
+    (silhouette, fixed): (&SilhouetteLoop, &[u32]),
     pairs: &[LoopPair],
     (contour, mask): (&ContourLoop, &CoverageMask),
     loop_arc: &[f32],
@@ -38,6 +39,9 @@ pub fn unfold(
     }
     for pair in pairs {
         freedom[silhouette.vertices[pair.silhouette] as usize] = Freedom::Fixed;
+    }
+    for &v in fixed {
+        freedom[v as usize] = Freedom::Fixed;
     }
     let groups = bridged_groups(fitted.len(), mesh.bridges);
     for (g, group) in groups.iter().enumerate() {

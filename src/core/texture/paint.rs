@@ -42,14 +42,20 @@ impl TexturePaint {
     }
 }
 
+/// How much of each pixel of a rectangle a stroke covers, 0 to 1.
+pub struct StrokeCover {
+    /// The rectangle's least corner and its size (pixels).
+    pub corner: (u32, u32),
+    pub size: (u32, u32),
+    /// Row by row.
+    pub values: Vec<f32>,
+}
+
 impl BrushStroke {
-    /// The stroke's cover of each pixel it reaches (`image`'s pixel centres, the picture's
-    /// less `offset`), then its colour laid over them by that cover.
-    fn paint(&self, image: &mut RgbaImage, offset: Vec2) {
-        let (width, height) = image.dimensions();
-        let Some(&first) = self.points.first() else {
-            return;
-        };
+    /// The stroke's cover of each pixel it reaches on a `width` × `height` picture whose
+    /// pixels lie at the stroke's points less `offset`; none where it reaches none.
+    pub fn cover(&self, (width, height): (u32, u32), offset: Vec2) -> Option<StrokeCover> {
+        let &first = self.points.first()?;
         let reach = self.radius.max(0.0) + 0.5;
         let (lo, hi) = self.points.iter().fold((first, first), |(lo, hi), &p| {
             (lo.min(p - offset), hi.max(p - offset))
@@ -59,7 +65,7 @@ impl BrushStroke {
         let x1 = ((hi.x + reach).ceil().max(0.0) as u32).min(width);
         let y1 = ((hi.y + reach).ceil().max(0.0) as u32).min(height);
         if x0 >= x1 || y0 >= y1 {
-            return;
+            return None;
         }
         let span = (x1 - x0) as usize;
         let mut cover = vec![0.0f32; span * (y1 - y0) as usize];
@@ -86,20 +92,42 @@ impl BrushStroke {
                 }
             }
         }
+        Some(StrokeCover {
+            corner: (x0, y0),
+            size: (x1 - x0, y1 - y0),
+            values: cover,
+        })
+    }
+
+    /// The stroke's colour laid over `image`'s pixels by its cover (`image`'s pixel
+    /// centres, the picture's less `offset`).
+    fn paint(&self, image: &mut RgbaImage, offset: Vec2) {
+        let Some(cover) = self.cover(image.dimensions(), offset) else {
+            return;
+        };
         let strength = self.colour[3] as f32 / 255.0;
-        for y in y0..y1 {
-            for x in x0..x1 {
-                let amount = cover[(y - y0) as usize * span + (x - x0) as usize] * strength;
-                if amount <= 0.0 {
-                    continue;
-                }
-                let pixel = image.get_pixel_mut(x, y);
-                for (channel, &brush) in pixel.0.iter_mut().zip(&self.colour).take(3) {
-                    let mixed = *channel as f32 + (brush as f32 - *channel as f32) * amount;
-                    *channel = mixed.round() as u8;
-                }
+        for (x, y, amount) in cover.pixels() {
+            let amount = amount * strength;
+            if amount <= 0.0 {
+                continue;
+            }
+            let pixel = image.get_pixel_mut(x, y);
+            for (channel, &brush) in pixel.0.iter_mut().zip(&self.colour).take(3) {
+                let mixed = *channel as f32 + (brush as f32 - *channel as f32) * amount;
+                *channel = mixed.round() as u8;
             }
         }
+    }
+}
+
+impl StrokeCover {
+    /// Each pixel of the rectangle and its cover.
+    pub fn pixels(&self) -> impl Iterator<Item = (u32, u32, f32)> + '_ {
+        let (width, (x0, y0)) = (self.size.0, self.corner);
+        self.values
+            .iter()
+            .enumerate()
+            .map(move |(i, &v)| (x0 + i as u32 % width, y0 + i as u32 / width, v))
     }
 }
 

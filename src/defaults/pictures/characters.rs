@@ -12,6 +12,9 @@ pub const HEIGHT: u32 = 640;
 /// A drawn character: its layers, back to front, and its annotated joints.
 pub struct Character {
     pub layers: Vec<Layer>,
+    /// Parts drawn in front of the rest (an arm across the body, §3), each named and drawn
+    /// over `layers`: each gets a mask of its own.
+    pub in_front: Vec<(&'static str, Vec<Layer>)>,
     /// `(name, parent, position)` in the AnimatedDrawings skeleton's order.
     pub joints: Vec<(&'static str, Option<&'static str>, Vec2)>,
 }
@@ -154,17 +157,35 @@ fn face(center: Vec2, scale: f32, iris: Colour, lips: Colour) -> Vec<Layer> {
     layers
 }
 
+/// The arms-out character's right arm: shoulder, elbow, wrist.
+const RIGHT_ARM_OUT: [Vec2; 3] = [
+    Vec2::new(204.0, 216.0),
+    Vec2::new(136.0, 234.0),
+    Vec2::new(72.0, 252.0),
+];
+
 /// Arms out: a striped shirt with short sleeves, blue trousers, a belt, brown hair.
 pub fn arms_out() -> Character {
+    striped(RIGHT_ARM_OUT, false)
+}
+
+/// The arms-out character with its right arm bent across its belly and drawn in front of
+/// the shirt: the character's outline hardly shows it, so it is marked as a part (§3).
+pub fn arm_across() -> Character {
+    striped([v(204.0, 216.0), v(198.0, 312.0), v(286.0, 296.0)], true)
+}
+
+/// A striped shirt with short sleeves, blue trousers, a belt, brown hair; the left arm out,
+/// the right arm where `right_arm` puts it, drawn `right_arm_in_front` of the shirt.
+fn striped(right_arm: [Vec2; 3], right_arm_in_front: bool) -> Character {
     let skin = rgb(247, 206, 170);
-    let right_arm = [v(204.0, 216.0), v(136.0, 234.0), v(72.0, 252.0)];
     let right_leg = [v(227.0, 362.0), v(213.0, 470.0), v(206.0, 566.0)];
     let pose = Pose {
         hip: v(256.0, 352.0),
         torso: v(256.0, 262.0),
         neck: v(256.0, 182.0),
         right_arm,
-        left_arm: right_arm.map(mirrored),
+        left_arm: RIGHT_ARM_OUT.map(mirrored),
         right_leg,
         left_leg: right_leg.map(mirrored),
     };
@@ -204,9 +225,13 @@ pub fn arms_out() -> Character {
             Paint::Solid(rgb(110, 62, 36)),
         ));
     }
-    // Arms: skin, then the striped sleeves over them.
-    for [shoulder, elbow, hand] in [pose.right_arm, pose.left_arm] {
-        layers.extend(inked(
+    // Arms: skin, then the striped sleeves over them; an arm in front waits for the rest.
+    let mut in_front = Vec::new();
+    for (name, [shoulder, elbow, hand]) in
+        [("right_arm", pose.right_arm), ("left_arm", pose.left_arm)]
+    {
+        let mut arm = Vec::new();
+        arm.extend(inked(
             Shape::Union(vec![
                 capsule(shoulder, elbow, 17.0, 14.0),
                 capsule(elbow, hand, 14.0, 12.0),
@@ -214,7 +239,7 @@ pub fn arms_out() -> Character {
             Paint::Solid(skin),
         ));
         let beyond = hand + (hand - elbow).normalize() * 10.0;
-        layers.extend(inked(
+        arm.extend(inked(
             Shape::Ellipse {
                 center: beyond,
                 radii: v(18.0, 14.0),
@@ -222,10 +247,15 @@ pub fn arms_out() -> Character {
             },
             Paint::Solid(skin),
         ));
-        layers.extend(inked(
+        arm.extend(inked(
             capsule(shoulder, shoulder.lerp(elbow, 0.55), 26.0, 20.0),
             stripes.clone(),
         ));
+        if right_arm_in_front && name == "right_arm" {
+            in_front.push((name, arm));
+        } else {
+            layers.extend(arm);
+        }
     }
     // Torso, belt and neck.
     let shirt = Shape::Union(vec![
@@ -299,6 +329,7 @@ pub fn arms_out() -> Character {
     ));
     Character {
         layers,
+        in_front,
         joints: pose.joints(),
     }
 }
@@ -451,6 +482,7 @@ pub fn step_forward() -> Character {
     ));
     Character {
         layers,
+        in_front: Vec::new(),
         joints: pose.joints(),
     }
 }

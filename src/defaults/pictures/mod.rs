@@ -1,6 +1,7 @@
-//! The generated pictures: two characters (each as a cut-out with alpha, and as an opaque
-//! drawing on paper with a separate mask, with AnimatedDrawings-style joint annotations) and a
-//! room scene with a character standing on a stack of books.
+//! The generated pictures: three characters (each as a cut-out with alpha, and as an opaque
+//! drawing on paper with a separate mask, with AnimatedDrawings-style joint annotations; one
+//! with an arm drawn across its body, which has a mask of its own) and a room scene with a
+//! character standing on a stack of books.
 
 mod canvas;
 mod characters;
@@ -18,11 +19,21 @@ pub fn pictures() -> Vec<GeneratedFile> {
     for (name, character) in [
         ("arms_out", characters::arms_out()),
         ("step_forward", characters::step_forward()),
+        ("arm_across", characters::arm_across()),
     ] {
         let mut cutout = Canvas::transparent(characters::WIDTH, characters::HEIGHT);
         cutout.draw(&character.layers);
-        let drawing = cutout.over_background(&paper(characters::WIDTH, characters::HEIGHT));
         let dir = format!("pictures/{name}");
+        for (part, layers) in &character.in_front {
+            cutout.draw(layers);
+            let mut alone = Canvas::transparent(characters::WIDTH, characters::HEIGHT);
+            alone.draw(layers);
+            files.push(GeneratedFile::new(
+                format!("{dir}/{part}_mask.png"),
+                png_mask(&alone),
+            ));
+        }
+        let drawing = cutout.over_background(&paper(characters::WIDTH, characters::HEIGHT));
         files.push(GeneratedFile::new(
             format!("{dir}/cutout.png"),
             png_rgba(&cutout),
@@ -74,8 +85,9 @@ pub fn pictures() -> Vec<GeneratedFile> {
     files
 }
 
-/// Project files for the plugin: the arms-out cut-out walking, and the room scene's character
-/// walking on the stack of books in front of the completed picture.
+/// Project files for the plugin: the arms-out cut-out walking, the character with its arm
+/// across its body waving, and the room scene's character walking on the stack of books in
+/// front of the completed picture.
 fn projects() -> Vec<GeneratedFile> {
     let arms_out = r#"// The arms-out cut-out (its alpha is the mask), fitted by its joints, walking.
 (
@@ -83,6 +95,16 @@ fn projects() -> Vec<GeneratedFile> {
     template: "../../templates/mannequin.glb",
     correspondences: Joints("char_cfg.yaml"),
     motions: ["../../motions/walk.bvh", "../../motions/wave.bvh"],
+)
+"#;
+    let arm_across = r#"// The cut-out with its right arm across its body: the arm is fitted to a mask of
+// its own (a part drawn in front, §3), the rest to the character's outline.
+(
+    picture: "cutout.png",
+    template: "../../templates/mannequin.glb",
+    correspondences: Joints("char_cfg.yaml"),
+    parts: [(limb: Arm(Right), mask: "right_arm_mask.png")],
+    motions: ["../../motions/wave.bvh", "../../motions/walk.bvh"],
 )
 "#;
     let room = r#"// The room scene: the character fitted by its joints, the stack of books by the box
@@ -101,6 +123,10 @@ fn projects() -> Vec<GeneratedFile> {
         GeneratedFile::new(
             super::paths::ARMS_OUT_PROJECT.into(),
             arms_out.as_bytes().to_vec(),
+        ),
+        GeneratedFile::new(
+            super::paths::ARM_ACROSS_PROJECT.into(),
+            arm_across.as_bytes().to_vec(),
         ),
         GeneratedFile::new(
             super::paths::ROOM_SCENE_PROJECT.into(),

@@ -3,9 +3,13 @@
 
 use super::{BodyJoint, Humanoid, Side};
 use crate::core::template::{Skeleton, SkinWeights};
+use bevy::reflect::Reflect;
+use serde::{Deserialize, Serialize};
 
 /// The torso and the limbs that hang from it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, Reflect,
+)]
 pub enum Limb {
     Torso,
     Head,
@@ -17,6 +21,18 @@ impl Limb {
     /// Whether the two meet: every limb meets the torso, and no limb another.
     pub fn meets(self, other: Limb) -> bool {
         self == other || self == Limb::Torso || other == Limb::Torso
+    }
+
+    /// The limb as a person names it ("left arm").
+    pub fn describe(self) -> &'static str {
+        match self {
+            Limb::Torso => "torso",
+            Limb::Head => "head",
+            Limb::Arm(Side::Left) => "left arm",
+            Limb::Arm(Side::Right) => "right arm",
+            Limb::Leg(Side::Left) => "left leg",
+            Limb::Leg(Side::Right) => "right leg",
+        }
     }
 }
 

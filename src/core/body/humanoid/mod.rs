@@ -16,12 +16,15 @@ mod shape;
 pub use limb::Limb;
 
 use crate::core::template::{Skeleton, SkinWeights};
+use bevy::reflect::Reflect;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use thiserror::Error;
 
 /// The character's own left or right (a template faces +Z, so its left is +X).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, Reflect,
+)]
 pub enum Side {
     Left,
     Right,

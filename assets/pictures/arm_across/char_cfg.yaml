@@ -1,0 +1,83 @@
+height: 640
+skeleton:
+- loc:
+  - 256
+  - 352
+  name: root
+  parent: null
+- loc:
+  - 256
+  - 352
+  name: hip
+  parent: root
+- loc:
+  - 256
+  - 262
+  name: torso
+  parent: hip
+- loc:
+  - 256
+  - 182
+  name: neck
+  parent: torso
+- loc:
+  - 204
+  - 216
+  name: right_shoulder
+  parent: torso
+- loc:
+  - 198
+  - 312
+  name: right_elbow
+  parent: right_shoulder
+- loc:
+  - 286
+  - 296
+  name: right_hand
+  parent: right_elbow
+- loc:
+  - 308
+  - 216
+  name: left_shoulder
+  parent: torso
+- loc:
+  - 376
+  - 234
+  name: left_elbow
+  parent: left_shoulder
+- loc:
+  - 440
+  - 252
+  name: left_hand
+  parent: left_elbow
+- loc:
+  - 227
+  - 362
+  name: right_hip
+  parent: root
+- loc:
+  - 213
+  - 470
+  name: right_knee
+  parent: right_hip
+- loc:
+  - 206
+  - 566
+  name: right_foot
+  parent: right_knee
+- loc:
+  - 285
+  - 362
+  name: left_hip
+  parent: root
+- loc:
+  - 299
+  - 470
+  name: left_knee
+  parent: left_hip
+- loc:
+  - 306
+  - 566
+  name: left_foot
+  parent: left_knee
+width: 512
