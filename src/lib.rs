@@ -65,6 +65,11 @@
 //! gives the fit a first fit of those correspondences would; any other change fits it again
 //! in the background.
 //!
+//! A limb drawn in front of the body (an arm across the chest) is lost inside the
+//! character's outline: give it a mask of its own ([`PictureCharacter::parts`]
+//! (plugin::PictureCharacter::parts), `parts:` in a project file) and it is fitted to that
+//! mask's outline in the same fit (§3, [`core::part`]).
+//!
 //! ## Where to look next
 //!
 //! * [`plugin`]: the components, events, settings and project files.

@@ -18,15 +18,15 @@ use bevy_picture_character::{
         overlay::draw_overlay,
         part::{OccludingPart, PartError},
         raster::triangle_coverage,
-        texture::paint::BrushStroke,
+        texture::{CharacterTexture, TextureCrop, paint::BrushStroke},
         view::FittingView,
     },
     defaults::paths,
 };
 use image::{Rgba, RgbaImage};
 
-/// The IoU of the fitted `limb` alone (its triangles, where the fit put them) with `mask`.
-fn limb_iou(fitted: &FittedCharacter, limb: Limb, mask: &CoverageMask) -> f64 {
+/// Whether each vertex of `fitted` hangs from `limb`.
+fn of_limb(fitted: &FittedCharacter, limb: Limb) -> Vec<bool> {
     let body = fitted.body.as_ref().expect("a fit with a body");
     let posed = &fitted.posed;
     let regions = body.vertex_regions(
@@ -34,11 +34,18 @@ fn limb_iou(fitted: &FittedCharacter, limb: Limb, mask: &CoverageMask) -> f64 {
         posed.skin.as_ref().unwrap(),
     );
     let region = body.limb_region(limb).unwrap();
-    let triangles: Vec<[u32; 3]> = posed
+    regions.into_iter().map(|r| r == region).collect()
+}
+
+/// The IoU of the fitted `limb` alone (its triangles, where the fit put them) with `mask`.
+fn limb_iou(fitted: &FittedCharacter, limb: Limb, mask: &CoverageMask) -> f64 {
+    let of_limb = of_limb(fitted, limb);
+    let triangles: Vec<[u32; 3]> = fitted
+        .posed
         .mesh
         .triangles
         .iter()
-        .filter(|t| t.iter().all(|&v| regions[v as usize] == region))
+        .filter(|t| t.iter().all(|&v| of_limb[v as usize]))
         .copied()
         .collect();
     let projected = fitted.view.project_all_xy(&fitted.model.mesh.positions);
@@ -182,6 +189,50 @@ fn the_generated_arm_across_the_body_is_fitted_as_a_part() {
         "arm_across.png",
     );
     compared.assert_better_by(0.05);
+
+    // The body behind the arm (the belly, front and back) takes the shirt's colours round
+    // the arm, not the arm's: of its vertices where the arm is drawn, many wear the arm's
+    // skin (the forearm's, the hand's; the rest is under the sleeve) when textured from the
+    // picture alone, and hardly any once hidden.
+    let fitted = &compared.with_part;
+    let arm = of_limb(fitted, Limb::Arm(Side::Right));
+    let places = fitted.view.project_all_xy(&fitted.model.mesh.positions);
+    let behind: Vec<usize> = (0..places.len())
+        .filter(|&v| {
+            !arm[v]
+                && request.parts[0]
+                    .mask
+                    .get(places[v].x as i64, places[v].y as i64)
+                    > 0.5
+        })
+        .collect();
+    let skin_coloured = |texture: &CharacterTexture| {
+        let size = Vec2::new(texture.image.width() as f32, texture.image.height() as f32);
+        let skin = behind
+            .iter()
+            .filter(|&&v| {
+                let at = (texture.uvs[v] * size).floor();
+                let texel = texture.image.get_pixel(at.x as u32, at.y as u32).0;
+                let skin = [247.0, 206.0, 170.0];
+                (0..3)
+                    .map(|c| (texel[c] as f32 - skin[c]).abs())
+                    .sum::<f32>()
+                    < 40.0
+            })
+            .count();
+        skin as f64 / behind.len() as f64
+    };
+    let mut crop = TextureCrop::new(&annotated.picture, &request.mask, None);
+    let worn = skin_coloured(&crop.texture(fitted));
+    crop.hide_behind(&request.parts);
+    let hidden = skin_coloured(&crop.texture(fitted));
+    eprintln!(
+        "{} body vertices behind the arm: {worn:.3} skin-coloured from the picture alone, \
+         {hidden:.3} hidden",
+        behind.len()
+    );
+    assert!(behind.len() > 100, "{}", behind.len());
+    assert!(worn > 0.25 && hidden < 0.02, "{worn} {hidden}");
 
     // A drag re-solves with the part still pinned to its contour; back where it was and
     // settled, it is the first fit, bit for bit.

@@ -584,6 +584,23 @@ fn overlay_harness(
         )
 }
 
+/// The pointer pressed at the first of `path` (picture pixels), moved through the rest a
+/// frame each, and released at the last.
+fn drag_along(harness: &mut Harness<'static, (PictureFrame, Vec<EditorAction>)>, path: &[Vec2]) {
+    harness.run();
+    let frame = harness.state().0;
+    let (first, last) = (path[0], path[path.len() - 1]);
+    harness.hover_at(frame.to_screen(first));
+    harness.drag_at(frame.to_screen(first));
+    harness.run();
+    for &at in &path[1..] {
+        harness.hover_at(frame.to_screen(at));
+        harness.run();
+    }
+    harness.drop_at(frame.to_screen(last));
+    harness.run();
+}
+
 #[test]
 fn a_press_and_a_drag_on_a_correspondence_in_the_overlay_are_the_drag_s_actions() {
     let pins = vec![
@@ -592,18 +609,10 @@ fn a_press_and_a_drag_on_a_correspondence_in_the_overlay_are_the_drag_s_actions(
         (Vec2::new(10.0, 90.0), "left_foot".to_owned()),
     ];
     let mut harness = overlay_harness(pins);
-    harness.run();
-    let frame = harness.state().0;
-    let start = frame.to_screen(Vec2::new(90.0, 50.0));
-    harness.hover_at(start);
-    harness.drag_at(start);
-    harness.run();
-    for y in [55.0, 60.0, 65.0] {
-        harness.hover_at(frame.to_screen(Vec2::new(90.0, y)));
-        harness.run();
-    }
-    harness.drop_at(frame.to_screen(Vec2::new(90.0, 65.0)));
-    harness.run();
+    drag_along(
+        &mut harness,
+        &[50.0, 55.0, 60.0, 65.0].map(|y| Vec2::new(90.0, y)),
+    );
     let actions = &harness.state().1;
     assert_eq!(
         actions.first(),
@@ -626,13 +635,7 @@ fn a_press_and_a_drag_on_a_correspondence_in_the_overlay_are_the_drag_s_actions(
 
     // A press away from every correspondence drags nothing.
     let mut harness = overlay_harness(vec![(Vec2::new(10.0, 10.0), "head_top".into())]);
-    harness.run();
-    let frame = harness.state().0;
-    harness.drag_at(frame.to_screen(Vec2::new(50.0, 50.0)));
-    harness.hover_at(frame.to_screen(Vec2::new(60.0, 60.0)));
-    harness.run();
-    harness.drop_at(frame.to_screen(Vec2::new(60.0, 60.0)));
-    harness.run();
+    drag_along(&mut harness, &[Vec2::splat(50.0), Vec2::splat(60.0)]);
     assert!(
         harness
             .state()
@@ -647,19 +650,12 @@ fn a_press_and_a_drag_on_a_correspondence_in_the_overlay_are_the_drag_s_actions(
 #[test]
 fn a_shift_drag_on_a_correspondence_in_the_overlay_slides_its_template_end() {
     let mut harness = overlay_harness(vec![(Vec2::new(90.0, 50.0), "left_hand".to_owned())]);
-    harness.run();
-    let frame = harness.state().0;
     // Shift held down from here on.
     harness.event(egui::Event::ModifiersChanged(egui::Modifiers::SHIFT));
-    harness.hover_at(frame.to_screen(Vec2::new(90.0, 50.0)));
-    harness.drag_at(frame.to_screen(Vec2::new(90.0, 50.0)));
-    harness.run();
-    for y in [55.0, 60.0] {
-        harness.hover_at(frame.to_screen(Vec2::new(90.0, y)));
-        harness.run();
-    }
-    harness.drop_at(frame.to_screen(Vec2::new(90.0, 60.0)));
-    harness.run();
+    drag_along(
+        &mut harness,
+        &[50.0, 55.0, 60.0].map(|y| Vec2::new(90.0, y)),
+    );
     let actions = &harness.state().1;
     assert_eq!(
         actions.first(),

@@ -271,6 +271,7 @@ pub fn run_reporting(
     starting(JobStage::Texture);
     let started = Instant::now();
     let mut texture_crop = TextureCrop::new(&picture, &mask, None);
+    texture_crop.hide_behind(&request.parts);
     texture_crop.set_paint(&paint);
     let texture = texture_crop.texture(fitted);
     let texture_ms = started.elapsed().as_secs_f64() * 1e3;

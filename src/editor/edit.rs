@@ -423,6 +423,17 @@ pub(crate) fn apply_actions(
         let fitted = fit.job().fitted();
         let contour = &fitted.contour;
         let edits = &mut editing.edits;
+        // Where a move of a correspondence began: the drag under way, or one that begins
+        // with this move (a move made without a drag begun).
+        let fresh;
+        let start = match (action, &editing.drag) {
+            (_, Some(start)) if edits.is_dragging() => Some(start),
+            (EditorAction::DragTo { index, .. } | EditorAction::SlideTemplate { index, .. }, _) => {
+                fresh = DragStart::of(fit.job(), edits.current().correspondences.get(*index));
+                Some(&fresh)
+            }
+            _ => None,
+        };
         let change = match *action {
             EditorAction::BeginDrag(index) => {
                 edits.begin_drag();
@@ -432,40 +443,22 @@ pub(crate) fn apply_actions(
                 Change::None
             }
             EditorAction::DragTo { index, to } => {
-                let fresh;
-                let start = match &editing.drag {
-                    Some(start) if edits.is_dragging() => start,
-                    _ => {
-                        fresh =
-                            DragStart::of(fit.job(), edits.current().correspondences.get(index));
-                        &fresh
-                    }
-                };
                 let mut next = edits.current().clone();
-                match next.correspondences.get_mut(index) {
-                    Some(moved) => {
+                match (next.correspondences.get_mut(index), start) {
+                    (Some(moved), Some(start)) => {
                         moved.picture = start
                             .picture_landmark(to)
                             .unwrap_or_else(|| contour.nearest_point(to));
                         Change::Drag(next)
                     }
-                    None => Change::None,
+                    _ => Change::None,
                 }
             }
             EditorAction::SlideTemplate { index, to } => {
-                let fresh;
-                let start = match &editing.drag {
-                    Some(start) if edits.is_dragging() => start,
-                    _ => {
-                        fresh =
-                            DragStart::of(fit.job(), edits.current().correspondences.get(index));
-                        &fresh
-                    }
-                };
                 let mut next = edits.current().clone();
                 match (
                     next.correspondences.get_mut(index),
-                    start.template_vertex(to),
+                    start.and_then(|start| start.template_vertex(to)),
                 ) {
                     (Some(moved), Some(vertex)) => {
                         moved.template = TemplatePoint::Vertex(vertex);

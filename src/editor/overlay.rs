@@ -187,16 +187,19 @@ impl Overlay<'_> {
             folds.add_triangle(first, first + 1, first + 2);
         }
         painter.add(Shape::mesh(folds));
-        // The character's loops, then those of each part drawn in front (§3).
+        // The character's loops, then those of each part drawn in front (§3), a segment at
+        // a time: a loop that turns back on itself (a part's, where the template's limb is
+        // cut from the body) would be drawn by egui's mitred path with a long spike.
+        let closed = |points: &[Vec2], stroke: Stroke| {
+            let on_screen = screen(points);
+            let next = on_screen.iter().cycle().skip(1);
+            for (&a, &b) in on_screen.iter().zip(next) {
+                painter.line_segment([a, b], stroke);
+            }
+        };
         for (contour, silhouette) in shapes.loops() {
-            painter.add(Shape::closed_line(
-                screen(contour),
-                Stroke::new(2.0, colour(YELLOW)),
-            ));
-            painter.add(Shape::closed_line(
-                screen(silhouette),
-                Stroke::new(1.5, colour(BLUE)),
-            ));
+            closed(contour, Stroke::new(2.0, colour(YELLOW)));
+            closed(silhouette, Stroke::new(1.5, colour(BLUE)));
         }
         let joints = screen(&shapes.joints);
         for &(parent, child) in &shapes.bones {

@@ -8,7 +8,7 @@
 use super::edit::{CharacterEditor, EditorAction};
 use super::overlay::PICK_RADIUS;
 use crate::draw::CharacterMaterial;
-use crate::plugin::FittedPictureCharacter;
+use crate::plugin::{self, FittedPictureCharacter};
 use bevy::asset::RenderAssetUsages;
 use bevy::camera::{Viewport, visibility::NoFrustumCulling};
 use bevy::ecs::{query::QueryItem, system::SystemParam};
@@ -374,13 +374,7 @@ pub(crate) fn wire_character(
     mut meshes: ResMut<Assets<Mesh>>,
     mut changed: MessageReader<AssetEvent<Mesh>>,
 ) {
-    let modified: Vec<AssetId<Mesh>> = changed
-        .read()
-        .filter_map(|event| match event {
-            AssetEvent::Modified { id } => Some(*id),
-            _ => None,
-        })
-        .collect();
+    let modified: Vec<AssetId<Mesh>> = plugin::modified(&mut changed).collect();
     let Some((character, (_, mesh, skin, _))) = edited.get() else {
         return;
     };

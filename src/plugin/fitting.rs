@@ -141,15 +141,15 @@ impl LoadedInputs<'_> {
                 .map_err(PictureCharacterError::from)?;
             // Fitted to the pairs it carried to the new outline.
             let carried = fit.job.session.first_correspondences().to_vec();
-            fit.fitted_to = Some((carried, Refit::Settle));
+            fit.fitted_to = (carried, Refit::Settle);
             return Ok(Some(character_parts(&fit.job, spec.root())?));
         }
         let how = match mark {
             RefitInPlace::Changed => Refit::Settle,
             RefitInPlace::Asked(how) => how,
         };
-        if let Some((fitted, last)) = &fit.fitted_to
-            && fitted == correspondences
+        let (fitted, last) = &fit.fitted_to;
+        if fitted == correspondences
             && (*last == Refit::Settle || mark != RefitInPlace::Asked(Refit::Settle))
         {
             return match repainted {
@@ -167,7 +167,7 @@ impl LoadedInputs<'_> {
                     .map(|(name, motion)| (name.as_str(), *motion)),
             )
             .map_err(PictureCharacterError::from)?;
-        fit.fitted_to = Some((correspondences.clone(), how));
+        fit.fitted_to = (correspondences.clone(), how);
         Ok(Some(character_parts(&fit.job, spec.root())?))
     }
 }
@@ -265,11 +265,12 @@ pub(crate) struct InputChanges<'w, 's> {
     motions: MessageReader<'w, 's, AssetEvent<Motion>>,
 }
 
-fn modified<A: Asset>(
+/// The assets `events` say were modified (a file edited while Bevy watches the folder).
+pub(crate) fn modified<A: Asset>(
     events: &mut MessageReader<AssetEvent<A>>,
-) -> impl Iterator<Item = UntypedAssetId> {
+) -> impl Iterator<Item = AssetId<A>> {
     events.read().filter_map(|event| match event {
-        AssetEvent::Modified { id } => Some(id.untyped()),
+        AssetEvent::Modified { id } => Some(*id),
         _ => None,
     })
 }
@@ -279,10 +280,11 @@ fn modified<A: Asset>(
 pub(crate) struct CharacterFit {
     job: FinishedJob,
     inputs: PictureCharacter,
-    /// The correspondences of its last refit in place, and how far it went: a refit to the
-    /// same set (the file saved unchanged, or an edit the editor has refitted already) does
-    /// nothing, unless it settles a set only re-solved.
-    fitted_to: Option<(Vec<Correspondence>, Refit)>,
+    /// The correspondences it was last fitted to (a fresh fit: those it pinned, settled),
+    /// and how far that fit went: a refit to the same set (the file saved unchanged, a
+    /// stroke of paint, or an edit the editor has refitted already) does nothing, unless it
+    /// settles a set only re-solved.
+    fitted_to: (Vec<Correspondence>, Refit),
 }
 
 impl CharacterFit {
@@ -318,11 +320,13 @@ pub(crate) fn refit_changed_inputs(
         Option<&CharacterFit>,
     )>,
 ) {
-    let correspondences: HashSet<UntypedAssetId> = modified(&mut changes.correspondences).collect();
-    let others: HashSet<UntypedAssetId> = modified(&mut changes.images)
-        .chain(modified(&mut changes.templates))
-        .chain(modified(&mut changes.joints))
-        .chain(modified(&mut changes.motions))
+    let correspondences: HashSet<UntypedAssetId> = modified(&mut changes.correspondences)
+        .map(AssetId::untyped)
+        .collect();
+    let others: HashSet<UntypedAssetId> = (modified(&mut changes.images).map(AssetId::untyped))
+        .chain(modified(&mut changes.templates).map(AssetId::untyped))
+        .chain(modified(&mut changes.joints).map(AssetId::untyped))
+        .chain(modified(&mut changes.motions).map(AssetId::untyped))
         .collect();
     if correspondences.is_empty() && others.is_empty() {
         return;
@@ -417,12 +421,13 @@ pub(crate) fn finish_fits(
                 let (fit_assets, job) = add_assets(outcome, &mut assets);
                 let parts = spawn_fit(&mut commands, entity, fit_assets, &job);
                 let inputs = spec.clone();
+                let fitted_to = (job.fitted().pinned_correspondences(), Refit::Settle);
                 commands.entity(entity).insert((
                     parts,
                     CharacterFit {
                         job,
                         inputs,
-                        fitted_to: None,
+                        fitted_to,
                     },
                 ));
                 succeed(entity, &mut commands, &mut status, &mut fitted);

@@ -18,7 +18,7 @@ pub use components::{
     FitProgress, FitStatus, FittedPictureCharacter, PictureCharacter, PictureProp,
 };
 pub use error::PictureCharacterError;
-pub(crate) use fitting::{CharacterFit, RefitInPlace};
+pub(crate) use fitting::{CharacterFit, RefitInPlace, modified};
 pub use project::{CharacterProject, PictureCharacterProject};
 
 use crate::core::FitOptions;

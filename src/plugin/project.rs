@@ -37,7 +37,7 @@
 use super::assets::CorrespondenceSet;
 use super::components::{CharacterFitFailed, FitStatus, PictureCharacter, PictureProp};
 use super::error::PictureCharacterError;
-use super::fitting::fail;
+use super::fitting::{self, fail};
 use crate::core::{
     Correspondence, CorrespondenceSource, MaskSource, PartSource, PoseTurns,
     correspondence_file::{CorrespondenceEntry, read_entries},
@@ -413,13 +413,7 @@ pub(crate) fn apply_projects(
     server: Res<AssetServer>,
     mut failures: MessageWriter<CharacterFitFailed>,
 ) {
-    let modified: Vec<AssetId<CharacterProject>> = changes
-        .read()
-        .filter_map(|event| match event {
-            AssetEvent::Modified { id } => Some(*id),
-            _ => None,
-        })
-        .collect();
+    let modified: Vec<AssetId<CharacterProject>> = fitting::modified(&mut changes).collect();
     for (entity, project, mut status, has_character) in &mut waiting {
         let id = project.0.id();
         if has_character && !modified.contains(&id) {

@@ -10,8 +10,10 @@
 //! which would show the face mirrored, takes the colours of the drawn head's edge instead
 //! ([`head`]). The surfaces the fitting view saw at a grazing angle get a second set of
 //! coordinates inside the outline, for the views that see them squarely ([`grazing`]).
-//! Strokes painted by hand go over the crop ([`paint`]).
+//! Strokes painted by hand go over the crop ([`paint`]). The body hidden behind a part drawn
+//! in front of it (§3) takes the colours of the body's own pixels round the part ([`behind`]).
 
+pub mod behind;
 pub mod grazing;
 pub mod head;
 pub mod paint;
@@ -24,6 +26,8 @@ use super::inpaint::{Hole, complete};
 use super::mask::{CoverageMask, THRESHOLD};
 use super::raster::sample_spans;
 use super::template::TriMesh;
+use crate::core::part::OccludingPart;
+use behind::BehindParts;
 use bevy::math::{Vec2, Vec3};
 use image::{Rgba, RgbaImage};
 use paint::TexturePaint;
@@ -88,6 +92,8 @@ pub struct TextureCrop {
     /// The crop's top-left corner in the picture (pixels).
     origin: (u32, u32),
     stroke: u32,
+    /// Where the body hidden behind the parts drawn in front takes its colours, if any.
+    behind: Option<BehindParts>,
 }
 
 impl TextureCrop {
@@ -151,7 +157,15 @@ impl TextureCrop {
             inside,
             origin,
             stroke,
+            behind: None,
         }
+    }
+
+    /// Gives the body hidden behind `parts` (drawn in front of it, §3) the colours of the
+    /// body round them, in every texture made from now on.
+    pub fn hide_behind(&mut self, parts: &[OccludingPart]) {
+        let size = self.image.dimensions();
+        self.behind = BehindParts::new(parts, size, self.origin, &self.inside);
     }
 
     /// The strokes painted on the crop by hand.
@@ -245,19 +259,24 @@ impl TextureCrop {
         }
     }
 
-    /// Each vertex of `fitted` where it lands in the crop, as texture coordinates.
+    /// Each vertex of `fitted` where it lands in the crop, as texture coordinates (the body
+    /// behind a part drawn in front where its colours are).
     fn uvs(&self, fitted: &FittedCharacter) -> Vec<Vec2> {
         let (width, height) = self.image.dimensions();
         let scale = Vec2::new(width as f32, height as f32);
         let offset = Vec2::new(self.origin.0 as f32, self.origin.1 as f32);
         let view = fitted.view;
-        fitted
+        let mut uvs: Vec<Vec2> = fitted
             .model
             .mesh
             .positions
             .iter()
             .map(|&p| (view.project_xy(p) - offset) / scale)
-            .collect()
+            .collect();
+        if let Some(behind) = &self.behind {
+            behind.move_hidden(fitted, &mut uvs, scale);
+        }
+        uvs
     }
 }
 
