@@ -52,6 +52,39 @@ fn limb_iou(fitted: &FittedCharacter, limb: Limb, mask: &CoverageMask) -> f64 {
     silhouette_iou(mask, &projected, &triangles)
 }
 
+/// Of the vertices of the right forearm and hand of `fitted` (of the right arm, past the
+/// elbow) that the view sees over the rest of the body, the share in front of the body's
+/// front surface there.
+fn in_front_of_body(fitted: &FittedCharacter) -> f64 {
+    let of_limb = of_limb(fitted, Limb::Arm(Side::Right));
+    let positions = &fitted.model.mesh.positions;
+    let humanoid = fitted.body.as_ref().unwrap().humanoid().unwrap();
+    let joints = fitted.model.skeleton.as_ref().unwrap().rest_positions();
+    let [shoulder, elbow] = [
+        BodyJoint::UpperArm(Side::Right),
+        BodyJoint::LowerArm(Side::Right),
+    ]
+    .map(|j| joints[humanoid.get(j).unwrap()].truncate());
+    let past_elbow = |p: bevy::math::Vec3| {
+        (p.truncate() - shoulder).dot(elbow - shoulder) >= (elbow - shoulder).length_squared()
+    };
+    let (lo, hi) = fitted.model.mesh.bounds();
+    let cell = (hi.y - lo.y) / 100.0;
+    let key = |p: bevy::math::Vec3| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
+    let mut front = std::collections::HashMap::new();
+    for (p, _) in positions.iter().zip(&of_limb).filter(|(_, l)| !**l) {
+        let z = front.entry(key(*p)).or_insert(f32::NEG_INFINITY);
+        *z = z.max(p.z);
+    }
+    let over: Vec<bool> = positions
+        .iter()
+        .zip(&of_limb)
+        .filter(|&(p, l)| *l && past_elbow(*p))
+        .filter_map(|(p, _)| front.get(&key(*p)).map(|&z| p.z > z))
+        .collect();
+    over.iter().filter(|&&f| f).count() as f64 / over.len().max(1) as f64
+}
+
 /// `a` and `b` combined pixel by pixel by `f` (`f32::min`: where both cover).
 fn combined(a: &CoverageMask, b: &CoverageMask, f: fn(f32, f32) -> f32) -> CoverageMask {
     let values = a
@@ -70,6 +103,7 @@ fn combined(a: &CoverageMask, b: &CoverageMask, f: fn(f32, f32) -> f32) -> Cover
 struct Compared {
     limb: [f64; 2],
     outline: [f64; 2],
+    alone: FittedCharacter,
     with_part: FittedCharacter,
 }
 
@@ -112,6 +146,7 @@ fn compare(request: &FitRequest, part: OccludingPart, picture: &RgbaImage, name:
     let compared = Compared {
         limb: [&alone, &with_part].map(|f| limb_iou(f, limb, &marked)),
         outline: [&alone, &with_part].map(outline),
+        alone,
         with_part,
     };
     eprintln!(
@@ -233,6 +268,17 @@ fn the_generated_arm_across_the_body_is_fitted_as_a_part() {
     );
     assert!(behind.len() > 100, "{}", behind.len());
     assert!(worn > 0.25 && hidden < 0.02, "{worn} {hidden}");
+
+    // In 3D the forearm lies in front of the belly it is drawn over, not inside it.
+    let [inside, in_front] = [&compared.alone, fitted].map(in_front_of_body);
+    eprintln!(
+        "the forearm's vertices over the body, in front of it: {inside:.3} alone, \
+         {in_front:.3} as a part"
+    );
+    assert!(
+        in_front > 0.95 && in_front > inside + 0.2,
+        "{in_front} {inside}"
+    );
 
     // A drag re-solves with the part still pinned to its contour; back where it was and
     // settled, it is the first fit, bit for bit.

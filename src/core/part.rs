@@ -11,15 +11,21 @@
 //! A part has no correspondences of its own: the posed template already puts it where it is
 //! drawn, so its loop is laid on its contour at the offset along the contour that moves its
 //! vertices least, spread between as the fit's spacing says (§4.1).
+//!
+//! The pose (§3) turns joints in the picture plane, so an arm turned across the belly keeps
+//! the depth it had beside the body, which is inside the belly: once fitted (after the
+//! thickness stage, which can thicken the belly past it), [`bring_forward`] shears the limb
+//! toward the viewer, from nothing at its first joint to enough at its second for the rest
+//! of it to lie in front of the body, as it is drawn.
 
-use super::body::Region;
-use super::body::humanoid::Limb;
+use super::body::humanoid::{BodyJoint, Limb};
+use super::body::{Body, Region};
 use super::contour::{ContourError, ContourLoop, DEFAULT_SPACING, contour_loop};
 use super::correspond::LoopPair;
 use super::deform::silhouette::{SilhouetteSpacing, fit_silhouette};
 use super::mask::CoverageMask;
 use super::silhouette::{SilhouetteError, SilhouetteLoop, silhouette_loop};
-use super::template::TriMesh;
+use super::template::{TemplateModel, TriMesh};
 use super::texture::paint::BrushStroke;
 use super::view::FittingView;
 use bevy::math::Vec2;
@@ -190,6 +196,96 @@ fn nearest_offset(outline: &[Vec2], arcs: &[f32], contour: &ContourLoop) -> f32 
         .map(|&offset| (offset, cost(offset)))
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .map_or(0.0, |(offset, _)| offset)
+}
+
+/// The first two joints of `limb` (where it leaves the body, and its middle), if it has them.
+fn limb_start(limb: Limb) -> Option<[BodyJoint; 2]> {
+    match limb {
+        Limb::Torso => None,
+        Limb::Head => Some([BodyJoint::Neck, BodyJoint::Head]),
+        Limb::Arm(side) => Some([BodyJoint::UpperArm(side), BodyJoint::LowerArm(side)]),
+        Limb::Leg(side) => Some([BodyJoint::UpperLeg(side), BodyJoint::LowerLeg(side)]),
+    }
+}
+
+/// Brings each of `limbs` of `template` (a fitted character, whose body is `body` and whose vertices
+/// hang from `regions`) toward the viewer (+z, the fitting view's depth), so that beyond its
+/// second joint it lies in front of the rest of the body wherever the view sees the two
+/// overlap. Between its first two joints the shift grows from nothing along the bone, so
+/// the limb stays joined to the body, and its joints move with it.
+pub(crate) fn bring_forward(
+    template: &mut TemplateModel,
+    body: &Body,
+    regions: &[Region],
+    limbs: &[Limb],
+) {
+    let (Some(humanoid), Some(skeleton)) = (body.humanoid(), template.skeleton.as_mut()) else {
+        return;
+    };
+    if limbs.is_empty() {
+        return;
+    }
+    let mesh = &mut template.mesh;
+    let (lo, hi) = mesh.bounds();
+    // A grid of the body's front surface, a hundredth of the body's height a cell.
+    let cell = ((hi.y - lo.y) / 100.0).max(f32::MIN_POSITIVE);
+    let key = |p: bevy::math::Vec3| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
+    let joint_limbs = humanoid.joint_limbs(skeleton);
+    for &limb in limbs {
+        let (Some(region), Some(joints)) = (body.limb_region(limb), limb_start(limb)) else {
+            continue;
+        };
+        let [Some(first), Some(second)] = joints.map(|j| humanoid.get(j)) else {
+            continue;
+        };
+        let [a, b] = [first, second].map(|j| skeleton.joints[j].rest.w_axis.truncate());
+        let bone = (b - a).truncate();
+        // How far along the bone's first length a point lies, 0 to 1.
+        let along = |p: bevy::math::Vec3| {
+            ((p - a).truncate().dot(bone) / bone.length_squared().max(f32::MIN_POSITIVE))
+                .clamp(0.0, 1.0)
+        };
+        let mut front: std::collections::HashMap<(i64, i64), f32> = Default::default();
+        for (p, _) in mesh
+            .positions
+            .iter()
+            .zip(regions)
+            .filter(|(_, r)| **r != region)
+        {
+            let z = front.entry(key(*p)).or_insert(f32::NEG_INFINITY);
+            *z = z.max(p.z);
+        }
+        // The limb beyond its middle joint, in front of the body's front where they overlap,
+        // and a cell more.
+        let shift = mesh
+            .positions
+            .iter()
+            .zip(regions)
+            .filter(|&(p, &r)| r == region && along(*p) >= 1.0)
+            .filter_map(|(p, _)| front.get(&key(*p)).map(|&z| z - p.z))
+            .fold(0.0f32, f32::max);
+        if shift <= 0.0 {
+            continue;
+        }
+        let shift = shift + cell;
+        for (p, _) in mesh
+            .positions
+            .iter_mut()
+            .zip(regions)
+            .filter(|(_, r)| **r == region)
+        {
+            p.z += shift * along(*p);
+        }
+        for (joint, _) in skeleton
+            .joints
+            .iter_mut()
+            .zip(&joint_limbs)
+            .filter(|(_, l)| **l == limb)
+        {
+            let at = joint.rest.w_axis.truncate();
+            joint.rest.w_axis.z += shift * along(at);
+        }
+    }
 }
 
 /// The parts' silhouette vertices that the skin fit pins besides the outline's, each

@@ -32,7 +32,7 @@ use super::deform::{
 };
 use super::fitted::{FitError, FittedCharacter, StageTimings};
 use super::mask::CoverageMask;
-use super::part::{FittedPart, PartError, PartPins, fit_part};
+use super::part::{FittedPart, PartError, PartPins, bring_forward, fit_part};
 use super::request::{Correspondence, FitRequest, OffOutline, TemplatePoint};
 use super::silhouette::{SilhouetteLoop, silhouette_loop};
 use super::template::TemplateModel;
@@ -289,6 +289,7 @@ impl FitSession {
         let shape = frame.shape(skin_positions, &setup.pairs, &arcs, &mut timings);
         let mut model = setup.template.clone();
         shape.apply_to(&mut model);
+        in_front(&mut model, setup.body.as_ref(), regions.as_deref(), &parts);
         timings.total = milliseconds(start);
         let fitted = FittedCharacter {
             model,
@@ -486,6 +487,13 @@ impl FitSession {
         self.pairs = pairs;
         let fitted = &mut self.fitted;
         shape.apply_to(&mut fitted.model);
+        let regions = self.regions.as_deref();
+        in_front(
+            &mut fitted.model,
+            fitted.body.as_ref(),
+            regions,
+            &fitted.parts,
+        );
         fitted.silhouette_targets = shape.targets;
         fitted.pinned = shape.pinned;
         timings.total = milliseconds(start);
@@ -567,6 +575,20 @@ fn fit_parts(
         fitted.push(fit_part(part, &request.mask, mesh, &setup.view, spacing)?);
     }
     Ok(fitted)
+}
+
+/// The parts of the fitted `model` brought in front of its body (§3), where it has both.
+/// After the thickness stage, which can thicken the body past a part drawn over it.
+fn in_front(
+    model: &mut TemplateModel,
+    body: Option<&Body>,
+    regions: Option<&[Region]>,
+    parts: &[FittedPart],
+) {
+    if let (Some(body), Some(regions)) = (body, regions) {
+        let limbs: Vec<Limb> = parts.iter().map(|part| part.limb).collect();
+        bring_forward(model, body, regions, &limbs);
+    }
 }
 
 /// The skin fit's view of `template` with its vertices `projected`.

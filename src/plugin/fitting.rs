@@ -141,15 +141,15 @@ impl LoadedInputs<'_> {
                 .map_err(PictureCharacterError::from)?;
             // Fitted to the pairs it carried to the new outline.
             let carried = fit.job.session.first_correspondences().to_vec();
-            fit.fitted_to = (carried, Refit::Settle);
+            fit.fitted_to = Some((carried, Refit::Settle));
             return Ok(Some(character_parts(&fit.job, spec.root())?));
         }
         let how = match mark {
             RefitInPlace::Changed => Refit::Settle,
             RefitInPlace::Asked(how) => how,
         };
-        let (fitted, last) = &fit.fitted_to;
-        if fitted == correspondences
+        if let Some((fitted, last)) = &fit.fitted_to
+            && fitted == correspondences
             && (*last == Refit::Settle || mark != RefitInPlace::Asked(Refit::Settle))
         {
             return match repainted {
@@ -167,7 +167,7 @@ impl LoadedInputs<'_> {
                     .map(|(name, motion)| (name.as_str(), *motion)),
             )
             .map_err(PictureCharacterError::from)?;
-        fit.fitted_to = (correspondences.clone(), how);
+        fit.fitted_to = Some((correspondences.clone(), how));
         Ok(Some(character_parts(&fit.job, spec.root())?))
     }
 }
@@ -280,11 +280,10 @@ pub(crate) fn modified<A: Asset>(
 pub(crate) struct CharacterFit {
     job: FinishedJob,
     inputs: PictureCharacter,
-    /// The correspondences it was last fitted to (a fresh fit: those it pinned, settled),
-    /// and how far that fit went: a refit to the same set (the file saved unchanged, a
-    /// stroke of paint, or an edit the editor has refitted already) does nothing, unless it
-    /// settles a set only re-solved.
-    fitted_to: (Vec<Correspondence>, Refit),
+    /// The correspondences of its last refit in place, and how far it went: a refit to the
+    /// same set (the file saved unchanged, or an edit the editor has refitted already) does
+    /// nothing, unless it settles a set only re-solved.
+    fitted_to: Option<(Vec<Correspondence>, Refit)>,
 }
 
 impl CharacterFit {
@@ -421,13 +420,12 @@ pub(crate) fn finish_fits(
                 let (fit_assets, job) = add_assets(outcome, &mut assets);
                 let parts = spawn_fit(&mut commands, entity, fit_assets, &job);
                 let inputs = spec.clone();
-                let fitted_to = (job.fitted().pinned_correspondences(), Refit::Settle);
                 commands.entity(entity).insert((
                     parts,
                     CharacterFit {
                         job,
                         inputs,
-                        fitted_to,
+                        fitted_to: None,
                     },
                 ));
                 succeed(entity, &mut commands, &mut status, &mut fitted);
