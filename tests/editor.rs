@@ -601,6 +601,16 @@ fn drag_along(harness: &mut Harness<'static, (PictureFrame, Vec<EditorAction>)>,
     harness.run();
 }
 
+/// `actions` begin a drag of correspondence `index` and end it.
+fn assert_one_drag(actions: &[EditorAction], index: usize) {
+    assert_eq!(
+        actions.first(),
+        Some(&EditorAction::BeginDrag(index)),
+        "{actions:?}"
+    );
+    assert_eq!(actions.last(), Some(&EditorAction::EndDrag), "{actions:?}");
+}
+
 #[test]
 fn a_press_and_a_drag_on_a_correspondence_in_the_overlay_are_the_drag_s_actions() {
     let pins = vec![
@@ -614,12 +624,7 @@ fn a_press_and_a_drag_on_a_correspondence_in_the_overlay_are_the_drag_s_actions(
         &[50.0, 55.0, 60.0, 65.0].map(|y| Vec2::new(90.0, y)),
     );
     let actions = &harness.state().1;
-    assert_eq!(
-        actions.first(),
-        Some(&EditorAction::BeginDrag(1)),
-        "{actions:?}"
-    );
-    assert_eq!(actions.last(), Some(&EditorAction::EndDrag), "{actions:?}");
+    assert_one_drag(actions, 1);
     let steps: Vec<Vec2> = actions
         .iter()
         .filter_map(|a| match a {
@@ -657,12 +662,7 @@ fn a_shift_drag_on_a_correspondence_in_the_overlay_slides_its_template_end() {
         &[50.0, 55.0, 60.0].map(|y| Vec2::new(90.0, y)),
     );
     let actions = &harness.state().1;
-    assert_eq!(
-        actions.first(),
-        Some(&EditorAction::BeginDrag(0)),
-        "{actions:?}"
-    );
-    assert_eq!(actions.last(), Some(&EditorAction::EndDrag), "{actions:?}");
+    assert_one_drag(actions, 0);
     assert!(
         actions
             .iter()
