@@ -6,8 +6,9 @@
 //! from the step's action to the end of the update, by which the mesh asset holds the
 //! refitted vertices (a changed mesh is extracted for rendering at the end of the update it
 //! changed in). Also timed: the frame a drag ends in, where the skin is fitted afresh; the
-//! frame a joint is turned in (the character fitted afresh on the turned template); and a
-//! brush stroke's steps (the texture repainted).
+//! frame a joint is turned in (which starts the fit afresh on the turned template in the
+//! background) and how long after it the turned fit is in place; and a brush stroke's steps
+//! (the texture repainted).
 //! Targets: within the frame at 18k (16 ms, the re-solve included), two frames at 72k.
 //!
 //! ```text
@@ -156,15 +157,21 @@ fn drag_at(parts: u32) {
         median(ends),
     );
 
-    // A joint turned by hand (fitted afresh on the turned template, in the frame), and the
-    // steps of a brush's stroke (the texture repainted).
-    let turns: Vec<f64> = [10.0, 0.0, 10.0, 0.0]
+    // A joint turned by hand (fitted afresh on the turned template, in the background), and
+    // the steps of a brush's stroke (the texture repainted).
+    let (turns, landed): (Vec<f64>, Vec<f64>) = [10.0, 0.0, 10.0, 0.0]
         .into_iter()
         .map(|degrees| {
             let joint = BodyJoint::LowerArm(Side::Left);
-            timed(&mut app, EditorAction::Turn { joint, degrees })
+            let asked = Instant::now();
+            let frame = timed(&mut app, EditorAction::Turn { joint, degrees });
+            update_until(&mut app, |w| {
+                w.get::<FitStatus>(entity)
+                    .is_some_and(FitStatus::is_settled)
+            });
+            (frame, ms(asked.elapsed()))
         })
-        .collect();
+        .unzip();
     let chest = from + Vec2::new(0.0, 120.0);
     timed(&mut app, EditorAction::BeginStroke { at: chest });
     let strokes: Vec<f64> = (1..=STEPS)
@@ -175,8 +182,9 @@ fn drag_at(parts: u32) {
         .collect();
     timed(&mut app, EditorAction::EndStroke);
     println!(
-        "{vertices} vertices: a joint turned: median {:.1} ms; a brush's step: median {:.1} ms",
+        "{vertices} vertices: a joint turned: its frame median {:.1} ms, the turned fit in place after median {:.1} ms; a brush's step: median {:.1} ms",
         median(turns),
+        median(landed),
         median(strokes),
     );
 }

@@ -62,13 +62,17 @@
 //! [`CharacterFitFailed`](plugin::CharacterFitFailed) that says which input was wrong.
 //! Changing the correspondences refits the character in place in the same frame (the motion
 //! plays on): a drag's steps by re-solving, anything else by fitting the skin afresh, which
-//! gives the fit a first fit of those correspondences would; any other change fits it again
+//! gives the fit a first fit of those correspondences would. A new pose by hand or new parts
+//! drawn in front fit a new session on the same template and outline in the background, the
+//! fit before staying in place until it lands
+//! ([`FitStatus::Refitting`](plugin::FitStatus::Refitting)); any other change fits it again
 //! in the background.
 //!
 //! A limb drawn in front of the body (an arm across the chest) is lost inside the
-//! character's outline: give it a mask of its own ([`PictureCharacter::parts`]
-//! (plugin::PictureCharacter::parts), `parts:` in a project file) and it is fitted to that
-//! mask's outline in the same fit (§3, [`core::part`]).
+//! character's outline: mark it with a mask of its own or brush strokes over it
+//! ([`PictureCharacter::parts`](plugin::PictureCharacter::parts), `parts:` in a project
+//! file, the editor's brush) and it is fitted to what is marked in the same fit (§3,
+//! [`core::part`]).
 //!
 //! ## Where to look next
 //!
@@ -82,7 +86,8 @@
 //! * [`draw`]: a fitted character as Bevy mesh, image and material assets.
 //! * `editor` (feature `editor`, on by default): the correspondence editor, its state and
 //!   actions apart from its egui panels and 3D view (correspondences dragged, added and
-//!   deleted; joints turned by hand; strokes painted on the texture; all undoable), and its
+//!   deleted; joints turned by hand; parts drawn in front marked with a brush; strokes
+//!   painted on the texture; all undoable), and its
 //!   files (projects saved and opened, autosave and recovery, `.glb` export, motions
 //!   added); `cargo run --example studio` opens it.
 //! * [`render`]: headless rendering to PNG, for tests, examples and the tool.

@@ -26,7 +26,7 @@ use bevy_picture_character::{
 use image::{Rgba, RgbaImage};
 
 /// Whether each vertex of `fitted` hangs from `limb`.
-fn of_limb(fitted: &FittedCharacter, limb: Limb) -> Vec<bool> {
+pub(crate) fn of_limb(fitted: &FittedCharacter, limb: Limb) -> Vec<bool> {
     let body = fitted.body.as_ref().expect("a fit with a body");
     let posed = &fitted.posed;
     let regions = body.vertex_regions(
@@ -38,7 +38,7 @@ fn of_limb(fitted: &FittedCharacter, limb: Limb) -> Vec<bool> {
 }
 
 /// The IoU of the fitted `limb` alone (its triangles, where the fit put them) with `mask`.
-fn limb_iou(fitted: &FittedCharacter, limb: Limb, mask: &CoverageMask) -> f64 {
+pub(crate) fn limb_iou(fitted: &FittedCharacter, limb: Limb, mask: &CoverageMask) -> f64 {
     let of_limb = of_limb(fitted, limb);
     let triangles: Vec<[u32; 3]> = fitted
         .posed
@@ -86,7 +86,7 @@ fn in_front_of_body(fitted: &FittedCharacter) -> f64 {
 }
 
 /// `a` and `b` combined pixel by pixel by `f` (`f32::min`: where both cover).
-fn combined(a: &CoverageMask, b: &CoverageMask, f: fn(f32, f32) -> f32) -> CoverageMask {
+pub(crate) fn combined(a: &CoverageMask, b: &CoverageMask, f: fn(f32, f32) -> f32) -> CoverageMask {
     let values = a
         .values()
         .iter()
@@ -188,7 +188,8 @@ fn a_brushed_arm_of_a_real_drawing_is_fitted_to_its_own_contour() {
         points: vec![arm[0], arm[1], arm[2], fist],
     };
     let mask = &annotated.request.mask;
-    let part = OccludingPart::brushed(Limb::Arm(Side::Right), (mask.width, mask.height), &[stroke]);
+    let size = (mask.width, mask.height);
+    let part = OccludingPart::marked(Limb::Arm(Side::Right), size, None, &[stroke]);
     let compared = compare(
         &annotated.request,
         part,

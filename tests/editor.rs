@@ -48,14 +48,14 @@ fn editing_app() -> (App, Entity) {
     (app, entity)
 }
 
-fn fitted(app: &App, entity: Entity) -> FittedPictureCharacter {
+pub(crate) fn fitted(app: &App, entity: Entity) -> FittedPictureCharacter {
     app.world()
         .get::<FittedPictureCharacter>(entity)
         .unwrap()
         .clone()
 }
 
-fn mesh_positions(app: &App, entity: Entity) -> Vec<[f32; 3]> {
+pub(crate) fn mesh_positions(app: &App, entity: Entity) -> Vec<[f32; 3]> {
     let handle = fitted(app, entity).mesh;
     let mesh = app.world().resource::<Assets<Mesh>>().get(&handle).unwrap();
     match mesh.attribute(Mesh::ATTRIBUTE_POSITION) {
@@ -75,13 +75,35 @@ pub(crate) fn assert_same_fit(a: &FittedPictureCharacter, b: &FittedPictureChara
     assert_eq!(joints(a), joints(b));
 }
 
-fn editor(app: &App) -> &CharacterEditor {
+pub(crate) fn editor(app: &App) -> &CharacterEditor {
     app.world().resource::<CharacterEditor>()
 }
 
 /// Applies `action` in one frame.
-fn act(app: &mut App, action: EditorAction) {
+pub(crate) fn act(app: &mut App, action: EditorAction) {
     app.world_mut().write_message(action);
+    app.update();
+}
+
+/// Applies `action`, which fits `entity` afresh in the background (a turn, a part marked):
+/// the frame it is applied in does not wait for the fit (the one before stays in place, and
+/// the status says it is refitting), and the frames after take the new fit in, the editor
+/// following it.
+pub(crate) fn act_in_background(app: &mut App, entity: Entity, action: EditorAction) {
+    let before = mesh_positions(app, entity);
+    act(app, action);
+    assert!(matches!(
+        app.world().get::<FitStatus>(entity),
+        Some(FitStatus::Refitting)
+    ));
+    assert_eq!(
+        mesh_positions(app, entity),
+        before,
+        "the frame did not wait"
+    );
+    assert!(update_until(app, |w| w
+        .get::<FitStatus>(entity)
+        .is_some_and(FitStatus::is_settled)));
     app.update();
 }
 
@@ -196,14 +218,11 @@ fn turning_a_joint_refits_on_the_turned_template_and_undo_restores_the_fit_exact
     let played = walk_elapsed(app.world_mut(), before.body).unwrap();
     let (elbow, wrist) = (BodyJoint::LowerArm(Side::Left), BodyJoint::Hand(Side::Left));
 
-    act(
-        &mut app,
-        EditorAction::Turn {
-            joint: elbow,
-            degrees: 25.0,
-        },
-    );
-    app.update();
+    let turn = EditorAction::Turn {
+        joint: elbow,
+        degrees: 25.0,
+    };
+    act_in_background(&mut app, entity, turn);
     assert_eq!(editor(&app).message, None);
     assert_eq!(editor(&app).pose().map(|p| p.get(elbow)), Some(25.0));
     assert_eq!(editor(&app).joint, Some(elbow));
@@ -230,15 +249,13 @@ fn turning_a_joint_refits_on_the_turned_template_and_undo_restores_the_fit_exact
     assert!(files_unsaved_text(&app, entity).contains("pose: {"));
 
     // One undo restores the pose, the pairs and the fit, bit for bit; redo turns it again.
-    act(&mut app, EditorAction::Undo);
-    app.update();
+    act_in_background(&mut app, entity, EditorAction::Undo);
     assert_eq!(editor(&app).pose().map(|p| p.is_empty()), Some(true));
     assert_eq!(editor(&app).correspondences(), pairs_before);
     assert_eq!(mesh_positions(&app, entity), positions_before);
     let undone = fitted(&app, entity);
     assert_same_fit(&undone, &before);
-    act(&mut app, EditorAction::Redo);
-    app.update();
+    act_in_background(&mut app, entity, EditorAction::Redo);
     assert_eq!(editor(&app).correspondences(), pairs);
     assert_eq!(mesh_positions(&app, entity), positions_turned);
 
@@ -255,18 +272,62 @@ fn files_unsaved_text(app: &App, entity: Entity) -> String {
     project_text(spec, Some(editor(app).correspondences()), &at).unwrap()
 }
 
+/// A turn dragged on the slider is fitted as it goes: each step waits for the fit before it
+/// to land (none piles up beside it), the last step's fit lands last, and the whole drag is
+/// one step to undo.
+#[test]
+fn a_dragged_turn_is_fitted_as_it_goes_and_undone_in_one_step() {
+    let (mut app, entity) = editing_app();
+    let before = fitted(&app, entity);
+    let (elbow, wrist) = (BodyJoint::LowerArm(Side::Left), BodyJoint::Hand(Side::Left));
+    let fits = |app: &App| app.world().resource::<Seen>().fitted.len();
+    let fits_before = fits(&app);
+    for degrees in [5.0, 10.0, 15.0, 20.0] {
+        act(
+            &mut app,
+            EditorAction::Turning {
+                joint: elbow,
+                degrees,
+            },
+        );
+        assert!(matches!(
+            app.world().get::<FitStatus>(entity),
+            Some(FitStatus::Refitting)
+        ));
+    }
+    // Let go where the last step was.
+    let end = EditorAction::Turn {
+        joint: elbow,
+        degrees: 20.0,
+    };
+    act(&mut app, end);
+    assert!(update_until(&mut app, |w| w
+        .get::<FitStatus>(entity)
+        .is_some_and(FitStatus::is_settled)));
+    app.update();
+    assert_eq!(editor(&app).message, None);
+    // The first step's fit, and the last's (those between gave way to it).
+    let landed = fits(&app) - fits_before;
+    assert!((2..=4).contains(&landed), "{landed} fits landed");
+    let angle = bone(&before, elbow, wrist)
+        .angle_to(bone(&fitted(&app, entity), elbow, wrist))
+        .to_degrees();
+    assert!((angle - 20.0).abs() < 0.01, "turned {angle}°");
+    act_in_background(&mut app, entity, EditorAction::Undo);
+    assert_eq!(editor(&app).pose().map(|p| p.is_empty()), Some(true));
+    assert!(!editor(&app).can_undo());
+    assert_same_fit(&fitted(&app, entity), &before);
+}
+
 #[test]
 fn straightening_the_picked_joint_in_the_pose_panel_takes_its_turn_away() {
     let (mut app, entity) = editing_app();
     let knee = BodyJoint::LowerLeg(Side::Right);
-    act(
-        &mut app,
-        EditorAction::Turn {
-            joint: knee,
-            degrees: -10.0,
-        },
-    );
-    app.update();
+    let turn = EditorAction::Turn {
+        joint: knee,
+        degrees: -10.0,
+    };
+    act_in_background(&mut app, entity, turn);
     let turned = mesh_positions(&app, entity);
     let mut actions = Vec::new();
     {
@@ -296,9 +357,8 @@ fn straightening_the_picked_joint_in_the_pose_panel_takes_its_turn_away() {
         }]
     );
     for action in actions {
-        act(&mut app, action);
+        act_in_background(&mut app, entity, action);
     }
-    app.update();
     assert_eq!(editor(&app).pose().map(|p| p.is_empty()), Some(true));
     assert_ne!(mesh_positions(&app, entity), turned);
 }
@@ -572,6 +632,7 @@ fn overlay_harness(
                     joint: None,
                     tool: Tool::Correspondences,
                     paint: &TexturePaint::default(),
+                    parts: &[],
                 };
                 let (frame, actions) = overlay.show(ui);
                 seen.0 = frame;

@@ -6,7 +6,7 @@
 //! is not a motion changes nothing); the `.glb` is exported with the motions.
 
 use crate::common::{asset_dir, output_dir};
-use crate::editor::{assert_same_fit, texture};
+use crate::editor::{act, act_in_background, assert_same_fit, editor, fitted, texture};
 use crate::plugin_fit::{app_with, update_until};
 use bevy::prelude::*;
 use bevy_picture_character::{
@@ -31,11 +31,17 @@ const PROJECT: &str = paths::ARMS_OUT_PROJECT;
 
 /// A fresh asset folder for test `name` with the arms-out project, its template and motions.
 pub(crate) fn project_folder(name: &str) -> PathBuf {
+    folder_with_project(name, PROJECT)
+}
+
+/// A fresh asset folder for test `name` with `project` (one of the generated pictures'),
+/// its picture and joints, the mannequin and the motions.
+pub(crate) fn folder_with_project(name: &str, project_file: &str) -> PathBuf {
     let folder = output_dir().join("editor_files").join(name);
     let _ = std::fs::remove_dir_all(&folder);
-    let project = Path::new(PROJECT).parent().unwrap();
+    let project = Path::new(project_file).parent().unwrap();
     for file in [
-        PROJECT,
+        project_file,
         &format!("{}/cutout.png", project.display()),
         &format!("{}/char_cfg.yaml", project.display()),
         paths::MANNEQUIN,
@@ -49,16 +55,25 @@ pub(crate) fn project_folder(name: &str) -> PathBuf {
     folder
 }
 
-/// An app editing the project in `folder`, autosaving every `autosave`, once the editor has
-/// adopted the character.
+/// An app editing the arms-out project in `folder`, autosaving every `autosave`, once the
+/// editor has adopted the character.
 fn editing(folder: &Path, autosave: Duration) -> (App, Entity) {
+    editing_project(folder, PROJECT, autosave)
+}
+
+/// An app editing `project` in `folder`, autosaving every `autosave`, once the editor has
+/// adopted the character.
+pub(crate) fn editing_project(folder: &Path, project: &str, autosave: Duration) -> (App, Entity) {
     let mut app = app_with(folder, |app| {
         let mut files = EditorFiles::in_folder(folder);
         files.autosave_every = autosave;
         app.insert_resource(files)
             .add_plugins(CharacterEditingPlugin);
     });
-    let project = app.world().resource::<AssetServer>().load(PROJECT);
+    let project = app
+        .world()
+        .resource::<AssetServer>()
+        .load(project.to_owned());
     let entity = app.world_mut().spawn(PictureCharacterProject(project)).id();
     assert!(update_until(&mut app, |w| adopted(w) == Some(entity)));
     (app, entity)
@@ -73,20 +88,11 @@ fn adopted(world: &mut World) -> Option<Entity> {
         .then_some(entity)
 }
 
-fn editor(app: &App) -> &CharacterEditor {
-    app.world().resource::<CharacterEditor>()
-}
-
-fn files(app: &App) -> &EditorFiles {
+pub(crate) fn files(app: &App) -> &EditorFiles {
     app.world().resource::<EditorFiles>()
 }
 
-fn act(app: &mut App, action: EditorAction) {
-    app.world_mut().write_message(action);
-    app.update();
-}
-
-fn done(app: &App) -> String {
+pub(crate) fn done(app: &App) -> String {
     match &files(app).notice {
         Some(Notice::Done(done)) => done.clone(),
         other => panic!("the file action failed: {other:?}"),
@@ -98,13 +104,6 @@ fn failed(app: &App) -> String {
         Some(Notice::Failed(why)) => why.clone(),
         other => panic!("the file action should have failed: {other:?}"),
     }
-}
-
-fn fitted(app: &App, entity: Entity) -> FittedPictureCharacter {
-    app.world()
-        .get::<FittedPictureCharacter>(entity)
-        .unwrap()
-        .clone()
 }
 
 /// Drags correspondence `index` `along` pixels along the outline, in two steps.
@@ -121,7 +120,7 @@ fn drag(app: &mut App, entity: Entity, index: usize, along: f32) {
 }
 
 /// Updates until the character being opened takes the edited one's place, or fails.
-fn open(app: &mut App, path: &str) {
+pub(crate) fn open(app: &mut App, path: &str) {
     act(app, EditorAction::Open(path.into()));
     assert!(update_until(app, |w| !w
         .resource::<EditorFiles>()
@@ -142,8 +141,7 @@ fn a_saved_project_opens_to_the_same_fit_bit_for_bit() {
         joint: BodyJoint::LowerArm(Side::Right),
         degrees: -15.0,
     };
-    act(&mut app, turn);
-    app.update();
+    act_in_background(&mut app, entity, turn);
     assert_eq!(editor(&app).message, None);
     // And a stroke painted on the texture.
     let at = editor(&app).correspondences()[0].picture;

@@ -20,6 +20,8 @@ mod editor;
 #[cfg(feature = "editor")]
 mod editor_files;
 #[cfg(feature = "editor")]
+mod editor_parts;
+#[cfg(feature = "editor")]
 mod editor_window;
 mod export_character;
 mod motion_bvh;

@@ -144,18 +144,42 @@ pub struct Backdrop {
 pub fn coverage(
     mask: &GrayImage,
     input: &'static str,
-    picture: &RgbaImage,
+    (picture_width, picture_height): (u32, u32),
 ) -> Result<CoverageMask, JobError> {
-    if mask.dimensions() != picture.dimensions() {
+    if mask.dimensions() != (picture_width, picture_height) {
         return Err(JobError::MaskSize {
             input,
             width: mask.width(),
             height: mask.height(),
-            picture_width: picture.width(),
-            picture_height: picture.height(),
+            picture_width,
+            picture_height,
         });
     }
     Ok(CoverageMask::from_gray(mask))
+}
+
+/// The parts drawn in front of the body (§3) of a picture of `size` pixels, each marked by
+/// its mask, its brush strokes or both.
+pub fn occluding_parts(
+    parts: &[PartSource<GrayImage>],
+    size: (u32, u32),
+) -> Result<Vec<OccludingPart>, JobError> {
+    parts
+        .iter()
+        .map(|part| {
+            let mask = part
+                .mask
+                .as_ref()
+                .map(|mask| coverage(mask, "part mask", size))
+                .transpose()?;
+            Ok(OccludingPart::marked(
+                part.limb,
+                size,
+                mask.as_ref(),
+                &part.strokes.0,
+            ))
+        })
+        .collect()
 }
 
 /// The character's coverage in `picture` from `source`.
@@ -165,7 +189,7 @@ pub fn character_coverage(
 ) -> Result<CoverageMask, JobError> {
     Ok(match source {
         MaskSource::Alpha => CoverageMask::from_alpha(picture),
-        MaskSource::Image(mask) => coverage(mask, "mask", picture)?,
+        MaskSource::Image(mask) => coverage(mask, "mask", picture.dimensions())?,
         MaskSource::Automatic => estimate_mask(picture),
     })
 }
@@ -236,18 +260,10 @@ pub fn run_reporting(
     } = job;
     starting(JobStage::Coverage);
     let mask = character_coverage(&mask, &picture)?;
-    let parts = parts
-        .iter()
-        .map(|part| {
-            Ok(OccludingPart {
-                limb: part.limb,
-                mask: coverage(&part.mask, "part mask", &picture)?,
-            })
-        })
-        .collect::<Result<Vec<_>, JobError>>()?;
+    let parts = occluding_parts(&parts, picture.dimensions())?;
     let prop_masks = prop_jobs
         .iter()
-        .map(|prop| coverage(&prop.mask, "prop mask", &picture))
+        .map(|prop| coverage(&prop.mask, "prop mask", picture.dimensions()))
         .collect::<Result<Vec<_>, _>>()?;
     let (correspondences, joints) = match correspondences {
         CorrespondenceSource::Pairs(pairs) => (pairs, None),
@@ -358,32 +374,48 @@ impl FinishedJob {
         self.retextured(texture, started, motions)
     }
 
-    /// Fits the character afresh with its joints turned by hand as `pose` says, to
-    /// `correspondences` (each vertex the new pose takes off the outline carried to the
-    /// nearest one on it: [`OffOutline::Carry`]), then textures it on the same crop of the
-    /// picture and retargets `motions` anew. The props and the backdrop stay. A pose that
-    /// cannot be fitted changes nothing.
-    pub fn repose<'a>(
-        &mut self,
+    /// What fits the character afresh with its joints turned by hand as `pose` says and
+    /// `parts` drawn in front of it, to `correspondences` (each vertex the new pose takes
+    /// off the outline carried to the nearest one on it: [`OffOutline::Carry`]), on this
+    /// job's template, outline and joints. Its fit ([`FitSession::start`]) takes too long
+    /// for a frame: run it in the background and give it to [`FinishedJob::adopt`].
+    pub fn refit_request(
+        &self,
         pose: &PoseTurns,
+        parts: Vec<OccludingPart>,
         correspondences: &[Correspondence],
-        motions: impl IntoIterator<Item = (&'a str, &'a Motion)>,
-    ) -> Result<(), JobError> {
-        let request = FitRequest {
+    ) -> FitRequest {
+        FitRequest {
             template: self.template.clone(),
             mask: self.mask.clone(),
             correspondences: correspondences.to_vec(),
             joints: self.joints.clone(),
             pose: pose.clone(),
-            parts: self.parts.clone(),
+            parts,
             view: None,
             options: FitOptions {
                 off_outline: OffOutline::Carry,
                 ..self.options
             },
-        };
-        self.session = FitSession::start(&request)?;
+        }
+    }
+
+    /// Takes `session`, fitted afresh for `request` (a [`FinishedJob::refit_request`]) in
+    /// place of its own, then textures it on the same crop of the picture (the body behind
+    /// the request's parts hidden) and retargets `motions` anew. The props and the backdrop
+    /// stay.
+    pub fn adopt<'a>(
+        &mut self,
+        session: FitSession,
+        request: FitRequest,
+        motions: impl IntoIterator<Item = (&'a str, &'a Motion)>,
+    ) -> Result<(), JobError> {
+        if request.parts != self.parts {
+            self.texture_crop.hide_behind(&request.parts);
+        }
+        self.session = session;
         self.pose = request.pose;
+        self.parts = request.parts;
         let started = Instant::now();
         let texture = self.texture_crop.texture(self.session.fitted());
         self.retextured(texture, started, motions)

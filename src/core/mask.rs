@@ -6,7 +6,7 @@
 use image::{GrayImage, RgbaImage};
 
 /// Coverage of the character at each pixel, 0 (background) to 1 (character).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct CoverageMask {
     pub width: u32,
     pub height: u32,

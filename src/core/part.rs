@@ -32,7 +32,7 @@ use bevy::math::Vec2;
 use thiserror::Error;
 
 /// A limb drawn in front of the body, and where the picture shows it.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct OccludingPart {
     pub limb: Limb,
     /// The part's coverage of the picture; only what lies inside the character's own
@@ -42,9 +42,18 @@ pub struct OccludingPart {
 
 impl OccludingPart {
     /// A part marked by brush `strokes` (their colours aside) on a `width` × `height`
-    /// picture: what a person paints over an arm to mark it.
-    pub fn brushed(limb: Limb, (width, height): (u32, u32), strokes: &[BrushStroke]) -> Self {
-        let mut values = vec![0.0f32; (width * height) as usize];
+    /// picture, over what `mask` (of the same size) covers, if one is given: what a person
+    /// paints over an arm to mark it, or to mend a mask that misses some of it.
+    pub fn marked(
+        limb: Limb,
+        (width, height): (u32, u32),
+        mask: Option<&CoverageMask>,
+        strokes: &[BrushStroke],
+    ) -> Self {
+        let mut values = match mask {
+            Some(mask) => mask.values().to_vec(),
+            None => vec![0.0f32; (width * height) as usize],
+        };
         for cover in strokes
             .iter()
             .filter_map(|s| s.cover((width, height), Vec2::ZERO))

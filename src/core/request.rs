@@ -10,6 +10,7 @@ use super::mask::CoverageMask;
 use super::part::OccludingPart;
 use super::pose::PoseTurns;
 use super::template::TemplateModel;
+use super::texture::paint::TexturePaint;
 use super::view::FittingView;
 use bevy::math::Vec2;
 use bevy::reflect::Reflect;
@@ -132,14 +133,36 @@ impl<Mask> MaskSource<Mask> {
 
 /// A limb drawn in front of the body (§3) and where the picture shows it: a grey mask of the
 /// picture's size, white on the part, held as [`MaskSource`] holds its mask (pixels in a
-/// job, an asset handle in the plugin, a path in a project file).
+/// job, an asset handle in the plugin, a path in a project file), and brush strokes painted
+/// over it (in picture pixels, their colours aside), each adding to the other.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Reflect)]
 pub struct PartSource<Mask> {
     pub limb: Limb,
-    pub mask: Mask,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mask: Option<Mask>,
+    #[serde(default, skip_serializing_if = "TexturePaint::is_empty")]
+    pub strokes: TexturePaint,
 }
 
 impl<Mask> PartSource<Mask> {
+    /// A part marked by a mask alone.
+    pub fn masked(limb: Limb, mask: Mask) -> Self {
+        PartSource {
+            limb,
+            mask: Some(mask),
+            strokes: TexturePaint::default(),
+        }
+    }
+
+    /// A part marked by brush strokes alone.
+    pub fn brushed(limb: Limb, strokes: TexturePaint) -> Self {
+        PartSource {
+            limb,
+            mask: None,
+            strokes,
+        }
+    }
+
     /// The same part with its mask turned into another form (loaded, say).
     pub fn try_map<Other, E>(
         &self,
@@ -147,16 +170,15 @@ impl<Mask> PartSource<Mask> {
     ) -> Result<PartSource<Other>, E> {
         Ok(PartSource {
             limb: self.limb,
-            mask: f(&self.mask)?,
+            mask: self.mask.as_ref().map(f).transpose()?,
+            strokes: self.strokes.clone(),
         })
     }
 
     /// The same part with its mask turned into another form.
     pub fn map<Other>(&self, f: impl FnOnce(&Mask) -> Other) -> PartSource<Other> {
-        PartSource {
-            limb: self.limb,
-            mask: f(&self.mask),
-        }
+        let Ok(part) = self.try_map(|mask| Ok::<_, Infallible>(f(mask)));
+        part
     }
 }
 

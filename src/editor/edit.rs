@@ -1,22 +1,25 @@
 //! What a person does in the editor, as [`EditorAction`] messages that the panels (or a
 //! test, or a game's own UI) write and ordinary systems apply: the correspondences edited
-//! and the template's joints turned, strokes painted on the texture (each change kept for
-//! undo, a drag that would cross another refused), the character refitted or repainted in
-//! place in the frame of the change, and its motions played, paused, sped and scrubbed.
+//! and the template's joints turned, parts drawn in front of the body marked with a brush,
+//! strokes painted on the texture (each change kept for undo, a drag that would cross
+//! another refused), the character refitted or repainted in place, and its motions played,
+//! paused, sped and scrubbed.
 //!
 //! The character being edited ([`CharacterEditor::target`]) is adopted when it is first
 //! fitted: its correspondences, whatever they came from (joints, landmarks or a file),
 //! become a set of vertex pairs in a correspondence asset of its own, which every edit
 //! changes and the plugin re-solves for ([`crate::core::FitSession`]: nothing is factored
-//! again). A turn of a joint (§3's pose adjustment by hand) fits the character afresh on
-//! the turned template; the correspondences whose vertices the new pose takes off the
-//! outline are carried to the nearest ones on it, as part of that turn.
+//! again), in the frame of the change. A turn of a joint (§3's pose adjustment by hand) or a
+//! part marked fits the character afresh on the turned template, in the background: the
+//! fit before stays, and the correspondences wait for the new one. Those whose vertices the
+//! new pose takes off the outline are carried to the nearest ones on it, as part of that
+//! change.
 
 use super::drag::DragStart;
 use super::history::Edits;
 use crate::core::{
-    Correspondence, PoseTurns, Refit, TemplatePoint,
-    body::humanoid::BodyJoint,
+    Correspondence, PartSource, PoseTurns, Refit, TemplatePoint,
+    body::humanoid::{BodyJoint, Limb},
     landmark::OutlinePlace,
     metrics::FitFigures,
     overlay::OverlayShapes,
@@ -24,7 +27,7 @@ use crate::core::{
 };
 use crate::motion::play::PlayMotion;
 use crate::plugin::{
-    CharacterFit, CharacterFitFailed, CharacterFitted, CorrespondenceSet, FitStatus,
+    CharacterFit, CharacterFitFailed, CharacterFitted, CharacterPart, CorrespondenceSet, FitStatus,
     FittedPictureCharacter, PictureCharacter, RefitInPlace,
 };
 use bevy::prelude::*;
@@ -64,8 +67,15 @@ pub enum EditorAction {
     PickJoint(Option<BodyJoint>),
     /// Turns `joint` (and all that hangs from it) by hand to `degrees` about the view axis,
     /// counter-clockwise as the picture shows it ([`PoseTurns`]); the character is fitted
-    /// afresh on the turned template.
+    /// afresh on the turned template, in the background. It ends a turn being dragged.
     Turn {
+        joint: BodyJoint,
+        degrees: f32,
+    },
+    /// A step of a turn being dragged (a slider's): as [`EditorAction::Turn`], each step
+    /// fitted as the fits keep up, the whole drag one step to undo with the `Turn` that
+    /// ends it.
+    Turning {
         joint: BodyJoint,
         degrees: f32,
     },
@@ -77,7 +87,8 @@ pub enum EditorAction {
         at: Vec2,
     },
     /// Starts a stroke of the brush at `at` (picture pixels): the whole stroke is one step
-    /// to undo, and the texture is repainted at each of its steps.
+    /// to undo. On the texture ([`Tool::Paint`]) it is repainted at each of its steps; on a
+    /// part ([`Tool::MarkPart`]) the character is fitted afresh when it ends.
     BeginStroke {
         at: Vec2,
     },
@@ -86,6 +97,9 @@ pub enum EditorAction {
         at: Vec2,
     },
     EndStroke,
+    /// Takes away the part drawn in front that `Limb` was marked as (its mask and strokes);
+    /// the character is fitted afresh without it.
+    RemovePart(Limb),
     Undo,
     Redo,
     /// Plays the character's clip `index` (cross-faded from the one playing).
@@ -118,13 +132,47 @@ pub enum EditorAction {
     RemoveMotion(usize),
 }
 
-/// What the editor changes of a character: its correspondences, the turns of its joints and
-/// the strokes painted on its texture.
+/// What the editor changes of a character: its correspondences, the turns of its joints,
+/// its parts drawn in front and the strokes painted on its texture.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CharacterEdit {
     pub correspondences: Vec<Correspondence>,
     pub pose: PoseTurns,
+    pub parts: Vec<CharacterPart>,
     pub paint: TexturePaint,
+}
+
+impl CharacterEdit {
+    /// The part marked as `limb`, made (marked by nothing yet) if there is none.
+    fn part(&mut self, limb: Limb) -> &mut CharacterPart {
+        let at = match self.parts.iter().position(|p| p.limb == limb) {
+            Some(at) => at,
+            None => {
+                self.parts
+                    .push(PartSource::brushed(limb, TexturePaint::default()));
+                self.parts.len() - 1
+            }
+        };
+        &mut self.parts[at]
+    }
+
+    /// The strokes a stroke of the brush goes on: the texture's, or a part's.
+    fn strokes(&mut self, on: Stroked) -> &mut Vec<BrushStroke> {
+        match on {
+            Stroked::Texture => &mut self.paint.0,
+            Stroked::Part(limb) => &mut self.part(limb).strokes.0,
+        }
+    }
+}
+
+/// The colour the strokes that mark a part are kept in and drawn with over the picture.
+pub const PART_INK: [u8; 4] = [30, 150, 255, 110];
+
+/// What a stroke of the brush is painted on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Stroked {
+    Texture,
+    Part(Limb),
 }
 
 /// What a press and a drag on the picture do.
@@ -137,6 +185,9 @@ pub enum Tool {
     Paint,
     /// Take the brush's colour from the picture.
     PickColour,
+    /// Mark where a limb drawn in front of the body is (an arm across the chest, §3) with
+    /// the brush: the limb is fitted to the outline of what is marked.
+    MarkPart(Limb),
 }
 
 /// The brush strokes are painted with: its radius (picture pixels) and colour (sRGBA).
@@ -180,11 +231,13 @@ struct Editing {
     character: Entity,
     edits: Edits<CharacterEdit>,
     file: Handle<CorrespondenceSet>,
-    /// Whether a new pose was asked and its fit has not come yet: the pairs it carries to
-    /// the new outline become the change's.
-    reposing: bool,
+    /// Whether a new pose or new parts were asked and their fit has not come yet: the pairs
+    /// it carries to the new outline become the change's.
+    refitting: bool,
     /// The drag in progress's outline and landmarks, as the fit was when it began.
     drag: Option<DragStart>,
+    /// What the stroke of the brush in progress is painted on.
+    stroke: Option<Stroked>,
 }
 
 /// The fit as the editor shows it, measured each time the character is fitted.
@@ -215,6 +268,14 @@ impl CharacterEditor {
     /// The strokes painted on the texture by hand, once a character is adopted.
     pub fn paint(&self) -> Option<&TexturePaint> {
         self.editing.as_ref().map(|e| &e.edits.current().paint)
+    }
+
+    /// The parts drawn in front of the body, once a character is adopted: as marked so far,
+    /// a stroke in progress included.
+    pub fn parts(&self) -> &[CharacterPart] {
+        self.editing
+            .as_ref()
+            .map_or(&[], |e| &e.edits.current().parts)
     }
 
     pub fn can_undo(&self) -> bool {
@@ -286,14 +347,15 @@ pub(crate) fn follow_fits(
         if editor.target.is_none_or(|t| t == failure.entity) {
             editor.message = Some(failure.error.to_string());
         }
-        // A turn that could not be fitted is taken back: the fit of the pose before stays.
+        // A turn or part that could not be fitted is taken back: the fit before stays.
         if let Some(editing) = editor.editing.as_mut()
             && editing.character == failure.entity
-            && std::mem::take(&mut editing.reposing)
+            && std::mem::take(&mut editing.refitting)
             && editing.edits.retract()
             && let Ok((mut spec, ..)) = characters.get_mut(failure.entity)
         {
             spec.pose = editing.edits.current().pose.clone();
+            spec.parts = editing.edits.current().parts.clone();
             editor.message = Some(format!("not done: {}", failure.error));
         }
     }
@@ -330,10 +392,18 @@ pub(crate) fn follow_fits(
         let adopted = editor.editing.as_ref().is_some_and(|e| {
             e.character == entity && spec.correspondences.pairs() == Some(&e.file)
         });
+        // A fit of the pose and parts asked last (not one of those a dragged turn went
+        // through on its way).
+        let asked = |edit: &CharacterEdit| {
+            let inputs = fit.inputs();
+            inputs.pose == edit.pose && inputs.parts == edit.parts
+        };
         if let Some(editing) = editor.editing.as_mut().filter(|_| adopted)
-            && std::mem::take(&mut editing.reposing)
+            && editing.refitting
+            && asked(editing.edits.current())
         {
-            // The turn's pairs are those it carried to the new outline.
+            editing.refitting = false;
+            // The change's pairs are those it carried to the new outline.
             let carried = CharacterEdit {
                 correspondences: fit.job().session.first_correspondences().to_vec(),
                 ..editing.edits.current().clone()
@@ -368,11 +438,13 @@ pub(crate) fn follow_fits(
                 edits: Edits::new(CharacterEdit {
                     correspondences: pairs,
                     pose: spec.pose.clone(),
+                    parts: spec.parts.clone(),
                     paint: spec.paint.clone(),
                 }),
                 file,
-                reposing: false,
+                refitting: false,
                 drag: None,
+                stroke: None,
             });
         }
     }
@@ -385,7 +457,8 @@ enum Change {
     /// This set, to be checked: one step of the drag in progress, or a change of its own.
     Drag(CharacterEdit),
     Edit(CharacterEdit),
-    /// An undo or redo, already made: each set in the history was fitted once.
+    /// An undo or redo (each set in the history was fitted once), or the end of a dragged
+    /// turn: already made.
     Restored,
     /// None, but the set the drag re-solved for is fitted afresh: the drag ended.
     Settle,
@@ -513,12 +586,27 @@ pub(crate) fn apply_actions(
                 editor.joint = joint;
                 Change::None
             }
-            EditorAction::Turn { joint, degrees } => {
+            EditorAction::Turn { joint, degrees } | EditorAction::Turning { joint, degrees } => {
                 editor.joint = Some(joint);
-                Change::Edit(CharacterEdit {
+                let next = CharacterEdit {
                     pose: edits.current().pose.with(joint, degrees),
                     ..edits.current().clone()
-                })
+                };
+                match action {
+                    EditorAction::Turning { .. } => {
+                        if !edits.is_dragging() {
+                            edits.begin_drag();
+                        }
+                        Change::Drag(next)
+                    }
+                    // The end of a dragged turn: its last step and the drag, one change.
+                    _ if edits.is_dragging() => {
+                        edits.drag(next);
+                        edits.end_drag();
+                        Change::Restored
+                    }
+                    _ => Change::Edit(next),
+                }
             }
             EditorAction::SetTool(tool) => {
                 editor.tool = tool;
@@ -541,17 +629,22 @@ pub(crate) fn apply_actions(
             }
             EditorAction::BeginStroke { at } => {
                 edits.begin_drag();
+                let (on, colour) = match editor.tool {
+                    Tool::MarkPart(limb) => (Stroked::Part(limb), PART_INK),
+                    _ => (Stroked::Texture, editor.brush.colour),
+                };
+                editing.stroke = Some(on);
                 let mut next = edits.current().clone();
-                next.paint.0.push(BrushStroke {
+                next.strokes(on).push(BrushStroke {
                     radius: editor.brush.radius,
-                    colour: editor.brush.colour,
+                    colour,
                     points: vec![at],
                 });
                 Change::Drag(next)
             }
             EditorAction::StrokeTo { at } if edits.is_dragging() => {
                 let mut next = edits.current().clone();
-                match next.paint.0.last_mut() {
+                match editing.stroke.and_then(|on| next.strokes(on).last_mut()) {
                     Some(stroke) => {
                         stroke.points.push(at);
                         Change::Drag(next)
@@ -562,7 +655,13 @@ pub(crate) fn apply_actions(
             EditorAction::StrokeTo { .. } => Change::None,
             EditorAction::EndStroke => {
                 edits.end_drag();
+                editing.stroke = None;
                 Change::Settle
+            }
+            EditorAction::RemovePart(limb) => {
+                let mut next = edits.current().clone();
+                next.parts.retain(|part| part.limb != limb);
+                Change::Edit(next)
             }
             EditorAction::Undo if edits.undo() => Change::Restored,
             EditorAction::Redo if edits.redo() => Change::Restored,
@@ -617,6 +716,14 @@ pub(crate) fn apply_actions(
         };
         if let Some(next) = next {
             let moved = next.correspondences != edits.current().correspondences;
+            if moved && matches!(status, FitStatus::Refitting) {
+                editor.message = Some(
+                    "not done: the character is being fitted afresh for its new pose or parts; \
+                     move its correspondences once it is"
+                        .into(),
+                );
+                continue;
+            }
             if moved && let Err(error) = fit.job().session.check(&next.correspondences) {
                 editor.message = Some(format!("not done: {error}"));
                 editor.refused = match *action {
@@ -639,16 +746,20 @@ pub(crate) fn apply_actions(
         if let Some(mut file) = files.get_mut(&editing.file) {
             file.0 = edits.current().correspondences.clone();
         }
-        // A new pose (turned, or undone) fits the character afresh on the turned template;
-        // new paint repaints its texture.
+        // A new pose (turned, or undone) or new parts (once their stroke ends) fit the
+        // character afresh; new paint repaints its texture.
         if spec.pose != edits.current().pose {
             spec.pose = edits.current().pose.clone();
-            editing.reposing = true;
+            editing.refitting = true;
+        }
+        if spec.parts != edits.current().parts && !edits.is_dragging() {
+            spec.parts = edits.current().parts.clone();
+            editing.refitting = true;
         }
         if spec.paint != edits.current().paint {
             spec.paint = edits.current().paint.clone();
         }
-        if status.is_settled() {
+        if status.refits_in_place() {
             // A drag's steps re-solve, in milliseconds; the fit it ends on, and every other
             // change, is fitted afresh, as a first fit of the same set would be.
             let how = if dragged {

@@ -4,7 +4,8 @@
 //! it along the contour (with Shift, its template end along the silhouette, under it); a
 //! click selects one, or picks the skeleton's joint under it for the
 //! pose controls; a double click on the outline adds one. With the brush ([`Tool::Paint`])
-//! a drag paints a stroke on the texture (drawn over the picture as it is painted), and with
+//! a drag paints a stroke on the texture (drawn over the picture as it is painted); marking
+//! a part ([`Tool::MarkPart`]) it paints where the part is, in translucent blue; and with
 //! the colour picker a click takes the brush's colour from the picture. The
 //! widget only reads what it draws and returns [`EditorAction`]s, so it is tested as it is
 //! used, in egui alone.
@@ -12,7 +13,8 @@
 use super::edit::{EditorAction, Tool};
 use crate::core::body::humanoid::BodyJoint;
 use crate::core::overlay::{BLUE, GREEN, ORANGE, OverlayShapes, RED, YELLOW};
-use crate::core::texture::paint::TexturePaint;
+use crate::core::texture::paint::{BrushStroke, TexturePaint};
+use crate::plugin::CharacterPart;
 use bevy::math::Vec2;
 use bevy_egui::egui::{self, Color32, FontId, Pos2, Rect, Sense, Shape, Stroke, TextureId, Ui};
 
@@ -34,9 +36,11 @@ pub struct Overlay<'a> {
     /// a click to pick, and the one picked.
     pub body: &'a [(BodyJoint, usize)],
     pub joint: Option<BodyJoint>,
-    /// What a press and a drag do, and the strokes painted so far.
+    /// What a press and a drag do, the strokes painted so far, and the parts drawn in
+    /// front (their strokes drawn over the picture).
     pub tool: Tool,
     pub paint: &'a TexturePaint,
+    pub parts: &'a [CharacterPart],
 }
 
 /// Where the picture is drawn in the widget: scaled to fit, centred.
@@ -78,7 +82,7 @@ impl Overlay<'_> {
         self.paint(&painter, &frame);
         let actions = match self.tool {
             Tool::Correspondences => self.edit_correspondences(ui, &response, &frame),
-            Tool::Paint => paint_strokes(ui, &response, &frame),
+            Tool::Paint | Tool::MarkPart(_) => paint_strokes(ui, &response, &frame),
             Tool::PickColour => response
                 .interact_pointer_pos()
                 .filter(|_| response.clicked())
@@ -211,17 +215,9 @@ impl Overlay<'_> {
         for &joint in &joints {
             painter.circle_filled(joint, 2.5, colour(GREEN));
         }
-        for stroke in &self.paint.0 {
-            let [r, g, b, a] = stroke.colour;
-            let ink = Color32::from_rgba_unmultiplied(r, g, b, a);
-            let width = stroke.radius * frame.scale;
-            let path = screen(&stroke.points);
-            for &at in &path {
-                painter.circle_filled(at, width, ink);
-            }
-            for pair in path.windows(2) {
-                painter.line_segment([pair[0], pair[1]], Stroke::new(2.0 * width, ink));
-            }
+        let marks = self.parts.iter().flat_map(|part| &part.strokes.0);
+        for stroke in self.paint.0.iter().chain(marks) {
+            draw_stroke(painter, frame, stroke);
         }
         let picked = self
             .body
@@ -272,6 +268,20 @@ impl Overlay<'_> {
             let corner = Pos2::new(left_of(side), at.y - 4.0 - galley.size().y);
             painter.galley(corner, galley, red);
         }
+    }
+}
+
+/// A stroke of the brush in its colour: a disc at each of its points, joined.
+fn draw_stroke(painter: &egui::Painter, frame: &PictureFrame, stroke: &BrushStroke) {
+    let [r, g, b, a] = stroke.colour;
+    let ink = Color32::from_rgba_unmultiplied(r, g, b, a);
+    let width = stroke.radius * frame.scale;
+    let path: Vec<Pos2> = stroke.points.iter().map(|&p| frame.to_screen(p)).collect();
+    for &at in &path {
+        painter.circle_filled(at, width, ink);
+    }
+    for pair in path.windows(2) {
+        painter.line_segment([pair[0], pair[1]], Stroke::new(2.0 * width, ink));
     }
 }
 

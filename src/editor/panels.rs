@@ -1,7 +1,7 @@
 //! The editor's window: on the left the picture with the fit over it ([`Overlay`]), in the
 //! middle the character in 3D (the camera's viewport, [`super::view3d`]), and on the right
-//! the fit's state and figures, undo and redo, the correspondences, the pose, the brush
-//! and the motions. The
+//! the fit's state and figures, undo and redo, the correspondences, the pose, the parts
+//! drawn in front, the brush and the motions. The
 //! panels read the editor's state and write [`EditorAction`]s; they change nothing
 //! themselves.
 
@@ -9,7 +9,11 @@ use super::edit::{Brush, CharacterEditor, EditorAction, Tool};
 use super::files::{EditorFiles, Notice};
 use super::overlay::{Overlay, PictureFrame};
 use super::view3d::{Eye, Shading, View3d};
-use crate::core::{body::humanoid::BodyJoint, job::JobStage, texture::paint::TexturePaint};
+use crate::core::{
+    body::humanoid::{BodyJoint, Limb, Side},
+    job::JobStage,
+    texture::paint::TexturePaint,
+};
 use crate::motion::play::PlayMotion;
 use crate::plugin::{FitProgress, FitStatus, FittedPictureCharacter, PictureCharacter};
 use bevy::ecs::system::SystemParam;
@@ -48,8 +52,8 @@ pub(crate) struct Placement<'w, 's> {
 #[derive(Default)]
 pub struct PathField(pub String);
 
-/// The turn the pose slider is being dragged to, not yet fitted: a turn is fitted when the
-/// slider is let go (each is a fit afresh, too long for every step of a drag).
+/// The turn the pose slider is being dragged to: each step is fitted in the background as
+/// the fits keep up, and the slider shows where it is, not where the last fit was.
 #[derive(Default)]
 pub struct TurnSlider(pub Option<(BodyJoint, f32)>);
 
@@ -158,6 +162,8 @@ pub(crate) fn editor_panels(
                 let joints: Vec<BodyJoint> = body.iter().map(|&(joint, _)| joint).collect();
                 pose_controls(ui, &editor, &joints, &mut turning, &mut done);
                 ui.separator();
+                part_controls(ui, &editor, !body.is_empty(), &mut done);
+                ui.separator();
                 paint_controls(ui, &editor, &mut done);
             });
         })
@@ -189,6 +195,7 @@ pub(crate) fn editor_panels(
                 joint: editor.joint,
                 tool: editor.tool,
                 paint: editor.paint().unwrap_or(&no_paint),
+                parts: editor.parts(),
             };
             let (frame, actions) = overlay.show(ui);
             layout.picture = Some(frame);
@@ -334,6 +341,12 @@ pub fn controls(
         Some(FitStatus::Fitted) => {
             ui.label("Fitted.");
         }
+        Some(FitStatus::Refitting) => {
+            ui.horizontal(|ui| {
+                ui.spinner();
+                ui.label("Fitting the new pose or parts; the fit before stays until then.");
+            });
+        }
         Some(FitStatus::Failed(_)) => {
             ui.label(
                 RichText::new("The last fit failed; the one before stays.").color(Color32::RED),
@@ -471,7 +484,7 @@ pub fn view_controls(ui: &mut Ui, view: &mut View3d) {
 }
 
 /// The pose controls (§3's pose adjustment by hand): the joint picked (from the list, or by
-/// a click on it in the picture) and its turn, fitted when the slider is let go; the joints
+/// a click on it in the picture) and its turn, fitted as the slider is dragged; the joints
 /// turned so far. `joints` are the template's body joints.
 pub fn pose_controls(
     ui: &mut Ui,
@@ -487,7 +500,7 @@ pub fn pose_controls(
     };
     ui.label(
         "Pick a joint, here or with a click on the skeleton (in the picture or in 3D), and \
-         turn it to the picture's pose.",
+         turn it to the picture's pose: the fit follows the slider.",
     );
     let picked = editor.joint;
     egui::ComboBox::from_id_salt("pose joint")
@@ -514,10 +527,13 @@ pub fn pose_controls(
         );
         if response.dragged() {
             slider.0 = Some((joint, degrees));
+            if response.changed() {
+                done.push(EditorAction::Turning { joint, degrees });
+            }
         }
         if response.drag_stopped() || (response.changed() && !response.dragged()) {
             slider.0 = None;
-            if degrees != pose.get(joint) {
+            if response.drag_stopped() || degrees != pose.get(joint) {
                 done.push(EditorAction::Turn { joint, degrees });
             }
         }
@@ -534,6 +550,63 @@ pub fn pose_controls(
     }
     for (&joint, &degrees) in &pose.0 {
         ui.label(format!("{}: {degrees:+.0}°", joint.describe()));
+    }
+}
+
+/// The limbs a part drawn in front can be marked as.
+const PART_LIMBS: [Limb; 5] = [
+    Limb::Arm(Side::Left),
+    Limb::Arm(Side::Right),
+    Limb::Leg(Side::Left),
+    Limb::Leg(Side::Right),
+    Limb::Head,
+];
+
+/// The parts drawn in front of the body (§3: an arm across the chest): each limb marked so
+/// far (by a mask or the brush), with a button to take it away, and a brush to mark one.
+/// `humanoid` is whether the template has the body plan parts are limbs of.
+pub fn part_controls(
+    ui: &mut Ui,
+    editor: &CharacterEditor,
+    humanoid: bool,
+    done: &mut Vec<EditorAction>,
+) {
+    ui.heading("Parts in front");
+    if !humanoid || editor.edited().is_none() {
+        ui.label("A template with a humanoid skeleton can have parts marked here.");
+        return;
+    }
+    ui.label(
+        "Where a limb is drawn in front of the body, mark it with the brush: it is fitted to \
+         the outline of what is marked, the body to its own.",
+    );
+    ui.horizontal_wrapped(|ui| {
+        for limb in PART_LIMBS {
+            let marking = editor.tool == Tool::MarkPart(limb);
+            if ui.selectable_label(marking, limb.describe()).clicked() {
+                done.push(EditorAction::SetTool(match marking {
+                    true => Tool::Correspondences,
+                    false => Tool::MarkPart(limb),
+                }));
+            }
+        }
+    });
+    for part in editor.parts() {
+        ui.horizontal(|ui| {
+            let strokes = match part.strokes.0.len() {
+                1 => "1 stroke".to_owned(),
+                n => format!("{n} strokes"),
+            };
+            let marked = match (&part.mask, part.strokes.is_empty()) {
+                (Some(_), true) => "a mask".to_owned(),
+                (Some(_), false) => format!("a mask and {strokes}"),
+                (None, _) => strokes,
+            };
+            ui.label(format!("{}: {marked}", part.limb.describe()));
+            if ui.small_button("✖").on_hover_text("Take it away").clicked() {
+                done.push(EditorAction::RemovePart(part.limb));
+            }
+        });
     }
 }
 
@@ -585,6 +658,10 @@ pub fn paint_controls(ui: &mut Ui, editor: &CharacterEditor, done: &mut Vec<Edit
     });
     ui.label(match editor.tool {
         Tool::Paint => "Drag on the picture to paint; the 3D character shows it at once.",
+        Tool::MarkPart(_) => {
+            "Drag over the part in the picture to mark it; it is fitted when \
+                              each stroke ends."
+        }
         Tool::PickColour => "Click the picture to take its colour.",
         Tool::Correspondences => "Pick the brush to paint on the character's texture.",
     });

@@ -119,13 +119,15 @@ impl PictureCharacter {
     }
 
     /// Whether this character can be refitted in place from a fit of `fitted`: it differs
-    /// from it in its correspondences, its turns by hand and its paint alone, and those are
-    /// a correspondence file on the same joints, so the fit re-solves for them, or (for new
-    /// turns) fits its skin afresh on the same template, picture and outline.
+    /// from it in its correspondences, its turns by hand, its parts drawn in front and its
+    /// paint alone, and its correspondences are a file on the same joints, so the fit
+    /// re-solves for them, or (for new turns or parts) fits a new session on the same
+    /// template, picture and outline.
     pub fn refits_in_place_from(&self, fitted: &PictureCharacter) -> bool {
         let same_but_correspondences = PictureCharacter {
             correspondences: self.correspondences.clone(),
             pose: self.pose.clone(),
+            parts: self.parts.clone(),
             paint: self.paint.clone(),
             ..fitted.clone()
         };
@@ -159,7 +161,12 @@ impl PictureCharacter {
             .into_iter()
             .chain(mask)
             .chain(correspondences.into_iter().flatten())
-            .chain(self.parts.iter().map(|p| p.mask.id().untyped()))
+            .chain(
+                self.parts
+                    .iter()
+                    .flat_map(|p| p.mask.as_ref())
+                    .map(|m| m.id().untyped()),
+            )
             .chain(self.motions.iter().map(|m| m.id().untyped()))
             .chain(
                 self.props
@@ -181,6 +188,9 @@ pub enum FitStatus {
     Fitting,
     /// Fitted: the entity has a [`FittedPictureCharacter`].
     Fitted,
+    /// Fitted, and being fitted afresh in the background for a new pose by hand or new
+    /// parts drawn in front; the fit before stays in place until the new one lands.
+    Refitting,
     /// The last fit failed (the one before it, if any, stays in place).
     Failed(Arc<PictureCharacterError>),
 }
@@ -189,6 +199,13 @@ impl FitStatus {
     /// Whether no fit is waiting or running: the last one is fitted or failed.
     pub fn is_settled(&self) -> bool {
         matches!(self, FitStatus::Fitted | FitStatus::Failed(_))
+    }
+
+    /// Whether a change of correspondences, pose, parts or paint alone can be fitted in
+    /// place: the character is settled, or being refitted for a pose or parts (a newer
+    /// pose or parts start again; new correspondences wait for it).
+    pub fn refits_in_place(&self) -> bool {
+        self.is_settled() || matches!(self, FitStatus::Refitting)
     }
 }
 

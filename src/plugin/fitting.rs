@@ -6,7 +6,9 @@
 //! The finished job is kept on the entity ([`CharacterFit`]): when the correspondences alone
 //! change (a new correspondence file named, or the file edited), its fit session re-solves in
 //! the frame of the change and the character's assets and joints are updated where they are
-//! (`refit_in_place`); any other change fits it afresh.
+//! (`refit_in_place`). A new pose by hand or new parts drawn in front start a new session on
+//! the same template and outline in the background (`RefitTask`), the fit before staying in
+//! place until it lands; any other change fits it afresh.
 
 use super::FitSettings;
 use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
@@ -18,8 +20,9 @@ use super::error::PictureCharacterError;
 use super::job::{self, CharacterParts, FitJob, FitOutcome, character_parts};
 use super::spawn::{SceneAssets, add_assets, replace_character, spawn_fit};
 use crate::core::{
-    Correspondence, CorrespondenceSource, FitOptions, OffOutline, Refit,
-    job::{FinishedJob, JobError},
+    Correspondence, CorrespondenceSource, FitOptions, FitRequest, FitSession, OffOutline,
+    PartSource, Refit,
+    job::{self as core_job, FinishedJob, JobError},
 };
 use crate::motion::bvh::Motion;
 use bevy::{
@@ -34,6 +37,25 @@ use std::sync::Arc;
 /// A fit running in the background.
 #[derive(Component)]
 pub(crate) struct FitTask(Task<Result<FitOutcome, PictureCharacterError>>);
+
+/// A fitted character's new session, for a new pose or new parts, being fitted in the
+/// background: the fit before it stays in place until it lands.
+#[derive(Component)]
+pub(crate) struct RefitTask {
+    task: Task<Result<(FitSession, FitRequest), PictureCharacterError>>,
+    /// The character as it was when the task started: what the new session fits.
+    inputs: PictureCharacter,
+}
+
+/// What a refit in place did.
+enum Refitted {
+    /// Nothing: the character is fitted so already.
+    Nothing,
+    /// The character's new assets.
+    Assets(Box<CharacterParts>),
+    /// A new session started in the background.
+    Started(Box<RefitTask>),
+}
 
 /// The assets both a fit and a refit in place read: the asset server (which tells a loading
 /// asset from a failed one), the correspondence files and the motions.
@@ -111,38 +133,53 @@ impl LoadedInputs<'_> {
             .collect()
     }
 
-    /// Refits `fit` (as far as `mark` says, or afresh for a new pose) to the correspondences
-    /// in `file` (`spec`'s) once loaded, with `spec`'s strokes painted on its texture, and
-    /// gives the character's new assets: none where it is so already.
+    /// Each of `spec`'s parts drawn in front, its mask image copied out of `images`, once
+    /// loaded.
+    fn parts(
+        &self,
+        images: &Assets<Image>,
+        spec: &PictureCharacter,
+    ) -> Result<Vec<PartSource<Image>>, NotYet> {
+        spec.parts
+            .iter()
+            .map(|part| part.try_map(|mask| Ok(self.ready(images, mask, "part mask")?.clone())))
+            .collect()
+    }
+
+    /// Refits `fit` (as far as `mark` says) to the correspondences in `file` (`spec`'s) once
+    /// loaded, with `spec`'s strokes painted on its texture, and gives the character's new
+    /// assets: none where it is so already. A new pose or new parts (their masks among
+    /// `images`) start a new session in the background.
     fn refit(
         &self,
+        images: &Assets<Image>,
         spec: &PictureCharacter,
         file: &Handle<CorrespondenceSet>,
         mark: RefitInPlace,
         fit: &mut CharacterFit,
-    ) -> Result<Option<CharacterParts>, NotYet> {
+    ) -> Result<Refitted, NotYet> {
         let correspondences = &self
             .ready(&self.correspondences, file, "correspondence file")?
             .0;
+        if spec.pose != fit.job.pose || spec.parts != fit.inputs.parts {
+            let parts = self.parts(images, spec)?;
+            let size = fit.job.picture.dimensions();
+            let mut request = fit
+                .job
+                .refit_request(&spec.pose, Vec::new(), correspondences);
+            let task = AsyncComputeTaskPool::get().spawn(async move {
+                request.parts = core_job::occluding_parts(&job::grey_parts(&parts)?, size)?;
+                let session = FitSession::start(&request).map_err(JobError::from)?;
+                Ok((session, request))
+            });
+            return Ok(Refitted::Started(Box::new(RefitTask {
+                task,
+                inputs: spec.clone(),
+            })));
+        }
         let repainted = spec.paint != *fit.job.texture_crop.paint();
         if repainted {
             fit.job.repaint(&spec.paint);
-        }
-        if spec.pose != fit.job.pose {
-            let motions = self.motions(spec)?;
-            fit.job
-                .repose(
-                    &spec.pose,
-                    correspondences,
-                    motions
-                        .iter()
-                        .map(|(name, motion)| (name.as_str(), *motion)),
-                )
-                .map_err(PictureCharacterError::from)?;
-            // Fitted to the pairs it carried to the new outline.
-            let carried = fit.job.session.first_correspondences().to_vec();
-            fit.fitted_to = Some((carried, Refit::Settle));
-            return Ok(Some(character_parts(&fit.job, spec.root())?));
         }
         let how = match mark {
             RefitInPlace::Changed => Refit::Settle,
@@ -153,23 +190,45 @@ impl LoadedInputs<'_> {
             && (*last == Refit::Settle || mark != RefitInPlace::Asked(Refit::Settle))
         {
             return match repainted {
-                true => Ok(Some(character_parts(&fit.job, spec.root())?)),
-                false => Ok(None),
+                true => Ok(Refitted::Assets(Box::new(character_parts(
+                    &fit.job,
+                    spec.root(),
+                )?))),
+                false => Ok(Refitted::Nothing),
             };
         }
         let motions = self.motions(spec)?;
         fit.job
-            .refit(
-                correspondences,
-                how,
-                motions
-                    .iter()
-                    .map(|(name, motion)| (name.as_str(), *motion)),
-            )
+            .refit(correspondences, how, by_name(&motions))
             .map_err(PictureCharacterError::from)?;
         fit.fitted_to = Some((correspondences.clone(), how));
-        Ok(Some(character_parts(&fit.job, spec.root())?))
+        let parts = character_parts(&fit.job, spec.root())?;
+        Ok(Refitted::Assets(Box::new(parts)))
     }
+
+    /// Takes the new session a [`RefitTask`] fitted for `spec` into `fit`, fitted to the
+    /// pairs it carried to the new outline, and gives the character's new assets.
+    fn adopt(
+        &self,
+        spec: &PictureCharacter,
+        (session, request): (FitSession, FitRequest),
+        fit: &mut CharacterFit,
+    ) -> Result<CharacterParts, NotYet> {
+        let motions = self.motions(spec)?;
+        let carried = session.first_correspondences().to_vec();
+        fit.job
+            .adopt(session, request, by_name(&motions))
+            .map_err(PictureCharacterError::from)?;
+        fit.fitted_to = Some((carried, Refit::Settle));
+        Ok(character_parts(&fit.job, spec.root())?)
+    }
+}
+
+/// Motions as a job retargets them: each by its name.
+fn by_name<'a>(motions: &'a [(String, &'a Motion)]) -> impl Iterator<Item = (&'a str, &'a Motion)> {
+    motions
+        .iter()
+        .map(|(name, motion)| (name.as_str(), *motion))
 }
 
 impl FitInputs<'_> {
@@ -210,15 +269,7 @@ impl FitInputs<'_> {
             .into_iter()
             .map(|(name, motion)| (name, motion.clone()))
             .collect();
-        let parts = spec
-            .parts
-            .iter()
-            .map(|part| {
-                part.try_map(|mask| {
-                    Ok::<_, NotYet>(self.loaded.ready(&self.images, mask, "part mask")?.clone())
-                })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+        let parts = self.loaded.parts(&self.images, spec)?;
         let mut props = Vec::with_capacity(spec.props.len());
         for prop in &spec.props {
             let mask = self
@@ -291,6 +342,11 @@ impl CharacterFit {
     pub(crate) fn job(&self) -> &FinishedJob {
         &self.job
     }
+
+    /// The character as it was fitted.
+    pub(crate) fn inputs(&self) -> &PictureCharacter {
+        &self.inputs
+    }
 }
 
 /// Marks a fitted character whose correspondences alone changed: it is refitted in place,
@@ -337,7 +393,8 @@ pub(crate) fn refit_changed_inputs(
             spec.set_changed();
         } else if spec.inputs().any(|id| correspondences.contains(&id)) {
             // A fit in flight read the file before it changed: that one starts again.
-            if status.is_settled() && fit.is_some_and(|fit| spec.refits_in_place_from(&fit.inputs))
+            if status.refits_in_place()
+                && fit.is_some_and(|fit| spec.refits_in_place_from(&fit.inputs))
             {
                 commands.entity(entity).insert_if_new(RefitInPlace::Changed);
             } else {
@@ -363,14 +420,15 @@ pub(crate) fn start_fits(
 ) {
     for (entity, spec, mut status, fit) in &mut characters {
         if spec.is_changed() {
-            if status.is_settled() && fit.is_some_and(|fit| spec.refits_in_place_from(&fit.inputs))
+            if status.refits_in_place()
+                && fit.is_some_and(|fit| spec.refits_in_place_from(&fit.inputs))
             {
                 commands.entity(entity).insert_if_new(RefitInPlace::Changed);
                 continue;
             }
             commands
                 .entity(entity)
-                .remove::<(FitTask, FitProgress, RefitInPlace)>();
+                .remove::<(FitTask, FitProgress, RefitInPlace, RefitTask)>();
             *status = FitStatus::Queued;
         }
         if !matches!(*status, FitStatus::Queued) {
@@ -435,19 +493,30 @@ pub(crate) fn finish_fits(
     }
 }
 
+/// A character marked for a refit in place: what the refit reads and changes.
+type MarkedForRefit = (
+    Entity,
+    &'static PictureCharacter,
+    &'static mut CharacterFit,
+    &'static mut FittedPictureCharacter,
+    &'static mut FitStatus,
+    &'static RefitInPlace,
+);
+
 /// Refits in place each character whose correspondences alone changed: its fit session
 /// re-solves (nothing is factored again), and its mesh, texture, clips and joints are
-/// updated where they are, so a playing motion goes on through the refit.
+/// updated where they are, so a playing motion goes on through the refit. A new pose or new
+/// parts start a new session in the background ([`RefitTask`]); any change made while one
+/// runs waits for it to land, so that a pose dragged through many turns is fitted at each
+/// turn the fits can keep up with, and the last.
 pub(crate) fn refit_in_place(
     mut commands: Commands,
-    mut characters: Query<(
-        Entity,
-        &PictureCharacter,
-        &mut CharacterFit,
-        &mut FittedPictureCharacter,
-        &mut FitStatus,
-        &RefitInPlace,
-    )>,
+    mut characters: Query<
+        MarkedForRefit,
+        // A running task cannot be stopped part way (its fit runs to the end on its
+        // thread): a newer change waits for it to land rather than pile up beside it.
+        Without<RefitTask>,
+    >,
     inputs: LoadedInputs,
     mut assets: SceneAssets,
     mut joints: Query<&mut Transform>,
@@ -464,19 +533,66 @@ pub(crate) fn refit_in_place(
             commands.entity(entity).remove::<RefitInPlace>();
             continue;
         }
-        let result = inputs.refit(spec, file, *refit, &mut fit);
+        let result = inputs.refit(assets.images(), spec, file, *refit, &mut fit);
         if matches!(result, Err(NotYet::Loading)) {
             continue;
         }
         commands.entity(entity).remove::<RefitInPlace>();
         match result {
-            Ok(None) => fit.inputs = spec.clone(),
-            Ok(Some(parts)) => {
+            Ok(Refitted::Nothing) => fit.inputs = spec.clone(),
+            Ok(Refitted::Assets(parts)) => {
+                replace_character(&mut character, *parts, &fit.job, &mut assets, &mut joints);
+                fit.inputs = spec.clone();
+                succeed(entity, &mut commands, &mut status, &mut fitted);
+            }
+            Ok(Refitted::Started(task)) => {
+                commands.entity(entity).insert(*task);
+                *status = FitStatus::Refitting;
+            }
+            Err(NotYet::Loading) => {}
+            Err(NotYet::Failed(error)) => {
+                fail(entity, error, &mut commands, &mut status, &mut failures)
+            }
+        }
+    }
+}
+
+/// Takes each new session fitted in the background for a new pose or new parts in place of
+/// the character's own, and updates its assets and joints where they are.
+pub(crate) fn finish_refits(
+    mut commands: Commands,
+    mut characters: Query<(
+        Entity,
+        &mut RefitTask,
+        &mut CharacterFit,
+        &mut FittedPictureCharacter,
+        &mut FitStatus,
+    )>,
+    inputs: LoadedInputs,
+    mut assets: SceneAssets,
+    mut joints: Query<&mut Transform>,
+    mut fitted: MessageWriter<CharacterFitted>,
+    mut failures: MessageWriter<CharacterFitFailed>,
+) {
+    for (entity, mut task, mut fit, mut character, mut status) in &mut characters {
+        let Some(result) = check_ready(&mut task.task) else {
+            continue;
+        };
+        commands.entity(entity).remove::<RefitTask>();
+        let spec = &task.inputs;
+        match result
+            .map_err(NotYet::Failed)
+            .and_then(|new| inputs.adopt(spec, new, &mut fit))
+        {
+            Ok(parts) => {
                 replace_character(&mut character, parts, &fit.job, &mut assets, &mut joints);
                 fit.inputs = spec.clone();
                 succeed(entity, &mut commands, &mut status, &mut fitted);
             }
-            Err(NotYet::Loading) => {}
+            // A motion it read was taken away and is loading again: it starts again.
+            Err(NotYet::Loading) => {
+                commands.entity(entity).insert(RefitInPlace::Changed);
+            }
             Err(NotYet::Failed(error)) => {
                 fail(entity, error, &mut commands, &mut status, &mut failures)
             }

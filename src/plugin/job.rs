@@ -76,6 +76,16 @@ fn grey(image: Image, input: &'static str) -> Result<GrayImage, PictureCharacter
     Ok(pixels(image, input)?.to_luma8())
 }
 
+/// Each part drawn in front with its mask's pixels.
+pub(crate) fn grey_parts(
+    parts: &[PartSource<Image>],
+) -> Result<Vec<PartSource<GrayImage>>, PictureCharacterError> {
+    parts
+        .iter()
+        .map(|part| part.try_map(|mask| grey(mask.clone(), "part mask")))
+        .collect()
+}
+
 /// Runs the whole job, telling `progress` each stage as it starts.
 pub(crate) fn run(
     job: FitJob,
@@ -97,11 +107,7 @@ pub(crate) fn run(
             })
         })
         .collect::<Result<Vec<_>, PictureCharacterError>>()?;
-    let parts = job
-        .parts
-        .iter()
-        .map(|part| part.try_map(|mask| grey(mask.clone(), "part mask")))
-        .collect::<Result<Vec<_>, PictureCharacterError>>()?;
+    let parts = grey_parts(&job.parts)?;
     let finished = job::run_reporting(
         Job {
             picture: pixels(job.picture, "picture")?.to_rgba8(),

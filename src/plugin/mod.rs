@@ -69,7 +69,8 @@ pub struct FitSettings {
 }
 
 /// The fitting systems, in the order they run each frame in `Update`: projects applied,
-/// changed inputs marked, fits started, finished fits spawned, refits done in place.
+/// changed inputs marked, fits started, finished fits spawned, new sessions fitted in the
+/// background taken in, refits done in place.
 #[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
 pub struct PictureCharacterSystems;
 
@@ -87,6 +88,7 @@ impl Plugin for PictureCharacterPlugin {
                     fitting::refit_changed_inputs,
                     fitting::start_fits,
                     fitting::finish_fits,
+                    fitting::finish_refits,
                     fitting::refit_in_place,
                 )
                     .chain()

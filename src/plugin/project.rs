@@ -27,7 +27,8 @@
 //! sRGBA) and its path in the picture: `paint: [(radius: 4.0, colour: (200, 40, 40, 255),
 //! points: [(120.0, 300.0), (124.0, 306.0)])]`. `parts` lists limbs drawn in front of the
 //! body (an arm across the chest, §3), each with a mask of its own that the limb is fitted
-//! to: `parts: [(limb: Arm(Left), mask: "left_arm_mask.png")]` (`Head`, `Arm(Left|Right)`,
+//! to, brush strokes painted over it (as `paint` lists them; their colours aside), or both:
+//! `parts: [(limb: Arm(Left), mask: "left_arm_mask.png")]` (`Head`, `Arm(Left|Right)`,
 //! `Leg(Left|Right)`). Motions play in place unless `root_motion: true`.
 //!
 //! Spawn [`PictureCharacterProject`] with the project's handle: once the project has loaded,
@@ -231,8 +232,11 @@ impl AssetLoader for CharacterProjectLoader {
     ) -> Result<CharacterProject, ProjectError> {
         let mut bytes = Vec::new();
         reader.read_to_end(&mut bytes).await?;
-        let file: ProjectFile =
-            ron::de::from_bytes(&bytes).map_err(|e| ProjectError::Syntax(e.to_string()))?;
+        // A part's mask is written as its path alone (`mask: "arm.png"`), not `Some(…)`.
+        let file: ProjectFile = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+            .from_bytes(&bytes)
+            .map_err(|e| ProjectError::Syntax(e.to_string()))?;
         let picture = resolve(context, "picture", &file.picture)?;
         let template = resolve(context, "template", &file.template)?;
         let mask = file.mask.try_map(|path| resolve(context, "mask", path))?;
@@ -363,7 +367,9 @@ pub fn project_text(
         backdrop: character.backdrop,
     };
     // Each correspondence on a line of its own.
-    let pretty = ron::ser::PrettyConfig::new().depth_limit(3);
+    let pretty = ron::ser::PrettyConfig::new()
+        .depth_limit(3)
+        .extensions(ron::extensions::Extensions::IMPLICIT_SOME);
     let text = ron::ser::to_string_pretty(&file, pretty)
         .map_err(|e| ProjectError::Syntax(e.to_string()))?;
     Ok(format!(

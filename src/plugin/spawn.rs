@@ -30,6 +30,13 @@ pub(crate) struct SceneAssets<'w> {
     clips: ResMut<'w, Assets<AnimationClip>>,
 }
 
+impl SceneAssets<'_> {
+    /// The images (a part's mask among them), to read.
+    pub(crate) fn images(&self) -> &Assets<Image> {
+        &self.images
+    }
+}
+
 /// Each joint's rest transform relative to its parent joint, in the skeleton's order.
 pub fn local_rests(skeleton: &Skeleton) -> Vec<Transform> {
     skeleton
