@@ -101,6 +101,12 @@ pub(crate) fn act_in_background(app: &mut App, entity: Entity, action: EditorAct
         before,
         "the frame did not wait"
     );
+    settle(app, entity);
+}
+
+/// Updates until `entity`'s fits in the background have landed (or failed), and once more
+/// for the editor to follow the last.
+fn settle(app: &mut App, entity: Entity) {
     assert!(update_until(app, |w| w
         .get::<FitStatus>(entity)
         .is_some_and(FitStatus::is_settled)));
@@ -301,10 +307,7 @@ fn a_dragged_turn_is_fitted_as_it_goes_and_undone_in_one_step() {
         degrees: 20.0,
     };
     act(&mut app, end);
-    assert!(update_until(&mut app, |w| w
-        .get::<FitStatus>(entity)
-        .is_some_and(FitStatus::is_settled)));
-    app.update();
+    settle(&mut app, entity);
     assert_eq!(editor(&app).message, None);
     // The first step's fit, and the last's (those between gave way to it).
     let landed = fits(&app) - fits_before;

@@ -374,15 +374,15 @@ impl FinishedJob {
         self.retextured(texture, started, motions)
     }
 
-    /// What fits the character afresh with its joints turned by hand as `pose` says and
-    /// `parts` drawn in front of it, to `correspondences` (each vertex the new pose takes
-    /// off the outline carried to the nearest one on it: [`OffOutline::Carry`]), on this
-    /// job's template, outline and joints. Its fit ([`FitSession::start`]) takes too long
-    /// for a frame: run it in the background and give it to [`FinishedJob::adopt`].
+    /// What fits the character afresh with its joints turned by hand as `pose` says, to
+    /// `correspondences` (each vertex the new pose takes off the outline carried to the
+    /// nearest one on it: [`OffOutline::Carry`]), on this job's template, outline and
+    /// joints. Its parts drawn in front are left to give ([`occluding_parts`]: their masks
+    /// are read where the fit runs). Its fit ([`FitSession::start`]) takes too long for a
+    /// frame: run it in the background and give it to [`FinishedJob::adopt`].
     pub fn refit_request(
         &self,
         pose: &PoseTurns,
-        parts: Vec<OccludingPart>,
         correspondences: &[Correspondence],
     ) -> FitRequest {
         FitRequest {
@@ -391,7 +391,7 @@ impl FinishedJob {
             correspondences: correspondences.to_vec(),
             joints: self.joints.clone(),
             pose: pose.clone(),
-            parts,
+            parts: Vec::new(),
             view: None,
             options: FitOptions {
                 off_outline: OffOutline::Carry,

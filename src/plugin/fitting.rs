@@ -161,14 +161,12 @@ impl LoadedInputs<'_> {
         let correspondences = &self
             .ready(&self.correspondences, file, "correspondence file")?
             .0;
-        if spec.pose != fit.job.pose || spec.parts != fit.inputs.parts {
+        if spec.pose != fit.inputs.pose || spec.parts != fit.inputs.parts {
             let parts = self.parts(images, spec)?;
             let size = fit.job.picture.dimensions();
-            let mut request = fit
-                .job
-                .refit_request(&spec.pose, Vec::new(), correspondences);
+            let mut request = fit.job.refit_request(&spec.pose, correspondences);
             let task = AsyncComputeTaskPool::get().spawn(async move {
-                request.parts = core_job::occluding_parts(&job::grey_parts(&parts)?, size)?;
+                request.parts = core_job::occluding_parts(&job::grey_parts(parts)?, size)?;
                 let session = FitSession::start(&request).map_err(JobError::from)?;
                 Ok((session, request))
             });

@@ -76,13 +76,20 @@ fn grey(image: Image, input: &'static str) -> Result<GrayImage, PictureCharacter
     Ok(pixels(image, input)?.to_luma8())
 }
 
-/// Each part drawn in front with its mask's pixels.
+/// Each part drawn in front with its mask's pixels (the mask images, copied out of their
+/// assets already, read in place).
 pub(crate) fn grey_parts(
-    parts: &[PartSource<Image>],
+    parts: Vec<PartSource<Image>>,
 ) -> Result<Vec<PartSource<GrayImage>>, PictureCharacterError> {
     parts
-        .iter()
-        .map(|part| part.try_map(|mask| grey(mask.clone(), "part mask")))
+        .into_iter()
+        .map(|part| {
+            Ok(PartSource {
+                limb: part.limb,
+                mask: part.mask.map(|m| grey(m, "part mask")).transpose()?,
+                strokes: part.strokes,
+            })
+        })
         .collect()
 }
 
@@ -107,7 +114,7 @@ pub(crate) fn run(
             })
         })
         .collect::<Result<Vec<_>, PictureCharacterError>>()?;
-    let parts = grey_parts(&job.parts)?;
+    let parts = grey_parts(job.parts)?;
     let finished = job::run_reporting(
         Job {
             picture: pixels(job.picture, "picture")?.to_rgba8(),
