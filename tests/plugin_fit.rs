@@ -222,13 +222,15 @@ fn a_project_file_gives_the_character_its_motions_and_the_scene_its_props() {
     let walker = app.world_mut().spawn(PictureCharacterProject(walker)).id();
     let scene = app.world_mut().spawn(PictureCharacterProject(scene)).id();
     let across = app.world_mut().spawn(PictureCharacterProject(across)).id();
+    let brushed = load(&app, paths::ARM_BRUSHED_PROJECT);
+    let brushed = app.world_mut().spawn(PictureCharacterProject(brushed)).id();
     let mut stages = Vec::new();
     assert!(update_until(&mut app, |w| {
         let stage = w.get::<FitProgress>(scene).and_then(FitProgress::stage);
         if let Some(stage) = stage.filter(|s| stages.last() != Some(s)) {
             stages.push(stage);
         }
-        settled(w, &[walker, scene, across])
+        settled(w, &[walker, scene, across, brushed])
     }));
     let world = app.world();
     assert_eq!(world.resource::<Seen>().failed, vec![]);
@@ -248,6 +250,12 @@ fn a_project_file_gives_the_character_its_motions_and_the_scene_its_props() {
     // The arm drawn across the body is fitted to its own mask (§3).
     let across = world.get::<FittedPictureCharacter>(across).unwrap();
     let limbs: Vec<Limb> = across.fit.parts.iter().map(|p| p.limb).collect();
+    assert_eq!(limbs, [Limb::Arm(Side::Right)]);
+    // So is the one marked by the brush's strokes alone.
+    let marked = &world.get::<PictureCharacter>(brushed).unwrap().parts;
+    assert!(marked.len() == 1 && marked[0].mask.is_none() && marked[0].strokes.0.len() == 2);
+    let brushed = world.get::<FittedPictureCharacter>(brushed).unwrap();
+    let limbs: Vec<Limb> = brushed.fit.parts.iter().map(|p| p.limb).collect();
     assert_eq!(limbs, [Limb::Arm(Side::Right)]);
 
     // The room: one prop (the books), the completed picture behind, a ground under the box.

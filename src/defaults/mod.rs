@@ -43,6 +43,8 @@ pub mod paths {
     /// drawn in front (§3).
     pub const ARM_ACROSS: &str = "pictures/arm_across";
     pub const ARM_ACROSS_PROJECT: &str = "pictures/arm_across/arm_across.picchar.ron";
+    /// The same character, its arm marked by two strokes of the editor's brush.
+    pub const ARM_BRUSHED_PROJECT: &str = "pictures/arm_across/arm_brushed.picchar.ron";
     pub const ROOM_SCENE_PROJECT: &str = "pictures/room_scene/scene.picchar.ron";
 }
 
