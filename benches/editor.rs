@@ -5,10 +5,10 @@
 //! back, a step a frame, as the overlay writes it from a pointer move. Each frame is timed
 //! from the step's action to the end of the update, by which the mesh asset holds the
 //! refitted vertices (a changed mesh is extracted for rendering at the end of the update it
-//! changed in). Also timed: the frame a drag ends in, where the skin is fitted afresh; the
-//! frame a joint is turned in (which starts the fit afresh on the turned template in the
-//! background) and how long after it the turned fit is in place; and a brush stroke's steps
-//! (the texture repainted).
+//! changed in). Also timed: the frame a drag ends in, where the skin is fitted afresh; a
+//! joint turned (the fit afresh on the turned template runs in the background): the frame it
+//! is asked in, how long after it the turned fit is in place, the frame it lands in and the
+//! next, where the editor measures it; and a brush stroke's steps (the texture repainted).
 //! Targets: within the frame at 18k (16 ms, the re-solve included), two frames at 72k.
 //!
 //! ```text
@@ -158,20 +158,36 @@ fn drag_at(parts: u32) {
     );
 
     // A joint turned by hand (fitted afresh on the turned template, in the background), and
-    // the steps of a brush's stroke (the texture repainted).
-    let (turns, landed): (Vec<f64>, Vec<f64>) = [10.0, 0.0, 10.0, 0.0]
-        .into_iter()
-        .map(|degrees| {
-            let joint = BodyJoint::LowerArm(Side::Left);
-            let asked = Instant::now();
-            let frame = timed(&mut app, EditorAction::Turn { joint, degrees });
-            update_until(&mut app, |w| {
-                w.get::<FitStatus>(entity)
-                    .is_some_and(FitStatus::is_settled)
-            });
-            (frame, ms(asked.elapsed()))
-        })
-        .unzip();
+    // the steps of a brush's stroke (the texture repainted). A turn's frames: the one it is
+    // asked in, the one its fit lands in (textured and retargeted there), and the next, where
+    // the editor measures the new fit's figures.
+    let mut turns = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
+    for degrees in [10.0, 0.0, 10.0, 0.0] {
+        let joint = BodyJoint::LowerArm(Side::Left);
+        let asked = Instant::now();
+        let frame = timed(&mut app, EditorAction::Turn { joint, degrees });
+        let landing = loop {
+            assert!(asked.elapsed() < Duration::from_secs(120), "the turn's fit");
+            let update = Instant::now();
+            app.update();
+            let took = ms(update.elapsed());
+            let status = app.world().get::<FitStatus>(entity);
+            if status.is_some_and(FitStatus::is_settled) {
+                break took;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        };
+        let landed = ms(asked.elapsed());
+        let followed = Instant::now();
+        app.update();
+        for (times, took) in turns
+            .iter_mut()
+            .zip([frame, landed, landing, ms(followed.elapsed())])
+        {
+            times.push(took);
+        }
+    }
+    let [asked, landed, landing, followed] = turns.map(median);
     let chest = from + Vec2::new(0.0, 120.0);
     timed(&mut app, EditorAction::BeginStroke { at: chest });
     let strokes: Vec<f64> = (1..=STEPS)
@@ -182,10 +198,11 @@ fn drag_at(parts: u32) {
         .collect();
     timed(&mut app, EditorAction::EndStroke);
     println!(
-        "{vertices} vertices: a joint turned: its frame median {:.1} ms, the turned fit in place after median {:.1} ms; a brush's step: median {:.1} ms",
-        median(turns),
-        median(landed),
-        median(strokes),
+        "{vertices} vertices: a joint turned (medians): the frame it is asked in {asked:.1} ms; its fit in place after {landed:.1} ms, the frame it lands in {landing:.1} ms, the next {followed:.1} ms"
+    );
+    println!(
+        "{vertices} vertices: a brush's step: median {:.1} ms",
+        median(strokes)
     );
 }
 
