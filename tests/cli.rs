@@ -205,17 +205,10 @@ fn bad_input_and_bad_usage_are_told_apart() {
     assert!(stderr(&opaque).contains("mask"), "{}", stderr(&opaque));
     assert!(!Path::new(&fresh).exists(), "no output from a failed fit");
 
-    // Usage: no way to correspond, automatic correspondences, a file of no known kind.
-    let mut unanswered = fit_arguments(&picture, &template, &joints, &fresh).to_vec();
-    unanswered.drain(5..7);
-    let mut automatic = unanswered.clone();
-    automatic.push("--auto");
-    for arguments in [
-        unanswered,
-        automatic,
-        vec!["inspect", &picture],
-        vec!["transmogrify"],
-    ] {
+    // Usage: automatic correspondences as well as joints, a file of no known kind.
+    let mut both = fit_arguments(&picture, &template, &joints, &fresh).to_vec();
+    both.push("--auto");
+    for arguments in [both, vec!["inspect", &picture], vec!["transmogrify"]] {
         let output = tool(&arguments);
         assert_eq!(
             output.status.code(),
@@ -626,6 +619,46 @@ fn cutout_landmarks(cutout: &image::RgbaImage) -> String {
         pair("right_foot", foot(false)),
         pair("left_foot", foot(true)),
     )
+}
+
+/// Issue 22: a cut-out and a template are enough; the report lists the joints found, under
+/// AnimatedDrawings' names, each with its confidence.
+#[test]
+fn a_cut_out_is_fitted_from_the_joints_found_in_its_outline() {
+    let folder = asset_dir().join(paths::CHARACTERS[0]);
+    let (out, report) = (cli_dir().join("found.glb"), cli_dir().join("found.json"));
+    let output = tool(&[
+        "fit",
+        "--picture",
+        &text(&folder.join("cutout.png")),
+        "--template",
+        &text(&asset_dir().join(paths::MANNEQUIN)),
+        "--out",
+        &text(&out),
+        "--report",
+        &text(&report),
+        "--force",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report = read_json(&report);
+    let annotation =
+        bevy_picture_character::core::annotation::Annotation::load(&folder.join("char_cfg.yaml"))
+            .unwrap();
+    let found = report["estimated_joints"]
+        .as_object()
+        .expect("estimated joints");
+    assert_eq!(found.len(), 15, "{found:?}");
+    for (name, joint) in found {
+        let at = annotation.position(name).expect("an AnimatedDrawings name");
+        let (x, y) = (joint["x"].as_f64().unwrap(), joint["y"].as_f64().unwrap());
+        let confidence = joint["confidence"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&confidence), "{name}: {confidence}");
+        // Within a sixth of the picture's height of where the generator put it.
+        let off = (x - at.x as f64).hypot(y - at.y as f64);
+        assert!(off < annotation.height as f64 / 6.0, "{name}: {off} px off");
+    }
+    let iou = report["silhouette_iou"].as_f64().unwrap();
+    assert!(iou > 0.9, "IoU {iou}");
 }
 
 #[test]

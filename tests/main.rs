@@ -12,6 +12,7 @@ mod core_landmarks;
 mod core_parts;
 mod core_properties;
 mod core_silhouette;
+mod core_stick_figure;
 mod core_template;
 mod core_texture;
 mod default_assets;

@@ -18,6 +18,8 @@ use bevy_picture_character::{
         contour::{DEFAULT_SPACING, contour_loop},
         job::{JobError, JobStage},
         mask::CoverageMask,
+        metrics::FitFigures,
+        stick_figure::StickFigureError,
     },
     defaults::paths,
     plugin::{
@@ -331,6 +333,13 @@ fn bad_inputs() -> std::path::PathBuf {
     image::GrayImage::from_pixel(50, 40, image::Luma([255]))
         .save(pictures.join("small_mask.png"))
         .unwrap();
+    // A round blob: an outline with no limbs to find.
+    image::RgbaImage::from_fn(64, 64, |x, y| {
+        let inside = (x as f32 - 32.0).hypot(y as f32 - 32.0) < 20.0;
+        image::Rgba([200, 100, 50, if inside { 255 } else { 0 }])
+    })
+    .save(pictures.join("blob.png"))
+    .unwrap();
     std::fs::write(
         pictures.join("outside.picchar.ron"),
         r#"(picture: "../../secret.png", template: "../templates/mannequin.glb",
@@ -360,9 +369,9 @@ fn bad_inputs_fail_with_an_error_that_names_them_and_nothing_panics() {
                 .with_mask(load(&app, "pictures/small_mask.png")),
         ),
         (
-            "automatic correspondences",
+            "automatic correspondences for a figure without limbs",
             PictureCharacter::new(
-                load(&app, "pictures/cutout.png"),
+                load(&app, "pictures/blob.png"),
                 mannequin(),
                 CorrespondenceSource::Automatic,
             ),
@@ -422,10 +431,12 @@ fn bad_inputs_fail_with_an_error_that_names_them_and_nothing_panics() {
                     PictureCharacterError::Job(JobError::MaskSize { width: 50, .. })
                 )
             }
-            "automatic correspondences" => {
+            "automatic correspondences for a figure without limbs" => {
                 matches!(
                     **error,
-                    PictureCharacterError::Job(JobError::AutomaticCorrespondences)
+                    PictureCharacterError::Job(JobError::StickFigure(
+                        StickFigureError::TooFewEnds { .. }
+                    ))
                 )
             }
             "a template without a skin, given joints" => {
@@ -522,8 +533,9 @@ fn a_failed_refit_keeps_the_last_good_fit() {
         .get::<FittedPictureCharacter>(entity)
         .unwrap()
         .body;
+    // A template without a skin cannot be fitted to joints.
     let broken = PictureCharacter {
-        correspondences: CorrespondenceSource::Automatic,
+        template: load(&app, paths::BOX),
         ..spec
     };
     app.world_mut().entity_mut(entity).insert(broken);
@@ -677,4 +689,36 @@ fn a_change_of_correspondences_refits_a_playing_character_in_place() {
     assert_eq!((third.body, &third.mesh), (first.body, &first.mesh));
     assert_eq!(third.fit.timings.contour, 0.0);
     assert!(third.fit.pinned[0].1.distance(moved_back) < 1e-3);
+}
+
+/// Issue 22: a cut-out and a template are enough for the plugin too; the fit to the joints
+/// found in the outline covers the cut-out as the fit to the annotated joints does.
+#[test]
+fn a_cut_out_is_fitted_from_the_joints_found_in_its_outline() {
+    let mut app = app_in(&asset_dir());
+    let annotated = cutout_character(&app, paths::CHARACTERS[0]);
+    let automatic = PictureCharacter {
+        correspondences: CorrespondenceSource::Automatic,
+        ..annotated.clone()
+    };
+    let entities = [annotated, automatic].map(|spec| app.world_mut().spawn(spec).id());
+    assert!(update_until(&mut app, |w| settled(w, &entities)));
+    let cutout = image::open(asset_dir().join(paths::CHARACTERS[0]).join("cutout.png"))
+        .unwrap()
+        .to_rgba8();
+    let mask = CoverageMask::from_alpha(&cutout);
+    let [by_hand, by_outline] = entities.map(|entity| {
+        let world = app.world();
+        assert!(matches!(
+            world.get::<FitStatus>(entity),
+            Some(FitStatus::Fitted)
+        ));
+        let fit = &world.get::<FittedPictureCharacter>(entity).unwrap().fit;
+        FitFigures::measure(fit, &mask, None).iou
+    });
+    eprintln!("IoU {by_outline:.4} from the joints found, {by_hand:.4} from the annotated");
+    assert!(
+        by_outline >= by_hand - 0.02,
+        "{by_outline} against {by_hand}"
+    );
 }

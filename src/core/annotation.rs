@@ -138,6 +138,14 @@ impl Annotation {
     }
 }
 
+/// The name AnimatedDrawings gives `joint`, if it names it (`hip` for the hips).
+pub fn animated_drawings_name(joint: BodyJoint) -> Option<&'static str> {
+    ANIMATED_DRAWINGS_JOINTS
+        .iter()
+        .find(|(_, part)| *part == joint)
+        .map(|(name, _)| *name)
+}
+
 fn read_joint(index: usize, entry: &Yaml) -> Result<AnnotatedJoint, AnnotationError> {
     let bad = |problem: &str| AnnotationError::BadJoint {
         index,

@@ -19,6 +19,7 @@ use super::request::{
     PartSource,
 };
 use super::session::{FitSession, Refit};
+use super::stick_figure::{LimbProportions, StickFigure, StickFigureError};
 use super::template::TemplateModel;
 use super::texture::{CharacterTexture, TextureCrop, paint::TexturePaint, transfer_texture_behind};
 use crate::motion::bvh::Motion;
@@ -78,10 +79,9 @@ pub enum JobError {
         picture_width: u32,
         picture_height: u32,
     },
-    #[error(
-        "automatic correspondences are not available yet; give correspondences (a file of pairs) or the picture's joints (char_cfg.yaml)"
-    )]
-    AutomaticCorrespondences,
+    /// No skeleton was found in the outline for automatic correspondences.
+    #[error("{0}")]
+    StickFigure(#[from] StickFigureError),
     #[error(transparent)]
     Fit(#[from] FitError),
     #[error("motion `{name}`: {source}")]
@@ -103,8 +103,12 @@ pub struct FinishedJob {
     pub picture: RgbaImage,
     /// The character's coverage, as given or estimated.
     pub mask: CoverageMask,
-    /// The picture's annotated joints, where the correspondences came from them.
+    /// The picture's joints, annotated or estimated, where the correspondences came from
+    /// them.
     pub joints: Option<BodyPoints>,
+    /// The joints estimated from the outline, each with its confidence, where the
+    /// correspondences were automatic.
+    pub estimate: Option<StickFigure>,
     /// The template as given (before its pose is adjusted), the turns of its joints by hand,
     /// and the options it is fitted with: what a change of pose fits afresh.
     pub template: TemplateModel,
@@ -265,11 +269,17 @@ pub fn run_reporting(
         .iter()
         .map(|prop| coverage(&prop.mask, "prop mask", picture.dimensions()))
         .collect::<Result<Vec<_>, _>>()?;
+    let mut estimate = None;
     let (correspondences, joints) = match correspondences {
         CorrespondenceSource::Pairs(pairs) => (pairs, None),
         CorrespondenceSource::Joints(joints) => (Vec::new(), Some(joints)),
         CorrespondenceSource::Posed { joints, pairs } => (pairs, Some(joints)),
-        CorrespondenceSource::Automatic => return Err(JobError::AutomaticCorrespondences),
+        CorrespondenceSource::Automatic => {
+            let found = StickFigure::find(&mask, LimbProportions::default())?;
+            let joints = found.body_points();
+            estimate = Some(found);
+            (Vec::new(), Some(joints))
+        }
     };
     let request = FitRequest {
         template,
@@ -327,6 +337,7 @@ pub fn run_reporting(
     };
     Ok(FinishedJob {
         joints: request.joints,
+        estimate,
         template: request.template,
         pose: request.pose,
         parts: request.parts,

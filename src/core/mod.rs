@@ -48,6 +48,7 @@ pub mod request;
 pub mod session;
 pub mod silhouette;
 pub mod solve;
+pub mod stick_figure;
 pub mod subdivide;
 pub mod template;
 pub mod texture;

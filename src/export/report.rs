@@ -1,10 +1,12 @@
 //! A fit's figures and timings as JSON, the stable interface tools read (the command-line
 //! tool's `--report`): keys are added, never renamed or removed.
 
+use crate::core::annotation::animated_drawings_name;
 use crate::core::job::FinishedJob;
 use crate::core::metrics::FitFigures;
 use crate::core::texture::{PSNR_CAP_DB, texture_psnr};
 use serde::Serialize;
+use std::collections::BTreeMap;
 
 /// The report of one fit.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -22,6 +24,17 @@ pub struct FitReport {
     /// fitted character; an exact match is the cap (JSON has no infinity).
     pub texture_psnr_db: f64,
     pub timings_ms: ReportTimings,
+    /// The joints found in the outline, under AnimatedDrawings' names (`hip`, `torso`,
+    /// `neck`, `left_shoulder` …), where the correspondences were automatic.
+    pub estimated_joints: Option<BTreeMap<&'static str, ReportJoint>>,
+}
+
+/// A joint found in the outline: where (picture pixels, y down) and how sure.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ReportJoint {
+    pub x: f32,
+    pub y: f32,
+    pub confidence: f32,
 }
 
 /// Each stage's milliseconds as the report names them.
@@ -71,6 +84,18 @@ impl FitReport {
                 texture: job.texture_ms,
                 total: job.milliseconds(),
             },
+            estimated_joints: job.estimate.as_ref().map(|estimate| {
+                estimate
+                    .joints
+                    .iter()
+                    .filter_map(|(&joint, found)| {
+                        let name = animated_drawings_name(joint)?;
+                        let (x, y) = (found.position.x, found.position.y);
+                        let confidence = found.confidence;
+                        Some((name, ReportJoint { x, y, confidence }))
+                    })
+                    .collect()
+            }),
         }
     }
 }

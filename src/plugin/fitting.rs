@@ -20,8 +20,7 @@ use super::error::PictureCharacterError;
 use super::job::{self, CharacterParts, FitJob, FitOutcome, character_parts};
 use super::spawn::{SceneAssets, add_assets, replace_character, spawn_fit};
 use crate::core::{
-    Correspondence, CorrespondenceSource, FitOptions, FitRequest, FitSession, OffOutline,
-    PartSource, Refit,
+    Correspondence, FitOptions, FitRequest, FitSession, OffOutline, PartSource, Refit,
     job::{self as core_job, FinishedJob, JobError},
 };
 use crate::motion::bvh::Motion;
@@ -243,9 +242,6 @@ impl FitInputs<'_> {
         let template = self
             .loaded
             .ready(&self.templates, &spec.template, "template")?;
-        if matches!(spec.correspondences, CorrespondenceSource::Automatic) {
-            return Err(PictureCharacterError::from(JobError::AutomaticCorrespondences).into());
-        }
         let correspondences = spec.correspondences.try_map(
             |file| {
                 let file =

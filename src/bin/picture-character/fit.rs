@@ -31,22 +31,27 @@ pub struct Drawing {
 }
 
 impl Drawing {
-    /// An AnimatedDrawings folder: `texture.png`, `char_cfg.yaml` and `mask.png` if there is
-    /// one; `None` for a folder without a picture and its joints.
+    /// An AnimatedDrawings folder: `texture.png`, with `char_cfg.yaml` and `mask.png` if
+    /// there are (without joints, they are found in the outline); `None` for a folder
+    /// without a picture.
     pub fn in_folder(folder: &Path) -> Option<Drawing> {
         let (picture, joints, mask) = (
             folder.join("texture.png"),
             folder.join("char_cfg.yaml"),
             folder.join("mask.png"),
         );
-        (picture.is_file() && joints.is_file()).then(|| Drawing {
+        picture.is_file().then(|| Drawing {
             picture,
             mask: if mask.is_file() {
                 MaskSource::Image(mask)
             } else {
                 MaskSource::Alpha
             },
-            correspondences: CorrespondenceSource::Joints(joints),
+            correspondences: if joints.is_file() {
+                CorrespondenceSource::Joints(joints)
+            } else {
+                CorrespondenceSource::Automatic
+            },
         })
     }
 }

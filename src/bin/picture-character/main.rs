@@ -12,7 +12,6 @@ use bevy_picture_character::{
     core::{
         CorrespondenceSource, MaskSource,
         body::humanoid::Humanoid,
-        job::JobError,
         template::{Skeleton, TemplateModel, TemplateOptions, load_template},
     },
     export::model::add_motion,
@@ -133,7 +132,10 @@ fn command() -> Command {
                         .long("auto")
                         .action(ArgAction::SetTrue)
                         .conflicts_with_all(["joints", "correspondences"])
-                        .help("Find the correspondences automatically (not available yet)"),
+                        .help(
+                            "Find the character's joints in its outline and fit to them (the \
+                             default without --joints or --correspondences)",
+                        ),
                 )
                 .group(
                     ArgGroup::new("correspond")
@@ -273,16 +275,8 @@ fn fit_command(arguments: &ArgMatches) -> Result<(), Failure> {
                 (Some(joints), Some(pairs)) => CorrespondenceSource::Posed { joints, pairs },
                 (Some(joints), None) => CorrespondenceSource::Joints(joints),
                 (None, Some(pairs)) => CorrespondenceSource::Pairs(pairs),
-                _ if arguments.get_flag("auto") => {
-                    return Err(Failure::Usage(
-                        JobError::AutomaticCorrespondences.to_string(),
-                    ));
-                }
-                _ => {
-                    return Err(Failure::Usage(
-                        "say how the template meets the picture: --joints (char_cfg.yaml) or --correspondences (RON)".into(),
-                    ));
-                }
+                // `--auto`, or nothing said: the joints found in the outline.
+                (None, None) => CorrespondenceSource::Automatic,
             };
             let mask = match path("mask") {
                 // `--mask auto`: estimated from the picture's background.

@@ -39,6 +39,14 @@ impl Side {
             Side::Right => "right",
         }
     }
+
+    /// The other side.
+    pub fn other(self) -> Side {
+        match self {
+            Side::Left => Side::Right,
+            Side::Right => Side::Left,
+        }
+    }
 }
 
 /// A body part's joint: where the bone of that part starts.
@@ -69,6 +77,22 @@ pub enum BodyJoint {
 }
 
 impl BodyJoint {
+    /// The same joint of the other side (a joint of the middle is its own mirror image).
+    pub fn mirrored(self) -> BodyJoint {
+        use BodyJoint::*;
+        match self {
+            Clavicle(side) => Clavicle(side.other()),
+            UpperArm(side) => UpperArm(side.other()),
+            LowerArm(side) => LowerArm(side.other()),
+            Hand(side) => Hand(side.other()),
+            UpperLeg(side) => UpperLeg(side.other()),
+            LowerLeg(side) => LowerLeg(side.other()),
+            Foot(side) => Foot(side.other()),
+            Toes(side) => Toes(side.other()),
+            Hips | Spine | Chest | Neck | Head => self,
+        }
+    }
+
     /// The three joints down each limb of `side`: shoulder, elbow and wrist; hip, knee and
     /// ankle.
     pub fn limbs(side: Side) -> [[BodyJoint; 3]; 2] {
