@@ -1,7 +1,8 @@
 //! The studio: the correspondence editor in a window, on a picture character. It opens on the
 //! project's arms-out drawing with the mannequin (fitted by its joints, walking), or on a
-//! project file or a picture (with its `char_cfg.yaml` beside it) in the asset folder. Its
-//! recent projects are kept in `$XDG_CONFIG_HOME/bevy_picture_character/recent.ron`.
+//! project file or a picture (fitted by the `char_cfg.yaml` beside it, or by the joints found
+//! in its outline where there is none) in the asset folder. Its recent projects are kept in
+//! `$XDG_CONFIG_HOME/bevy_picture_character/recent.ron`.
 //!
 //! ```text
 //! cargo run --release --example studio [-- ASSET_PATH]
@@ -82,24 +83,21 @@ fn setup(
     assets: Res<AssetServer>,
     files: Res<EditorFiles>,
     options: Res<Options>,
-    mut exit: MessageWriter<AppExit>,
 ) {
     if options.open.ends_with(".picchar.ron") {
         commands.spawn(PictureCharacterProject(assets.load(options.open.clone())));
     } else {
-        // A picture: the mannequin fitted by the joints beside it, walking and waving.
+        // A picture: the mannequin fitted by the joints beside it (or those found in its
+        // outline), walking and waving.
         let motions = vec![assets.load(paths::WALK), assets.load(paths::WAVE)];
         let template = assets.load(paths::MANNEQUIN);
-        match picture_character(&files, &options.open, template, motions, &assets) {
-            Ok(character) => {
-                commands.spawn(character);
-            }
-            Err(error) => {
-                eprintln!("error: {error}");
-                exit.write(AppExit::error());
-                return;
-            }
-        }
+        commands.spawn(picture_character(
+            &files,
+            &options.open,
+            template,
+            motions,
+            &assets,
+        ));
     }
     commands.spawn(EditorCamera::default());
     commands.spawn(sunlight(Vec3::new(0.4, -1.0, -0.6), 6_000.0, 20.0));

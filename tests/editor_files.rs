@@ -13,6 +13,8 @@ use bevy_picture_character::{
     core::{
         Correspondence,
         body::humanoid::{BodyJoint, Side},
+        mask::CoverageMask,
+        metrics::FitFigures,
     },
     defaults::paths,
     editor::{
@@ -399,4 +401,43 @@ fn a_motion_from_outside_is_added_and_the_character_exported_with_it() {
         w.get::<FittedPictureCharacter>(entity)
             .is_some_and(|f| f.clips.len() == clips)
     }));
+}
+
+/// Issue 22: a picture with no joints beside it opens fitted to the joints found in its
+/// outline; edited, it saves as pairs on that pose (`AutomaticPosed`), and the saved project
+/// opens to the same fit, bit for bit.
+#[test]
+fn a_picture_without_joints_opens_fitted_to_the_joints_found_in_its_outline() {
+    let folder = project_folder("found_joints");
+    let picture = "pictures/alone/cutout.png";
+    std::fs::create_dir_all(folder.join("pictures/alone")).unwrap();
+    std::fs::copy(
+        folder.join("pictures/arms_out/cutout.png"),
+        folder.join(picture),
+    )
+    .unwrap();
+    let (mut app, _) = editing(&folder, Duration::from_secs(600));
+    open(&mut app, picture);
+    let entity = editor(&app).edited().expect("the picture opened");
+    let status = app.world().get::<FitStatus>(entity);
+    assert!(matches!(status, Some(FitStatus::Fitted)), "{status:?}");
+    let cutout = image::open(folder.join(picture)).unwrap().to_rgba8();
+    let iou = FitFigures::measure(
+        &fitted(&app, entity).fit,
+        &CoverageMask::from_alpha(&cutout),
+        None,
+    )
+    .iou;
+    assert!(iou > 0.95, "IoU {iou}");
+
+    drag(&mut app, entity, 0, 12.0);
+    let saved = "pictures/alone/alone.picchar.ron";
+    act(&mut app, EditorAction::SaveAs(saved.into()));
+    assert_eq!(done(&app), format!("saved {saved}"));
+    let text = std::fs::read_to_string(folder.join(saved)).unwrap();
+    assert!(text.contains("AutomaticPosed("), "{text}");
+    let edited = fitted(&app, entity).clone();
+    open(&mut app, saved);
+    let reopened = editor(&app).edited().unwrap();
+    assert_same_fit(&fitted(&app, reopened), &edited);
 }

@@ -274,11 +274,12 @@ pub fn run_reporting(
         CorrespondenceSource::Pairs(pairs) => (pairs, None),
         CorrespondenceSource::Joints(joints) => (Vec::new(), Some(joints)),
         CorrespondenceSource::Posed { joints, pairs } => (pairs, Some(joints)),
-        CorrespondenceSource::Automatic => {
+        CorrespondenceSource::Automatic | CorrespondenceSource::AutomaticPosed { .. } => {
             let found = StickFigure::find(&mask, LimbProportions::default())?;
             let joints = found.body_points();
             estimate = Some(found);
-            (Vec::new(), Some(joints))
+            let pairs = correspondences.pairs().cloned().unwrap_or_default();
+            (pairs, Some(joints))
         }
     };
     let request = FitRequest {

@@ -199,9 +199,13 @@ pub enum CorrespondenceSource<Pairs, Joints> {
     /// fit from joints becomes once a person has edited its correspondences (the pose stays
     /// the joints', the pairs are theirs).
     Posed { joints: Joints, pairs: Pairs },
-    /// Found from the picture alone. Not available yet: a job asking for it fails with
-    /// [`super::job::JobError::AutomaticCorrespondences`].
+    /// Found from the picture alone: the template posed to the joints found in the
+    /// character's outline ([`super::stick_figure`]) and the correspondences found from them.
     Automatic,
+    /// Correspondences placed by hand on the template posed to the joints found in the
+    /// outline: what an automatic fit becomes once a person has edited its correspondences
+    /// (the joints are found again, the same, from the same outline).
+    AutomaticPosed { pairs: Pairs },
 }
 
 impl<Pairs, Joints> CorrespondenceSource<Pairs, Joints> {
@@ -223,15 +227,18 @@ impl<Pairs, Joints> CorrespondenceSource<Pairs, Joints> {
                 pairs: pairs(p)?,
             },
             CorrespondenceSource::Automatic => CorrespondenceSource::Automatic,
+            CorrespondenceSource::AutomaticPosed { pairs: p } => {
+                CorrespondenceSource::AutomaticPosed { pairs: pairs(p)? }
+            }
         })
     }
 
     /// The pairs given by hand, if any.
     pub fn pairs(&self) -> Option<&Pairs> {
         match self {
-            CorrespondenceSource::Pairs(pairs) | CorrespondenceSource::Posed { pairs, .. } => {
-                Some(pairs)
-            }
+            CorrespondenceSource::Pairs(pairs)
+            | CorrespondenceSource::Posed { pairs, .. }
+            | CorrespondenceSource::AutomaticPosed { pairs } => Some(pairs),
             CorrespondenceSource::Joints(_) | CorrespondenceSource::Automatic => None,
         }
     }
@@ -242,7 +249,9 @@ impl<Pairs, Joints> CorrespondenceSource<Pairs, Joints> {
             CorrespondenceSource::Joints(joints) | CorrespondenceSource::Posed { joints, .. } => {
                 Some(joints)
             }
-            CorrespondenceSource::Pairs(_) | CorrespondenceSource::Automatic => None,
+            CorrespondenceSource::Pairs(_)
+            | CorrespondenceSource::Automatic
+            | CorrespondenceSource::AutomaticPosed { .. } => None,
         }
     }
 
@@ -252,12 +261,17 @@ impl<Pairs, Joints> CorrespondenceSource<Pairs, Joints> {
     where
         Joints: Clone,
     {
-        match self.joints() {
-            Some(joints) => CorrespondenceSource::Posed {
-                joints: joints.clone(),
-                pairs,
-            },
-            None => CorrespondenceSource::Pairs(pairs),
+        match self {
+            CorrespondenceSource::Joints(joints) | CorrespondenceSource::Posed { joints, .. } => {
+                CorrespondenceSource::Posed {
+                    joints: joints.clone(),
+                    pairs,
+                }
+            }
+            CorrespondenceSource::Automatic | CorrespondenceSource::AutomaticPosed { .. } => {
+                CorrespondenceSource::AutomaticPosed { pairs }
+            }
+            CorrespondenceSource::Pairs(_) => CorrespondenceSource::Pairs(pairs),
         }
     }
 }

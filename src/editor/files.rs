@@ -218,32 +218,30 @@ pub fn project_beside(picture: &str) -> String {
 }
 
 /// The character of the picture at `path` (an asset path), fitted with `template` by the
-/// joints in the `char_cfg.yaml` beside it, with `motions`.
+/// joints in the `char_cfg.yaml` beside it, or by the joints found in its outline where
+/// there is none, with `motions`.
 pub fn picture_character(
     files: &EditorFiles,
     path: &str,
     template: Handle<CharacterTemplate>,
     motions: Vec<Handle<Motion>>,
     server: &AssetServer,
-) -> Result<PictureCharacter, String> {
+) -> PictureCharacter {
     let joints = match Path::new(path).parent() {
         Some(folder) if !folder.as_os_str().is_empty() => {
             format!("{}/char_cfg.yaml", folder.to_string_lossy())
         }
         _ => "char_cfg.yaml".to_owned(),
     };
-    if !files.on_disk(&joints).is_file() {
-        return Err(format!(
-            "{path}: there is no char_cfg.yaml beside it; give the picture's joints there (AnimatedDrawings' format), or open a project"
-        ));
-    }
-    let mut character = PictureCharacter::new(
-        server.load(path.to_owned()),
-        template,
-        CorrespondenceSource::Joints(server.load::<AnnotatedJoints>(joints)),
-    );
+    let correspondences = if files.on_disk(&joints).is_file() {
+        CorrespondenceSource::Joints(server.load::<AnnotatedJoints>(joints))
+    } else {
+        CorrespondenceSource::Automatic
+    };
+    let mut character =
+        PictureCharacter::new(server.load(path.to_owned()), template, correspondences);
     character.motions = motions;
-    Ok(character)
+    character
 }
 
 /// Follows a character being opened: once fitted it takes the edited one's place (which is
@@ -362,7 +360,7 @@ fn open(
             edited.template.clone(),
             edited.motions.clone(),
             server,
-        )?;
+        );
         let entity = commands.spawn(character).id();
         (entity, project_beside(&path), Origin::Picture)
     } else {

@@ -17,7 +17,10 @@
 //! picture's background). `correspondences` is `Joints(path)` (a `char_cfg.yaml`: the
 //! template is posed to them and the correspondences found from them), `Pairs(pairs)`,
 //! `Posed(joints: path, pairs: pairs)` (pairs on the template posed to the joints: what the
-//! editor saves once a fit from joints is edited) or `Automatic`; `pairs` are a
+//! editor saves once a fit from joints is edited), `Automatic` (the template posed to the
+//! joints found in the character's outline) or `AutomaticPosed(pairs: pairs)` (pairs on the
+//! template posed to the joints found: what the editor saves once an automatic fit is
+//! edited); `pairs` are a
 //! correspondence file's path (`File(path)` is read as `Pairs(path)`) or listed in the
 //! project, as a correspondence file lists them:
 //! `[(template: Vertex(4711), picture: (140.0, 388.0)), …]`. `pose` turns the template's
@@ -291,6 +294,11 @@ impl AssetLoader for CharacterProjectLoader {
                     pairs: pairs.load(context),
                 },
                 CorrespondenceSource::Automatic => CorrespondenceSource::Automatic,
+                CorrespondenceSource::AutomaticPosed { pairs } => {
+                    CorrespondenceSource::AutomaticPosed {
+                        pairs: pairs.load(context),
+                    }
+                }
             },
         );
         character.mask = mask.map(|path| context.load(path.clone()));
