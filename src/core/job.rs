@@ -275,7 +275,7 @@ pub fn run_reporting(
         CorrespondenceSource::Joints(joints) => (Vec::new(), Some(joints)),
         CorrespondenceSource::Posed { joints, pairs } => (pairs, Some(joints)),
         CorrespondenceSource::Automatic | CorrespondenceSource::AutomaticPosed { .. } => {
-            let found = StickFigure::find(&mask, LimbProportions::default())?;
+            let found = StickFigure::find(&mask, LimbProportions::of(&template))?;
             let joints = found.body_points();
             estimate = Some(found);
             let pairs = correspondences.pairs().cloned().unwrap_or_default();

@@ -19,8 +19,10 @@ mod limbs;
 mod medial;
 
 use super::annotation::BodyPoints;
-use super::body::humanoid::BodyJoint;
+use super::body::Body;
+use super::body::humanoid::{BodyJoint, Side};
 use super::mask::CoverageMask;
+use super::template::TemplateModel;
 use bevy::math::Vec2;
 use grid::Grid;
 use medial::MedialTree;
@@ -39,6 +41,36 @@ pub struct LimbProportions {
     pub arm: f32,
     /// The knee, from the hip toward the foot.
     pub leg: f32,
+}
+
+impl LimbProportions {
+    /// `template`'s own proportions, left and right taken together; a person's
+    /// ([`Default`]) where it is no humanoid.
+    pub fn of(template: &TemplateModel) -> LimbProportions {
+        let Some(humanoid) = template.skeleton.as_ref().and_then(|skeleton| {
+            let body = Body::recognise(skeleton, template.skin.as_ref()).ok()?;
+            Some((body.humanoid()?.clone(), skeleton.rest_positions()))
+        }) else {
+            return LimbProportions::default();
+        };
+        let (humanoid, rest) = humanoid;
+        let at = |joint: BodyJoint| rest[humanoid.joint(joint)];
+        // The upper segment's share of the limb, both sides' segments added.
+        let share = |limb: usize| {
+            let (mut upper, mut whole) = (0.0, 0.0);
+            for side in Side::BOTH {
+                let [root, middle, end] = BodyJoint::limbs(side)[limb];
+                let first = at(root).distance(at(middle));
+                upper += first;
+                whole += first + at(middle).distance(at(end));
+            }
+            if whole > 0.0 { upper / whole } else { 0.5 }
+        };
+        LimbProportions {
+            arm: share(0),
+            leg: share(1),
+        }
+    }
 }
 
 impl Default for LimbProportions {
