@@ -9,14 +9,22 @@
 //!
 //! Add [`PictureCharacterPlugins`] beside Bevy's `DefaultPlugins`, and spawn a
 //! [`PictureCharacter`](plugin::PictureCharacter): a picture, a template, and how the
-//! template meets the picture (a correspondence file, or the picture's annotated joints).
+//! template meets the picture (the joints found in the character's outline,
+//! [`CorrespondenceSource::Automatic`](core::CorrespondenceSource::Automatic); the picture's
+//! annotated joints; or a correspondence file).
 //!
 //! ```no_run
 //! use bevy::prelude::*;
 //! use bevy_picture_character::prelude::*;
 //!
 //! fn setup(mut commands: Commands, assets: Res<AssetServer>) {
-//!     // A cut-out (its alpha is the mask) fitted by its joints, walking.
+//!     // A cut-out (its alpha is the mask) fitted by the joints found in its outline.
+//!     commands.spawn(PictureCharacter::new(
+//!         assets.load("pictures/step_forward/cutout.png"),
+//!         assets.load::<CharacterTemplate>("templates/mannequin.glb"),
+//!         CorrespondenceSource::Automatic,
+//!     ));
+//!     // One fitted by its annotated joints, walking.
 //!     commands.spawn(
 //!         PictureCharacter::new(
 //!             assets.load("pictures/arms_out/cutout.png"),
@@ -67,6 +75,11 @@
 //! fit before staying in place until it lands
 //! ([`FitStatus::Refitting`](plugin::FitStatus::Refitting)); any other change fits it again
 //! in the background.
+//!
+//! The joints found in the outline ([`core::stick_figure`]: head, neck, chest, shoulders,
+//! elbows, hands, hips, knees and feet, each with a confidence) need a figure whose arms and
+//! legs stand apart from its body; where they do not, the fit fails with an error that says
+//! so, and the joints are given by hand (`char_cfg.yaml`).
 //!
 //! A limb drawn in front of the body (an arm across the chest) is lost inside the
 //! character's outline: mark it with a mask of its own or brush strokes over it

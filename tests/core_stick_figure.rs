@@ -361,7 +361,7 @@ fn mirrored_and_scaled_drawings_give_the_same_skeleton() {
 
 /// Kenney's cut-outs (no annotations): the joints found in their outlines fit the mannequin
 /// to them, through their alpha. Issue 22 asks at most 2% folded; these small pictures (128
-/// px tall, their arms a few pixels from their bodies) fold 4–8% today, still far less than
+/// px tall, their arms a few pixels from their bodies) fold 3–6% today, still far less than
 /// the fit to hand-placed landmarks (14–18%,
 /// `cli::cut_out_characters_are_fitted_through_their_alpha`). Overlays go to
 /// `target/test-output/stick_figure_fit_kenney_*.png`.
@@ -399,7 +399,7 @@ fn cut_outs_without_annotations_are_fitted_to_the_joints_found() {
         draw_overlay(&cutout, &fitted, Some(&found))
             .save(output_dir().join(format!("stick_figure_fit_kenney_{name}.png")))
             .expect("save the overlay");
-        if figures.iou < 0.94 || figures.folded_fraction > 0.085 {
+        if figures.iou < 0.95 || figures.folded_fraction > 0.065 {
             failures.push(format!(
                 "{name}: IoU {:.4}, {:.2}% folded",
                 figures.iou,

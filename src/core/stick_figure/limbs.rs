@@ -9,7 +9,7 @@
 //! meet, the chest where the arms' paths meet the spine, the neck at the middle of the head
 //! beyond the narrowest point of the spine above the chest (where AnimatedDrawings puts its
 //! `neck`), shoulders and hip joints where each limb leaves the body, and elbows and knees
-//! by the template's proportions along each limb.
+//! where a limb is drawn bent, or else by the template's proportions along it.
 
 use super::grid::Grid;
 use super::medial::{MedialTree, Tip};
@@ -24,6 +24,15 @@ const CANDIDATES: usize = 9;
 /// A limb leaves the body this fraction of the body's half width from where its path meets
 /// the rest: the joint's ball lies inside the body's outline.
 const LEAVING: f32 = 0.8;
+
+/// A limb whose middle lies this fraction of its length off the line from its root to its
+/// end is drawn bent, there.
+const BENT: f32 = 0.15;
+
+/// How sure a middle joint placed by the template's proportions is, a straight limb showing
+/// nothing of where it bends; and a limb's root, placed where it leaves the body.
+const UNSEEN: f32 = 0.6;
+const LEAVING_SEEN: f32 = 0.8;
 
 /// A limb whose half width grows past this many times its own has reached the body.
 const THICKENING: f32 = 1.4;
@@ -159,11 +168,16 @@ pub(super) fn place(
                 .unwrap_or_else(|| leaving(&points, tree.radius[meets] * LEAVING));
             let length = polyline_length(&points);
             let root_at = point_along(&points, leaves_body);
-            let middle_at = point_along(&points, leaves_body + (length - leaves_body) * upper);
+            let end_at = position(tip.node);
+            let by_proportion = point_along(&points, leaves_body + (length - leaves_body) * upper);
+            // A limb drawn bent shows its middle joint; a straight one is bent where the
+            // template is, less surely.
+            let (middle_at, seen) = bend(&points, leaves_body, root_at, end_at)
+                .map_or((by_proportion, UNSEEN), |at| (at, 1.0));
             let sure = sure_of(&tip);
-            joints.insert(root, (root_at, sure));
-            joints.insert(middle, (middle_at, sure));
-            joints.insert(end, (position(tip.node), sure));
+            joints.insert(root, (root_at, sure * LEAVING_SEEN));
+            joints.insert(middle, (middle_at, sure * seen));
+            joints.insert(end, (end_at, sure));
         }
     }
     // AnimatedDrawings' hip and torso are the middles of the hip joints and of the
@@ -227,6 +241,34 @@ fn thickening(points: &[Vec2], radii: &[f32]) -> Option<f32> {
         .filter(|&i| arcs[i] <= length * 0.7)
         .find(|&i| radii[i] > THICKENING * own)
         .map(|i| arcs[i])
+}
+
+/// Where the limb along `points` (its root an arc `from` along them) bends, if it visibly
+/// does: the point farthest from the straight line between its root and its end, where
+/// that is at least [`BENT`] of the limb's length off it, and not at either end.
+fn bend(points: &[Vec2], from: f32, root: Vec2, end: Vec2) -> Option<Vec2> {
+    let chord = end - root;
+    let length = chord.length();
+    if length <= f32::EPSILON {
+        return None;
+    }
+    let mut arc = 0.0;
+    let mut farthest: Option<(f32, Vec2)> = None;
+    for pair in points.windows(2) {
+        arc += pair[0].distance(pair[1]);
+        if arc <= from {
+            continue;
+        }
+        let p = pair[1];
+        let along = (p - root).dot(chord) / (length * length);
+        let off = chord.perp_dot(p - root).abs() / length;
+        if (0.3..=0.7).contains(&along) && farthest.is_none_or(|(best, _)| off > best) {
+            farthest = Some((off, p));
+        }
+    }
+    farthest
+        .filter(|&(off, _)| off >= BENT * length)
+        .map(|(_, at)| at)
 }
 
 /// The arc along `points` to the first that lies `distance` or farther from the first: where
