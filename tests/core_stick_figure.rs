@@ -9,6 +9,7 @@ use bevy_picture_character::{
     core::{
         FitOptions, FitRequest,
         annotation::{Annotation, BodyPoints},
+        body::humanoid::{BodyJoint, Side},
         fit,
         mask::{CoverageMask, THRESHOLD},
         metrics::FitFigures,
@@ -408,4 +409,76 @@ fn cut_outs_without_annotations_are_fitted_to_the_joints_found() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The mask with the gap between the legs filled from the crotch (`from_y`) down: a figure
+/// drawn with its legs together. Each row's gap nearest the middle (`middle_x`) is filled
+/// where it lies within a tenth of the picture's width of it.
+fn legs_together(mask: &CoverageMask, middle_x: f32, from_y: f32) -> CoverageMask {
+    let (width, reach) = (mask.width as i64, mask.width as f32 / 10.0);
+    let mut values = mask.values().to_vec();
+    for y in from_y as i64..mask.height as i64 {
+        let covered = |x: i64| mask.get(x, y) >= THRESHOLD;
+        let middle = middle_x as i64;
+        let left = (0..=middle).rev().find(|&x| covered(x));
+        let right = (middle..width).find(|&x| covered(x));
+        if let (Some(left), Some(right)) = (left, right)
+            && (middle - left) as f32 <= reach
+            && (right - middle) as f32 <= reach
+        {
+            for x in left..=right {
+                values[(y * width + x) as usize] = 1.0;
+            }
+        }
+    }
+    CoverageMask::from_values(mask.width, mask.height, values)
+}
+
+/// Legs drawn together (the arms-out picture, its legs joined below the crotch, its shoes
+/// still parting at the bottom) are read as one leg: the legs' joints are placed side by
+/// side in it, within 6% of the height of the annotated ones on average. Not yet the
+/// step-forward picture so changed: with its legs one, its pigtail is read as a hand (17.6%).
+/// Pictures go to `target/test-output/stick_figure_together_*.png`.
+#[test]
+fn legs_drawn_together_are_read_as_two() {
+    let folder = asset_dir().join(paths::CHARACTERS[0]);
+    let label = folder.file_name().unwrap().to_string_lossy().to_string();
+    let annotated = Annotation::load(&folder.join("char_cfg.yaml"))
+        .and_then(|a| a.body_points())
+        .unwrap();
+    let hips = annotated[&BodyJoint::Hips];
+    let crotch = annotated[&BodyJoint::UpperLeg(Side::Left)].y;
+    let mask = legs_together(&mask_of(&folder), hips.x, crotch);
+    let found = StickFigure::find(&mask, LimbProportions::default())
+        .unwrap_or_else(|e| panic!("{label}: {e}"));
+    let height = figure_height(&mask);
+    let errors = joint_errors(&found, &annotated, height);
+    let mean = errors.iter().map(|(_, e)| e).sum::<f32>() / errors.len() as f32;
+    let table: Vec<String> = errors
+        .iter()
+        .map(|(joint, e)| format!("{joint} {:.1}%", e * 100.0))
+        .collect();
+    eprintln!(
+        "{label}, legs together: mean joint error {:.2}%; {}",
+        mean * 100.0,
+        table.join(", ")
+    );
+    let mut picture = RgbaImage::from_fn(mask.width, mask.height, |x, y| {
+        let v = (mask.get(x as i64, y as i64) * 200.0) as u8;
+        Rgba([v, v, v, 255])
+    });
+    for at in annotated.values() {
+        dot(&mut picture, *at, Rgba([0, 200, 0, 255]), 3);
+    }
+    for joint in found.joints.values() {
+        dot(&mut picture, joint.position, Rgba([230, 0, 0, 255]), 3);
+    }
+    picture
+        .save(output_dir().join(format!("stick_figure_together_{label}.png")))
+        .unwrap();
+    assert!(
+        mean <= 0.06,
+        "{label}: mean joint error {:.2}%",
+        mean * 100.0
+    );
 }

@@ -34,6 +34,10 @@ const BENT: f32 = 0.15;
 const UNSEEN: f32 = 0.6;
 const LEAVING_SEEN: f32 = 0.8;
 
+/// Legs whose paths from where they meet are shorter than this fraction of the spine above
+/// them are feet parting at the bottom of legs drawn as one.
+const SHORT_LEGS: f32 = 0.4;
+
 /// A limb whose half width grows past this many times its own has reached the body.
 const THICKENING: f32 = 1.4;
 
@@ -42,7 +46,7 @@ pub(super) struct Ends {
     head: Tip,
     /// Right, then left.
     hands: [Tip; 2],
-    /// Right, then left.
+    /// Right, then left: the same end twice where the legs are drawn as one.
     feet: [Tip; 2],
     /// How much better this reading of the ends is than the next best (score units, a
     /// fraction of the figure's size): how sure it is which end is which.
@@ -59,7 +63,7 @@ pub(super) fn classify(
     mut tips: Vec<Tip>,
     size: f32,
 ) -> Result<Ends, StickFigureError> {
-    if tips.len() < 5 {
+    if tips.len() < 4 {
         return Err(StickFigureError::TooFewEnds { found: tips.len() });
     }
     tips.sort_by(|a, b| b.protrusion.total_cmp(&a.protrusion));
@@ -81,12 +85,19 @@ pub(super) fn classify(
         let head_above_feet = (y(foot_a) + y(foot_b)) / 2.0 - y(head);
         sticking_out + 0.5 * head_above_feet - 2.0 * hands_below_feet
     };
+    // Four ends are read as legs drawn together, their one end both feet.
+    let ends = tips.len().min(5);
     let mut readings: Vec<(f32, [Tip; 5])> = Vec::new();
-    for chosen in combinations(tips.len(), 5) {
+    for chosen in combinations(tips.len(), ends) {
         let mut round: Vec<Tip> = chosen.iter().map(|&i| tips[i]).collect();
         round.sort_by(|a, b| angle(a).total_cmp(&angle(b)));
-        for start in 0..5 {
-            let turned: [Tip; 5] = std::array::from_fn(|i| round[(start + i) % 5]);
+        for start in 0..ends {
+            let at = |i: usize| round[(start + i) % ends];
+            let turned: [Tip; 5] = if ends == 5 {
+                std::array::from_fn(at)
+            } else {
+                [at(0), at(1), at(2), at(2), at(3)]
+            };
             readings.push((score(turned.each_ref()), turned));
         }
     }
@@ -117,6 +128,7 @@ pub(super) fn place(
     significance: f32,
 ) -> PlacedJoints {
     let position = |node: usize| grid.position(tree.cell[node]);
+    let points_of = |nodes: &[usize]| -> Vec<Vec2> { nodes.iter().map(|&n| position(n)).collect() };
     let head = ends.head.node;
     let [right_foot, left_foot] = ends.feet.map(|t| t.node);
     let from_left_foot: HashSet<usize> = tree.path(left_foot, head).into_iter().collect();
@@ -144,20 +156,36 @@ pub(super) fn place(
     let sure_of_ends = 1.0 - (-ends.margin / 0.05).exp();
     let sure_of = |tip: &Tip| sure_of_ends * (tip.protrusion / (3.0 * significance)).min(1.0);
     let mut joints = PlacedJoints::new();
+    // Legs drawn as one show one end, or two feet that part only at its bottom: the legs'
+    // paths are then short beside the spine above them.
+    let leg_length = |foot: usize| polyline_length(&points_of(&tree.path(legs_meet, foot)));
+    let above = polyline_length(&points_of(&spine[..=chest]));
+    let legs_together = right_foot == left_foot
+        || (leg_length(right_foot) + leg_length(left_foot)) / 2.0 < SHORT_LEGS * above;
+    if legs_together {
+        let column: Vec<usize> = spine[..=chest].iter().rev().copied().collect();
+        let feet = (right_foot != left_foot).then(|| [right_foot, left_foot].map(position));
+        legs_drawn_as_one(grid, tree, &column, feet, proportions.leg, &mut joints);
+        for joint in Side::BOTH
+            .into_iter()
+            .flat_map(|side| BodyJoint::limbs(side)[1])
+        {
+            joints.get_mut(&joint).expect("placed").1 = sure_of(&ends.feet[0]) * UNSEEN;
+        }
+    }
     for (index, side) in [Side::Right, Side::Left].into_iter().enumerate() {
         // An arm leaves the side of a body already as wide as the arm's path shows, a leg
         // thickens into the body's bottom.
-        let limbs = [
-            (
-                arms_meet[index].0,
-                ends.hands[index],
-                proportions.arm,
-                false,
-            ),
-            (legs_meet, ends.feet[index], proportions.leg, true),
-        ];
+        let arm = (
+            arms_meet[index].0,
+            ends.hands[index],
+            proportions.arm,
+            false,
+        );
+        let leg = (legs_meet, ends.feet[index], proportions.leg, true);
+        let limbs = std::iter::once(arm).chain((!legs_together).then_some(leg));
         for ((meets, tip, upper, by_thickening), [root, middle, end]) in
-            limbs.into_iter().zip(BodyJoint::limbs(side))
+            limbs.zip(BodyJoint::limbs(side))
         {
             let path = tree.path(meets, tip.node);
             let points: Vec<Vec2> = path.iter().map(|&n| position(n)).collect();
@@ -195,6 +223,53 @@ pub(super) fn place(
     joints.insert(BodyJoint::Chest, (chest, sure_of_ends));
     joints.insert(BodyJoint::Neck, (position(neck), sure_of_ends));
     joints
+}
+
+/// The joints of legs drawn as one, along `column` (the spine's nodes from the chest down to
+/// the legs' end): the hips where the column thickens into the body, the knees by the
+/// template's proportion `upper`, the feet at its end (or at the `feet` that part from it),
+/// each side's half the column's half width to its side (the right on the picture's left,
+/// the figure facing out of it).
+fn legs_drawn_as_one(
+    grid: &Grid,
+    tree: &MedialTree,
+    column: &[usize],
+    feet: Option<[Vec2; 2]>,
+    upper: f32,
+    joints: &mut PlacedJoints,
+) {
+    let points: Vec<Vec2> = column
+        .iter()
+        .map(|&n| grid.position(tree.cell[n]))
+        .collect();
+    let radii: Vec<f32> = column.iter().map(|&n| tree.radius[n]).collect();
+    let length = polyline_length(&points);
+    let hips = thickening(&points, &radii).unwrap_or(length * 0.5);
+    let end = *points.last().expect("a column has nodes");
+    let down = (end - point_along(&points, hips))
+        .try_normalize()
+        .unwrap_or(Vec2::Y);
+    // Toward the picture's left, for a column going down it.
+    let right = Vec2::new(-down.y, down.x);
+    let half_width = |arc: f32| {
+        let nearest = (0..points.len())
+            .min_by(|&a, &b| {
+                let along = |i: usize| (polyline_length(&points[..=i]) - arc).abs();
+                along(a).total_cmp(&along(b))
+            })
+            .expect("a column has nodes");
+        radii[nearest] * 0.5
+    };
+    for (arc, joint) in [(hips, 0), (hips + (length - hips) * upper, 1), (length, 2)] {
+        let at = point_along(&points, arc);
+        let apart = right * half_width(arc);
+        let [on_right, on_left] = match feet {
+            Some(feet) if joint == 2 => feet,
+            _ => [at + apart, at - apart],
+        };
+        joints.insert(BodyJoint::limbs(Side::Right)[1][joint], (on_right, 0.0));
+        joints.insert(BodyJoint::limbs(Side::Left)[1][joint], (on_left, 0.0));
+    }
 }
 
 /// The middle of the head on the spine's stretch from the chest to the head's end: the

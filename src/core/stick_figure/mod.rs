@@ -8,11 +8,11 @@
 //! axis as a pruned tree ([`medial`]), and the tree's ends read as head, hands and feet, the
 //! joints placed between them ([`limbs`]).
 //!
-//! It reads a figure with both arms and both legs apart from the body and from each other,
-//! seen from the front or three-quarter, arms up, out or down. A figure whose arms lie
-//! along its body, whose legs are drawn as one, or whose hands meet its body shows fewer
-//! than five ends, and is refused with [`StickFigureError::TooFewEnds`]: then joints are
-//! placed by hand.
+//! It reads a figure with both arms apart from the body, seen from the front or
+//! three-quarter, arms up, out or down, legs apart or drawn as one (four ends: its legs'
+//! joints are then placed side by side in the one leg). A figure whose arms lie along its
+//! body or whose hands meet it shows fewer ends, and is refused with
+//! [`StickFigureError::TooFewEnds`]: then joints are placed by hand.
 
 mod grid;
 mod limbs;
@@ -104,7 +104,7 @@ pub enum StickFigureError {
     )]
     Empty,
     #[error(
-        "the outline shows {found} ends where a figure shows five (head, two hands, two feet): arms along the body, legs drawn as one or hands touching the body hide them; place the joints by hand (or give char_cfg.yaml)"
+        "the outline shows {found} ends where a figure shows four or five (head, two hands, its feet apart or together): arms along the body or hands touching it hide them; place the joints by hand (or give char_cfg.yaml)"
     )]
     TooFewEnds { found: usize },
 }
