@@ -720,7 +720,8 @@ fn correspondences_placed_by_hand_are_fitted_on_the_pose_of_the_joints() {
     let (picture, pairs) = (text(&picture), text(&pairs));
     let template = text(&asset_dir().join(paths::MANNEQUIN));
     let joints = text(&folder.join("char_cfg.yaml"));
-    let fit = |name: &str, posed: bool| {
+    // The pose's source: the annotated joints, those found in the outline, or none.
+    let fit = |name: &str, pose: &[&str]| {
         let (out, report) = (
             text(&cli_dir().join(format!("{name}.glb"))),
             text(&cli_dir().join(format!("{name}.json"))),
@@ -739,18 +740,20 @@ fn correspondences_placed_by_hand_are_fitted_on_the_pose_of_the_joints() {
             &report,
             "--force",
         ];
-        if posed {
-            arguments.extend(["--joints", joints.as_str()]);
-        }
+        arguments.extend(pose);
         let output = tool(&arguments);
         assert!(output.status.success(), "{name}: {}", stderr(&output));
         read_json(Path::new(&report))
     };
     // With the joints: the template posed to them, fitted to the hand-placed pairs, and
     // measured against the joints.
-    let posed = fit("arms_out_posed", true);
-    let unposed = fit("arms_out_unposed", false);
-    for report in [&posed, &unposed] {
+    let posed = fit("arms_out_posed", &["--joints", joints.as_str()]);
+    let unposed = fit("arms_out_unposed", &[]);
+    // With `--auto`: on the template posed to the joints found (as the editor saves an
+    // automatic fit edited), which the report lists.
+    let found = fit("arms_out_found_pose", &["--auto"]);
+    assert!(found["estimated_joints"].is_object(), "{found}");
+    for report in [&posed, &unposed, &found] {
         let iou = report["silhouette_iou"].as_f64().unwrap();
         assert!(iou >= 0.9, "IoU {iou}");
     }

@@ -23,7 +23,7 @@ use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// One picture to fit, where its coverage comes from, and how its correspondences are given:
-/// a file of pairs in RON or AnimatedDrawings joints (`char_cfg.yaml`).
+/// a file of pairs in RON, AnimatedDrawings joints (`char_cfg.yaml`), or found.
 pub struct Drawing {
     pub picture: PathBuf,
     pub mask: MaskSource<PathBuf>,

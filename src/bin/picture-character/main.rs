@@ -131,10 +131,11 @@ fn command() -> Command {
                     Arg::new("auto")
                         .long("auto")
                         .action(ArgAction::SetTrue)
-                        .conflicts_with_all(["joints", "correspondences"])
+                        .conflicts_with("joints")
                         .help(
                             "Find the character's joints in its outline and fit to them (the \
-                             default without --joints or --correspondences)",
+                             default without --joints or --correspondences); with \
+                             --correspondences, those on the template posed to them",
                         ),
                 )
                 .group(
@@ -274,6 +275,9 @@ fn fit_command(arguments: &ArgMatches) -> Result<(), Failure> {
             let correspondences = match (path("joints"), path("correspondences")) {
                 (Some(joints), Some(pairs)) => CorrespondenceSource::Posed { joints, pairs },
                 (Some(joints), None) => CorrespondenceSource::Joints(joints),
+                (None, Some(pairs)) if arguments.get_flag("auto") => {
+                    CorrespondenceSource::AutomaticPosed { pairs }
+                }
                 (None, Some(pairs)) => CorrespondenceSource::Pairs(pairs),
                 // `--auto`, or nothing said: the joints found in the outline.
                 (None, None) => CorrespondenceSource::Automatic,
