@@ -437,7 +437,8 @@ fn legs_together(mask: &CoverageMask, middle_x: f32, from_y: f32) -> CoverageMas
 /// Legs drawn together (the arms-out picture, its legs joined below the crotch, its shoes
 /// still parting at the bottom) are read as one leg: the legs' joints are placed side by
 /// side in it, within 6% of the height of the annotated ones on average. Not yet the
-/// step-forward picture so changed: with its legs one, its pigtail is read as a hand (17.6%).
+/// step-forward picture so changed: with its legs one, its pigtails are read as its hands
+/// (15.5%), sticking out farther than its arms do to the first branch along them.
 /// Pictures go to `target/test-output/stick_figure_together_*.png`.
 #[test]
 fn legs_drawn_together_are_read_as_two() {

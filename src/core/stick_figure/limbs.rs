@@ -75,30 +75,40 @@ pub(super) fn classify(
         let d = position(tip) - centre;
         d.y.atan2(d.x)
     };
+    // Each end sticks out; the head is above the feet, no hand below them, and the feet
+    // are about level (which a hand or a tuft of hair taken for a foot is not).
     let score = |round: [&Tip; 5]| {
         let [head, hand_a, foot_a, foot_b, hand_b] = round;
         let y = |tip: &Tip| position(tip).y / size;
-        let sticking_out: f32 = round.iter().map(|t| (t.protrusion / size).min(0.3)).sum();
+        // Legs drawn together count their one end once.
+        let sticking_out: f32 = round
+            .iter()
+            .enumerate()
+            .filter(|&(i, t)| i != 3 || t.node != foot_a.node)
+            .map(|(_, t)| (t.protrusion / size).min(0.3))
+            .sum();
         let lowest_foot = y(foot_a).min(y(foot_b));
         let hands_below_feet =
             (y(hand_a) - lowest_foot).max(0.0) + (y(hand_b) - lowest_foot).max(0.0);
         let head_above_feet = (y(foot_a) + y(foot_b)) / 2.0 - y(head);
-        sticking_out + 0.5 * head_above_feet - 2.0 * hands_below_feet
+        let feet_unlevel = (y(foot_a) - y(foot_b)).abs();
+        sticking_out + 0.5 * head_above_feet - 2.0 * hands_below_feet - feet_unlevel
     };
-    // Four ends are read as legs drawn together, their one end both feet.
-    let ends = tips.len().min(5);
+    // Five ends read as two feet apart, four as legs drawn together, their one end both feet.
     let mut readings: Vec<(f32, [Tip; 5])> = Vec::new();
-    for chosen in combinations(tips.len(), ends) {
-        let mut round: Vec<Tip> = chosen.iter().map(|&i| tips[i]).collect();
-        round.sort_by(|a, b| angle(a).total_cmp(&angle(b)));
-        for start in 0..ends {
-            let at = |i: usize| round[(start + i) % ends];
-            let turned: [Tip; 5] = if ends == 5 {
-                std::array::from_fn(at)
-            } else {
-                [at(0), at(1), at(2), at(2), at(3)]
-            };
-            readings.push((score(turned.each_ref()), turned));
+    for ends in (4..=tips.len().min(5)).rev() {
+        for chosen in combinations(tips.len(), ends) {
+            let mut round: Vec<Tip> = chosen.iter().map(|&i| tips[i]).collect();
+            round.sort_by(|a, b| angle(a).total_cmp(&angle(b)));
+            for start in 0..ends {
+                let at = |i: usize| round[(start + i) % ends];
+                let turned: [Tip; 5] = if ends == 5 {
+                    std::array::from_fn(at)
+                } else {
+                    [at(0), at(1), at(2), at(2), at(3)]
+                };
+                readings.push((score(turned.each_ref()), turned));
+            }
         }
     }
     readings.sort_by(|a, b| b.0.total_cmp(&a.0));
