@@ -90,6 +90,16 @@ fn figure_height(mask: &CoverageMask) -> f32 {
     (rows.last().unwrap() - rows.first().unwrap() + 1) as f32
 }
 
+/// The mean of the [`joint_errors`], and every joint's as a line of a report.
+fn mean_and_table(errors: &[(String, f32)]) -> (f32, String) {
+    let mean = errors.iter().map(|(_, e)| e).sum::<f32>() / errors.len() as f32;
+    let table: Vec<String> = errors
+        .iter()
+        .map(|(joint, e)| format!("{joint} {:.1}%", e * 100.0))
+        .collect();
+    (mean, table.join(", "))
+}
+
 /// Each annotated joint's distance to its estimate, as a fraction of `height`.
 fn joint_errors(found: &StickFigure, annotated: &BodyPoints, height: f32) -> Vec<(String, f32)> {
     annotated
@@ -126,17 +136,11 @@ fn skeletons_are_found_in_real_outlines() {
         let found = StickFigure::find(&mask, LimbProportions::default())
             .unwrap_or_else(|e| panic!("{}: {e}", character.label));
         let height = figure_height(&mask);
-        let errors = joint_errors(&found, &annotated, height);
-        let mean = errors.iter().map(|(_, e)| e).sum::<f32>() / errors.len() as f32;
-        let table: Vec<String> = errors
-            .iter()
-            .map(|(joint, e)| format!("{joint} {:.1}%", e * 100.0))
-            .collect();
+        let (mean, table) = mean_and_table(&joint_errors(&found, &annotated, height));
         eprintln!(
-            "{}: mean joint error {:.2}% of height; {}",
+            "{}: mean joint error {:.2}% of height; {table}",
             character.label,
-            mean * 100.0,
-            table.join(", ")
+            mean * 100.0
         );
         let mut picture = image::open(character.folder.join("texture.png"))
             .expect("texture.png")
@@ -300,8 +304,7 @@ fn mirrored_and_scaled_drawings_give_the_same_skeleton() {
         let mean_error = |mask: &CoverageMask, annotated: &BodyPoints, height: f32| {
             let found = StickFigure::find(mask, LimbProportions::default())
                 .unwrap_or_else(|e| panic!("{}: {e}", character.label));
-            let errors = joint_errors(&found, annotated, height);
-            errors.iter().map(|(_, e)| e).sum::<f32>() / errors.len() as f32
+            mean_and_table(&joint_errors(&found, annotated, height)).0
         };
         let unchanged = mean_error(&mask, &annotated, height);
         // Mirrored, the character's right is on the picture's right: its sides swap.
@@ -453,16 +456,10 @@ fn legs_drawn_together_are_read_as_two() {
     let found = StickFigure::find(&mask, LimbProportions::default())
         .unwrap_or_else(|e| panic!("{label}: {e}"));
     let height = figure_height(&mask);
-    let errors = joint_errors(&found, &annotated, height);
-    let mean = errors.iter().map(|(_, e)| e).sum::<f32>() / errors.len() as f32;
-    let table: Vec<String> = errors
-        .iter()
-        .map(|(joint, e)| format!("{joint} {:.1}%", e * 100.0))
-        .collect();
+    let (mean, table) = mean_and_table(&joint_errors(&found, &annotated, height));
     eprintln!(
-        "{label}, legs together: mean joint error {:.2}%; {}",
-        mean * 100.0,
-        table.join(", ")
+        "{label}, legs together: mean joint error {:.2}%; {table}",
+        mean * 100.0
     );
     let mut picture = RgbaImage::from_fn(mask.width, mask.height, |x, y| {
         let v = (mask.get(x as i64, y as i64) * 200.0) as u8;

@@ -12,6 +12,7 @@
 //! thinned back by as much as the ink was thickened, and only the largest piece is kept.
 
 use super::mask::CoverageMask;
+use super::regions::{NO_PIECE, largest_piece, pieces, reached_from_border};
 use image::RgbaImage;
 
 /// How far (RGB distance) a pixel must stand from the background, at the least, to be ink.
@@ -223,42 +224,6 @@ fn grow(set: &[bool], w: usize, h: usize, reach: usize) -> Vec<bool> {
     pass(&pass(set, true), false)
 }
 
-/// The 4-neighbours of pixel `i` inside the picture.
-fn neighbours(i: usize, w: usize, h: usize) -> impl Iterator<Item = usize> {
-    let (x, y) = (i % w, i / w);
-    [
-        (x > 0).then(|| i - 1),
-        (x + 1 < w).then(|| i + 1),
-        (y > 0).then(|| i - w),
-        (y + 1 < h).then(|| i + w),
-    ]
-    .into_iter()
-    .flatten()
-}
-
-/// The pixels outside `walls` that can be reached from the picture's border (4-connected).
-fn reached_from_border(walls: &[bool], w: usize, h: usize) -> Vec<bool> {
-    let mut reached = vec![false; w * h];
-    let mut stack: Vec<usize> = (0..w * h)
-        .filter(|&i| {
-            let (x, y) = (i % w, i / w);
-            (x == 0 || y == 0 || x == w - 1 || y == h - 1) && !walls[i]
-        })
-        .collect();
-    for &i in &stack {
-        reached[i] = true;
-    }
-    while let Some(i) = stack.pop() {
-        for j in neighbours(i, w, h) {
-            if !walls[j] && !reached[j] {
-                reached[j] = true;
-                stack.push(j);
-            }
-        }
-    }
-    reached
-}
-
 /// A character painted in colour is mostly ink, so what paper it encloses (between an arm
 /// and the body, between the legs) is background seen through it: such pieces, each at least
 /// [`ENCLOSED_BACKGROUND`] of the character's area and on average clearly the background's
@@ -312,44 +277,6 @@ const ENCLOSED_BACKGROUND: f32 = 0.005;
 /// How far (a fraction of the ink threshold) an enclosed piece may stand from the background
 /// on average and still be taken for it.
 const PAPER_CONTRAST: f32 = 0.35;
-
-/// The label of a pixel in no piece.
-const NO_PIECE: u32 = u32::MAX;
-
-/// The 4-connected pieces of `set`: each pixel's piece (or [`NO_PIECE`]) and each piece's
-/// size.
-fn pieces(set: &[bool], w: usize, h: usize) -> (Vec<u32>, Vec<usize>) {
-    let mut label = vec![NO_PIECE; w * h];
-    let mut sizes = Vec::new();
-    let mut stack = Vec::new();
-    for start in 0..w * h {
-        if !set[start] || label[start] != NO_PIECE {
-            continue;
-        }
-        let id = sizes.len() as u32;
-        let mut size = 0;
-        label[start] = id;
-        stack.push(start);
-        while let Some(i) = stack.pop() {
-            size += 1;
-            for j in neighbours(i, w, h) {
-                if set[j] && label[j] == NO_PIECE {
-                    label[j] = id;
-                    stack.push(j);
-                }
-            }
-        }
-        sizes.push(size);
-    }
-    (label, sizes)
-}
-
-/// The largest 4-connected piece of `set`.
-fn largest_piece(set: &[bool], w: usize, h: usize) -> Vec<bool> {
-    let (labels, sizes) = pieces(set, w, h);
-    let largest = (0..sizes.len()).max_by_key(|&p| sizes[p]).map(|p| p as u32);
-    labels.iter().map(|&l| Some(l) == largest).collect()
-}
 
 #[cfg(test)]
 mod tests {

@@ -80,7 +80,7 @@ pub enum JobError {
         picture_height: u32,
     },
     /// No skeleton was found in the outline for automatic correspondences.
-    #[error("{0}")]
+    #[error(transparent)]
     StickFigure(#[from] StickFigureError),
     #[error(transparent)]
     Fit(#[from] FitError),
@@ -269,19 +269,17 @@ pub fn run_reporting(
         .iter()
         .map(|prop| coverage(&prop.mask, "prop mask", picture.dimensions()))
         .collect::<Result<Vec<_>, _>>()?;
-    let mut estimate = None;
-    let (correspondences, joints) = match correspondences {
-        CorrespondenceSource::Pairs(pairs) => (pairs, None),
-        CorrespondenceSource::Joints(joints) => (Vec::new(), Some(joints)),
-        CorrespondenceSource::Posed { joints, pairs } => (pairs, Some(joints)),
+    let estimate = match correspondences {
         CorrespondenceSource::Automatic | CorrespondenceSource::AutomaticPosed { .. } => {
-            let found = StickFigure::find(&mask, LimbProportions::of(&template))?;
-            let joints = found.body_points();
-            estimate = Some(found);
-            let pairs = correspondences.pairs().cloned().unwrap_or_default();
-            (pairs, Some(joints))
+            Some(StickFigure::find(&mask, LimbProportions::of(&template))?)
         }
+        _ => None,
     };
+    let joints = match &estimate {
+        Some(found) => Some(found.body_points()),
+        None => correspondences.joints().cloned(),
+    };
+    let correspondences = correspondences.pairs().cloned().unwrap_or_default();
     let request = FitRequest {
         template,
         mask: mask.clone(),

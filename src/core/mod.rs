@@ -45,6 +45,7 @@ mod point_grid;
 pub mod pose;
 pub mod prop;
 pub mod raster;
+mod regions;
 pub mod request;
 pub mod session;
 pub mod silhouette;

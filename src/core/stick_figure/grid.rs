@@ -3,8 +3,8 @@
 //! outside. Working coarse keeps the estimate's cost independent of the picture's size.
 
 use crate::core::mask::{CoverageMask, THRESHOLD};
+use crate::core::regions::{largest_piece, reached_from_border};
 use bevy::math::Vec2;
-use std::collections::VecDeque;
 
 /// The grid's longest side, in cells: fine enough for a finger-wide arm of a figure that
 /// fills its picture, coarse enough for the whole estimate to take a few milliseconds.
@@ -47,7 +47,15 @@ impl Grid {
             .zip(&count)
             .map(|(&s, &n)| n > 0 && s >= THRESHOLD * n as f32)
             .collect();
-        let inside = fill_holes(&largest_piece(&covered, width, height)?, width, height);
+        if !covered.contains(&true) {
+            return None;
+        }
+        // Its holes filled: inside is what the border does not reach around the piece.
+        let piece = largest_piece(&covered, width, height);
+        let inside: Vec<bool> = reached_from_border(&piece, width, height)
+            .into_iter()
+            .map(|outside| !outside)
+            .collect();
         let radius = distance_to_outside(&inside, width, height);
         Some(Grid {
             width,
@@ -79,68 +87,6 @@ impl Grid {
         let extent = high - low + Vec2::ONE;
         extent.x.max(extent.y)
     }
-}
-
-/// The four neighbours of `index`, every cell having them (the grid's border is empty).
-fn four_neighbours(index: usize, width: usize) -> [usize; 4] {
-    [index - 1, index + 1, index - width, index + width]
-}
-
-/// The largest 4-connected piece of `covered`, or `None` if nothing is.
-fn largest_piece(covered: &[bool], width: usize, height: usize) -> Option<Vec<bool>> {
-    let mut label = vec![usize::MAX; covered.len()];
-    let (mut best, mut best_size) = (None, 0);
-    let mut queue = VecDeque::new();
-    for start in 0..covered.len() {
-        if !covered[start] || label[start] != usize::MAX {
-            continue;
-        }
-        label[start] = start;
-        queue.push_back(start);
-        let mut size = 0;
-        while let Some(cell) = queue.pop_front() {
-            size += 1;
-            for next in four_neighbours(cell, width) {
-                if covered[next] && label[next] == usize::MAX {
-                    label[next] = start;
-                    queue.push_back(next);
-                }
-            }
-        }
-        if size > best_size {
-            (best, best_size) = (Some(start), size);
-        }
-    }
-    debug_assert_eq!(label.len(), width * height);
-    best.map(|piece| label.iter().map(|&l| l == piece).collect())
-}
-
-/// `inside` with every hole filled: outside is what the border reaches.
-fn fill_holes(inside: &[bool], width: usize, height: usize) -> Vec<bool> {
-    let mut outside = vec![false; inside.len()];
-    let mut queue: VecDeque<usize> = (0..width)
-        .flat_map(|x| [x, (height - 1) * width + x])
-        .chain((0..height).flat_map(|y| [y * width, y * width + width - 1]))
-        .collect();
-    for &cell in &queue {
-        outside[cell] = true;
-    }
-    while let Some(cell) = queue.pop_front() {
-        let (x, y) = (cell % width, cell / width);
-        let neighbours = [
-            (x > 0).then(|| cell - 1),
-            (x + 1 < width).then_some(cell + 1),
-            (y > 0).then(|| cell - width),
-            (y + 1 < height).then_some(cell + width),
-        ];
-        for next in neighbours.into_iter().flatten() {
-            if !inside[next] && !outside[next] {
-                outside[next] = true;
-                queue.push_back(next);
-            }
-        }
-    }
-    outside.iter().map(|&o| !o).collect()
 }
 
 /// The exact Euclidean distance of each cell to the nearest outside cell, by the lower
@@ -217,24 +163,5 @@ mod tests {
         assert_eq!(radius[5 * width + 5], 5.0);
         assert_eq!(radius[width + 1], 1.0);
         assert_eq!(radius[0], 0.0);
-    }
-
-    #[test]
-    fn holes_are_filled_and_only_the_largest_piece_kept() {
-        // A ring with a hole, and a lone cell apart from it.
-        let (width, height) = (8, 7);
-        let mut covered = vec![false; width * height];
-        for y in 1..5 {
-            for x in 1..5 {
-                covered[y * width + x] = true;
-            }
-        }
-        covered[2 * width + 2] = false;
-        covered[5 * width + 6] = true;
-        let piece = largest_piece(&covered, width, height).unwrap();
-        assert!(!piece[5 * width + 6]);
-        let filled = fill_holes(&piece, width, height);
-        assert!(filled[2 * width + 2]);
-        assert_eq!(filled.iter().filter(|&&i| i).count(), 16);
     }
 }
