@@ -44,10 +44,19 @@ fn against_drawn_mask(folder: &Path, name: &str) -> f64 {
     score
 }
 
-/// The least IoU with the drawn mask: of the project's clean drawings, and of photographs of
-/// children's drawings (whose hand-drawn masks are themselves a few pixels loose).
+/// The least IoU with the drawn mask of the project's clean drawings, whose masks are exact.
 const PROJECT_IOU: f64 = 0.95;
-const PHOTO_IOU: f64 = 0.85;
+
+/// The least IoU with the drawn mask of each photograph of a child's drawing. Their masks
+/// were drawn about 2 px outside the stroke, which costs most on thin limbs: grown by 2 px,
+/// the estimates reach 0.991, 0.969, 0.930 and 0.988 (but the project's exact masks fall to
+/// 0.91–0.93). char4 is faint pencil, which shading at the picture's corner joins.
+const PHOTO_IOU: [(&str, f64); 4] = [
+    ("char1", 0.95),
+    ("char2", 0.85),
+    ("char4", 0.80),
+    ("char6", 0.95),
+];
 
 #[test]
 fn the_estimated_mask_of_a_drawing_on_paper_is_its_drawn_mask() {
@@ -60,14 +69,10 @@ fn the_estimated_mask_of_a_drawing_on_paper_is_its_drawn_mask() {
         })
         .collect();
     if let Some(data) = testdata("the_estimated_mask_of_a_drawing_on_paper_is_its_drawn_mask") {
-        for name in ["char1", "char2", "char6"] {
+        for (name, least) in PHOTO_IOU {
             let folder = data.join("characters/animated-drawings").join(name);
-            scores.push((name.into(), against_drawn_mask(&folder, name), PHOTO_IOU));
+            scores.push((name.into(), against_drawn_mask(&folder, name), least));
         }
-        // char4 is drawn in faint pencil whose head and body strokes leave gaps wider than the
-        // gaps closed: the paper inside them is taken for background (IoU 0.62). Only its
-        // figure is shown.
-        against_drawn_mask(&data.join("characters/animated-drawings/char4"), "char4");
     }
     for (name, score, least) in scores {
         assert!(score > least, "{name}: IoU {score}");

@@ -224,12 +224,12 @@ fn grow(set: &[bool], w: usize, h: usize, reach: usize) -> Vec<bool> {
     pass(&pass(set, true), false)
 }
 
-/// A character painted in colour is mostly ink, so what paper it encloses (between an arm
-/// and the body, between the legs) is background seen through it: such pieces, each at least
-/// [`ENCLOSED_BACKGROUND`] of the character's area and on average clearly the background's
-/// colour (not white paint a little off it), are taken out; smaller ones, such as the whites
-/// of the eyes, stay. A line drawing is mostly paper inside its strokes, and keeps it. `ink`
-/// is the ink as found, `closed` thickened.
+/// A character painted in colour is mostly ink (more than [`PAINTED`] of its area), so what
+/// paper it encloses (between an arm and the body, between the legs) is background seen
+/// through it: such pieces, each at least [`ENCLOSED_BACKGROUND`] of the character's area and
+/// on average clearly the background's colour (not white paint a little off it), are taken
+/// out; smaller ones, such as the whites of the eyes, stay. A line drawing is mostly paper
+/// inside its strokes, and keeps it. `ink` is the ink as found, `closed` thickened.
 fn open_enclosed_background(
     character: &mut [bool],
     ink: &[bool],
@@ -240,7 +240,7 @@ fn open_enclosed_background(
 ) {
     let area = character.iter().filter(|&&c| c).count();
     let inked = character.iter().zip(ink).filter(|&(&c, &i)| c && i).count();
-    if 2 * inked <= area {
+    if inked as f32 <= PAINTED * area as f32 {
         return;
     }
     let paper: Vec<bool> = character
@@ -269,6 +269,11 @@ fn open_enclosed_background(
         }
     }
 }
+
+/// The least part of a character's area that is ink for it to be taken as painted. The
+/// project's painted pictures are 76–79% ink and Kenney's cut-outs 87–90%; a line drawing
+/// in thick strokes is less (AnimatedDrawings' char4, in pencil, 58%; char1 42%).
+const PAINTED: f32 = 2.0 / 3.0;
 
 /// The smallest enclosed piece of paper, as a fraction of a painted character's area, that
 /// is taken for background.

@@ -115,8 +115,14 @@ pub(super) fn classify(
     let (best, [head, hand_a, foot_a, foot_b, hand_b]) = readings[0];
     let margin = readings.get(1).map_or(1.0, |(next, _)| best - next);
     // The right foot is on the picture's left; the hand beside it round the outline is the
-    // right hand.
-    let (feet, hands) = if position(&foot_a).x <= position(&foot_b).x {
+    // right hand. Legs drawn together have one end for both feet: then the right hand is
+    // the one on the picture's left.
+    let right_first = if foot_a.node == foot_b.node {
+        position(&hand_a).x <= position(&hand_b).x
+    } else {
+        position(&foot_a).x <= position(&foot_b).x
+    };
+    let (feet, hands) = if right_first {
         ([foot_a, foot_b], [hand_a, hand_b])
     } else {
         ([foot_b, foot_a], [hand_b, hand_a])

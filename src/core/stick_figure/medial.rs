@@ -24,6 +24,9 @@ pub(super) struct MedialTree {
     /// Distance to the outside, in cells.
     pub radius: Vec<f32>,
     kept: Vec<bool>,
+    /// How far each tip's branch reaches past the body at the node where it leaves a longer
+    /// one (zero at other nodes): the significance that kept it in [`MedialTree::prune`].
+    significance: Vec<f32>,
 }
 
 /// An end of the pruned tree: a head, a hand, a foot, or something else sticking out.
@@ -56,16 +59,14 @@ impl MedialTree {
         Some(tree)
     }
 
-    /// The tree's ends, each with how far it sticks out.
+    /// The tree's ends, each with how far it sticks out: its branch's significance, so that
+    /// a finger or a spur on an arm does not cut the arm's reach short.
     pub fn tips(&self) -> Vec<Tip> {
         (0..self.cell.len())
             .filter(|&n| self.kept[n] && self.degree(n) == 1)
-            .map(|node| {
-                let (walked, junction) = self.walk_to_junction(node);
-                Tip {
-                    node,
-                    protrusion: walked + self.radius[node] - self.radius[junction],
-                }
+            .map(|node| Tip {
+                node,
+                protrusion: self.significance[node],
             })
             .collect()
     }
@@ -106,52 +107,45 @@ impl MedialTree {
         self.neighbours(node).count()
     }
 
-    /// From a tip along its branch to the first node where branches meet (or to the tree's
-    /// other end): the arc walked and the node reached.
-    fn walk_to_junction(&self, tip: usize) -> (f32, usize) {
-        let (mut previous, mut node, mut walked) = (usize::MAX, tip, 0.0);
-        loop {
-            let next = self.neighbours(node).find(|&n| n != previous);
-            match next {
-                Some(next) if self.degree(node) <= 2 => {
-                    walked += self.step(node, next);
-                    (previous, node) = (node, next);
-                }
-                _ => return (walked, node),
-            }
-        }
-    }
-
     /// Removes every side branch that reaches less than `significance` past its node; the
     /// longest branch at each node goes on, to be judged where it is a side branch itself.
+    /// Each kept branch's significance is given to the tip at its far end; the two ends of
+    /// the longest line through the tree, never a side branch, are given its length.
     fn prune(&mut self, significance: f32) {
         let count = self.cell.len();
         let mut reach = vec![0.0f32; count];
+        let mut far_tip: Vec<usize> = (0..count).collect();
         let order = self.breadth_first();
         for &node in order.iter().rev() {
             let branches: Vec<(usize, f32)> = self.children[node]
                 .iter()
                 .map(|&c| (c, self.step(node, c) + reach[c]))
                 .collect();
-            let longest = branches
-                .iter()
-                .map(|&(_, b)| b)
-                .fold(f32::NEG_INFINITY, f32::max);
+            let Some(&(longest_child, longest)) =
+                branches.iter().max_by(|a, b| a.1.total_cmp(&b.1))
+            else {
+                reach[node] = self.radius[node];
+                continue;
+            };
             let mut kept = Vec::with_capacity(branches.len());
             for (child, branch) in branches {
-                if branch == longest || branch - self.radius[node] >= significance {
+                let reaches = branch - self.radius[node];
+                if child == longest_child {
+                    kept.push(child);
+                } else if branch == longest || reaches >= significance {
+                    self.significance[far_tip[child]] = reaches;
                     kept.push(child);
                 } else {
                     self.kept[child] = false;
                 }
             }
-            reach[node] = if longest.is_finite() {
-                longest
-            } else {
-                self.radius[node]
-            };
+            reach[node] = longest;
+            far_tip[node] = far_tip[longest_child];
             self.children[node] = kept;
         }
+        let root = order[0];
+        self.significance[root] = reach[root];
+        self.significance[far_tip[root]] = reach[root];
         for &node in &order {
             if let Some(p) = self.parent[node] {
                 self.kept[node] &= self.kept[p];
@@ -184,6 +178,7 @@ fn spanning_tree(grid: &Grid, skeleton: &[bool], root: usize) -> MedialTree {
         arc: vec![0.0],
         radius: vec![grid.radius[root]],
         kept: vec![true],
+        significance: vec![0.0],
     };
     node_of[root] = 0;
     let mut queue = VecDeque::from([0usize]);
@@ -199,6 +194,7 @@ fn spanning_tree(grid: &Grid, skeleton: &[bool], root: usize) -> MedialTree {
                 tree.arc.push(tree.arc[node] + length);
                 tree.radius.push(grid.radius[next]);
                 tree.kept.push(true);
+                tree.significance.push(0.0);
                 tree.children[node].push(child);
                 queue.push_back(child);
             }
