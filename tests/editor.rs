@@ -15,7 +15,7 @@ use bevy::{animation::RepeatAnimation, asset::AssetPath, mesh::VertexAttributeVa
 use bevy_egui::egui;
 use bevy_picture_character::{
     core::{
-        Correspondence, TemplatePoint,
+        Correspondence, CorrespondenceSource, TemplatePoint,
         body::humanoid::{BodyJoint, Side},
         overlay::OverlayShapes,
         texture::paint::TexturePaint,
@@ -764,6 +764,54 @@ fn press(app: &mut App, entity: Entity, label: &str) {
     for action in actions {
         act(app, action);
     }
+}
+
+/// "Auto" fits the character afresh on the joints found in its outline, in the background,
+/// its correspondences replaced by those found from them; one undo takes it back to its
+/// annotated joints and the pairs it had, bit for bit, and redo to the ones found. Pressed
+/// as a person presses it, in the panel.
+#[test]
+fn auto_finds_the_correspondences_afresh_from_the_outline_and_undo_takes_them_back() {
+    let (mut app, entity) = editing_app();
+    let before = fitted(&app, entity);
+    let pairs_before = editor(&app).correspondences().to_vec();
+    let source = |app: &App| {
+        let spec = app.world().get::<PictureCharacter>(entity).unwrap();
+        spec.correspondences.clone()
+    };
+    assert!(matches!(source(&app), CorrespondenceSource::Posed { .. }));
+
+    press(&mut app, entity, "Auto");
+    assert!(matches!(source(&app), CorrespondenceSource::Automatic));
+    settle(&mut app, entity);
+    assert_eq!(editor(&app).message, None);
+    assert!(matches!(
+        source(&app),
+        CorrespondenceSource::AutomaticPosed { .. }
+    ));
+    let pairs = editor(&app).correspondences().to_vec();
+    assert_ne!(pairs, pairs_before);
+    let found = fitted(&app, entity);
+    assert_eq!(found.fit.pinned.len(), pairs.len());
+    for c in &pairs {
+        assert!(pinned_at(&app, entity, c).distance(c.picture) < 1e-3);
+    }
+    let iou = editor(&app).view().unwrap().figures.iou;
+    assert!(iou > 0.95, "IoU {iou}");
+    assert!(files_unsaved_text(&app, entity).contains("AutomaticPosed("));
+
+    act(&mut app, EditorAction::Undo);
+    settle(&mut app, entity);
+    assert!(matches!(source(&app), CorrespondenceSource::Posed { .. }));
+    assert_eq!(editor(&app).correspondences(), pairs_before);
+    assert_same_fit(&fitted(&app, entity), &before);
+    act(&mut app, EditorAction::Redo);
+    settle(&mut app, entity);
+    assert_eq!(editor(&app).correspondences(), pairs);
+    assert_same_fit(&fitted(&app, entity), &found);
+    // Fitted afresh on other joints, its entities are new ones, and walk again.
+    let body = fitted(&app, entity).body;
+    assert!(walk_elapsed(app.world_mut(), body).is_some());
 }
 
 #[test]

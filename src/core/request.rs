@@ -208,6 +208,17 @@ pub enum CorrespondenceSource<Pairs, Joints> {
     AutomaticPosed { pairs: Pairs },
 }
 
+/// What a [`CorrespondenceSource`] poses the template to before it is fitted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PosedTo<Joints> {
+    /// Its rest pose (correspondences placed by hand, on no joints).
+    Rest,
+    /// The picture's annotated joints.
+    Joints(Joints),
+    /// The joints found in the character's outline.
+    JointsFound,
+}
+
 impl<Pairs, Joints> CorrespondenceSource<Pairs, Joints> {
     /// The same source with its file turned into another form (loaded, say); the first
     /// error stops it.
@@ -231,6 +242,30 @@ impl<Pairs, Joints> CorrespondenceSource<Pairs, Joints> {
                 CorrespondenceSource::AutomaticPosed { pairs: pairs(p)? }
             }
         })
+    }
+
+    /// The same source with its file turned into another form.
+    pub fn map<P, J>(
+        &self,
+        pairs: impl FnOnce(&Pairs) -> P,
+        joints: impl FnOnce(&Joints) -> J,
+    ) -> CorrespondenceSource<P, J> {
+        let Ok(source) =
+            self.try_map::<_, _, std::convert::Infallible>(|p| Ok(pairs(p)), |j| Ok(joints(j)));
+        source
+    }
+
+    /// What the template is posed to before it is fitted.
+    pub fn posed_to(&self) -> PosedTo<&Joints> {
+        match self {
+            CorrespondenceSource::Pairs(_) => PosedTo::Rest,
+            CorrespondenceSource::Joints(joints) | CorrespondenceSource::Posed { joints, .. } => {
+                PosedTo::Joints(joints)
+            }
+            CorrespondenceSource::Automatic | CorrespondenceSource::AutomaticPosed { .. } => {
+                PosedTo::JointsFound
+            }
+        }
     }
 
     /// The pairs given by hand, if any.

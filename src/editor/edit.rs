@@ -13,12 +13,13 @@
 //! part marked fits the character afresh on the turned template, in the background: the
 //! fit before stays, and the correspondences wait for the new one. Those whose vertices the
 //! new pose takes off the outline are carried to the nearest ones on it, as part of that
-//! change.
+//! change. "Auto" ([`EditorAction::Auto`]) fits it afresh the same way on the joints found
+//! in its outline, and the correspondences found from them replace the ones it had.
 
 use super::drag::DragStart;
 use super::history::Edits;
 use crate::core::{
-    Correspondence, PartSource, PoseTurns, Refit, TemplatePoint,
+    Correspondence, CorrespondenceSource, PartSource, PoseTurns, Refit, TemplatePoint,
     body::humanoid::{BodyJoint, Limb},
     landmark::OutlinePlace,
     metrics::FitFigures,
@@ -27,8 +28,8 @@ use crate::core::{
 };
 use crate::motion::play::PlayMotion;
 use crate::plugin::{
-    CharacterFit, CharacterFitFailed, CharacterFitted, CharacterPart, CorrespondenceSet, FitStatus,
-    FittedPictureCharacter, PictureCharacter, RefitInPlace,
+    AnnotatedJoints, CharacterFit, CharacterFitFailed, CharacterFitted, CharacterPart,
+    CorrespondenceSet, FitStatus, FittedPictureCharacter, PictureCharacter, RefitInPlace,
 };
 use bevy::prelude::*;
 use std::collections::HashMap;
@@ -97,6 +98,11 @@ pub enum EditorAction {
         at: Vec2,
     },
     EndStroke,
+    /// Finds the correspondences afresh, in place of the ones the character has (placed by
+    /// hand, or found from its annotated joints): the template posed to the joints found in
+    /// its outline ([`crate::core::stick_figure`]) and the correspondences found from them,
+    /// fitted in the background. One step to undo.
+    Auto,
     /// Takes away the part drawn in front that `Limb` was marked as (its mask and strokes);
     /// the character is fitted afresh without it.
     RemovePart(Limb),
@@ -132,11 +138,15 @@ pub enum EditorAction {
     RemoveMotion(usize),
 }
 
-/// What the editor changes of a character: its correspondences, the turns of its joints,
-/// its parts drawn in front and the strokes painted on its texture.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// What the editor changes of a character: its correspondences and where they came from,
+/// the turns of its joints, its parts drawn in front and the strokes painted on its texture.
+#[derive(Clone, Debug, PartialEq)]
 pub struct CharacterEdit {
     pub correspondences: Vec<Correspondence>,
+    /// The character's correspondence source, its pairs being `correspondences`: what the
+    /// template is posed to. [`CorrespondenceSource::Automatic`] while the correspondences
+    /// "Auto" asked for are being found.
+    pub source: EditedSource,
     pub pose: PoseTurns,
     pub parts: Vec<CharacterPart>,
     pub paint: TexturePaint,
@@ -163,6 +173,14 @@ impl CharacterEdit {
             Stroked::Part(limb) => &mut self.part(limb).strokes.0,
         }
     }
+}
+
+/// A character's correspondence source with its pairs left out (they are the edit's own).
+pub type EditedSource = CorrespondenceSource<(), Handle<AnnotatedJoints>>;
+
+/// `source`'s pairs left out.
+fn edited(source: &crate::plugin::CharacterCorrespondences) -> EditedSource {
+    source.map(|_| (), Clone::clone)
 }
 
 /// The colour the strokes that mark a part are kept in and drawn with over the picture.
@@ -231,8 +249,9 @@ struct Editing {
     character: Entity,
     edits: Edits<CharacterEdit>,
     file: Handle<CorrespondenceSet>,
-    /// Whether a new pose or new parts were asked and their fit has not come yet: the pairs
-    /// it carries to the new outline become the change's.
+    /// Whether a new pose, new parts or a new source were asked and their fit has not come
+    /// yet: the pairs it carries to the new outline (or, for "Auto", finds) become the
+    /// change's.
     refitting: bool,
     /// The drag in progress's outline and landmarks, as the fit was when it began.
     drag: Option<DragStart>,
@@ -354,8 +373,10 @@ pub(crate) fn follow_fits(
             && editing.edits.retract()
             && let Ok((mut spec, ..)) = characters.get_mut(failure.entity)
         {
-            spec.pose = editing.edits.current().pose.clone();
-            spec.parts = editing.edits.current().parts.clone();
+            let current = editing.edits.current();
+            spec.pose = current.pose.clone();
+            spec.parts = current.parts.clone();
+            spec.correspondences = current.source.map(|()| editing.file.clone(), Clone::clone);
             editor.message = Some(format!("not done: {}", failure.error));
         }
     }
@@ -389,29 +410,39 @@ pub(crate) fn follow_fits(
             places: job.session.places().iter().map(|(&p, &i)| (i, p)).collect(),
             positions,
         });
+        // Adopted, and its pairs the editor's (or, while "Auto" finds them, none).
         let adopted = editor.editing.as_ref().is_some_and(|e| {
-            e.character == entity && spec.correspondences.pairs() == Some(&e.file)
+            e.character == entity && spec.correspondences.pairs().is_none_or(|p| *p == e.file)
         });
-        // A fit of the pose and parts asked last (not one of those a dragged turn went
-        // through on its way).
+        // A fit of the pose, parts and source asked last (not one of those a dragged turn
+        // went through on its way).
         let asked = |edit: &CharacterEdit| {
             let inputs = fit.inputs();
-            inputs.pose == edit.pose && inputs.parts == edit.parts
+            inputs.pose == edit.pose
+                && inputs.parts == edit.parts
+                && edited(&inputs.correspondences) == edit.source
         };
         if let Some(editing) = editor.editing.as_mut().filter(|_| adopted)
             && editing.refitting
             && asked(editing.edits.current())
         {
             editing.refitting = false;
-            // The change's pairs are those it carried to the new outline.
+            // The change's pairs are those it carried to the new outline, or (for "Auto")
+            // those the fit found, as vertex pairs, which the character is now fitted to.
+            let current = editing.edits.current();
             let carried = CharacterEdit {
-                correspondences: fit.job().session.first_correspondences().to_vec(),
-                ..editing.edits.current().clone()
+                correspondences: match current.source {
+                    CorrespondenceSource::Automatic => character.fit.pinned_correspondences(),
+                    _ => fit.job().session.first_correspondences().to_vec(),
+                },
+                source: current.source.with_pairs(()),
+                ..current.clone()
             };
-            if carried != *editing.edits.current() {
+            if carried != *current {
                 if let Some(mut file) = files.get_mut(&editing.file) {
                     file.0 = carried.correspondences.clone();
                 }
+                spec.correspondences = carried.source.map(|()| editing.file.clone(), Clone::clone);
                 editing.edits.amend(carried);
             }
         }
@@ -437,6 +468,7 @@ pub(crate) fn follow_fits(
                 character: entity,
                 edits: Edits::new(CharacterEdit {
                     correspondences: pairs,
+                    source: edited(&spec.correspondences),
                     pose: spec.pose.clone(),
                     parts: spec.parts.clone(),
                     paint: spec.paint.clone(),
@@ -658,6 +690,10 @@ pub(crate) fn apply_actions(
                 editing.stroke = None;
                 Change::Settle
             }
+            EditorAction::Auto => Change::Edit(CharacterEdit {
+                source: CorrespondenceSource::Automatic,
+                ..edits.current().clone()
+            }),
             EditorAction::RemovePart(limb) => {
                 let mut next = edits.current().clone();
                 next.parts.retain(|part| part.limb != limb);
@@ -716,7 +752,7 @@ pub(crate) fn apply_actions(
         };
         if let Some(next) = next {
             let moved = next.correspondences != edits.current().correspondences;
-            if moved && matches!(status, FitStatus::Refitting) {
+            if moved && (editing.refitting || matches!(status, FitStatus::Refitting)) {
                 editor.message = Some(
                     "not done: the character is being fitted afresh for its new pose or parts; \
                      move its correspondences once it is"
@@ -754,6 +790,14 @@ pub(crate) fn apply_actions(
         }
         if spec.parts != edits.current().parts && !edits.is_dragging() {
             spec.parts = edits.current().parts.clone();
+            editing.refitting = true;
+        }
+        let source = edits
+            .current()
+            .source
+            .map(|()| editing.file.clone(), Clone::clone);
+        if spec.correspondences != source {
+            spec.correspondences = source;
             editing.refitting = true;
         }
         if spec.paint != edits.current().paint {

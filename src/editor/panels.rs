@@ -397,6 +397,16 @@ pub fn controls(
         {
             done.push(EditorAction::Redo);
         }
+        if ui
+            .button("Auto")
+            .on_hover_text(
+                "Find the correspondences afresh from the joints found in the outline, in \
+                 place of these",
+            )
+            .clicked()
+        {
+            done.push(EditorAction::Auto);
+        }
     });
     ui.label(
         "Drag a red point along the outline (with Shift, slide the template under it \

@@ -120,7 +120,8 @@ impl PictureCharacter {
 
     /// Whether this character can be refitted in place from a fit of `fitted`: it differs
     /// from it in its correspondences, its turns by hand, its parts drawn in front and its
-    /// paint alone, and its correspondences are a file on the same joints, so the fit
+    /// paint alone, and its correspondences are a file on the same pose (the same annotated
+    /// joints, the joints found in both, or the rest pose in both), so the fit
     /// re-solves for them, or (for new turns or parts) fits a new session on the same
     /// template, picture and outline.
     pub fn refits_in_place_from(&self, fitted: &PictureCharacter) -> bool {
@@ -132,7 +133,7 @@ impl PictureCharacter {
             ..fitted.clone()
         };
         self.correspondences.pairs().is_some()
-            && self.correspondences.joints() == fitted.correspondences.joints()
+            && self.correspondences.posed_to() == fitted.correspondences.posed_to()
             && same_but_correspondences == *self
     }
 
