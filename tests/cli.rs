@@ -365,7 +365,7 @@ fn a_folder_of_drawings_is_fitted_in_one_run() {
     )
     .unwrap();
     if let Some(data) = testdata("a_folder_of_drawings_is_fitted_in_one_run") {
-        // char6 is a four-legged animal: its annotation cannot drive a humanoid.
+        // char6 is a four-legged animal: its annotation cannot drive a humanoid, and says so.
         for (name, fits) in [("char1", true), ("char6", false)] {
             let folder = data.join("characters/animated-drawings").join(name);
             std::os::unix::fs::symlink(folder, drawings.join(name)).unwrap();
@@ -396,6 +396,12 @@ fn a_folder_of_drawings_is_fitted_in_one_run() {
             .find(|l| l.starts_with(name))
             .expect("a row a drawing");
         assert_eq!(!row.contains("failed"), fits, "{row}");
+        if name == "char6" {
+            assert!(
+                row.contains("stand on 4 legs but the template on 2"),
+                "{row}"
+            );
+        }
         assert_eq!(out.join(format!("{name}.glb")).exists(), fits, "{name}");
         assert_eq!(out.join(format!("{name}.json")).exists(), fits, "{name}");
     }

@@ -1,16 +1,33 @@
 //! Real drawings: children's drawings with hand-placed joints (AnimatedDrawings' char1, char2,
 //! char4), fitted with the correspondences their annotations give, by the project's
-//! mannequin and by artist-made humanoids. Overlays go to `target/test-output/`.
+//! mannequin and by artist-made humanoids; and the four-legged one (char6) by a four-legged
+//! template. Overlays go to `target/test-output/`.
 
-use crate::common::{AnnotatedFit, asset_dir, fit_annotated, load, output_dir, testdata};
+use crate::common::{
+    AnnotatedFit, AnnotatedRequest, annotated_request, asset_dir, fit_annotated, load, output_dir,
+    testdata,
+};
+use bevy::math::Vec2;
 use bevy_picture_character::{
     core::{
-        FitOptions, FittedCharacter, StageTimings, annotation::BodyPoints,
-        deform::skin::SkinEnergy, mask::CoverageMask, metrics::FitFigures, overlay::draw_overlay,
+        FitError, FitOptions, FitRequest, FittedCharacter, StageTimings,
+        annotation::BodyPoints,
+        body::humanoid::BodyJoint,
+        deform::skin::SkinEnergy,
+        fit,
+        mask::CoverageMask,
+        metrics::FitFigures,
+        overlay::draw_overlay,
+        stick_figure::{LimbProportions, StickFigureError},
         template::TemplateModel,
     },
     defaults::paths,
+    motion::{
+        bvh::{Motion, MotionOptions},
+        mapping::{MappingError, map_joints},
+    },
 };
+use image::imageops::flip_horizontal;
 use std::path::Path;
 
 /// One fit's figures.
@@ -68,10 +85,33 @@ fn report(label: &str, f: &Figures) {
     );
 }
 
-/// Issue 3's targets: IoU at least `iou` (0.95 on char1, 0.90 on the thin-limbed char2
-/// and char4) and within 0.03 of the bound IoU, at most 2% folded, every joint inside the
-/// mask and at most 6% joint error.
-fn check(label: &str, f: &Figures, iou: f64, failures: &mut Vec<String>) {
+/// What a fit must reach: IoU at least `iou` and within 0.03 of the bound IoU, at most
+/// `folded` of its triangles folded, every joint inside the mask, and at most `joint_error`
+/// (of the height) from the annotated joints.
+struct Targets {
+    iou: f64,
+    folded: f64,
+    joint_error: f64,
+}
+
+impl Targets {
+    /// Issue 3's: IoU at least `iou` (0.95 on char1, 0.90 on the thin-limbed char2 and
+    /// char4), at most 2% folded and 6% joint error.
+    fn humanoid(iou: f64) -> Targets {
+        Targets {
+            iou,
+            folded: 0.02,
+            joint_error: 0.06,
+        }
+    }
+}
+
+fn check(label: &str, f: &Figures, targets: Targets, failures: &mut Vec<String>) {
+    let Targets {
+        iou,
+        folded,
+        joint_error,
+    } = targets;
     let mut fail = |ok: bool, what: String| {
         if !ok {
             failures.push(format!("{label}: {what}"));
@@ -85,13 +125,16 @@ fn check(label: &str, f: &Figures, iou: f64, failures: &mut Vec<String>) {
             f.iou, f.bound_iou
         ),
     );
-    fail(f.folded <= 0.02, format!("{:.2}% folded", f.folded * 100.0));
+    fail(
+        f.folded <= folded,
+        format!("{:.2}% folded", f.folded * 100.0),
+    );
     fail(
         f.inside == 1.0,
         format!("{:.0}% of joints inside", f.inside * 100.0),
     );
     fail(
-        f.joint_error <= 0.06,
+        f.joint_error <= joint_error,
         format!("joint error {:.2}%", f.joint_error * 100.0),
     );
 }
@@ -123,7 +166,7 @@ fn templates_fit_real_drawings_from_their_annotations() {
             FitOptions::default(),
         );
         report(&label, &figures);
-        check(&label, &figures, iou, &mut failures);
+        check(&label, &figures, Targets::humanoid(iou), &mut failures);
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
@@ -141,7 +184,7 @@ fn the_mannequin_fits_the_projects_own_drawings() {
             FitOptions::default(),
         );
         report(&label, &figures);
-        check(&label, &figures, 0.95, &mut failures);
+        check(&label, &figures, Targets::humanoid(0.95), &mut failures);
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
@@ -219,4 +262,127 @@ fn skin_energies_compared_on_real_drawings() {
             total.1 * 100.0
         );
     }
+}
+
+/// Issue 22's four-legged template: the Khronos Fox, turned side-on and posed to the pig's
+/// annotation (its front legs read as arms), fitted to the pig (`char6`); and to the pig
+/// drawn the other way round (its near legs then its left ones), which turns the fox the
+/// other way. A fox's long snout, legs
+/// and tail drawn as a pig's round head, stubs and curl: the figures say how far a template
+/// so unlike the drawing gets. The joint error is large because the two bodies' joints mean
+/// different places: the annotation's leg joints are where the stubs meet the belly, the
+/// fox's deep inside its body, and its `torso` is at the shoulders, the fox's chest joint
+/// mid-back.
+#[test]
+fn a_four_legged_template_fits_the_four_legged_drawing() {
+    let Some(data) = testdata("a_four_legged_template_fits_the_four_legged_drawing") else {
+        return;
+    };
+    let fox = load(&data.join("gltf/khronos/Fox.glb"));
+    let pig = data.join("characters/animated-drawings/char6");
+    let AnnotatedRequest {
+        picture,
+        joints,
+        request,
+    } = annotated_request(&fox, &pig, FitOptions::default());
+    let width = picture.width() as f32;
+    let mirrored = |p: Vec2| Vec2::new(width - p.x, p.y);
+    let flipped_joints: BodyPoints = joints
+        .iter()
+        .map(|(&j, &p)| (j.mirrored(), mirrored(p)))
+        .collect();
+    let flipped = FitRequest {
+        mask: CoverageMask::from_gray(&flip_horizontal(
+            &image::open(pig.join("mask.png")).unwrap().to_luma8(),
+        )),
+        joints: Some(flipped_joints.clone()),
+        ..request.clone()
+    };
+    let mut failures = Vec::new();
+    // The mirrored fit is not the same (0.923 against 0.940): which of the drawing's legs
+    // each place on the fox's outline, where its legs overlap, is taken for differs.
+    for (label, request, joints, picture, head_right, iou) in [
+        ("fox_char6", request, joints, picture.clone(), true, 0.93),
+        (
+            "fox_char6_mirrored",
+            flipped,
+            flipped_joints,
+            flip_horizontal(&picture),
+            false,
+            0.91,
+        ),
+    ] {
+        let fitted = fit(&request).unwrap_or_else(|e| panic!("{label}: {e}"));
+        draw_overlay(&picture, &fitted, Some(&joints))
+            .save(output_dir().join(format!("fit_{label}.png")))
+            .expect("save the overlay");
+        let figures = measure(&fitted, &request.mask, &joints);
+        report(label, &figures);
+        let targets = Targets {
+            iou,
+            folded: 0.05,
+            joint_error: 0.16,
+        };
+        check(label, &figures, targets, &mut failures);
+        // Seen from its side: the fitted head on the side the drawing's is.
+        let humanoid = fitted.body.as_ref().expect("a body").humanoid();
+        let rest = fitted
+            .model
+            .skeleton
+            .as_ref()
+            .expect("a skeleton")
+            .rest_positions();
+        let at = |joint| fitted.view.project_xy(rest[humanoid.joint(joint)]);
+        let head_ahead = at(BodyJoint::Head).x > at(BodyJoint::Hips).x;
+        if head_ahead != head_right {
+            failures.push(format!("{label}: the head on the wrong side"));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// What stands on two is not fitted to or played on what stands on four, and the other way
+/// round: each is refused with what to give instead.
+#[test]
+fn two_legs_and_four_are_not_mixed() {
+    let Some(data) = testdata("two_legs_and_four_are_not_mixed") else {
+        return;
+    };
+    let fox = load(&data.join("gltf/khronos/Fox.glb"));
+    let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
+    let drawings = data.join("characters/animated-drawings");
+    for (template, drawing, drawn, stands) in [(&fox, "char1", 2, 4), (&mannequin, "char6", 4, 2)] {
+        let error = fit_annotated(template, &drawings.join(drawing), FitOptions::default())
+            .err()
+            .unwrap_or_else(|| panic!("{drawing} fitted"));
+        assert!(
+            matches!(error, FitError::Stance { drawn: d, template: t } if (d, t) == (drawn, stands)),
+            "{drawing}: {error}"
+        );
+        assert!(
+            error.to_string().contains("give a template that stands"),
+            "{error}"
+        );
+    }
+    let error = LimbProportions::of(&fox).unwrap_err();
+    assert_eq!(error, StickFigureError::FourLegged);
+    assert!(error.to_string().contains("char_cfg.yaml"), "{error}");
+    let walk = Motion::load(&asset_dir().join(paths::WALK), &MotionOptions::default()).unwrap();
+    let skeleton = fox.skeleton.as_ref().unwrap();
+    let refused = map_joints(
+        &walk.skeleton(),
+        skeleton,
+        fox.skin.as_ref(),
+        &Default::default(),
+    );
+    assert!(
+        matches!(
+            refused,
+            Err(MappingError::Stance {
+                motion: 2,
+                template: 4
+            })
+        ),
+        "{refused:?}"
+    );
 }

@@ -10,13 +10,14 @@ use bevy_picture_character::{
         TemplatePoint,
         annotation::Annotation,
         body::humanoid::{BodyJoint, Humanoid, Limb, Side},
+        body::{Body, four_legged::drawn_on_four},
         contour::{DEFAULT_SPACING, contour_loop},
         correspond::CorrespondenceError,
         fit,
         landmark::{Landmark, OutlinePlace, find_places},
         mask::CoverageMask,
         metrics::silhouette_iou,
-        pose::adjust_pose,
+        pose::{LimbPose, adjust_pose},
         raster::triangle_coverage,
         silhouette::silhouette_loop,
         template::{Skeleton, TemplateModel},
@@ -121,6 +122,45 @@ fn every_humanoid_template_has_its_body_joints_recognised() {
         let humanoid = classify(&model);
         check_body(file, &model, &humanoid);
         assert_eq!(name(&model, &humanoid, part), joint, "{file}");
+    }
+}
+
+/// The Khronos Fox stands on four: its front legs are read as arms, and it is told from the
+/// humanoids, each of which stands on two.
+#[test]
+fn a_four_legged_template_is_told_from_the_humanoids() {
+    let Some(data) = testdata("a_four_legged_template_is_told_from_the_humanoids") else {
+        return;
+    };
+    let gltf = data.join("gltf");
+    let recognise = |model: &TemplateModel| {
+        Body::recognise(model.skeleton.as_ref().unwrap(), model.skin.as_ref()).unwrap()
+    };
+    let fox = load(&gltf.join("khronos/Fox.glb"));
+    let body = recognise(&fox);
+    assert!(body.is_four_legged());
+    let skeleton = fox.skeleton.as_ref().unwrap();
+    for (part, joint) in [
+        (BodyJoint::Hips, "b_Hip_01"),
+        (BodyJoint::Head, "b_Head_05"),
+        (BodyJoint::Hand(Side::Right), "b_RightHand_08"),
+        (BodyJoint::LowerLeg(Side::Left), "b_LeftLeg02_016"),
+        (BodyJoint::Foot(Side::Left), "b_LeftFoot01_017"),
+    ] {
+        let named = &skeleton.joints[body.humanoid().joint(part)].name;
+        assert_eq!(named, joint, "{part:?}");
+    }
+    let mut humanoids = vec![load(&asset_dir().join(paths::MANNEQUIN))];
+    for file in [
+        "khronos/RiggedFigure.glb",
+        "khronos/CesiumMan.glb",
+        "cc0-humanoids/quaternius_ual2_mannequin_female.glb",
+        "cc0-humanoids/kaykit_adventurers_rogue_body.glb",
+    ] {
+        humanoids.push(load(&gltf.join(file)));
+    }
+    for model in &humanoids {
+        assert!(!recognise(model).is_four_legged());
     }
 }
 
@@ -238,12 +278,21 @@ fn annotated_humanoids(test: &str) -> Vec<PathBuf> {
 fn every_annotation_reads_with_its_joints_on_the_picture() {
     let folders = annotated_humanoids("every_annotation_reads_with_its_joints_on_the_picture");
     if let Some(data) = testdata("every_annotation_reads_with_its_joints_on_the_picture") {
-        // char6 is a pig: its annotation reads, but has no arms for a humanoid's.
+        // char6 is a pig: its front legs read as a humanoid's arms, and it stands on them.
         let drawings = data.join("characters/animated-drawings");
         let pig = Annotation::load(&drawings.join("char6/char_cfg.yaml")).unwrap();
         assert_eq!(pig.joints.len(), 16);
-        let error = pig.body_points().unwrap_err().to_string();
-        assert!(error.contains("no `left_shoulder` joint"), "{error}");
+        let points = pig.body_points().unwrap();
+        assert_eq!(points.len(), 15);
+        assert_eq!(
+            points[&BodyJoint::Hand(Side::Right)],
+            pig.position("right_foot_f").unwrap()
+        );
+        assert!(drawn_on_four(&points));
+        let mut lame = pig.clone();
+        lame.joints.retain(|j| j.name != "left_knee_b");
+        let error = lame.body_points().unwrap_err().to_string();
+        assert!(error.contains("no `left_knee_b` joint"), "{error}");
     }
     for folder in folders {
         let annotation = Annotation::load(&folder.join("char_cfg.yaml"))
@@ -255,6 +304,7 @@ fn every_annotation_reads_with_its_joints_on_the_picture() {
         );
         let points = annotation.body_points().unwrap();
         assert_eq!(points.len(), 15, "{}", folder.display());
+        assert!(!drawn_on_four(&points), "{}", folder.display());
         for p in points.values() {
             assert!(
                 p.x >= 0.0 && p.y >= 0.0 && p.x <= picture.width() as f32,
@@ -282,7 +332,13 @@ fn a_posed_template_points_its_bones_along_the_annotation() {
                 .unwrap()
                 .body_points()
                 .unwrap();
-        let posed = adjust_pose(&model, &humanoid, Some(&joints), &Default::default());
+        let posed = adjust_pose(
+            &model,
+            &humanoid,
+            Some(&joints),
+            &Default::default(),
+            LimbPose::Parallel,
+        );
         let before = model.skeleton.as_ref().unwrap().rest_positions();
         let after = posed.skeleton.as_ref().unwrap().rest_positions();
         for side in Side::BOTH {
@@ -343,8 +399,14 @@ fn a_turn_by_hand_turns_the_joint_and_all_below_it_after_the_picture_s_pose() {
         let skeleton = model.skeleton.as_ref().unwrap();
         // After the picture's pose, and from the rest pose.
         for targets in [Some(&joints), None] {
-            let unturned = adjust_pose(&model, &humanoid, targets, &PoseTurns::default());
-            let turned = adjust_pose(&model, &humanoid, targets, &turns);
+            let unturned = adjust_pose(
+                &model,
+                &humanoid,
+                targets,
+                &PoseTurns::default(),
+                LimbPose::Parallel,
+            );
+            let turned = adjust_pose(&model, &humanoid, targets, &turns, LimbPose::Parallel);
             let before = unturned.skeleton.as_ref().unwrap().rest_positions();
             let after = turned.skeleton.as_ref().unwrap().rest_positions();
             for (joint, degrees) in [(elbow, 30.0f32), (hip, -20.0)] {
@@ -378,7 +440,8 @@ fn a_turn_by_hand_turns_the_joint_and_all_below_it_after_the_picture_s_pose() {
                     &model,
                     &humanoid,
                     targets,
-                    &PoseTurns::default().with(elbow, 0.0)
+                    &PoseTurns::default().with(elbow, 0.0),
+                    LimbPose::Parallel,
                 )
                 .mesh
                 .positions,

@@ -33,7 +33,7 @@ pub(crate) fn of_limb(fitted: &FittedCharacter, limb: Limb) -> Vec<bool> {
         posed.skeleton.as_ref().unwrap(),
         posed.skin.as_ref().unwrap(),
     );
-    let region = body.limb_region(limb).unwrap();
+    let region = body.limb_region(limb);
     regions.into_iter().map(|r| r == region).collect()
 }
 
@@ -58,7 +58,7 @@ pub(crate) fn limb_iou(fitted: &FittedCharacter, limb: Limb, mask: &CoverageMask
 fn in_front_of_body(fitted: &FittedCharacter) -> f64 {
     let of_limb = of_limb(fitted, Limb::Arm(Side::Right));
     let positions = &fitted.model.mesh.positions;
-    let humanoid = fitted.body.as_ref().unwrap().humanoid().unwrap();
+    let humanoid = fitted.body.as_ref().unwrap().humanoid();
     let joints = fitted.model.skeleton.as_ref().unwrap().rest_positions();
     let [shoulder, elbow] = [
         BodyJoint::UpperArm(Side::Right),
@@ -314,7 +314,7 @@ fn an_arm_drawn_across_the_body_takes_its_drawn_width_as_a_part() {
     let skeleton = posed.skeleton.as_ref().unwrap();
     let regions = body.vertex_regions(skeleton, posed.skin.as_ref().unwrap());
     let limb = Limb::Arm(Side::Right);
-    let arm_region = body.limb_region(limb).unwrap();
+    let arm_region = body.limb_region(limb);
     let corners = |t: &[u32; 3]| t.map(|v| projected[v as usize]);
     let (arm, rest): (Vec<[u32; 3]>, Vec<[u32; 3]>) = posed
         .mesh
@@ -323,7 +323,7 @@ fn an_arm_drawn_across_the_body_takes_its_drawn_width_as_a_part() {
         .partition(|t| t.iter().all(|&v| regions[v as usize] == arm_region));
     // The drawn arm: the template's, half as thick again about its bones.
     let rest_positions = skeleton.rest_positions();
-    let humanoid = body.humanoid().unwrap();
+    let humanoid = body.humanoid();
     let bone = |joint: BodyJoint| view.project_xy(rest_positions[humanoid.get(joint).unwrap()]);
     let arm_points = [
         bone(BodyJoint::UpperArm(Side::Right)),

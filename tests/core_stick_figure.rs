@@ -174,7 +174,7 @@ fn skeletons_are_found_in_real_outlines() {
 fn the_fit_to_the_joints_found_is_as_good_as_to_the_annotated() {
     let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
     // The mannequin's elbows and knees a little past their limbs' middles.
-    let proportions = LimbProportions::of(&mannequin);
+    let proportions = LimbProportions::of(&mannequin).unwrap();
     eprintln!("the mannequin's proportions: {proportions:?}");
     assert!(
         [proportions.arm, proportions.leg]
@@ -189,7 +189,7 @@ fn the_fit_to_the_joints_found_is_as_good_as_to_the_annotated() {
             request,
             joints,
         } = annotated_request(&mannequin, &character.folder, FitOptions::default());
-        let found = StickFigure::find(&request.mask, LimbProportions::of(&mannequin))
+        let found = StickFigure::find(&request.mask, LimbProportions::of(&mannequin).unwrap())
             .unwrap_or_else(|e| panic!("{}: {e}", character.label))
             .body_points();
         let automatic = FitRequest {
@@ -381,7 +381,7 @@ fn cut_outs_without_annotations_are_fitted_to_the_joints_found() {
         let name = picture.file_stem().unwrap().to_string_lossy().to_string();
         let cutout = image::open(&picture).unwrap().to_rgba8();
         let mask = CoverageMask::from_alpha(&cutout);
-        let found = StickFigure::find(&mask, LimbProportions::of(&mannequin))
+        let found = StickFigure::find(&mask, LimbProportions::of(&mannequin).unwrap())
             .unwrap_or_else(|e| panic!("{name}: {e}"))
             .body_points();
         let fitted = fit(&FitRequest {
@@ -469,7 +469,7 @@ fn a_photographed_drawing_needs_nothing_but_the_picture() {
         let folder = data.join("characters/animated-drawings").join(name);
         let picture = image::open(folder.join("texture.png")).unwrap().to_rgba8();
         let mask = estimate_mask(&picture);
-        let found = StickFigure::find(&mask, LimbProportions::of(&mannequin))
+        let found = StickFigure::find(&mask, LimbProportions::of(&mannequin).unwrap())
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         let fitted = fit(&FitRequest {
             template: mannequin.clone(),

@@ -22,11 +22,13 @@ use bevy_picture_character::{
     },
     defaults::paths,
     editor::{
-        Brush, CharacterEditingPlugin, CharacterEditor, EditorAction, Tool,
+        Brush, CharacterEditingPlugin, CharacterEditor, EditorAction, PictureJoint, Tool,
         overlay::{Overlay, PictureFrame},
         panels::{TurnSlider, controls, pose_controls},
     },
-    plugin::{FitStatus, FittedPictureCharacter, PictureCharacter, project::project_text},
+    plugin::{
+        AnnotatedJoints, FitStatus, FittedPictureCharacter, PictureCharacter, project::project_text,
+    },
 };
 use egui_kittest::{Harness, kittest::Queryable};
 
@@ -106,7 +108,7 @@ pub(crate) fn act_in_background(app: &mut App, entity: Entity, action: EditorAct
 
 /// Updates until `entity`'s fits in the background have landed (or failed), and once more
 /// for the editor to follow the last.
-fn settle(app: &mut App, entity: Entity) {
+pub(crate) fn settle(app: &mut App, entity: Entity) {
     assert!(update_until(app, |w| w
         .get::<FitStatus>(entity)
         .is_some_and(FitStatus::is_settled)));
@@ -210,7 +212,7 @@ fn a_drag_refits_the_character_in_each_frame_and_undo_restores_it_exactly() {
 /// The fit's posed template's bone from `joint` to `to`, in the view's plane.
 fn bone(fitted: &FittedPictureCharacter, joint: BodyJoint, to: BodyJoint) -> Vec2 {
     let fit = &fitted.fit;
-    let humanoid = fit.body.as_ref().and_then(|b| b.humanoid()).unwrap();
+    let humanoid = fit.body.as_ref().unwrap().humanoid();
     let joints = fit.posed.skeleton.as_ref().unwrap().rest_positions();
     (joints[humanoid.joint(to)] - joints[humanoid.joint(joint)]).truncate()
 }
@@ -275,7 +277,17 @@ fn turning_a_joint_refits_on_the_turned_template_and_undo_restores_the_fit_exact
 fn files_unsaved_text(app: &App, entity: Entity) -> String {
     let spec = app.world().get::<PictureCharacter>(entity).unwrap();
     let at = AssetPath::from("pictures/arms_out/turned.picchar.ron");
-    project_text(spec, Some(editor(app).correspondences()), &at).unwrap()
+    let joints = spec
+        .correspondences
+        .joints()
+        .and_then(|j| app.world().resource::<Assets<AnnotatedJoints>>().get(j));
+    project_text(
+        spec,
+        Some(editor(app).correspondences()),
+        joints.map(|j| &j.0),
+        &at,
+    )
+    .unwrap()
 }
 
 /// A turn dragged on the slider is fitted as it goes: each step waits for the fit before it
@@ -337,7 +349,7 @@ fn straightening_the_picked_joint_in_the_pose_panel_takes_its_turn_away() {
         let world = app.world();
         let editor = world.resource::<CharacterEditor>();
         let fitted = world.get::<FittedPictureCharacter>(entity).unwrap();
-        let humanoid = fitted.fit.body.as_ref().and_then(|b| b.humanoid()).unwrap();
+        let humanoid = fitted.fit.body.as_ref().unwrap().humanoid();
         let joints: Vec<BodyJoint> = humanoid.parts().into_iter().map(|(j, _)| j).collect();
         let mut slider = TurnSlider::default();
         let mut harness = Harness::new_ui_state(
@@ -606,10 +618,11 @@ fn deleting_and_adding_correspondences_refit_and_undo_restores_each() {
     assert_eq!(editor(&app).correspondences(), pairs);
 }
 
-/// The overlay of a square picture with three correspondences, drawn at `scale` points a
-/// pixel: what the pointer did, over a few frames.
+/// The overlay of a square picture with `pins` and `joints` on it: what the pointer did,
+/// over a few frames.
 fn overlay_harness(
     pins: Vec<(Vec2, String)>,
+    joints: Vec<PictureJoint>,
 ) -> Harness<'static, (PictureFrame, Vec<EditorAction>)> {
     let shapes = OverlayShapes {
         contour: vec![
@@ -633,6 +646,7 @@ fn overlay_harness(
                     refused: None,
                     body: &[],
                     joint: None,
+                    picture_joints: &joints,
                     tool: Tool::Correspondences,
                     paint: &TexturePaint::default(),
                     parts: &[],
@@ -682,7 +696,7 @@ fn a_press_and_a_drag_on_a_correspondence_in_the_overlay_are_the_drag_s_actions(
         (Vec2::new(90.0, 50.0), "left_hand".to_owned()),
         (Vec2::new(10.0, 90.0), "left_foot".to_owned()),
     ];
-    let mut harness = overlay_harness(pins);
+    let mut harness = overlay_harness(pins, Vec::new());
     drag_along(
         &mut harness,
         &[50.0, 55.0, 60.0, 65.0].map(|y| Vec2::new(90.0, y)),
@@ -703,7 +717,7 @@ fn a_press_and_a_drag_on_a_correspondence_in_the_overlay_are_the_drag_s_actions(
     assert!(steps.windows(2).all(|w| w[1].y >= w[0].y));
 
     // A press away from every correspondence drags nothing.
-    let mut harness = overlay_harness(vec![(Vec2::new(10.0, 10.0), "head_top".into())]);
+    let mut harness = overlay_harness(vec![(Vec2::new(10.0, 10.0), "head_top".into())], Vec::new());
     drag_along(&mut harness, &[Vec2::splat(50.0), Vec2::splat(60.0)]);
     assert!(
         harness
@@ -716,17 +730,79 @@ fn a_press_and_a_drag_on_a_correspondence_in_the_overlay_are_the_drag_s_actions(
     );
 }
 
+/// A picture's joint dragged in the overlay moves where it is let go, in one action (the
+/// character is fitted afresh once, not at each step); a press on a correspondence beside
+/// it still drags the correspondence.
 #[test]
-fn a_shift_drag_on_a_correspondence_in_the_overlay_slides_its_template_end() {
-    let mut harness = overlay_harness(vec![(Vec2::new(90.0, 50.0), "left_hand".to_owned())]);
-    // Shift held down from here on.
-    harness.event(egui::Event::ModifiersChanged(egui::Modifiers::SHIFT));
+fn a_picture_s_joint_dragged_in_the_overlay_moves_where_it_is_let_go() {
+    let hand = PictureJoint {
+        joint: BodyJoint::Hand(Side::Left),
+        at: Vec2::new(50.0, 50.0),
+        confidence: Some(0.4),
+    };
+    let pins = vec![(Vec2::new(90.0, 50.0), "left_hand".to_owned())];
+    let mut harness = overlay_harness(pins.clone(), vec![hand]);
     drag_along(
         &mut harness,
-        &[50.0, 55.0, 60.0].map(|y| Vec2::new(90.0, y)),
+        &[50.0, 55.0, 60.0].map(|x| Vec2::new(x, 50.0)),
     );
     let actions = &harness.state().1;
-    assert_one_drag(actions, 0);
+    let moved: Vec<_> = actions
+        .iter()
+        .filter_map(|a| match a {
+            EditorAction::MoveJoint { joint, to } => Some((*joint, *to)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(moved.len(), 1, "{actions:?}");
+    assert_eq!(moved[0].0, hand.joint);
+    assert!(
+        moved[0].1.distance(Vec2::new(60.0, 50.0)) < 1.0,
+        "{moved:?}"
+    );
+    assert!(
+        !actions
+            .iter()
+            .any(|a| matches!(a, EditorAction::BeginDrag(_))),
+        "{actions:?}"
+    );
+
+    let mut harness = overlay_harness(
+        pins,
+        vec![PictureJoint {
+            at: Vec2::new(88.0, 50.0),
+            ..hand
+        }],
+    );
+    let actions = drag_down_the_right_side(&mut harness);
+    assert!(
+        !actions
+            .iter()
+            .any(|a| matches!(a, EditorAction::MoveJoint { .. })),
+        "{actions:?}"
+    );
+}
+
+/// A drag down the picture's right side from its middle, which takes the correspondence
+/// there: its actions.
+fn drag_down_the_right_side(
+    harness: &mut Harness<'static, (PictureFrame, Vec<EditorAction>)>,
+) -> Vec<EditorAction> {
+    drag_along(harness, &[50.0, 55.0, 60.0].map(|y| Vec2::new(90.0, y)));
+    let actions = harness.state().1.clone();
+    assert_one_drag(&actions, 0);
+    actions
+}
+
+#[test]
+fn a_shift_drag_on_a_correspondence_in_the_overlay_slides_its_template_end() {
+    let mut harness = overlay_harness(
+        vec![(Vec2::new(90.0, 50.0), "left_hand".to_owned())],
+        Vec::new(),
+    );
+    // Shift held down from here on.
+    harness.event(egui::Event::ModifiersChanged(egui::Modifiers::SHIFT));
+    let actions = drag_down_the_right_side(&mut harness);
     assert!(
         actions
             .iter()
@@ -812,6 +888,63 @@ fn auto_finds_the_correspondences_afresh_from_the_outline_and_undo_takes_them_ba
     // Fitted afresh on other joints, its entities are new ones, and walk again.
     let body = fitted(&app, entity).body;
     assert!(walk_elapsed(app.world_mut(), body).is_some());
+}
+
+/// A picture's joint moved: the template posed to the joints so moved and fitted afresh in
+/// the background, its correspondences found again from them, the moved joints in the
+/// project; one undo takes it back bit for bit. A joint the character has not is refused.
+#[test]
+fn a_moved_joint_poses_and_fits_the_character_afresh_and_undo_takes_it_back() {
+    let (mut app, entity) = editing_app();
+    let before = fitted(&app, entity);
+    let pairs_before = editor(&app).correspondences().to_vec();
+    let hand = BodyJoint::Hand(Side::Left);
+    let elbow = BodyJoint::LowerArm(Side::Left);
+    let joint_at = |app: &App, joint| {
+        let view = editor(app).view().unwrap();
+        view.joints.iter().find(|j| j.joint == joint).unwrap().at
+    };
+    let (hand_at, elbow_at) = (joint_at(&app, hand), joint_at(&app, elbow));
+    // The hand lowered by a fifth of the forearm's length, about the elbow.
+    let to = hand_at + (hand_at - elbow_at).length() * Vec2::new(0.0, 0.2);
+    act(&mut app, EditorAction::MoveJoint { joint: hand, to });
+    settle(&mut app, entity);
+    assert_eq!(editor(&app).message, None);
+    assert_eq!(joint_at(&app, hand), to);
+    let moved = fitted(&app, entity);
+    // The template's forearm turned toward the hand where it now is (the template's y is
+    // up, the picture's down).
+    let drawn = ((to - elbow_at) * Vec2::new(1.0, -1.0)).normalize();
+    let fitted_forearm = bone(&moved, elbow, hand).normalize();
+    let old_forearm = bone(&before, elbow, hand).normalize();
+    assert!(
+        fitted_forearm.angle_to(drawn).abs() < old_forearm.angle_to(drawn).abs(),
+        "the forearm {fitted_forearm} (was {old_forearm}), the joints {drawn}"
+    );
+    let pairs = editor(&app).correspondences().to_vec();
+    assert_ne!(pairs, pairs_before);
+    assert_eq!(moved.fit.pinned.len(), pairs.len());
+    let iou = editor(&app).view().unwrap().figures.iou;
+    assert!(iou > 0.95, "IoU {iou}");
+    let text = files_unsaved_text(&app, entity);
+    assert!(
+        text.contains(&format!("Hand(Left): ({:?}, {:?})", to.x, to.y)),
+        "{text}"
+    );
+
+    act(&mut app, EditorAction::Undo);
+    settle(&mut app, entity);
+    assert_eq!(joint_at(&app, hand), hand_at);
+    assert_eq!(editor(&app).correspondences(), pairs_before);
+    assert_same_fit(&fitted(&app, entity), &before);
+
+    let no_such_joint = EditorAction::MoveJoint {
+        joint: BodyJoint::Spine,
+        to,
+    };
+    act(&mut app, no_such_joint);
+    let message = editor(&app).message.clone().unwrap_or_default();
+    assert!(message.contains("have no Spine"), "{message}");
 }
 
 #[test]

@@ -6,7 +6,7 @@
 //! is not a motion changes nothing); the `.glb` is exported with the motions.
 
 use crate::common::{asset_dir, output_dir};
-use crate::editor::{act, act_in_background, assert_same_fit, editor, fitted, texture};
+use crate::editor::{act, act_in_background, assert_same_fit, editor, fitted, settle, texture};
 use crate::plugin_fit::{app_with, update_until};
 use bevy::prelude::*;
 use bevy_picture_character::{
@@ -440,4 +440,34 @@ fn a_picture_without_joints_opens_fitted_to_the_joints_found_in_its_outline() {
     open(&mut app, saved);
     let reopened = editor(&app).edited().unwrap();
     assert_same_fit(&fitted(&app, reopened), &edited);
+
+    // A joint found, shown with how sure of it the estimate was, moved by hand: saved with
+    // the joints listed in the project, and opened again to the same fit.
+    let hand = BodyJoint::Hand(Side::Right);
+    let shown = |app: &App| {
+        let view = editor(app).view().unwrap();
+        *view.joints.iter().find(|j| j.joint == hand).unwrap()
+    };
+    let found = shown(&app);
+    assert!(
+        found.confidence.is_some_and(|c| (0.0..=1.0).contains(&c)),
+        "{found:?}"
+    );
+    let to = found.at + Vec2::new(0.0, 6.0);
+    act(&mut app, EditorAction::MoveJoint { joint: hand, to });
+    settle(&mut app, reopened);
+    assert_eq!(editor(&app).message, None);
+    assert_eq!(shown(&app).at, to);
+    assert_eq!(shown(&app).confidence, None, "placed by hand");
+    let moved = "pictures/alone/moved.picchar.ron";
+    act(&mut app, EditorAction::SaveAs(moved.into()));
+    assert_eq!(done(&app), format!("saved {moved}"));
+    let text = std::fs::read_to_string(folder.join(moved)).unwrap();
+    assert!(text.contains("Posed("), "{text}");
+    assert!(text.contains("Hand(Right): ("), "{text}");
+    let edited = fitted(&app, reopened).clone();
+    open(&mut app, moved);
+    let again = editor(&app).edited().unwrap();
+    assert_eq!(shown(&app).at, to);
+    assert_same_fit(&fitted(&app, again), &edited);
 }

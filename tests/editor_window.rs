@@ -141,7 +141,7 @@ fn seen(world: &mut World, entity: Entity, head: usize) -> Seen {
 /// Where the 3D view draws the character's left elbow (logical window pixels).
 fn elbow_on_screen(world: &mut World, entity: Entity) -> Vec2 {
     let fitted = world.get::<FittedPictureCharacter>(entity).unwrap();
-    let humanoid = fitted.fit.body.as_ref().and_then(|b| b.humanoid()).unwrap();
+    let humanoid = fitted.fit.body.as_ref().unwrap().humanoid();
     let joint = fitted.joints[humanoid.joint(BodyJoint::LowerArm(Side::Left))];
     let at = world.get::<GlobalTransform>(joint).unwrap().translation();
     let (camera, eye) = world

@@ -346,6 +346,12 @@ fn bad_inputs() -> std::path::PathBuf {
             correspondences: Joints("char_cfg.yaml"))"#,
     )
     .unwrap();
+    std::fs::write(
+        pictures.join("one_joint.picchar.ron"),
+        r#"(picture: "cutout.png", template: "../templates/mannequin.glb",
+            correspondences: Joints({Hips: (200.0, 300.0)}))"#,
+    )
+    .unwrap();
     dir
 }
 
@@ -402,6 +408,13 @@ fn bad_inputs_fail_with_an_error_that_names_them_and_nothing_panics() {
         "a project with a path outside the asset folder",
         app.world_mut().spawn(PictureCharacterProject(outside)).id(),
     ));
+    let one_joint = load(&app, "pictures/one_joint.picchar.ron");
+    entities.push((
+        "a project listing too few joints",
+        app.world_mut()
+            .spawn(PictureCharacterProject(one_joint))
+            .id(),
+    ));
     let all: Vec<Entity> = entities.iter().map(|&(_, e)| e).collect();
     assert!(update_until(&mut app, |w| settled(w, &all)));
 
@@ -449,6 +462,9 @@ fn bad_inputs_fail_with_an_error_that_names_them_and_nothing_panics() {
                     ..
                 }
             ),
+            "a project listing too few joints" => error
+                .to_string()
+                .contains("the listed joints have no Chest"),
             _ => error.to_string().contains("outside the asset folder"),
         };
         assert!(expected, "{case}: {error:?}");

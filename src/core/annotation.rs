@@ -49,12 +49,18 @@ pub enum AnnotationError {
     )]
     BadJoint { index: usize, problem: String },
     #[error(
-        "the annotation has no `{0}` joint; a humanoid AnimatedDrawings annotation names hip, torso, neck and the shoulders, elbows, hands, hips, knees and feet of both sides (a four-legged character's cannot drive a humanoid template)"
+        "the annotation has no `{0}` joint; an AnimatedDrawings annotation names hip, torso, neck and the shoulders, elbows, hands, hips, knees and feet of both sides (a four-legged character's: hip, torso, neck and each leg's hip, knee and foot, `_f` in front and `_b` behind)"
     )]
     MissingJoint(&'static str),
 }
 
-/// The AnimatedDrawings joint names and the body joints they mark.
+/// The body joints an annotation marks: what the joints a humanoid template is posed to
+/// must all have.
+pub fn annotated_joints() -> impl Iterator<Item = BodyJoint> {
+    ANIMATED_DRAWINGS_JOINTS.into_iter().map(|(_, joint)| joint)
+}
+
+/// The AnimatedDrawings joint names of a figure and the body joints they mark.
 const ANIMATED_DRAWINGS_JOINTS: [(&str, BodyJoint); 16] = [
     ("hip", BodyJoint::Hips),
     ("torso", BodyJoint::Chest),
@@ -71,6 +77,31 @@ const ANIMATED_DRAWINGS_JOINTS: [(&str, BodyJoint); 16] = [
     ("right_hip", BodyJoint::UpperLeg(Side::Right)),
     ("right_knee", BodyJoint::LowerLeg(Side::Right)),
     ("right_foot", BodyJoint::Foot(Side::Right)),
+    ("root", BodyJoint::Hips),
+];
+
+/// A four-legged character's, read as a humanoid's ([`super::body::four_legged`]): the
+/// front legs (`_f`) are its arms, the back legs (`_b`) its legs. Its `hip` (the `root`)
+/// lies under the middle of its back rather than between its back legs; taken for the hips,
+/// it turns the template's spine up toward the head as the drawing's rises (the hips put
+/// between the back legs instead fitted char6 worse: IoU 0.934 against 0.945, with the
+/// legs posed parallel).
+const FOUR_LEGGED_JOINTS: [(&str, BodyJoint); 16] = [
+    ("hip", BodyJoint::Hips),
+    ("torso", BodyJoint::Chest),
+    ("neck", BodyJoint::Neck),
+    ("left_hip_f", BodyJoint::UpperArm(Side::Left)),
+    ("left_knee_f", BodyJoint::LowerArm(Side::Left)),
+    ("left_foot_f", BodyJoint::Hand(Side::Left)),
+    ("right_hip_f", BodyJoint::UpperArm(Side::Right)),
+    ("right_knee_f", BodyJoint::LowerArm(Side::Right)),
+    ("right_foot_f", BodyJoint::Hand(Side::Right)),
+    ("left_hip_b", BodyJoint::UpperLeg(Side::Left)),
+    ("left_knee_b", BodyJoint::LowerLeg(Side::Left)),
+    ("left_foot_b", BodyJoint::Foot(Side::Left)),
+    ("right_hip_b", BodyJoint::UpperLeg(Side::Right)),
+    ("right_knee_b", BodyJoint::LowerLeg(Side::Right)),
+    ("right_foot_b", BodyJoint::Foot(Side::Right)),
     ("root", BodyJoint::Hips),
 ];
 
@@ -121,10 +152,20 @@ impl Annotation {
             .map(|j| j.position)
     }
 
-    /// The body joints the annotation marks. Every joint AnimatedDrawings names must be there.
+    /// The body joints the annotation marks. Every joint AnimatedDrawings names must be there
+    /// (a four-legged character's, where it names legs in front and behind).
     pub fn body_points(&self) -> Result<BodyPoints, AnnotationError> {
+        let four_legged = self
+            .joints
+            .iter()
+            .any(|j| j.name.ends_with("_f") || j.name.ends_with("_b"));
+        let names: &[(&str, BodyJoint)] = if four_legged {
+            &FOUR_LEGGED_JOINTS
+        } else {
+            &ANIMATED_DRAWINGS_JOINTS
+        };
         let mut points = BodyPoints::new();
-        for (name, part) in ANIMATED_DRAWINGS_JOINTS {
+        for &(name, part) in names {
             match self.position(name) {
                 Some(p) => {
                     points.entry(part).or_insert(p);

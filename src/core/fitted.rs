@@ -97,6 +97,10 @@ pub enum FitError {
         "parts drawn in front need a template with a skeleton; this template is rigid, so give it one outline"
     )]
     PartsOnRigid,
+    #[error(
+        "the picture's joints stand on {drawn} legs but the template on {template}: give a template that stands as the drawing does (a four-legged drawing, a four-legged template such as the Khronos Fox)"
+    )]
+    Stance { drawn: u8, template: u8 },
     #[error("part in front: {0}")]
     Part(#[from] PartError),
     #[error("skin fit: {0}")]

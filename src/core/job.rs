@@ -271,7 +271,7 @@ pub fn run_reporting(
         .collect::<Result<Vec<_>, _>>()?;
     let estimate = match correspondences {
         CorrespondenceSource::Automatic | CorrespondenceSource::AutomaticPosed { .. } => {
-            Some(StickFigure::find(&mask, LimbProportions::of(&template))?)
+            Some(StickFigure::find(&mask, LimbProportions::of(&template)?)?)
         }
         _ => None,
     };

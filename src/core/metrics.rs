@@ -48,7 +48,7 @@ impl FitFigures {
                 .map(|&p| view.project(p))
                 .collect()
         });
-        let humanoid = fitted.body.as_ref().and_then(Body::humanoid);
+        let humanoid = fitted.body.as_ref().map(Body::humanoid);
         let body = humanoid.zip(placed.as_ref());
         // Every joint of the body, not the helpers and fingertips past the outline.
         let joints_inside = body.map(|(humanoid, placed)| {

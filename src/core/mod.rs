@@ -11,7 +11,7 @@
 //! * The stages, in order: [`template`] (templates from glTF), [`mask`], [`background`] and
 //!   [`contour`] (the character's coverage and its contour loop C, §3), [`annotation`]
 //!   (AnimatedDrawings' joints) and [`stick_figure`] (the same joints found in the outline
-//!   alone), [`body`] (the template's body plan: which joint is which part) and [`pose`]
+//!   alone), [`body`] (the template's body plan: which joint is which part, on two legs or four) and [`pose`]
 //!   (pose adjustment, §3), [`view`] (the fitting view), [`silhouette`] (the silhouette loop S),
 //!   [`landmark`] and [`correspond`] (correspondences S′, §4.1), [`part`] (limbs drawn in
 //!   front of the body, each fitted to its own contour, §3), [`deform`] (§4.1–4.4,

@@ -228,7 +228,8 @@ pub(crate) fn bring_forward(
     regions: &[Region],
     limbs: &[Limb],
 ) {
-    let (Some(humanoid), Some(skeleton)) = (body.humanoid(), template.skeleton.as_mut()) else {
+    let humanoid = body.humanoid();
+    let Some(skeleton) = template.skeleton.as_mut() else {
         return;
     };
     if limbs.is_empty() {
@@ -241,7 +242,8 @@ pub(crate) fn bring_forward(
     let key = |p: bevy::math::Vec3| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
     let joint_limbs = humanoid.joint_limbs(skeleton);
     for &limb in limbs {
-        let (Some(region), Some(joints)) = (body.limb_region(limb), limb_start(limb)) else {
+        let region = body.limb_region(limb);
+        let Some(joints) = limb_start(limb) else {
             continue;
         };
         let [Some(first), Some(second)] = joints.map(|j| humanoid.get(j)) else {

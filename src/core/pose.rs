@@ -9,6 +9,13 @@
 //! A person can turn the joints too ([`PoseTurns`], the editor's pose adjustment): those
 //! turns are added after the picture's, and everything that hangs from a turned joint
 //! turns with it.
+//!
+//! A four-legged body's legs are aimed instead ([`LimbPose::Aimed`]): each limb bone turned
+//! to point from where its joint is at the picture's next joint, the picture laid over the
+//! template by the scale and shift that best match all their joints. A drawing's near and
+//! far legs hang side by side from one body, where the template's, seen from the side,
+//! hang from the same place: pointed the same way they would overlap, and the fit would
+//! take two drawn legs for one.
 
 use super::annotation::BodyPoints;
 use super::body::humanoid::{BodyJoint, Humanoid, Side};
@@ -50,23 +57,29 @@ impl PoseTurns {
     }
 }
 
-/// The bones that are turned: the joint that turns, and the joint its bone points to.
-fn turned_bones(humanoid: &Humanoid) -> Vec<(BodyJoint, BodyJoint)> {
-    let mut bones = Vec::new();
-    // The spine turns at its lowest joint, unless that joint is the hips themselves (the legs
-    // hang from it and would turn with it).
-    if humanoid.get(BodyJoint::Spine) != humanoid.get(BodyJoint::Hips) {
-        bones.push((BodyJoint::Spine, BodyJoint::Neck));
-    }
-    for side in Side::BOTH {
-        bones.extend([
-            (BodyJoint::UpperArm(side), BodyJoint::LowerArm(side)),
-            (BodyJoint::LowerArm(side), BodyJoint::Hand(side)),
-            (BodyJoint::UpperLeg(side), BodyJoint::LowerLeg(side)),
-            (BodyJoint::LowerLeg(side), BodyJoint::Foot(side)),
-        ]);
-    }
-    bones
+/// How the limbs' bones follow the picture's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LimbPose {
+    /// Each bone parallel to the picture's (§3): a humanoid's.
+    Parallel,
+    /// Each bone aimed at the picture's next joint: a four-legged body's.
+    Aimed,
+}
+
+/// The spine's bone, where it is turned: at its lowest joint, unless that joint is the hips
+/// themselves (the legs hang from it and would turn with it).
+fn spine_bone(humanoid: &Humanoid) -> Option<(BodyJoint, BodyJoint)> {
+    (humanoid.get(BodyJoint::Spine) != humanoid.get(BodyJoint::Hips))
+        .then_some((BodyJoint::Spine, BodyJoint::Neck))
+}
+
+/// The limbs' bones: the joint that turns, and the joint its bone points to.
+fn limb_bones() -> impl Iterator<Item = (BodyJoint, BodyJoint)> {
+    Side::BOTH.into_iter().flat_map(|side| {
+        BodyJoint::limbs(side)
+            .into_iter()
+            .flat_map(|[root, middle, end]| [(root, middle), (middle, end)])
+    })
 }
 
 /// Picture direction (y down) to template direction (y up).
@@ -74,7 +87,8 @@ fn template_direction(picture: Vec2) -> Vec2 {
     Vec2::new(picture.x, -picture.y)
 }
 
-/// The template re-posed so that its bones point as `targets` (picture pixels) do, then
+/// The template re-posed so that its bones point as `targets` (picture pixels) do, its
+/// limbs' bones parallel to the picture's or aimed at its joints as `limbs` says, then
 /// turned by `turns`. Bones whose ends are not both in `targets`, or that are too short in
 /// the view to have a direction, stay as they are. The spine turns from the hips to the
 /// neck.
@@ -83,15 +97,22 @@ pub fn adjust_pose(
     humanoid: &Humanoid,
     targets: Option<&BodyPoints>,
     turns: &PoseTurns,
+    limbs: LimbPose,
 ) -> TemplateModel {
     let (Some(skeleton), Some(skin)) = (&model.skeleton, &model.skin) else {
         return model.clone();
     };
     let rest = skeleton.rest_positions();
     let n = rest.len();
-    let turn = match targets {
-        Some(targets) => picture_turns(humanoid, &rest, targets),
-        None => vec![None; n],
+    let (turn, aim) = match targets {
+        Some(targets) => match limbs {
+            LimbPose::Parallel => (picture_turns(humanoid, &rest, targets, true), vec![None; n]),
+            LimbPose::Aimed => (
+                picture_turns(humanoid, &rest, targets, false),
+                aims(humanoid, &rest, targets),
+            ),
+        },
+        None => (vec![None; n], vec![None; n]),
     };
     let mut by_hand = vec![0.0; n];
     for (&joint, &degrees) in &turns.0 {
@@ -113,7 +134,12 @@ pub fn adjust_pose(
         if let Some(p) = parent {
             placed[j] = placed[p] + rotation[p] * (rest[j] - rest[p]);
         }
-        from_picture[j] = match (turn[j], parent) {
+        let aimed = aim[j].and_then(|(end, at)| {
+            let now = (rest[end] - rest[j]).truncate();
+            let wanted = at - placed[j].truncate();
+            (now.length() >= 1e-4 && wanted.length() >= 1e-4).then(|| now.angle_to(wanted))
+        });
+        from_picture[j] = match (turn[j].or(aimed), parent) {
             (Some(angle), _) => Quat::from_rotation_z(angle),
             (None, Some(p)) => from_picture[p],
             (None, None) => Quat::IDENTITY,
@@ -124,11 +150,17 @@ pub fn adjust_pose(
     skin_to(model, skin, &rest, &placed, &rotation)
 }
 
-/// Each joint's absolute turn about the view axis that points its bone as `targets` do;
-/// `None` for the joints not turned.
-fn picture_turns(humanoid: &Humanoid, rest: &[Vec3], targets: &BodyPoints) -> Vec<Option<f32>> {
+/// Each joint's absolute turn about the view axis that points its bone as `targets` do
+/// (the spine's, and the limbs' too where `with_limbs`); `None` for the joints not turned.
+fn picture_turns(
+    humanoid: &Humanoid,
+    rest: &[Vec3],
+    targets: &BodyPoints,
+    with_limbs: bool,
+) -> Vec<Option<f32>> {
     let mut turn: Vec<Option<f32>> = vec![None; rest.len()];
-    for (from, to) in turned_bones(humanoid) {
+    let limbs = limb_bones().filter(|_| with_limbs);
+    for (from, to) in spine_bone(humanoid).into_iter().chain(limbs) {
         let (Some(a), Some(b)) = (humanoid.get(from), humanoid.get(to)) else {
             continue;
         };
@@ -154,6 +186,43 @@ fn picture_turns(humanoid: &Humanoid, rest: &[Vec3], targets: &BodyPoints) -> Ve
         turn[a] = Some(now.angle_to(wanted));
     }
     turn
+}
+
+/// For each limb joint that turns, the joint its bone points to and where that joint is in
+/// the picture, laid over the template's view plane by the scale and shift that best match
+/// all the joints `targets` and the template share (least squares).
+fn aims(humanoid: &Humanoid, rest: &[Vec3], targets: &BodyPoints) -> Vec<Option<(usize, Vec2)>> {
+    let mut aim = vec![None; rest.len()];
+    let shared: Vec<(Vec2, Vec2)> = targets
+        .iter()
+        .filter_map(|(&joint, &p)| {
+            Some((template_direction(p), rest[humanoid.get(joint)?].truncate()))
+        })
+        .collect();
+    if shared.len() < 2 {
+        return aim;
+    }
+    let count = shared.len() as f32;
+    let picture_mean = shared.iter().map(|(q, _)| *q).sum::<Vec2>() / count;
+    let template_mean = shared.iter().map(|(_, r)| *r).sum::<Vec2>() / count;
+    let (mut across, mut spread) = (0.0, 0.0);
+    for (q, r) in &shared {
+        across += (*q - picture_mean).dot(*r - template_mean);
+        spread += (*q - picture_mean).length_squared();
+    }
+    if spread <= 0.0 {
+        return aim;
+    }
+    let scale = across / spread;
+    let laid_over = |p: Vec2| template_mean + (template_direction(p) - picture_mean) * scale;
+    for (from, to) in limb_bones() {
+        if let (Some(a), Some(b), Some(&at)) =
+            (humanoid.get(from), humanoid.get(to), targets.get(&to))
+        {
+            aim[a] = Some((b, laid_over(at)));
+        }
+    }
+    aim
 }
 
 /// `model` with each joint moved from `rest` to `placed`, turned by `rotation`, and its mesh

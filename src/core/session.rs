@@ -16,7 +16,7 @@
 //! same fit, bit for bit, as a first fit of those correspondences, without the contour, the
 //! pose, the silhouette loop or the rig again.
 
-use super::body::{Body, Region, humanoid::Limb};
+use super::body::{Body, Region, four_legged::drawn_on_four, humanoid::Limb};
 use super::contour::{ContourLoop, DEFAULT_SPACING, contour_loop};
 use super::correspond::{
     LoopPair, TemplatePlaces, carried_onto_outline, pairs_from_correspondences, pairs_from_joints,
@@ -130,17 +130,33 @@ fn set_up(request: &FitRequest, timings: &mut StageTimings) -> Result<Setup, Fit
     let names_landmarks = names_landmarks(&request.correspondences);
     let posed = request.joints.is_some() || !request.pose.is_empty();
     let has_parts = !request.parts.is_empty();
+    let needs_body = names_landmarks || posed || has_parts;
+    // A four-legged body is always read: it is seen from its side, whatever the fit is given.
     let body = match &request.template.skeleton {
-        Some(skeleton) if names_landmarks || posed || has_parts => {
-            Some(Body::recognise(skeleton, request.template.skin.as_ref())?)
-        }
+        Some(skeleton) => match Body::recognise(skeleton, request.template.skin.as_ref()) {
+            Ok(body) if needs_body || body.is_four_legged() => Some(body),
+            Err(unread) if needs_body => return Err(unread.into()),
+            _ => None,
+        },
         None if names_landmarks => return Err(FitError::LandmarksOnRigid),
         None if posed => return Err(FitError::PoseOnRigid),
         None if has_parts => return Err(FitError::PartsOnRigid),
-        _ => None,
+        None => None,
     };
+    if let (Some(body), Some(joints)) = (&body, &request.joints) {
+        let legs = |four| if four { 4 } else { 2 };
+        let (drawn, template) = (drawn_on_four(joints), body.is_four_legged());
+        if drawn != template {
+            return Err(FitError::Stance {
+                drawn: legs(drawn),
+                template: legs(template),
+            });
+        }
+    }
     let template = match &body {
-        Some(body) if posed => body.pose(&request.template, request.joints.as_ref(), &request.pose),
+        Some(body) if posed || body.is_four_legged() => {
+            body.pose(&request.template, request.joints.as_ref(), &request.pose)
+        }
         _ => request.template.clone(),
     };
     timings.pose = milliseconds(stage);
@@ -566,7 +582,7 @@ fn fit_parts(
         if limb == Limb::Torso {
             return Err(PartError::Trunk(limb).into());
         }
-        let region = setup.body.as_ref().and_then(|body| body.limb_region(limb));
+        let region = setup.body.as_ref().map(|body| body.limb_region(limb));
         let (Some(regions), Some(region)) = (regions, region) else {
             return Err(PartError::NotInTemplate(limb).into());
         };

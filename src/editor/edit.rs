@@ -14,7 +14,8 @@
 //! fit before stays, and the correspondences wait for the new one. Those whose vertices the
 //! new pose takes off the outline are carried to the nearest ones on it, as part of that
 //! change. "Auto" ([`EditorAction::Auto`]) fits it afresh the same way on the joints found
-//! in its outline, and the correspondences found from them replace the ones it had.
+//! in its outline, and a picture's joint dragged ([`EditorAction::MoveJoint`]) on the
+//! joints so moved: the correspondences found from them replace the ones it had.
 
 use super::drag::DragStart;
 use super::history::Edits;
@@ -98,6 +99,13 @@ pub enum EditorAction {
         at: Vec2,
     },
     EndStroke,
+    /// Moves the picture's joint `joint` to `to` (picture pixels): the template is posed to
+    /// the joints so moved and fitted afresh in the background, and the correspondences are
+    /// found again from them, in place of the ones the character has. One step to undo.
+    MoveJoint {
+        joint: BodyJoint,
+        to: Vec2,
+    },
     /// Finds the correspondences afresh, in place of the ones the character has (placed by
     /// hand, or found from its annotated joints): the template posed to the joints found in
     /// its outline ([`crate::core::stick_figure`]) and the correspondences found from them,
@@ -262,6 +270,8 @@ struct Editing {
 /// The fit as the editor shows it, measured each time the character is fitted.
 pub struct FitView {
     pub shapes: OverlayShapes,
+    /// The picture's joints the template was posed to, for a person to drag.
+    pub joints: Vec<PictureJoint>,
     pub figures: FitFigures,
     /// The re-solve's (or the first fit's) time, milliseconds.
     pub fit_ms: f64,
@@ -269,6 +279,15 @@ pub struct FitView {
     places: HashMap<usize, OutlinePlace>,
     /// Each silhouette vertex's position in the silhouette loop.
     positions: HashMap<u32, usize>,
+}
+
+/// One of the picture's joints (annotated, found in the outline, or moved by hand), in
+/// picture pixels, and how sure the estimate of it was where it was found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PictureJoint {
+    pub joint: BodyJoint,
+    pub at: Vec2,
+    pub confidence: Option<f32>,
 }
 
 impl CharacterEditor {
@@ -403,8 +422,22 @@ pub(crate) fn follow_fits(
             Some(view) if editor.is_dragging() => view.figures,
             _ => FitFigures::measure(fitted, &job.mask, job.joints.as_ref()),
         };
+        let found = |joint: &BodyJoint| {
+            let estimate = job.estimate.as_ref()?;
+            Some(estimate.joints.get(joint)?.confidence)
+        };
         editor.view = Some(FitView {
             shapes: OverlayShapes::of(fitted),
+            joints: job
+                .joints
+                .iter()
+                .flatten()
+                .map(|(joint, &at)| PictureJoint {
+                    joint: *joint,
+                    at,
+                    confidence: found(joint),
+                })
+                .collect(),
             figures,
             fit_ms: fitted.timings.total,
             places: job.session.places().iter().map(|(&p, &i)| (i, p)).collect(),
@@ -432,7 +465,9 @@ pub(crate) fn follow_fits(
             let current = editing.edits.current();
             let carried = CharacterEdit {
                 correspondences: match current.source {
-                    CorrespondenceSource::Automatic => character.fit.pinned_correspondences(),
+                    CorrespondenceSource::Automatic | CorrespondenceSource::Joints(_) => {
+                        character.fit.pinned_correspondences()
+                    }
                     _ => fit.job().session.first_correspondences().to_vec(),
                 },
                 source: current.source.with_pairs(()),
@@ -505,6 +540,7 @@ pub(crate) fn apply_actions(
     mut actions: MessageReader<EditorAction>,
     mut editor: ResMut<CharacterEditor>,
     mut files: ResMut<Assets<CorrespondenceSet>>,
+    mut joints: ResMut<Assets<AnnotatedJoints>>,
     mut characters: Query<(
         &mut PictureCharacter,
         &CharacterFit,
@@ -689,6 +725,40 @@ pub(crate) fn apply_actions(
                 edits.end_drag();
                 editing.stroke = None;
                 Change::Settle
+            }
+            EditorAction::MoveJoint { .. } if editing.refitting => {
+                editor.message =
+                    Some("not done: wait for the fit in the background to land first".into());
+                Change::None
+            }
+            EditorAction::MoveJoint { joint, to } => {
+                let given = edits.current().source.joints().and_then(|j| joints.get(j));
+                let posed_to = given.map(|j| &j.0).or(fit.job().joints.as_ref());
+                match posed_to {
+                    Some(points) if points.contains_key(&joint) => {
+                        let mut moved = points.clone();
+                        moved.insert(joint, to);
+                        Change::Edit(CharacterEdit {
+                            source: CorrespondenceSource::Joints(
+                                joints.add(AnnotatedJoints(moved)),
+                            ),
+                            ..edits.current().clone()
+                        })
+                    }
+                    Some(_) => {
+                        editor.message =
+                            Some(format!("not done: the picture's joints have no {joint:?}"));
+                        Change::None
+                    }
+                    None => {
+                        editor.message = Some(
+                            "not done: the character has no joints to move (its \
+                             correspondences were placed by hand); press Auto to find them"
+                                .into(),
+                        );
+                        Change::None
+                    }
+                }
             }
             EditorAction::Auto => Change::Edit(CharacterEdit {
                 source: CorrespondenceSource::Automatic,

@@ -17,6 +17,7 @@ use crate::plugin::{
     PictureCharacter, PictureCharacterProject, project::project_text,
 };
 use bevy::asset::AssetPath;
+use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use std::path::{Component as PathPart, Path, PathBuf};
 use std::time::{Duration, Instant, SystemTime};
@@ -277,6 +278,14 @@ pub(crate) fn follow_opening(
     }
 }
 
+/// What saving and exporting read of the edited character besides its own description: its
+/// fit, and the joints it is posed to (listed in its project where they were moved).
+#[derive(SystemParam)]
+pub(crate) struct FilesRead<'w, 's> {
+    fits: Query<'w, 's, &'static CharacterFit>,
+    joints: Res<'w, Assets<AnnotatedJoints>>,
+}
+
 /// The files the editor's actions ask for: opened, saved, recovered, exported, motions
 /// added and removed. Each says what it did, or why not, in [`EditorFiles::notice`].
 pub(crate) fn apply_file_actions(
@@ -285,25 +294,26 @@ pub(crate) fn apply_file_actions(
     mut files: ResMut<EditorFiles>,
     editor: Res<CharacterEditor>,
     mut characters: Query<&mut PictureCharacter>,
-    fits: Query<&CharacterFit>,
+    read: FilesRead,
     server: Res<AssetServer>,
 ) {
+    let joints = &*read.joints;
     for action in actions.read() {
         let edited = editor.edited();
         let spec = edited.and_then(|e| characters.get(e).ok());
         let done = match action {
             EditorAction::Open(path) => open(&mut commands, &mut files, path, spec, &server),
             EditorAction::Save => match files.project.clone() {
-                Some(project) => save(&mut files, &editor, spec, &project),
+                Some(project) => save(&mut files, &editor, spec, joints, &project),
                 None => Err("there is nothing to save yet".into()),
             },
             EditorAction::SaveAs(path) => files
                 .asset_path(path)
-                .and_then(|project| save(&mut files, &editor, spec, &project)),
+                .and_then(|project| save(&mut files, &editor, spec, joints, &project)),
             EditorAction::Recover => recover(&mut commands, &mut files, &server),
             EditorAction::DiscardRecovery => discard_recovery(&mut files),
             EditorAction::Export(path) => {
-                let fit = edited.and_then(|e| fits.get(e).ok());
+                let fit = edited.and_then(|e| read.fits.get(e).ok());
                 export(&files, fit, path)
             }
             EditorAction::AddMotion(file) => match edited.map(|e| characters.get_mut(e)) {
@@ -384,13 +394,14 @@ fn save(
     files: &mut EditorFiles,
     editor: &CharacterEditor,
     spec: Option<&PictureCharacter>,
+    joints: &Assets<AnnotatedJoints>,
     project: &str,
 ) -> Result<String, String> {
     if !project.ends_with(PROJECT) {
         return Err(format!("{project}: a project's name ends in {PROJECT}"));
     }
     let spec = spec.ok_or("there is nothing to save yet")?;
-    let text = text_of(spec, editor.correspondences(), project)
+    let text = text_of(spec, editor.correspondences(), joints, project)
         .map_err(|e| format!("{project} was not saved: {e}"))?;
     write_file(&files.on_disk(project), text.as_bytes())
         .map_err(|e| format!("{project} was not saved: {e}"))?;
@@ -408,13 +419,25 @@ fn save(
     Ok(format!("saved {project}"))
 }
 
-/// The edited character's project text, its correspondences listed.
+/// The edited character's project text, its correspondences listed, and its joints too
+/// where they were moved in the editor.
 fn text_of(
     spec: &PictureCharacter,
     correspondences: &[Correspondence],
+    joints: &Assets<AnnotatedJoints>,
     project: &str,
 ) -> Result<String, String> {
-    project_text(spec, Some(correspondences), &AssetPath::parse(project)).map_err(|e| e.to_string())
+    let moved = spec
+        .correspondences
+        .joints()
+        .and_then(|handle| joints.get(handle));
+    project_text(
+        spec,
+        Some(correspondences),
+        moved.map(|joints| &joints.0),
+        &AssetPath::parse(project),
+    )
+    .map_err(|e| e.to_string())
 }
 
 /// Opens the autosave found in place of the edited character; it saves to its project.
@@ -538,6 +561,7 @@ pub(crate) fn keep_project(
     mut files: ResMut<EditorFiles>,
     editor: Res<CharacterEditor>,
     characters: Query<(Ref<PictureCharacter>, Option<&PictureCharacterProject>)>,
+    joints: Res<Assets<AnnotatedJoints>>,
 ) {
     let edited = editor.edited();
     let Some((spec, project_of)) = edited.and_then(|e| characters.get(e).ok()) else {
@@ -560,7 +584,7 @@ pub(crate) fn keep_project(
         };
         match origin {
             Origin::Project => {
-                files.saved = text_of(&spec, editor.correspondences(), &project).ok();
+                files.saved = text_of(&spec, editor.correspondences(), &joints, &project).ok();
                 files.remember(&project);
             }
             Origin::Picture => files.saved = None,
@@ -578,7 +602,7 @@ pub(crate) fn keep_project(
         return;
     };
     if !set_up || editor.is_changed() || spec.is_changed() || files.current.is_none() {
-        match text_of(&spec, editor.correspondences(), &project) {
+        match text_of(&spec, editor.correspondences(), &joints, &project) {
             Ok(text) => files.current = Some(text),
             Err(error) => {
                 files.current = None;

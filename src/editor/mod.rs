@@ -37,7 +37,7 @@ pub mod panels;
 pub mod view3d;
 
 pub use drag::SNAP_PIXELS;
-pub use edit::{Brush, CharacterEditor, EditorAction, Tool};
+pub use edit::{Brush, CharacterEditor, EditorAction, PictureJoint, Tool};
 pub use files::EditorFiles;
 pub use view3d::{EditorCamera, Eye, Shading, View3d};
 

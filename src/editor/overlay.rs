@@ -1,16 +1,18 @@
 //! The paper's Fig. 1 as an egui widget: the picture, the contour loop in yellow, the fitted
 //! silhouette loop in blue, the correspondences in red with their names, the fitted skeleton
-//! in green and the folded triangles in orange. A press on a correspondence and a drag move
-//! it along the contour (with Shift, its template end along the silhouette, under it); a
-//! click selects one, or picks the skeleton's joint under it for the
-//! pose controls; a double click on the outline adds one. With the brush ([`Tool::Paint`])
+//! in green, the picture's joints as rings (filled from orange to green as the estimate was
+//! sure of them, white where annotated) and the folded triangles in orange. A press on a
+//! correspondence and a drag move it along the contour (with Shift, its template end along
+//! the silhouette, under it); a drag of a picture's joint moves it, the character fitted
+//! afresh to it when it is let go; a click selects a correspondence, or picks the
+//! skeleton's joint under it for the pose controls; a double click on the outline adds one. With the brush ([`Tool::Paint`])
 //! a drag paints a stroke on the texture (drawn over the picture as it is painted); marking
 //! a part ([`Tool::MarkPart`]) it paints where the part is, in translucent blue; and with
 //! the colour picker a click takes the brush's colour from the picture. The
 //! widget only reads what it draws and returns [`EditorAction`]s, so it is tested as it is
 //! used, in egui alone.
 
-use super::edit::{EditorAction, Tool};
+use super::edit::{EditorAction, PictureJoint, Tool};
 use crate::core::body::humanoid::BodyJoint;
 use crate::core::overlay::{BLUE, GREEN, ORANGE, OverlayShapes, RED, YELLOW};
 use crate::core::texture::paint::{BrushStroke, TexturePaint};
@@ -36,6 +38,8 @@ pub struct Overlay<'a> {
     /// a click to pick, and the one picked.
     pub body: &'a [(BodyJoint, usize)],
     pub joint: Option<BodyJoint>,
+    /// The picture's joints the template is posed to, for a drag to move.
+    pub picture_joints: &'a [PictureJoint],
     /// What a press and a drag do, the strokes painted so far, and the parts drawn in
     /// front (their strokes drawn over the picture).
     pub tool: Tool,
@@ -79,7 +83,6 @@ impl Overlay<'_> {
     pub fn show(&self, ui: &mut Ui) -> (PictureFrame, Vec<EditorAction>) {
         let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::click_and_drag());
         let frame = PictureFrame::within(response.rect, self.size);
-        self.paint(&painter, &frame);
         let actions = match self.tool {
             Tool::Correspondences => self.edit_correspondences(ui, &response, &frame),
             Tool::Paint | Tool::MarkPart(_) => paint_strokes(ui, &response, &frame),
@@ -92,6 +95,8 @@ impl Overlay<'_> {
                 .into_iter()
                 .collect(),
         };
+        let dragged: Option<PictureJoint> = ui.ctx().data(|d| d.get_temp(joint_drag(&response)));
+        self.paint(&painter, &frame, dragged);
         (frame, actions)
     }
 
@@ -114,11 +119,40 @@ impl Overlay<'_> {
                 .min_by(|a, b| a.1.total_cmp(&b.1))
                 .map(|(i, _)| i)
         };
+        let joint_id = joint_drag(response);
+        let pressed = ui.ctx().input(|i| i.pointer.press_origin());
+        let pressed_joint = pressed.and_then(|at| {
+            self.picture_joints
+                .iter()
+                .map(|j| (j, frame.to_screen(j.at).distance(at)))
+                .filter(|&(_, d)| d <= PICK_RADIUS)
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(j, _)| *j)
+        });
         if response.drag_started()
-            && let Some(index) = ui
-                .ctx()
-                .input(|i| i.pointer.press_origin())
-                .and_then(nearest)
+            && pressed.and_then(nearest).is_none()
+            && let Some(joint) = pressed_joint
+        {
+            ui.ctx().data_mut(|d| d.insert_temp(joint_id, joint));
+        }
+        let dragged_joint: Option<PictureJoint> = ui.ctx().data(|d| d.get_temp(joint_id));
+        if let Some(joint) = dragged_joint {
+            let to = response
+                .interact_pointer_pos()
+                .map(|at| frame.to_picture(at));
+            if response.drag_stopped() {
+                ui.ctx().data_mut(|d| d.remove::<PictureJoint>(joint_id));
+                actions.push(EditorAction::MoveJoint {
+                    joint: joint.joint,
+                    to: to.unwrap_or(joint.at),
+                });
+            } else if let Some(to) = to {
+                let moved = PictureJoint { at: to, ..joint };
+                ui.ctx().data_mut(|d| d.insert_temp(joint_id, moved));
+            }
+        }
+        if response.drag_started()
+            && let Some(index) = pressed.and_then(nearest)
         {
             // With Shift the drag takes the template's end, not the picture's.
             let template = ui.input(|i| i.modifiers.shift);
@@ -168,7 +202,8 @@ impl Overlay<'_> {
         actions
     }
 
-    fn paint(&self, painter: &egui::Painter, frame: &PictureFrame) {
+    /// Draws the overlay, the picture's joint being dragged (if any) where it is.
+    fn paint(&self, painter: &egui::Painter, frame: &PictureFrame, dragged: Option<PictureJoint>) {
         let picture = Rect::from_min_max(frame.to_screen(Vec2::ZERO), frame.to_screen(self.size));
         painter.rect_filled(picture, 0.0, Color32::WHITE);
         if let Some(texture) = self.picture {
@@ -214,6 +249,19 @@ impl Overlay<'_> {
         }
         for &joint in &joints {
             painter.circle_filled(joint, 2.5, colour(GREEN));
+        }
+        for joint in self.picture_joints {
+            let joint = dragged.filter(|d| d.joint == joint.joint).unwrap_or(*joint);
+            let fill = joint.confidence.map_or(Color32::WHITE, |sure| {
+                let sure = sure.clamp(0.0, 1.0);
+                let mix = |unsure: u8, certain: u8| {
+                    (f32::from(unsure) + (f32::from(certain) - f32::from(unsure)) * sure) as u8
+                };
+                Color32::from_rgb(mix(240, 40), mix(140, 190), mix(20, 60))
+            });
+            let at = frame.to_screen(joint.at);
+            painter.circle_filled(at, 4.0, fill);
+            painter.circle_stroke(at, 4.0, Stroke::new(1.5, Color32::from_gray(40)));
         }
         let marks = self.parts.iter().flat_map(|part| &part.strokes.0);
         for stroke in self.paint.0.iter().chain(marks) {
@@ -269,6 +317,11 @@ impl Overlay<'_> {
             painter.galley(corner, galley, red);
         }
     }
+}
+
+/// Where egui keeps the picture's joint a drag took, and where it has been taken.
+fn joint_drag(response: &egui::Response) -> egui::Id {
+    response.id.with("dragged joint")
 }
 
 /// A stroke of the brush in its colour: a disc at each of its points, joined.

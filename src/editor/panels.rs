@@ -109,8 +109,8 @@ pub(crate) fn editor_panels(
     let target = editor.target.and_then(|t| characters.get(t).ok());
     // The template's body joints, and which of the fitted skeleton's joints each is.
     let body: Vec<(BodyJoint, usize)> = target
-        .and_then(|(.., fitted)| fitted?.fit.body.as_ref()?.humanoid())
-        .map(|humanoid| humanoid.parts())
+        .and_then(|(.., fitted)| fitted?.fit.body.as_ref())
+        .map(|body| body.humanoid().parts())
         .unwrap_or_default();
     let picture = target.map(|(spec, ..)| {
         let size = images
@@ -193,6 +193,7 @@ pub(crate) fn editor_panels(
                 refused: editor.refused,
                 body: &body,
                 joint: editor.joint,
+                picture_joints: &view.joints,
                 tool: editor.tool,
                 paint: editor.paint().unwrap_or(&no_paint),
                 parts: editor.parts(),
@@ -410,7 +411,9 @@ pub fn controls(
     });
     ui.label(
         "Drag a red point along the outline (with Shift, slide the template under it \
-         instead; both snap to landmarks); double-click the outline to add one.",
+         instead; both snap to landmarks); double-click the outline to add one. Drag a ring \
+         (a joint of the picture, green as sure of it as the estimate was) to pose the \
+         template to it.",
     );
     for (i, c) in editor.correspondences().iter().enumerate() {
         ui.horizontal(|ui| {

@@ -7,6 +7,7 @@
 
 use super::edit::{CharacterEditor, EditorAction};
 use super::overlay::PICK_RADIUS;
+use crate::core::body::Body;
 use crate::draw::CharacterMaterial;
 use crate::plugin::{self, FittedPictureCharacter};
 use bevy::asset::RenderAssetUsages;
@@ -228,7 +229,7 @@ pub(crate) fn pick_joint(
     let Some(character) = editor.target.and_then(|t| characters.get(t).ok()) else {
         return;
     };
-    let Some(humanoid) = character.fit.body.as_ref().and_then(|body| body.humanoid()) else {
+    let Some(humanoid) = character.fit.body.as_ref().map(Body::humanoid) else {
         return;
     };
     let Some((camera, eye)) = cameras.iter().find(|(camera, _)| {

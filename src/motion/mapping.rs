@@ -28,6 +28,10 @@ pub enum MappingError {
     Motion(HumanoidError),
     #[error("the template's skeleton: {0}")]
     Template(HumanoidError),
+    #[error(
+        "the motion's skeleton stands on {motion} legs and the template's on {template}: a motion plays on a template that stands as the motion's own skeleton does"
+    )]
+    Stance { motion: u8, template: u8 },
     #[error("the joint map names `{name}`, which the {skeleton}'s skeleton does not have")]
     UnknownJoint {
         name: String,
@@ -106,7 +110,14 @@ pub fn map_joints(
     let source = Body::recognise(motion, None).map_err(MappingError::Motion)?;
     let target = Body::recognise(template, skin).map_err(MappingError::Template)?;
     // Bodies of one plan map part to part.
-    let (Body::Humanoid(source), Body::Humanoid(target)) = (&source, &target);
+    if source.is_four_legged() != target.is_four_legged() {
+        let legs = |body: &Body| if body.is_four_legged() { 4 } else { 2 };
+        return Err(MappingError::Stance {
+            motion: legs(&source),
+            template: legs(&target),
+        });
+    }
+    let (source, target) = (source.humanoid(), target.humanoid());
     let mut pairs: Vec<JointPair> = mapped_parts()
         .into_iter()
         .filter_map(|part| {

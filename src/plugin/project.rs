@@ -23,7 +23,10 @@
 //! edited); `pairs` are a
 //! correspondence file's path (`File(path)` is read as `Pairs(path)`) or listed in the
 //! project, as a correspondence file lists them:
-//! `[(template: Vertex(4711), picture: (140.0, 388.0)), …]`. `pose` turns the template's
+//! `[(template: Vertex(4711), picture: (140.0, 388.0)), …]`. `joints` are a `char_cfg.yaml`'s
+//! path or listed in the project, picture pixels by joint (what the editor saves once
+//! joints are moved in it): `{Hips: (250.0, 300.0), UpperArm(Left): (300.0, 160.0), …}`.
+//! `pose` turns the template's
 //! joints by hand (degrees, counter-clockwise as the picture shows them, after the pose
 //! from the joints): `pose: {UpperArm(Left): 20.0, LowerLeg(Right): -5.0}`. `paint` lists
 //! the strokes painted on the texture by hand, each a brush's radius and colour (pixels,
@@ -38,12 +41,14 @@
 //! the entity gets its [`PictureCharacter`], and a change to the file on disk (with Bevy's
 //! file watcher) fits it again. [`project_text`] writes a character back as a project.
 
-use super::assets::CorrespondenceSet;
+use super::assets::{AnnotatedJoints, CorrespondenceSet};
 use super::components::{CharacterFitFailed, FitStatus, PictureCharacter, PictureProp};
 use super::error::PictureCharacterError;
 use super::fitting::{self, fail};
 use crate::core::{
     Correspondence, CorrespondenceSource, MaskSource, PartSource, PoseTurns,
+    annotation::{BodyPoints, annotated_joints},
+    body::humanoid::BodyJoint,
     correspondence_file::{CorrespondenceEntry, read_entries},
     texture::paint::TexturePaint,
 };
@@ -53,6 +58,7 @@ use bevy::asset::{
 };
 use bevy::prelude::*;
 use serde::{Deserialize, Deserializer, Serialize, Serializer, de};
+use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Component as PathPart, Path};
 use thiserror::Error;
@@ -87,6 +93,10 @@ pub enum ProjectError {
     #[error("{field}: the listed correspondences are not valid: {reason}")]
     Correspondences { field: &'static str, reason: String },
     #[error(
+        "correspondences: the listed joints have no {missing:?}; list the hips, chest, neck and the shoulders, elbows, hands, hips, knees and feet of both sides"
+    )]
+    MissingJoint { missing: BodyJoint },
+    #[error(
         "{field}: it was made in the app, not loaded from a file, so a project cannot name it; save it in the asset folder and load it from there"
     )]
     NotAFile { field: &'static str },
@@ -98,7 +108,7 @@ struct ProjectFile {
     #[serde(default, skip_serializing_if = "is_alpha")]
     mask: MaskSource<String>,
     template: String,
-    correspondences: CorrespondenceSource<ProjectPairs, String>,
+    correspondences: CorrespondenceSource<ProjectPairs, ProjectJoints>,
     #[serde(default, skip_serializing_if = "PoseTurns::is_empty")]
     pose: PoseTurns,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -129,67 +139,72 @@ struct PropEntry {
     template: String,
 }
 
-/// A project's pairs: a correspondence file's path, or listed in the project itself.
-enum ProjectPairs {
+/// An input a project names by its file's path, or lists in itself.
+enum FileOrListed<T> {
     File(String),
-    Listed(Vec<CorrespondenceEntry>),
+    Listed(T),
 }
 
-impl Serialize for ProjectPairs {
+/// A project's pairs, as a correspondence file lists them.
+type ProjectPairs = FileOrListed<Vec<CorrespondenceEntry>>;
+
+/// A project's joints, as picture pixels by joint.
+type ProjectJoints = FileOrListed<BTreeMap<BodyJoint, (f32, f32)>>;
+
+impl<T: Serialize> Serialize for FileOrListed<T> {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         match self {
-            ProjectPairs::File(path) => serializer.serialize_str(path),
-            ProjectPairs::Listed(entries) => entries.serialize(serializer),
+            FileOrListed::File(path) => serializer.serialize_str(path),
+            FileOrListed::Listed(listed) => listed.serialize(serializer),
         }
     }
 }
 
-impl<'de> Deserialize<'de> for ProjectPairs {
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for FileOrListed<T> {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct PairsVisitor;
-        impl<'de> de::Visitor<'de> for PairsVisitor {
-            type Value = ProjectPairs;
+        struct Visitor<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> de::Visitor<'de> for Visitor<T> {
+            type Value = FileOrListed<T>;
 
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a correspondence file's path, or a list of correspondences")
+                f.write_str("a file's path, or what the file would hold")
             }
 
-            fn visit_str<E: de::Error>(self, path: &str) -> Result<ProjectPairs, E> {
-                Ok(ProjectPairs::File(path.to_owned()))
+            fn visit_str<E: de::Error>(self, path: &str) -> Result<FileOrListed<T>, E> {
+                Ok(FileOrListed::File(path.to_owned()))
             }
 
-            fn visit_seq<A: de::SeqAccess<'de>>(
-                self,
-                mut seq: A,
-            ) -> Result<ProjectPairs, A::Error> {
-                let mut entries = Vec::new();
-                while let Some(entry) = seq.next_element()? {
-                    entries.push(entry);
-                }
-                Ok(ProjectPairs::Listed(entries))
+            fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<FileOrListed<T>, A::Error> {
+                T::deserialize(de::value::SeqAccessDeserializer::new(seq)).map(FileOrListed::Listed)
+            }
+
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<FileOrListed<T>, A::Error> {
+                T::deserialize(de::value::MapAccessDeserializer::new(map)).map(FileOrListed::Listed)
             }
         }
-        deserializer.deserialize_any(PairsVisitor)
+        deserializer.deserialize_any(Visitor(std::marker::PhantomData))
     }
 }
 
-/// A project's pairs, checked: a correspondence file in the asset folder, or read.
-enum PairsAt {
+/// A project's input, checked: a file in the asset folder, or read from the project.
+enum Checked<A> {
     File(AssetPath<'static>),
-    Listed(Vec<Correspondence>),
+    Listed(A),
 }
 
-impl PairsAt {
-    /// The pairs as an asset: the file's, or the project's own (labelled `correspondences`).
-    fn load(self, context: &mut LoadContext) -> Handle<CorrespondenceSet> {
+impl<A: Asset> Checked<A> {
+    /// The input as an asset: the file's, or the project's own, labelled `label`.
+    fn load(self, context: &mut LoadContext, label: &'static str) -> Handle<A> {
         match self {
-            PairsAt::File(path) => context.load(path),
-            PairsAt::Listed(pairs) => {
-                context.add_labeled_asset("correspondences", CorrespondenceSet(pairs))
-            }
+            Checked::File(path) => context.load(path),
+            Checked::Listed(asset) => context.add_labeled_asset(label, asset),
         }
     }
 }
+
+/// The labels of a project's own correspondences and joints, where it lists them.
+const PAIRS: &str = "correspondences";
+const JOINTS: &str = "joints";
 
 /// Reads `.picchar.ron` files into [`CharacterProject`]s.
 #[derive(Default, TypePath)]
@@ -245,17 +260,32 @@ impl AssetLoader for CharacterProjectLoader {
         let mask = file.mask.try_map(|path| resolve(context, "mask", path))?;
         let correspondences = file.correspondences.try_map(
             |pairs| match pairs {
-                ProjectPairs::File(path) => {
-                    Ok(PairsAt::File(resolve(context, "correspondences", path)?))
+                FileOrListed::File(path) => {
+                    Ok(Checked::File(resolve(context, "correspondences", path)?))
                 }
-                ProjectPairs::Listed(entries) => read_entries(entries, "the project")
-                    .map(PairsAt::Listed)
+                FileOrListed::Listed(entries) => read_entries(entries, "the project")
+                    .map(|pairs| Checked::Listed(CorrespondenceSet(pairs)))
                     .map_err(|e| ProjectError::Correspondences {
                         field: "correspondences",
                         reason: e.to_string(),
                     }),
             },
-            |path| resolve(context, "correspondences", path),
+            |joints| match joints {
+                FileOrListed::File(path) => {
+                    Ok(Checked::File(resolve(context, "correspondences", path)?))
+                }
+                FileOrListed::Listed(points) => {
+                    if let Some(missing) = annotated_joints().find(|j| !points.contains_key(j)) {
+                        return Err(ProjectError::MissingJoint { missing });
+                    }
+                    Ok(Checked::Listed(AnnotatedJoints(
+                        points
+                            .iter()
+                            .map(|(&joint, &(x, y))| (joint, Vec2::new(x, y)))
+                            .collect(),
+                    )))
+                }
+            },
         )?;
         let motions = file
             .motions
@@ -284,19 +314,19 @@ impl AssetLoader for CharacterProjectLoader {
             context.load(template),
             match correspondences {
                 CorrespondenceSource::Pairs(pairs) => {
-                    CorrespondenceSource::Pairs(pairs.load(context))
+                    CorrespondenceSource::Pairs(pairs.load(context, PAIRS))
                 }
-                CorrespondenceSource::Joints(path) => {
-                    CorrespondenceSource::Joints(context.load(path))
+                CorrespondenceSource::Joints(joints) => {
+                    CorrespondenceSource::Joints(joints.load(context, JOINTS))
                 }
                 CorrespondenceSource::Posed { joints, pairs } => CorrespondenceSource::Posed {
-                    joints: context.load(joints),
-                    pairs: pairs.load(context),
+                    joints: joints.load(context, JOINTS),
+                    pairs: pairs.load(context, PAIRS),
                 },
                 CorrespondenceSource::Automatic => CorrespondenceSource::Automatic,
                 CorrespondenceSource::AutomaticPosed { pairs } => {
                     CorrespondenceSource::AutomaticPosed {
-                        pairs: pairs.load(context),
+                        pairs: pairs.load(context, PAIRS),
                     }
                 }
             },
@@ -327,28 +357,38 @@ impl AssetLoader for CharacterProjectLoader {
 }
 
 /// `character` as a project file at `at` (an asset path) holds it: each input by its path
-/// relative to the project, and `pairs`, where given, listed in the project in place of the
-/// correspondence file. Loading the text from `at` gives the same character. What the
-/// editor saves (atomically: [`crate::core::correspondence_file::write_atomically`]).
+/// relative to the project, `pairs`, where given, listed in the project in place of the
+/// correspondence file, and `joints`, where given, listed in place of joints that are not
+/// a file (moved in the editor). Loading the text from `at` gives the same character. What
+/// the editor saves (atomically: [`crate::core::correspondence_file::write_atomically`]).
 pub fn project_text(
     character: &PictureCharacter,
     pairs: Option<&[Correspondence]>,
+    joints: Option<&BodyPoints>,
     at: &AssetPath,
 ) -> Result<String, ProjectError> {
     let folder = at.path().parent().unwrap_or(Path::new(""));
     let pairs_of = |file: &Handle<CorrespondenceSet>| {
         Ok(match pairs {
-            Some(pairs) => ProjectPairs::Listed(pairs.iter().map(Into::into).collect()),
-            None => ProjectPairs::File(named(folder, "correspondences", file)?),
+            Some(pairs) => FileOrListed::Listed(pairs.iter().map(Into::into).collect()),
+            None => FileOrListed::File(named(folder, "correspondences", file)?),
         })
     };
+    let joints_of =
+        |file: &Handle<AnnotatedJoints>| match (named(folder, "correspondences", file), joints) {
+            (Err(ProjectError::NotAFile { .. }), Some(joints)) => Ok(FileOrListed::Listed(
+                joints
+                    .iter()
+                    .map(|(&joint, at)| (joint, (at.x, at.y)))
+                    .collect(),
+            )),
+            (named, _) => named.map(FileOrListed::File),
+        };
     let file = ProjectFile {
         picture: named(folder, "picture", &character.picture)?,
         mask: character.mask.try_map(|mask| named(folder, "mask", mask))?,
         template: named(folder, "template", &character.template)?,
-        correspondences: character
-            .correspondences
-            .try_map(pairs_of, |joints| named(folder, "correspondences", joints))?,
+        correspondences: character.correspondences.try_map(pairs_of, joints_of)?,
         pose: character.pose.clone(),
         parts: character
             .parts

@@ -5,24 +5,27 @@
 //! back of the head, §4.5).
 //!
 //! The plan is chosen in one place, [`Body::recognise`], and the fit asks the [`Body`] rather
-//! than a humanoid: a humanoid today ([`humanoid`]); a four-legged plan is another variant
-//! with its own module, and the stages stay as they are.
+//! than a humanoid: a humanoid ([`humanoid`]), or a four-legged body read through the
+//! humanoid's joints and seen from its side ([`four_legged`]).
 
+pub mod four_legged;
 pub mod humanoid;
 
 use super::annotation::BodyPoints;
 use super::correspond::TemplatePlaces;
 use super::landmark::find_places;
-use super::pose::{PoseTurns, adjust_pose};
+use super::pose::{LimbPose, PoseTurns, adjust_pose};
 use super::template::{Skeleton, SkinWeights, TemplateModel};
 use super::view::FittingView;
 use bevy::math::Vec2;
+use four_legged::FourLegged;
 use humanoid::{BodyJoint, Humanoid, HumanoidError, Limb};
 
 /// A template's body, as its plan reads its skeleton.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Body {
     Humanoid(Humanoid),
+    FourLegged(FourLegged),
 }
 
 /// Which part of the body a vertex hangs from, as the fit sees it: the trunk, which meets
@@ -48,18 +51,29 @@ impl Body {
         skeleton: &Skeleton,
         skin: Option<&SkinWeights>,
     ) -> Result<Body, HumanoidError> {
-        Humanoid::classify(skeleton, skin).map(Body::Humanoid)
+        let humanoid = Humanoid::classify(skeleton, skin)?;
+        Ok(match FourLegged::recognise(&humanoid, skeleton) {
+            Some(four_legged) => Body::FourLegged(four_legged),
+            None => Body::Humanoid(humanoid),
+        })
     }
 
-    /// The humanoid, for a humanoid body.
-    pub fn humanoid(&self) -> Option<&Humanoid> {
+    /// The body's joints as a humanoid's (a four-legged body's front legs are its arms).
+    pub fn humanoid(&self) -> &Humanoid {
         match self {
-            Body::Humanoid(humanoid) => Some(humanoid),
+            Body::Humanoid(humanoid) => humanoid,
+            Body::FourLegged(four_legged) => &four_legged.joints,
         }
     }
 
+    /// Whether the body stands on four legs, and so is drawn from its side.
+    pub fn is_four_legged(&self) -> bool {
+        matches!(self, Body::FourLegged(_))
+    }
+
     /// `template` posed so that its bones point as the picture's `joints` do (§3), if
-    /// given, then turned by hand as `turns` say.
+    /// given, then turned by hand as `turns` say; a four-legged one turned side-on first,
+    /// its legs aimed at the picture's joints ([`LimbPose::Aimed`]).
     pub fn pose(
         &self,
         template: &TemplateModel,
@@ -67,7 +81,19 @@ impl Body {
         turns: &PoseTurns,
     ) -> TemplateModel {
         match self {
-            Body::Humanoid(humanoid) => adjust_pose(template, humanoid, joints, turns),
+            Body::Humanoid(humanoid) => {
+                adjust_pose(template, humanoid, joints, turns, LimbPose::Parallel)
+            }
+            Body::FourLegged(four_legged) => {
+                let side_on = four_legged.side_on(template, joints);
+                adjust_pose(
+                    &side_on,
+                    &four_legged.joints,
+                    joints,
+                    turns,
+                    LimbPose::Aimed,
+                )
+            }
         }
     }
 
@@ -79,45 +105,37 @@ impl Body {
         view: &FittingView,
         outline: &[Vec2],
     ) -> TemplatePlaces {
-        match self {
-            Body::Humanoid(humanoid) => {
-                let joints = skeleton.rest_positions();
-                let body: BodyPoints = humanoid
-                    .parts()
-                    .into_iter()
-                    .map(|(part, j)| (part, view.project_xy(joints[j])))
-                    .collect();
-                find_places(outline, &body).into_iter().collect()
-            }
-        }
+        let joints = skeleton.rest_positions();
+        let body: BodyPoints = self
+            .humanoid()
+            .parts()
+            .into_iter()
+            .map(|(part, j)| (part, view.project_xy(joints[j])))
+            .collect();
+        find_places(outline, &body).into_iter().collect()
     }
 
     /// Each vertex's region: that of the joint it is weighted to most.
     pub fn vertex_regions(&self, skeleton: &Skeleton, skin: &SkinWeights) -> Vec<Region> {
-        match self {
-            Body::Humanoid(humanoid) => humanoid
-                .vertex_limbs(skeleton, skin)
-                .into_iter()
-                .map(humanoid_region)
-                .collect(),
-        }
+        self.humanoid()
+            .vertex_limbs(skeleton, skin)
+            .into_iter()
+            .map(humanoid_region)
+            .collect()
     }
 
-    /// The region a humanoid's `limb` is, on a humanoid body.
-    pub fn limb_region(&self, limb: Limb) -> Option<Region> {
-        match self {
-            Body::Humanoid(_) => Some(humanoid_region(limb)),
-        }
+    /// The region a humanoid's `limb` is.
+    pub fn limb_region(&self, limb: Limb) -> Region {
+        humanoid_region(limb)
     }
 
     /// The joint the head hangs from (a humanoid's neck, or its head where it has no neck),
     /// if the body has a head.
     pub fn head_root(&self) -> Option<usize> {
-        match self {
-            Body::Humanoid(humanoid) => humanoid
-                .get(BodyJoint::Neck)
-                .or_else(|| humanoid.get(BodyJoint::Head)),
-        }
+        let humanoid = self.humanoid();
+        humanoid
+            .get(BodyJoint::Neck)
+            .or_else(|| humanoid.get(BodyJoint::Head))
     }
 }
 

@@ -45,15 +45,19 @@ pub struct LimbProportions {
 
 impl LimbProportions {
     /// `template`'s own proportions, left and right taken together; a person's
-    /// ([`Default`]) where it is no humanoid.
-    pub fn of(template: &TemplateModel) -> LimbProportions {
-        let Some(humanoid) = template.skeleton.as_ref().and_then(|skeleton| {
+    /// ([`Default`]) where it is no humanoid. A four-legged template is refused: the figure
+    /// is read as one standing on two legs.
+    pub fn of(template: &TemplateModel) -> Result<LimbProportions, StickFigureError> {
+        let Some((body, rest)) = template.skeleton.as_ref().and_then(|skeleton| {
             let body = Body::recognise(skeleton, template.skin.as_ref()).ok()?;
-            Some((body.humanoid()?.clone(), skeleton.rest_positions()))
+            Some((body, skeleton.rest_positions()))
         }) else {
-            return LimbProportions::default();
+            return Ok(LimbProportions::default());
         };
-        let (humanoid, rest) = humanoid;
+        if body.is_four_legged() {
+            return Err(StickFigureError::FourLegged);
+        }
+        let humanoid = body.humanoid();
         let at = |joint: BodyJoint| rest[humanoid.joint(joint)];
         // The upper segment's share of the limb, both sides' segments added.
         let share = |limb: usize| {
@@ -66,10 +70,10 @@ impl LimbProportions {
             }
             if whole > 0.0 { upper / whole } else { 0.5 }
         };
-        LimbProportions {
+        Ok(LimbProportions {
             arm: share(0),
             leg: share(1),
-        }
+        })
     }
 }
 
@@ -107,6 +111,10 @@ pub enum StickFigureError {
         "the outline shows {found} ends where a figure shows four or five (head, two hands, its feet apart or together): arms along the body or hands touching it hide them; place the joints by hand (or give char_cfg.yaml)"
     )]
     TooFewEnds { found: usize },
+    #[error(
+        "the template stands on four legs, and a four-legged character's joints are not found in its outline yet; give its joints (a four-legged char_cfg.yaml: hip, torso, neck and each leg's hip, knee and foot, `_f` in front and `_b` behind) or its correspondences"
+    )]
+    FourLegged,
 }
 
 impl StickFigure {

@@ -91,7 +91,7 @@ impl BehindParts {
         let of_parts: Vec<Region> = self
             .parts
             .iter()
-            .filter_map(|part| body.limb_region(part.limb))
+            .map(|part| body.limb_region(part.limb))
             .collect();
         let regions = body.vertex_regions(skeleton, skin);
         let height = self.nearest_body.len() as u32 / self.width.max(1);

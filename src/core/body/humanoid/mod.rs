@@ -204,8 +204,15 @@ fn words(name: &str) -> Vec<String> {
     if !word.is_empty() {
         words.push(word.to_lowercase());
     }
+    if words.len() > 1 && BONE_PREFIXES.contains(&words[0].as_str()) {
+        words.remove(0);
+    }
     words
 }
+
+/// Words some rigs put before every joint's name, which say nothing of its part (the
+/// Khronos Fox's `b_Hip_01`).
+const BONE_PREFIXES: [&str; 2] = ["b", "bn"];
 
 /// Words that mark a joint no body part is read from.
 const HELPER_WORDS: [&str; 17] = [
@@ -232,7 +239,9 @@ fn read_name(name: &str) -> NameSays {
         .map(String::as_str)
         .collect();
     let part = |f: fn(Side) -> BodyJoint| side.map(|s| NameSays::Part(f(s)));
-    let says = match joined.as_str() {
+    // Body part words, tried on the name with side and numbering words removed.
+    let stem: String = joined.trim_end_matches(|c: char| c.is_ascii_digit()).into();
+    let says = match stem.as_str() {
         "hips" | "pelvis" | "hip" if side.is_none() => Some(NameSays::Part(BodyJoint::Hips)),
         "head" => Some(NameSays::Part(BodyJoint::Head)),
         _ => None,
@@ -240,8 +249,6 @@ fn read_name(name: &str) -> NameSays {
     if let Some(says) = says {
         return says;
     }
-    // Body part words, tried on the name with side and numbering words removed.
-    let stem: String = joined.trim_end_matches(|c: char| c.is_ascii_digit()).into();
     let stem = stem.trim_start_matches("skeleton");
     let contains = |w: &str| stem.contains(w);
     let limb = if contains("clavicle") || contains("collar") || stem == "shoulder" {
@@ -567,6 +574,14 @@ mod tests {
             ("kneeIK.l", NameSays::Nothing),
             ("index_01_l", NameSays::Nothing),
             ("HeadTop_End", NameSays::Nothing),
+            // The Khronos Fox: a bone prefix, and numbers after each word.
+            ("b_Hip_01", NameSays::Part(BodyJoint::Hips)),
+            ("b_Head_05", NameSays::Part(BodyJoint::Head)),
+            (
+                "b_RightUpperArm_06",
+                NameSays::Part(BodyJoint::UpperArm(Side::Right)),
+            ),
+            ("b_LeftLeg01_015", NameSays::Limb(LimbKind::Leg, Side::Left)),
         ];
         for (name, says) in cases {
             assert_eq!(read_name(name), says, "{name}");
