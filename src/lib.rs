@@ -82,9 +82,9 @@
 //! so, and the joints are given by hand (`char_cfg.yaml`).
 //!
 //! A four-legged template (the Khronos Fox) is recognised as such ([`core::body`]): it is
-//! turned side-on to the drawing and posed to a four-legged annotation, its front legs read
-//! as a humanoid's arms; it takes no person's motion, and its joints are not yet found in an
-//! outline alone.
+//! turned side-on to the drawing and posed to a four-legged annotation or to the joints
+//! found in a four-legged outline, its front legs read as a humanoid's arms; it takes no
+//! person's motion.
 //!
 //! A limb drawn in front of the body (an arm across the chest) is lost inside the
 //! character's outline: mark it with a mask of its own or brush strokes over it

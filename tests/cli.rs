@@ -627,44 +627,95 @@ fn cutout_landmarks(cutout: &image::RgbaImage) -> String {
     )
 }
 
+/// Fits `inputs` (the picture and mask arguments) with `template` and no joints, as `name`,
+/// and reads the joints its report lists as found, each checked to be one that
+/// `annotation` names, with a confidence: each name and how far (pixels) from the
+/// annotated joint.
+fn fitted_from_the_outline(
+    inputs: &[&str],
+    template: &Path,
+    name: &str,
+    annotation: &bevy_picture_character::core::annotation::Annotation,
+) -> (serde_json::Value, Vec<(String, f64)>) {
+    let out = cli_dir().join(format!("{name}.glb"));
+    let report = cli_dir().join(format!("{name}.json"));
+    let mut arguments = vec!["fit"];
+    arguments.extend(inputs);
+    let (template, out_text, report_text) = (text(template), text(&out), text(&report));
+    arguments.extend(["--template", &template, "--out", &out_text]);
+    arguments.extend(["--report", &report_text, "--force"]);
+    let output = tool(&arguments);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report = read_json(&report);
+    let found = report["estimated_joints"]
+        .as_object()
+        .expect("estimated joints");
+    assert_eq!(found.len(), 15, "{found:?}");
+    let joints = found
+        .iter()
+        .map(|(name, joint)| {
+            let at = annotation.position(name).expect("an AnimatedDrawings name");
+            let (x, y) = (joint["x"].as_f64().unwrap(), joint["y"].as_f64().unwrap());
+            let confidence = joint["confidence"].as_f64().unwrap();
+            assert!((0.0..=1.0).contains(&confidence), "{name}: {confidence}");
+            let off = (x - at.x as f64).hypot(y - at.y as f64);
+            (name.clone(), off)
+        })
+        .collect();
+    (report, joints)
+}
+
 /// Issue 22: a cut-out and a template are enough; the report lists the joints found, under
 /// AnimatedDrawings' names, each with its confidence.
 #[test]
 fn a_cut_out_is_fitted_from_the_joints_found_in_its_outline() {
     let folder = asset_dir().join(paths::CHARACTERS[0]);
-    let (out, report) = (cli_dir().join("found.glb"), cli_dir().join("found.json"));
-    let output = tool(&[
-        "fit",
-        "--picture",
-        &text(&folder.join("cutout.png")),
-        "--template",
-        &text(&asset_dir().join(paths::MANNEQUIN)),
-        "--out",
-        &text(&out),
-        "--report",
-        &text(&report),
-        "--force",
-    ]);
-    assert!(output.status.success(), "{}", stderr(&output));
-    let report = read_json(&report);
     let annotation =
         bevy_picture_character::core::annotation::Annotation::load(&folder.join("char_cfg.yaml"))
             .unwrap();
-    let found = report["estimated_joints"]
-        .as_object()
-        .expect("estimated joints");
-    assert_eq!(found.len(), 15, "{found:?}");
-    for (name, joint) in found {
-        let at = annotation.position(name).expect("an AnimatedDrawings name");
-        let (x, y) = (joint["x"].as_f64().unwrap(), joint["y"].as_f64().unwrap());
-        let confidence = joint["confidence"].as_f64().unwrap();
-        assert!((0.0..=1.0).contains(&confidence), "{name}: {confidence}");
+    let cutout = text(&folder.join("cutout.png"));
+    let template = asset_dir().join(paths::MANNEQUIN);
+    let (report, found) =
+        fitted_from_the_outline(&["--picture", &cutout], &template, "found", &annotation);
+    for (name, off) in found {
         // Within a sixth of the picture's height of where the generator put it.
-        let off = (x - at.x as f64).hypot(y - at.y as f64);
         assert!(off < annotation.height as f64 / 6.0, "{name}: {off} px off");
     }
     let iou = report["silhouette_iou"].as_f64().unwrap();
     assert!(iou > 0.9, "IoU {iou}");
+}
+
+/// Issue 22's four-legged drawing: the pig and the Fox are enough too, and the report names
+/// the joints found as a four-legged annotation does.
+#[test]
+fn a_four_legged_drawing_is_fitted_from_the_joints_found_in_its_outline() {
+    let Some(data) =
+        testdata("a_four_legged_drawing_is_fitted_from_the_joints_found_in_its_outline")
+    else {
+        return;
+    };
+    let folder = data.join("characters/animated-drawings/char6");
+    let annotation =
+        bevy_picture_character::core::annotation::Annotation::load(&folder.join("char_cfg.yaml"))
+            .unwrap();
+    let (picture, mask) = (
+        text(&folder.join("texture.png")),
+        text(&folder.join("mask.png")),
+    );
+    let inputs = ["--picture", &picture, "--mask", &mask];
+    let template = data.join("gltf/khronos/Fox.glb");
+    let (report, found) = fitted_from_the_outline(&inputs, &template, "pig", &annotation);
+    for (name, off) in found {
+        // The feet within a tenth of the picture's height of the annotated ones.
+        if name.contains("foot") {
+            assert!(
+                off < annotation.height as f64 / 10.0,
+                "{name}: {off} px off"
+            );
+        }
+    }
+    let iou = report["silhouette_iou"].as_f64().unwrap();
+    assert!(iou > 0.92, "IoU {iou}");
 }
 
 #[test]

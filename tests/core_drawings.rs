@@ -10,16 +10,9 @@ use crate::common::{
 use bevy::math::Vec2;
 use bevy_picture_character::{
     core::{
-        FitError, FitOptions, FitRequest, FittedCharacter, StageTimings,
-        annotation::BodyPoints,
-        body::humanoid::BodyJoint,
-        deform::skin::SkinEnergy,
-        fit,
-        mask::CoverageMask,
-        metrics::FitFigures,
-        overlay::draw_overlay,
-        stick_figure::{LimbProportions, StickFigureError},
-        template::TemplateModel,
+        FitError, FitOptions, FitRequest, FittedCharacter, StageTimings, annotation::BodyPoints,
+        body::humanoid::BodyJoint, deform::skin::SkinEnergy, fit, mask::CoverageMask,
+        metrics::FitFigures, overlay::draw_overlay, template::TemplateModel,
     },
     defaults::paths,
     motion::{
@@ -364,9 +357,6 @@ fn two_legs_and_four_are_not_mixed() {
             "{error}"
         );
     }
-    let error = LimbProportions::of(&fox).unwrap_err();
-    assert_eq!(error, StickFigureError::FourLegged);
-    assert!(error.to_string().contains("char_cfg.yaml"), "{error}");
     let walk = Motion::load(&asset_dir().join(paths::WALK), &MotionOptions::default()).unwrap();
     let skeleton = fox.skeleton.as_ref().unwrap();
     let refused = map_joints(

@@ -174,7 +174,7 @@ fn skeletons_are_found_in_real_outlines() {
 fn the_fit_to_the_joints_found_is_as_good_as_to_the_annotated() {
     let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
     // The mannequin's elbows and knees a little past their limbs' middles.
-    let proportions = LimbProportions::of(&mannequin).unwrap();
+    let proportions = LimbProportions::of(&mannequin);
     eprintln!("the mannequin's proportions: {proportions:?}");
     assert!(
         [proportions.arm, proportions.leg]
@@ -189,7 +189,7 @@ fn the_fit_to_the_joints_found_is_as_good_as_to_the_annotated() {
             request,
             joints,
         } = annotated_request(&mannequin, &character.folder, FitOptions::default());
-        let found = StickFigure::find(&request.mask, LimbProportions::of(&mannequin).unwrap())
+        let found = StickFigure::find(&request.mask, LimbProportions::of(&mannequin))
             .unwrap_or_else(|e| panic!("{}: {e}", character.label))
             .body_points();
         let automatic = FitRequest {
@@ -381,7 +381,7 @@ fn cut_outs_without_annotations_are_fitted_to_the_joints_found() {
         let name = picture.file_stem().unwrap().to_string_lossy().to_string();
         let cutout = image::open(&picture).unwrap().to_rgba8();
         let mask = CoverageMask::from_alpha(&cutout);
-        let found = StickFigure::find(&mask, LimbProportions::of(&mannequin).unwrap())
+        let found = StickFigure::find(&mask, LimbProportions::of(&mannequin))
             .unwrap_or_else(|e| panic!("{name}: {e}"))
             .body_points();
         let fitted = fit(&FitRequest {
@@ -469,7 +469,7 @@ fn a_photographed_drawing_needs_nothing_but_the_picture() {
         let folder = data.join("characters/animated-drawings").join(name);
         let picture = image::open(folder.join("texture.png")).unwrap().to_rgba8();
         let mask = estimate_mask(&picture);
-        let found = StickFigure::find(&mask, LimbProportions::of(&mannequin).unwrap())
+        let found = StickFigure::find(&mask, LimbProportions::of(&mannequin))
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         let fitted = fit(&FitRequest {
             template: mannequin.clone(),
@@ -581,4 +581,83 @@ fn legs_drawn_together_are_read_as_two() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Issue 22's four-legged drawing fitted from its outline alone: the pig's joints found for
+/// the Khronos Fox (four lowest ends its feet, the thickest other its head) and the fox
+/// fitted to them, against the fit to the annotated joints.
+#[test]
+fn a_four_legged_drawing_is_fitted_from_its_outline_alone() {
+    let Some(data) = testdata("a_four_legged_drawing_is_fitted_from_its_outline_alone") else {
+        return;
+    };
+    let fox = load(&data.join("gltf/khronos/Fox.glb"));
+    let pig = data.join("characters/animated-drawings/char6");
+    let AnnotatedRequest {
+        picture,
+        request,
+        joints,
+    } = annotated_request(&fox, &pig, FitOptions::default());
+    let found = StickFigure::for_template(&request.mask, &fox).expect("the pig's joints");
+    let height = figure_height(&request.mask);
+    let (mean, table) = mean_and_table(&joint_errors(&found, &joints, height));
+    eprintln!(
+        "pig: mean joint error {:.2}% of height; {table}",
+        mean * 100.0
+    );
+    let automatic = FitRequest {
+        joints: Some(found.body_points()),
+        ..request.clone()
+    };
+    let [by_hand, by_outline] = [&request, &automatic].map(|r| fit(r).expect("a fit"));
+    let measure = |fitted| FitFigures::measure(fitted, &request.mask, None);
+    let (hand, outline) = (measure(&by_hand), measure(&by_outline));
+    eprintln!(
+        "pig: IoU {:.4} from its outline, {:.4} from its annotation; folded {:.2}% and {:.2}%",
+        outline.iou,
+        hand.iou,
+        outline.folded_fraction * 100.0,
+        hand.folded_fraction * 100.0
+    );
+    draw_overlay(&picture, &by_outline, Some(&found.body_points()))
+        .save(output_dir().join("stick_figure_fit_fox_char6.png"))
+        .expect("save the overlay");
+    assert!(outline.iou >= hand.iou - 0.02, "IoU {:.4}", outline.iou);
+    assert!(
+        outline.folded_fraction <= 0.03,
+        "{:.2}% folded",
+        outline.folded_fraction * 100.0
+    );
+    // The feet are where the drawing's are; the hips and chest are not where the annotation
+    // puts them (its hip is mid-belly, its torso inside the head), so they are only reported.
+    let feet: Vec<f32> = joint_errors(&found, &joints, height)
+        .into_iter()
+        .filter(|(joint, _)| joint.starts_with("Hand") || joint.starts_with("Foot"))
+        .map(|(_, error)| error)
+        .collect();
+    let feet_error = feet.iter().sum::<f32>() / feet.len() as f32;
+    assert!(
+        feet_error <= 0.08,
+        "the feet {:.2}% of height off",
+        feet_error * 100.0
+    );
+    // Drawn facing the other way, it is read facing that way.
+    let mirrored = CoverageMask::from_gray(&image::imageops::flip_horizontal(
+        &image::open(pig.join("mask.png"))
+            .expect("mask.png")
+            .to_luma8(),
+    ));
+    let other_way = StickFigure::for_template(&mirrored, &fox).expect("the mirrored pig's joints");
+    let x = |figure: &StickFigure, joint| figure.joints[&joint].position.x;
+    for (figure, facing_right) in [(&found, true), (&other_way, false)] {
+        assert_eq!(
+            x(figure, BodyJoint::Neck) > x(figure, BodyJoint::Hips),
+            facing_right
+        );
+        // The leg ahead of each pair is the near one: the right facing right, the left
+        // facing left, so the right one is on the picture's right either way.
+        for end in [BodyJoint::Hand, BodyJoint::Foot] {
+            assert!(x(figure, end(Side::Right)) > x(figure, end(Side::Left)));
+        }
+    }
 }

@@ -159,13 +159,8 @@ impl Annotation {
             .joints
             .iter()
             .any(|j| j.name.ends_with("_f") || j.name.ends_with("_b"));
-        let names: &[(&str, BodyJoint)] = if four_legged {
-            &FOUR_LEGGED_JOINTS
-        } else {
-            &ANIMATED_DRAWINGS_JOINTS
-        };
         let mut points = BodyPoints::new();
-        for &(name, part) in names {
+        for &(name, part) in joint_names(four_legged) {
             match self.position(name) {
                 Some(p) => {
                     points.entry(part).or_insert(p);
@@ -179,12 +174,22 @@ impl Annotation {
     }
 }
 
-/// The name AnimatedDrawings gives `joint`, if it names it (`hip` for the hips).
-pub fn animated_drawings_name(joint: BodyJoint) -> Option<&'static str> {
-    ANIMATED_DRAWINGS_JOINTS
+/// The name AnimatedDrawings gives `joint`, if it names it (`hip` for the hips), on a
+/// figure or on a four-legged character (`right_hip_f` for its right front leg's root).
+pub fn animated_drawings_name(joint: BodyJoint, four_legged: bool) -> Option<&'static str> {
+    joint_names(four_legged)
         .iter()
         .find(|(_, part)| *part == joint)
         .map(|(name, _)| *name)
+}
+
+/// The joint names of a figure's annotation, or of a four-legged character's.
+fn joint_names(four_legged: bool) -> &'static [(&'static str, BodyJoint)] {
+    if four_legged {
+        &FOUR_LEGGED_JOINTS
+    } else {
+        &ANIMATED_DRAWINGS_JOINTS
+    }
 }
 
 fn read_joint(index: usize, entry: &Yaml) -> Result<AnnotatedJoint, AnnotationError> {

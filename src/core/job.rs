@@ -19,7 +19,7 @@ use super::request::{
     PartSource,
 };
 use super::session::{FitSession, Refit};
-use super::stick_figure::{LimbProportions, StickFigure, StickFigureError};
+use super::stick_figure::{StickFigure, StickFigureError};
 use super::template::TemplateModel;
 use super::texture::{CharacterTexture, TextureCrop, paint::TexturePaint, transfer_texture_behind};
 use crate::motion::bvh::Motion;
@@ -271,7 +271,7 @@ pub fn run_reporting(
         .collect::<Result<Vec<_>, _>>()?;
     let estimate = match correspondences {
         CorrespondenceSource::Automatic | CorrespondenceSource::AutomaticPosed { .. } => {
-            Some(StickFigure::find(&mask, LimbProportions::of(&template)?)?)
+            Some(StickFigure::for_template(&mask, &template)?)
         }
         _ => None,
     };

@@ -2,6 +2,7 @@
 //! tool's `--report`): keys are added, never renamed or removed.
 
 use crate::core::annotation::animated_drawings_name;
+use crate::core::body::Body;
 use crate::core::job::FinishedJob;
 use crate::core::metrics::FitFigures;
 use crate::core::texture::{PSNR_CAP_DB, texture_psnr};
@@ -62,6 +63,7 @@ impl FitReport {
         let fitted = job.fitted();
         let psnr = texture_psnr(&job.picture, &job.mask, fitted, &job.texture);
         let t = &fitted.timings;
+        let four_legged = fitted.body.as_ref().is_some_and(Body::is_four_legged);
         FitReport {
             vertices: fitted.model.mesh.positions.len(),
             triangles: fitted.model.mesh.triangles.len(),
@@ -89,7 +91,7 @@ impl FitReport {
                     .joints
                     .iter()
                     .filter_map(|(&joint, found)| {
-                        let name = animated_drawings_name(joint)?;
+                        let name = animated_drawings_name(joint, four_legged)?;
                         let (x, y) = (found.position.x, found.position.y);
                         let confidence = found.confidence;
                         Some((name, ReportJoint { x, y, confidence }))

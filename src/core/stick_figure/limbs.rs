@@ -200,28 +200,14 @@ pub(super) fn place(
         );
         let leg = (legs_meet, ends.feet[index], proportions.leg, true);
         let limbs = std::iter::once(arm).chain((!legs_together).then_some(leg));
-        for ((meets, tip, upper, by_thickening), [root, middle, end]) in
-            limbs.zip(BodyJoint::limbs(side))
-        {
-            let path = tree.path(meets, tip.node);
-            let points: Vec<Vec2> = path.iter().map(|&n| position(n)).collect();
-            let radii: Vec<f32> = path.iter().map(|&n| tree.radius[n]).collect();
-            let leaves_body = by_thickening
-                .then(|| thickening(&points, &radii))
-                .flatten()
-                .unwrap_or_else(|| leaving(&points, tree.radius[meets] * LEAVING));
-            let length = polyline_length(&points);
-            let root_at = point_along(&points, leaves_body);
-            let end_at = position(tip.node);
-            let by_proportion = point_along(&points, leaves_body + (length - leaves_body) * upper);
-            // A limb drawn bent shows its middle joint; a straight one is bent where the
-            // template is, less surely.
-            let (middle_at, seen) = bend(&points, leaves_body, root_at, end_at)
-                .map_or((by_proportion, UNSEEN), |at| (at, 1.0));
-            let sure = sure_of(&tip);
-            joints.insert(root, (root_at, sure * LEAVING_SEEN));
-            joints.insert(middle, (middle_at, sure * seen));
-            joints.insert(end, (end_at, sure));
+        for ((meets, tip, upper, by_thickening), limb_joints) in limbs.zip(BodyJoint::limbs(side)) {
+            let path = LimbPath {
+                meets,
+                tip: tip.node,
+                upper,
+                by_thickening,
+            };
+            place_limb(grid, tree, path, limb_joints, sure_of(&tip), &mut joints);
         }
     }
     // AnimatedDrawings' hip and torso are the middles of the hip joints and of the
@@ -239,6 +225,50 @@ pub(super) fn place(
     joints.insert(BodyJoint::Chest, (chest, sure_of_ends));
     joints.insert(BodyJoint::Neck, (position(neck), sure_of_ends));
     joints
+}
+
+/// A limb's path along the medial tree, from the node where it `meets` the rest of the
+/// body to its `tip`, and how its joints are placed along it: the middle one `upper` of the
+/// way from its root where it is not drawn bent, the root where the limb thickens into the
+/// body if `by_thickening` (a leg into the body's bottom), else where it leaves a body as
+/// wide as the path shows where it meets the rest (an arm at a body's side).
+pub(super) struct LimbPath {
+    pub meets: usize,
+    pub tip: usize,
+    pub upper: f32,
+    pub by_thickening: bool,
+}
+
+/// The root, middle and end joints (`limb_joints`) of the limb along `path`, each as sure
+/// as the limb is (`sure`) and as it is seen.
+pub(super) fn place_limb(
+    grid: &Grid,
+    tree: &MedialTree,
+    path: LimbPath,
+    [root, middle, end]: [BodyJoint; 3],
+    sure: f32,
+    joints: &mut PlacedJoints,
+) {
+    let position = |node: usize| grid.position(tree.cell[node]);
+    let nodes = tree.path(path.meets, path.tip);
+    let points: Vec<Vec2> = nodes.iter().map(|&n| position(n)).collect();
+    let radii: Vec<f32> = nodes.iter().map(|&n| tree.radius[n]).collect();
+    let leaves_body = path
+        .by_thickening
+        .then(|| thickening(&points, &radii))
+        .flatten()
+        .unwrap_or_else(|| leaving(&points, tree.radius[path.meets] * LEAVING));
+    let length = polyline_length(&points);
+    let root_at = point_along(&points, leaves_body);
+    let end_at = position(path.tip);
+    let by_proportion = point_along(&points, leaves_body + (length - leaves_body) * path.upper);
+    // A limb drawn bent shows its middle joint; a straight one is bent where the template
+    // is, less surely.
+    let (middle_at, seen) =
+        bend(&points, leaves_body, root_at, end_at).map_or((by_proportion, UNSEEN), |at| (at, 1.0));
+    joints.insert(root, (root_at, sure * LEAVING_SEEN));
+    joints.insert(middle, (middle_at, sure * seen));
+    joints.insert(end, (end_at, sure));
 }
 
 /// The joints of legs drawn as one, along `column` (the spine's nodes from the chest down to
@@ -293,7 +323,7 @@ fn legs_drawn_as_one(
 /// greatest rise in thickness, so that a thin tuft or pigtail beyond the head, whose end the
 /// stretch may reach, is no head. The stretch's first fifth, still in the chest, is left
 /// out.
-fn head_middle(tree: &MedialTree, stretch: &[usize]) -> usize {
+pub(super) fn head_middle(tree: &MedialTree, stretch: &[usize]) -> usize {
     let radius = |i: usize| tree.radius[stretch[i]];
     let mut waist = f32::INFINITY;
     let (mut best, mut rise) = (stretch.len() - 1, f32::NEG_INFINITY);

@@ -12,8 +12,10 @@
 //! three-quarter, arms up, out or down, legs apart or drawn as one (four ends: its legs'
 //! joints are then placed side by side in the one leg). A figure whose arms lie along its
 //! body or whose hands meet it shows fewer ends, and is refused with
-//! [`StickFigureError::TooFewEnds`]: then joints are placed by hand.
+//! [`StickFigureError::TooFewEnds`]: then joints are placed by hand. For a four-legged
+//! template the outline is read as a four-legged figure seen from its side (`four_legs`).
 
+mod four_legs;
 mod grid;
 mod limbs;
 mod medial;
@@ -23,7 +25,7 @@ use super::body::Body;
 use super::body::humanoid::{BodyJoint, Side};
 use super::mask::CoverageMask;
 use super::template::TemplateModel;
-use bevy::math::Vec2;
+use bevy::math::{Vec2, Vec3};
 use grid::Grid;
 use medial::MedialTree;
 use std::collections::BTreeMap;
@@ -44,19 +46,17 @@ pub struct LimbProportions {
 }
 
 impl LimbProportions {
-    /// `template`'s own proportions, left and right taken together; a person's
-    /// ([`Default`]) where it is no humanoid. A four-legged template is refused: the figure
-    /// is read as one standing on two legs.
-    pub fn of(template: &TemplateModel) -> Result<LimbProportions, StickFigureError> {
-        let Some((body, rest)) = template.skeleton.as_ref().and_then(|skeleton| {
-            let body = Body::recognise(skeleton, template.skin.as_ref()).ok()?;
-            Some((body, skeleton.rest_positions()))
-        }) else {
-            return Ok(LimbProportions::default());
-        };
-        if body.is_four_legged() {
-            return Err(StickFigureError::FourLegged);
+    /// `template`'s own proportions, left and right taken together (a four-legged one's
+    /// front legs as its arms); a person's ([`Default`]) where it has no body.
+    pub fn of(template: &TemplateModel) -> LimbProportions {
+        match template_body(template) {
+            Some((body, rest)) => LimbProportions::of_body(&body, &rest),
+            None => LimbProportions::default(),
         }
+    }
+
+    /// The proportions of `body`, its joints at `rest`.
+    fn of_body(body: &Body, rest: &[Vec3]) -> LimbProportions {
         let humanoid = body.humanoid();
         let at = |joint: BodyJoint| rest[humanoid.joint(joint)];
         // The upper segment's share of the limb, both sides' segments added.
@@ -70,11 +70,18 @@ impl LimbProportions {
             }
             if whole > 0.0 { upper / whole } else { 0.5 }
         };
-        Ok(LimbProportions {
+        LimbProportions {
             arm: share(0),
             leg: share(1),
-        })
+        }
     }
+}
+
+/// `template`'s body, and its joints at rest, where it has one.
+fn template_body(template: &TemplateModel) -> Option<(Body, Vec<Vec3>)> {
+    let skeleton = template.skeleton.as_ref()?;
+    let body = Body::recognise(skeleton, template.skin.as_ref()).ok()?;
+    Some((body, skeleton.rest_positions()))
 }
 
 impl Default for LimbProportions {
@@ -112,9 +119,9 @@ pub enum StickFigureError {
     )]
     TooFewEnds { found: usize },
     #[error(
-        "the template stands on four legs, and a four-legged character's joints are not found in its outline yet; give its joints (a four-legged char_cfg.yaml: hip, torso, neck and each leg's hip, knee and foot, `_f` in front and `_b` behind) or its correspondences"
+        "the outline shows {found} ends where a four-legged figure seen from its side shows five or more (its head and four feet): legs drawn as one hide them; give its joints (a four-legged char_cfg.yaml)"
     )]
-    FourLegged,
+    TooFewEndsOnFour { found: usize },
 }
 
 impl StickFigure {
@@ -124,12 +131,47 @@ impl StickFigure {
         mask: &CoverageMask,
         proportions: LimbProportions,
     ) -> Result<StickFigure, StickFigureError> {
+        StickFigure::read(mask, |grid, tree, significance| {
+            let ends = limbs::classify(grid, tree, tree.tips(), grid.size())?;
+            Ok(limbs::place(grid, tree, &ends, proportions, significance))
+        })
+    }
+
+    /// The skeleton of the four-legged character covering `mask`, seen from its side, its
+    /// legs bent where `proportions` say (the front legs' as the arms').
+    pub fn find_on_four(
+        mask: &CoverageMask,
+        proportions: LimbProportions,
+    ) -> Result<StickFigure, StickFigureError> {
+        StickFigure::read(mask, |grid, tree, significance| {
+            four_legs::place(grid, tree, &tree.tips(), proportions, significance)
+        })
+    }
+
+    /// The skeleton of the character covering `mask`, read as `template` stands: on four
+    /// legs or on two, its limbs bent where the template's are.
+    pub fn for_template(
+        mask: &CoverageMask,
+        template: &TemplateModel,
+    ) -> Result<StickFigure, StickFigureError> {
+        match template_body(template) {
+            Some((body, rest)) if body.is_four_legged() => {
+                StickFigure::find_on_four(mask, LimbProportions::of_body(&body, &rest))
+            }
+            _ => StickFigure::find(mask, LimbProportions::of(template)),
+        }
+    }
+
+    /// The joints that `place` finds in the medial tree of `mask`'s coarse grid (its side
+    /// branches pruned below the significance it is given), in picture pixels.
+    fn read(
+        mask: &CoverageMask,
+        place: impl FnOnce(&Grid, &MedialTree, f32) -> Result<limbs::PlacedJoints, StickFigureError>,
+    ) -> Result<StickFigure, StickFigureError> {
         let grid = Grid::of(mask).ok_or(StickFigureError::Empty)?;
-        let size = grid.size();
-        let significance = SIGNIFICANCE * size;
+        let significance = SIGNIFICANCE * grid.size();
         let tree = MedialTree::of(&grid, significance).ok_or(StickFigureError::Empty)?;
-        let ends = limbs::classify(&grid, &tree, tree.tips(), size)?;
-        let joints = limbs::place(&grid, &tree, &ends, proportions, significance)
+        let joints = place(&grid, &tree, significance)?
             .into_iter()
             .map(|(joint, (cell, confidence))| {
                 let position = grid.picture_position(cell);
