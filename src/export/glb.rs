@@ -4,7 +4,7 @@
 //! material and joint hierarchy; [`write_glb`] lays it out as a single binary buffer and a
 //! glTF 2.0 JSON document. The output is deterministic: the same model gives the same bytes.
 
-use bevy::math::{Mat4, Quat, Vec2, Vec3};
+use bevy::math::{Affine3A, Mat4, Quat, Vec2, Vec3};
 use gltf::json::{
     self, Index,
     accessor::{ComponentType, GenericComponentType, Type},
@@ -427,10 +427,12 @@ fn push_skin(
             ..Default::default()
         });
     }
+    // Inverted as affine transforms, so that their last rows are exactly (0, 0, 0, 1), as
+    // glTF requires (a general inverse leaves rounding there, which validators refuse).
     let inverse_binds: Vec<Mat4> = skin
         .global_rest_transforms()
         .iter()
-        .map(Mat4::inverse)
+        .map(|rest| Mat4::from(Affine3A::from_mat4(*rest).inverse()))
         .collect();
     let inverse_bind_matrices = bin.push_accessor(
         root,
@@ -707,6 +709,7 @@ impl BinaryChunk {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use bevy::math::Vec4;
 
     fn triangle() -> GlbModel {
         GlbModel {
@@ -754,6 +757,33 @@ mod tests {
         }
     }
 
+    /// glTF asks an inverse bind matrix's last row to be (0, 0, 0, 1) exactly; a general
+    /// inverse of rest poses turned every way (as a four-legged template's, turned side-on)
+    /// leaves 1 ± 1e-7 there.
+    #[test]
+    fn inverse_binds_are_exactly_affine() {
+        let mut model = triangle();
+        let skin = model.skin.as_mut().unwrap();
+        // A chain of joints turned every way, as a turned template's are.
+        skin.joints = (0..64usize)
+            .map(|k| GlbJoint {
+                name: format!("Joint{k}"),
+                parent: k.checked_sub(1),
+                translation: Vec3::new(0.13, -0.27, 0.43) * (k % 5) as f32,
+                rotation: Quat::from_rotation_y(std::f32::consts::FRAC_PI_2)
+                    * Quat::from_rotation_x(0.7 * k as f32),
+                scale: Vec3::ONE,
+            })
+            .collect();
+        let bytes = write_glb(&model).unwrap();
+        let (document, buffers, _) = gltf::import_slice(&bytes).unwrap();
+        let skin = document.skins().next().unwrap();
+        let reader = skin.reader(|b| Some(&buffers[b.index()]));
+        for inverse_bind in reader.read_inverse_bind_matrices().unwrap() {
+            assert_eq!(Mat4::from_cols_array_2d(&inverse_bind).row(3), Vec4::W);
+        }
+    }
+
     #[test]
     fn written_model_reads_back() {
         let bytes = write_glb(&triangle()).unwrap();
@@ -774,6 +804,9 @@ mod tests {
         let tip_rest = Mat4::from_translation(Vec3::Y)
             * Mat4::from_rotation_translation(Quat::from_rotation_z(0.3), Vec3::new(0.5, 0.0, 0.0));
         assert!((inverse_binds[1] * tip_rest).abs_diff_eq(Mat4::IDENTITY, 1e-5));
+        for inverse_bind in &inverse_binds {
+            assert_eq!(inverse_bind.row(3), Vec4::W);
+        }
         let primitive = document
             .meshes()
             .next()
