@@ -30,15 +30,10 @@ struct Character {
 
 /// Where issue 22's bounds are not met yet, and by how much: (character, variant, the mean
 /// joint error's change allowed). char2's legs start under a dress, where the hips are
-/// found at its hem and its annotation has them at its waist; char1's blobby medial axis
-/// moves as it turns; char4's stick arms, 4 px wide, break when shrunk by 2 px.
-const SHORTFALLS: [(&str, &str, f32); 5] = [
-    ("char2", "doubled", 0.015),
-    ("char2", "turned 10°", 0.055),
-    ("char1", "turned -10°", 0.022),
-    ("char1", "turned 10°", 0.013),
-    ("char4", "shrunk 2 px", 0.03),
-];
+/// found at its hem and its annotation has them at its waist, and doubled the hem's wobbles
+/// move them; char4's stick arms, 4 px wide, break when shrunk by 2 px.
+const SHORTFALLS: [(&str, &str, f32); 2] =
+    [("char2", "doubled", 0.015), ("char4", "shrunk 2 px", 0.03)];
 
 impl Character {
     /// Issue 22's bound on the mean joint error, a fraction of the height: 5%. Not yet met by

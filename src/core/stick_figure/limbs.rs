@@ -253,11 +253,12 @@ pub(super) fn place_limb(
     let nodes = tree.path(path.meets, path.tip);
     let points: Vec<Vec2> = nodes.iter().map(|&n| position(n)).collect();
     let radii: Vec<f32> = nodes.iter().map(|&n| tree.radius[n]).collect();
+    let leaves = leaving(&points, tree.radius[path.meets] * LEAVING);
     let leaves_body = path
         .by_thickening
         .then(|| thickening(&points, &radii))
         .flatten()
-        .unwrap_or_else(|| leaving(&points, tree.radius[path.meets] * LEAVING));
+        .map_or(leaves, |thickens| thickens.max(leaves));
     let length = polyline_length(&points);
     let root_at = point_along(&points, leaves_body);
     let end_at = position(path.tip);
