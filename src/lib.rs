@@ -70,9 +70,10 @@
 //! [`CharacterFitFailed`](plugin::CharacterFitFailed) that says which input was wrong.
 //! Changing the correspondences refits the character in place in the same frame (the motion
 //! plays on): a drag's steps by re-solving, anything else by fitting the skin afresh, which
-//! gives the fit a first fit of those correspondences would. A new pose by hand or new parts
-//! drawn in front fit a new session on the same template and outline in the background, the
-//! fit before staying in place until it lands
+//! gives the fit a first fit of those correspondences would. A new pose (turned by hand, or
+//! other joints: given, moved in the editor or found afresh) or new parts drawn in front fit
+//! a new session on the same template and outline in the background, the fit before staying
+//! in place until it lands
 //! ([`FitStatus::Refitting`](plugin::FitStatus::Refitting)); any other change fits it again
 //! in the background.
 //!

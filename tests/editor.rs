@@ -842,8 +842,8 @@ fn press(app: &mut App, entity: Entity, label: &str) {
     }
 }
 
-/// "Auto" fits the character afresh on the joints found in its outline, in the background,
-/// its correspondences replaced by those found from them; one undo takes it back to its
+/// "Auto" fits the character afresh on the joints found in its outline, in the background
+/// and in place (its motion plays on), its correspondences replaced by those found from them; one undo takes it back to its
 /// annotated joints and the pairs it had, bit for bit, and redo to the ones found. Pressed
 /// as a person presses it, in the panel.
 #[test]
@@ -851,6 +851,7 @@ fn auto_finds_the_correspondences_afresh_from_the_outline_and_undo_takes_them_ba
     let (mut app, entity) = editing_app();
     let before = fitted(&app, entity);
     let pairs_before = editor(&app).correspondences().to_vec();
+    let played = walk_elapsed(app.world_mut(), before.body).unwrap();
     let source = |app: &App| {
         let spec = app.world().get::<PictureCharacter>(entity).unwrap();
         spec.correspondences.clone()
@@ -885,14 +886,17 @@ fn auto_finds_the_correspondences_afresh_from_the_outline_and_undo_takes_them_ba
     settle(&mut app, entity);
     assert_eq!(editor(&app).correspondences(), pairs);
     assert_same_fit(&fitted(&app, entity), &found);
-    // Fitted afresh on other joints, its entities are new ones, and walk again.
-    let body = fitted(&app, entity).body;
-    assert!(walk_elapsed(app.world_mut(), body).is_some());
+    // Refitted in place on other joints: the same entities throughout, the motion played on.
+    let after = fitted(&app, entity);
+    assert_eq!((after.body, &after.joints), (before.body, &before.joints));
+    let playing = walk_elapsed(app.world_mut(), before.body).unwrap();
+    assert!(playing > played, "{playing} after {played}");
 }
 
 /// A picture's joint moved: the template posed to the joints so moved and fitted afresh in
-/// the background, its correspondences found again from them, the moved joints in the
-/// project; one undo takes it back bit for bit. A joint the character has not is refused.
+/// the background, in place, its correspondences found again from them, the moved joints in
+/// the project; one undo takes it back bit for bit. A joint the character has not is
+/// refused.
 #[test]
 fn a_moved_joint_poses_and_fits_the_character_afresh_and_undo_takes_it_back() {
     let (mut app, entity) = editing_app();
@@ -936,7 +940,10 @@ fn a_moved_joint_poses_and_fits_the_character_afresh_and_undo_takes_it_back() {
     settle(&mut app, entity);
     assert_eq!(joint_at(&app, hand), hand_at);
     assert_eq!(editor(&app).correspondences(), pairs_before);
-    assert_same_fit(&fitted(&app, entity), &before);
+    let undone = fitted(&app, entity);
+    assert_same_fit(&undone, &before);
+    // Refitted in place each time: the same entities throughout.
+    assert_eq!((undone.body, &undone.joints), (before.body, &before.joints));
 
     let no_such_joint = EditorAction::MoveJoint {
         joint: BodyJoint::Spine,

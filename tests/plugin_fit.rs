@@ -236,11 +236,13 @@ fn a_project_file_gives_the_character_its_motions_and_the_scene_its_props() {
     }));
     let world = app.world();
     assert_eq!(world.resource::<Seen>().failed, vec![]);
-    // While it ran, the scene's fit told the stages it was in, in order, the long ones among
-    // them; fitted, it has no progress left.
+    // While it ran, the scene's fit told the stages it was in, in order, the longest (the
+    // backdrop's completion) among them; fitted, it has no progress left. The stages are
+    // seen once a frame, and a frame on a loaded machine can outlast the fit's own stage
+    // (it was missed once in a run beside the whole suite), so that one is not asked for.
     assert!(stages.windows(2).all(|w| w[0] < w[1]), "{stages:?}");
     assert!(
-        stages.contains(&JobStage::Fit) && stages.contains(&JobStage::Backdrop),
+        stages.len() >= 2 && stages.contains(&JobStage::Backdrop),
         "{stages:?}"
     );
     assert!(world.get::<FitProgress>(scene).is_none());

@@ -410,18 +410,23 @@ impl FinishedJob {
         }
     }
 
-    /// Takes `session`, fitted afresh for `request` (a [`FinishedJob::refit_request`]) in
-    /// place of its own, then textures it on the same crop of the picture (the body behind
-    /// the request's parts hidden) and retargets `motions` anew. The props and the backdrop
-    /// stay.
+    /// Takes `session`, fitted afresh for `request` (a [`FinishedJob::refit_request`], its
+    /// joints perhaps changed: `found` where they were found afresh in the outline) in place
+    /// of its own, then textures it on the same crop of the picture (the body behind the
+    /// request's parts hidden) and retargets `motions` anew. The props and the backdrop stay.
     pub fn adopt<'a>(
         &mut self,
         session: FitSession,
         request: FitRequest,
+        found: Option<StickFigure>,
         motions: impl IntoIterator<Item = (&'a str, &'a Motion)>,
     ) -> Result<(), JobError> {
         if request.parts != self.parts {
             self.texture_crop.hide_behind(&request.parts);
+        }
+        if found.is_some() || request.joints != self.joints {
+            self.estimate = found;
+            self.joints = request.joints;
         }
         self.session = session;
         self.pose = request.pose;

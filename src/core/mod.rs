@@ -60,6 +60,6 @@ pub use fitted::{FitError, FittedCharacter, StageTimings};
 pub use pose::PoseTurns;
 pub use request::{
     Correspondence, CorrespondenceSource, FitOptions, FitRequest, MaskSource, OffOutline,
-    PartSource, TemplatePoint,
+    PartSource, PosedTo, TemplatePoint,
 };
 pub use session::{FitSession, Refit, fit};

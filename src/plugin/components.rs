@@ -120,10 +120,9 @@ impl PictureCharacter {
 
     /// Whether this character can be refitted in place from a fit of `fitted`: it differs
     /// from it in its correspondences, its turns by hand, its parts drawn in front and its
-    /// paint alone, and its correspondences are a file on the same pose (the same annotated
-    /// joints, the joints found in both, or the rest pose in both), so the fit
-    /// re-solves for them, or (for new turns or parts) fits a new session on the same
-    /// template, picture and outline.
+    /// paint alone, so the fit re-solves for new pairs on the same pose (the same joints, the
+    /// joints found in both, or the rest pose in both), or (for new turns, joints or parts)
+    /// fits a new session on the same template, picture and outline.
     pub fn refits_in_place_from(&self, fitted: &PictureCharacter) -> bool {
         let same_but_correspondences = PictureCharacter {
             correspondences: self.correspondences.clone(),
@@ -132,9 +131,7 @@ impl PictureCharacter {
             paint: self.paint.clone(),
             ..fitted.clone()
         };
-        self.correspondences.pairs().is_some()
-            && self.correspondences.posed_to() == fitted.correspondences.posed_to()
-            && same_but_correspondences == *self
+        same_but_correspondences == *self
     }
 
     /// How its clips play: along the capture's path, or in place.

@@ -6,9 +6,10 @@
 //! The finished job is kept on the entity ([`CharacterFit`]): when the correspondences alone
 //! change (a new correspondence file named, or the file edited), its fit session re-solves in
 //! the frame of the change and the character's assets and joints are updated where they are
-//! (`refit_in_place`). A new pose by hand or new parts drawn in front start a new session on
-//! the same template and outline in the background (`RefitTask`), the fit before staying in
-//! place until it lands; any other change fits it afresh.
+//! (`refit_in_place`). A new pose (by hand, or new joints: given, moved, or found afresh in
+//! the outline) or new parts drawn in front start a new session on the same template and
+//! outline in the background (`RefitTask`), the fit before staying in place until it lands;
+//! any other change fits it afresh.
 
 use super::FitSettings;
 use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
@@ -20,8 +21,9 @@ use super::error::PictureCharacterError;
 use super::job::{self, CharacterParts, FitJob, FitOutcome, character_parts};
 use super::spawn::{SceneAssets, add_assets, replace_character, spawn_fit};
 use crate::core::{
-    Correspondence, FitOptions, FitRequest, FitSession, OffOutline, PartSource, Refit,
+    Correspondence, FitOptions, FitRequest, FitSession, OffOutline, PartSource, PosedTo, Refit,
     job::{self as core_job, FinishedJob, JobError},
+    stick_figure::StickFigure,
 };
 use crate::motion::bvh::Motion;
 use bevy::{
@@ -41,10 +43,14 @@ pub(crate) struct FitTask(Task<Result<FitOutcome, PictureCharacterError>>);
 /// background: the fit before it stays in place until it lands.
 #[derive(Component)]
 pub(crate) struct RefitTask {
-    task: Task<Result<(FitSession, FitRequest), PictureCharacterError>>,
+    task: Task<Result<Reposed, PictureCharacterError>>,
     /// The character as it was when the task started: what the new session fits.
     inputs: PictureCharacter,
 }
+
+/// A new session fitted in the background, the request it fitted, and the joints it found in
+/// the outline where it was posed to those.
+type Reposed = (FitSession, FitRequest, Option<StickFigure>);
 
 /// What a refit in place did.
 enum Refitted {
@@ -62,6 +68,7 @@ enum Refitted {
 pub(crate) struct LoadedInputs<'w> {
     server: Res<'w, AssetServer>,
     correspondences: Res<'w, Assets<CorrespondenceSet>>,
+    joints: Res<'w, Assets<AnnotatedJoints>>,
     motions: Res<'w, Assets<Motion>>,
 }
 
@@ -71,7 +78,6 @@ pub(crate) struct FitInputs<'w> {
     loaded: LoadedInputs<'w>,
     images: Res<'w, Assets<Image>>,
     templates: Res<'w, Assets<CharacterTemplate>>,
-    joints: Res<'w, Assets<AnnotatedJoints>>,
     settings: Res<'w, FitSettings>,
 }
 
@@ -145,29 +151,52 @@ impl LoadedInputs<'_> {
             .collect()
     }
 
-    /// Refits `fit` (as far as `mark` says) to the correspondences in `file` (`spec`'s) once
-    /// loaded, with `spec`'s strokes painted on its texture, and gives the character's new
-    /// assets: none where it is so already. A new pose or new parts (their masks among
-    /// `images`) start a new session in the background.
+    /// Refits `fit` (as far as `mark` says) to `spec`'s correspondences once loaded, with
+    /// `spec`'s strokes painted on its texture, and gives the character's new assets: none
+    /// where it is so already. A new pose (turns by hand, or joints other than those it was
+    /// posed to) or new parts (their masks among `images`) start a new session in the
+    /// background instead.
     fn refit(
         &self,
         images: &Assets<Image>,
         spec: &PictureCharacter,
-        file: &Handle<CorrespondenceSet>,
         mark: RefitInPlace,
         fit: &mut CharacterFit,
     ) -> Result<Refitted, NotYet> {
-        let correspondences = &self
-            .ready(&self.correspondences, file, "correspondence file")?
-            .0;
-        if spec.pose != fit.inputs.pose || spec.parts != fit.inputs.parts {
+        let correspondences = match spec.correspondences.pairs() {
+            Some(file) => {
+                &self
+                    .ready(&self.correspondences, file, "correspondence file")?
+                    .0
+            }
+            None => &Vec::new(),
+        };
+        let posed_to = spec.correspondences.posed_to();
+        let reposed = posed_to != fit.inputs.correspondences.posed_to();
+        if reposed || spec.pose != fit.inputs.pose || spec.parts != fit.inputs.parts {
             let parts = self.parts(images, spec)?;
             let size = fit.job.picture.dimensions();
             let mut request = fit.job.refit_request(&spec.pose, correspondences);
+            let find_joints = reposed && posed_to == PosedTo::JointsFound;
+            if reposed {
+                request.joints = match posed_to {
+                    PosedTo::Joints(file) => {
+                        Some(self.ready(&self.joints, file, "joints file")?.0.clone())
+                    }
+                    PosedTo::Rest | PosedTo::JointsFound => None,
+                };
+            }
             let task = AsyncComputeTaskPool::get().spawn(async move {
                 request.parts = core_job::occluding_parts(&job::grey_parts(parts)?, size)?;
+                let found = find_joints
+                    .then(|| StickFigure::for_template(&request.mask, &request.template))
+                    .transpose()
+                    .map_err(JobError::from)?;
+                if let Some(found) = &found {
+                    request.joints = Some(found.body_points());
+                }
                 let session = FitSession::start(&request).map_err(JobError::from)?;
-                Ok((session, request))
+                Ok((session, request, found))
             });
             return Ok(Refitted::Started(Box::new(RefitTask {
                 task,
@@ -182,10 +211,13 @@ impl LoadedInputs<'_> {
             RefitInPlace::Changed => Refit::Settle,
             RefitInPlace::Asked(how) => how,
         };
-        if let Some((fitted, last)) = &fit.fitted_to
-            && fitted == correspondences
-            && (*last == Refit::Settle || mark != RefitInPlace::Asked(Refit::Settle))
-        {
+        // Without pairs of its own the fit keeps those its joints gave it.
+        let fitted_so = spec.correspondences.pairs().is_none()
+            || fit.fitted_to.as_ref().is_some_and(|(fitted, last)| {
+                fitted == correspondences
+                    && (*last == Refit::Settle || mark != RefitInPlace::Asked(Refit::Settle))
+            });
+        if fitted_so {
             return match repainted {
                 true => Ok(Refitted::Assets(Box::new(character_parts(
                     &fit.job,
@@ -208,13 +240,13 @@ impl LoadedInputs<'_> {
     fn adopt(
         &self,
         spec: &PictureCharacter,
-        (session, request): (FitSession, FitRequest),
+        (session, request, found): Reposed,
         fit: &mut CharacterFit,
     ) -> Result<CharacterParts, NotYet> {
         let motions = self.motions(spec)?;
         let carried = session.first_correspondences().to_vec();
         fit.job
-            .adopt(session, request, by_name(&motions))
+            .adopt(session, request, found, by_name(&motions))
             .map_err(PictureCharacterError::from)?;
         fit.fitted_to = Some((carried, Refit::Settle));
         Ok(character_parts(&fit.job, spec.root())?)
@@ -252,7 +284,7 @@ impl FitInputs<'_> {
             |joints| {
                 Ok(self
                     .loaded
-                    .ready(&self.joints, joints, "joints file")?
+                    .ready(&self.loaded.joints, joints, "joints file")?
                     .0
                     .clone())
             },
@@ -518,16 +550,11 @@ pub(crate) fn refit_in_place(
     mut failures: MessageWriter<CharacterFitFailed>,
 ) {
     for (entity, spec, mut fit, mut character, mut status, refit) in &mut characters {
-        let Some(file) = spec.correspondences.pairs() else {
-            // Its source changed since it was marked: it is being fitted afresh.
-            commands.entity(entity).remove::<RefitInPlace>();
-            continue;
-        };
         if !spec.refits_in_place_from(&fit.inputs) {
             commands.entity(entity).remove::<RefitInPlace>();
             continue;
         }
-        let result = inputs.refit(assets.images(), spec, file, *refit, &mut fit);
+        let result = inputs.refit(assets.images(), spec, *refit, &mut fit);
         if matches!(result, Err(NotYet::Loading)) {
             continue;
         }

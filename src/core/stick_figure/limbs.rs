@@ -229,9 +229,11 @@ pub(super) fn place(
 
 /// A limb's path along the medial tree, from the node where it `meets` the rest of the
 /// body to its `tip`, and how its joints are placed along it: the middle one `upper` of the
-/// way from its root where it is not drawn bent, the root where the limb thickens into the
-/// body if `by_thickening` (a leg into the body's bottom), else where it leaves a body as
-/// wide as the path shows where it meets the rest (an arm at a body's side).
+/// way from its root where it is not drawn bent, the root where the limb leaves a body as
+/// wide as the path shows where it meets the rest (an arm at a body's side) or, if
+/// `by_thickening` (a leg into the body's bottom), where it thickens into the body, if that
+/// is nearer its end: a blobby body thickens only deep inside, and how deep moves as the
+/// drawing turns (char1 turned by 10° moved its mean joint error by 2% of its height).
 pub(super) struct LimbPath {
     pub meets: usize,
     pub tip: usize,
