@@ -6,10 +6,11 @@
 //! The joints are named as a four-legged annotation names them
 //! ([`crate::core::annotation`]): the front legs as a humanoid's arms. Of each pair the leg
 //! ahead is the near one, the figure's right where it faces the picture's right (its left
-//! where it faces left), as AnimatedDrawings annotates its pig. Each leg's root is where it
-//! thickens into the body, its knee where it is drawn bent or else by the template's
-//! proportions, its foot at its end; the hips and the chest are the middles of the back and
-//! the front legs' roots, and the neck the middle of the head.
+//! where it faces left), as AnimatedDrawings annotates its pig. Each leg's joints are placed
+//! as a figure's legs are (`limbs::place_limb`: its root where it leaves the body, its knee
+//! where it is drawn bent or else by the template's proportions, its foot at its end); the
+//! hips and the chest are the middles of the back and the front legs' roots, and the neck
+//! the middle of the head.
 
 use super::grid::Grid;
 use super::limbs::{LimbPath, PlacedJoints, head_middle, place_limb};
