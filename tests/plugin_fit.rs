@@ -5,7 +5,7 @@
 //! a change of correspondences refits a playing character in place; a running fit tells its
 //! stages.
 
-use crate::common::{asset_app_with, asset_dir, height_under, output_dir};
+use crate::common::{asset_app_with, asset_dir, height_under, output_dir, testdata};
 use bevy::{
     animation::AnimationTargetId,
     mesh::{VertexAttributeValues, skinning::SkinnedMesh},
@@ -707,6 +707,65 @@ fn a_change_of_correspondences_refits_a_playing_character_in_place() {
     assert_eq!((third.body, &third.mesh), (first.body, &first.mesh));
     assert_eq!(third.fit.timings.contour, 0.0);
     assert!(third.fit.pinned[0].1.distance(moved_back) < 1e-3);
+}
+
+/// Issue 22's four-legged drawing in the plugin: the pig fitted by the Fox from the joints
+/// found in its outline, then given its annotation, which refits it in place (a new pose on
+/// the same template and outline, in the background): the same entities, fitted as well.
+#[test]
+fn a_four_legged_drawing_is_fitted_in_the_plugin_and_refitted_in_place_to_its_annotation() {
+    let Some(data) = testdata(
+        "a_four_legged_drawing_is_fitted_in_the_plugin_and_refitted_in_place_to_its_annotation",
+    ) else {
+        return;
+    };
+    let mut app = app_in(&data);
+    let pig = "characters/animated-drawings/char6";
+    let spec = PictureCharacter {
+        mask: MaskSource::Image(load(&app, &format!("{pig}/mask.png"))),
+        ..PictureCharacter::new(
+            load(&app, &format!("{pig}/texture.png")),
+            load::<CharacterTemplate>(&app, "gltf/khronos/Fox.glb"),
+            CorrespondenceSource::Automatic,
+        )
+    };
+    let entity = app.world_mut().spawn(spec).id();
+    assert!(update_until(&mut app, |w| settled(w, &[entity])));
+    let mask = CoverageMask::from_gray(
+        &image::open(data.join(pig).join("mask.png"))
+            .unwrap()
+            .to_luma8(),
+    );
+    let figures = |app: &App| {
+        let world = app.world();
+        assert_eq!(world.resource::<Seen>().failed, vec![]);
+        let fitted = world.get::<FittedPictureCharacter>(entity).unwrap();
+        assert!(fitted.fit.body.as_ref().unwrap().is_four_legged());
+        let iou = FitFigures::measure(&fitted.fit, &mask, None).iou;
+        (fitted.body, fitted.joints.clone(), iou)
+    };
+    let (body, joints, found_iou) = figures(&app);
+    assert!(found_iou > 0.93, "IoU {found_iou} from the joints found");
+
+    let annotated = load::<AnnotatedJoints>(&app, &format!("{pig}/char_cfg.yaml"));
+    app.world_mut()
+        .get_mut::<PictureCharacter>(entity)
+        .unwrap()
+        .correspondences = CorrespondenceSource::Joints(annotated);
+    assert!(update_until(&mut app, |w| {
+        matches!(w.get::<FitStatus>(entity), Some(FitStatus::Refitting))
+    }));
+    assert!(update_until(&mut app, |w| settled(w, &[entity])));
+    let (body_after, joints_after, annotated_iou) = figures(&app);
+    eprintln!(
+        "pig: IoU {found_iou:.4} from the joints found, {annotated_iou:.4} from the annotation"
+    );
+    assert_eq!((body_after, joints_after), (body, joints));
+    assert!(
+        annotated_iou > 0.93,
+        "IoU {annotated_iou} from the annotation"
+    );
+    assert_ne!(annotated_iou, found_iou);
 }
 
 /// Issue 22: a cut-out and a template are enough for the plugin too; the fit to the joints
