@@ -14,7 +14,7 @@
 //!
 //! The pose (§3) turns joints in the picture plane, so an arm turned across the belly keeps
 //! the depth it had beside the body, which is inside the belly: once fitted (after the
-//! thickness stage, which can thicken the belly past it), [`bring_forward`] shears the limb
+//! thickness stage, which can thicken the belly past it), `bring_forward` shears the limb
 //! toward the viewer, from nothing at its first joint to enough at its second for the rest
 //! of it to lie in front of the body, as it is drawn.
 

@@ -36,7 +36,7 @@ impl<T: Clone + PartialEq> Edits<T> {
         }
     }
 
-    /// Starts a drag: its steps ([`CorrespondenceEdits::drag`]) are one change.
+    /// Starts a drag: its steps ([`Edits::drag`]) are one change.
     pub fn begin_drag(&mut self) {
         self.end_drag();
         self.drag_start = Some(self.current.clone());

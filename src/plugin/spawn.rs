@@ -1,8 +1,8 @@
-//! A finished fit as assets and entities, in two steps: [`add_assets`] adds its assets to
-//! their collections, [`spawn_fit`] spawns the entities that draw them — the skinned
+//! A finished fit as assets and entities, in two steps: `add_assets` adds its assets to
+//! their collections, `spawn_fit` spawns the entities that draw them — the skinned
 //! character under a body entity (its joints named and parented in the fitted rest pose, each
 //! with its animation target id), the props, the backdrop and the ground, all children of the
-//! [`super::PictureCharacter`]'s entity. A refit in place ([`replace_character`]) puts the
+//! [`super::PictureCharacter`]'s entity. A refit in place (`replace_character`) puts the
 //! character's new assets where the old ones were and moves the joints it already has.
 
 use super::components::FittedPictureCharacter;

@@ -468,7 +468,7 @@ impl FactoredEnergy {
     }
 
     /// The energy factored with `held` places: where they are these factors' holds and at
-    /// most [`UPDATED_HOLDS`] after them, and the factor is faer's simplicial one (the
+    /// most `UPDATED_HOLDS` after them, and the factor is faer's simplicial one (the
     /// supernodal, chosen for large meshes, is factored again), the factor is updated with
     /// each added hold (a rank-one change, w·|Σ c·z|²) rather than computed again.
     pub fn with_holds(&self, held: &[[u32; 2]]) -> Result<FactoredEnergy, SolveError> {

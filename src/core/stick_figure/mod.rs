@@ -4,9 +4,9 @@
 //! the template is posed to it and fitted as to annotated joints (§3 names automatic pose as
 //! future work; AnimatedDrawings asks a keypoint network for the same joints).
 //!
-//! A classical method, in three steps: the coverage on a coarse grid ([`grid`]), its medial
-//! axis as a pruned tree ([`medial`]), and the tree's ends read as head, hands and feet, the
-//! joints placed between them ([`limbs`]).
+//! A classical method, in three steps: the coverage on a coarse grid (`grid`), its medial
+//! axis as a pruned tree (`medial`), and the tree's ends read as head, hands and feet, the
+//! joints placed between them (`limbs`).
 //!
 //! It reads a figure with both arms apart from the body, seen from the front or
 //! three-quarter, arms up, out or down, legs apart or drawn as one (four ends: its legs'
