@@ -5,7 +5,7 @@
 //! without `--force`; every command has `--help`.
 
 use crate::common::{
-    RENDER_LOCK, asset_dir, first_primitive, gpu_or_skip, output_dir, png_files, testdata,
+    FOX, PIG, RENDER_LOCK, asset_dir, first_primitive, gpu_or_skip, output_dir, png_files, testdata,
 };
 use bevy::math::{Mat4, Quat, Vec3};
 use bevy_picture_character::defaults::paths;
@@ -694,7 +694,7 @@ fn a_four_legged_drawing_is_fitted_from_the_joints_found_in_its_outline() {
     else {
         return;
     };
-    let folder = data.join("characters/animated-drawings/char6");
+    let folder = data.join(PIG);
     let annotation =
         bevy_picture_character::core::annotation::Annotation::load(&folder.join("char_cfg.yaml"))
             .unwrap();
@@ -703,7 +703,7 @@ fn a_four_legged_drawing_is_fitted_from_the_joints_found_in_its_outline() {
         text(&folder.join("mask.png")),
     );
     let inputs = ["--picture", &picture, "--mask", &mask];
-    let template = data.join("gltf/khronos/Fox.glb");
+    let template = data.join(FOX);
     let (report, found) = fitted_from_the_outline(&inputs, &template, "pig", &annotation);
     for (name, off) in found {
         // The feet within a tenth of the picture's height of the annotated ones.

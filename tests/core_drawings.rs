@@ -4,8 +4,8 @@
 //! template. Overlays go to `target/test-output/`.
 
 use crate::common::{
-    AnnotatedFit, AnnotatedRequest, annotated_request, asset_dir, fit_annotated, load, output_dir,
-    testdata,
+    AnnotatedFit, AnnotatedRequest, FOX, PIG, annotated_request, asset_dir, fit_annotated, load,
+    output_dir, testdata,
 };
 use bevy::math::Vec2;
 use bevy_picture_character::{
@@ -260,9 +260,8 @@ fn skin_energies_compared_on_real_drawings() {
 /// Issue 22's four-legged template: the Khronos Fox, turned side-on and posed to the pig's
 /// annotation (its front legs read as arms), fitted to the pig (`char6`); and to the pig
 /// drawn the other way round (its near legs then its left ones), which turns the fox the
-/// other way. A fox's long snout, legs
-/// and tail drawn as a pig's round head, stubs and curl: the figures say how far a template
-/// so unlike the drawing gets. The joint error is large because the two bodies' joints mean
+/// other way. A fox's long snout, legs and tail drawn as a pig's round head, stubs and curl:
+/// the figures say how far a template so unlike the drawing gets. The joint error is large because the two bodies' joints mean
 /// different places: the annotation's leg joints are where the stubs meet the belly, the
 /// fox's deep inside its body, and its `torso` is at the shoulders, the fox's chest joint
 /// mid-back.
@@ -271,8 +270,8 @@ fn a_four_legged_template_fits_the_four_legged_drawing() {
     let Some(data) = testdata("a_four_legged_template_fits_the_four_legged_drawing") else {
         return;
     };
-    let fox = load(&data.join("gltf/khronos/Fox.glb"));
-    let pig = data.join("characters/animated-drawings/char6");
+    let fox = load(&data.join(FOX));
+    let pig = data.join(PIG);
     let AnnotatedRequest {
         picture,
         joints,
@@ -341,7 +340,7 @@ fn two_legs_and_four_are_not_mixed() {
     let Some(data) = testdata("two_legs_and_four_are_not_mixed") else {
         return;
     };
-    let fox = load(&data.join("gltf/khronos/Fox.glb"));
+    let fox = load(&data.join(FOX));
     let mannequin = load(&asset_dir().join(paths::MANNEQUIN));
     let drawings = data.join("characters/animated-drawings");
     for (template, drawing, drawn, stands) in [(&fox, "char1", 2, 4), (&mannequin, "char6", 4, 2)] {

@@ -10,7 +10,7 @@ use bevy_picture_character::{
         TemplatePoint,
         annotation::Annotation,
         body::humanoid::{BodyJoint, Humanoid, Limb, Side},
-        body::{Body, four_legged::drawn_on_four},
+        body::{Body, four_legged::legs_drawn},
         contour::{DEFAULT_SPACING, contour_loop},
         correspond::CorrespondenceError,
         fit,
@@ -288,7 +288,7 @@ fn every_annotation_reads_with_its_joints_on_the_picture() {
             points[&BodyJoint::Hand(Side::Right)],
             pig.position("right_foot_f").unwrap()
         );
-        assert!(drawn_on_four(&points));
+        assert_eq!(legs_drawn(&points), 4);
         let mut lame = pig.clone();
         lame.joints.retain(|j| j.name != "left_knee_b");
         let error = lame.body_points().unwrap_err().to_string();
@@ -304,7 +304,7 @@ fn every_annotation_reads_with_its_joints_on_the_picture() {
         );
         let points = annotation.body_points().unwrap();
         assert_eq!(points.len(), 15, "{}", folder.display());
-        assert!(!drawn_on_four(&points), "{}", folder.display());
+        assert_eq!(legs_drawn(&points), 2, "{}", folder.display());
         for p in points.values() {
             assert!(
                 p.x >= 0.0 && p.y >= 0.0 && p.x <= picture.width() as f32,

@@ -3,7 +3,9 @@
 //! pictures). Pictures of both, the estimate in red and the annotation in green, go to
 //! `target/test-output/stick_figure_*.png`.
 
-use crate::common::{AnnotatedRequest, annotated_request, asset_dir, load, output_dir, testdata};
+use crate::common::{
+    AnnotatedRequest, FOX, PIG, annotated_request, asset_dir, load, output_dir, testdata,
+};
 use bevy::math::Vec2;
 use bevy_picture_character::{
     core::{
@@ -586,8 +588,8 @@ fn a_four_legged_drawing_is_fitted_from_its_outline_alone() {
     let Some(data) = testdata("a_four_legged_drawing_is_fitted_from_its_outline_alone") else {
         return;
     };
-    let fox = load(&data.join("gltf/khronos/Fox.glb"));
-    let pig = data.join("characters/animated-drawings/char6");
+    let fox = load(&data.join(FOX));
+    let pig = data.join(PIG);
     let AnnotatedRequest {
         picture,
         request,

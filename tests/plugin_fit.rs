@@ -5,7 +5,7 @@
 //! a change of correspondences refits a playing character in place; a running fit tells its
 //! stages.
 
-use crate::common::{asset_app_with, asset_dir, height_under, output_dir, testdata};
+use crate::common::{FOX, PIG, asset_app_with, asset_dir, height_under, output_dir, testdata};
 use bevy::{
     animation::AnimationTargetId,
     mesh::{VertexAttributeValues, skinning::SkinnedMesh},
@@ -720,12 +720,12 @@ fn a_four_legged_drawing_is_fitted_in_the_plugin_and_refitted_in_place_to_its_an
         return;
     };
     let mut app = app_in(&data);
-    let pig = "characters/animated-drawings/char6";
+    let pig = PIG;
     let spec = PictureCharacter {
         mask: MaskSource::Image(load(&app, &format!("{pig}/mask.png"))),
         ..PictureCharacter::new(
             load(&app, &format!("{pig}/texture.png")),
-            load::<CharacterTemplate>(&app, "gltf/khronos/Fox.glb"),
+            load::<CharacterTemplate>(&app, FOX),
             CorrespondenceSource::Automatic,
         )
     };

@@ -16,7 +16,7 @@
 //! same fit, bit for bit, as a first fit of those correspondences, without the contour, the
 //! pose, the silhouette loop or the rig again.
 
-use super::body::{Body, Region, four_legged::drawn_on_four, humanoid::Limb};
+use super::body::{Body, Region, four_legged::legs_drawn, humanoid::Limb};
 use super::contour::{ContourLoop, DEFAULT_SPACING, contour_loop};
 use super::correspond::{
     LoopPair, TemplatePlaces, carried_onto_outline, pairs_from_correspondences, pairs_from_joints,
@@ -144,13 +144,9 @@ fn set_up(request: &FitRequest, timings: &mut StageTimings) -> Result<Setup, Fit
         None => None,
     };
     if let (Some(body), Some(joints)) = (&body, &request.joints) {
-        let legs = |four| if four { 4 } else { 2 };
-        let (drawn, template) = (drawn_on_four(joints), body.is_four_legged());
+        let (drawn, template) = (legs_drawn(joints), body.legs());
         if drawn != template {
-            return Err(FitError::Stance {
-                drawn: legs(drawn),
-                template: legs(template),
-            });
+            return Err(FitError::Stance { drawn, template });
         }
     }
     let template = match &body {

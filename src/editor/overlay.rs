@@ -23,6 +23,16 @@ use bevy_egui::egui::{self, Color32, FontId, Pos2, Rect, Sense, Shape, Stroke, T
 /// How near (points on screen) a press must be to a correspondence to take it.
 pub const PICK_RADIUS: f32 = 10.0;
 
+/// Of `candidates`, each with its distance (points on screen) from a press, the nearest
+/// within [`PICK_RADIUS`].
+pub(super) fn picked<T>(candidates: impl IntoIterator<Item = (T, f32)>) -> Option<T> {
+    candidates
+        .into_iter()
+        .filter(|&(_, d)| d <= PICK_RADIUS)
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(candidate, _)| candidate)
+}
+
 /// What the overlay draws.
 pub struct Overlay<'a> {
     /// The picture, as egui knows it (none draws the lines on white).
@@ -111,23 +121,14 @@ impl Overlay<'_> {
         // The correspondence a drag took, kept by egui while the drag lasts.
         let dragging_id = response.id.with("dragging");
         let nearest = |at: Pos2| {
-            self.pins
-                .iter()
-                .enumerate()
-                .map(|(i, (p, _))| (i, frame.to_screen(*p).distance(at)))
-                .filter(|&(_, d)| d <= PICK_RADIUS)
-                .min_by(|a, b| a.1.total_cmp(&b.1))
-                .map(|(i, _)| i)
+            let pins = self.pins.iter().enumerate();
+            picked(pins.map(|(i, (p, _))| (i, frame.to_screen(*p).distance(at))))
         };
         let joint_id = joint_drag(response);
         let pressed = ui.ctx().input(|i| i.pointer.press_origin());
         let pressed_joint = pressed.and_then(|at| {
-            self.picture_joints
-                .iter()
-                .map(|j| (j, frame.to_screen(j.at).distance(at)))
-                .filter(|&(_, d)| d <= PICK_RADIUS)
-                .min_by(|a, b| a.1.total_cmp(&b.1))
-                .map(|(j, _)| *j)
+            let joints = self.picture_joints.iter();
+            picked(joints.map(|j| (*j, frame.to_screen(j.at).distance(at))))
         });
         if response.drag_started()
             && pressed.and_then(nearest).is_none()
@@ -185,16 +186,14 @@ impl Overlay<'_> {
                 });
             } else if response.clicked() {
                 let pin = nearest(at);
-                let joint = self
-                    .body
-                    .iter()
-                    .filter_map(|&(joint, j)| {
-                        let d = frame.to_screen(*self.shapes.joints.get(j)?).distance(at);
-                        (d <= PICK_RADIUS).then_some((joint, d))
-                    })
-                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                let joint = picked(self.body.iter().filter_map(|&(joint, j)| {
+                    Some((
+                        joint,
+                        frame.to_screen(*self.shapes.joints.get(j)?).distance(at),
+                    ))
+                }));
                 actions.push(match (pin, joint) {
-                    (None, Some((joint, _))) => EditorAction::PickJoint(Some(joint)),
+                    (None, Some(joint)) => EditorAction::PickJoint(Some(joint)),
                     _ => EditorAction::Select(pin),
                 });
             }

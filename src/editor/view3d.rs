@@ -6,7 +6,7 @@
 //! click on a joint picks it for the pose controls.
 
 use super::edit::{CharacterEditor, EditorAction};
-use super::overlay::PICK_RADIUS;
+use super::overlay::picked;
 use crate::core::body::Body;
 use crate::draw::CharacterMaterial;
 use crate::plugin::{self, FittedPictureCharacter};
@@ -213,7 +213,7 @@ impl Clicks<'_, '_> {
     }
 }
 
-/// A click on the 3D view picks the body joint drawn nearest it, within [`PICK_RADIUS`],
+/// A click on the 3D view picks the body joint drawn nearest it, within [`PICK_RADIUS`](super::overlay::PICK_RADIUS),
 /// for the pose controls.
 pub(crate) fn pick_joint(
     mut clicks: Clicks,
@@ -239,17 +239,12 @@ pub(crate) fn pick_joint(
     }) else {
         return;
     };
-    let nearest = humanoid
-        .parts()
-        .into_iter()
-        .filter_map(|(joint, j)| {
-            let at = placed.get(*character.joints.get(j)?).ok()?.translation();
-            let on_screen = camera.world_to_viewport(eye, at).ok()?;
-            Some((joint, on_screen.distance(cursor)))
-        })
-        .filter(|&(_, d)| d <= PICK_RADIUS)
-        .min_by(|a, b| a.1.total_cmp(&b.1));
-    if let Some((joint, _)) = nearest {
+    let nearest = picked(humanoid.parts().into_iter().filter_map(|(joint, j)| {
+        let at = placed.get(*character.joints.get(j)?).ok()?.translation();
+        let on_screen = camera.world_to_viewport(eye, at).ok()?;
+        Some((joint, on_screen.distance(cursor)))
+    }));
+    if let Some(joint) = nearest {
         actions.write(EditorAction::PickJoint(Some(joint)));
     }
 }

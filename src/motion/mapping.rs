@@ -110,11 +110,10 @@ pub fn map_joints(
     let source = Body::recognise(motion, None).map_err(MappingError::Motion)?;
     let target = Body::recognise(template, skin).map_err(MappingError::Template)?;
     // Bodies of one plan map part to part.
-    if source.is_four_legged() != target.is_four_legged() {
-        let legs = |body: &Body| if body.is_four_legged() { 4 } else { 2 };
+    if source.legs() != target.legs() {
         return Err(MappingError::Stance {
-            motion: legs(&source),
-            template: legs(&target),
+            motion: source.legs(),
+            template: target.legs(),
         });
     }
     let (source, target) = (source.humanoid(), target.humanoid());

@@ -81,6 +81,11 @@ pub fn first_primitive(path: &Path) -> (Vec<Vec3>, Vec<u32>) {
     (positions, indices)
 }
 
+/// The test data's four-legged template (the Khronos Fox) and four-legged drawing
+/// (AnimatedDrawings' pig, a folder), relative to [`testdata`].
+pub const FOX: &str = "gltf/khronos/Fox.glb";
+pub const PIG: &str = "characters/animated-drawings/char6";
+
 /// A template read with the default options; a failure names the file.
 pub fn load(path: &Path) -> TemplateModel {
     load_template(path, &TemplateOptions::default())

@@ -73,19 +73,24 @@ fn turned(model: &TemplateModel, rotation: Quat) -> TemplateModel {
     turned
 }
 
-/// Whether a picture's `joints` stand on four legs, as a four-legged template must be
-/// posed to (and a humanoid must not).
-pub fn drawn_on_four(joints: &BodyPoints) -> bool {
+/// How many legs a picture's `joints` stand on, four or two: a template is posed only to
+/// joints that stand as it does.
+pub fn legs_drawn(joints: &BodyPoints) -> u8 {
     let at = |joint: BodyJoint| joints.get(&joint).copied();
     let Some(hips_to_neck) = at(BodyJoint::Neck)
         .zip(at(BodyJoint::Hips))
         .map(|(n, h)| n - h)
     else {
-        return false;
+        return 2;
     };
     // Picture pixels run down: a height is the negative of y.
     let height = |joint| Some(-at(joint)?.y);
-    stands_on_four(height, hips_to_neck.x.abs(), hips_to_neck.y)
+    legs(stands_on_four(height, hips_to_neck.x.abs(), hips_to_neck.y))
+}
+
+/// How many legs a body stands on, by whether it stands on four.
+pub(super) fn legs(on_four: bool) -> u8 {
+    if on_four { 4 } else { 2 }
 }
 
 /// Whether a figure whose joints are at `height` (up, any unit) stands on four: its hands

@@ -71,6 +71,11 @@ impl Body {
         matches!(self, Body::FourLegged(_))
     }
 
+    /// How many legs the body stands on: a fit and a motion mix no bodies of two kinds.
+    pub fn legs(&self) -> u8 {
+        four_legged::legs(self.is_four_legged())
+    }
+
     /// `template` posed so that its bones point as the picture's `joints` do (§3), if
     /// given, then turned by hand as `turns` say; a four-legged one turned side-on first,
     /// its legs aimed at the picture's joints ([`LimbPose::Aimed`]).

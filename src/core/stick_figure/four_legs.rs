@@ -17,7 +17,6 @@ use super::limbs::{LimbPath, PlacedJoints, head_middle, place_limb};
 use super::medial::{MedialTree, Tip};
 use super::{LimbProportions, StickFigureError};
 use crate::core::body::humanoid::{BodyJoint, Side};
-use std::collections::HashSet;
 
 /// How far from its end a branch's thickness is read, as a fraction of the figure's size:
 /// about a head's width.
@@ -80,15 +79,8 @@ pub(super) fn place(
         (BodyJoint::limbs(near)[1], feet[2], proportions.leg),
         (BodyJoint::limbs(near.other())[1], feet[3], proportions.leg),
     ];
-    let meeting = |a: usize, b: usize| {
-        let from_a: HashSet<usize> = tree.path(a, head.node).into_iter().collect();
-        tree.path(b, head.node)
-            .into_iter()
-            .find(|n| from_a.contains(n))
-            .expect("both paths reach the head")
-    };
-    let front_meet = meeting(feet[0].node, feet[1].node);
-    let back_meet = meeting(feet[2].node, feet[3].node);
+    let front_meet = tree.meeting(feet[0].node, feet[1].node, head.node);
+    let back_meet = tree.meeting(feet[2].node, feet[3].node, head.node);
 
     let sure_of = |tip: &Tip| (tip.protrusion / (3.0 * significance)).min(1.0);
     let mut joints = PlacedJoints::new();

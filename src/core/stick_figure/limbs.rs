@@ -16,7 +16,7 @@ use super::medial::{MedialTree, Tip};
 use super::{LimbProportions, StickFigureError};
 use crate::core::body::humanoid::{BodyJoint, Side};
 use bevy::math::Vec2;
-use std::collections::{BTreeMap, HashSet};
+use std::collections::BTreeMap;
 
 /// At most this many of the ends that stick out most are tried as head, hands and feet.
 const CANDIDATES: usize = 9;
@@ -147,12 +147,7 @@ pub(super) fn place(
     let points_of = |nodes: &[usize]| -> Vec<Vec2> { nodes.iter().map(|&n| position(n)).collect() };
     let head = ends.head.node;
     let [right_foot, left_foot] = ends.feet.map(|t| t.node);
-    let from_left_foot: HashSet<usize> = tree.path(left_foot, head).into_iter().collect();
-    let legs_meet = tree
-        .path(right_foot, head)
-        .into_iter()
-        .find(|n| from_left_foot.contains(n))
-        .expect("both feet's paths reach the head");
+    let legs_meet = tree.meeting(right_foot, left_foot, head);
     let spine = tree.path(legs_meet, head);
     let on_spine = |hand: usize| {
         let arm = tree.path(hand, head);

@@ -9,7 +9,7 @@
 //! a bump of the outline about nothing.
 
 use super::grid::Grid;
-use std::collections::VecDeque;
+use std::collections::{HashSet, VecDeque};
 
 /// The pruned medial tree, its nodes the skeleton's cells.
 pub(super) struct MedialTree {
@@ -69,6 +69,15 @@ impl MedialTree {
                 protrusion: self.significance[node],
             })
             .collect()
+    }
+
+    /// Where the paths from `a` and from `b` to `to` meet (the first node they share).
+    pub fn meeting(&self, a: usize, b: usize, to: usize) -> usize {
+        let from_a: HashSet<usize> = self.path(a, to).into_iter().collect();
+        self.path(b, to)
+            .into_iter()
+            .find(|n| from_a.contains(n))
+            .expect("every path along the tree reaches `to`")
     }
 
     /// The nodes from `from` to `to` along the tree, both included.
