@@ -4,6 +4,7 @@ mod cli;
 mod common;
 mod core_background;
 mod core_contour;
+mod core_depth;
 mod core_drag;
 mod core_drawings;
 mod core_fit;

@@ -15,8 +15,9 @@
 //!   (pose adjustment, §3), [`view`] (the fitting view), [`silhouette`] (the silhouette loop S),
 //!   [`landmark`] and [`correspond`] (correspondences S′, §4.1), [`part`] (limbs drawn in
 //!   front of the body, each fitted to its own contour, §3), [`deform`] (§4.1–4.4,
-//!   silhouette, skin, skeleton, thickness), [`texture`] (§4.5), [`prop`] (rigid props),
-//!   [`inpaint`] and [`compose`] (the picture behind them, and where everything stands).
+//!   silhouette, skin, skeleton, thickness; each part's depth by what it is), [`texture`]
+//!   (§4.5), [`prop`] (rigid props), [`inpaint`] and [`compose`] (the picture behind them,
+//!   and where everything stands).
 //! * Below the stages: [`solve`] (quadratic energies and their sparse solves), [`geometry`]
 //!   (triangles in the picture plane), [`raster`] (coverage of projected triangles).
 //! * Around them: [`correspondence_file`] (correspondences kept in RON), [`metrics`] and

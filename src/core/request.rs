@@ -4,7 +4,7 @@
 
 use super::annotation::BodyPoints;
 use super::body::humanoid::Limb;
-use super::deform::{silhouette::SilhouetteSpacing, skin::SkinEnergy};
+use super::deform::{depth::DepthRule, silhouette::SilhouetteSpacing, skin::SkinEnergy};
 use super::landmark::Landmark;
 use super::mask::CoverageMask;
 use super::part::OccludingPart;
@@ -80,6 +80,8 @@ pub struct FitOptions {
     pub spacing: SilhouetteSpacing,
     /// What becomes of a correspondence whose vertex is not on the silhouette.
     pub off_outline: OffOutline,
+    /// How deep each part is made (§4.4, or by what each part is).
+    pub depth: DepthRule,
 }
 
 /// What becomes of a correspondence given on a vertex that is not on the template's

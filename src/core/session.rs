@@ -23,6 +23,7 @@ use super::correspond::{
     validate,
 };
 use super::deform::{
+    depth::{DepthMeasures, DepthRule},
     inside::{HeldSkin, fit_inside},
     silhouette::{SilhouetteSpacing, fit_silhouette},
     skeleton::{self, JointAnchor},
@@ -283,7 +284,7 @@ impl FitSession {
         let stage = Instant::now();
         let rig = Rig::new(
             template,
-            &setup.view,
+            (&setup.view, setup.body.as_ref(), request.options.depth),
             &projected,
             (&pinned, &PartPins::after(&setup.outline, &part_pins.before)),
         );
@@ -660,13 +661,9 @@ impl Frame<'_> {
                 &PartPins::after(&targets, &self.part_pins.targets),
                 skin,
             );
-            let depths = thickness::adjust_thickness(
-                &positions,
-                skin,
-                &bones_after,
-                &rig.bone_distances_before,
-                &after,
-            );
+            let ratios = thickness::width_ratios(&rig.bone_distances_before, &after);
+            let scales = rig.depth.scales(&skin_positions, &bones_after, &ratios);
+            let depths = thickness::adjust_thickness(&positions, skin, &bones_after, &scales);
             for (p, z) in positions.iter_mut().zip(depths) {
                 p.z = z;
             }
@@ -721,15 +718,18 @@ struct Rig {
     /// Each joint's depth in the view, which the fit keeps.
     depths: Vec<f32>,
     bone_distances_before: Vec<f32>,
+    /// What the depth rule measures of the posed template.
+    depth: DepthMeasures,
 }
 
 impl Rig {
     /// The rig of a skinned `template` (none for a rigid one), whose vertices are
     /// `projected` in `view` and whose pinned vertices (the silhouette's, then the parts')
-    /// lie at `outline`.
+    /// lie at `outline`. Its depth follows `rule`, by the parts of `body` (read here if the
+    /// fit had no need of it before; by the paper's rule where it cannot be read).
     fn new(
         template: &TemplateModel,
-        view: &FittingView,
+        (view, body, rule): (&FittingView, Option<&Body>, DepthRule),
         projected: &[Vec3],
         (pinned, outline): (&[u32], &[Vec2]),
     ) -> Option<Rig> {
@@ -742,17 +742,20 @@ impl Rig {
             .collect();
         let anchors =
             skeleton::anchor_joints(projected, &template.mesh.triangles, skin, &joints, &parents);
-        let bone_distances_before = thickness::silhouette_distances(
-            &thickness::bone_segments(&joints, &parents),
-            pinned,
-            outline,
-            skin,
-        );
+        let bones = thickness::bone_segments(&joints, &parents);
+        let bone_distances_before = thickness::silhouette_distances(&bones, pinned, outline, skin);
+        let read = body
+            .is_none()
+            .then(|| Body::recognise(skeleton, Some(skin)).ok())
+            .flatten();
+        let body = body.or(read.as_ref());
+        let depth = DepthMeasures::new(rule, body, (skeleton, skin), projected, &bones);
         Some(Rig {
             depths: joints.iter().map(|p| p.z).collect(),
             parents,
             anchors,
             bone_distances_before,
+            depth,
         })
     }
 }

@@ -56,10 +56,11 @@ impl Drawing {
     }
 }
 
-/// What every picture of a run shares: the template and the motions.
+/// What every picture of a run shares: the template, the motions and how to fit.
 pub struct Shared {
     pub template: TemplateModel,
     pub motions: Vec<(PathBuf, Motion)>,
+    pub options: FitOptions,
 }
 
 /// Where one fit's results go.
@@ -134,7 +135,7 @@ pub fn fit_drawing(
         pose: PoseTurns::default(),
         parts: Vec::new(),
         paint: TexturePaint::default(),
-        options: FitOptions::default(),
+        options: shared.options,
         motions,
         props: Vec::new(),
         backdrop: false,

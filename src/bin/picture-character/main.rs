@@ -10,8 +10,9 @@
 
 use bevy_picture_character::{
     core::{
-        CorrespondenceSource, MaskSource,
+        CorrespondenceSource, FitOptions, MaskSource,
         body::humanoid::Humanoid,
+        deform::depth::DepthRule,
         template::{Skeleton, TemplateModel, TemplateOptions, load_template},
     },
     export::model::add_motion,
@@ -143,6 +144,17 @@ fn command() -> Command {
                         .args(["joints", "correspondences", "auto"])
                         .multiple(true)
                         .conflicts_with("drawings"),
+                )
+                .arg(
+                    Arg::new("depth")
+                        .long("depth")
+                        .value_parser(DepthRule::ALL.map(DepthRule::name))
+                        .default_value(DepthRule::default().name())
+                        .help(
+                            "How deep each part is made: by what it is (limbs round, feet and \
+                             hands in the template's proportions, head and trunk bounded), or \
+                             by its width ratio as the paper's §4.4",
+                        ),
                 )
                 .arg(
                     path(
@@ -319,7 +331,19 @@ fn fit_command(arguments: &ArgMatches) -> Result<(), Failure> {
                 .map_err(|e| failed(m, e))
         })
         .collect::<Result<_, _>>()?;
-    let shared = Shared { template, motions };
+    let depth = arguments.get_one::<String>("depth").expect("defaulted");
+    let options = FitOptions {
+        depth: DepthRule::ALL
+            .into_iter()
+            .find(|rule| rule.name() == depth)
+            .expect("one of the rules' names"),
+        ..FitOptions::default()
+    };
+    let shared = Shared {
+        template,
+        motions,
+        options,
+    };
     let Some(drawing) = drawing else {
         let folder = path("drawings").expect("a picture or drawings");
         let results = fit_batch(&folder, &shared, &out, force)?;

@@ -1,10 +1,13 @@
-//! Thickness adjustment (§4.4): a bone made wider or narrower in the picture is made thicker
-//! or thinner in depth by the same ratio.
+//! Thickness adjustment (§4.4): each vertex's depth offset from its bones is scaled by the
+//! weight-blended depth scales of the bones, Σ_k ω_vk·s_k.
 //!
-//! For each bone b_k, d_k is the weighted average distance from the silhouette vertices to
-//! it, d_k = Σ_i ω_ik·‖s_i − b_k‖ / (n − 1), before the fit and d′_k after. Each vertex's
-//! depth offset from its bones is then scaled by Σ_k ω_vk·(d′_k / d_k).
+//! The paper's scale is a width ratio: for each bone b_k, d_k is the weighted average
+//! distance from the silhouette vertices to it, d_k = Σ_i ω_ik·‖s_i − b_k‖ / (n − 1), before
+//! the fit and d′_k after, and s_k = d′_k / d_k, so that a bone made wider or narrower in the
+//! picture is made thicker or thinner in depth by the same ratio. By default the scales
+//! follow what each part is instead ([`super::depth`]).
 
+use super::depth::BoneScale;
 use crate::core::template::SkinWeights;
 use bevy::math::{Vec2, Vec3};
 
@@ -84,35 +87,38 @@ pub fn silhouette_distances(
     sums.into_iter().map(|s| s / n).collect()
 }
 
-/// New depths for every vertex: its offset from its bones scaled by the weight-blended
-/// ratio of the bones' silhouette distances after (`bones_after`, `after`) and before.
+/// The paper's width ratio of each bone: its silhouette distance after the fit over before
+/// (a bone no silhouette vertex measures keeps its thickness).
+pub fn width_ratios(before: &[f32], after: &[f32]) -> Vec<f32> {
+    before
+        .iter()
+        .zip(after)
+        .map(|(&before, &after)| if before > 1e-6 { after / before } else { 1.0 })
+        .collect()
+}
+
+/// New depths for every vertex: its offset from its bones (`bones_after`) scaled by the
+/// weight-blended depth `scales` of the bones, each where along its bone the vertex is.
 pub fn adjust_thickness(
     positions: &[Vec3],
     skin: &SkinWeights,
     bones_after: &[BoneSegment],
-    before: &[f32],
-    after: &[f32],
+    scales: &[BoneScale],
 ) -> Vec<f32> {
     positions
         .iter()
         .enumerate()
         .map(|(v, p)| {
-            let (mut ratio, mut bone_depth) = (0.0, 0.0);
+            let (mut scale, mut bone_depth) = (0.0, 0.0);
             for (&bone, &w) in skin.joints[v].iter().zip(&skin.weights[v]) {
                 if w == 0.0 {
                     continue;
                 }
                 let k = bone as usize;
-                // A bone no silhouette vertex measures keeps its thickness.
-                let r = if before[k] > 1e-6 {
-                    after[k] / before[k]
-                } else {
-                    1.0
-                };
-                ratio += w * r;
+                scale += w * scales[k].at(bones_after[k].nearest_t(p.truncate()));
                 bone_depth += w * bones_after[k].depth_near(p.truncate());
             }
-            bone_depth + (p.z - bone_depth) * ratio
+            bone_depth + (p.z - bone_depth) * scale
         })
         .collect()
 }
@@ -142,7 +148,11 @@ mod tests {
             Vec3::new(0.0, 50.0, 8.0),
             Vec3::new(0.0, 50.0, -8.0),
         ];
-        let depths = adjust_thickness(&positions, &skin, &bone, &before, &after);
+        let scales: Vec<BoneScale> = width_ratios(&before, &after)
+            .into_iter()
+            .map(BoneScale::even)
+            .collect();
+        let depths = adjust_thickness(&positions, &skin, &bone, &scales);
         assert_eq!(depths, vec![0.0, 0.0, 16.0, -16.0]);
     }
 }

@@ -20,10 +20,10 @@ use bevy::math::Vec2;
 /// takes the well-seen texel's coordinates.
 pub const GRAZING: f32 = 0.6;
 
-/// A vertex whose normal's component towards the viewer is at least this (32° or less from
+/// A vertex whose normal's component towards the viewer is at least this (26° or less from
 /// the view) keeps its own coordinates; between this and [`GRAZING`] it takes a share of the
 /// way to the well-seen texel, so that the coordinates vary smoothly over the surface.
-pub const SQUARE: f32 = 0.85;
+pub const SQUARE: f32 = 0.9;
 
 /// The second texture coordinates of `mesh`'s vertices, given their first ones `uvs` over
 /// `crop`: those seen at a grazing angle move to the nearest texel seen squarely inside the

@@ -56,9 +56,9 @@ impl BodyJoint {
 }
 
 impl Humanoid {
-    /// Each joint's limb: that of the nearest recognised part at or above it (a finger is
-    /// its hand's arm's), the torso's where there is none.
-    pub fn joint_limbs(&self, skeleton: &Skeleton) -> Vec<Limb> {
+    /// Each joint's part: the nearest recognised part at or above it (a finger is its
+    /// hand's), none above the hips or off the body's recognised parts.
+    pub fn joint_parts(&self, skeleton: &Skeleton) -> Vec<Option<BodyJoint>> {
         let mut part_of: Vec<Option<BodyJoint>> = vec![None; skeleton.joints.len()];
         for (part, j) in self.parts() {
             part_of[j] = Some(part);
@@ -68,12 +68,21 @@ impl Humanoid {
                 let mut at = Some(j);
                 while let Some(k) = at {
                     if let Some(part) = part_of[k] {
-                        return part.limb();
+                        return Some(part);
                     }
                     at = skeleton.joints[k].parent;
                 }
-                Limb::Torso
+                None
             })
+            .collect()
+    }
+
+    /// Each joint's limb: that of its part (see [`Humanoid::joint_parts`]), the torso's
+    /// where it has none.
+    pub fn joint_limbs(&self, skeleton: &Skeleton) -> Vec<Limb> {
+        self.joint_parts(skeleton)
+            .into_iter()
+            .map(|part| part.map_or(Limb::Torso, BodyJoint::limb))
             .collect()
     }
 
