@@ -1,15 +1,20 @@
 //! The fitted, textured character written as `.glb` with the project's walk: the file reads
 //! back, in the `gltf` crate and through the project's own template loader, with the same
-//! vertices (within 1e-5 m), skin weights, joints, texture and animation; and Bevy loads it
-//! with the walk as a clip of the same length.
+//! vertices (within 1e-5 m; in the file, those where the well-seen coordinates are baked in
+//! split in two, which the loader welds again), skin weights, joints, texture and animation;
+//! and Bevy loads it with the walk as a clip of the same length.
 
 use crate::common::{
     asset_app, asset_dir, first_bevy_mesh, load_gltfs, output_dir, textured_mannequin_fits,
 };
 use bevy_picture_character::{
-    core::template::{TemplateOptions, load_template},
+    core::{
+        template::{TemplateOptions, load_template},
+        texture::CharacterTexture,
+    },
     defaults::paths,
     export::{
+        bake::bake,
         glb::write_glb,
         model::{character_model, motion_animation},
     },
@@ -38,16 +43,20 @@ fn a_fitted_character_round_trips_through_glb() {
         let path = output_dir().join(format!("character_{name}.glb"));
         std::fs::write(&path, &bytes).unwrap();
 
-        // The gltf crate: one skinned, textured primitive with every vertex and joint.
+        // The gltf crate: one skinned, textured primitive with every vertex and joint, and
+        // the vertices where the well-seen coordinates are baked in split in two.
         let (document, buffers, images) = gltf::import_slice(&bytes).unwrap();
         let mesh = document.meshes().next().expect("a mesh");
         let primitive = mesh.primitives().next().expect("a primitive");
         let reader = primitive.reader(|b| Some(&buffers[b.index()]));
         let vertices = fitted.model.mesh.positions.len();
-        assert_eq!(reader.read_positions().unwrap().count(), vertices);
+        let written = bake(&fitted.model, &texture).uvs;
+        assert!(written.len() > vertices, "{name}: no vertex split");
+        assert_eq!(reader.read_positions().unwrap().count(), written.len());
+        let uvs: Vec<[f32; 2]> = reader.read_tex_coords(0).unwrap().into_f32().collect();
         assert_eq!(
-            reader.read_tex_coords(0).unwrap().into_f32().count(),
-            vertices
+            uvs,
+            written.iter().map(|uv| uv.to_array()).collect::<Vec<_>>()
         );
         let skin = document.skins().next().expect("a skin");
         let walk = document.animations().next().expect("an animation");
@@ -111,7 +120,7 @@ fn a_fitted_character_round_trips_through_glb() {
             image.width,
             image.height
         );
-        bevy_loads(&path, vertices, skeleton.joints.len(), duration);
+        bevy_loads(&path, written.len(), skeleton.joints.len(), duration);
     }
 }
 
@@ -186,8 +195,16 @@ fn the_exported_character_renders_as_the_in_app_one() {
         file: String,
         centre_y: f32,
     }
+    // The in-app copy with the file's one set of coordinates: the same colours on the same
+    // triangles, so that only the materials are compared.
+    let baked = bake(&fitted.model, &texture);
+    let in_file = CharacterTexture {
+        uvs: baked.uvs.clone(),
+        well_seen_uvs: baked.uvs,
+        ..texture.clone()
+    };
     let scene = Scene {
-        mesh: character_mesh(&fitted.model, Some(&texture)),
+        mesh: character_mesh(&baked.model, Some(&in_file)),
         image: texture_image(&texture),
         file,
         centre_y,

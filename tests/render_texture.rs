@@ -20,6 +20,7 @@ use bevy_picture_character::{
         texture::{CharacterTexture, PSNR_CAP_DB, masked_psnr, texture_psnr},
     },
     draw::{CharacterMaterial, character_material, character_mesh, texture_image},
+    export::bake::bake,
     render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget},
 };
 use image::{Rgba, RgbaImage};
@@ -298,6 +299,15 @@ fn band_probe(texture: &CharacterTexture, mask: &CoverageMask) -> RgbaImage {
     })
 }
 
+/// The least PSNR (dB) of the file's front against the picture, the well-seen coordinates
+/// baked in: the triangles that take them are seen edge-on from the front.
+const FILE_FRONT_PSNR: f64 = 28.0;
+
+/// The most of the outline's band the file shows from the side and from three-quarters, as
+/// a share of what the picture's own coordinates show. Far from what the app shows: the
+/// file's coordinates are the same from every side, and the front must stay the picture.
+const FILE_SIDES: f64 = 0.9;
+
 /// The probe's colour for the outline's band.
 const BAND: [u8; 4] = [255, 0, 0, 255];
 
@@ -316,6 +326,9 @@ fn band_share(frame: &RgbaImage) -> f64 {
     band as f64 / character.max(1) as f64
 }
 
+/// The outline's band (a probe texture: the stroke red, the rest green) seen from the front,
+/// three-quarters and the side: in the app, with and without the well-seen coordinates, and
+/// as the exported file has them baked in (issue 23), whose front must still be the picture.
 #[test]
 fn surfaces_seen_edge_on_by_the_fitting_view_show_colours_from_inside_the_outline() {
     let _lock = RENDER_LOCK.lock().unwrap_or_else(|e| e.into_inner());
@@ -323,6 +336,7 @@ fn surfaces_seen_edge_on_by_the_fitting_view_show_colours_from_inside_the_outlin
     if !gpu_or_skip(test) {
         return;
     }
+    let mut failures = Vec::new();
     for (name, fit, texture) in textured_mannequin_fits(test, &["char1", "char2"]) {
         let AnnotatedFit {
             picture,
@@ -344,6 +358,35 @@ fn surfaces_seen_edge_on_by_the_fitting_view_show_colours_from_inside_the_outlin
             image: probe.image.clone(),
             ..stretched.clone()
         };
+        // The file's one set of coordinates, the well-seen ones baked in (issue 23): what
+        // any glTF viewer shows, the same from every side.
+        let baked = bake(&fitted.model, &texture);
+        let in_file = FittedCharacter {
+            model: baked.model.clone(),
+            ..fitted.clone()
+        };
+        let in_file_texture = |image: &RgbaImage| CharacterTexture {
+            image: image.clone(),
+            uvs: baked.uvs.clone(),
+            well_seen_uvs: baked.uvs.clone(),
+            ..texture.clone()
+        };
+        let in_file_probe = in_file_texture(&probe.image);
+        let psnr = |fitted: &FittedCharacter, texture: &CharacterTexture| {
+            texture_psnr(&picture, &mask, fitted, texture).min(PSNR_CAP_DB)
+        };
+        let (file_front, app_front) = (
+            psnr(&in_file, &in_file_texture(&texture.image)),
+            psnr(&fitted, &texture),
+        );
+        eprintln!(
+            "{name}: the file's front {file_front:.1} dB against the picture (the app's {app_front:.1} dB); {} of {} vertices split",
+            baked.uvs.len() - texture.uvs.len(),
+            texture.uvs.len()
+        );
+        if file_front < FILE_FRONT_PSNR {
+            failures.push(format!("{name}: the file's front {file_front:.1} dB"));
+        }
         for (view, turn) in [
             ("front", 0.0),
             ("three_quarter", PI / 4.0),
@@ -358,10 +401,19 @@ fn surfaces_seen_edge_on_by_the_fitting_view_show_colours_from_inside_the_outlin
                 &format!("grazing_probe_{name}_{view}_stretched.png"),
             );
             let (share, before) = (band_share(&with), band_share(&without));
+            let in_file_share = band_share(&render(
+                &in_file,
+                &in_file_probe,
+                &picture,
+                turn,
+                false,
+                &format!("grazing_probe_{name}_{view}_file.png"),
+            ));
             eprintln!(
-                "{name}, {view}: {:.1}% of the character's pixels show the outline's band ({:.1}% with the picture's own coordinates only)",
+                "{name}, {view}: {:.1}% of the character's pixels show the outline's band ({:.1}% with the picture's own coordinates only, {:.1}% in the file)",
                 share * 100.0,
-                before * 100.0
+                before * 100.0,
+                in_file_share * 100.0
             );
             if turn == 0.0 {
                 // The fitting view reads the picture's own coordinates only: the real colours
@@ -388,6 +440,11 @@ fn surfaces_seen_edge_on_by_the_fitting_view_show_colours_from_inside_the_outlin
                     share < 0.5 * before,
                     "{name}, {view}: {share:.3} against {before:.3}"
                 );
+                if in_file_share >= FILE_SIDES * before {
+                    failures.push(format!(
+                        "{name}, {view}: {in_file_share:.3} in the file against {before:.3}"
+                    ));
+                }
             }
         }
         // The real colours, lit, from the side: for looking at.
@@ -402,4 +459,5 @@ fn surfaces_seen_edge_on_by_the_fitting_view_show_colours_from_inside_the_outlin
             );
         }
     }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -1,8 +1,9 @@
 //! Writing what the project makes into files other tools read: [`glb`] lays a model out as
 //! glTF binary; [`model`] makes a fitted character, its texture and its motions such a
-//! model (a finished job's whole `.glb`: [`model::character_glb`]); [`report`] gives a
-//! fit's figures and timings as JSON.
+//! model (a finished job's whole `.glb`: [`model::character_glb`]), the well-seen colours
+//! of its sides baked in ([`bake`]); [`report`] gives a fit's figures and timings as JSON.
 
+pub mod bake;
 pub mod glb;
 pub mod model;
 pub mod report;

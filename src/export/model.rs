@@ -2,10 +2,11 @@
 //! texture's coordinates and image, and its skeleton and skin in the fitted rest pose, so that
 //! any engine that reads glTF binds the fitted mesh to the fitted joints.
 //!
-//! The picture's own coordinates only: glTF has no texture that changes with the view, so
-//! the well-seen coordinates that [`crate::draw::CharacterMaterial`] shows on the
-//! surfaces seen edge-on stay in the app.
+//! glTF has no texture that changes with the view: the well-seen coordinates that
+//! [`crate::draw::CharacterMaterial`] shows on the surfaces seen edge-on are baked in for
+//! good on the triangles the fitting view saw at a grazing angle ([`super::bake`]).
 
+use super::bake::bake;
 use super::glb::{
     GlbAnimation, GlbExportError, GlbJoint, GlbMaterial, GlbMesh, GlbModel, GlbSkin,
     append_animation, write_glb,
@@ -72,17 +73,24 @@ pub fn character_model(
     model: &TemplateModel,
     texture: Option<&CharacterTexture>,
 ) -> Result<GlbModel, CharacterExportError> {
-    let mesh = &model.mesh;
-    let uvs = match texture {
-        Some(texture) if texture.uvs.len() != mesh.positions.len() => {
+    let (model, normals, uvs) = match texture {
+        Some(texture) if texture.uvs.len() != model.mesh.positions.len() => {
             return Err(CharacterExportError::TextureMismatch {
                 uvs: texture.uvs.len(),
-                vertices: mesh.positions.len(),
+                vertices: model.mesh.positions.len(),
             });
         }
-        Some(texture) => texture.uvs.clone(),
-        None => vec![Vec2::ZERO; mesh.positions.len()],
+        Some(texture) => {
+            let baked = bake(model, texture);
+            (baked.model, baked.normals, baked.uvs)
+        }
+        None => (
+            model.clone(),
+            model.mesh.vertex_normals(),
+            vec![Vec2::ZERO; model.mesh.positions.len()],
+        ),
     };
+    let mesh = &model.mesh;
     let base_color_texture = texture.map(|t| png(&t.image)).transpose()?;
     let skin = match (&model.skeleton, &model.skin) {
         (Some(skeleton), Some(skin)) => {
@@ -118,7 +126,7 @@ pub fn character_model(
         mesh: GlbMesh {
             name: format!("{name}_mesh"),
             positions: mesh.positions.clone(),
-            normals: mesh.vertex_normals(),
+            normals,
             uvs,
             indices: mesh.triangles.iter().flatten().copied().collect(),
         },
