@@ -17,7 +17,7 @@ use bevy_picture_character::{
     core::{
         FittedCharacter,
         mask::{CoverageMask, THRESHOLD},
-        texture::{CharacterTexture, PSNR_CAP_DB, masked_psnr, texture_psnr},
+        texture::{CharacterTexture, PSNR_CAP_DB, TextureCrop, masked_psnr, texture_psnr},
     },
     draw::{CharacterMaterial, character_material, character_mesh, texture_image},
     export::bake::bake,
@@ -461,3 +461,70 @@ fn surfaces_seen_edge_on_by_the_fitting_view_show_colours_from_inside_the_outlin
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// Issue 23's back: what is drawn on the front only (a face, a belly button: strokes inside
+/// the outline that do not touch it) is not shown again, mirrored, on the back. The back is
+/// rendered with a probe texture (the features red, the rest green) with the coordinates the
+/// texture gives the back, and with the picture's own there.
+#[test]
+fn the_back_does_not_show_what_is_drawn_on_the_front_only() {
+    let _lock = RENDER_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let test = "the_back_does_not_show_what_is_drawn_on_the_front_only";
+    if !gpu_or_skip(test) {
+        return;
+    }
+    for (name, fit, _) in textured_mannequin_fits(test, &["char1", "char2"]) {
+        let AnnotatedFit {
+            picture,
+            mask,
+            fitted,
+            ..
+        } = fit;
+        let crop = TextureCrop::new(&picture, &mask, None);
+        let texture = crop.texture(&fitted);
+        let (width, height) = texture.image.dimensions();
+        let features = crop.front_only().features();
+        let probe = RgbaImage::from_fn(width, height, |x, y| {
+            Rgba(if features[(y * width + x) as usize] {
+                BAND
+            } else {
+                [0, 255, 0, 255]
+            })
+        });
+        // The picture's own coordinates on the back too: where each vertex lands in the crop.
+        let mut mirrored = texture.uvs.clone();
+        let size = Vec2::new(width as f32, height as f32);
+        let origin = Vec2::new(texture.origin.0 as f32, texture.origin.1 as f32);
+        for &(v, _) in &texture.on_the_back {
+            let at = fitted
+                .view
+                .project_xy(fitted.model.mesh.positions[v as usize])
+                - origin;
+            mirrored[v as usize] = at / size;
+        }
+        let share = |uvs: Vec<Vec2>, file: &str| {
+            let probed = CharacterTexture {
+                image: probe.clone(),
+                well_seen_uvs: uvs.clone(),
+                uvs,
+                ..texture.clone()
+            };
+            band_share(&render(&fitted, &probed, &picture, PI, false, file))
+        };
+        let after = share(texture.uvs.clone(), &format!("front_only_{name}_back.png"));
+        let before = share(mirrored, &format!("front_only_{name}_back_mirrored.png"));
+        eprintln!(
+            "{name}: {:.2}% of the back's pixels show what the front only has ({:.2}% with the picture mirrored)",
+            after * 100.0,
+            before * 100.0
+        );
+        assert!(
+            after <= FRONT_ONLY_ON_THE_BACK,
+            "{name}: {after:.4} of the back"
+        );
+        assert!(after < before, "{name}: {after:.4} against {before:.4}");
+    }
+}
+
+/// The most of the back's pixels that may show a feature the front only has (issue 23).
+const FRONT_ONLY_ON_THE_BACK: f64 = 0.01;

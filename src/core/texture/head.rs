@@ -5,7 +5,7 @@
 //! not outline. The head is found from the skin: the vertices
 //! weighted mostly to the head joint and the joints below it.
 
-use super::{faces_viewer, nearest_marked};
+use super::{back_vertices, faces_viewer, nearest_marked};
 use crate::core::body::Body;
 use crate::core::raster::sample_spans;
 use crate::core::template::TemplateModel;
@@ -14,12 +14,6 @@ use bevy::math::Vec2;
 
 /// A vertex belongs to the head when at least this much of its weight is on the head's joints.
 const HEAD_WEIGHT: f32 = 0.5;
-
-/// A head vertex is on the back when its normal points this far away from the viewer (the
-/// z of its unit normal is below minus this) and none of its triangles faces the viewer: the
-/// seam stays off the silhouette, and every triangle the fitting view sees keeps the
-/// picture's colours.
-const FACING_AWAY: f32 = 0.2;
 
 /// A crop of the picture that the texture is made of: its size, its top-left corner in the
 /// picture, and which of its pixels are the character's, a stroke's width in from its
@@ -99,18 +93,10 @@ pub fn back_of_head(
     }
     let nearest = nearest_marked(crop.width, crop.height, &edge);
 
-    let normals = mesh.vertex_normals();
-    let mut on_front = vec![false; mesh.positions.len()];
-    for t in mesh.triangles.iter().filter(|t| faces_viewer(mesh, t)) {
-        for &v in t {
-            on_front[v as usize] = true;
-        }
-    }
+    let back = back_vertices(mesh);
     let size = Vec2::new(crop.width as f32, crop.height as f32);
     (0..mesh.positions.len() as u32)
-        .filter(|&v| {
-            is_head[v as usize] && normals[v as usize].z < -FACING_AWAY && !on_front[v as usize]
-        })
+        .filter(|&v| is_head[v as usize] && back[v as usize])
         .filter_map(|v| {
             let p = place(v);
             let (x, y) = (p.x.floor(), p.y.floor());

@@ -8,12 +8,14 @@
 //! coloured), so that no texel near the silhouette — where the back meets the front, or
 //! where filtering reaches across the edge — reads the background. The back of the head,
 //! which would show the face mirrored, takes the colours of the drawn head's edge instead
-//! ([`head`]). The surfaces the fitting view saw at a grazing angle get a second set of
+//! ([`head`]), and the back of the trunk the colours round the features drawn on the front
+//! only, such as buttons ([`front_only`]). The surfaces the fitting view saw at a grazing angle get a second set of
 //! coordinates inside the outline, for the views that see them squarely ([`grazing`]).
 //! Strokes painted by hand go over the crop ([`paint`]). The body hidden behind a part drawn
 //! in front of it (§3) takes the colours of the body's own pixels round the part ([`behind`]).
 
 pub mod behind;
+pub mod front_only;
 pub mod grazing;
 pub mod head;
 pub mod paint;
@@ -29,6 +31,7 @@ use super::template::TriMesh;
 use crate::core::part::OccludingPart;
 use behind::BehindParts;
 use bevy::math::{Vec2, Vec3};
+use front_only::FrontOnly;
 use image::{Rgba, RgbaImage};
 use paint::TexturePaint;
 
@@ -46,8 +49,10 @@ pub struct CharacterTexture {
     /// Where each vertex seen at a grazing angle by the fitting view takes its colour when
     /// its texture would be stretched on screen ([`grazing`]); the others' `uvs`.
     pub well_seen_uvs: Vec<Vec2>,
-    /// The vertices on the back of the head and their coordinates ([`head`]), as in `uvs`.
-    pub back_of_head: Vec<(u32, Vec2)>,
+    /// The vertices on the back that do not show the picture mirrored — the back of the head
+    /// ([`head`]), and the back of the trunk where the front has features drawn on it only
+    /// ([`front_only`]) — and their coordinates, as in `uvs`.
+    pub on_the_back: Vec<(u32, Vec2)>,
     /// The crop's top-left corner in the picture (pixels).
     pub origin: (u32, u32),
     /// The outline's stroke width (pixels), measured from the picture ([`stroke`]).
@@ -94,6 +99,8 @@ pub struct TextureCrop {
     stroke: u32,
     /// Where the body hidden behind the parts drawn in front takes its colours, if any.
     behind: Option<BehindParts>,
+    /// The features drawn on the front only, which the back does not show.
+    front_only: FrontOnly,
 }
 
 impl TextureCrop {
@@ -149,6 +156,7 @@ impl TextureCrop {
         }
         let stroke = stroke::stroke_width(&image, &known, hi.1 - lo.1);
         let inside = inset_region(&known, size.0, size.1, stroke + 1);
+        let front_only = FrontOnly::find(&image, &known, &inside);
         carry_colours_out(&mut image, known, PADDING);
         TextureCrop {
             painted: image.clone(),
@@ -158,6 +166,7 @@ impl TextureCrop {
             origin,
             stroke,
             behind: None,
+            front_only,
         }
     }
 
@@ -182,6 +191,11 @@ impl TextureCrop {
         }
     }
 
+    /// The features drawn on the front only, which the back does not show.
+    pub fn front_only(&self) -> &FrontOnly {
+        &self.front_only
+    }
+
     /// The crop with its strokes painted: the texture's image.
     pub fn painted(&self) -> &RgbaImage {
         &self.painted
@@ -204,10 +218,15 @@ impl TextureCrop {
             origin: offset,
             inside: &self.inside,
         };
-        let back_of_head = body.map_or_else(Vec::new, |body| {
-            head::back_of_head(&fitted.model, &body, &view, &crop)
+        let on_the_back: Vec<(u32, Vec2)> = body.map_or_else(Vec::new, |body| {
+            let mut moved = head::back_of_head(&fitted.model, &body, &view, &crop);
+            moved.extend(
+                self.front_only
+                    .moved_on_the_back(&fitted.model, &body, &view, &crop),
+            );
+            moved
         });
-        for &(v, uv) in &back_of_head {
+        for &(v, uv) in &on_the_back {
             uvs[v as usize] = uv;
         }
         // A rigid object's flat faces seen at a grazing angle are the bands of the picture
@@ -221,7 +240,7 @@ impl TextureCrop {
             image: self.painted.clone(),
             uvs,
             well_seen_uvs,
-            back_of_head,
+            on_the_back,
             origin: self.origin,
             stroke: self.stroke,
         }
@@ -237,7 +256,7 @@ impl TextureCrop {
         last: &CharacterTexture,
     ) -> CharacterTexture {
         let mut uvs = self.uvs(fitted);
-        for &(v, uv) in &last.back_of_head {
+        for &(v, uv) in &last.on_the_back {
             uvs[v as usize] = uv;
         }
         let well_seen_uvs = uvs
@@ -253,7 +272,7 @@ impl TextureCrop {
             image: self.painted.clone(),
             uvs,
             well_seen_uvs,
-            back_of_head: last.back_of_head.clone(),
+            on_the_back: last.on_the_back.clone(),
             origin: self.origin,
             stroke: self.stroke,
         }
@@ -316,6 +335,28 @@ fn carry_colours_out(image: &mut RgbaImage, mut known: Vec<bool>, rings: u32) {
             known[(y as i64 * w + x as i64) as usize] = true;
         }
     }
+}
+
+/// A vertex is on the back when its normal points this far away from the viewer (the z of
+/// its unit normal is below minus this) and none of its triangles faces the viewer: a seam
+/// between the back's colours and the front's stays off the silhouette, and every triangle
+/// the fitting view sees keeps the picture's colours.
+const FACING_AWAY: f32 = 0.2;
+
+/// Which of `mesh`'s vertices are on its back (see [`FACING_AWAY`]).
+fn back_vertices(mesh: &TriMesh) -> Vec<bool> {
+    let normals = mesh.vertex_normals();
+    let mut on_front = vec![false; mesh.positions.len()];
+    for t in mesh.triangles.iter().filter(|t| faces_viewer(mesh, t)) {
+        for &v in t {
+            on_front[v as usize] = true;
+        }
+    }
+    normals
+        .iter()
+        .zip(on_front)
+        .map(|(n, front)| n.z < -FACING_AWAY && !front)
+        .collect()
 }
 
 /// Whether `triangle` of `mesh` faces the fitting view's viewer (counter-clockwise seen from
