@@ -151,9 +151,9 @@ fn command() -> Command {
                         .value_parser(DepthRule::ALL.map(DepthRule::name))
                         .default_value(DepthRule::default().name())
                         .help(
-                            "How deep each part is made: by what it is (limbs round, feet and \
-                             hands in the template's proportions, head and trunk bounded), or \
-                             by its width ratio as the paper's §4.4",
+                            "How deep each part is made: by what it is (limbs round, feet in \
+                             the template's proportions, hands with their arms, head and trunk \
+                             bounded), or by its width ratio as the paper's §4.4",
                         ),
                 )
                 .arg(
