@@ -235,3 +235,37 @@ fn a_rigid_box_fits_the_stack_of_books_without_a_skeleton() {
     };
     assert!((depth(&fitted.model) - depth(&model)).abs() < 1e-4);
 }
+
+/// Issue 24: an annotated joint far outside the picture (a mistyped coordinate made the fit
+/// allocate gigabytes) or not a number is refused before anything is posed.
+#[test]
+fn a_joint_far_outside_the_picture_is_refused() {
+    use crate::common::annotated_request;
+    use bevy_picture_character::core::{
+        FitError,
+        body::humanoid::{BodyJoint, Side},
+    };
+    let template = mannequin();
+    let folder = asset_dir().join(paths::CHARACTERS[0]);
+    let mut request = annotated_request(&template, &folder, FitOptions::default()).request;
+    for at in [
+        Vec2::new(1e30, 10.0),
+        Vec2::new(f32::NAN, 10.0),
+        Vec2::new(10.0, -1e6),
+    ] {
+        let joints = request.joints.as_mut().unwrap();
+        joints.insert(BodyJoint::Hand(Side::Left), at);
+        let error = fit(&request).unwrap_err();
+        assert!(
+            matches!(
+                error,
+                FitError::JointOutsidePicture {
+                    joint: BodyJoint::Hand(Side::Left),
+                    ..
+                }
+            ),
+            "{at}: {error}"
+        );
+        assert!(error.to_string().contains("far outside"), "{error}");
+    }
+}

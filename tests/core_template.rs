@@ -266,3 +266,72 @@ fn bad_templates_get_errors_that_name_the_problem() {
     assert!(matches!(error, TemplateError::NoSuchSkin { .. }), "{error}");
     assert!(template_from_slice("ok.glb", &bytes, &options).is_ok());
 }
+
+/// Issue 24's hostile templates: a node graph that loops (walking it never ended) and a
+/// `.gltf` whose buffer lies outside its folder (it was read from there) are refused, each
+/// with an error naming the file and what to do.
+#[test]
+fn hostile_templates_are_refused_not_followed() {
+    let options = TemplateOptions::default();
+    for (name, nodes, fault) in [
+        (
+            "loop",
+            r#"[{"children":[1]},{"children":[0]}]"#,
+            "its own ancestor",
+        ),
+        ("own child", r#"[{"children":[0]}]"#, "its own ancestor"),
+        (
+            "two parents",
+            r#"[{"children":[2]},{"children":[2]},{}]"#,
+            "two parents",
+        ),
+    ] {
+        let json = format!(r#"{{"asset":{{"version":"2.0"}},"nodes":{nodes}}}"#);
+        let error = template_from_slice(name, json.as_bytes(), &options).unwrap_err();
+        assert!(
+            matches!(error, TemplateError::NodeGraph { .. }) && error.to_string().contains(fault),
+            "{name}: {error}"
+        );
+    }
+
+    let folder = crate::common::output_dir().join("hostile_templates/inside");
+    std::fs::create_dir_all(folder.join("below")).unwrap();
+    std::fs::write(folder.join("../secret.bin"), [0u8; 4]).unwrap();
+    std::fs::write(folder.join("below/data.bin"), [0u8; 4]).unwrap();
+    let with_buffer = |uri: &str| {
+        let path = folder.join("template.gltf");
+        let json = format!(
+            r#"{{"asset":{{"version":"2.0"}},"buffers":[{{"uri":"{uri}","byteLength":4}}],"nodes":[{{}}]}}"#
+        );
+        std::fs::write(&path, json).unwrap();
+        load_template(&path, &options).unwrap_err()
+    };
+    for uri in [
+        "../secret.bin",
+        "below/../../secret.bin",
+        "%2E%2E/secret.bin",
+        "/etc/hostname",
+        "file:///etc/hostname",
+        // A backslash, escaped once for Rust and once for JSON.
+        "..\\\\secret.bin",
+    ] {
+        let error = with_buffer(uri);
+        assert!(
+            matches!(error, TemplateError::BufferOutsideFolder { .. })
+                && error.to_string().contains("template.gltf"),
+            "{uri}: {error}"
+        );
+    }
+    // A buffer below the file's folder, or in the file itself, is read (the file then has no
+    // mesh, which is its own error).
+    for uri in [
+        "below/data.bin",
+        "data:application/octet-stream;base64,AAAAAA==",
+    ] {
+        let error = with_buffer(uri);
+        assert!(
+            matches!(error, TemplateError::NoMesh { .. }),
+            "{uri}: {error}"
+        );
+    }
+}

@@ -2,7 +2,10 @@
 //! ([`FittedCharacter`]), each stage's time ([`StageTimings`]), and why a fit failed
 //! ([`FitError`]).
 
-use super::body::{Body, humanoid::HumanoidError};
+use super::body::{
+    Body,
+    humanoid::{BodyJoint, HumanoidError},
+};
 use super::contour::{ContourError, ContourLoop};
 use super::correspond::CorrespondenceError;
 use super::part::{FittedPart, PartError};
@@ -101,6 +104,16 @@ pub enum FitError {
         "the picture's joints stand on {drawn} legs but the template on {template}: give a template that stands as the drawing does (a four-legged drawing, a four-legged template such as the Khronos Fox)"
     )]
     Stance { drawn: u8, template: u8 },
+    #[error(
+        "the picture's {} is at ({}, {}), far outside the {width}×{height} picture: put each joint on the character",
+        joint.describe(), at.x, at.y
+    )]
+    JointOutsidePicture {
+        joint: BodyJoint,
+        at: Vec2,
+        width: u32,
+        height: u32,
+    },
     #[error("part in front: {0}")]
     Part(#[from] PartError),
     #[error("skin fit: {0}")]

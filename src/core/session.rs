@@ -16,6 +16,7 @@
 //! same fit, bit for bit, as a first fit of those correspondences, without the contour, the
 //! pose, the silhouette loop or the rig again.
 
+use super::annotation::BodyPoints;
 use super::body::{Body, Region, four_legged::legs_drawn, humanoid::Limb};
 use super::contour::{ContourLoop, DEFAULT_SPACING, contour_loop};
 use super::correspond::{
@@ -123,6 +124,9 @@ struct Setup {
 /// The stages up to the correspondences: contour loop, pose adjustment (§3), fitting view,
 /// silhouette loop and correspondences (§4.1), each timed into `timings`.
 fn set_up(request: &FitRequest, timings: &mut StageTimings) -> Result<Setup, FitError> {
+    if let Some(joints) = &request.joints {
+        joints_on_the_picture(joints, &request.mask)?;
+    }
     let stage = Instant::now();
     let contour = contour_loop(&request.mask, DEFAULT_SPACING)?;
     timings.contour = milliseconds(stage);
@@ -204,6 +208,29 @@ fn set_up(request: &FitRequest, timings: &mut StageTimings) -> Result<Setup, Fit
         given,
         pairs,
     })
+}
+
+/// How far past the picture's edges a joint may lie, in picture widths and heights: a
+/// hand drawn to the edge may be annotated a little beyond it, but a joint far off (a
+/// mistyped coordinate) would pose the template to a size no fit can hold.
+const JOINT_REACH: f32 = 1.0;
+
+/// Refuses joints that are not numbers or lie far outside the picture `mask` covers.
+fn joints_on_the_picture(joints: &BodyPoints, mask: &CoverageMask) -> Result<(), FitError> {
+    let size = Vec2::new(mask.width as f32, mask.height as f32);
+    let (low, high) = (-JOINT_REACH * size, (1.0 + JOINT_REACH) * size);
+    match joints
+        .iter()
+        .find(|(_, at)| !(at.cmpge(low).all() && at.cmple(high).all()))
+    {
+        Some((&joint, &at)) => Err(FitError::JointOutsidePicture {
+            joint,
+            at,
+            width: mask.width,
+            height: mask.height,
+        }),
+        None => Ok(()),
+    }
 }
 
 /// What the fit holds fixed while its correspondences move: the posed template in its view,

@@ -186,6 +186,22 @@ pub enum TemplateError {
         vertex: usize,
         sum: f32,
     },
+    #[error(
+        "{path}: buffer {buffer} is at '{uri}', outside the file's folder; keep a .gltf's buffers beside it (or in a folder below it), or pack them into a .glb"
+    )]
+    BufferOutsideFolder {
+        path: String,
+        buffer: usize,
+        uri: String,
+    },
+    #[error(
+        "{path}: node {node} {fault}; a glTF file's nodes must form trees (each node has one parent at most and is not its own ancestor): fix its hierarchy in your modelling tool"
+    )]
+    NodeGraph {
+        path: String,
+        node: usize,
+        fault: &'static str,
+    },
     #[error("{path}: mesh '{mesh}' refers to joint {joint}, but its skin has only {count}")]
     JointOutOfRange {
         path: String,
@@ -208,6 +224,17 @@ pub fn load_template(
         path: shown.clone(),
         source,
     })?;
+    for buffer in gltf.document.buffers() {
+        if let gltf::buffer::Source::Uri(uri) = buffer.source()
+            && !stays_in_folder(uri)
+        {
+            return Err(TemplateError::BufferOutsideFolder {
+                path: shown,
+                buffer: buffer.index(),
+                uri: uri.into(),
+            });
+        }
+    }
     let buffers = gltf::import_buffers(&gltf.document, path.parent(), gltf.blob.clone()).map_err(
         |source| TemplateError::Gltf {
             path: shown.clone(),
@@ -215,6 +242,43 @@ pub fn load_template(
         },
     )?;
     read_template(&shown, &gltf.document, &buffers, options)
+}
+
+/// Whether a buffer's `uri` names data in the file itself or a file in the `.gltf`'s folder
+/// or below it: not an absolute path, another scheme (`file:`, `http:`) or a way up (`..`),
+/// however its characters are percent-encoded.
+fn stays_in_folder(uri: &str) -> bool {
+    if uri.starts_with("data:") {
+        return true;
+    }
+    let decoded = percent_decoded(uri);
+    !decoded.starts_with(['/', '\\'])
+        && !decoded.contains(':')
+        && decoded.split(['/', '\\']).all(|part| part != "..")
+}
+
+/// `uri` with its `%XX` escapes decoded (as bytes, read back leniently as UTF-8).
+fn percent_decoded(uri: &str) -> String {
+    let bytes = uri.as_bytes();
+    let mut decoded = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        let escape = (bytes[i] == b'%')
+            .then(|| bytes.get(i + 1..i + 3))
+            .flatten()
+            .and_then(|hex| u8::from_str_radix(std::str::from_utf8(hex).ok()?, 16).ok());
+        match escape {
+            Some(byte) => {
+                decoded.push(byte);
+                i += 3;
+            }
+            None => {
+                decoded.push(bytes[i]);
+                i += 1;
+            }
+        }
+    }
+    String::from_utf8_lossy(&decoded).into_owned()
 }
 
 /// Reads a template from the bytes of a `.glb` (or a self-contained `.gltf`); `name` is how
@@ -250,7 +314,7 @@ fn read_template(
     buffers: &[gltf::buffer::Data],
     options: &TemplateOptions,
 ) -> Result<TemplateModel, TemplateError> {
-    let world = world_transforms(document);
+    let world = world_transforms(path, document)?;
     let skin = choose_skin(path, document, options)?;
     let instances: Vec<MeshInstance> = document
         .nodes()
@@ -362,26 +426,51 @@ fn read_template(
 }
 
 /// Every node's transform in the scene's world space, parents applied.
-pub(crate) fn world_transforms(document: &gltf::Document) -> Vec<Mat4> {
-    let mut world = vec![Mat4::IDENTITY; document.nodes().count()];
-    fn visit(node: gltf::Node, parent: Mat4, world: &mut [Mat4]) {
-        let local = Mat4::from_cols_array_2d(&node.transform().matrix());
-        let global = parent * local;
-        world[node.index()] = global;
-        for child in node.children() {
-            visit(child, global, world);
-        }
-    }
-    let mut is_child = vec![false; world.len()];
+/// Every node's world transform. The nodes must form trees, as glTF asks: a node with two
+/// parents, or one that is its own ancestor, is refused (walking such a graph never ends),
+/// naming the file `path` and the node.
+pub(crate) fn world_transforms(
+    path: &str,
+    document: &gltf::Document,
+) -> Result<Vec<Mat4>, TemplateError> {
+    let count = document.nodes().count();
+    let mut parent: Vec<Option<usize>> = vec![None; count];
     for node in document.nodes() {
         for child in node.children() {
-            is_child[child.index()] = true;
+            if parent[child.index()].replace(node.index()).is_some() {
+                return Err(TemplateError::NodeGraph {
+                    path: path.into(),
+                    node: child.index(),
+                    fault: "has two parents",
+                });
+            }
         }
     }
-    for node in document.nodes().filter(|n| !is_child[n.index()]) {
-        visit(node, Mat4::IDENTITY, &mut world);
+    let mut world: Vec<Option<Mat4>> = vec![None; count];
+    // Down each tree from its root, parents before their children (no recursion: a deep
+    // chain of nodes does not overflow the stack).
+    let mut pending: Vec<(gltf::Node, Mat4)> = document
+        .nodes()
+        .filter(|n| parent[n.index()].is_none())
+        .map(|n| (n, Mat4::IDENTITY))
+        .collect();
+    while let Some((node, above)) = pending.pop() {
+        let global = above * Mat4::from_cols_array_2d(&node.transform().matrix());
+        world[node.index()] = Some(global);
+        pending.extend(node.children().map(|child| (child, global)));
     }
+    // With one parent each, the nodes no root reaches are those on a loop.
     world
+        .into_iter()
+        .enumerate()
+        .map(|(node, global)| {
+            global.ok_or_else(|| TemplateError::NodeGraph {
+                path: path.into(),
+                node,
+                fault: "is its own ancestor",
+            })
+        })
+        .collect()
 }
 
 pub(crate) fn choose_skin<'a>(

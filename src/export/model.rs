@@ -216,7 +216,7 @@ pub fn add_motion(
             return Err(AddMotionError::NodesBetweenJoints(joint.name.clone()));
         }
     }
-    let globals = world_transforms(document);
+    let globals = world_transforms(file, document)?;
 
     // The loader's normalisation (file space to template space) from the hips at rest, and
     // the transform that takes the hips' template-space pose to its node's local one.
