@@ -282,7 +282,8 @@ fn the_lit_character_turns_round() {
 }
 
 /// `texture` with every texel of the outline's stroke or outside the character (the margin
-/// the stroke's colours were carried into) painted red and every other one green: a frame of it shows where each pixel's colour comes from.
+/// the stroke's colours were carried into) painted red and every other one green: a frame of
+/// it shows where each pixel's colour comes from.
 fn band_probe(texture: &CharacterTexture, mask: &CoverageMask) -> RgbaImage {
     let inset = texture.stroke as i64 + 1;
     let (ox, oy) = (texture.origin.0 as i64, texture.origin.1 as i64);

@@ -49,7 +49,7 @@ pub fn bake(model: &TemplateModel, texture: &CharacterTexture) -> BakedMesh {
     }
     let mut baked = BakedMesh {
         model: model.clone(),
-        normals: normals.clone(),
+        normals,
         uvs: uvs.clone(),
     };
     let mut split: Vec<Option<u32>> = vec![None; mesh.positions.len()];

@@ -36,7 +36,7 @@ pub struct FrontOnly {
 }
 
 impl FrontOnly {
-    /// The front-only features of the crop `image` (`width` wide), whose `known` pixels are
+    /// The front-only features of the crop `image`, whose `known` pixels are
     /// the character's and whose `inside` ones are a stroke's width in from its outline.
     pub fn find(image: &RgbaImage, known: &[bool], inside: &[bool]) -> FrontOnly {
         let (width, height) = image.dimensions();

@@ -9,8 +9,9 @@
 //! where filtering reaches across the edge — reads the background. The back of the head,
 //! which would show the face mirrored, takes the colours of the drawn head's edge instead
 //! ([`head`]), and the back of the trunk the colours round the features drawn on the front
-//! only, such as buttons ([`front_only`]). The surfaces the fitting view saw at a grazing angle get a second set of
-//! coordinates inside the outline, for the views that see them squarely ([`grazing`]).
+//! only, such as buttons ([`front_only`]). The surfaces the fitting view saw at a grazing
+//! angle get a second set of coordinates inside the outline, for the views that see them
+//! squarely ([`grazing`]).
 //! Strokes painted by hand go over the crop ([`paint`]). The body hidden behind a part drawn
 //! in front of it (§3) takes the colours of the body's own pixels round the part ([`behind`]).
 
