@@ -236,10 +236,11 @@ fn a_rigid_box_fits_the_stack_of_books_without_a_skeleton() {
     assert!((depth(&fitted.model) - depth(&model)).abs() < 1e-4);
 }
 
-/// Issue 24: an annotated joint far outside the picture (a mistyped coordinate made the fit
-/// allocate gigabytes) or not a number is refused before anything is posed.
+/// Issue 24: an annotated joint or a correspondence far outside the picture (a mistyped
+/// coordinate made the fit allocate gigabytes, or read as correspondences that cross) or not
+/// a number is refused before anything is posed, naming what is wrong.
 #[test]
-fn a_joint_far_outside_the_picture_is_refused() {
+fn a_point_far_outside_the_picture_is_refused() {
     use crate::common::annotated_request;
     use bevy_picture_character::core::{
         FitError,
@@ -247,15 +248,17 @@ fn a_joint_far_outside_the_picture_is_refused() {
     };
     let template = mannequin();
     let folder = asset_dir().join(paths::CHARACTERS[0]);
-    let mut request = annotated_request(&template, &folder, FitOptions::default()).request;
-    for at in [
+    let request = annotated_request(&template, &folder, FitOptions::default()).request;
+    let far = [
         Vec2::new(1e30, 10.0),
         Vec2::new(f32::NAN, 10.0),
         Vec2::new(10.0, -1e6),
-    ] {
-        let joints = request.joints.as_mut().unwrap();
+    ];
+    for at in far {
+        let mut moved = request.clone();
+        let joints = moved.joints.as_mut().unwrap();
         joints.insert(BodyJoint::Hand(Side::Left), at);
-        let error = fit(&request).unwrap_err();
+        let error = fit(&moved).unwrap_err();
         assert!(
             matches!(
                 error,
@@ -267,5 +270,22 @@ fn a_joint_far_outside_the_picture_is_refused() {
             "{at}: {error}"
         );
         assert!(error.to_string().contains("far outside"), "{error}");
+
+        let given = FitRequest {
+            joints: None,
+            correspondences: vec![
+                Correspondence::vertex(0, Vec2::new(100.0, 100.0)),
+                Correspondence::vertex(1, at),
+            ],
+            ..request.clone()
+        };
+        let error = fit(&given).unwrap_err();
+        assert!(
+            matches!(
+                error,
+                FitError::CorrespondenceOutsidePicture { index: 1, .. }
+            ),
+            "{at}: {error}"
+        );
     }
 }

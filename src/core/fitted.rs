@@ -114,6 +114,16 @@ pub enum FitError {
         width: u32,
         height: u32,
     },
+    #[error(
+        "correspondence {index}'s picture point is at ({}, {}), far outside the {width}×{height} picture: put it on the character's outline",
+        at.x, at.y
+    )]
+    CorrespondenceOutsidePicture {
+        index: usize,
+        at: Vec2,
+        width: u32,
+        height: u32,
+    },
     #[error("part in front: {0}")]
     Part(#[from] PartError),
     #[error("skin fit: {0}")]

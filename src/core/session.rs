@@ -16,7 +16,6 @@
 //! same fit, bit for bit, as a first fit of those correspondences, without the contour, the
 //! pose, the silhouette loop or the rig again.
 
-use super::annotation::BodyPoints;
 use super::body::{Body, Region, four_legged::legs_drawn, humanoid::Limb};
 use super::contour::{ContourLoop, DEFAULT_SPACING, contour_loop};
 use super::correspond::{
@@ -124,9 +123,7 @@ struct Setup {
 /// The stages up to the correspondences: contour loop, pose adjustment (§3), fitting view,
 /// silhouette loop and correspondences (§4.1), each timed into `timings`.
 fn set_up(request: &FitRequest, timings: &mut StageTimings) -> Result<Setup, FitError> {
-    if let Some(joints) = &request.joints {
-        joints_on_the_picture(joints, &request.mask)?;
-    }
+    points_on_the_picture(request)?;
     let stage = Instant::now();
     let contour = contour_loop(&request.mask, DEFAULT_SPACING)?;
     timings.contour = milliseconds(stage);
@@ -210,24 +207,44 @@ fn set_up(request: &FitRequest, timings: &mut StageTimings) -> Result<Setup, Fit
     })
 }
 
-/// How far past the picture's edges a joint may lie, in picture widths and heights: a
-/// hand drawn to the edge may be annotated a little beyond it, but a joint far off (a
-/// mistyped coordinate) would pose the template to a size no fit can hold.
-const JOINT_REACH: f32 = 1.0;
+/// How far past the picture's edges a joint or a correspondence may lie, in picture widths
+/// and heights: a hand drawn to the edge may be annotated a little beyond it, but a point
+/// far off (a mistyped coordinate) would pose the template to a size no fit can hold.
+const POINT_REACH: f32 = 1.0;
 
-/// Refuses joints that are not numbers or lie far outside the picture `mask` covers.
-fn joints_on_the_picture(joints: &BodyPoints, mask: &CoverageMask) -> Result<(), FitError> {
+/// Whether `at` is a point on or near the picture that `mask` covers (see [`POINT_REACH`]).
+fn on_the_picture(at: Vec2, mask: &CoverageMask) -> bool {
     let size = Vec2::new(mask.width as f32, mask.height as f32);
-    let (low, high) = (-JOINT_REACH * size, (1.0 + JOINT_REACH) * size);
-    match joints
+    at.cmpge(-POINT_REACH * size).all() && at.cmple((1.0 + POINT_REACH) * size).all()
+}
+
+/// Refuses joints and correspondences that are not numbers or lie far outside the picture.
+fn points_on_the_picture(request: &FitRequest) -> Result<(), FitError> {
+    let mask = &request.mask;
+    let (width, height) = (mask.width, mask.height);
+    if let Some((&joint, &at)) = request
+        .joints
         .iter()
-        .find(|(_, at)| !(at.cmpge(low).all() && at.cmple(high).all()))
+        .flatten()
+        .find(|(_, at)| !on_the_picture(**at, mask))
     {
-        Some((&joint, &at)) => Err(FitError::JointOutsidePicture {
+        return Err(FitError::JointOutsidePicture {
             joint,
             at,
-            width: mask.width,
-            height: mask.height,
+            width,
+            height,
+        });
+    }
+    match request
+        .correspondences
+        .iter()
+        .position(|c| !on_the_picture(c.picture, mask))
+    {
+        Some(index) => Err(FitError::CorrespondenceOutsidePicture {
+            index,
+            at: request.correspondences[index].picture,
+            width,
+            height,
         }),
         None => Ok(()),
     }
