@@ -261,10 +261,10 @@ fn skin_energies_compared_on_real_drawings() {
 /// annotation (its front legs read as arms), fitted to the pig (`char6`); and to the pig
 /// drawn the other way round (its near legs then its left ones), which turns the fox the
 /// other way. A fox's long snout, legs and tail drawn as a pig's round head, stubs and curl:
-/// the figures say how far a template so unlike the drawing gets. The joint error is large because the two bodies' joints mean
-/// different places: the annotation's leg joints are where the stubs meet the belly, the
-/// fox's deep inside its body, and its `torso` is at the shoulders, the fox's chest joint
-/// mid-back.
+/// the figures say how far a template so unlike the drawing gets. The joint error is large
+/// because the two bodies' joints mean different places: the annotation's leg joints are
+/// where the stubs meet the belly, the fox's deep inside its body, and its `torso` is at the
+/// shoulders, the fox's chest joint mid-back.
 #[test]
 fn a_four_legged_template_fits_the_four_legged_drawing() {
     let Some(data) = testdata("a_four_legged_template_fits_the_four_legged_drawing") else {

@@ -99,6 +99,21 @@ pub struct SkinWeights {
     pub weights: Vec<[f32; 4]>,
 }
 
+impl SkinWeights {
+    /// The joint each vertex is weighted to most.
+    pub fn dominant_joints(&self) -> impl Iterator<Item = u16> + '_ {
+        self.joints
+            .iter()
+            .zip(&self.weights)
+            .map(|(joints, weights)| {
+                let most = (0..4)
+                    .max_by(|&a, &b| weights[a].total_cmp(&weights[b]))
+                    .expect("four influences");
+                joints[most]
+            })
+    }
+}
+
 /// A template model: a rigged character, or a rigid object (no skeleton).
 #[derive(Clone, Debug)]
 pub struct TemplateModel {

@@ -165,11 +165,8 @@ pub struct Dominated(Vec<Vec<u32>>);
 impl Dominated {
     pub fn new(skin: &SkinWeights, bones: usize) -> Dominated {
         let mut by_bone = vec![Vec::new(); bones];
-        for (v, (joints, weights)) in skin.joints.iter().zip(&skin.weights).enumerate() {
-            let most = (0..4)
-                .max_by(|&a, &b| weights[a].total_cmp(&weights[b]))
-                .expect("four influences");
-            if let Some(list) = by_bone.get_mut(joints[most] as usize) {
+        for (v, joint) in skin.dominant_joints().enumerate() {
+            if let Some(list) = by_bone.get_mut(joint as usize) {
                 list.push(v as u32);
             }
         }
@@ -213,6 +210,8 @@ pub struct DepthMeasures {
     kinds: Option<Vec<PartKind>>,
     dominated: Dominated,
     parents: Vec<Option<usize>>,
+    /// Each bone's child, where it has one and no other (its scale tapers towards it).
+    only_child: Vec<Option<usize>>,
     /// Each bone's extent on the posed template.
     template: Vec<Option<Extent>>,
     /// The posed template's height in the view (pixels).
@@ -231,7 +230,21 @@ impl DepthMeasures {
     ) -> DepthMeasures {
         let parents: Vec<Option<usize>> = skeleton.joints.iter().map(|j| j.parent).collect();
         let dominated = Dominated::new(skin, bones.len());
+        let mut children = vec![Vec::new(); parents.len()];
+        for (k, parent) in parents.iter().enumerate() {
+            if let Some(p) = *parent {
+                children[p].push(k);
+            }
+        }
+        let only_child = children
+            .iter()
+            .map(|children| match children[..] {
+                [child] => Some(child),
+                _ => None,
+            })
+            .collect();
         DepthMeasures {
+            only_child,
             rule,
             kinds: body.map(|body| PartKind::of_joints(body, skeleton)),
             template: dominated.extents(projected, bones, &parents),
@@ -299,21 +312,15 @@ impl DepthMeasures {
             })
             .collect();
         let scales = reconciled(&allowed, &self.parents, size);
-        let mut children = vec![Vec::new(); scales.len()];
-        for (k, parent) in self.parents.iter().enumerate() {
-            if let Some(p) = *parent {
-                children[p].push(k);
-            }
-        }
         scales
             .iter()
-            .zip(&children)
-            .map(|(&start, children)| match children[..] {
-                [child] => BoneScale {
+            .zip(&self.only_child)
+            .map(|(&start, only_child)| match *only_child {
+                Some(child) => BoneScale {
                     start,
                     end: scales[child],
                 },
-                _ => BoneScale::even(start),
+                None => BoneScale::even(start),
             })
             .collect()
     }

@@ -137,25 +137,12 @@ impl FrontOnly {
         let nearest = nearest_marked(crop.width, crop.height, &plain);
         let limbs = body.humanoid().vertex_limbs(skeleton, skin);
         let back = back_vertices(&model.mesh);
-        let size = Vec2::new(crop.width as f32, crop.height as f32);
         (0..model.mesh.positions.len())
             .filter(|&v| back[v] && limbs[v] == Limb::Torso)
             .filter_map(|v| {
-                let p = view.project_xy(model.mesh.positions[v]) - crop.origin;
-                let (x, y) = (p.x.floor(), p.y.floor());
-                if x < 0.0 || y < 0.0 || x >= size.x || y >= size.y {
-                    return None;
-                }
-                let at = (y as u32 * crop.width + x as u32) as usize;
-                if !self.features[at] {
-                    return None;
-                }
-                let texel = nearest[at]?;
-                let centre = Vec2::new(
-                    (texel % crop.width) as f32 + 0.5,
-                    (texel / crop.width) as f32 + 0.5,
-                );
-                Some((v as u32, centre / size))
+                let at = crop.pixel_at(view.project_xy(model.mesh.positions[v]) - crop.origin)?;
+                let texel = nearest[at].filter(|_| self.features[at])?;
+                Some((v as u32, crop.uv_of(texel)))
             })
             .collect()
     }

@@ -59,10 +59,7 @@ pub fn well_seen_uvs(mesh: &TriMesh, uvs: &[Vec2], crop: &Crop) -> Vec<Vec2> {
             }
             let texel = (uv * size).floor().clamp(Vec2::ZERO, size - 1.0);
             match nearest[(texel.y as u32 * crop.width + texel.x as u32) as usize] {
-                Some(t) => {
-                    let centre = Vec2::new((t % crop.width) as f32, (t / crop.width) as f32) + 0.5;
-                    uv.lerp(centre / size, share)
-                }
+                Some(t) => uv.lerp(crop.uv_of(t), share),
                 None => uv,
             }
         })

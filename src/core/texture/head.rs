@@ -25,6 +25,21 @@ pub struct Crop<'a> {
     pub inside: &'a [bool],
 }
 
+impl Crop<'_> {
+    /// The index of the crop's pixel under `p` (crop pixels), if `p` is on the crop.
+    pub fn pixel_at(&self, p: Vec2) -> Option<usize> {
+        let (x, y) = (p.x.floor(), p.y.floor());
+        (x >= 0.0 && y >= 0.0 && x < self.width as f32 && y < self.height as f32)
+            .then(|| (y as u32 * self.width + x as u32) as usize)
+    }
+
+    /// The texture coordinates of the centre of the crop's pixel `index`.
+    pub fn uv_of(&self, index: u32) -> Vec2 {
+        let centre = Vec2::new((index % self.width) as f32, (index / self.width) as f32) + 0.5;
+        centre / Vec2::new(self.width as f32, self.height as f32)
+    }
+}
+
 /// New texture coordinates (over the crop) for the vertices on the back of the head, or
 /// none where the model has no head joint or its head is not drawn.
 pub fn back_of_head(
@@ -94,21 +109,11 @@ pub fn back_of_head(
     let nearest = nearest_marked(crop.width, crop.height, &edge);
 
     let back = back_vertices(mesh);
-    let size = Vec2::new(crop.width as f32, crop.height as f32);
     (0..mesh.positions.len() as u32)
         .filter(|&v| is_head[v as usize] && back[v as usize])
         .filter_map(|v| {
-            let p = place(v);
-            let (x, y) = (p.x.floor(), p.y.floor());
-            if x < 0.0 || y < 0.0 || x >= size.x || y >= size.y {
-                return None;
-            }
-            let texel = nearest[(y as u32 * crop.width + x as u32) as usize]?;
-            let centre = Vec2::new(
-                (texel % crop.width) as f32 + 0.5,
-                (texel / crop.width) as f32 + 0.5,
-            );
-            Some((v, centre / size))
+            let texel = nearest[crop.pixel_at(place(v))?]?;
+            Some((v, crop.uv_of(texel)))
         })
         .collect()
 }

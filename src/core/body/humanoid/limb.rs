@@ -89,18 +89,8 @@ impl Humanoid {
     /// Each vertex's limb: that of the joint it is weighted to most.
     pub fn vertex_limbs(&self, skeleton: &Skeleton, skin: &SkinWeights) -> Vec<Limb> {
         let limbs = self.joint_limbs(skeleton);
-        skin.joints
-            .iter()
-            .zip(&skin.weights)
-            .map(|(joints, weights)| {
-                let most = (0..4)
-                    .max_by(|&a, &b| weights[a].total_cmp(&weights[b]))
-                    .expect("four influences");
-                limbs
-                    .get(joints[most] as usize)
-                    .copied()
-                    .unwrap_or(Limb::Torso)
-            })
+        skin.dominant_joints()
+            .map(|joint| limbs.get(joint as usize).copied().unwrap_or(Limb::Torso))
             .collect()
     }
 }
