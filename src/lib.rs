@@ -119,6 +119,8 @@ pub mod draw;
 #[cfg(feature = "editor")]
 pub mod editor;
 pub mod export;
+#[cfg(feature = "fuzzing")]
+pub mod fuzz;
 pub mod motion;
 pub mod plugin;
 pub mod render;

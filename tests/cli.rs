@@ -835,3 +835,72 @@ fn correspondences_placed_by_hand_are_fitted_on_the_pose_of_the_joints() {
     ]);
     assert_eq!(both.status.code(), Some(2), "{}", stderr(&both));
 }
+
+/// Issue 24: the tool killed while it writes its output leaves the file that was there
+/// whole. The kill is sent the moment the output's temporary file appears beside it (the
+/// write has begun, the rename has not happened); what the kill leaves must be the old file,
+/// byte for byte, or the new one, whole.
+#[test]
+fn a_kill_during_the_write_leaves_the_old_file() {
+    let dir = cli_dir().join("killed");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("character.glb");
+    let old = b"the character the user fitted yesterday".to_vec();
+    let folder = asset_dir().join(paths::CHARACTERS[0]);
+    let (picture, template, joints) = (
+        text(&folder.join("cutout.png")),
+        text(&asset_dir().join(paths::MANNEQUIN)),
+        text(&folder.join("char_cfg.yaml")),
+    );
+    let mut interrupted = 0;
+    for attempt in 0..4 {
+        std::fs::write(&out, &old).unwrap();
+        let mut child = Command::new(env!("CARGO_BIN_EXE_picture-character"))
+            .args(fit_arguments(&picture, &template, &joints, &text(&out)))
+            .arg("--force")
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::inherit())
+            .spawn()
+            .unwrap();
+        let partial = |dir: &Path| {
+            std::fs::read_dir(dir)
+                .unwrap()
+                .flatten()
+                .any(|e| e.file_name().to_string_lossy().ends_with(".partial"))
+        };
+        let started = std::time::Instant::now();
+        let killed = loop {
+            if partial(&dir) {
+                child.kill().unwrap();
+                child.wait().unwrap();
+                break true;
+            }
+            if let Some(status) = child.try_wait().unwrap() {
+                assert!(status.success(), "attempt {attempt}: the fit failed");
+                break false;
+            }
+            assert!(started.elapsed() < std::time::Duration::from_secs(300));
+        };
+        let now = std::fs::read(&out).unwrap();
+        if killed && now == old {
+            interrupted += 1;
+        } else {
+            // The kill came after the rename (or the fit ended between two looks): the new
+            // file is there, whole.
+            gltf::Gltf::from_slice(&now)
+                .unwrap_or_else(|e| panic!("attempt {attempt}: a broken file was left: {e}"));
+        }
+        for leftover in std::fs::read_dir(&dir).unwrap().flatten() {
+            let _ = std::fs::remove_file(leftover.path());
+        }
+        if interrupted >= 2 {
+            break;
+        }
+    }
+    eprintln!("writes interrupted, the old file left whole: {interrupted}");
+    assert!(
+        interrupted > 0,
+        "no kill landed during the write; it never was tested"
+    );
+}

@@ -396,6 +396,27 @@ fn a_motion_from_outside_is_added_and_the_character_exported_with_it() {
     assert_eq!(document.animations().count(), clips + 1);
     assert!(document.skins().count() == 1);
 
+    // A file that is there is not replaced unasked: the first export to it is refused and
+    // leaves it; the same export again, next, is the user's yes.
+    let exported = folder.join("exported/arms_out.glb");
+    std::fs::write(&exported, b"the user's own file").unwrap();
+    act(
+        &mut app,
+        EditorAction::Export("exported/arms_out.glb".into()),
+    );
+    assert!(
+        failed(&app).contains("exists: export to it again to replace it"),
+        "{}",
+        failed(&app)
+    );
+    assert_eq!(std::fs::read(&exported).unwrap(), b"the user's own file");
+    act(
+        &mut app,
+        EditorAction::Export("exported/arms_out.glb".into()),
+    );
+    assert!(done(&app).starts_with("exported"), "{}", done(&app));
+    assert!(gltf::Gltf::open(&exported).is_ok());
+
     act(&mut app, EditorAction::RemoveMotion(clips));
     assert!(update_until(&mut app, |w| {
         w.get::<FittedPictureCharacter>(entity)

@@ -1,5 +1,11 @@
 //! The one integration-test binary (each `tests/*.rs` file would link Bevy again).
 
+/// Counts what the fuzzed readers allocate and stops one that asks for too much
+/// ([`reader_fuzz`]); on every other thread it is the system's allocator, unchanged.
+#[global_allocator]
+static ALLOCATOR: bevy_picture_character::fuzz::BoundedAllocator =
+    bevy_picture_character::fuzz::BoundedAllocator;
+
 mod cli;
 mod common;
 mod core_background;
@@ -26,10 +32,12 @@ mod editor_parts;
 #[cfg(feature = "editor")]
 mod editor_window;
 mod export_character;
+mod input_limits;
 mod motion_bvh;
 mod motion_play;
 mod motion_retarget;
 mod plugin_fit;
+mod reader_fuzz;
 mod render_compose;
 mod render_mannequin;
 mod render_playback;

@@ -8,7 +8,10 @@ use bevy::math::Vec2;
 use std::collections::BTreeMap;
 use std::path::Path;
 use thiserror::Error;
-use yaml_rust2::{Yaml, YamlLoader};
+use yaml_rust2::{
+    Yaml, YamlLoader,
+    parser::{Event, Parser},
+};
 
 /// Picture positions (pixels) of body joints.
 pub type BodyPoints = BTreeMap<BodyJoint, Vec2>;
@@ -41,6 +44,10 @@ pub enum AnnotationError {
     #[error("the annotation is not valid YAML: {0}")]
     Yaml(String),
     #[error(
+        "the annotation nests lists or maps more than {MAX_NESTING} deep; a char_cfg.yaml nests three (the skeleton's list, a joint, its `loc`)"
+    )]
+    TooDeep,
+    #[error(
         "the annotation has no `{0}`: an AnimatedDrawings char_cfg.yaml has `width`, `height` and a `skeleton` list"
     )]
     MissingField(&'static str),
@@ -52,6 +59,34 @@ pub enum AnnotationError {
         "the annotation has no `{0}` joint; an AnimatedDrawings annotation names hip, torso, neck and the shoulders, elbows, hands, hips, knees and feet of both sides (a four-legged character's: hip, torso, neck and each leg's hip, knee and foot, `_f` in front and `_b` behind)"
     )]
     MissingJoint(&'static str),
+}
+
+/// The deepest nesting of lists and maps an annotation may have. The YAML loader builds
+/// (and drops) its tree recursively, so a file nested a hundred thousand deep would overflow
+/// the stack; a real one nests three deep.
+pub const MAX_NESTING: usize = 32;
+
+/// Refuses text nested deeper than [`MAX_NESTING`], found from the YAML parser's events
+/// one by one (its `load` recurses as the loader does) before the loader recurses into it.
+fn check_nesting(text: &str) -> Result<(), AnnotationError> {
+    let mut parser = Parser::new_from_str(text);
+    let mut depth = 0usize;
+    loop {
+        let (event, _) = parser
+            .next_token()
+            .map_err(|e| AnnotationError::Yaml(e.to_string()))?;
+        match event {
+            Event::StreamEnd => return Ok(()),
+            Event::SequenceStart(..) | Event::MappingStart(..) => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return Err(AnnotationError::TooDeep);
+                }
+            }
+            Event::SequenceEnd | Event::MappingEnd => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
 }
 
 /// The body joints an annotation marks: what the joints a humanoid template is posed to
@@ -117,6 +152,7 @@ impl Annotation {
 
     /// Reads the text of a `char_cfg.yaml` file.
     pub fn parse(text: &str) -> Result<Annotation, AnnotationError> {
+        check_nesting(text)?;
         let documents =
             YamlLoader::load_from_str(text).map_err(|e| AnnotationError::Yaml(e.to_string()))?;
         let root = documents

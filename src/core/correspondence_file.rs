@@ -9,6 +9,7 @@
 //! ])
 //! ```
 
+use super::atomic_file::{Existing, write_atomically};
 use super::landmark::Landmark;
 use super::request::{Correspondence, TemplatePoint};
 use bevy::math::Vec2;
@@ -35,7 +36,15 @@ pub enum CorrespondenceFileError {
         name: String,
         known: String,
     },
+    #[error(
+        "{path}: {count} correspondences, more than the {MAX_CORRESPONDENCES} a fit takes; a character needs a few dozen (the paper's take about 20)"
+    )]
+    TooMany { path: String, count: usize },
 }
+
+/// The most correspondences a file (or a project) may list: a fit re-solves with each of
+/// them, and a drawing needs a few dozen.
+pub const MAX_CORRESPONDENCES: usize = 1000;
 
 #[derive(Serialize, Deserialize)]
 struct File {
@@ -73,6 +82,12 @@ pub fn read_entries(
     entries: &[CorrespondenceEntry],
     path: &str,
 ) -> Result<Vec<Correspondence>, CorrespondenceFileError> {
+    if entries.len() > MAX_CORRESPONDENCES {
+        return Err(CorrespondenceFileError::TooMany {
+            path: path.to_owned(),
+            count: entries.len(),
+        });
+    }
     entries
         .iter()
         .enumerate()
@@ -120,8 +135,8 @@ pub fn parse_correspondences(
     read_entries(&file.correspondences, path)
 }
 
-/// Writes `correspondences` to `path`, atomically ([`write_atomically`]), so a failed save
-/// leaves the old file whole.
+/// Writes `correspondences` to `path`, replacing what is there, atomically ([`write_atomically`]):
+/// a failed save leaves the old file whole.
 pub fn save_correspondences(
     path: &Path,
     correspondences: &[Correspondence],
@@ -137,30 +152,12 @@ pub fn save_correspondences(
                 message: e.to_string(),
             }
         })?;
-    write_atomically(path, text.as_bytes()).map_err(|source| CorrespondenceFileError::Io {
-        path: shown,
-        source,
-    })
-}
-
-/// Replaces the file at `path` with `bytes` whole or not at all: they are written to a file
-/// beside it, flushed to the disk, and renamed over it, so a crash or a full disk during
-/// the write leaves the old file as it was.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let mut partial = path.as_os_str().to_owned();
-    partial.push(".partial");
-    let partial = std::path::PathBuf::from(partial);
-    let written = std::fs::File::create(&partial).and_then(|mut file| {
-        std::io::Write::write_all(&mut file, bytes)?;
-        file.sync_all()
-    });
-    match written.and_then(|()| std::fs::rename(&partial, path)) {
-        Ok(()) => Ok(()),
-        Err(error) => {
-            let _ = std::fs::remove_file(&partial);
-            Err(error)
+    write_atomically(path, text.as_bytes(), Existing::Replace).map_err(|source| {
+        CorrespondenceFileError::Io {
+            path: shown,
+            source,
         }
-    }
+    })
 }
 
 #[cfg(test)]

@@ -93,6 +93,14 @@ pub enum JobError {
     },
     #[error("prop {index}: {source}")]
     Prop { index: usize, source: FitError },
+    #[error(
+        "the picture is {width}×{height} pixels, more than the {max_side} a side a fit takes; scale it down, or raise FitOptions::picture if it must be this large"
+    )]
+    PictureTooLarge {
+        width: u32,
+        height: u32,
+        max_side: u32,
+    },
     #[error("the picture could not be completed for the backdrop: {0}")]
     Backdrop(#[from] InpaintError),
 }
@@ -262,6 +270,15 @@ pub fn run_reporting(
         props: prop_jobs,
         backdrop,
     } = job;
+    let (width, height) = picture.dimensions();
+    let max_side = options.picture.max_side;
+    if width.max(height) > max_side {
+        return Err(JobError::PictureTooLarge {
+            width,
+            height,
+            max_side,
+        });
+    }
     starting(JobStage::Coverage);
     let mask = character_coverage(&mask, &picture)?;
     let parts = occluding_parts(&parts, picture.dimensions())?;

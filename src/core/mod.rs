@@ -24,6 +24,7 @@
 //!   [`overlay`] (how good a fit is, and a picture of it), [`subdivide`] (denser templates).
 
 pub mod annotation;
+pub mod atomic_file;
 pub mod background;
 pub mod body;
 mod buckets;
@@ -42,6 +43,7 @@ pub mod mask;
 pub mod metrics;
 pub mod overlay;
 pub mod part;
+pub mod picture;
 mod point_grid;
 pub mod pose;
 pub mod prop;

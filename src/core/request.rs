@@ -8,6 +8,7 @@ use super::deform::{depth::DepthRule, silhouette::SilhouetteSpacing, skin::SkinE
 use super::landmark::Landmark;
 use super::mask::CoverageMask;
 use super::part::OccludingPart;
+use super::picture::PictureLimits;
 use super::pose::PoseTurns;
 use super::template::TemplateModel;
 use super::texture::paint::TexturePaint;
@@ -82,6 +83,8 @@ pub struct FitOptions {
     pub off_outline: OffOutline,
     /// How deep each part is made (§4.4, or by what each part is).
     pub depth: DepthRule,
+    /// How large a picture may be fitted.
+    pub picture: PictureLimits,
 }
 
 /// What becomes of a correspondence given on a vertex that is not on the template's

@@ -162,6 +162,15 @@ pub struct TemplateOptions {
 pub enum TemplateError {
     #[error("{path}: could not read it as glTF: {source}")]
     Gltf { path: String, source: gltf::Error },
+    #[error("{path}: could not read it: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error(
+        "{path}: the file is {size} bytes, more than a template may be ({MAX_TEMPLATE_BYTES}); a character's model takes a few megabytes: simplify its mesh or drop what the template does not need (animations, morph targets, other models)"
+    )]
+    TooLarge { path: String, size: u64 },
     #[error("{path}: has no triangle mesh; a template needs at least one mesh of triangles")]
     NoMesh { path: String },
     #[error(
@@ -217,6 +226,14 @@ pub enum TemplateError {
         node: usize,
         fault: &'static str,
     },
+    #[error(
+        "{path}: {what} is at {at}, not a finite position within {MAX_COORDINATE} units of the origin (its node's and its skin's transforms applied); fix the model in your modelling tool"
+    )]
+    OutOfRange {
+        path: String,
+        what: String,
+        at: String,
+    },
     #[error("{path}: mesh '{mesh}' refers to joint {joint}, but its skin has only {count}")]
     JointOutOfRange {
         path: String,
@@ -224,6 +241,19 @@ pub enum TemplateError {
         joint: u16,
         count: usize,
     },
+}
+
+/// The largest template file read: 256 MiB, fifty times a detailed game character's.
+pub const MAX_TEMPLATE_BYTES: u64 = 256 << 20;
+
+/// The farthest a template's vertex or joint may be from the origin, in the file's units:
+/// a kilometre in millimetres. Beyond it (or not a number at all) the file is broken, and
+/// the sizes the fit derives from it would overflow.
+pub const MAX_COORDINATE: f32 = 1e6;
+
+/// Whether `p` is a position a template may have.
+fn in_range(p: Vec3) -> bool {
+    p.is_finite() && p.abs().max_element() <= MAX_COORDINATE
 }
 
 /// Weights may be off by this much before they are an error; within it they are normalised.
@@ -235,7 +265,16 @@ pub fn load_template(
     options: &TemplateOptions,
 ) -> Result<TemplateModel, TemplateError> {
     let shown = path.display().to_string();
-    let gltf = gltf::Gltf::open(path).map_err(|source| TemplateError::Gltf {
+    let io = |source| TemplateError::Io {
+        path: shown.clone(),
+        source,
+    };
+    let size = std::fs::metadata(path).map_err(io)?.len();
+    if size > MAX_TEMPLATE_BYTES {
+        return Err(TemplateError::TooLarge { path: shown, size });
+    }
+    let bytes = std::fs::read(path).map_err(io)?;
+    let gltf = parse_gltf(&bytes).map_err(|source| TemplateError::Gltf {
         path: shown.clone(),
         source,
     })?;
@@ -257,6 +296,39 @@ pub fn load_template(
         },
     )?;
     read_template(&shown, &gltf.document, &buffers, options)
+}
+
+/// Parses glTF `bytes` (a `.glb`, or a `.gltf`'s JSON) and validates it. What gltf-json 1.4's
+/// validation indexes without checking (a primitive's `POSITION` accessor, which it panics
+/// on where there is no such accessor) is checked first.
+pub(crate) fn parse_gltf(bytes: &[u8]) -> Result<gltf::Gltf, gltf::Error> {
+    use gltf::json::{Path as JsonPath, mesh::Semantic, validation};
+    let gltf::Gltf { document, blob } = gltf::Gltf::from_slice_without_validation(bytes)?;
+    let json = document.into_json();
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            let position = validation::Checked::Valid(Semantic::Positions);
+            if let Some(accessor) = primitive.attributes.get(&position)
+                && accessor.value() >= json.accessors.len()
+            {
+                let at = JsonPath::new()
+                    .field("meshes")
+                    .index(m)
+                    .field("primitives")
+                    .index(p)
+                    .field("attributes")
+                    .key("POSITION");
+                return Err(gltf::Error::Validation(vec![(
+                    at,
+                    validation::Error::IndexOutOfBounds,
+                )]));
+            }
+        }
+    }
+    Ok(gltf::Gltf {
+        document: gltf::Document::from_json(json)?,
+        blob,
+    })
 }
 
 /// Whether a buffer's `uri` names data in the file itself or a file in the `.gltf`'s folder
@@ -303,7 +375,7 @@ pub fn template_from_slice(
     bytes: &[u8],
     options: &TemplateOptions,
 ) -> Result<TemplateModel, TemplateError> {
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|source| TemplateError::Gltf {
+    let gltf = parse_gltf(bytes).map_err(|source| TemplateError::Gltf {
         path: name.into(),
         source,
     })?;
@@ -347,6 +419,17 @@ fn read_template(
     let skeleton = skin
         .as_ref()
         .map(|skin| read_skeleton(document, skin, &world));
+    if let Some(joint) = skeleton
+        .iter()
+        .flat_map(|s| &s.joints)
+        .find(|j| !j.rest.is_finite() || !in_range(j.rest.w_axis.truncate()))
+    {
+        return Err(TemplateError::OutOfRange {
+            path: path.into(),
+            what: format!("joint '{}'", joint.name),
+            at: format!("{}", joint.rest.w_axis.truncate()),
+        });
+    }
     let skinning: Option<Vec<Mat4>> = skin.as_ref().map(|skin| {
         let inverse_binds: Vec<Mat4> = skin
             .reader(|b| Some(&buffers[b.index()]))
@@ -396,6 +479,16 @@ fn read_template(
                         .iter()
                         .map(|p| instance.world.transform_point3(*p)),
                 ),
+            }
+            if let Some(&p) = soup.positions[first as usize..]
+                .iter()
+                .find(|&&p| !in_range(p))
+            {
+                return Err(TemplateError::OutOfRange {
+                    path: path.into(),
+                    what: format!("a vertex of mesh '{mesh_name}'"),
+                    at: format!("{p}"),
+                });
             }
             let count = positions.len() as u32;
             let indices: Vec<u32> = match reader.read_indices() {

@@ -8,7 +8,7 @@
 //! relative to it.
 
 use super::edit::{CharacterEditor, EditorAction};
-use crate::core::correspondence_file::write_atomically;
+use crate::core::atomic_file::{Existing, write_atomically};
 use crate::core::{Correspondence, CorrespondenceSource};
 use crate::export::model::character_glb;
 use crate::motion::bvh::{Motion, MotionOptions};
@@ -60,6 +60,9 @@ pub struct EditorFiles {
     set_up_for: Option<Entity>,
     /// A character being opened in place of the edited one.
     opening: Option<Opening>,
+    /// A file that a save or an export would have replaced, and was refused: the same
+    /// action on it again, next, replaces it (the second asking is the user's yes).
+    replace_asked: Option<String>,
 }
 
 /// What a file action did ([`Notice::Done`]) or why it could not ([`Notice::Failed`]).
@@ -112,6 +115,7 @@ impl EditorFiles {
             autosaved: None,
             set_up_for: None,
             opening: None,
+            replace_asked: None,
         }
     }
 
@@ -182,7 +186,7 @@ impl EditorFiles {
         if let Some(file) = &self.recent_file {
             let written = ron::to_string(&self.recent)
                 .map_err(|e| e.to_string())
-                .and_then(|text| write_file(file, text.as_bytes()));
+                .and_then(|text| write_file(file, text.as_bytes(), Existing::Replace));
             if let Err(error) = written {
                 warn!("the recent list could not be kept: {error}");
             }
@@ -192,11 +196,23 @@ impl EditorFiles {
 
 /// Writes `bytes` to `file` whole or not at all, its folder made if need be; the error names
 /// the file.
-fn write_file(file: &Path, bytes: &[u8]) -> Result<(), String> {
+fn write_file(file: &Path, bytes: &[u8], existing: Existing) -> Result<(), String> {
     let folder = file.parent().unwrap_or(Path::new(""));
     std::fs::create_dir_all(folder)
-        .and_then(|()| write_atomically(file, bytes))
+        .and_then(|()| write_atomically(file, bytes, existing))
         .map_err(|e| format!("{}: {e}", file.display()))
+}
+
+/// Whether an action may write `path` (an asset path): where no file is there, or where
+/// the same action was refused on it just before (the user, told it exists, asked again).
+/// Otherwise the file is left and the refusal says how to replace it.
+fn may_write(files: &mut EditorFiles, path: &str, action: &str) -> Result<(), String> {
+    let asked_again = files.replace_asked.take().as_deref() == Some(path);
+    if asked_again || !files.on_disk(path).exists() {
+        return Ok(());
+    }
+    files.replace_asked = Some(path.to_owned());
+    Err(format!("{path} exists: {action} to it again to replace it"))
 }
 
 /// Where `project`'s unsaved work is kept: beside it, `name.autosave.picchar.ron`.
@@ -314,7 +330,7 @@ pub(crate) fn apply_file_actions(
             EditorAction::DiscardRecovery => discard_recovery(&mut files),
             EditorAction::Export(path) => {
                 let fit = edited.and_then(|e| read.fits.get(e).ok());
-                export(&files, fit, path)
+                export(&mut files, fit, path)
             }
             EditorAction::AddMotion(file) => match edited.map(|e| characters.get_mut(e)) {
                 Some(Ok(mut spec)) => add_motion(&files, &mut spec, file, &server),
@@ -403,7 +419,11 @@ fn save(
     let spec = spec.ok_or("there is nothing to save yet")?;
     let text = text_of(spec, editor.correspondences(), joints, project)
         .map_err(|e| format!("{project} was not saved: {e}"))?;
-    write_file(&files.on_disk(project), text.as_bytes())
+    // The project it was opened from is saved over; another is replaced only if asked twice.
+    if files.project.as_deref() != Some(project) {
+        may_write(files, project, "save")?;
+    }
+    write_file(&files.on_disk(project), text.as_bytes(), Existing::Replace)
         .map_err(|e| format!("{project} was not saved: {e}"))?;
     for old in [files.project.clone(), Some(project.to_owned())]
         .into_iter()
@@ -473,7 +493,11 @@ fn discard_recovery(files: &mut EditorFiles) -> Result<String, String> {
 }
 
 /// Writes the edited character, with its motions, as a `.glb` at `typed`.
-fn export(files: &EditorFiles, fit: Option<&CharacterFit>, typed: &str) -> Result<String, String> {
+fn export(
+    files: &mut EditorFiles,
+    fit: Option<&CharacterFit>,
+    typed: &str,
+) -> Result<String, String> {
     let fit = fit.ok_or("there is no fitted character to export yet")?;
     let path = files.asset_path(typed)?;
     if !path.ends_with(".glb") {
@@ -482,8 +506,9 @@ fn export(files: &EditorFiles, fit: Option<&CharacterFit>, typed: &str) -> Resul
     let name = Path::new(&path)
         .file_stem()
         .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    may_write(files, &path, "export")?;
     let bytes = character_glb(&name, fit.job()).map_err(|e| format!("{path}: {e}"))?;
-    write_file(&files.on_disk(&path), &bytes)?;
+    write_file(&files.on_disk(&path), &bytes, Existing::Replace)?;
     Ok(format!(
         "exported {path} ({} KB, {} motions)",
         bytes.len().div_ceil(1024),
@@ -545,7 +570,7 @@ fn copy_into_motions(files: &EditorFiles, file: &Path, bytes: &[u8]) -> Result<S
             Ok(existing) if existing == bytes => return Ok(format!("motions/{name}")),
             Ok(_) => continue,
             Err(_) => {
-                write_file(&target, bytes)?;
+                write_file(&target, bytes, Existing::Keep)?;
                 return Ok(format!("motions/{name}"));
             }
         }
@@ -628,7 +653,11 @@ pub(crate) fn keep_project(
     let Some(text) = files.current.clone() else {
         return;
     };
-    match write_file(&files.on_disk(&autosave_path(&project)), text.as_bytes()) {
+    match write_file(
+        &files.on_disk(&autosave_path(&project)),
+        text.as_bytes(),
+        Existing::Replace,
+    ) {
         Ok(()) => files.autosaved = Some((text, Instant::now())),
         Err(error) => {
             files.notice = Some(Notice::Failed(format!(

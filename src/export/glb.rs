@@ -286,7 +286,8 @@ pub fn append_animation(
     animation: &GlbAnimation,
     nodes: &[u32],
 ) -> Result<Vec<u8>, GlbExportError> {
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| GlbExportError::Read(e.to_string()))?;
+    let gltf = crate::core::template::parse_gltf(bytes)
+        .map_err(|e| GlbExportError::Read(e.to_string()))?;
     let blob = gltf.blob.clone();
     let mut root = gltf.document.into_json();
     // The binary chunk must be the file's first buffer, to append to (glTF 2.0 §4.4.3.2).

@@ -192,7 +192,7 @@ pub fn add_motion(
 
     // The file's nodes: each joint's (the chosen skin's joints, in the skeleton's order), each
     // node's parent, and every node's rest transform in the file.
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|source| TemplateError::Gltf {
+    let gltf = crate::core::template::parse_gltf(bytes).map_err(|source| TemplateError::Gltf {
         path: file.into(),
         source,
     })?;

@@ -78,6 +78,33 @@ pub enum MotionUp {
 pub struct MotionOptions {
     pub units: MotionUnits,
     pub up: MotionUp,
+    #[serde(default)]
+    pub limits: MotionLimits,
+}
+
+/// The most joints a motion's skeleton may have by default: a full-body capture with
+/// fingers and face has a few hundred.
+pub const MAX_MOTION_JOINTS: usize = 1024;
+
+/// The most poses (frames × joints) a motion may hold by default: ten minutes of a 120 Hz
+/// capture of 140 joints, 320 MB in memory.
+pub const MAX_MOTION_POSES: usize = 10_000_000;
+
+/// How large a motion may be. Raise them for a longer or denser capture, knowing that
+/// a motion is held in memory whole (32 bytes a pose).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct MotionLimits {
+    pub max_joints: usize,
+    pub max_poses: usize,
+}
+
+impl Default for MotionLimits {
+    fn default() -> Self {
+        MotionLimits {
+            max_joints: MAX_MOTION_JOINTS,
+            max_poses: MAX_MOTION_POSES,
+        }
+    }
 }
 
 /// One joint of a motion's skeleton.
@@ -125,7 +152,7 @@ impl Motion {
     /// Reads BVH text.
     pub fn parse(bytes: &[u8], options: &MotionOptions) -> Result<Motion, MotionError> {
         let text = String::from_utf8_lossy(bytes);
-        let (checked, warnings) = check(&text)?;
+        let (checked, warnings) = check(&text, &options.limits)?;
         // The checks above rule out what makes bvh_anim panic; should it still, the panic
         // becomes an error rather than taking the program down.
         let parsed = std::panic::catch_unwind(|| bvh_anim::from_str(&checked))
@@ -206,13 +233,16 @@ pub fn world_pose(joints: &[MotionJoint], poses: &[JointPose]) -> Vec<(Quat, Vec
 
 /// Makes line endings uniform and checks the text line by line (see the module's notes);
 /// returns the text bvh_anim is given and any warnings.
-fn check(text: &str) -> Result<(String, Vec<String>), MotionError> {
+fn check(text: &str, limits: &MotionLimits) -> Result<(String, Vec<String>), MotionError> {
     let lines: Vec<&str> = text.lines().map(|l| l.trim_end_matches('\r')).collect();
     let mut out: Vec<String> = Vec::with_capacity(lines.len());
     let mut warnings = Vec::new();
     let mut depth = 0usize;
     let mut channels = 0usize;
     let mut seen_root = false;
+    let mut joints = 0usize;
+    // A joint's name line (or `End Site`) must be followed by its opening brace.
+    let mut opening = false;
     let mut i = 0;
     // The hierarchy.
     while i < lines.len() {
@@ -220,6 +250,23 @@ fn check(text: &str) -> Result<(String, Vec<String>), MotionError> {
         let number = i + 1;
         let words: Vec<&str> = line.split_whitespace().collect();
         i += 1;
+        if opening && !words.is_empty() && words[0] != "{" {
+            return Err(syntax(number, "expected `{` after the joint's name"));
+        }
+        if matches!(words.first().copied(), Some("ROOT" | "JOINT" | "End")) {
+            joints += 1;
+            if joints > limits.max_joints {
+                return Err(syntax(
+                    number,
+                    format!(
+                        "more than {} joints; raise MotionLimits::max_joints if the skeleton has so many",
+                        limits.max_joints
+                    ),
+                ));
+            }
+        }
+        opening = opening && words.is_empty()
+            || matches!(words.first().copied(), Some("ROOT" | "JOINT" | "End"));
         match words.first().copied() {
             None => {}
             Some("HIERARCHY") if !seen_root && depth == 0 => {}
@@ -296,7 +343,7 @@ fn check(text: &str) -> Result<(String, Vec<String>), MotionError> {
         if numbers(&values).is_none() {
             return Err(syntax(
                 k + 1,
-                "a frame row holds something that is not a number",
+                "a frame row holds something that is not a finite number",
             ));
         }
         if values.len() != channels {
@@ -305,6 +352,15 @@ fn check(text: &str) -> Result<(String, Vec<String>), MotionError> {
                 format!(
                     "a frame row has {} values; the hierarchy declares {channels} channels",
                     values.len()
+                ),
+            ));
+        }
+        if rows.len() * joints >= limits.max_poses {
+            return Err(syntax(
+                k + 1,
+                format!(
+                    "more than {} poses (frames × joints); raise MotionLimits::max_poses for so long a capture",
+                    limits.max_poses
                 ),
             ));
         }
@@ -385,8 +441,12 @@ fn header_value<'a>(line: &'a str, key: &str) -> Option<&'a str> {
     (!value.is_empty()).then_some(value)
 }
 
+/// The words as numbers, if each is a finite one (`nan`, `inf` and `1e39` are not, as f32).
 fn numbers(words: &[&str]) -> Option<Vec<f32>> {
-    words.iter().map(|w| w.parse::<f32>().ok()).collect()
+    words
+        .iter()
+        .map(|w| w.parse::<f32>().ok().filter(|v| v.is_finite()))
+        .collect()
 }
 
 /// Numbers written `.5` or `-.5` become `0.5` and `-0.5`, which every reader accepts.

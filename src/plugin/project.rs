@@ -210,14 +210,14 @@ const JOINTS: &str = "joints";
 #[derive(Default, TypePath)]
 pub struct CharacterProjectLoader;
 
-/// `path`, relative to the project file, as an asset path inside the asset folder.
+/// `path`, relative to the project file at `project`, as an asset path inside the asset
+/// folder.
 fn resolve(
-    context: &LoadContext,
+    project: &AssetPath,
     field: &'static str,
     path: &str,
 ) -> Result<AssetPath<'static>, ProjectError> {
-    let resolved = context
-        .path()
+    let resolved = project
         .resolve_embed_str(path)
         .map_err(|e| ProjectError::BadPath {
             field,
@@ -237,6 +237,90 @@ fn resolve(
     Ok(resolved)
 }
 
+/// A project file read, every path in it checked, before any of its inputs is asked for.
+pub(crate) struct ProjectInputs {
+    file: ProjectFile,
+    picture: AssetPath<'static>,
+    template: AssetPath<'static>,
+    mask: MaskSource<AssetPath<'static>>,
+    correspondences: CorrespondenceSource<Checked<CorrespondenceSet>, Checked<AnnotatedJoints>>,
+    motions: Vec<AssetPath<'static>>,
+    parts: Vec<PartSource<AssetPath<'static>>>,
+    props: Vec<(AssetPath<'static>, AssetPath<'static>)>,
+}
+
+/// Reads the project file `bytes`, found at `project`, and checks what it names: every
+/// path inside the asset folder, the listed correspondences and joints whole.
+pub(crate) fn read_project(
+    bytes: &[u8],
+    project: &AssetPath,
+) -> Result<ProjectInputs, ProjectError> {
+    // A part's mask is written as its path alone (`mask: "arm.png"`), not `Some(…)`.
+    let file: ProjectFile = ron::Options::default()
+        .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+        .from_bytes(bytes)
+        .map_err(|e| ProjectError::Syntax(e.to_string()))?;
+    let resolve = |field, path: &str| resolve(project, field, path);
+    let picture = resolve("picture", &file.picture)?;
+    let template = resolve("template", &file.template)?;
+    let mask = file.mask.try_map(|path| resolve("mask", path))?;
+    let correspondences = file.correspondences.try_map(
+        |pairs| match pairs {
+            FileOrListed::File(path) => Ok(Checked::File(resolve("correspondences", path)?)),
+            FileOrListed::Listed(entries) => read_entries(entries, "the project")
+                .map(|pairs| Checked::Listed(CorrespondenceSet(pairs)))
+                .map_err(|e| ProjectError::Correspondences {
+                    field: "correspondences",
+                    reason: e.to_string(),
+                }),
+        },
+        |joints| match joints {
+            FileOrListed::File(path) => Ok(Checked::File(resolve("correspondences", path)?)),
+            FileOrListed::Listed(points) => {
+                if let Some(missing) = annotated_joints().find(|j| !points.contains_key(j)) {
+                    return Err(ProjectError::MissingJoint { missing });
+                }
+                Ok(Checked::Listed(AnnotatedJoints(
+                    points
+                        .iter()
+                        .map(|(&joint, &(x, y))| (joint, Vec2::new(x, y)))
+                        .collect(),
+                )))
+            }
+        },
+    )?;
+    let motions = file
+        .motions
+        .iter()
+        .map(|path| resolve("motions", path))
+        .collect::<Result<Vec<_>, _>>()?;
+    let parts = file
+        .parts
+        .iter()
+        .map(|part| part.try_map(|mask| resolve("parts.mask", mask)))
+        .collect::<Result<Vec<_>, ProjectError>>()?;
+    let props = file
+        .props
+        .iter()
+        .map(|prop| {
+            Ok((
+                resolve("props.mask", &prop.mask)?,
+                resolve("props.template", &prop.template)?,
+            ))
+        })
+        .collect::<Result<Vec<_>, ProjectError>>()?;
+    Ok(ProjectInputs {
+        file,
+        picture,
+        template,
+        mask,
+        correspondences,
+        motions,
+        parts,
+        props,
+    })
+}
+
 impl AssetLoader for CharacterProjectLoader {
     type Asset = CharacterProject;
     type Settings = ();
@@ -250,69 +334,13 @@ impl AssetLoader for CharacterProjectLoader {
     ) -> Result<CharacterProject, ProjectError> {
         let mut bytes = Vec::new();
         reader.read_to_end(&mut bytes).await?;
-        // A part's mask is written as its path alone (`mask: "arm.png"`), not `Some(…)`.
-        let file: ProjectFile = ron::Options::default()
-            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
-            .from_bytes(&bytes)
-            .map_err(|e| ProjectError::Syntax(e.to_string()))?;
-        let picture = resolve(context, "picture", &file.picture)?;
-        let template = resolve(context, "template", &file.template)?;
-        let mask = file.mask.try_map(|path| resolve(context, "mask", path))?;
-        let correspondences = file.correspondences.try_map(
-            |pairs| match pairs {
-                FileOrListed::File(path) => {
-                    Ok(Checked::File(resolve(context, "correspondences", path)?))
-                }
-                FileOrListed::Listed(entries) => read_entries(entries, "the project")
-                    .map(|pairs| Checked::Listed(CorrespondenceSet(pairs)))
-                    .map_err(|e| ProjectError::Correspondences {
-                        field: "correspondences",
-                        reason: e.to_string(),
-                    }),
-            },
-            |joints| match joints {
-                FileOrListed::File(path) => {
-                    Ok(Checked::File(resolve(context, "correspondences", path)?))
-                }
-                FileOrListed::Listed(points) => {
-                    if let Some(missing) = annotated_joints().find(|j| !points.contains_key(j)) {
-                        return Err(ProjectError::MissingJoint { missing });
-                    }
-                    Ok(Checked::Listed(AnnotatedJoints(
-                        points
-                            .iter()
-                            .map(|(&joint, &(x, y))| (joint, Vec2::new(x, y)))
-                            .collect(),
-                    )))
-                }
-            },
-        )?;
-        let motions = file
-            .motions
-            .iter()
-            .map(|path| resolve(context, "motions", path))
-            .collect::<Result<Vec<_>, _>>()?;
-        let parts = file
-            .parts
-            .iter()
-            .map(|part| part.try_map(|mask| resolve(context, "parts.mask", mask)))
-            .collect::<Result<Vec<_>, ProjectError>>()?;
-        let props = file
-            .props
-            .iter()
-            .map(|prop| {
-                Ok((
-                    resolve(context, "props.mask", &prop.mask)?,
-                    resolve(context, "props.template", &prop.template)?,
-                ))
-            })
-            .collect::<Result<Vec<_>, ProjectError>>()?;
+        let inputs = read_project(&bytes, context.path())?;
 
         // Every path checked: now ask for the inputs.
         let mut character = PictureCharacter::new(
-            context.load(picture),
-            context.load(template),
-            match correspondences {
+            context.load(inputs.picture),
+            context.load(inputs.template),
+            match inputs.correspondences {
                 CorrespondenceSource::Pairs(pairs) => {
                     CorrespondenceSource::Pairs(pairs.load(context, PAIRS))
                 }
@@ -331,23 +359,29 @@ impl AssetLoader for CharacterProjectLoader {
                 }
             },
         );
-        character.mask = mask.map(|path| context.load(path.clone()));
-        character.motions = motions.into_iter().map(|m| context.load(m)).collect();
-        character.props = props
+        character.mask = inputs.mask.map(|path| context.load(path.clone()));
+        character.motions = inputs
+            .motions
+            .into_iter()
+            .map(|m| context.load(m))
+            .collect();
+        character.props = inputs
+            .props
             .into_iter()
             .map(|(mask, template)| PictureProp {
                 mask: context.load(mask),
                 template: context.load(template),
             })
             .collect();
-        character.pose = file.pose;
-        character.parts = parts
+        character.pose = inputs.file.pose;
+        character.parts = inputs
+            .parts
             .iter()
             .map(|part| part.map(|mask| context.load(mask.clone())))
             .collect();
-        character.paint = file.paint;
-        character.backdrop = file.backdrop;
-        character.root_motion = file.root_motion;
+        character.paint = inputs.file.paint;
+        character.backdrop = inputs.file.backdrop;
+        character.root_motion = inputs.file.root_motion;
         Ok(CharacterProject { character })
     }
 
@@ -360,7 +394,7 @@ impl AssetLoader for CharacterProjectLoader {
 /// relative to the project, `pairs`, where given, listed in the project in place of the
 /// correspondence file, and `joints`, where given, listed in place of joints that are not
 /// a file (moved in the editor). Loading the text from `at` gives the same character. What
-/// the editor saves (atomically: [`crate::core::correspondence_file::write_atomically`]).
+/// the editor saves (atomically: [`crate::core::atomic_file::write_atomically`]).
 pub fn project_text(
     character: &PictureCharacter,
     pairs: Option<&[Correspondence]>,

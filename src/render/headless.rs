@@ -3,7 +3,9 @@
 //! by hand, and each frame waits for the GPU.
 
 use super::adapter::gpu_adapter;
+use crate::core::atomic_file::{Existing, write_atomically};
 use crate::draw::CharacterMaterialPlugin;
+use crate::export::model::png_bytes;
 use bevy::{
     app::SubApps,
     asset::RenderAssetUsages,
@@ -193,16 +195,21 @@ impl HeadlessRenderer {
         Err(HeadlessError::NotCaptured { frames: MAX_FRAMES })
     }
 
-    /// Captures a frame and writes it as a PNG at `path`, creating its folder.
+    /// Captures a frame and writes it as a PNG at `path` (whole or not at all, replacing
+    /// what is there), creating its folder.
     pub fn capture_png(&mut self, path: &std::path::Path) -> Result<RgbaImage, HeadlessError> {
         let picture = self.capture()?;
         if let Some(parent) = path.parent() {
             let _ = std::fs::create_dir_all(parent);
         }
-        picture.save(path).map_err(|source| HeadlessError::Write {
-            path: path.display().to_string(),
-            source,
-        })?;
+        png_bytes(&picture)
+            .and_then(|png| {
+                write_atomically(path, &png, Existing::Replace).map_err(image::ImageError::IoError)
+            })
+            .map_err(|source| HeadlessError::Write {
+                path: path.display().to_string(),
+                source,
+            })?;
         Ok(picture)
     }
 }

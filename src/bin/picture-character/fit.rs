@@ -3,7 +3,7 @@
 //! and the character written as `.glb`, with the report's JSON and, on request, the skin
 //! fit's problem for other solvers.
 
-use super::{Failure, failed, file_stem, write_atomically};
+use super::{Failure, failed, file_stem, write_output};
 use bevy_picture_character::{
     core::{
         CorrespondenceSource, FitOptions, FittedCharacter, MaskSource, PoseTurns,
@@ -11,6 +11,7 @@ use bevy_picture_character::{
         correspondence_file::load_correspondences,
         job::{self, Job, JobError},
         metrics::FitFigures,
+        picture::read_picture,
         template::TemplateModel,
         texture::paint::TexturePaint,
     },
@@ -106,13 +107,14 @@ pub fn fit_drawing(
 ) -> Result<Summary, Failure> {
     outputs.check()?;
     let picture_path = &drawing.picture;
-    let picture = image::open(picture_path)
-        .map_err(|e| failed(picture_path, e))?
+    let limits = shared.options.picture;
+    let picture = read_picture(picture_path, &limits)
+        .map_err(|e| Failure::Input(e.to_string()))?
         .to_rgba8();
     let mask = drawing.mask.try_map(|mask_path| {
-        image::open(mask_path)
+        read_picture(mask_path, &limits)
             .map(|mask| mask.to_luma8())
-            .map_err(|e| failed(mask_path, e))
+            .map_err(|e| Failure::Input(e.to_string()))
     })?;
     let correspondences = drawing.correspondences.try_map(
         |pairs| load_correspondences(pairs).map_err(|e| failed(pairs, e)),
@@ -152,7 +154,7 @@ pub fn fit_drawing(
 
     let out = &outputs.glb;
     let glb = character_glb(&file_stem(out), &finished).map_err(|e| failed(out, e))?;
-    write_atomically(out, &glb)?;
+    write_output(out, &glb, outputs.force)?;
     if let Some(folder) = &outputs.problem {
         dump_problem(folder, finished.fitted(), outputs.force)?;
     }
@@ -161,7 +163,7 @@ pub fn fit_drawing(
     if let Some(report_path) = &outputs.report {
         let report = FitReport::new(&finished, &figures);
         let json = serde_json::to_vec_pretty(&report).map_err(|e| failed(report_path, e))?;
-        write_atomically(report_path, &json)?;
+        write_output(report_path, &json, outputs.force)?;
     }
     Ok(Summary {
         iou: figures.iou,
@@ -273,7 +275,7 @@ fn dump_problem(folder: &Path, fitted: &FittedCharacter, force: bool) -> Result<
     for t in &fitted.posed.mesh.triangles {
         obj += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
     }
-    write_atomically(&obj_path, obj.as_bytes())?;
+    write_output(&obj_path, obj.as_bytes(), force)?;
     let constraints = Constraints {
         energy: FitOptions::default().energy.name(),
         pinned: &fitted.silhouette.vertices,
@@ -284,5 +286,5 @@ fn dump_problem(folder: &Path, fitted: &FittedCharacter, force: bool) -> Result<
             .collect(),
     };
     let json = serde_json::to_vec_pretty(&constraints).map_err(|e| failed(&json_path, e))?;
-    write_atomically(&json_path, &json)
+    write_output(&json_path, &json, force)
 }

@@ -11,6 +11,7 @@
 use bevy_picture_character::{
     core::{
         CorrespondenceSource, FitOptions, MaskSource,
+        atomic_file::{Existing, write_atomically},
         body::humanoid::Humanoid,
         deform::depth::DepthRule,
         template::{Skeleton, TemplateModel, TemplateOptions, load_template},
@@ -267,7 +268,7 @@ fn retarget_command(arguments: &ArgMatches) -> Result<(), Failure> {
     let shown = character.display().to_string();
     let extended = add_motion(&bytes, &shown, &file_stem(&motion_path), &motion)
         .map_err(|e| failed(&character, e))?;
-    write_atomically(&out, &extended)?;
+    write_output(&out, &extended, arguments.get_flag("force"))?;
     println!(
         "{}: {} with the motion `{}` ({:.1} s)",
         out.display(),
@@ -517,21 +518,17 @@ fn file_stem(path: &Path) -> String {
         .unwrap_or_else(|| "character".into())
 }
 
-/// Writes `bytes` to a file beside `path`, then renames it over `path`: a reader never sees
-/// half a file, and a failure leaves what was there.
-fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| failed(path, "not a file name"))?;
-    let temporary = path.with_file_name(format!(
-        ".{}.{}.partial",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    std::fs::write(&temporary, bytes)
-        .and_then(|()| std::fs::rename(&temporary, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&temporary);
-            failed(path, e)
-        })
+/// Writes an output whole or not at all; an existing file is replaced only where the
+/// user said `--force` (checked before any work, and again here: a file made meanwhile is
+/// not replaced either).
+fn write_output(path: &Path, bytes: &[u8], force: bool) -> Result<(), Failure> {
+    let existing = if force {
+        Existing::Replace
+    } else {
+        Existing::Keep
+    };
+    write_atomically(path, bytes, existing).map_err(|e| match e.kind() {
+        std::io::ErrorKind::AlreadyExists => failed(path, "exists; pass --force to replace it"),
+        _ => failed(path, e),
+    })
 }

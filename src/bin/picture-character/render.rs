@@ -2,7 +2,7 @@
 //! the frames of a motion (its own first animation, or a BVH retargeted onto it), or a
 //! turntable (front, three-quarter, side and back).
 
-use super::{Failure, failed, write_atomically};
+use super::{Failure, failed, write_output};
 use bevy::{
     mesh::skinning::SkinnedMesh, prelude::*, time::TimeUpdateStrategy,
     world_serialization::WorldAssetRoot,
@@ -226,7 +226,7 @@ pub fn render(job: &RenderJob) -> Result<Vec<PathBuf>, Failure> {
         }
         let frame = renderer.capture().map_err(|e| failed(path, e))?;
         let png = png_bytes(&frame).map_err(|e| failed(path, e))?;
-        write_atomically(path, &png)?;
+        write_output(path, &png, job.force)?;
     }
     Ok(outputs)
 }

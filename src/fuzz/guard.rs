@@ -1,0 +1,166 @@
+//! One case run under guard: on a thread of its own, its panics caught, its time and its
+//! memory bounded.
+//!
+//! The memory is counted by [`BoundedAllocator`], which a program that runs cases installs as
+//! its global allocator: on the case's thread it adds up what is allocated and freed, and an
+//! allocation that would take the case over its limit is refused. A refused allocation
+//! ends the process (Rust's allocation-failure handler aborts), so the allocator first
+//! says which case asked and for how much; cases are made from their numbers, so the one
+//! named can be made again (`--case`). A case that overflows its stack (nesting too deep)
+//! ends the process too, and the runtime's message names the case's thread.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::io::Write;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+/// The system's allocator, counting on the threads that run cases.
+pub struct BoundedAllocator;
+
+thread_local! {
+    /// The bytes this thread may still allocate; `None` on a thread that runs no case.
+    static ALLOWANCE: Cell<Option<isize>> = const { Cell::new(None) };
+    /// The most it had allocated at once.
+    static PEAK: Cell<isize> = const { Cell::new(0) };
+    static LIMIT: Cell<isize> = const { Cell::new(0) };
+    /// The case's name, for the message when it is refused (fixed-size: the allocator must
+    /// not allocate to report).
+    static CASE: Cell<[u8; 64]> = const { Cell::new([0; 64]) };
+}
+
+// SAFETY: every call is passed to `System` unchanged, except that one which would exceed the
+// allowance returns null, which `GlobalAlloc` allows for any allocation that fails.
+unsafe impl GlobalAlloc for BoundedAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if !take(layout.size()) {
+            return std::ptr::null_mut();
+        }
+        // SAFETY: the caller's layout, passed on.
+        unsafe { System.alloc(layout) }
+    }
+
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        if !take(layout.size()) {
+            return std::ptr::null_mut();
+        }
+        // SAFETY: as above.
+        unsafe { System.alloc_zeroed(layout) }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        give_back(layout.size());
+        // SAFETY: `ptr` was allocated by `System` with `layout`.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if new_size > layout.size() && !take(new_size - layout.size()) {
+            return std::ptr::null_mut();
+        }
+        give_back(layout.size().saturating_sub(new_size));
+        // SAFETY: as above.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+/// Takes `size` bytes from this thread's allowance; false, having said so, if it has not
+/// that much left.
+fn take(size: usize) -> bool {
+    let Ok(Some(left)) = ALLOWANCE.try_with(Cell::get) else {
+        return true;
+    };
+    let left = left - size as isize;
+    if left < 0 {
+        refuse(size);
+        return false;
+    }
+    ALLOWANCE.set(Some(left));
+    PEAK.set(PEAK.get().max(LIMIT.get() - left));
+    true
+}
+
+fn give_back(size: usize) {
+    if let Ok(Some(left)) = ALLOWANCE.try_with(Cell::get) {
+        ALLOWANCE.set(Some(left + size as isize));
+    }
+}
+
+/// Says, without allocating, which case asked for more than it may have.
+fn refuse(size: usize) {
+    let case = CASE.get();
+    let name = &case[..case.iter().position(|&b| b == 0).unwrap_or(case.len())];
+    let mut message = [0u8; 192];
+    let mut cursor = std::io::Cursor::new(&mut message[..]);
+    let _ = writeln!(
+        cursor,
+        "fuzz case {} asked for {size} bytes, over its limit of {} (refused: the process ends)",
+        std::str::from_utf8(name).unwrap_or("?"),
+        LIMIT.get()
+    );
+    let written = cursor.position() as usize;
+    let _ = std::io::stderr().write_all(&message[..written]);
+}
+
+/// What a case did under guard.
+#[derive(Debug)]
+pub enum Guarded<T> {
+    /// It returned, having allocated at most `peak_bytes` at once, in `time`.
+    Returned {
+        value: T,
+        peak_bytes: usize,
+        time: Duration,
+    },
+    /// It panicked, with this message.
+    Panicked(String),
+    /// It was still running at its time limit (its thread is left to finish or not).
+    TimedOut,
+}
+
+/// Runs `case`, named `name`, on a thread of its own with `memory` bytes to allocate and
+/// `time` to finish in.
+pub fn run_guarded<T: Send + 'static>(
+    name: &str,
+    memory: usize,
+    time: Duration,
+    case: impl FnOnce() -> T + Send + 'static,
+) -> Guarded<T> {
+    let (sender, receiver) = mpsc::channel();
+    let mut label = [0u8; 64];
+    let shown = &name.as_bytes()[..name.len().min(63)];
+    label[..shown.len()].copy_from_slice(shown);
+    let spawned = std::thread::Builder::new()
+        .name(name.into())
+        .stack_size(8 << 20)
+        .spawn(move || {
+            CASE.set(label);
+            LIMIT.set(memory as isize);
+            PEAK.set(0);
+            ALLOWANCE.set(Some(memory as isize));
+            let start = Instant::now();
+            let result = catch_unwind(AssertUnwindSafe(case));
+            let (peak, time) = (PEAK.get() as usize, start.elapsed());
+            ALLOWANCE.set(None);
+            // What the case returned is dropped outside its allowance, as the receiver's.
+            let _ = sender.send((result, peak, time));
+        });
+    if let Err(error) = spawned {
+        return Guarded::Panicked(format!("could not start its thread: {error}"));
+    }
+    match receiver.recv_timeout(time) {
+        Ok((Ok(value), peak_bytes, time)) => Guarded::Returned {
+            value,
+            peak_bytes,
+            time,
+        },
+        Ok((Err(payload), ..)) => Guarded::Panicked(
+            payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "a panic without a message".into()),
+        ),
+        Err(_) => Guarded::TimedOut,
+    }
+}
