@@ -102,7 +102,25 @@ fn main() -> ExitCode {
                     return Err(format!("{}: no seeds found", format.name()));
                 }
                 let start = Instant::now();
-                let figures = fuzz::run(format, &seeds, numbers, &context, limits, |_| {});
+                let mut told = 0;
+                let figures = fuzz::run(format, &seeds, numbers, &context, limits, |figures| {
+                    // A failure is told as it is found, so a long run can be watched.
+                    if let Some((name, what, _)) = figures.failures.last()
+                        && figures.failures.len() > told
+                    {
+                        told = figures.failures.len();
+                        eprintln!("{name}: {what}");
+                    }
+                    if figures.cases % 10_000 == 0 {
+                        eprintln!(
+                            "{}: {} cases, {} failures, {:.0} s",
+                            format.name(),
+                            figures.cases,
+                            figures.failures.len(),
+                            start.elapsed().as_secs_f64()
+                        );
+                    }
+                });
                 Ok((format, seeds, figures, start.elapsed()))
             })
         })

@@ -335,3 +335,56 @@ fn hostile_templates_are_refused_not_followed() {
         );
     }
 }
+
+/// Issue 24: accessors that hold what their attribute cannot, or reach past their buffer,
+/// are refused by name (gltf's reader panics on the first and overflows on the second; the
+/// fuzzing harness found both).
+#[test]
+fn accessors_that_do_not_fit_their_attribute_or_their_buffer_are_refused() {
+    use bevy_picture_character::fuzz::mutate::{glb_chunks, glb_from_chunks};
+    let bytes = write_glb(&small_model(3, [1.0, 0.0, 0.0, 0.0])).unwrap();
+    let options = TemplateOptions::default();
+    assert!(template_from_slice("good.glb", &bytes, &options).is_ok());
+    let (json, bin) = glb_chunks(&bytes).unwrap();
+    let root: serde_json::Value = serde_json::from_slice(json).unwrap();
+    let attribute = |name: &str| {
+        root["meshes"][0]["primitives"][0]["attributes"][name]
+            .as_u64()
+            .unwrap() as usize
+    };
+    let indices = root["meshes"][0]["primitives"][0]["indices"]
+        .as_u64()
+        .unwrap() as usize;
+    let cases: [(&str, usize, &str, serde_json::Value); 6] = [
+        (
+            "JOINTS_0",
+            attribute("JOINTS_0"),
+            "componentType",
+            5126.into(),
+        ),
+        ("WEIGHTS_0", attribute("WEIGHTS_0"), "type", "VEC2".into()),
+        (
+            "POSITION",
+            attribute("POSITION"),
+            "byteOffset",
+            4_294_967_292u64.into(),
+        ),
+        ("POSITION", attribute("POSITION"), "count", 1_000_000.into()),
+        ("POSITION", attribute("POSITION"), "count", 0.into()),
+        ("indices", indices, "componentType", 5126.into()),
+    ];
+    for (what, accessor, field, value) in cases {
+        let mut broken = root.clone();
+        broken["accessors"][accessor][field] = value.clone();
+        let glb = glb_from_chunks(&serde_json::to_vec(&broken).unwrap(), bin);
+        let error = template_from_slice("broken.glb", &glb, &options).unwrap_err();
+        assert!(
+            matches!(&error, TemplateError::Accessor { what: w, .. } if *w == what),
+            "{what} {field} = {value}: {error}"
+        );
+        assert!(
+            error.to_string().starts_with("broken.glb: accessor"),
+            "{error}"
+        );
+    }
+}

@@ -7,11 +7,15 @@ use bevy_picture_character::core::{
     correspondence_file::{CorrespondenceFileError, MAX_CORRESPONDENCES, parse_correspondences},
     job::{self, Job, JobError},
     picture::PictureLimits,
-    template::{MAX_TEMPLATE_BYTES, TemplateError, TemplateOptions, load_template},
+    template::{
+        MAX_TEMPLATE_BYTES, MAX_TEMPLATE_VERTICES, TemplateError, TemplateOptions, load_template,
+    },
     texture::paint::TexturePaint,
 };
 use bevy_picture_character::defaults::paths;
-use bevy_picture_character::motion::bvh::{MAX_MOTION_JOINTS, Motion, MotionLimits, MotionOptions};
+use bevy_picture_character::motion::bvh::{
+    MAX_MOTION_BYTES, MAX_MOTION_JOINTS, Motion, MotionError, MotionLimits, MotionOptions,
+};
 use image::RgbaImage;
 
 fn walk() -> String {
@@ -69,7 +73,7 @@ fn motion_values_that_are_not_finite_numbers_are_refused_by_line() {
 }
 
 #[test]
-fn a_template_file_over_the_size_limit_is_refused_before_it_is_read() {
+fn template_and_motion_files_over_the_size_limits_are_refused_before_they_are_read() {
     let dir = std::env::temp_dir().join(format!("picchar-limits-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     // A sparse file: as large as the limit and a byte, without the disk it would take.
@@ -81,6 +85,13 @@ fn a_template_file_over_the_size_limit_is_refused_before_it_is_read() {
     let error = load_template(&huge, &TemplateOptions::default()).unwrap_err();
     assert!(matches!(error, TemplateError::TooLarge { .. }), "{error}");
     assert!(error.to_string().contains("huge.glb"), "{error}");
+    let long = dir.join("long.bvh");
+    std::fs::File::create(&long)
+        .unwrap()
+        .set_len(MAX_MOTION_BYTES as u64 + 1)
+        .unwrap();
+    let error = Motion::load(&long, &MotionOptions::default()).unwrap_err();
+    assert!(matches!(error, MotionError::TooLarge { .. }), "{error}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -148,6 +159,30 @@ fn a_picture_wider_than_the_limit_is_refused_by_the_job_and_the_limit_can_be_rai
     let error = job::run(job(wide, FitOptions::default())).err().unwrap();
     assert!(
         !matches!(error, JobError::PictureTooLarge { .. }),
+        "{error}"
+    );
+}
+
+#[test]
+fn a_template_with_more_vertices_than_the_limit_is_refused_and_the_limit_can_be_raised() {
+    let path = asset_dir().join(paths::MANNEQUIN);
+    let vertices = load_template(&path, &TemplateOptions::default())
+        .unwrap()
+        .mesh
+        .positions
+        .len();
+    assert!(vertices < MAX_TEMPLATE_VERTICES);
+    let few = TemplateOptions {
+        max_vertices: vertices / 2,
+        ..TemplateOptions::default()
+    };
+    let error = load_template(&path, &few).unwrap_err();
+    assert!(
+        matches!(error, TemplateError::TooManyVertices { max, .. } if max == vertices / 2),
+        "{error}"
+    );
+    assert!(
+        error.to_string().contains("TemplateOptions::max_vertices"),
         "{error}"
     );
 }

@@ -36,6 +36,7 @@ mod input_limits;
 mod motion_bvh;
 mod motion_play;
 mod motion_retarget;
+mod plugin_faults;
 mod plugin_fit;
 mod reader_fuzz;
 mod render_compose;

@@ -8,7 +8,8 @@
 //! are tied together by bridge edges, so that the fit deforms the model as one surface.
 
 use bevy::math::{Mat4, Vec3};
-use gltf::mesh::Mode;
+use gltf::accessor::{DataType, Dimensions};
+use gltf::mesh::{Mode, Semantic};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::Path;
@@ -149,12 +150,36 @@ pub enum Units {
 pub const CENTIMETRE_GUESS: f32 = 20.0;
 
 /// How to read a template (also the settings of the plugin's template assets).
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct TemplateOptions {
     /// Which skin to use, by name, where the file has several.
     pub skin: Option<String>,
     pub up: UpAxis,
     pub units: Units,
+    /// The most vertices the template's meshes may have together, [`MAX_TEMPLATE_VERTICES`]
+    /// unless raised.
+    #[serde(default = "max_template_vertices")]
+    pub max_vertices: usize,
+}
+
+impl Default for TemplateOptions {
+    fn default() -> Self {
+        TemplateOptions {
+            skin: None,
+            up: UpAxis::default(),
+            units: Units::default(),
+            max_vertices: MAX_TEMPLATE_VERTICES,
+        }
+    }
+}
+
+/// The most vertices a template may have by default: ten times a detailed game
+/// character's. The skin fit's time grows with them (its factorisation faster than their
+/// number), and a drawing's outline needs far fewer.
+pub const MAX_TEMPLATE_VERTICES: usize = 500_000;
+
+fn max_template_vertices() -> usize {
+    MAX_TEMPLATE_VERTICES
 }
 
 /// What was wrong with a template file.
@@ -171,6 +196,14 @@ pub enum TemplateError {
         "{path}: the file is {size} bytes, more than a template may be ({MAX_TEMPLATE_BYTES}); a character's model takes a few megabytes: simplify its mesh or drop what the template does not need (animations, morph targets, other models)"
     )]
     TooLarge { path: String, size: u64 },
+    #[error(
+        "{path}: its meshes have {count} vertices or more, over the {max} a template may have; decimate the model in your modelling tool, or raise TemplateOptions::max_vertices"
+    )]
+    TooManyVertices {
+        path: String,
+        count: usize,
+        max: usize,
+    },
     #[error("{path}: has no triangle mesh; a template needs at least one mesh of triangles")]
     NoMesh { path: String },
     #[error(
@@ -233,6 +266,15 @@ pub enum TemplateError {
         path: String,
         what: String,
         at: String,
+    },
+    #[error(
+        "{path}: accessor {accessor} ({what}) {fault}; the file is broken: export it again from your modelling tool"
+    )]
+    Accessor {
+        path: String,
+        accessor: usize,
+        what: &'static str,
+        fault: String,
     },
     #[error("{path}: mesh '{mesh}' refers to joint {joint}, but its skin has only {count}")]
     JointOutOfRange {
@@ -430,6 +472,9 @@ fn read_template(
             at: format!("{}", joint.rest.w_axis.truncate()),
         });
     }
+    if let Some(accessor) = skin.as_ref().and_then(|s| s.inverse_bind_matrices()) {
+        check_accessor(path, &accessor, INVERSE_BINDS, buffers)?;
+    }
     let skinning: Option<Vec<Mat4>> = skin.as_ref().map(|skin| {
         let inverse_binds: Vec<Mat4> = skin
             .reader(|b| Some(&buffers[b.index()]))
@@ -447,6 +492,28 @@ fn read_template(
         let mesh = instance.node.mesh().expect("filtered to mesh nodes");
         let mesh_name = mesh.name().unwrap_or("unnamed").to_string();
         for primitive in mesh.primitives().filter(|p| p.mode() == Mode::Triangles) {
+            let attributes = [
+                Some((Semantic::Positions, &POSITIONS)),
+                skinning.as_ref().map(|_| (Semantic::Joints(0), &JOINTS)),
+                skinning.as_ref().map(|_| (Semantic::Weights(0), &WEIGHTS)),
+            ];
+            for (semantic, kind) in attributes.into_iter().flatten() {
+                if let Some(accessor) = primitive.get(&semantic) {
+                    check_accessor(path, &accessor, kind, buffers)?;
+                }
+            }
+            if let Some(accessor) = primitive.indices() {
+                check_accessor(path, &accessor, &INDICES, buffers)?;
+            }
+            let vertices = primitive.get(&Semantic::Positions).map_or(0, |a| a.count());
+            let count = soup.positions.len().saturating_add(vertices);
+            if count > options.max_vertices {
+                return Err(TemplateError::TooManyVertices {
+                    path: path.into(),
+                    count,
+                    max: options.max_vertices,
+                });
+            }
             let reader = primitive.reader(|b| Some(&buffers[b.index()]));
             let Some(positions) = reader.read_positions() else {
                 continue;
@@ -531,6 +598,115 @@ fn read_template(
         skeleton,
         skin,
     })
+}
+
+/// What an attribute's accessor may hold: its name, and the element types glTF 2.0 allows
+/// it (§3.7.2.1, §3.7.3.1).
+struct AccessorKind {
+    what: &'static str,
+    types: &'static [(Dimensions, DataType)],
+}
+
+const POSITIONS: AccessorKind = AccessorKind {
+    what: "POSITION",
+    types: &[(Dimensions::Vec3, DataType::F32)],
+};
+const JOINTS: AccessorKind = AccessorKind {
+    what: "JOINTS_0",
+    types: &[
+        (Dimensions::Vec4, DataType::U8),
+        (Dimensions::Vec4, DataType::U16),
+    ],
+};
+const WEIGHTS: AccessorKind = AccessorKind {
+    what: "WEIGHTS_0",
+    types: &[
+        (Dimensions::Vec4, DataType::F32),
+        (Dimensions::Vec4, DataType::U8),
+        (Dimensions::Vec4, DataType::U16),
+    ],
+};
+const INDICES: AccessorKind = AccessorKind {
+    what: "indices",
+    types: &[
+        (Dimensions::Scalar, DataType::U8),
+        (Dimensions::Scalar, DataType::U16),
+        (Dimensions::Scalar, DataType::U32),
+    ],
+};
+const INVERSE_BINDS: &AccessorKind = &AccessorKind {
+    what: "inverseBindMatrices",
+    types: &[(Dimensions::Mat4, DataType::F32)],
+};
+
+/// Checks that `accessor` holds what its attribute allows and that its data (and its sparse
+/// substitutes') lie inside their buffer. gltf 1.4's reader takes both for granted — it
+/// panics on an element type its attribute cannot have, and its offsets overflow or slice
+/// past the data — and its validation checks neither.
+fn check_accessor(
+    path: &str,
+    accessor: &gltf::Accessor,
+    kind: &AccessorKind,
+    buffers: &[gltf::buffer::Data],
+) -> Result<(), TemplateError> {
+    let fault = |fault: String| TemplateError::Accessor {
+        path: path.into(),
+        accessor: accessor.index(),
+        what: kind.what,
+        fault,
+    };
+    let element_type = (accessor.dimensions(), accessor.data_type());
+    if !kind.types.contains(&element_type) {
+        return Err(fault(format!(
+            "holds {:?} of {:?}, which {} cannot",
+            element_type.0, element_type.1, kind.what
+        )));
+    }
+    let element = accessor.size();
+    let spans = [
+        accessor
+            .view()
+            .map(|view| (view, accessor.offset(), accessor.count(), element)),
+        accessor.sparse().map(|sparse| {
+            let indices = sparse.indices();
+            (
+                indices.view(),
+                indices.offset(),
+                sparse.count(),
+                indices.index_type().size(),
+            )
+        }),
+        accessor.sparse().map(|sparse| {
+            let values = sparse.values();
+            (values.view(), values.offset(), sparse.count(), element)
+        }),
+    ];
+    for (view, offset, count, element) in spans.into_iter().flatten() {
+        // glTF asks for one element at least (§5.1.2); the reader subtracts one from it.
+        if count == 0 {
+            return Err(fault("holds no elements".into()));
+        }
+        let stride = view.stride().unwrap_or(element);
+        let buffer = buffers.get(view.buffer().index()).map_or(0, |b| b.len());
+        let view_end = view.offset().checked_add(view.length());
+        let data_end = stride
+            .checked_mul(count - 1)
+            .and_then(|s| s.checked_add(offset))
+            .and_then(|s| s.checked_add(element));
+        if stride < element {
+            return Err(fault(format!(
+                "has a stride of {stride} bytes, less than its {element}-byte elements"
+            )));
+        }
+        if view_end.is_none_or(|end| end > buffer) || data_end.is_none_or(|end| end > view.length())
+        {
+            return Err(fault(format!(
+                "reads {count} elements past the end of buffer view {} (or of its buffer)",
+                view.index()
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Every node's transform in the scene's world space, parents applied.
@@ -720,7 +896,8 @@ where
                 });
             }
             let sum: f32 = w.iter().sum();
-            if (sum - 1.0).abs() > WEIGHT_SUM_TOLERANCE {
+            // Written so that a weight that is not a number fails too.
+            if !((sum - 1.0).abs() <= WEIGHT_SUM_TOLERANCE && w.iter().all(|&x| x >= 0.0)) {
                 return Err(TemplateError::WeightsDoNotSumToOne {
                     path: path.into(),
                     mesh: mesh.into(),

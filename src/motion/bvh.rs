@@ -35,6 +35,10 @@ pub enum MotionError {
     Syntax { line: usize, message: String },
     #[error("the file has no skeleton: it must start with HIERARCHY and a ROOT joint")]
     NoSkeleton,
+    #[error(
+        "the file is {bytes} bytes, more than a motion may be ({MAX_MOTION_BYTES}); split the capture into takes"
+    )]
+    TooLarge { bytes: usize },
     #[error("the BVH reader failed: {0}")]
     Reader(String),
 }
@@ -90,6 +94,11 @@ pub const MAX_MOTION_JOINTS: usize = 1024;
 /// capture of 140 joints, 320 MB in memory.
 pub const MAX_MOTION_POSES: usize = 10_000_000;
 
+/// The largest BVH text read: an hour of a dense capture. Its lines are as long as they
+/// are, each bounded by the whole (the frames by [`MAX_MOTION_POSES`], a joint's channels by
+/// the six there are).
+pub const MAX_MOTION_BYTES: usize = 512 << 20;
+
 /// How large a motion may be. Raise them for a longer or denser capture, knowing that
 /// a motion is held in memory whole (32 bytes a pose).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -142,15 +151,25 @@ pub struct Motion {
 impl Motion {
     /// Reads a BVH file.
     pub fn load(path: &Path, options: &MotionOptions) -> Result<Motion, MotionError> {
-        let bytes = std::fs::read(path).map_err(|source| MotionError::Io {
+        let io = |source| MotionError::Io {
             path: path.display().to_string(),
             source,
-        })?;
+        };
+        let size = std::fs::metadata(path).map_err(io)?.len();
+        if size > MAX_MOTION_BYTES as u64 {
+            return Err(MotionError::TooLarge {
+                bytes: size as usize,
+            });
+        }
+        let bytes = std::fs::read(path).map_err(io)?;
         Motion::parse(&bytes, options)
     }
 
     /// Reads BVH text.
     pub fn parse(bytes: &[u8], options: &MotionOptions) -> Result<Motion, MotionError> {
+        if bytes.len() > MAX_MOTION_BYTES {
+            return Err(MotionError::TooLarge { bytes: bytes.len() });
+        }
         let text = String::from_utf8_lossy(bytes);
         let (checked, warnings) = check(&text, &options.limits)?;
         // The checks above rule out what makes bvh_anim panic; should it still, the panic

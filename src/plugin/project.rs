@@ -50,7 +50,7 @@ use crate::core::{
     annotation::{BodyPoints, annotated_joints},
     body::humanoid::BodyJoint,
     correspondence_file::{CorrespondenceEntry, read_entries},
-    texture::paint::TexturePaint,
+    texture::paint::{MAX_PAINT_WORK, TexturePaint},
 };
 use bevy::asset::{
     AssetLoader, AssetPath, LoadContext, LoadState,
@@ -96,6 +96,18 @@ pub enum ProjectError {
         "correspondences: the listed joints have no {missing:?}; list the hips, chest, neck and the shoulders, elbows, hands, hips, knees and feet of both sides"
     )]
     MissingJoint { missing: BodyJoint },
+    #[error(
+        "{field}: {count} entries, more than the {max} a project may list; a character has a few"
+    )]
+    TooMany {
+        field: &'static str,
+        count: usize,
+        max: usize,
+    },
+    #[error(
+        "{field}: its brush strokes would take {work:.1e} pixel visits to paint, more than {MAX_PAINT_WORK:.0e}; paint with fewer, shorter or thinner strokes"
+    )]
+    TooMuchPaint { field: &'static str, work: f64 },
     #[error(
         "{field}: it was made in the app, not loaded from a file, so a project cannot name it; save it in the asset folder and load it from there"
     )]
@@ -237,6 +249,13 @@ fn resolve(
     Ok(resolved)
 }
 
+/// The most motions, props and parts drawn in front a project may list: far more than a
+/// character has, far fewer than would keep a fit busy for good (each prop is fitted, each
+/// motion retargeted, each part fitted to its mask).
+pub const MAX_PROJECT_MOTIONS: usize = 64;
+pub const MAX_PROJECT_PROPS: usize = 16;
+pub const MAX_PROJECT_PARTS: usize = 8;
+
 /// A project file read, every path in it checked, before any of its inputs is asked for.
 pub(crate) struct ProjectInputs {
     file: ProjectFile,
@@ -261,6 +280,26 @@ pub(crate) fn read_project(
         .from_bytes(bytes)
         .map_err(|e| ProjectError::Syntax(e.to_string()))?;
     let resolve = |field, path: &str| resolve(project, field, path);
+    for (field, count, max) in [
+        ("motions", file.motions.len(), MAX_PROJECT_MOTIONS),
+        ("props", file.props.len(), MAX_PROJECT_PROPS),
+        ("parts", file.parts.len(), MAX_PROJECT_PARTS),
+    ] {
+        if count > max {
+            return Err(ProjectError::TooMany { field, count, max });
+        }
+    }
+    let strokes = std::iter::once(("paint", &file.paint)).chain(
+        file.parts
+            .iter()
+            .map(|part| ("parts.strokes", &part.strokes)),
+    );
+    for (field, paint) in strokes {
+        let work = paint.work();
+        if work.is_nan() || work > MAX_PAINT_WORK {
+            return Err(ProjectError::TooMuchPaint { field, work });
+        }
+    }
     let picture = resolve("picture", &file.picture)?;
     let template = resolve("template", &file.template)?;
     let mask = file.mask.try_map(|path| resolve("mask", path))?;
@@ -519,5 +558,66 @@ pub(crate) fn apply_projects(
             };
             fail(entity, error, &mut commands, &mut status, &mut failures);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(extra: &str) -> Result<ProjectInputs, ProjectError> {
+        let text = format!(
+            r#"(picture: "cutout.png", template: "../../templates/mannequin.glb",
+                correspondences: Joints("char_cfg.yaml"), {extra})"#
+        );
+        read_project(
+            text.as_bytes(),
+            &AssetPath::from("pictures/a/a.picchar.ron"),
+        )
+    }
+
+    #[test]
+    fn a_project_listing_more_than_a_character_has_is_refused_by_field() {
+        assert!(read("").is_ok());
+        let motions = format!(
+            "motions: [{}]",
+            r#""walk.bvh","#.repeat(MAX_PROJECT_MOTIONS + 1)
+        );
+        let error = read(&motions).err().unwrap();
+        assert!(
+            matches!(
+                error,
+                ProjectError::TooMany {
+                    field: "motions",
+                    count: 65,
+                    ..
+                }
+            ),
+            "{error}"
+        );
+        // A stroke wide enough to cover a city, and a person's stroke.
+        let wide = r#"paint: [(radius: 1e30, colour: (0, 0, 0, 255), points: [(1.0, 1.0)])]"#;
+        let error = read(wide).err().unwrap();
+        assert!(
+            matches!(error, ProjectError::TooMuchPaint { field: "paint", .. }),
+            "{error}"
+        );
+        let long = format!(
+            r#"parts: [(limb: Arm(Left), strokes: [(radius: 100.0, colour: (0, 0, 0, 255), points: [{}])])]"#,
+            "(0.0, 0.0), (5000.0, 5000.0),".repeat(50)
+        );
+        let error = read(&long).err().unwrap();
+        assert!(
+            matches!(
+                error,
+                ProjectError::TooMuchPaint {
+                    field: "parts.strokes",
+                    ..
+                }
+            ),
+            "{error}"
+        );
+        let person = r#"paint: [(radius: 4.0, colour: (200, 40, 40, 255), points: [(120.0, 300.0), (124.0, 306.0)])]"#;
+        assert!(read(person).is_ok());
     }
 }

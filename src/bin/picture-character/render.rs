@@ -130,7 +130,9 @@ pub fn render(job: &RenderJob) -> Result<Vec<PathBuf>, Failure> {
             Playing::Made(clip)
         }
         None if job.frames > 1 => {
-            let (document, _, _) = gltf::import(character).map_err(|e| failed(character, e))?;
+            // The document alone (read and checked as the template was, just above): its
+            // buffers and images are Bevy's to load, inside the character's folder.
+            let document = gltf::Gltf::open(character).map_err(|e| failed(character, e))?;
             if document.animations().next().is_none() {
                 return Err(failed(
                     character,

@@ -27,9 +27,39 @@ pub struct BrushStroke {
 #[serde(transparent)]
 pub struct TexturePaint(pub Vec<BrushStroke>);
 
+/// The most pixel visits painting may take: a few hundred times what a person's
+/// strokes over a whole drawing take, a second or so. Painting visits every pixel of each
+/// segment's box, so a file of strokes can ask for any amount of work.
+pub const MAX_PAINT_WORK: f64 = 5e8;
+
 impl TexturePaint {
     pub fn is_empty(&self) -> bool {
         self.0.is_empty()
+    }
+
+    /// How many pixels painting the strokes visits at most (each segment's box, its radius
+    /// around it; a stroke's radius or points that are not numbers make it infinite).
+    pub fn work(&self) -> f64 {
+        self.0
+            .iter()
+            .map(|stroke| {
+                let reach = 2.0 * (stroke.radius.max(0.0) as f64 + 1.0);
+                let segment = |a: Vec2, b: Vec2| {
+                    let d = (b - a).abs().as_dvec2();
+                    let work = (d.x + reach) * (d.y + reach);
+                    if work.is_finite() {
+                        work
+                    } else {
+                        f64::INFINITY
+                    }
+                };
+                match stroke.points.as_slice() {
+                    [] => 0.0,
+                    [only] => segment(*only, *only),
+                    points => points.windows(2).map(|w| segment(w[0], w[1])).sum(),
+                }
+            })
+            .sum()
     }
 
     /// Paints the strokes in order onto `image`, a crop of the picture whose top-left
