@@ -76,8 +76,16 @@ fn main() -> ExitCode {
     folders.extend(std::env::var_os("PICCHAR_TESTDATA").map(PathBuf::from));
     let regressions = root.join("tests/fuzz-regressions");
     if let Some(file) = &options.write {
-        let format = options.formats[0];
-        let case = Case::made(format, &fuzz::seeds(format, &folders), options.first);
+        let [format] = options.formats[..] else {
+            eprintln!("fuzz: --write makes one format's case: give --format");
+            return ExitCode::from(2);
+        };
+        let seeds = fuzz::seeds(format, &folders);
+        if seeds.is_empty() {
+            eprintln!("fuzz: {}: no seeds found", format.name());
+            return ExitCode::FAILURE;
+        }
+        let case = Case::made(format, &seeds, options.first);
         return match std::fs::write(file, &case.bytes) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
@@ -95,7 +103,11 @@ fn main() -> ExitCode {
             let (folders, limits) = (folders.clone(), options.limits);
             let numbers = options.first..options.first + options.cases;
             std::thread::spawn(move || {
-                let scratch = std::env::temp_dir().join(format!("picchar-fuzz-{}", format.name()));
+                let scratch = std::env::temp_dir().join(format!(
+                    "picchar-fuzz-{}-{}",
+                    format.name(),
+                    std::process::id()
+                ));
                 let context = Arc::new(ReaderContext::new(&folders[0], scratch)?);
                 let seeds = fuzz::seeds(format, &folders);
                 if seeds.is_empty() {
@@ -105,11 +117,11 @@ fn main() -> ExitCode {
                 let mut told = 0;
                 let figures = fuzz::run(format, &seeds, numbers, &context, limits, |figures| {
                     // A failure is told as it is found, so a long run can be watched.
-                    if let Some((name, what, _)) = figures.failures.last()
+                    if let Some((case, what)) = figures.failures.last()
                         && figures.failures.len() > told
                     {
                         told = figures.failures.len();
-                        eprintln!("{name}: {what}");
+                        eprintln!("{} (from {}): {what}", case.name, case.seed);
                     }
                     if figures.cases % 10_000 == 0 {
                         eprintln!(
@@ -121,7 +133,7 @@ fn main() -> ExitCode {
                         );
                     }
                 });
-                Ok((format, seeds, figures, start.elapsed()))
+                Ok((format, figures, start.elapsed()))
             })
         })
         .collect();
@@ -129,7 +141,7 @@ fn main() -> ExitCode {
         "format           cases     read  refused  failures  slowest (case)          peak MiB  seconds"
     );
     for run in runs {
-        let (format, seeds, figures, elapsed) = match run.join() {
+        let (format, figures, elapsed) = match run.join() {
             Ok(Ok(done)) => done,
             Ok(Err(message)) => {
                 eprintln!("fuzz: {message}");
@@ -154,13 +166,11 @@ fn main() -> ExitCode {
             figures.peak_bytes as f64 / (1 << 20) as f64,
             elapsed.as_secs_f64(),
         );
-        for (name, what, _) in &figures.failures {
+        for (case, what) in &figures.failures {
             failed = true;
-            println!("  {name}: {what}");
+            println!("  {} (from {}): {what}", case.name, case.seed);
             if options.keep {
-                let number = name.rsplit('-').next().and_then(|n| n.parse().ok());
-                let case = Case::made(format, &seeds, number.unwrap_or(0));
-                match fuzz::keep_regression(&regressions, &case) {
+                match fuzz::keep_regression(&regressions, case) {
                     Ok(path) => println!("    kept as {}", path.display()),
                     Err(e) => println!("    could not keep it: {e}"),
                 }

@@ -95,17 +95,21 @@
 //!
 //! ## Files from anyone
 //!
-//! Every reader answers a file with what it holds or an error that names the file and
-//! the fault — never a panic, a hang or an allocation the file's claims would ask for —
-//! within limits that are named constants and raised by options where a user has a reason:
+//! Every reader answers a file with what it holds or an error that says what is wrong
+//! (naming the file, or the line, which the tool, the editor and Bevy's asset errors
+//! put beside the file's name) — not a panic, a hang or an allocation the file's claims
+//! would ask for — within limits that are named constants, raised by options where a user
+//! has a reason:
 //! pictures by [`core::picture::PictureLimits`] (in [`core::FitOptions`]), motions by
 //! [`motion::bvh::MotionLimits`] (joints, poses; values must be finite), templates by
-//! [`core::template::MAX_TEMPLATE_BYTES`], [`core::template::TemplateOptions::max_vertices`]
-//! and [`core::template::MAX_COORDINATE`] (and each accessor checked against its attribute
-//! and its buffer before gltf reads it), correspondence lists by
+//! [`core::template::MAX_TEMPLATE_BYTES`], [`core::template::TemplateOptions::max_vertices`],
+//! [`core::template::MAX_COORDINATE`], [`core::template::MAX_TEMPLATE_NODES`] and
+//! [`core::template::MAX_TEMPLATE_PIECES`] (and each accessor checked against its attribute,
+//! its count and its buffer before gltf reads it), projects by their lists' lengths and
+//! their painting's work ([`plugin::project`]), correspondence lists by
 //! [`core::correspondence_file::MAX_CORRESPONDENCES`], annotations'
-//! nesting by [`core::annotation::MAX_NESTING`]. A `.gltf`'s buffers must lie in its
-//! folder, as a project's files must lie in the asset folder. Everything written for a user
+//! nesting by [`core::annotation::MAX_NESTING`] (and aliases refused). A `.gltf`'s buffers
+//! must be files in its folder, as a project's files must lie in the asset folder. Everything written for a user
 //! is written whole or not at all, and replaces a file only where asked
 //! ([`core::atomic_file`]). The `fuzz` module (feature `fuzzing`, for the project's own
 //! checks) is the harness that holds the readers to this, from mutated real files.

@@ -854,7 +854,7 @@ fn a_kill_during_the_write_leaves_the_old_file() {
         text(&folder.join("char_cfg.yaml")),
     );
     let mut interrupted = 0;
-    for attempt in 0..4 {
+    for attempt in 0..8 {
         std::fs::write(&out, &old).unwrap();
         let mut child = Command::new(env!("CARGO_BIN_EXE_picture-character"))
             .args(fit_arguments(&picture, &template, &joints, &text(&out)))

@@ -322,6 +322,28 @@ fn hostile_templates_are_refused_not_followed() {
             "{uri}: {error}"
         );
     }
+    // A name that decodes to bytes that are not text (gltf's decoder panics on it).
+    assert!(matches!(
+        with_buffer("%ff.bin"),
+        TemplateError::BufferOutsideFolder { .. }
+    ));
+    // A link inside the folder to a file outside it.
+    let link = folder.join("below/link.bin");
+    let _ = std::fs::remove_file(&link);
+    std::os::unix::fs::symlink(folder.join("../secret.bin"), &link).unwrap();
+    let error = with_buffer("below/link.bin");
+    assert!(
+        matches!(error, TemplateError::BufferOutsideFolder { .. }),
+        "{error}"
+    );
+    // Bytes (an asset, a .glb given whole) have no folder for a buffer file to be in.
+    let json =
+        r#"{"asset":{"version":"2.0"},"buffers":[{"uri":"data.bin","byteLength":4}],"nodes":[{}]}"#;
+    let error = template_from_slice("bytes.gltf", json.as_bytes(), &options).unwrap_err();
+    assert!(
+        matches!(error, TemplateError::ExternalBuffer { buffer: 0, .. }),
+        "{error}"
+    );
     // A buffer below the file's folder, or in the file itself, is read (the file then has no
     // mesh, which is its own error).
     for uri in [
@@ -369,10 +391,52 @@ fn accessors_that_do_not_fit_their_attribute_or_their_buffer_are_refused() {
             "byteOffset",
             4_294_967_292u64.into(),
         ),
-        ("POSITION", attribute("POSITION"), "count", 1_000_000.into()),
+        ("POSITION", attribute("POSITION"), "count", 1000.into()),
         ("POSITION", attribute("POSITION"), "count", 0.into()),
         ("indices", indices, "componentType", 5126.into()),
     ];
+    // A sparse accessor without a view (all zeros but its substitutes) of far more joints
+    // than the mesh has vertices: gltf would allocate for all of them.
+    let mut sparse = root.clone();
+    let joints = attribute("JOINTS_0");
+    let view = sparse["accessors"][joints]
+        .as_object_mut()
+        .unwrap()
+        .remove("bufferView")
+        .unwrap();
+    sparse["accessors"][joints]["count"] = 34_359_738_368u64.into();
+    sparse["accessors"][joints]["sparse"] = serde_json::json!({
+        "count": 1,
+        "indices": {"bufferView": view, "componentType": 5125},
+        "values": {"bufferView": view},
+    });
+    let glb = glb_from_chunks(&serde_json::to_vec(&sparse).unwrap(), bin);
+    let error = template_from_slice("sparse.glb", &glb, &options).unwrap_err();
+    assert!(
+        matches!(
+            &error,
+            TemplateError::Accessor {
+                what: "JOINTS_0",
+                ..
+            }
+        ),
+        "{error}"
+    );
+    // A stride shorter than the positions' elements.
+    let mut strided = root.clone();
+    let view = strided["accessors"][attribute("POSITION")]["bufferView"]
+        .as_u64()
+        .unwrap() as usize;
+    strided["bufferViews"][view]["byteStride"] = 4.into();
+    let glb = glb_from_chunks(&serde_json::to_vec(&strided).unwrap(), bin);
+    let error = template_from_slice("strided.glb", &glb, &options).unwrap_err();
+    assert!(error.to_string().contains("stride"), "{error}");
+    // A header claiming less than itself.
+    let mut short = bytes.clone();
+    short[8..12].copy_from_slice(&4u32.to_le_bytes());
+    let error = template_from_slice("short.glb", &short, &options).unwrap_err();
+    assert!(matches!(error, TemplateError::Gltf { .. }), "{error}");
+
     for (what, accessor, field, value) in cases {
         let mut broken = root.clone();
         broken["accessors"][accessor][field] = value.clone();
@@ -387,4 +451,36 @@ fn accessors_that_do_not_fit_their_attribute_or_their_buffer_are_refused() {
             "{error}"
         );
     }
+}
+
+/// Issue 24: a mesh in more pieces than a template may have (each would be tied to its
+/// nearest neighbour in a pass over the mesh) is refused by count; one piece fewer is read.
+#[test]
+fn a_mesh_in_too_many_pieces_is_refused() {
+    use bevy_picture_character::core::template::MAX_TEMPLATE_PIECES;
+    let scattered = |pieces: usize| {
+        let mut model = small_model(1, [1.0, 0.0, 0.0, 0.0]);
+        model.skin = None;
+        let mesh = &mut model.mesh;
+        mesh.positions = (0..pieces)
+            .flat_map(|k| {
+                // On a grid, ten units apart: farther than pieces that touch.
+                let at = Vec3::new((k % 25) as f32 * 10.0, (k / 25) as f32 * 10.0, 0.0);
+                [at, at + Vec3::X, at + Vec3::Y]
+            })
+            .collect();
+        mesh.normals = vec![Vec3::Z; mesh.positions.len()];
+        mesh.uvs = vec![Vec2::ZERO; mesh.positions.len()];
+        mesh.indices = (0..mesh.positions.len() as u32).collect();
+        write_glb(&model).unwrap()
+    };
+    let options = TemplateOptions::default();
+    let error = template_from_slice("dust.glb", &scattered(MAX_TEMPLATE_PIECES + 1), &options)
+        .expect_err("refused");
+    assert!(
+        matches!(error, TemplateError::TooManyPieces { pieces, .. } if pieces == MAX_TEMPLATE_PIECES + 1),
+        "{error}"
+    );
+    let model = template_from_slice("pieces.glb", &scattered(40), &options).unwrap();
+    assert_eq!(pieces_with_bridges(&model), 1, "tied into one");
 }

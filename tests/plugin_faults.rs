@@ -14,10 +14,11 @@ use bevy_picture_character::{
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-/// An asset folder with the arms-out cut-out, the mannequin (also under a second name, for
-/// the one to be broken), the box, and a motion of three joints named like no body's.
-fn folder() -> PathBuf {
-    let dir = output_dir().join("plugin_faults");
+/// An asset folder for test `name` with the arms-out cut-out, the mannequin (also under a
+/// second name, for the one to be broken), the box, and a motion of two joints named like
+/// no body's.
+fn folder(name: &str) -> PathBuf {
+    let dir = output_dir().join("plugin_faults").join(name);
     for sub in ["pictures", "templates", "motions"] {
         std::fs::create_dir_all(dir.join(sub)).unwrap();
     }
@@ -48,16 +49,51 @@ fn character(app: &App, template: &str) -> PictureCharacter {
     )
 }
 
-/// How many times each of `entities` was told it was fitted or failed.
+/// How many times `entity` was told it was fitted or failed.
 fn messages(app: &App, entity: Entity) -> usize {
     let seen = app.world().resource::<Seen>();
     seen.fitted.iter().filter(|&&e| e == entity).count()
         + seen.failed.iter().filter(|(e, _)| *e == entity).count()
 }
 
+/// Runs the ignored test `child` of this module in a process of its own, with `folder` in
+/// `PICCHAR_CHILD_FOLDER`: the faults' two hundred fits and the memory's rounds share no
+/// task pool, no memory and no CPU time with the other tests (Bevy's task pools are the
+/// process's). Returns what it printed; a failure of the child fails the test.
+fn run_child(child: &str, folder: &Path) -> String {
+    let output = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            &format!("plugin_faults::{child}"),
+            "--exact",
+            "--ignored",
+            "--nocapture",
+        ])
+        .env("PICCHAR_CHILD_FOLDER", folder)
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr),
+    );
+    assert!(output.status.success(), "{child}: {stdout}{stderr}");
+    eprint!("{stderr}");
+    stdout.into_owned()
+}
+
+fn child_folder() -> PathBuf {
+    PathBuf::from(std::env::var_os("PICCHAR_CHILD_FOLDER").expect("run by its parent test"))
+}
+
 #[test]
 fn faults_during_fits_leave_each_character_fitted_or_failed_and_told_once() {
-    let mut app = app_in(&folder());
+    run_child("faults_child", &folder("faults"));
+}
+
+/// The child process of [`faults_during_fits_leave_each_character_fitted_or_failed_and_told_once`].
+#[test]
+#[ignore = "the child process of faults_during_fits_leave_each_character_fitted_or_failed_and_told_once"]
+fn faults_child() {
+    let mut app = app_in(&child_folder());
     // The box is at hand before the fits start, to break a template with in one step.
     let rigid = load::<CharacterTemplate>(&app, paths::BOX);
     assert!(update_until(&mut app, |w| w
@@ -102,10 +138,13 @@ fn faults_during_fits_leave_each_character_fitted_or_failed_and_told_once() {
         );
     };
     eprintln!("the template replaced by a rigid one: {error}");
-    match world.get::<FitStatus>(stranger) {
-        Some(FitStatus::Failed(error)) => eprintln!("the motion matching nothing: {error}"),
-        other => assert!(matches!(other, Some(FitStatus::Fitted)), "{other:?}"),
-    }
+    let Some(FitStatus::Failed(error)) = world.get::<FitStatus>(stranger) else {
+        panic!(
+            "the motion matching nothing: {:?}",
+            world.get::<FitStatus>(stranger)
+        );
+    };
+    assert!(error.to_string().contains("motion `stranger`"), "{error}");
     for &entity in &all {
         assert_eq!(messages(&app, entity), 1, "{entity}: told once");
     }
@@ -121,9 +160,7 @@ fn faults_during_fits_leave_each_character_fitted_or_failed_and_told_once() {
 #[test]
 #[ignore = "the child process of fitted_and_despawned_characters_give_their_memory_back"]
 fn memory_child() {
-    let mut app = app_in(Path::new(
-        &std::env::var_os("PICCHAR_MEMORY_CHILD").expect("run by its parent test"),
-    ));
+    let mut app = app_in(&child_folder());
     for round in 0..ROUNDS {
         let characters: Vec<Entity> = (0..PER_ROUND)
             .map(|_| {
@@ -159,22 +196,7 @@ fn resident_mib() -> f64 {
 /// process of its own, so no other test's memory is counted.
 #[test]
 fn fitted_and_despawned_characters_give_their_memory_back() {
-    let output = std::process::Command::new(std::env::current_exe().unwrap())
-        .args([
-            "plugin_faults::memory_child",
-            "--exact",
-            "--ignored",
-            "--nocapture",
-        ])
-        .env("PICCHAR_MEMORY_CHILD", folder())
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    assert!(
-        output.status.success(),
-        "{stdout}{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    let stdout = run_child("memory_child", &folder("memory"));
     let curve: Vec<f64> = stdout
         .lines()
         .filter_map(|l| l.strip_prefix("round "))

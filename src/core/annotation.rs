@@ -44,9 +44,13 @@ pub enum AnnotationError {
     #[error("the annotation is not valid YAML: {0}")]
     Yaml(String),
     #[error(
-        "the annotation nests lists or maps more than {MAX_NESTING} deep; a char_cfg.yaml nests three (the skeleton's list, a joint, its `loc`)"
+        "the annotation nests lists or maps more than {MAX_NESTING} deep; a char_cfg.yaml nests four (the file's map, the skeleton's list, a joint, its `loc`)"
     )]
     TooDeep,
+    #[error(
+        "the annotation uses YAML aliases (`*name`); a char_cfg.yaml has none: write the values out"
+    )]
+    Alias,
     #[error(
         "the annotation has no `{0}`: an AnimatedDrawings char_cfg.yaml has `width`, `height` and a `skeleton` list"
     )]
@@ -63,11 +67,13 @@ pub enum AnnotationError {
 
 /// The deepest nesting of lists and maps an annotation may have. The YAML loader builds
 /// (and drops) its tree recursively, so a file nested a hundred thousand deep would overflow
-/// the stack; a real one nests three deep.
+/// the stack; a real one nests four deep.
 pub const MAX_NESTING: usize = 32;
 
-/// Refuses text nested deeper than [`MAX_NESTING`], found from the YAML parser's events
-/// one by one (its `load` recurses as the loader does) before the loader recurses into it.
+/// Refuses text nested deeper than [`MAX_NESTING`], and aliases (the loader copies the
+/// anchored tree for each, so a few lines of aliases of aliases make billions of nodes,
+/// nested as deep as they like), found from the YAML parser's events one by one (its
+/// `load` recurses as the loader does) before the loader sees the text.
 fn check_nesting(text: &str) -> Result<(), AnnotationError> {
     let mut parser = Parser::new_from_str(text);
     let mut depth = 0usize;
@@ -84,6 +90,7 @@ fn check_nesting(text: &str) -> Result<(), AnnotationError> {
                 }
             }
             Event::SequenceEnd | Event::MappingEnd => depth = depth.saturating_sub(1),
+            Event::Alias(_) => return Err(AnnotationError::Alias),
             _ => {}
         }
     }
@@ -286,6 +293,28 @@ mod tests {
         assert!(matches!(
             one.body_points(),
             Err(AnnotationError::MissingJoint("torso"))
+        ));
+    }
+
+    #[test]
+    fn deep_nesting_and_aliases_are_refused_before_the_tree_is_built() {
+        let deep = format!(
+            "width: 10\nheight: 10\nskeleton:\n{}x\n",
+            "- ".repeat(50_000)
+        );
+        assert!(matches!(
+            Annotation::parse(&deep),
+            Err(AnnotationError::TooDeep)
+        ));
+        // Nine aliases of nine aliases of …: a few lines that the loader makes billions of.
+        let mut laughs = String::from("a0: &a0 [x, x, x, x, x, x, x, x, x]\n");
+        for level in 1..9 {
+            let row = vec![format!("*a{}", level - 1); 9].join(", ");
+            laughs += &format!("a{level}: &a{level} [{row}]\n");
+        }
+        assert!(matches!(
+            Annotation::parse(&laughs),
+            Err(AnnotationError::Alias)
         ));
     }
 }

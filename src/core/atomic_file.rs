@@ -30,19 +30,25 @@ pub fn write_atomically(path: &Path, bytes: &[u8], existing: Existing) -> io::Re
     let placed = written.and_then(|()| match existing {
         Existing::Replace => std::fs::rename(&partial, path),
         // A hard link takes the name only if it is free, in one step (a check and then a
-        // rename could replace a file made between the two).
-        Existing::Keep => {
-            std::fs::hard_link(&partial, path).and_then(|()| std::fs::remove_file(&partial))
-        }
+        // rename could replace a file made between the two). Where the file system has no
+        // hard links (FAT, some network shares), the check and the rename it is.
+        Existing::Keep => match std::fs::hard_link(&partial, path) {
+            Ok(()) => std::fs::remove_file(&partial),
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists => Err(e),
+            Err(_) if path.exists() => Err(io::ErrorKind::AlreadyExists.into()),
+            Err(_) => std::fs::rename(&partial, path),
+        },
     });
     if let Err(error) = placed {
         let _ = std::fs::remove_file(&partial);
         return Err(error);
     }
     // The rename itself is made durable by flushing the folder (where the system allows).
-    if let Some(folder) = path.parent().filter(|f| !f.as_os_str().is_empty())
-        && let Ok(folder) = std::fs::File::open(folder)
-    {
+    let folder = match path.parent() {
+        Some(folder) if !folder.as_os_str().is_empty() => folder,
+        _ => Path::new("."),
+    };
+    if let Ok(folder) = std::fs::File::open(folder) {
         let _ = folder.sync_all();
     }
     Ok(())

@@ -244,13 +244,25 @@ pub enum TemplateError {
         sum: f32,
     },
     #[error(
-        "{path}: buffer {buffer} is at '{uri}', outside the file's folder; keep a .gltf's buffers beside it (or in a folder below it), or pack them into a .glb"
+        "{path}: buffer {buffer} is at '{uri}', not a file in the file's folder or below it; keep a .gltf's buffers beside it (or in a folder below it), or pack them into a .glb"
     )]
     BufferOutsideFolder {
         path: String,
         buffer: usize,
         uri: String,
     },
+    #[error(
+        "{path}: buffer {buffer} is in a file of its own, which a template read from bytes (an asset, a .glb) cannot reach; pack the buffers into the .glb"
+    )]
+    ExternalBuffer { path: String, buffer: usize },
+    #[error(
+        "{path}: the mesh is in {pieces} separate pieces, more than the {MAX_TEMPLATE_PIECES} a template may have (each is tied to its nearest neighbour); merge them, or delete loose vertices and parts, in your modelling tool"
+    )]
+    TooManyPieces { path: String, pieces: usize },
+    #[error(
+        "{path}: it has {count} nodes, more than the {MAX_TEMPLATE_NODES} a template may have; drop what the template does not need in your modelling tool"
+    )]
+    TooManyNodes { path: String, count: usize },
     #[error(
         "{path}: node {node} {fault}; a glTF file's nodes must form trees (each node has one parent at most and is not its own ancestor): fix its hierarchy in your modelling tool"
     )]
@@ -288,6 +300,20 @@ pub enum TemplateError {
 /// The largest template file read: 256 MiB, fifty times a detailed game character's.
 pub const MAX_TEMPLATE_BYTES: u64 = 256 << 20;
 
+/// The most nodes a template may have: a scene of a few characters has hundreds. Each
+/// joint's ancestors are walked for its rest pose, so a chain of a million nodes would take
+/// long.
+pub const MAX_TEMPLATE_NODES: usize = 65_536;
+
+/// The most separate pieces a template's mesh may have: a character has dozens (eyes, teeth,
+/// clothes). Each is tied to its nearest neighbour one at a time, so a cloud of loose
+/// vertices would keep the reader busy for good.
+pub const MAX_TEMPLATE_PIECES: usize = 500;
+
+/// The most triangle corners a template may have for each vertex it may have: a closed
+/// mesh has six, a mesh whose corners are not shared three.
+pub const MAX_INDICES_PER_VERTEX: usize = 12;
+
 /// The farthest a template's vertex or joint may be from the origin, in the file's units:
 /// a kilometre in millimetres. Beyond it (or not a number at all) the file is broken, and
 /// the sizes the fit derives from it would overflow.
@@ -320,17 +346,11 @@ pub fn load_template(
         path: shown.clone(),
         source,
     })?;
-    for buffer in gltf.document.buffers() {
-        if let gltf::buffer::Source::Uri(uri) = buffer.source()
-            && !stays_in_folder(uri)
-        {
-            return Err(TemplateError::BufferOutsideFolder {
-                path: shown,
-                buffer: buffer.index(),
-                uri: uri.into(),
-            });
-        }
-    }
+    check_buffer_files(
+        &shown,
+        &gltf.document,
+        path.parent().unwrap_or(Path::new(".")),
+    )?;
     let buffers = gltf::import_buffers(&gltf.document, path.parent(), gltf.blob.clone()).map_err(
         |source| TemplateError::Gltf {
             path: shown.clone(),
@@ -345,6 +365,17 @@ pub fn load_template(
 /// on where there is no such accessor) is checked first.
 pub(crate) fn parse_gltf(bytes: &[u8]) -> Result<gltf::Gltf, gltf::Error> {
     use gltf::json::{Path as JsonPath, mesh::Semantic, validation};
+    // A `.glb` whose header claims less than the header itself: gltf subtracts the header's
+    // size from that length unchecked.
+    if let Some(length) = bytes.strip_prefix(b"glTF").and_then(|rest| rest.get(4..8)) {
+        let length = u32::from_le_bytes(length.try_into().expect("four bytes"));
+        if length < 12 {
+            return Err(gltf::Error::Binary(gltf::binary::Error::Length {
+                length,
+                length_read: bytes.len(),
+            }));
+        }
+    }
     let gltf::Gltf { document, blob } = gltf::Gltf::from_slice_without_validation(bytes)?;
     let json = document.into_json();
     for (m, mesh) in json.meshes.iter().enumerate() {
@@ -373,21 +404,62 @@ pub(crate) fn parse_gltf(bytes: &[u8]) -> Result<gltf::Gltf, gltf::Error> {
     })
 }
 
-/// Whether a buffer's `uri` names data in the file itself or a file in the `.gltf`'s folder
-/// or below it: not an absolute path, another scheme (`file:`, `http:`) or a way up (`..`),
-/// however its characters are percent-encoded.
-fn stays_in_folder(uri: &str) -> bool {
-    if uri.starts_with("data:") {
-        return true;
+/// Checks the files a `.gltf` in `folder` names for its buffers before any is read: each
+/// must be a regular file in the folder or below it (by its name — not an absolute path,
+/// another scheme or a way up, however percent-encoded — and by where it really is, links
+/// followed), and together they must be within [`MAX_TEMPLATE_BYTES`].
+fn check_buffer_files(
+    path: &str,
+    document: &gltf::Document,
+    folder: &Path,
+) -> Result<(), TemplateError> {
+    let inside = folder.canonicalize().ok();
+    let mut total = 0u64;
+    for buffer in document.buffers() {
+        let gltf::buffer::Source::Uri(uri) = buffer.source() else {
+            continue;
+        };
+        if uri.starts_with("data:") {
+            continue;
+        }
+        let outside = || TemplateError::BufferOutsideFolder {
+            path: path.into(),
+            buffer: buffer.index(),
+            uri: uri.into(),
+        };
+        let name = percent_decoded(uri).ok_or_else(outside)?;
+        let leaves = name.starts_with(['/', '\\'])
+            || name.contains(':')
+            || name.split(['/', '\\']).any(|part| part == "..");
+        if leaves {
+            return Err(outside());
+        }
+        // A file that is not there is gltf's to report, by name.
+        let Ok(real) = folder.join(&name).canonicalize() else {
+            continue;
+        };
+        let metadata = std::fs::metadata(&real).ok();
+        if inside
+            .as_ref()
+            .is_none_or(|inside| !real.starts_with(inside))
+            || metadata.as_ref().is_none_or(|m| !m.is_file())
+        {
+            return Err(outside());
+        }
+        total += metadata.map_or(0, |m| m.len());
+        if total > MAX_TEMPLATE_BYTES {
+            return Err(TemplateError::TooLarge {
+                path: path.into(),
+                size: total,
+            });
+        }
     }
-    let decoded = percent_decoded(uri);
-    !decoded.starts_with(['/', '\\'])
-        && !decoded.contains(':')
-        && decoded.split(['/', '\\']).all(|part| part != "..")
+    Ok(())
 }
 
-/// `uri` with its `%XX` escapes decoded (as bytes, read back leniently as UTF-8).
-fn percent_decoded(uri: &str) -> String {
+/// `uri` with its `%XX` escapes decoded; `None` where the bytes decoded are not UTF-8 (gltf
+/// would panic decoding them).
+fn percent_decoded(uri: &str) -> Option<String> {
     let bytes = uri.as_bytes();
     let mut decoded = Vec::with_capacity(bytes.len());
     let mut i = 0;
@@ -407,7 +479,7 @@ fn percent_decoded(uri: &str) -> String {
             }
         }
     }
-    String::from_utf8_lossy(&decoded).into_owned()
+    String::from_utf8(decoded).ok()
 }
 
 /// Reads a template from the bytes of a `.glb` (or a self-contained `.gltf`); `name` is how
@@ -417,10 +489,27 @@ pub fn template_from_slice(
     bytes: &[u8],
     options: &TemplateOptions,
 ) -> Result<TemplateModel, TemplateError> {
+    if bytes.len() as u64 > MAX_TEMPLATE_BYTES {
+        return Err(TemplateError::TooLarge {
+            path: name.into(),
+            size: bytes.len() as u64,
+        });
+    }
     let gltf = parse_gltf(bytes).map_err(|source| TemplateError::Gltf {
         path: name.into(),
         source,
     })?;
+    // Bytes have no folder: a buffer in a file of its own cannot be read from them.
+    if let Some(buffer) = gltf
+        .document
+        .buffers()
+        .find(|b| matches!(b.source(), gltf::buffer::Source::Uri(uri) if !uri.starts_with("data:")))
+    {
+        return Err(TemplateError::ExternalBuffer {
+            path: name.into(),
+            buffer: buffer.index(),
+        });
+    }
     let buffers =
         gltf::import_buffers(&gltf.document, None, gltf.blob.clone()).map_err(|source| {
             TemplateError::Gltf {
@@ -443,6 +532,13 @@ fn read_template(
     buffers: &[gltf::buffer::Data],
     options: &TemplateOptions,
 ) -> Result<TemplateModel, TemplateError> {
+    let nodes = document.nodes().count();
+    if nodes > MAX_TEMPLATE_NODES {
+        return Err(TemplateError::TooManyNodes {
+            path: path.into(),
+            count: nodes,
+        });
+    }
     let world = world_transforms(path, document)?;
     let skin = choose_skin(path, document, options)?;
     let instances: Vec<MeshInstance> = document
@@ -472,9 +568,18 @@ fn read_template(
             at: format!("{}", joint.rest.w_axis.truncate()),
         });
     }
-    if let Some(accessor) = skin.as_ref().and_then(|s| s.inverse_bind_matrices()) {
-        check_accessor(path, &accessor, INVERSE_BINDS, buffers)?;
+    if let Some(skin) = &skin
+        && let Some(accessor) = skin.inverse_bind_matrices()
+    {
+        check_accessor(
+            path,
+            &accessor,
+            &INVERSE_BINDS,
+            skin.joints().count(),
+            buffers,
+        )?;
     }
+    let mut corners = 0usize;
     let skinning: Option<Vec<Mat4>> = skin.as_ref().map(|skin| {
         let inverse_binds: Vec<Mat4> = skin
             .reader(|b| Some(&buffers[b.index()]))
@@ -492,19 +597,6 @@ fn read_template(
         let mesh = instance.node.mesh().expect("filtered to mesh nodes");
         let mesh_name = mesh.name().unwrap_or("unnamed").to_string();
         for primitive in mesh.primitives().filter(|p| p.mode() == Mode::Triangles) {
-            let attributes = [
-                Some((Semantic::Positions, &POSITIONS)),
-                skinning.as_ref().map(|_| (Semantic::Joints(0), &JOINTS)),
-                skinning.as_ref().map(|_| (Semantic::Weights(0), &WEIGHTS)),
-            ];
-            for (semantic, kind) in attributes.into_iter().flatten() {
-                if let Some(accessor) = primitive.get(&semantic) {
-                    check_accessor(path, &accessor, kind, buffers)?;
-                }
-            }
-            if let Some(accessor) = primitive.indices() {
-                check_accessor(path, &accessor, &INDICES, buffers)?;
-            }
             let vertices = primitive.get(&Semantic::Positions).map_or(0, |a| a.count());
             let count = soup.positions.len().saturating_add(vertices);
             if count > options.max_vertices {
@@ -513,6 +605,28 @@ fn read_template(
                     count,
                     max: options.max_vertices,
                 });
+            }
+            let attributes = [
+                Some((Semantic::Positions, &POSITIONS)),
+                skinning.as_ref().map(|_| (Semantic::Joints(0), &JOINTS)),
+                skinning.as_ref().map(|_| (Semantic::Weights(0), &WEIGHTS)),
+            ];
+            for (semantic, kind) in attributes.into_iter().flatten() {
+                if let Some(accessor) = primitive.get(&semantic) {
+                    check_accessor(path, &accessor, kind, vertices, buffers)?;
+                }
+            }
+            // The corners of every primitive together: one index accessor may serve many.
+            if let Some(accessor) = primitive.indices() {
+                let allowed = MAX_INDICES_PER_VERTEX.saturating_mul(options.max_vertices);
+                check_accessor(
+                    path,
+                    &accessor,
+                    &INDICES,
+                    allowed - corners.min(allowed),
+                    buffers,
+                )?;
+                corners += accessor.count();
             }
             let reader = primitive.reader(|b| Some(&buffers[b.index()]));
             let Some(positions) = reader.read_positions() else {
@@ -588,7 +702,10 @@ fn read_template(
         }
         skeleton
     });
-    let (mesh, welded_from) = soup.weld();
+    let (mesh, welded_from) = soup.weld().map_err(|pieces| TemplateError::TooManyPieces {
+        path: path.into(),
+        pieces,
+    })?;
     let skin = skeleton.as_ref().map(|_| SkinWeights {
         joints: welded_from.iter().map(|&i| soup.joints[i]).collect(),
         weights: welded_from.iter().map(|&i| soup.weights[i]).collect(),
@@ -601,7 +718,7 @@ fn read_template(
 }
 
 /// What an attribute's accessor may hold: its name, and the element types glTF 2.0 allows
-/// it (§3.7.2.1, §3.7.3.1).
+/// it (§3.7.2.1's table; §3.7.3 for skins).
 struct AccessorKind {
     what: &'static str,
     types: &'static [(Dimensions, DataType)],
@@ -634,19 +751,21 @@ const INDICES: AccessorKind = AccessorKind {
         (Dimensions::Scalar, DataType::U32),
     ],
 };
-const INVERSE_BINDS: &AccessorKind = &AccessorKind {
+const INVERSE_BINDS: AccessorKind = AccessorKind {
     what: "inverseBindMatrices",
     types: &[(Dimensions::Mat4, DataType::F32)],
 };
 
-/// Checks that `accessor` holds what its attribute allows and that its data (and its sparse
-/// substitutes') lie inside their buffer. gltf 1.4's reader takes both for granted — it
-/// panics on an element type its attribute cannot have, and its offsets overflow or slice
-/// past the data — and its validation checks neither.
+/// Checks that `accessor` holds what its attribute allows, no more than `max_count` of it,
+/// and that its data (and its sparse substitutes') lie inside their buffer. gltf 1.4's
+/// reader takes all three for granted — it panics on joints, weights or indices of another
+/// type (and misreads positions), allocates for any count, and its offsets overflow or
+/// slice past the data — and its validation checks none.
 fn check_accessor(
     path: &str,
     accessor: &gltf::Accessor,
     kind: &AccessorKind,
+    max_count: usize,
     buffers: &[gltf::buffer::Data],
 ) -> Result<(), TemplateError> {
     let fault = |fault: String| TemplateError::Accessor {
@@ -655,6 +774,14 @@ fn check_accessor(
         what: kind.what,
         fault,
     };
+    // gltf's reader allocates for the count before it reads (a sparse accessor without a
+    // view has no data to bound it by).
+    if accessor.count() > max_count {
+        return Err(fault(format!(
+            "holds {} elements, more than the {max_count} it may here",
+            accessor.count()
+        )));
+    }
     let element_type = (accessor.dimensions(), accessor.data_type());
     if !kind.types.contains(&element_type) {
         return Err(fault(format!(
@@ -682,7 +809,7 @@ fn check_accessor(
         }),
     ];
     for (view, offset, count, element) in spans.into_iter().flatten() {
-        // glTF asks for one element at least (§5.1.2); the reader subtracts one from it.
+        // glTF asks for one element at least (§5.1.5, §5.2.1); the reader subtracts one.
         if count == 0 {
             return Err(fault("holds no elements".into()));
         }
@@ -953,8 +1080,9 @@ const TOUCH_TOLERANCE: f32 = 2e-3;
 
 impl TriangleSoup {
     /// Merges coincident vertices, drops triangles that collapse, and bridges touching pieces.
-    /// Returns the mesh and, for each welded vertex, the soup vertex it was taken from.
-    fn weld(&self) -> (TriMesh, Vec<usize>) {
+    /// Returns the mesh and, for each welded vertex, the soup vertex it was taken from; or
+    /// the number of pieces, where more than [`MAX_TEMPLATE_PIECES`] are left to tie.
+    fn weld(&self) -> Result<(TriMesh, Vec<usize>), usize> {
         let (lo, hi) = bounds(&self.positions);
         let size = (hi - lo).length().max(f32::MIN_POSITIVE);
         let cell = size * WELD_TOLERANCE;
@@ -981,15 +1109,15 @@ impl TriangleSoup {
             .filter(|[a, b, c]| a != b && b != c && a != c)
             .collect();
         let mut bridges = bridges(&positions, &triangles, size * TOUCH_TOLERANCE);
-        tie_remaining_pieces(&positions, &triangles, &mut bridges);
-        (
+        tie_remaining_pieces(&positions, &triangles, &mut bridges)?;
+        Ok((
             TriMesh {
                 positions,
                 triangles,
                 bridges,
             },
             welded_from,
-        )
+        ))
     }
 }
 
@@ -1031,8 +1159,14 @@ fn bridges(positions: &[Vec3], triangles: &[[u32; 3]], reach: f32) -> Vec<[u32; 
 
 /// Ties pieces that still float apart (parts a little apart, eyes inside a head) to their
 /// nearest neighbour: the smallest piece gets an edge from its vertex nearest another piece,
-/// until the mesh is one piece.
-fn tie_remaining_pieces(positions: &[Vec3], triangles: &[[u32; 3]], bridges: &mut Vec<[u32; 2]>) {
+/// until the mesh is one piece. More than [`MAX_TEMPLATE_PIECES`] to tie is an error (the
+/// number of them): each tie takes a pass over the mesh.
+fn tie_remaining_pieces(
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    bridges: &mut Vec<[u32; 2]>,
+) -> Result<(), usize> {
+    let mut first = true;
     loop {
         let mut linked = triangles.to_vec();
         linked.extend(bridges.iter().map(|&[a, b]| [a, b, b]));
@@ -1042,7 +1176,10 @@ fn tie_remaining_pieces(positions: &[Vec3], triangles: &[[u32; 3]], bridges: &mu
             *sizes.entry(p).or_default() += 1;
         }
         if sizes.len() <= 1 {
-            return;
+            return Ok(());
+        }
+        if std::mem::take(&mut first) && sizes.len() > MAX_TEMPLATE_PIECES {
+            return Err(sizes.len());
         }
         let (&smallest, _) = sizes
             .iter()

@@ -203,13 +203,16 @@ fn write_file(file: &Path, bytes: &[u8], existing: Existing) -> Result<(), Strin
         .map_err(|e| format!("{}: {e}", file.display()))
 }
 
-/// Whether an action may write `path` (an asset path): where no file is there, or where
-/// the same action was refused on it just before (the user, told it exists, asked again).
-/// Otherwise the file is left and the refusal says how to replace it.
-fn may_write(files: &mut EditorFiles, path: &str, action: &str) -> Result<(), String> {
-    let asked_again = files.replace_asked.take().as_deref() == Some(path);
-    if asked_again || !files.on_disk(path).exists() {
-        return Ok(());
+/// How an action may write `path` (an asset path): replacing the file there where the same
+/// action was refused on it just before (the user, told it exists, asked again); where no
+/// file is there, keeping any that appears before the write. Otherwise the file is left and
+/// the refusal says how to replace it.
+fn may_write(files: &mut EditorFiles, path: &str, action: &str) -> Result<Existing, String> {
+    if files.replace_asked.take().as_deref() == Some(path) {
+        return Ok(Existing::Replace);
+    }
+    if !files.on_disk(path).exists() {
+        return Ok(Existing::Keep);
     }
     files.replace_asked = Some(path.to_owned());
     Err(format!("{path} exists: {action} to it again to replace it"))
@@ -420,10 +423,12 @@ fn save(
     let text = text_of(spec, editor.correspondences(), joints, project)
         .map_err(|e| format!("{project} was not saved: {e}"))?;
     // The project it was opened from is saved over; another is replaced only if asked twice.
-    if files.project.as_deref() != Some(project) {
-        may_write(files, project, "save")?;
-    }
-    write_file(&files.on_disk(project), text.as_bytes(), Existing::Replace)
+    let existing = if files.project.as_deref() == Some(project) {
+        Existing::Replace
+    } else {
+        may_write(files, project, "save")?
+    };
+    write_file(&files.on_disk(project), text.as_bytes(), existing)
         .map_err(|e| format!("{project} was not saved: {e}"))?;
     for old in [files.project.clone(), Some(project.to_owned())]
         .into_iter()
@@ -506,9 +511,9 @@ fn export(
     let name = Path::new(&path)
         .file_stem()
         .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
-    may_write(files, &path, "export")?;
+    let existing = may_write(files, &path, "export")?;
     let bytes = character_glb(&name, fit.job()).map_err(|e| format!("{path}: {e}"))?;
-    write_file(&files.on_disk(&path), &bytes, Existing::Replace)?;
+    write_file(&files.on_disk(&path), &bytes, existing)?;
     Ok(format!(
         "exported {path} ({} KB, {} motions)",
         bytes.len().div_ceil(1024),

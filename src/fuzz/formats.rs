@@ -201,14 +201,19 @@ pub struct ReaderContext {
     pub folder: PathBuf,
 }
 
-/// URIs that lead out of a `.gltf`'s folder (or nowhere): a reader must refuse each.
+/// URIs that lead out of a `.gltf`'s folder: a reader must refuse each. A valid buffer lies
+/// where each leads (`{outside}` is the scratch folder, the case's folder's parent, as an
+/// absolute path), so a reader that follows one reads it. The Windows ones lead nowhere
+/// here; they must be refused by their form.
 const ESCAPING_URIS: &[&str] = &[
     "../model.bin",
     "sub/../../model.bin",
     "%2e%2e/model.bin",
-    "/etc/passwd",
-    "file:///etc/passwd",
-    "C:\\Windows\\win.ini",
+    "sub%2f..%2f..%2fmodel.bin",
+    "{outside}/model.bin",
+    "file://{outside}/model.bin",
+    "file:{outside}/model.bin",
+    "C:\\Windows\\model.bin",
     "\\\\server\\share\\model.bin",
 ];
 
@@ -223,10 +228,11 @@ pub fn with_escaping_uri(case: Vec<u8>, rng: &mut Rng) -> (Vec<u8>, bool) {
         return (case, false);
     };
     let text = String::from_utf8_lossy(json);
-    if !text.contains(GLTF_BUFFER) {
+    let quoted = format!("\"{GLTF_BUFFER}\"");
+    if !text.contains(&quoted) {
         return (case, false);
     }
-    let text = text.replace(GLTF_BUFFER, uri);
+    let text = text.replace(&quoted, &serde_json::Value::from(uri).to_string());
     (glb_from_chunks(text.as_bytes(), bin), true)
 }
 
@@ -317,7 +323,12 @@ fn read_gltf(bytes: &[u8], context: &ReaderContext) -> Result<String, String> {
     let case = context.folder.join("gltf-case");
     let outside = context.folder.join(GLTF_BUFFER);
     let (json, bin) = glb_chunks(bytes).unwrap_or((bytes, &[]));
-    std::fs::create_dir_all(&case)
+    let scratch = context
+        .folder
+        .canonicalize()
+        .unwrap_or(context.folder.clone());
+    let json = String::from_utf8_lossy(json).replace("{outside}", &scratch.to_string_lossy());
+    std::fs::create_dir_all(case.join("sub"))
         .and_then(|()| std::fs::write(case.join("model.gltf"), json))
         .and_then(|()| std::fs::write(case.join(GLTF_BUFFER), bin))
         .and_then(|()| std::fs::write(&outside, bin))

@@ -3,11 +3,14 @@
 //!
 //! The memory is counted by [`BoundedAllocator`], which a program that runs cases installs as
 //! its global allocator: on the case's thread it adds up what is allocated and freed, and an
-//! allocation that would take the case over its limit is refused. A refused allocation
-//! ends the process (Rust's allocation-failure handler aborts), so the allocator first
-//! says which case asked and for how much; cases are made from their numbers, so the one
-//! named can be made again (`--case`). A case that overflows its stack (nesting too deep)
-//! ends the process too, and the runtime's message names the case's thread.
+//! allocation that would take the case over its limit is refused. (Only that thread's: the
+//! readers start none of their own.) A refused allocation ends the process — Rust's
+//! allocation-failure handler aborts, unless the reader asked with `try_reserve` and takes
+//! the error — so the allocator first says which case asked and for how much; cases are
+//! made from their numbers, so the one named can be made again (`--first N --write`). A
+//! case that overflows its stack (nesting too deep) ends the process too, and the
+//! runtime's message names the case's thread. Cases run on 8 MiB stacks, the main
+//! thread's; Bevy's task threads have less, which the readers' nesting limits allow for.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -56,12 +59,19 @@ unsafe impl GlobalAlloc for BoundedAllocator {
     }
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if new_size > layout.size() && !take(new_size - layout.size()) {
+        let (old_size, growth) = (layout.size(), new_size.saturating_sub(layout.size()));
+        if !take(growth) {
             return std::ptr::null_mut();
         }
-        give_back(layout.size().saturating_sub(new_size));
         // SAFETY: as above.
-        unsafe { System.realloc(ptr, layout, new_size) }
+        let moved = unsafe { System.realloc(ptr, layout, new_size) };
+        if moved.is_null() {
+            // The block is as it was: what was taken for it goes back.
+            give_back(growth);
+        } else {
+            give_back(old_size.saturating_sub(new_size));
+        }
+        moved
     }
 }
 
@@ -81,9 +91,11 @@ fn take(size: usize) -> bool {
     true
 }
 
+/// Returns `size` bytes to this thread's allowance, which never grows past the limit (the
+/// case may free what it was given, not allocated).
 fn give_back(size: usize) {
     if let Ok(Some(left)) = ALLOWANCE.try_with(Cell::get) {
-        ALLOWANCE.set(Some(left + size as isize));
+        ALLOWANCE.set(Some((left + size as isize).min(LIMIT.get())));
     }
 }
 
@@ -100,7 +112,14 @@ fn refuse(size: usize) {
         LIMIT.get()
     );
     let written = cursor.position() as usize;
-    let _ = std::io::stderr().write_all(&message[..written]);
+    // Straight to the standard error's descriptor: `std::io::stderr` takes a lock this
+    // thread may hold already (an allocation inside `eprintln!`).
+    let mut stderr = std::mem::ManuallyDrop::new(
+        // SAFETY: descriptor 2 is open for the process's life and is not closed here (the
+        // file is never dropped).
+        unsafe { <std::fs::File as std::os::fd::FromRawFd>::from_raw_fd(2) },
+    );
+    let _ = stderr.write_all(&message[..written]);
 }
 
 /// What a case did under guard.
@@ -116,6 +135,8 @@ pub enum Guarded<T> {
     Panicked(String),
     /// It was still running at its time limit (its thread is left to finish or not).
     TimedOut,
+    /// Its thread could not be started (the system's threads or memory ran out).
+    NotStarted(String),
 }
 
 /// Runs `case`, named `name`, on a thread of its own with `memory` bytes to allocate and
@@ -128,8 +149,11 @@ pub fn run_guarded<T: Send + 'static>(
 ) -> Guarded<T> {
     let (sender, receiver) = mpsc::channel();
     let mut label = [0u8; 64];
-    let shown = &name.as_bytes()[..name.len().min(63)];
-    label[..shown.len()].copy_from_slice(shown);
+    let mut end = name.len().min(63);
+    while !name.is_char_boundary(end) {
+        end -= 1;
+    }
+    label[..end].copy_from_slice(&name.as_bytes()[..end]);
     let spawned = std::thread::Builder::new()
         .name(name.into())
         .stack_size(8 << 20)
@@ -146,7 +170,7 @@ pub fn run_guarded<T: Send + 'static>(
             let _ = sender.send((result, peak, time));
         });
     if let Err(error) = spawned {
-        return Guarded::Panicked(format!("could not start its thread: {error}"));
+        return Guarded::NotStarted(error.to_string());
     }
     match receiver.recv_timeout(time) {
         Ok((Ok(value), peak_bytes, time)) => Guarded::Returned {

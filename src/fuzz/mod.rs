@@ -73,9 +73,12 @@ impl Drop for ReaderContext {
 }
 
 /// One case of a format: made from the number, or read from a file.
+#[derive(Clone, Debug)]
 pub struct Case {
     pub format: Format,
     pub name: String,
+    /// The real file it was made from, where it was.
+    pub seed: String,
     pub bytes: Vec<u8>,
     /// Whether its URI leaves its folder, so that it must be refused.
     pub escaping: bool,
@@ -95,6 +98,7 @@ impl Case {
         Case {
             format,
             name: format!("{}-{number}", format.name()),
+            seed: seed.name.clone(),
             bytes,
             escaping,
         }
@@ -137,6 +141,7 @@ pub fn run_case(case: &Case, context: &Arc<ReaderContext>, limits: CaseLimits) -
         } => Outcome::Failed(what),
         Guarded::Panicked(message) => Outcome::Failed(format!("panicked: {message}")),
         Guarded::TimedOut => Outcome::Failed(format!("still running after {:?}", limits.time)),
+        Guarded::NotStarted(error) => Outcome::Failed(format!("could not start: {error}")),
     }
 }
 
@@ -146,8 +151,8 @@ pub struct Figures {
     pub cases: u64,
     pub read: u64,
     pub refused: u64,
-    /// The failed cases: name, what went wrong, the input.
-    pub failures: Vec<(String, String, Vec<u8>)>,
+    /// The failed cases, each with what went wrong.
+    pub failures: Vec<(Case, String)>,
     /// The slowest case and its time.
     pub slowest: (String, Duration),
     /// The most a case allocated at once.
@@ -172,10 +177,7 @@ impl Figures {
                 }
                 self.peak_bytes = self.peak_bytes.max(peak_bytes);
             }
-            Outcome::Failed(what) => {
-                self.failures
-                    .push((case.name.clone(), what, case.bytes.clone()));
-            }
+            Outcome::Failed(what) => self.failures.push((case.clone(), what)),
         }
     }
 }
@@ -214,6 +216,7 @@ pub fn regression_cases(folder: &Path) -> Vec<Case> {
                 cases.push(Case {
                     format,
                     escaping: name.contains("escaping"),
+                    seed: path.display().to_string(),
                     name,
                     bytes,
                 });

@@ -15,8 +15,6 @@ pub enum Layout {
     Glb,
     /// A PNG: chunks with checksums (PNG §5.3).
     Png,
-    /// Anything else: bytes.
-    Bytes,
 }
 
 /// Values that break readers: the limits of the number types, not-numbers, and the sizes

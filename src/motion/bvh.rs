@@ -94,9 +94,9 @@ pub const MAX_MOTION_JOINTS: usize = 1024;
 /// capture of 140 joints, 320 MB in memory.
 pub const MAX_MOTION_POSES: usize = 10_000_000;
 
-/// The largest BVH text read: an hour of a dense capture. Its lines are as long as they
-/// are, each bounded by the whole (the frames by [`MAX_MOTION_POSES`], a joint's channels by
-/// the six there are).
+/// The largest BVH text read: an hour of a dense capture. Within it the hierarchy's lines
+/// are bounded (4 KiB), a joint lists its channels once (six at most), and the frames are
+/// bounded by [`MotionLimits::max_poses`].
 pub const MAX_MOTION_BYTES: usize = 512 << 20;
 
 /// How large a motion may be. Raise them for a longer or denser capture, knowing that
@@ -251,28 +251,40 @@ pub fn world_pose(joints: &[MotionJoint], poses: &[JointPose]) -> Vec<(Quat, Vec
 }
 
 /// Makes line endings uniform and checks the text line by line (see the module's notes);
-/// returns the text bvh_anim is given and any warnings.
+/// returns the text bvh_anim is given and any warnings. The lines are taken one at a time,
+/// so that what the check holds grows with the text's frames, not its line breaks.
 fn check(text: &str, limits: &MotionLimits) -> Result<(String, Vec<String>), MotionError> {
-    let lines: Vec<&str> = text.lines().map(|l| l.trim_end_matches('\r')).collect();
-    let mut out: Vec<String> = Vec::with_capacity(lines.len());
+    let mut lines = text.lines().map(|l| l.trim_end_matches('\r')).zip(1usize..);
+    let mut out: Vec<String> = Vec::new();
     let mut warnings = Vec::new();
     let mut depth = 0usize;
     let mut channels = 0usize;
     let mut seen_root = false;
     let mut joints = 0usize;
-    // A joint's name line (or `End Site`) must be followed by its opening brace.
+    // A joint's name line (or `End Site`) must be followed by its opening brace, and a
+    // joint lists its channels once (an end site none).
     let mut opening = false;
-    let mut i = 0;
+    let mut may_list_channels = false;
+    let mut last = 0;
     // The hierarchy.
-    while i < lines.len() {
-        let line = lines[i].trim();
-        let number = i + 1;
+    for (line, number) in lines.by_ref() {
+        last = number;
+        let line = line.trim();
+        if line.is_empty() {
+            continue;
+        }
+        if line.len() > MAX_HIERARCHY_LINE {
+            return Err(syntax(
+                number,
+                format!("a hierarchy line longer than {MAX_HIERARCHY_LINE} bytes"),
+            ));
+        }
         let words: Vec<&str> = line.split_whitespace().collect();
-        i += 1;
-        if opening && !words.is_empty() && words[0] != "{" {
+        if opening && words[0] != "{" {
             return Err(syntax(number, "expected `{` after the joint's name"));
         }
-        if matches!(words.first().copied(), Some("ROOT" | "JOINT" | "End")) {
+        opening = matches!(words[0], "ROOT" | "JOINT" | "End");
+        if matches!(words[0], "ROOT" | "JOINT") {
             joints += 1;
             if joints > limits.max_joints {
                 return Err(syntax(
@@ -284,30 +296,40 @@ fn check(text: &str, limits: &MotionLimits) -> Result<(String, Vec<String>), Mot
                 ));
             }
         }
-        opening = opening && words.is_empty()
-            || matches!(words.first().copied(), Some("ROOT" | "JOINT" | "End"));
-        match words.first().copied() {
-            None => {}
-            Some("HIERARCHY") if !seen_root && depth == 0 => {}
-            Some("ROOT") if !seen_root => {
+        match words[0] {
+            "HIERARCHY" if !seen_root && depth == 0 => {}
+            "ROOT" if !seen_root => {
                 named(&words, number, "ROOT")?;
                 seen_root = true;
+                may_list_channels = true;
             }
-            Some("JOINT") if depth > 0 => named(&words, number, "JOINT")?,
-            Some("End") if depth > 0 && words.get(1) == Some(&"Site") => {}
-            Some("{") if seen_root => depth += 1,
-            Some("}") if depth > 0 => depth -= 1,
-            Some("OFFSET") if depth > 0 => offset(&words, number)?,
-            Some("CHANNELS") if depth > 0 => channels += channel_list(&words, number)?,
-            Some("MOTION") if seen_root && depth == 0 => {
+            "JOINT" if depth > 0 => {
+                named(&words, number, "JOINT")?;
+                may_list_channels = true;
+            }
+            "End" if depth > 0 && words.get(1) == Some(&"Site") => may_list_channels = false,
+            "{" if seen_root => depth += 1,
+            "}" if depth > 0 => depth -= 1,
+            "OFFSET" if depth > 0 => offset(&words, number)?,
+            "CHANNELS" if depth > 0 && may_list_channels => {
+                channels += channel_list(&words, number)?;
+                may_list_channels = false;
+            }
+            "CHANNELS" => {
+                return Err(syntax(
+                    number,
+                    "CHANNELS listed twice for a joint, or for an end site",
+                ));
+            }
+            "MOTION" if seen_root && depth == 0 => {
                 out.push(line.to_owned());
                 break;
             }
-            Some("MOTION") => {
+            "MOTION" => {
                 return Err(syntax(number, "MOTION before the hierarchy's braces close"));
             }
-            Some(_) if !seen_root => return Err(MotionError::NoSkeleton),
-            Some(word) => {
+            _ if !seen_root => return Err(MotionError::NoSkeleton),
+            word => {
                 return Err(syntax(
                     number,
                     format!("unexpected `{word}` in the hierarchy"),
@@ -320,63 +342,61 @@ fn check(text: &str, limits: &MotionLimits) -> Result<(String, Vec<String>), Mot
         return Err(MotionError::NoSkeleton);
     }
     if out.last().map(String::as_str) != Some("MOTION") {
-        return Err(syntax(
-            lines.len(),
-            "the file ends before its MOTION section",
-        ));
+        return Err(syntax(last, "the file ends before its MOTION section"));
     }
     // The header: `Frames: n` and `Frame Time: t`, on the next two lines that are not empty.
-    let mut header = Vec::new();
-    while header.len() < 2 && i < lines.len() {
-        if !lines[i].trim().is_empty() {
-            header.push(i);
-        }
-        i += 1;
-    }
-    let [frames_line, time_line] = header[..] else {
+    let mut header = lines.by_ref().filter(|(line, _)| !line.trim().is_empty());
+    let (Some((frames_line, frames_number)), Some((time_line, time_number))) =
+        (header.next(), header.next())
+    else {
         return Err(syntax(
-            lines.len(),
+            last,
             "MOTION needs `Frames:` and `Frame Time:` lines",
         ));
     };
-    let declared = header_value(lines[frames_line], "Frames:")
+    let declared = header_value(frames_line, "Frames:")
         .and_then(|v| v.parse::<usize>().ok())
-        .ok_or_else(|| syntax(frames_line + 1, "expected `Frames: <count>`"))?;
-    let frame_time = header_value(lines[time_line], "Frame Time:")
+        .ok_or_else(|| syntax(frames_number, "expected `Frames: <count>`"))?;
+    let frame_time = header_value(time_line, "Frame Time:")
         .and_then(|v| v.parse::<f32>().ok())
         .filter(|t| t.is_finite() && *t > 0.0)
-        .ok_or_else(|| {
-            syntax(
-                time_line + 1,
-                "expected `Frame Time: <seconds>`, above zero",
-            )
-        })?;
-    // The data: one row of `channels` numbers per frame.
+        .ok_or_else(|| syntax(time_number, "expected `Frame Time: <seconds>`, above zero"))?;
+    // The data: one row of `channels` finite numbers per frame.
     let mut rows = Vec::new();
-    for (k, line) in lines.iter().enumerate().skip(i) {
+    for (line, number) in lines {
         let line = line.trim();
         if line.is_empty() {
             continue;
         }
-        let values: Vec<&str> = line.split_whitespace().collect();
-        if numbers(&values).is_none() {
-            return Err(syntax(
-                k + 1,
-                "a frame row holds something that is not a finite number",
-            ));
+        let mut values = 0usize;
+        for word in line.split_whitespace() {
+            if !word.parse::<f32>().is_ok_and(f32::is_finite) {
+                return Err(syntax(
+                    number,
+                    "a frame row holds something that is not a finite number",
+                ));
+            }
+            values += 1;
+            if values > channels {
+                break;
+            }
         }
-        if values.len() != channels {
+        if values != channels {
+            let counted = if values > channels {
+                format!("more than {channels}")
+            } else {
+                values.to_string()
+            };
             return Err(syntax(
-                k + 1,
+                number,
                 format!(
-                    "a frame row has {} values; the hierarchy declares {channels} channels",
-                    values.len()
+                    "a frame row has {counted} values; the hierarchy declares {channels} channels"
                 ),
             ));
         }
-        if rows.len() * joints >= limits.max_poses {
+        if (rows.len() + 1) * joints > limits.max_poses {
             return Err(syntax(
-                k + 1,
+                number,
                 format!(
                     "more than {} poses (frames × joints); raise MotionLimits::max_poses for so long a capture",
                     limits.max_poses
@@ -398,6 +418,10 @@ fn check(text: &str, limits: &MotionLimits) -> Result<(String, Vec<String>), Mot
     out.push(String::new());
     Ok((out.join("\n"), warnings))
 }
+
+/// The longest line a BVH hierarchy may have: its longest real line (`CHANNELS 6 …`) is
+/// some 70 bytes.
+const MAX_HIERARCHY_LINE: usize = 4096;
 
 fn named(words: &[&str], line: usize, keyword: &str) -> Result<(), MotionError> {
     if words.len() < 2 {

@@ -105,7 +105,7 @@ pub enum ProjectError {
         max: usize,
     },
     #[error(
-        "{field}: its brush strokes would take {work:.1e} pixel visits to paint, more than {MAX_PAINT_WORK:.0e}; paint with fewer, shorter or thinner strokes"
+        "{field}: its brush strokes would take {work:.1e} pixel visits to paint, more than the {MAX_PAINT_WORK:.0e} a list of strokes may; paint with fewer, shorter or thinner strokes"
     )]
     TooMuchPaint { field: &'static str, work: f64 },
     #[error(
@@ -279,7 +279,7 @@ pub(crate) fn read_project(
         .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
         .from_bytes(bytes)
         .map_err(|e| ProjectError::Syntax(e.to_string()))?;
-    let resolve = |field, path: &str| resolve(project, field, path);
+    let checked = |field, path: &str| resolve(project, field, path);
     for (field, count, max) in [
         ("motions", file.motions.len(), MAX_PROJECT_MOTIONS),
         ("props", file.props.len(), MAX_PROJECT_PROPS),
@@ -296,16 +296,16 @@ pub(crate) fn read_project(
     );
     for (field, paint) in strokes {
         let work = paint.work();
-        if work.is_nan() || work > MAX_PAINT_WORK {
+        if work > MAX_PAINT_WORK {
             return Err(ProjectError::TooMuchPaint { field, work });
         }
     }
-    let picture = resolve("picture", &file.picture)?;
-    let template = resolve("template", &file.template)?;
-    let mask = file.mask.try_map(|path| resolve("mask", path))?;
+    let picture = checked("picture", &file.picture)?;
+    let template = checked("template", &file.template)?;
+    let mask = file.mask.try_map(|path| checked("mask", path))?;
     let correspondences = file.correspondences.try_map(
         |pairs| match pairs {
-            FileOrListed::File(path) => Ok(Checked::File(resolve("correspondences", path)?)),
+            FileOrListed::File(path) => Ok(Checked::File(checked("correspondences", path)?)),
             FileOrListed::Listed(entries) => read_entries(entries, "the project")
                 .map(|pairs| Checked::Listed(CorrespondenceSet(pairs)))
                 .map_err(|e| ProjectError::Correspondences {
@@ -314,7 +314,7 @@ pub(crate) fn read_project(
                 }),
         },
         |joints| match joints {
-            FileOrListed::File(path) => Ok(Checked::File(resolve("correspondences", path)?)),
+            FileOrListed::File(path) => Ok(Checked::File(checked("correspondences", path)?)),
             FileOrListed::Listed(points) => {
                 if let Some(missing) = annotated_joints().find(|j| !points.contains_key(j)) {
                     return Err(ProjectError::MissingJoint { missing });
@@ -331,20 +331,20 @@ pub(crate) fn read_project(
     let motions = file
         .motions
         .iter()
-        .map(|path| resolve("motions", path))
+        .map(|path| checked("motions", path))
         .collect::<Result<Vec<_>, _>>()?;
     let parts = file
         .parts
         .iter()
-        .map(|part| part.try_map(|mask| resolve("parts.mask", mask)))
+        .map(|part| part.try_map(|mask| checked("parts.mask", mask)))
         .collect::<Result<Vec<_>, ProjectError>>()?;
     let props = file
         .props
         .iter()
         .map(|prop| {
             Ok((
-                resolve("props.mask", &prop.mask)?,
-                resolve("props.template", &prop.template)?,
+                checked("props.mask", &prop.mask)?,
+                checked("props.template", &prop.template)?,
             ))
         })
         .collect::<Result<Vec<_>, ProjectError>>()?;

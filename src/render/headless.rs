@@ -181,9 +181,14 @@ impl HeadlessRenderer {
                 *slot.lock().expect("screenshot slot") = Some(event.image.clone());
             },
         );
-        // The copy to the CPU lands a frame or two after the frame is drawn.
+        // The copy to the CPU lands a frame or two after the frame is drawn; on a busy
+        // machine (lavapipe shares the CPU with everything else) it can take more, so the
+        // wait is ten frames or ten seconds, whichever is longer.
         const MAX_FRAMES: u32 = 10;
-        for _ in 0..MAX_FRAMES {
+        let start = std::time::Instant::now();
+        let mut frames = 0;
+        while frames < MAX_FRAMES || start.elapsed() < std::time::Duration::from_secs(10) {
+            frames += 1;
             self.update();
             if let Some(image) = captured.lock().expect("screenshot slot").take() {
                 let picture = image
@@ -192,7 +197,7 @@ impl HeadlessRenderer {
                 return Ok(picture.to_rgba8());
             }
         }
-        Err(HeadlessError::NotCaptured { frames: MAX_FRAMES })
+        Err(HeadlessError::NotCaptured { frames })
     }
 
     /// Captures a frame and writes it as a PNG at `path` (whole or not at all, replacing

@@ -27,9 +27,10 @@ pub struct BrushStroke {
 #[serde(transparent)]
 pub struct TexturePaint(pub Vec<BrushStroke>);
 
-/// The most pixel visits painting may take: a few hundred times what a person's
-/// strokes over a whole drawing take, a second or so. Painting visits every pixel of each
-/// segment's box, so a file of strokes can ask for any amount of work.
+/// The most pixel visits painting one list of strokes (a character's, or a part's) may
+/// take: a few hundred times what a person's strokes over a whole drawing take, a second
+/// or so. Painting visits every pixel of each segment's box, so a file of strokes can ask
+/// for any amount of work.
 pub const MAX_PAINT_WORK: f64 = 5e8;
 
 impl TexturePaint {
@@ -38,7 +39,8 @@ impl TexturePaint {
     }
 
     /// How many pixels painting the strokes visits at most (each segment's box, its radius
-    /// around it; a stroke's radius or points that are not numbers make it infinite).
+    /// around it; points that are not numbers make it infinite, as a radius that is not one
+    /// paints nothing).
     pub fn work(&self) -> f64 {
         self.0
             .iter()
