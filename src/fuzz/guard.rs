@@ -122,6 +122,30 @@ fn refuse(size: usize) {
     let _ = stderr.write_all(&message[..written]);
 }
 
+thread_local! {
+    /// The first panic on this thread while it ran a case, even one the reader caught.
+    static PANIC: std::cell::RefCell<Option<String>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Installs, once, a panic hook that notes each panic on a case's thread (for
+/// [`Guarded::PanickedInside`]) before the usual report: a reader that catches a
+/// dependency's panic answers cleanly, but the panic is a fault all the same.
+fn note_panics() {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let report = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if ALLOWANCE.try_with(Cell::get).is_ok_and(|a| a.is_some()) {
+                let message = info.to_string();
+                let _ = PANIC.try_with(|p| {
+                    p.borrow_mut().get_or_insert(message);
+                });
+            }
+            report(info);
+        }));
+    });
+}
+
 /// What a case did under guard.
 #[derive(Debug)]
 pub enum Guarded<T> {
@@ -133,6 +157,8 @@ pub enum Guarded<T> {
     },
     /// It panicked, with this message.
     Panicked(String),
+    /// It returned, but something in it panicked on the way (and was caught inside).
+    PanickedInside(String),
     /// It was still running at its time limit (its thread is left to finish or not).
     TimedOut,
     /// Its thread could not be started (the system's threads or memory ran out).
@@ -147,6 +173,7 @@ pub fn run_guarded<T: Send + 'static>(
     time: Duration,
     case: impl FnOnce() -> T + Send + 'static,
 ) -> Guarded<T> {
+    note_panics();
     let (sender, receiver) = mpsc::channel();
     let mut label = [0u8; 64];
     let mut end = name.len().min(63);
@@ -166,14 +193,16 @@ pub fn run_guarded<T: Send + 'static>(
             let result = catch_unwind(AssertUnwindSafe(case));
             let (peak, time) = (PEAK.get() as usize, start.elapsed());
             ALLOWANCE.set(None);
+            let inside = PANIC.with(|p| p.borrow_mut().take());
             // What the case returned is dropped outside its allowance, as the receiver's.
-            let _ = sender.send((result, peak, time));
+            let _ = sender.send((result, inside, peak, time));
         });
     if let Err(error) = spawned {
         return Guarded::NotStarted(error.to_string());
     }
     match receiver.recv_timeout(time) {
-        Ok((Ok(value), peak_bytes, time)) => Guarded::Returned {
+        Ok((Ok(_), Some(inside), ..)) => Guarded::PanickedInside(inside),
+        Ok((Ok(value), None, peak_bytes, time)) => Guarded::Returned {
             value,
             peak_bytes,
             time,

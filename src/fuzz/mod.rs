@@ -140,6 +140,9 @@ pub fn run_case(case: &Case, context: &Arc<ReaderContext>, limits: CaseLimits) -
             ..
         } => Outcome::Failed(what),
         Guarded::Panicked(message) => Outcome::Failed(format!("panicked: {message}")),
+        Guarded::PanickedInside(message) => {
+            Outcome::Failed(format!("panicked inside, and was caught there: {message}"))
+        }
         Guarded::TimedOut => Outcome::Failed(format!("still running after {:?}", limits.time)),
         Guarded::NotStarted(error) => Outcome::Failed(format!("could not start: {error}")),
     }

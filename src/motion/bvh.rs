@@ -259,7 +259,7 @@ fn check(text: &str, limits: &MotionLimits) -> Result<(String, Vec<String>), Mot
     let mut warnings = Vec::new();
     let mut depth = 0usize;
     let mut channels = 0usize;
-    let mut seen_root = false;
+    let (mut seen_hierarchy, mut seen_root) = (false, false);
     let mut joints = 0usize;
     // A joint's name line (or `End Site`) must be followed by its opening brace, and a
     // joint lists its channels once (an end site none).
@@ -297,7 +297,8 @@ fn check(text: &str, limits: &MotionLimits) -> Result<(String, Vec<String>), Mot
             }
         }
         match words[0] {
-            "HIERARCHY" if !seen_root && depth == 0 => {}
+            // Once (bvh_anim panics on a second).
+            "HIERARCHY" if !seen_hierarchy && !seen_root => seen_hierarchy = true,
             "ROOT" if !seen_root => {
                 named(&words, number, "ROOT")?;
                 seen_root = true;
