@@ -415,19 +415,15 @@ fn check_buffer_files(
 ) -> Result<(), TemplateError> {
     let inside = folder.canonicalize().ok();
     let mut total = 0u64;
-    for buffer in document.buffers() {
-        let gltf::buffer::Source::Uri(uri) = buffer.source() else {
-            continue;
-        };
-        if uri.starts_with("data:") {
-            continue;
-        }
+    for (buffer, uri) in buffer_files(document) {
         let outside = || TemplateError::BufferOutsideFolder {
             path: path.into(),
             buffer: buffer.index(),
             uri: uri.into(),
         };
-        let name = percent_decoded(uri).ok_or_else(outside)?;
+        // Decoded as gltf will decode it, where gltf would not panic doing so (it unwraps
+        // the decoding, which fails on escapes that are not UTF-8).
+        let name = urlencoding::decode(uri).map_err(|_| outside())?;
         let leaves = name.starts_with(['/', '\\'])
             || name.contains(':')
             || name.split(['/', '\\']).any(|part| part == "..");
@@ -435,7 +431,7 @@ fn check_buffer_files(
             return Err(outside());
         }
         // A file that is not there is gltf's to report, by name.
-        let Ok(real) = folder.join(&name).canonicalize() else {
+        let Ok(real) = folder.join(name.as_ref()).canonicalize() else {
             continue;
         };
         let metadata = std::fs::metadata(&real).ok();
@@ -457,29 +453,15 @@ fn check_buffer_files(
     Ok(())
 }
 
-/// `uri` with its `%XX` escapes decoded; `None` where the bytes decoded are not UTF-8 (gltf
-/// would panic decoding them).
-fn percent_decoded(uri: &str) -> Option<String> {
-    let bytes = uri.as_bytes();
-    let mut decoded = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        let escape = (bytes[i] == b'%')
-            .then(|| bytes.get(i + 1..i + 3))
-            .flatten()
-            .and_then(|hex| u8::from_str_radix(std::str::from_utf8(hex).ok()?, 16).ok());
-        match escape {
-            Some(byte) => {
-                decoded.push(byte);
-                i += 3;
-            }
-            None => {
-                decoded.push(bytes[i]);
-                i += 1;
-            }
-        }
-    }
-    String::from_utf8(decoded).ok()
+/// The buffers a document keeps in files of their own (not in the `.glb`, not in a data
+/// URI), each with its URI.
+fn buffer_files(document: &gltf::Document) -> impl Iterator<Item = (gltf::Buffer<'_>, &str)> {
+    document
+        .buffers()
+        .filter_map(|buffer| match buffer.source() {
+            gltf::buffer::Source::Uri(uri) if !uri.starts_with("data:") => Some((buffer, uri)),
+            _ => None,
+        })
 }
 
 /// Reads a template from the bytes of a `.glb` (or a self-contained `.gltf`); `name` is how
@@ -500,11 +482,7 @@ pub fn template_from_slice(
         source,
     })?;
     // Bytes have no folder: a buffer in a file of its own cannot be read from them.
-    if let Some(buffer) = gltf
-        .document
-        .buffers()
-        .find(|b| matches!(b.source(), gltf::buffer::Source::Uri(uri) if !uri.starts_with("data:")))
-    {
+    if let Some((buffer, _)) = buffer_files(&gltf.document).next() {
         return Err(TemplateError::ExternalBuffer {
             path: name.into(),
             buffer: buffer.index(),
