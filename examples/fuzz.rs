@@ -63,6 +63,15 @@ fn options() -> Result<Options, String> {
     Ok(options)
 }
 
+/// `format`'s seeds in `folders`; an error where there are none to mutate.
+fn seeds(format: Format, folders: &[PathBuf]) -> Result<Vec<fuzz::Seed>, String> {
+    let seeds = fuzz::seeds(format, folders);
+    if seeds.is_empty() {
+        return Err(format!("{}: no seeds found in {folders:?}", format.name()));
+    }
+    Ok(seeds)
+}
+
 fn main() -> ExitCode {
     let options = match options() {
         Ok(options) => options,
@@ -80,11 +89,13 @@ fn main() -> ExitCode {
             eprintln!("fuzz: --write makes one format's case: give --format");
             return ExitCode::from(2);
         };
-        let seeds = fuzz::seeds(format, &folders);
-        if seeds.is_empty() {
-            eprintln!("fuzz: {}: no seeds found", format.name());
-            return ExitCode::FAILURE;
-        }
+        let seeds = match seeds(format, &folders) {
+            Ok(seeds) => seeds,
+            Err(message) => {
+                eprintln!("fuzz: {message}");
+                return ExitCode::FAILURE;
+            }
+        };
         let case = Case::made(format, &seeds, options.first);
         return match std::fs::write(file, &case.bytes) {
             Ok(()) => ExitCode::SUCCESS,
@@ -109,10 +120,7 @@ fn main() -> ExitCode {
                     std::process::id()
                 ));
                 let context = Arc::new(ReaderContext::new(&folders[0], scratch)?);
-                let seeds = fuzz::seeds(format, &folders);
-                if seeds.is_empty() {
-                    return Err(format!("{}: no seeds found", format.name()));
-                }
+                let seeds = seeds(format, &folders)?;
                 let start = Instant::now();
                 let mut told = 0;
                 let figures = fuzz::run(format, &seeds, numbers, &context, limits, |figures| {
@@ -133,7 +141,7 @@ fn main() -> ExitCode {
                         );
                     }
                 });
-                Ok((format, figures, start.elapsed()))
+                Ok::<_, String>((format, figures, start.elapsed()))
             })
         })
         .collect();

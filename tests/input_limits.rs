@@ -112,7 +112,7 @@ fn too_many_correspondences_are_refused_with_the_limit_named() {
 
 #[test]
 fn a_picture_wider_than_the_limit_is_refused_by_the_job_and_the_limit_can_be_raised() {
-    let template = bevy_picture_character::core::template::load_template(
+    let template = load_template(
         &asset_dir().join(paths::MANNEQUIN),
         &TemplateOptions::default(),
     )
