@@ -145,17 +145,10 @@ fn faults_child() {
         );
     };
     assert!(error.to_string().contains("motion `stranger`"), "{error}");
-    // The replaced template's character may have been told twice: fitted from the old
-    // template, then failed from the new. Asset events reach the plugin's systems a frame
-    // after the change (Bevy sends them in PostUpdate, the fits finish in Update), so a fit
-    // that lands in that frame is delivered before the change is seen (issue 24's note).
-    // Its last word must be the failure.
     let seen = app.world().resource::<Seen>();
-    let replaced_fitted = seen.fitted.iter().filter(|&&e| e == replaced).count();
-    assert!(replaced_fitted <= 1 && messages(&app, replaced) == 1 + replaced_fitted);
     let twice: Vec<(Entity, usize, Vec<&String>)> = all
         .iter()
-        .filter(|&&e| e != replaced && messages(&app, e) != 1)
+        .filter(|&&e| messages(&app, e) != 1)
         .map(|&e| {
             let failures = seen.failed.iter().filter(|(f, _)| *f == e).map(|(_, m)| m);
             (

@@ -35,15 +35,42 @@ use bevy::{
 use std::collections::HashSet;
 use std::sync::Arc;
 
+/// Work in the background, and its result once it has landed.
+///
+/// A result is delivered a frame after it lands. Bevy tells asset changes a frame late (it
+/// sends `AssetEvent`s in `PostUpdate`, after these systems), so a result whose inputs
+/// changed just before it landed is held until the change is seen, and then dropped with
+/// its task (the character is fitted again) rather than delivered and then refitted: each
+/// fit ends in one message.
+pub(crate) struct Landing<T> {
+    task: Task<Result<T, PictureCharacterError>>,
+    landed: Option<Result<T, PictureCharacterError>>,
+}
+
+impl<T> Landing<T> {
+    fn new(task: Task<Result<T, PictureCharacterError>>) -> Self {
+        Landing { task, landed: None }
+    }
+
+    /// The result, once it has waited a frame since it landed.
+    fn delivered(&mut self) -> Option<Result<T, PictureCharacterError>> {
+        let delivered = self.landed.take();
+        if delivered.is_none() {
+            self.landed = check_ready(&mut self.task);
+        }
+        delivered
+    }
+}
+
 /// A fit running in the background.
 #[derive(Component)]
-pub(crate) struct FitTask(Task<Result<FitOutcome, PictureCharacterError>>);
+pub(crate) struct FitTask(Landing<FitOutcome>);
 
 /// A fitted character's new session, for a new pose or new parts, being fitted in the
 /// background: the fit before it stays in place until it lands.
 #[derive(Component)]
 pub(crate) struct RefitTask {
-    task: Task<Result<Reposed, PictureCharacterError>>,
+    task: Landing<Reposed>,
     /// The character as it was when the task started: what the new session fits.
     inputs: PictureCharacter,
 }
@@ -199,7 +226,7 @@ impl LoadedInputs<'_> {
                 Ok((session, request, found))
             });
             return Ok(Refitted::Started(Box::new(RefitTask {
-                task,
+                task: Landing::new(task),
                 inputs: spec.clone(),
             })));
         }
@@ -465,7 +492,9 @@ pub(crate) fn start_fits(
                 let progress = FitProgress::default();
                 let told = progress.clone();
                 let task = AsyncComputeTaskPool::get().spawn(async move { job::run(job, &told) });
-                commands.entity(entity).insert((FitTask(task), progress));
+                commands
+                    .entity(entity)
+                    .insert((FitTask(Landing::new(task)), progress));
                 *status = FitStatus::Fitting;
             }
             Err(NotYet::Loading) => {}
@@ -477,7 +506,7 @@ pub(crate) fn start_fits(
 }
 
 /// Turns each finished fit into the character's assets and entities, replacing those of the
-/// fit before it.
+/// fit before it, a frame after it finished ([`Landing`]).
 pub(crate) fn finish_fits(
     mut commands: Commands,
     mut fits: Query<(
@@ -492,7 +521,7 @@ pub(crate) fn finish_fits(
     mut failures: MessageWriter<CharacterFitFailed>,
 ) {
     for (entity, mut task, mut status, spec, previous) in &mut fits {
-        let Some(result) = check_ready(&mut task.0) else {
+        let Some(result) = task.0.delivered() else {
             continue;
         };
         commands.entity(entity).remove::<(FitTask, FitProgress)>();
@@ -579,7 +608,8 @@ pub(crate) fn refit_in_place(
 }
 
 /// Takes each new session fitted in the background for a new pose or new parts in place of
-/// the character's own, and updates its assets and joints where they are.
+/// the character's own, a frame after it finished ([`Landing`]), and updates its assets and
+/// joints where they are.
 pub(crate) fn finish_refits(
     mut commands: Commands,
     mut characters: Query<(
@@ -596,7 +626,7 @@ pub(crate) fn finish_refits(
     mut failures: MessageWriter<CharacterFitFailed>,
 ) {
     for (entity, mut task, mut fit, mut character, mut status) in &mut characters {
-        let Some(result) = check_ready(&mut task.task) else {
+        let Some(result) = task.task.delivered() else {
             continue;
         };
         commands.entity(entity).remove::<RefitTask>();
@@ -648,4 +678,113 @@ pub(crate) fn fail(
     *status = FitStatus::Failed(failed.error.clone());
     failures.write(failed.clone());
     commands.trigger(failed);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::CorrespondenceSource;
+    use crate::core::template::{TemplateOptions, load_template};
+    use crate::defaults::paths;
+    use crate::draw::CharacterMaterial;
+    use bevy::mesh::skinning::SkinnedMeshInverseBindposes;
+
+    /// The messages sent for each character, in order: `None` for fitted, the error for
+    /// failed.
+    #[derive(Resource, Default)]
+    struct Told(Vec<(Entity, Option<String>)>);
+
+    fn tell(
+        mut told: ResMut<Told>,
+        mut fitted: MessageReader<CharacterFitted>,
+        mut failed: MessageReader<CharacterFitFailed>,
+    ) {
+        told.0.extend(fitted.read().map(|m| (m.entity, None)));
+        told.0
+            .extend(failed.read().map(|m| (m.entity, Some(m.error.to_string()))));
+    }
+
+    /// The plugin's systems over the assets they read and write, without a renderer.
+    fn app() -> App {
+        let mut app = App::new();
+        app.add_plugins((MinimalPlugins, AssetPlugin::default()))
+            .init_asset::<Image>()
+            .init_asset::<Mesh>()
+            .init_asset::<StandardMaterial>()
+            .init_asset::<CharacterMaterial>()
+            .init_asset::<SkinnedMeshInverseBindposes>()
+            .init_asset::<AnimationClip>()
+            .init_asset::<CharacterTemplate>()
+            .init_asset::<CorrespondenceSet>()
+            .init_asset::<AnnotatedJoints>()
+            .init_asset::<Motion>()
+            .add_plugins(super::super::PictureCharacterPlugin::default())
+            .init_resource::<Told>()
+            .add_systems(PostUpdate, tell);
+        app
+    }
+
+    /// The race of issue 24: a fit that has finished in the background when one of its
+    /// inputs changes, before the frame that would deliver it. Bevy tells the change in that
+    /// frame's `PostUpdate`, after the fitting systems; the fit must not be delivered from
+    /// the old input and then fitted again, but dropped, and the character told once.
+    #[test]
+    fn a_fit_finished_as_its_template_changes_is_dropped_and_the_character_told_once() {
+        let mut app = app();
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets");
+        let template = load_template(&root.join(paths::MANNEQUIN), &TemplateOptions::default())
+            .expect("the mannequin");
+        let world = app.world_mut();
+        // A picture with nothing drawn on it: a fit of it fails at once, on the coverage.
+        let picture = world.resource_mut::<Assets<Image>>().add(Image::default());
+        let template = world
+            .resource_mut::<Assets<CharacterTemplate>>()
+            .add(CharacterTemplate(template));
+        let spec =
+            PictureCharacter::new(picture, template.clone(), CorrespondenceSource::Automatic);
+        let entity = world.spawn(spec).id();
+        app.update();
+        // Its fit, made one that has finished with an answer of the old template's.
+        let landed = AsyncComputeTaskPool::get()
+            .spawn(async { Err(PictureCharacterError::Removed { input: "stale" }) });
+        while !landed.is_finished() {
+            std::thread::yield_now();
+        }
+        let world = app.world_mut();
+        assert!(matches!(
+            world.get::<FitStatus>(entity),
+            Some(FitStatus::Fitting)
+        ));
+        world
+            .entity_mut(entity)
+            .insert(FitTask(Landing::new(landed)));
+        // The template changed as it would be by its file saved again.
+        let mut templates = world.resource_mut::<Assets<CharacterTemplate>>();
+        let same = templates.get(&template).unwrap().clone();
+        templates.insert(&template, same).unwrap();
+        // Until it has failed, and a few frames on for any later word.
+        let mut frames_after = 0;
+        for _ in 0..2000 {
+            if frames_after == 5 {
+                break;
+            }
+            app.update();
+            if matches!(
+                app.world().get::<FitStatus>(entity),
+                Some(FitStatus::Failed(_))
+            ) {
+                frames_after += 1;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        let told = &app.world().resource::<Told>().0;
+        assert_eq!(told.len(), 1, "told {told:?}");
+        let (whom, error) = &told[0];
+        assert_eq!(*whom, entity);
+        let error = error.as_deref().expect("a picture of nothing fails");
+        assert!(
+            !error.contains("stale"),
+            "the stale fit was delivered: {error}"
+        );
+    }
 }

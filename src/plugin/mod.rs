@@ -69,8 +69,9 @@ pub struct FitSettings {
 }
 
 /// The fitting systems, in the order they run each frame in `Update`: projects applied,
-/// changed inputs marked, fits started, finished fits spawned, new sessions fitted in the
-/// background taken in, refits done in place.
+/// changed inputs marked, fits started, finished fits spawned (a frame after they finish, so
+/// that an input changed meanwhile is seen first), new sessions fitted in the background
+/// taken in, refits done in place.
 #[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
 pub struct PictureCharacterSystems;
 
