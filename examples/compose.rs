@@ -1,7 +1,8 @@
 //! The project's room scene composed in 3D from its picture alone: the character fitted by
 //! its joints and walking, the stack of books fitted with the box template under its feet,
-//! the picture completed behind them, and a ground that takes their shadows. The camera starts
-//! as the picture (the fitting view), then leaves it to circle the scene.
+//! and the room laid out around them: the picture completed behind them, split into the
+//! floor they stand on and the wall behind, both taking their shadows. The camera starts as
+//! the picture, then flies out of it to circle the scene.
 //!
 //! ```text
 //! cargo run --release --example compose
@@ -34,6 +35,10 @@ const SIZE: (u32, u32) = (960, 720);
 /// Seconds the camera holds the picture's view before it moves, and one circle's length.
 const HOLD: f32 = 1.0;
 const CIRCLE: f32 = 8.0;
+
+/// Seconds the camera takes to fly from the picture's view to its circle (where the
+/// picture's view is a perspective one, as a room's is).
+const FLIGHT: f32 = 1.5;
 
 /// Seconds of scene time per update when rendering headless (a captured frame takes two or
 /// three updates).
@@ -103,11 +108,35 @@ fn on_fitted(
 }
 
 /// The camera's view `t` seconds after the scene appeared: the picture's own view at first,
-/// then a circle round the character, above it, swinging from one side to the other.
+/// then, after a second's flight from it, a circle round the character, above it, swinging
+/// from one side to the other.
 fn view_at(scene: &FittedPictureCharacter, t: f32) -> (Projection, Transform) {
     if t < HOLD {
         return scene.matching_camera();
     }
+    let (projection, transform) = circling(scene, t);
+    let flown = ((t - HOLD) / FLIGHT).min(1.0);
+    match (scene.matching_camera(), &projection) {
+        ((Projection::Perspective(from), start), Projection::Perspective(to)) if flown < 1.0 => {
+            let ease = flown * flown * (3.0 - 2.0 * flown);
+            (
+                Projection::Perspective(PerspectiveProjection {
+                    fov: from.fov + (to.fov - from.fov) * ease,
+                    ..from
+                }),
+                Transform {
+                    translation: start.translation.lerp(transform.translation, ease),
+                    rotation: start.rotation.slerp(transform.rotation, ease),
+                    ..transform
+                },
+            )
+        }
+        _ => (projection, transform),
+    }
+}
+
+/// The circling view `t` seconds after the scene appeared.
+fn circling(scene: &FittedPictureCharacter, t: f32) -> (Projection, Transform) {
     let layout = &scene.layout;
     let (lo, hi) = scene.fit.model.mesh.bounds();
     let focus = ((lo + hi) / 2.0).with_y(lo.y + 0.3 * (hi.y - lo.y));

@@ -120,7 +120,7 @@ fn add_ground(
     let Ok(character) = characters.get(fitted.entity) else {
         return;
     };
-    if std::mem::replace(&mut *done, true) || character.ground.is_some() {
+    if std::mem::replace(&mut *done, true) || character.room.is_some() {
         return;
     }
     let (lo, hi) = character.fit.model.mesh.bounds();

@@ -210,6 +210,7 @@ fn small_model(joint_count: usize, weights: [f32; 4]) -> GlbModel {
             roughness: 1.0,
             base_color_texture: None,
             reflectance: None,
+            unlit: false,
         },
         skin: Some(GlbSkin {
             joints: (0..joint_count)

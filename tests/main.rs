@@ -18,6 +18,7 @@ mod core_inpaint;
 mod core_landmarks;
 mod core_parts;
 mod core_properties;
+mod core_room;
 mod core_silhouette;
 mod core_stick_figure;
 mod core_template;

@@ -250,7 +250,7 @@ fn a_project_file_gives_the_character_its_motions_and_the_scene_its_props() {
     let walker = world.get::<FittedPictureCharacter>(walker).unwrap();
     let names: Vec<&str> = walker.clips.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(names, ["walk", "wave"]);
-    assert!(walker.props.is_empty() && walker.backdrop.is_none());
+    assert!(walker.props.is_empty() && walker.room.is_none());
     // The arm drawn across the body is fitted to its own mask (§3).
     let across = world.get::<FittedPictureCharacter>(across).unwrap();
     let limbs: Vec<Limb> = across.fit.parts.iter().map(|p| p.limb).collect();
@@ -262,11 +262,11 @@ fn a_project_file_gives_the_character_its_motions_and_the_scene_its_props() {
     let limbs: Vec<Limb> = brushed.fit.parts.iter().map(|p| p.limb).collect();
     assert_eq!(limbs, [Limb::Arm(Side::Right)]);
 
-    // The room: one prop (the books), the completed picture behind, a ground under the box.
+    // The room: one prop (the books), the completed picture behind them as a wall and a
+    // floor, the floor under the box.
     let room = world.get::<FittedPictureCharacter>(scene).unwrap();
     assert_eq!(room.props.len(), 1);
-    let backdrop = room.backdrop.unwrap();
-    assert!(room.ground.is_some());
+    let laid_out = room.room.expect("the room").layout;
     let books = world.get::<Mesh3d>(room.props[0]).unwrap();
     let books_mesh = world.resource::<Assets<Mesh>>().get(&books.0).unwrap();
     let Some(VertexAttributeValues::Float32x3(books)) =
@@ -295,10 +295,11 @@ fn a_project_file_gives_the_character_its_motions_and_the_scene_its_props() {
         (lowest - top).abs() < 4.0 * pixel,
         "feet at {lowest}, the books' top under them at {top} ({pixel} m a pixel)"
     );
-    // The ground is under the books, the backdrop behind everything.
+    // The floor is under the books, the wall behind everything.
     let bottom = books.iter().map(|p| p[1]).fold(f32::MAX, f32::min);
     assert!((room.layout.ground_height - bottom).abs() < 1e-4);
-    let z_backdrop = world.get::<Transform>(backdrop).unwrap().translation.z;
+    assert!((laid_out.floor_height - bottom).abs() < 1e-4);
+    let z_backdrop = laid_out.wall_depth;
     assert!(books.iter().all(|p| p[2] > z_backdrop));
     assert!(
         room.fit

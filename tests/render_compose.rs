@@ -11,6 +11,7 @@ use bevy::{
 use bevy_picture_character::{
     core::{inpaint::Hole, mask::CoverageMask, raster::triangle_coverage, texture::masked_psnr},
     defaults::paths,
+    draw::{PictureSurfaceMaterial, picture_surface},
     prelude::*,
     render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget, sunlight},
 };
@@ -50,14 +51,20 @@ fn place_camera(renderer: &mut HeadlessRenderer, (projection, transform): (Proje
     world.entity_mut(camera).insert((projection, transform));
 }
 
-/// A world point's pixel in the last rendered frame.
-fn pixel_of(renderer: &mut HeadlessRenderer, point: Vec3) -> Option<Vec2> {
+/// The scene camera, and where it was in the last rendered frame.
+fn scene_camera(renderer: &mut HeadlessRenderer) -> (Camera, GlobalTransform) {
     let world = renderer.world_mut();
     let (camera, at) = world
         .query_filtered::<(&Camera, &GlobalTransform), With<SceneCamera>>()
         .single(world)
         .unwrap();
-    camera.world_to_viewport(at, point).ok()
+    (camera.clone(), *at)
+}
+
+/// A world point's pixel in the last rendered frame.
+fn pixel_of(renderer: &mut HeadlessRenderer, point: Vec3) -> Option<Vec2> {
+    let (camera, at) = scene_camera(renderer);
+    camera.world_to_viewport(&at, point).ok()
 }
 
 /// The first point where the ray from `from` along `direction` meets a triangle of `mesh`.
@@ -404,4 +411,130 @@ fn the_composed_scene_shows_the_picture_and_the_characters_shadow() {
         "feet at {at_feet}, the books' top under them at {at_top}: {gap:.1} picture pixels apart"
     );
     assert!(gap.abs() < 5.0 && at_feet.distance(at_top) < 8.0);
+
+    the_room_lies_where_the_picture_shows_it(&mut renderer, &scene, &away);
+}
+
+/// The floor's and the wall's probe colours, and whether a frame's pixel shows either.
+const FLOOR_PROBE: Color = Color::srgb(1.0, 0.0, 0.0);
+const WALL_PROBE: Color = Color::srgb(0.0, 1.0, 0.0);
+
+fn is_floor_probe(p: &image::Rgba<u8>) -> bool {
+    p.0[0] > 200 && p.0[1] < 60 && p.0[2] < 60
+}
+
+fn is_wall_probe(p: &image::Rgba<u8>) -> bool {
+    p.0[1] > 200 && p.0[0] < 60 && p.0[2] < 60
+}
+
+/// With the floor and the wall drawn in probe colours: through the matching camera the
+/// floor is the picture below the seam and the wall the picture above it; from a low view
+/// at the side and from above, every floor pixel shows a point of the floor lying on the
+/// ground (its ray goes down to the floor's plane and meets it inside the floor), so no
+/// painted floor stands upright.
+fn the_room_lies_where_the_picture_shows_it(
+    renderer: &mut HeadlessRenderer,
+    scene: &FittedPictureCharacter,
+    away: &CoverageMask,
+) {
+    let room = scene.room.expect("the room");
+    let world = renderer.world_mut();
+    let mut materials = world.resource_mut::<Assets<PictureSurfaceMaterial>>();
+    let mut probe = |colour| {
+        let mut material = picture_surface(None, colour);
+        material.extension.darkness = 0.0;
+        MeshMaterial3d(materials.add(material))
+    };
+    let (floor_probe, wall_probe) = (probe(FLOOR_PROBE), probe(WALL_PROBE));
+    world.entity_mut(room.floor).insert(floor_probe);
+    world.entity_mut(room.wall).insert(wall_probe);
+
+    place_camera(renderer, scene.matching_camera());
+    let matching = renderer
+        .capture_png(&output_dir().join("compose_probes_matching.png"))
+        .unwrap();
+    let seam = room.layout.seam_row;
+    let (mut right, mut seen) = (0usize, 0usize);
+    for (x, y, pixel) in matching.enumerate_pixels() {
+        let row = y as f32 + 0.5;
+        if away.get(x as i64, y as i64) < 1.0 || (row - seam).abs() < 1.5 {
+            continue;
+        }
+        seen += 1;
+        let floor = row > seam;
+        if (floor && is_floor_probe(pixel)) || (!floor && is_wall_probe(pixel)) {
+            right += 1;
+        }
+    }
+    let share = right as f64 / seen as f64;
+    eprintln!(
+        "matching view: {:.2}% of {seen} pixels away from the models show the floor below the seam (row {seam:.1}) and the wall above it",
+        share * 100.0
+    );
+    assert!(share > 0.995, "{:.2}%", share * 100.0);
+
+    let floor = room.layout.floor();
+    let (lo, hi) = floor
+        .positions
+        .iter()
+        .fold((Vec3::MAX, Vec3::MIN), |(lo, hi), &p| {
+            (lo.min(p), hi.max(p))
+        });
+    let margin = 0.01 * (hi.x - lo.x);
+    let (centre, height) = ((lo + hi) / 2.0, room.layout.floor_height);
+    let depth = hi.z - lo.z;
+    let floor_centre = centre.with_y(height);
+    let eye_height = Vec3::Y * 0.12 * depth;
+    let views = [
+        // Low at the side, level: the floor below the horizon, the wall seen slanting.
+        (
+            "side",
+            floor_centre + Vec3::new(0.9 * depth, 0.0, 0.2 * depth) + eye_height,
+            floor_centre + eye_height,
+        ),
+        // From above, in front and to the left.
+        (
+            "orbit",
+            floor_centre + Vec3::new(-0.6 * depth, 0.8 * depth, 0.9 * depth),
+            floor_centre,
+        ),
+    ];
+    for (name, eye, target) in views {
+        place_camera(
+            renderer,
+            (
+                Projection::Perspective(default()),
+                Transform::from_translation(eye).looking_at(target, Vec3::Y),
+            ),
+        );
+        let frame = renderer
+            .capture_png(&output_dir().join(format!("compose_probes_{name}.png")))
+            .unwrap();
+        let (camera, at) = scene_camera(renderer);
+        let (mut floor_pixels, mut wall_pixels, mut standing) = (0usize, 0usize, 0usize);
+        for (x, y, pixel) in frame.enumerate_pixels() {
+            wall_pixels += usize::from(is_wall_probe(pixel));
+            if !is_floor_probe(pixel) {
+                continue;
+            }
+            floor_pixels += 1;
+            let pixel = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+            let ray = camera.viewport_to_world(&at, pixel).unwrap();
+            let on_floor = ray.intersect_plane(Vec3::Y * height, InfinitePlane3d::new(Vec3::Y));
+            let lies = on_floor.is_some_and(|t| {
+                let p = ray.get_point(t);
+                (lo.x - margin..=hi.x + margin).contains(&p.x)
+                    && (lo.z - margin..=hi.z + margin).contains(&p.z)
+            });
+            standing += usize::from(!lies);
+        }
+        eprintln!(
+            "{name} view: {floor_pixels} floor pixels, {standing} of them not lying on the floor; {wall_pixels} wall pixels"
+        );
+        assert!(floor_pixels > 20_000 && wall_pixels > 5_000);
+        assert!(
+            standing * 1000 < floor_pixels,
+            "{standing} of {floor_pixels} floor pixels stand above the ground"
+        );
+    }
 }

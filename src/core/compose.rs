@@ -1,23 +1,19 @@
-//! Where the parts of a composed scene go: the picture as a backdrop behind the fitted
-//! character and props, a ground under them, and the camera that sees it all as the picture
-//! was drawn. Everything is in the character's space (Y-up metres, facing +Z), which the
-//! fitting view maps onto the picture.
+//! Where the parts of a composed scene go, as the fit sees them: the picture's rectangle in
+//! the character's space (Y-up metres, facing +Z), which the fitting view maps onto the
+//! picture, the height the models stand at and the depth behind them, where the room's wall
+//! may stand ([`super::room`] lays out the room from these).
 //!
 //! The fit is orthographic, so an orthographic camera looking down −Z over the picture's
-//! rectangle sees each fitted vertex exactly where the fit put it in the picture, and the
-//! backdrop, a rectangle spanning the same picture, lines up with it at any depth.
+//! rectangle sees each fitted vertex exactly where the fit put it in the picture: the
+//! matching camera of a character without a room.
 
 use super::template::TriMesh;
 use super::view::FittingView;
 use bevy::math::{Vec2, Vec3};
-use image::{Rgba, RgbaImage};
 
-/// How far behind the deepest model the backdrop stands, as a fraction of the picture's
-/// height: enough that no vertex reaches through it.
+/// How far behind the deepest model the wall stands at the nearest, as a fraction of the
+/// picture's height: enough that no vertex reaches through it.
 const BACKDROP_GAP: f32 = 0.02;
-
-/// How far in front of the backdrop the ground reaches, in picture heights.
-const GROUND_REACH: f32 = 1.5;
 
 /// The layout of a picture's scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -25,7 +21,7 @@ pub struct SceneLayout {
     pub view: FittingView,
     /// The picture's size in pixels.
     pub picture_size: (u32, u32),
-    /// The backdrop's depth (z, metres): behind every model.
+    /// The nearest depth the wall may stand at (z, metres): behind every model.
     pub backdrop_depth: f32,
     /// The ground's height (y, metres): under every model's lowest point.
     pub ground_height: f32,
@@ -72,23 +68,6 @@ impl SceneLayout {
         Vec3::new(c.x, c.y, 0.0)
     }
 
-    /// The backdrop rectangle's centre: the picture's, at the backdrop's depth.
-    pub fn backdrop_centre(&self) -> Vec3 {
-        self.centre().with_z(self.backdrop_depth)
-    }
-
-    /// The ground rectangle: its centre and its size along x and z. It spans the picture's
-    /// width and reaches from the backdrop toward the viewer.
-    pub fn ground(&self) -> (Vec3, Vec2) {
-        let reach = GROUND_REACH * self.size().y;
-        let centre = Vec3::new(
-            self.centre().x,
-            self.ground_height,
-            self.backdrop_depth + reach / 2.0,
-        );
-        (centre, Vec2::new(self.size().x, reach))
-    }
-
     /// Where the picture point `pixel` (x, y) lies on the plane z = `depth` (metres).
     pub fn point_at(&self, pixel: Vec2, depth: f32) -> Vec3 {
         self.view.unproject(pixel.extend(0.0)).with_z(depth)
@@ -101,30 +80,10 @@ impl SceneLayout {
         self.centre() + Vec3::Z * distance
     }
 
-    /// The picture row (pixels) of the ground line.
-    fn ground_row(&self) -> f32 {
+    /// The picture row (pixels) where the models' feet are: of their lowest point, in the
+    /// fitting view.
+    pub fn ground_row(&self) -> f32 {
         self.view.project_xy(Vec3::Y * self.ground_height).y
-    }
-
-    /// The colour of the ground: the mean of the picture's rows below the ground line (the
-    /// floor the character stands on), or of its lowest rows where the models reach the
-    /// picture's foot.
-    pub fn ground_colour(&self, picture: &RgbaImage) -> Rgba<u8> {
-        let height = picture.height();
-        let below = (self.ground_row().ceil().max(0.0) as u32).min(height);
-        let first = below.min(height.saturating_sub((height / 20).max(1)));
-        let (mut sum, mut count) = ([0u64; 3], 0u64);
-        for y in first..height {
-            for x in 0..picture.width() {
-                let p = picture.get_pixel(x, y).0;
-                for (s, c) in sum.iter_mut().zip(p) {
-                    *s += u64::from(c);
-                }
-                count += 1;
-            }
-        }
-        let mean = sum.map(|s| (s / count.max(1)) as u8);
-        Rgba([mean[0], mean[1], mean[2], 255])
     }
 }
 
@@ -157,28 +116,9 @@ mod tests {
         assert!(view.project_xy(corner).abs_diff_eq(Vec2::ZERO, 1e-4));
         assert!(
             layout
-                .backdrop_centre()
+                .centre()
                 .truncate()
                 .abs_diff_eq(Vec2::new(0.0, 1.5), 1e-5)
         );
-    }
-
-    #[test]
-    fn the_ground_takes_the_colour_of_the_floor_below_the_feet() {
-        let view = FittingView {
-            scale: 100.0,
-            origin: Vec2::new(50.0, 80.0),
-        };
-        // The models stand on row 80; below it the floor is brown, above the wall white.
-        let picture = RgbaImage::from_fn(100, 100, |_, y| {
-            if y >= 80 {
-                Rgba([120, 80, 40, 255])
-            } else {
-                Rgba([250, 250, 250, 255])
-            }
-        });
-        let model = square(Vec3::ZERO, Vec3::new(0.2, 0.5, 0.1));
-        let layout = SceneLayout::new(view, (100, 100), &[&model]);
-        assert_eq!(layout.ground_colour(&picture), Rgba([120, 80, 40, 255]));
     }
 }

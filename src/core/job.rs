@@ -9,6 +9,7 @@ use super::annotation::BodyPoints;
 use super::background::estimate_mask;
 use super::compose::SceneLayout;
 use super::fitted::{FitError, FittedCharacter};
+use super::horizon::floor_horizon;
 use super::inpaint::{Hole, InpaintError, complete};
 use super::mask::CoverageMask;
 use super::part::OccludingPart;
@@ -18,6 +19,7 @@ use super::request::{
     Correspondence, CorrespondenceSource, FitOptions, FitRequest, MaskSource, OffOutline,
     PartSource,
 };
+use super::room::{Room, find_ground_line};
 use super::session::{FitSession, Refit};
 use super::stick_figure::{StickFigure, StickFigureError};
 use super::template::TemplateModel;
@@ -146,10 +148,12 @@ pub struct TexturedProp {
     pub texture: CharacterTexture,
 }
 
-/// The completed picture behind the scene and the ground's colour, taken from it.
+/// The picture completed behind the models, its room laid out in 3D, and the colours of the
+/// plain wall and ground around the picture's, taken from its wall and floor.
 pub struct Backdrop {
     pub picture: RgbaImage,
-    pub ground: Rgba<u8>,
+    pub room: Room,
+    pub plain_colours: [Rgba<u8>; 2],
 }
 
 /// `mask` (the `input` named in errors) as coverage, if it is the picture's size.
@@ -342,11 +346,15 @@ pub fn run_reporting(
     starting(JobStage::Backdrop);
     let backdrop = if backdrop {
         let holes: Vec<&CoverageMask> = std::iter::once(&mask).chain(&prop_masks).collect();
-        let completed = complete_without(&picture, &holes)?;
-        let ground = layout.ground_colour(&completed);
+        let feet_row = layout.ground_row();
+        let ground_line = find_ground_line(&picture, &holes, feet_row);
+        let horizon = floor_horizon(&picture, &holes, ground_line.unwrap_or(feet_row));
+        let room = Room::new(&layout, ground_line, horizon);
+        let completed = complete_room(&picture, &holes, room.seam_row)?;
         Some(Backdrop {
+            plain_colours: room.plain_colours(&completed),
             picture: completed,
-            ground,
+            room,
         })
     } else {
         None
@@ -496,21 +504,49 @@ fn retarget_motions<'a>(
         .collect()
 }
 
-/// `picture` completed (exemplar inpainting) where the `covered` parts were, each grown by
-/// [`HOLE_MARGIN`].
-fn complete_without(
+/// `picture` completed where any of the `covered` masks covers it (each widened by
+/// [`HOLE_MARGIN`]), above `seam_row` from the wall and below it from the floor: a model
+/// standing across the seam leaves a hole filled on each side from that side alone, so that
+/// neither's pattern runs into the other. A side the models cover whole is filled from the
+/// picture as a whole.
+fn complete_room(
     picture: &RgbaImage,
     covered: &[&CoverageMask],
+    seam_row: f32,
 ) -> Result<RgbaImage, InpaintError> {
     let (width, height) = picture.dimensions();
     let holes: Vec<Hole> = covered
         .iter()
         .map(|mask| Hole::around(mask, HOLE_MARGIN))
         .collect();
-    let inside = (0..width * height)
-        .map(|i| holes.iter().any(|h| h.contains(i % width, i / width)))
-        .collect();
-    complete(picture, &Hole::from_pixels(width, height, inside))
+    // The hole over the picture's `rows` from row `top`.
+    let hole_over = |top: u32, rows: u32| {
+        let inside = (0..width * rows)
+            .map(|i| holes.iter().any(|h| h.contains(i % width, top + i / width)))
+            .collect();
+        Hole::from_pixels(width, rows, inside)
+    };
+    let seam = (seam_row.round().max(0.0) as u32).min(height);
+    let mut completed = picture.clone();
+    let mut whole = None;
+    for (top, rows) in [(0, seam), (seam, height - seam)] {
+        if rows == 0 {
+            continue;
+        }
+        let side = image::imageops::crop_imm(picture, 0, top, width, rows).to_image();
+        let filled = match complete(&side, &hole_over(top, rows)) {
+            Err(InpaintError::NothingKnown) => {
+                if whole.is_none() {
+                    whole = Some(complete(picture, &hole_over(0, height))?);
+                }
+                let whole = whole.as_ref().expect("just completed");
+                image::imageops::crop_imm(whole, 0, top, width, rows).to_image()
+            }
+            filled => filled?,
+        };
+        image::imageops::replace(&mut completed, &filled, 0, i64::from(top));
+    }
+    Ok(completed)
 }
 
 /// The middle of a character's lowest points (within `band` metres of the lowest): where it

@@ -35,6 +35,7 @@ pub mod correspondence_file;
 pub mod deform;
 pub mod fitted;
 pub mod geometry;
+pub mod horizon;
 
 pub mod inpaint;
 pub mod job;
@@ -50,6 +51,7 @@ pub mod prop;
 pub mod raster;
 mod regions;
 pub mod request;
+pub mod room;
 pub mod session;
 pub mod silhouette;
 pub mod solve;

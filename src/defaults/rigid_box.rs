@@ -54,6 +54,7 @@ pub fn rigid_box() -> GlbModel {
             roughness: 0.8,
             base_color_texture: None,
             reflectance: None,
+            unlit: false,
         },
         skin: None,
         animations: Vec::new(),

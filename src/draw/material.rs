@@ -14,6 +14,8 @@ use bevy::{
     shader::ShaderRef,
 };
 
+use super::surface::PictureSurfaceMaterial;
+
 /// How much light a character's paint reflects at normal incidence (Bevy's reflectance; 0.5
 /// is a plain dielectric's 4%): a drawing has little sheen.
 pub const PAINT_REFLECTANCE: f32 = 0.2;
@@ -79,7 +81,8 @@ pub fn character_material(texture: Handle<Image>, size: UVec2) -> CharacterMater
     }
 }
 
-/// Renders [`CharacterMaterial`]: its shader and Bevy's material plugin for it. The
+/// Renders [`CharacterMaterial`] and the room's [`PictureSurfaceMaterial`]: their shaders
+/// and Bevy's material plugins for them. The
 /// [`crate::PictureCharacterPlugins`] add it; add it yourself to show a character without
 /// them. Adding it again (the headless renderer adds it too) changes nothing.
 pub struct CharacterMaterialPlugin;
@@ -90,7 +93,11 @@ impl Plugin for CharacterMaterialPlugin {
             return;
         }
         embedded_asset!(app, "material.wgsl");
-        app.add_plugins(MaterialPlugin::<CharacterMaterial>::default());
+        embedded_asset!(app, "surface.wgsl");
+        app.add_plugins((
+            MaterialPlugin::<CharacterMaterial>::default(),
+            MaterialPlugin::<PictureSurfaceMaterial>::default(),
+        ));
     }
 
     fn is_unique(&self) -> bool {

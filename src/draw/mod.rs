@@ -1,13 +1,16 @@
 //! Bevy assets from a fitted character: its mesh (positions, smooth normals, its two sets of
 //! texture coordinates, and joint indices and weights where it has a skin), its texture as an
-//! `Image` and the material that shows it ([`material`]).
+//! `Image` and the material that shows it ([`material`]); the material of a composed
+//! picture's room ([`surface`]).
 
 pub mod material;
+pub mod surface;
 
 pub use material::{
     CharacterMaterial, CharacterMaterialPlugin, PAINT_REFLECTANCE, WellSeenColours,
     character_material,
 };
+pub use surface::{CaughtShadows, PictureSurfaceMaterial, picture_surface, surface_mesh};
 
 use crate::core::template::TemplateModel;
 use crate::core::texture::CharacterTexture;

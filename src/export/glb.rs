@@ -2,7 +2,8 @@
 //!
 //! [`GlbModel`] is the plain description of one (optionally skinned) triangle mesh with its
 //! material and joint hierarchy; [`write_glb`] lays it out as a single binary buffer and a
-//! glTF 2.0 JSON document. The output is deterministic: the same model gives the same bytes.
+//! glTF 2.0 JSON document, and [`write_scene`] lays out several side by side, with a camera.
+//! The output is deterministic: the same models give the same bytes.
 
 use bevy::math::{Affine3A, Mat4, Quat, Vec2, Vec3};
 use gltf::json::{
@@ -14,8 +15,9 @@ use gltf::json::{
 use std::collections::BTreeMap;
 use thiserror::Error;
 
-/// The glTF extension that carries a material's reflectance.
+/// The glTF extensions that carry a material's reflectance, and that it is unlit.
 const SPECULAR_EXTENSION: &str = "KHR_materials_specular";
+const UNLIT_EXTENSION: &str = "KHR_materials_unlit";
 
 /// A mesh, its material and (for a character) its skeleton and skin, ready to be written.
 #[derive(Clone, Debug)]
@@ -67,6 +69,22 @@ pub struct GlbMaterial {
     /// How much light a dielectric surface reflects at normal incidence, in Bevy's terms (0.5
     /// is glTF's default 4%); written as `KHR_materials_specular`'s factor where given.
     pub reflectance: Option<f32>,
+    /// Shown as its colours are, whatever the light (`KHR_materials_unlit`): a picture.
+    pub unlit: bool,
+}
+
+/// A perspective camera and where it stands: it looks down its own −Z, +Y up (glTF 2.0
+/// §3.10).
+#[derive(Clone, Debug)]
+pub struct GlbCamera {
+    pub name: String,
+    /// The vertical field of view (radians).
+    pub yfov: f32,
+    pub aspect_ratio: f32,
+    pub znear: f32,
+    pub zfar: f32,
+    pub translation: Vec3,
+    pub rotation: Quat,
 }
 
 /// One joint of a skeleton, in its rest (bind) pose relative to its parent.
@@ -156,7 +174,19 @@ pub enum GlbExportError {
 
 /// Lays `model` out as a `.glb` file.
 pub fn write_glb(model: &GlbModel) -> Result<Vec<u8>, GlbExportError> {
-    validate(model)?;
+    write_scene(&model.name, &[model], None)
+}
+
+/// Lays `models` out as one `.glb` file's scene named `name`, each with its own nodes (its
+/// mesh, and its skeleton where it has one), with `camera` where given.
+pub fn write_scene(
+    name: &str,
+    models: &[&GlbModel],
+    camera: Option<&GlbCamera>,
+) -> Result<Vec<u8>, GlbExportError> {
+    for model in models {
+        validate(model)?;
+    }
     let mut root = json::Root {
         asset: json::Asset {
             generator: Some(concat!("bevy_picture_character ", env!("CARGO_PKG_VERSION")).into()),
@@ -166,26 +196,63 @@ pub fn write_glb(model: &GlbModel) -> Result<Vec<u8>, GlbExportError> {
         ..Default::default()
     };
     let mut bin = BinaryChunk::default();
-    let mesh = &model.mesh;
+    let mut scene_nodes = Vec::new();
+    for model in models {
+        scene_nodes.extend(push_model(&mut root, &mut bin, model));
+    }
+    let materials = || models.iter().map(|model| &model.material);
+    if materials().any(|material| material.reflectance.is_some()) {
+        root.extensions_used.push(SPECULAR_EXTENSION.into());
+    }
+    if materials().any(|material| material.unlit) {
+        root.extensions_used.push(UNLIT_EXTENSION.into());
+    }
+    if let Some(camera) = camera {
+        scene_nodes.push(push_camera(&mut root, camera));
+    }
+    let scene = root.push(json::Scene {
+        extensions: None,
+        extras: Default::default(),
+        name: Some(name.into()),
+        nodes: scene_nodes,
+    });
+    root.scene = Some(scene);
 
+    root.push(json::Buffer {
+        byte_length: USize64::from(bin.bytes.len()),
+        extensions: None,
+        extras: Default::default(),
+        name: None,
+        uri: None,
+    });
+    glb_bytes(&root, bin)
+}
+
+/// Adds `model`'s mesh, material, skin and animations to `root`; returns its root nodes.
+fn push_model(
+    root: &mut json::Root,
+    bin: &mut BinaryChunk,
+    model: &GlbModel,
+) -> Vec<Index<json::Node>> {
+    let mesh = &model.mesh;
     let mut attributes = BTreeMap::new();
     let (min, max) = bounds(&mesh.positions);
     let position = bin.push_accessor(
-        &mut root,
+        root,
         Array::floats(&mesh.positions, Type::Vec3, |p| p.to_array()),
         Some(Target::ArrayBuffer),
         Some((min.to_array().into(), max.to_array().into())),
     );
     attributes.insert(Checked::Valid(json::mesh::Semantic::Positions), position);
     let normal = bin.push_accessor(
-        &mut root,
+        root,
         Array::floats(&mesh.normals, Type::Vec3, |n| n.to_array()),
         Some(Target::ArrayBuffer),
         None,
     );
     attributes.insert(Checked::Valid(json::mesh::Semantic::Normals), normal);
     let uv = bin.push_accessor(
-        &mut root,
+        root,
         Array::floats(&mesh.uvs, Type::Vec2, |uv| uv.to_array()),
         Some(Target::ArrayBuffer),
         None,
@@ -194,14 +261,14 @@ pub fn write_glb(model: &GlbModel) -> Result<Vec<u8>, GlbExportError> {
 
     if let Some(skin) = &model.skin {
         let joints = bin.push_accessor(
-            &mut root,
+            root,
             Array::joints(&skin.joint_indices),
             Some(Target::ArrayBuffer),
             None,
         );
         attributes.insert(Checked::Valid(json::mesh::Semantic::Joints(0)), joints);
         let weights = bin.push_accessor(
-            &mut root,
+            root,
             Array::floats(&skin.weights, Type::Vec4, |w| *w),
             Some(Target::ArrayBuffer),
             None,
@@ -210,7 +277,7 @@ pub fn write_glb(model: &GlbModel) -> Result<Vec<u8>, GlbExportError> {
     }
 
     let indices = bin.push_accessor(
-        &mut root,
+        root,
         Array::indices(&mesh.indices),
         Some(Target::ElementArrayBuffer),
         None,
@@ -220,11 +287,8 @@ pub fn write_glb(model: &GlbModel) -> Result<Vec<u8>, GlbExportError> {
         .material
         .base_color_texture
         .as_ref()
-        .map(|png| push_texture(&mut root, &mut bin, png));
+        .map(|png| push_texture(root, bin, png));
     let material = root.push(material_json(&model.material, texture));
-    if model.material.reflectance.is_some() {
-        root.extensions_used.push(SPECULAR_EXTENSION.into());
-    }
     let mesh_index = root.push(json::Mesh {
         extensions: None,
         extras: Default::default(),
@@ -241,42 +305,55 @@ pub fn write_glb(model: &GlbModel) -> Result<Vec<u8>, GlbExportError> {
         weights: None,
     });
 
-    let mut scene_nodes = Vec::new();
+    let mut model_nodes = Vec::new();
     let mut mesh_node = json::Node {
         mesh: Some(mesh_index),
         name: Some(mesh.name.clone()),
         ..Default::default()
     };
     if let Some(skin) = &model.skin {
-        let (skin_index, skeleton_roots, first_joint) = push_skin(&mut root, &mut bin, skin);
+        let (skin_index, skeleton_roots, first_joint) = push_skin(root, bin, skin);
         mesh_node.skin = Some(skin_index);
-        scene_nodes.extend(skeleton_roots);
+        model_nodes.extend(skeleton_roots);
         let nodes: Vec<u32> = (0..skin.joints.len() as u32)
             .map(|j| first_joint + j)
             .collect();
         for animation in &model.animations {
-            push_animation(&mut root, &mut bin, animation, &nodes);
+            push_animation(root, bin, animation, &nodes);
         }
     }
     // The mesh and the skeleton are the scene's roots: a skinned mesh's parents would move
     // nothing (glTF 2.0 §3.7.3.3), so the validator asks that it have none.
-    scene_nodes.insert(0, root.push(mesh_node));
-    let scene = root.push(json::Scene {
-        extensions: None,
-        extras: Default::default(),
-        name: Some(model.name.clone()),
-        nodes: scene_nodes,
-    });
-    root.scene = Some(scene);
+    model_nodes.insert(0, root.push(mesh_node));
+    model_nodes
+}
 
-    root.push(json::Buffer {
-        byte_length: USize64::from(bin.bytes.len()),
+/// Adds `camera` and the node that places it; returns the node.
+fn push_camera(root: &mut json::Root, camera: &GlbCamera) -> Index<json::Node> {
+    let index = root.push(json::Camera {
+        name: Some(camera.name.clone()),
+        orthographic: None,
+        perspective: Some(json::camera::Perspective {
+            aspect_ratio: Some(camera.aspect_ratio),
+            yfov: camera.yfov,
+            zfar: Some(camera.zfar),
+            znear: camera.znear,
+            extensions: None,
+            extras: Default::default(),
+        }),
+        type_: Checked::Valid(json::camera::Type::Perspective),
         extensions: None,
         extras: Default::default(),
-        name: None,
-        uri: None,
     });
-    glb_bytes(&root, bin)
+    root.push(json::Node {
+        camera: Some(index),
+        name: Some(camera.name.clone()),
+        translation: Some(camera.translation.to_array()),
+        rotation: Some(json::scene::UnitQuaternion(
+            camera.rotation.normalize().to_array(),
+        )),
+        ..Default::default()
+    })
 }
 
 /// Adds `animation` to the `.glb` file `bytes`, its joint `j` animating node `nodes[j]` of
@@ -564,16 +641,19 @@ fn push_texture(root: &mut json::Root, bin: &mut BinaryChunk, png: &[u8]) -> Ind
 
 fn material_json(material: &GlbMaterial, texture: Option<Index<json::Texture>>) -> json::Material {
     // KHR_materials_specular scales the dielectric F0 of 4%, which is Bevy's reflectance 0.5.
-    let extensions = material.reflectance.map(|reflectance| {
-        let mut others = serde_json::Map::new();
+    let mut others = serde_json::Map::new();
+    if let Some(reflectance) = material.reflectance {
         others.insert(
             SPECULAR_EXTENSION.into(),
             serde_json::json!({ "specularFactor": reflectance / 0.5 }),
         );
-        json::extensions::material::Material {
-            others,
-            ..Default::default()
-        }
+    }
+    if material.unlit {
+        others.insert(UNLIT_EXTENSION.into(), serde_json::json!({}));
+    }
+    let extensions = (!others.is_empty()).then(|| json::extensions::material::Material {
+        others,
+        ..Default::default()
     });
     json::Material {
         extensions,
@@ -729,6 +809,7 @@ mod tests {
                 roughness: 0.5,
                 base_color_texture: None,
                 reflectance: None,
+                unlit: false,
             },
             skin: Some(GlbSkin {
                 joints: vec![

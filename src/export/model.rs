@@ -138,6 +138,7 @@ pub fn character_model(
             roughness: 0.9,
             base_color_texture,
             reflectance: Some(PAINT_REFLECTANCE),
+            unlit: false,
         },
         skin,
         animations: Vec::new(),

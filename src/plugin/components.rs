@@ -5,7 +5,7 @@ use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 use super::error::PictureCharacterError;
 use crate::core::{
     CorrespondenceSource, FittedCharacter, MaskSource, PartSource, PoseTurns, compose::SceneLayout,
-    job::JobStage, texture::paint::TexturePaint,
+    job::JobStage, room::Room, texture::paint::TexturePaint,
 };
 use crate::draw::CharacterMaterial;
 use crate::motion::{bvh::Motion, clip::RootMotion};
@@ -266,8 +266,9 @@ pub struct FittedPictureCharacter {
     /// Each motion's name and clip, in the order given.
     pub clips: Vec<(String, Handle<AnimationClip>)>,
     pub props: Vec<Entity>,
-    pub backdrop: Option<Entity>,
-    pub ground: Option<Entity>,
+    /// The room the picture shows, where it is composed with a backdrop.
+    #[reflect(ignore)]
+    pub room: Option<PictureRoom>,
     #[reflect(ignore)]
     pub layout: SceneLayout,
     /// The fit itself: view, contour, silhouette, correspondences and timings.
@@ -275,19 +276,52 @@ pub struct FittedPictureCharacter {
     pub fit: Arc<FittedCharacter>,
 }
 
+/// A composed picture's room, as spawned: its layout and the entities that draw its wall,
+/// its floor and the plain wall and ground around them (children of the
+/// [`PictureCharacter`]'s entity).
+#[derive(Clone, Copy, Debug)]
+pub struct PictureRoom {
+    pub wall: Entity,
+    pub floor: Entity,
+    pub plain_wall: Entity,
+    pub ground: Entity,
+    pub layout: Room,
+}
+
 impl FittedPictureCharacter {
     /// Every entity this fit spawned (each with its children).
     pub fn parts(&self) -> impl Iterator<Item = Entity> + '_ {
         std::iter::once(self.body)
             .chain(self.props.iter().copied())
-            .chain(self.backdrop)
-            .chain(self.ground)
+            .chain(
+                self.room
+                    .iter()
+                    .flat_map(|room| [room.wall, room.floor, room.ground]),
+            )
     }
 
-    /// The camera that sees the scene as the picture was drawn: orthographic, looking down
-    /// −Z over the picture's rectangle, in the [`PictureCharacter`] entity's space. Its
-    /// viewport should have the picture's aspect ratio.
+    /// The camera that sees the scene as the picture was drawn, in the [`PictureCharacter`]
+    /// entity's space; its viewport should have the picture's aspect ratio. In a room, the
+    /// room's pinhole camera ([`crate::core::room`]), which sees the floor lying flat as it
+    /// was drawn; without one, orthographic, looking down −Z over the picture's rectangle,
+    /// which sees the fitted models exactly as the fit placed them.
     pub fn matching_camera(&self) -> (Projection, Transform) {
+        if let Some(room) = &self.room {
+            let camera = &room.layout.camera;
+            let (width, height) = camera.picture_size;
+            // Far enough to see the wall and the ground behind it.
+            let far = 4.0 * (camera.eye.z - room.layout.wall_depth);
+            let projection = Projection::Perspective(PerspectiveProjection {
+                fov: camera.vertical_fov(),
+                aspect_ratio: width as f32 / height as f32,
+                near: far * 1e-4,
+                far,
+                ..PerspectiveProjection::default()
+            });
+            let transform =
+                Transform::from_translation(camera.eye).with_rotation(camera.rotation());
+            return (projection, transform);
+        }
         let size = self.layout.size();
         // Far enough in front that nothing of the scene is behind the camera.
         let distance = size.y * 4.0;

@@ -686,7 +686,7 @@ mod tests {
     use crate::core::CorrespondenceSource;
     use crate::core::template::{TemplateOptions, load_template};
     use crate::defaults::paths;
-    use crate::draw::CharacterMaterial;
+    use crate::draw::{CharacterMaterial, PictureSurfaceMaterial};
     use bevy::mesh::skinning::SkinnedMeshInverseBindposes;
 
     /// The messages sent for each character, in order: `None` for fitted, the error for
@@ -710,8 +710,8 @@ mod tests {
         app.add_plugins((MinimalPlugins, AssetPlugin::default()))
             .init_asset::<Image>()
             .init_asset::<Mesh>()
-            .init_asset::<StandardMaterial>()
             .init_asset::<CharacterMaterial>()
+            .init_asset::<PictureSurfaceMaterial>()
             .init_asset::<SkinnedMeshInverseBindposes>()
             .init_asset::<AnimationClip>()
             .init_asset::<CharacterTemplate>()

@@ -1,7 +1,7 @@
 //! One fit as a background job: the inputs copied out of their assets, then off the main
 //! thread the pictures read out of their images, the core's job run ([`crate::core::job`])
 //! and its results made Bevy assets (the skinned mesh, the texture, each motion's clip, the
-//! props' meshes, the backdrop), so that the frame that receives it only adds assets and
+//! props' meshes, the room's), so that the frame that receives it only adds assets and
 //! spawns entities.
 
 use super::components::FitProgress;
@@ -13,7 +13,7 @@ use crate::core::{
     template::TemplateModel,
     texture::paint::TexturePaint,
 };
-use crate::draw::{character_mesh, skinned_character_mesh, texture_image};
+use crate::draw::{character_mesh, skinned_character_mesh, surface_mesh, texture_image};
 use crate::motion::{
     bvh::Motion,
     clip::{RootMotion, clip_of},
@@ -51,8 +51,18 @@ pub(crate) struct FitOutcome {
     pub job: FinishedJob,
     pub character: CharacterParts,
     pub props: Vec<PropParts>,
-    /// The picture with the character and props taken out, and the ground's colour.
-    pub backdrop: Option<(Image, Color)>,
+    /// The room laid out behind and under the models.
+    pub room: Option<RoomParts>,
+}
+
+/// A composed picture's room as meshes: the wall and the floor, textured by the picture
+/// completed behind the models, and the plain wall and ground around them in their colours.
+pub(crate) struct RoomParts {
+    pub picture: Image,
+    pub wall: Mesh,
+    pub floor: Mesh,
+    pub plain_wall: (Mesh, Color),
+    pub ground: (Mesh, Color),
 }
 
 /// The fitted character's own assets: what a refit makes anew.
@@ -140,18 +150,28 @@ pub(crate) fn run(
             texture: texture_image(&prop.texture),
         })
         .collect();
-    let backdrop = finished.backdrop.as_ref().map(|backdrop| {
-        let [r, g, b, _] = backdrop.ground.0;
-        (
-            Image::from_dynamic(backdrop.picture.clone().into(), true, default()),
-            Color::srgb_u8(r, g, b),
-        )
+    let room = finished.backdrop.as_ref().map(|backdrop| {
+        let room = &backdrop.room;
+        let [wall_colour, ground_colour] = backdrop
+            .plain_colours
+            .map(|image::Rgba([r, g, b, _])| Color::srgb_u8(r, g, b));
+        let plain = |normal: Vec3, (centre, size): (Vec3, Vec2)| {
+            let plane = Plane3d::new(normal, size / 2.0);
+            plane.mesh().build().translated_by(centre)
+        };
+        RoomParts {
+            picture: Image::from_dynamic(backdrop.picture.clone().into(), true, default()),
+            wall: surface_mesh(&room.wall()),
+            floor: surface_mesh(&room.floor()),
+            plain_wall: (plain(Vec3::Z, room.plain_wall()), wall_colour),
+            ground: (plain(Vec3::Y, room.ground()), ground_colour),
+        }
     });
     Ok(FitOutcome {
         job: finished,
         character,
         props,
-        backdrop,
+        room,
     })
 }
 

@@ -15,7 +15,7 @@ pub mod spawn;
 pub use assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 pub use components::{
     CharacterCorrespondences, CharacterFitFailed, CharacterFitted, CharacterMask, CharacterPart,
-    FitProgress, FitStatus, FittedPictureCharacter, PictureCharacter, PictureProp,
+    FitProgress, FitStatus, FittedPictureCharacter, PictureCharacter, PictureProp, PictureRoom,
 };
 pub use error::PictureCharacterError;
 pub(crate) use fitting::{CharacterFit, RefitInPlace, modified};

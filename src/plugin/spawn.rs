@@ -1,19 +1,19 @@
 //! A finished fit as assets and entities, in two steps: `add_assets` adds its assets to
 //! their collections, `spawn_fit` spawns the entities that draw them — the skinned
 //! character under a body entity (its joints named and parented in the fitted rest pose, each
-//! with its animation target id), the props, the backdrop and the ground, all children of the
+//! with its animation target id), the props and the room (wall, floor and ground), all children of the
 //! [`super::PictureCharacter`]'s entity. A refit in place (`replace_character`) puts the
 //! character's new assets where the old ones were and moves the joints it already has.
 
-use super::components::FittedPictureCharacter;
+use super::components::{FittedPictureCharacter, PictureRoom};
 use super::job::{CharacterParts, FitOutcome};
-use crate::core::{compose::SceneLayout, job::FinishedJob, template::Skeleton};
-use crate::draw::{CharacterMaterial, character_material};
+use crate::core::{compose::SceneLayout, job::FinishedJob, room::Room, template::Skeleton};
+use crate::draw::{CharacterMaterial, PictureSurfaceMaterial, character_material, picture_surface};
 use crate::motion::{clip::joint_target, play::PlayMotion};
 use bevy::{
     camera::visibility::DynamicSkinnedMeshBounds,
     ecs::system::SystemParam,
-    light::{NotShadowCaster, NotShadowReceiver},
+    light::NotShadowCaster,
     mesh::skinning::{SkinnedMesh, SkinnedMeshInverseBindposes},
     prelude::*,
 };
@@ -24,8 +24,8 @@ use std::sync::Arc;
 pub(crate) struct SceneAssets<'w> {
     meshes: ResMut<'w, Assets<Mesh>>,
     images: ResMut<'w, Assets<Image>>,
-    materials: ResMut<'w, Assets<StandardMaterial>>,
     character_materials: ResMut<'w, Assets<CharacterMaterial>>,
+    surface_materials: ResMut<'w, Assets<PictureSurfaceMaterial>>,
     inverse_bindposes: ResMut<'w, Assets<SkinnedMeshInverseBindposes>>,
     clips: ResMut<'w, Assets<AnimationClip>>,
 }
@@ -80,9 +80,20 @@ pub fn spawn_skeleton(commands: &mut Commands, skeleton: &Skeleton, parent: Enti
 pub(crate) struct FitAssets {
     character: CharacterAssets,
     props: Vec<(Handle<Mesh>, Handle<CharacterMaterial>)>,
-    /// The backdrop's and the ground's meshes and materials.
-    backdrop: Option<[(Handle<Mesh>, Handle<StandardMaterial>); 2]>,
+    /// The room's wall, floor and ground: their meshes and materials, and its layout.
+    room: Option<(RoomAssets, Room)>,
     layout: SceneLayout,
+}
+
+/// A room surface's mesh and material.
+type SurfaceAssets = (Handle<Mesh>, Handle<PictureSurfaceMaterial>);
+
+/// The room's surfaces.
+struct RoomAssets {
+    wall: SurfaceAssets,
+    floor: SurfaceAssets,
+    plain_wall: SurfaceAssets,
+    ground: SurfaceAssets,
 }
 
 /// The fitted character's own assets: those a refit replaces in place.
@@ -120,7 +131,7 @@ pub(crate) fn add_assets(
                 clips,
             },
         props,
-        backdrop,
+        room,
     } = outcome;
     let texture_size = texture.size();
     let texture = assets.images.add(texture);
@@ -153,36 +164,30 @@ pub(crate) fn add_assets(
         })
         .collect();
     let layout = job.layout;
-    let backdrop = backdrop.map(|(picture, ground_colour)| {
-        let size = layout.size();
-        let (_, extent) = layout.ground();
-        let picture = assets.images.add(picture);
-        [
+    let room = room.zip(job.backdrop.as_ref()).map(|(parts, backdrop)| {
+        let picture = assets.images.add(parts.picture);
+        let mut surface = |mesh: Mesh, picture: Option<Handle<Image>>, colour: Color| {
+            let material = picture_surface(picture, colour);
             (
-                assets.meshes.add(Rectangle::new(size.x, size.y)),
-                // Unlit: the picture shows as it was drawn, whatever the scene's light.
-                assets.materials.add(StandardMaterial {
-                    base_color_texture: Some(picture),
-                    unlit: true,
-                    ..default()
-                }),
-            ),
-            (
-                assets
-                    .meshes
-                    .add(Plane3d::new(Vec3::Y, extent / 2.0).mesh()),
-                assets.materials.add(StandardMaterial {
-                    base_color: ground_colour,
-                    perceptual_roughness: 0.9,
-                    ..default()
-                }),
-            ),
-        ]
+                assets.meshes.add(mesh),
+                assets.surface_materials.add(material),
+            )
+        };
+        let on_picture = Some(picture);
+        let (plain_wall, wall_colour) = parts.plain_wall;
+        let (ground, ground_colour) = parts.ground;
+        let room_assets = RoomAssets {
+            wall: surface(parts.wall, on_picture.clone(), Color::WHITE),
+            floor: surface(parts.floor, on_picture, Color::WHITE),
+            plain_wall: surface(plain_wall, None, wall_colour),
+            ground: surface(ground, None, ground_colour),
+        };
+        (room_assets, backdrop.room)
     });
     let fit_assets = FitAssets {
         character,
         props,
-        backdrop,
+        room,
         layout,
     };
     (fit_assets, job)
@@ -198,7 +203,7 @@ pub(crate) fn spawn_fit(
     let FitAssets {
         character,
         props,
-        backdrop,
+        room,
         layout,
     } = fit_assets;
     let body = commands
@@ -247,39 +252,28 @@ pub(crate) fn spawn_fit(
         })
         .collect();
 
-    let (backdrop, ground) = match backdrop {
-        Some(
-            [
-                (picture_mesh, picture_material),
-                (ground_mesh, ground_material),
-            ],
-        ) => {
-            let backdrop = commands
+    let room = room.map(|(assets, layout)| {
+        // The room takes shadows and casts none: the models stand in it.
+        let mut spawn = |name: &'static str, (mesh, material): SurfaceAssets| {
+            let entity = commands
                 .spawn((
-                    Name::new("backdrop"),
-                    Mesh3d(picture_mesh),
-                    MeshMaterial3d(picture_material),
-                    Transform::from_translation(layout.backdrop_centre()),
-                    NotShadowCaster,
-                    NotShadowReceiver,
-                ))
-                .id();
-            // Seen from the matching camera the ground is edge-on, so it hides nothing of the
-            // picture; seen from above it takes the character's shadow.
-            let ground = commands
-                .spawn((
-                    Name::new("ground"),
-                    Mesh3d(ground_mesh),
-                    MeshMaterial3d(ground_material),
-                    Transform::from_translation(layout.ground().0),
+                    Name::new(name),
+                    Mesh3d(mesh),
+                    MeshMaterial3d(material),
                     NotShadowCaster,
                 ))
                 .id();
-            commands.entity(root).add_children(&[backdrop, ground]);
-            (Some(backdrop), Some(ground))
+            commands.entity(root).add_child(entity);
+            entity
+        };
+        PictureRoom {
+            wall: spawn("wall", assets.wall),
+            floor: spawn("floor", assets.floor),
+            plain_wall: spawn("plain wall", assets.plain_wall),
+            ground: spawn("ground", assets.ground),
+            layout,
         }
-        None => (None, None),
-    };
+    });
     FittedPictureCharacter {
         body,
         joints,
@@ -289,8 +283,7 @@ pub(crate) fn spawn_fit(
         inverse_bindposes: character.inverse_bindposes,
         clips: character.clips,
         props,
-        backdrop,
-        ground,
+        room,
         layout,
         fit: Arc::new(fitted.clone()),
     }

@@ -80,6 +80,7 @@ pub fn mannequin() -> GlbModel {
             roughness: 0.65,
             base_color_texture: None,
             reflectance: None,
+            unlit: false,
         },
         skin: Some(GlbSkin {
             joints,
