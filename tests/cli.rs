@@ -1,7 +1,8 @@
 //! The command-line tool, run as a user runs it: `fit` on the project's drawing and the real
 //! ones writes a `.glb` that reads back with its texture and motions and a report with every
 //! field, `retarget` adds a motion to such a file (or any skinned one) that keeps the character
-//! upright, and `render` draws that file turning and walking; bad input exits with 1 and names the file, bad usage with 2; nothing is overwritten
+//! upright, `compose` writes a project's whole scene with its room and camera, and `render`
+//! draws that file turning and walking; bad input exits with 1 and names the file, bad usage with 2; nothing is overwritten
 //! without `--force`; every command has `--help`.
 
 use crate::common::{
@@ -224,6 +225,7 @@ fn every_command_has_help_and_inspect_shows_skeletons() {
     for arguments in [
         vec!["--help"],
         vec!["fit", "--help"],
+        vec!["compose", "--help"],
         vec!["inspect", "--help"],
     ] {
         let output = tool(&arguments);
@@ -242,6 +244,85 @@ fn every_command_has_help_and_inspect_shows_skeletons() {
     assert!(mapped.status.success(), "{}", stderr(&mapped));
     let mapped = String::from_utf8_lossy(&mapped.stdout);
     assert!(mapped.contains("LeftForeArm"), "{mapped}");
+}
+
+#[test]
+fn compose_writes_the_room_scene_whole_and_refuses_a_project_that_leaves_its_folder() {
+    let out = cli_dir().join("composed_room.glb");
+    let project = text(&asset_dir().join(paths::ROOM_SCENE_PROJECT));
+    let output = tool(&["compose", &project, "--out", &text(&out), "--force"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let (document, _, _) = gltf::import(&out).unwrap();
+    let names: Vec<String> = document
+        .nodes()
+        .filter(|node| node.mesh().is_some())
+        .filter_map(|node| node.name().map(str::to_owned))
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "composed_room_mesh",
+            "composed_room_prop_0_mesh",
+            "composed_room_room_mesh",
+            "composed_room_plain_wall_mesh",
+            "composed_room_ground_mesh"
+        ]
+    );
+    let animations: Vec<_> = document.animations().filter_map(|a| a.name()).collect();
+    assert_eq!(animations, ["walk"]);
+    let camera = document.cameras().next().expect("the matching camera");
+    let gltf::camera::Projection::Perspective(lens) = camera.projection() else {
+        panic!("a perspective camera");
+    };
+    assert!((lens.aspect_ratio().unwrap() - 960.0 / 720.0).abs() < 1e-4);
+    assert!(
+        document
+            .extensions_used()
+            .any(|extension| extension == "KHR_materials_unlit")
+    );
+    // Written again only with --force.
+    let again = tool(&["compose", &project, "--out", &text(&out)]);
+    assert_eq!(again.status.code(), Some(1));
+    assert!(stderr(&again).contains("--force"), "{}", stderr(&again));
+
+    // A project whose picture is outside the asset folder: refused, naming the field.
+    let folder = cli_dir().join("compose_bad/assets/scene");
+    std::fs::create_dir_all(&folder).unwrap();
+    let leaving = folder.join("leaving.picchar.ron");
+    std::fs::write(
+        &leaving,
+        r#"(picture: "../../outside.png", template: "t.glb", correspondences: Automatic)"#,
+    )
+    .unwrap();
+    let refused = tool(&[
+        "compose",
+        &text(&leaving),
+        "--out",
+        &text(&folder.join("x.glb")),
+    ]);
+    assert_eq!(refused.status.code(), Some(1), "{}", stderr(&refused));
+    assert!(
+        stderr(&refused).contains("picture") && stderr(&refused).contains("leaving.picchar.ron"),
+        "{}",
+        stderr(&refused)
+    );
+    assert!(!folder.join("x.glb").exists());
+    // One the asset folder given does not hold: a usage error.
+    let elsewhere = text(&cli_dir().join("compose_bad/assets/scene"));
+    let outside = tool(&[
+        "compose",
+        &project,
+        "--assets",
+        &elsewhere,
+        "--out",
+        &text(&folder.join("y.glb")),
+    ]);
+    assert_eq!(outside.status.code(), Some(2), "{}", stderr(&outside));
+    assert!(
+        stderr(&outside).contains("--assets"),
+        "{}",
+        stderr(&outside)
+    );
 }
 
 #[test]

@@ -6,7 +6,7 @@
 use crate::common::{RENDER_LOCK, asset_dir, gpu_or_skip, height_under, luminance, output_dir};
 use bevy::{
     core_pipeline::tonemapping::Tonemapping, light::NotShadowCaster, prelude::*,
-    render::view::Msaa, time::TimeUpdateStrategy,
+    render::view::Msaa, time::TimeUpdateStrategy, world_serialization::WorldAssetRoot,
 };
 use bevy_picture_character::{
     core::{inpaint::Hole, mask::CoverageMask, raster::triangle_coverage, texture::masked_psnr},
@@ -28,6 +28,12 @@ fn setup(mut commands: Commands, assets: Res<AssetServer>, target: Res<HeadlessT
     commands.spawn(PictureCharacterProject(
         assets.load(paths::ROOM_SCENE_PROJECT),
     ));
+    light_and_camera(&mut commands, &target);
+}
+
+/// The sunlight, the ambient light and the scene camera (no tone mapping, so that the room
+/// shows the picture's own colours).
+fn light_and_camera(commands: &mut Commands, target: &HeadlessTarget) {
     commands.spawn(sunlight(SUN, 5_000.0, 30.0));
     commands.insert_resource(GlobalAmbientLight {
         brightness: 700.0,
@@ -256,8 +262,22 @@ fn the_composed_scene_shows_the_picture_and_the_characters_shadow() {
             renderer.world_mut().entity_mut(part).insert(visibility);
         }
     };
+    // Away from the character and the books, the frame is the picture.
+    let (width, height) = picture.dimensions();
+    let near = [mask("character_mask.png"), mask("books_mask.png")].map(|m| Hole::around(&m, 6));
+    let away = mask_of(width, height, |x, y| {
+        let near = near.iter().any(|h| h.contains(x as u32, y as u32));
+        if near { 0.0 } else { 1.0 }
+    });
+    // The room alone, once its picture has reached the GPU.
     show(&mut renderer, Visibility::Hidden);
-    let backdrop = renderer.capture().unwrap();
+    let mut backdrop = renderer.capture().unwrap();
+    for _ in 0..MATCHING_TRIES {
+        if masked_psnr(&backdrop, &picture, &away, |_| true).0 > 25.0 {
+            break;
+        }
+        backdrop = renderer.capture().unwrap();
+    }
     show(&mut renderer, Visibility::Inherited);
     let regions = [
         ("books", interior(&mask("books_mask.png"), 3)),
@@ -282,13 +302,6 @@ fn the_composed_scene_shows_the_picture_and_the_characters_shadow() {
         eprintln!("matching view: {:.0}% of the {name} drawn", share * 100.0);
         assert!(share > DRAWN, "{:.0}% of the {name} drawn", share * 100.0);
     }
-    // Away from the character and the books, the frame is the picture.
-    let (width, height) = picture.dimensions();
-    let near = [mask("character_mask.png"), mask("books_mask.png")].map(|m| Hole::around(&m, 6));
-    let away = mask_of(width, height, |x, y| {
-        let near = near.iter().any(|h| h.contains(x as u32, y as u32));
-        if near { 0.0 } else { 1.0 }
-    });
     let (psnr, pixels) = masked_psnr(&matching, &picture, &away, |_| true);
     eprintln!("matching view: backdrop PSNR {psnr:.1} dB over {pixels} pixels");
     assert!(psnr > 30.0, "backdrop PSNR {psnr:.1} dB");
@@ -413,6 +426,114 @@ fn the_composed_scene_shows_the_picture_and_the_characters_shadow() {
     assert!(gap.abs() < 5.0 && at_feet.distance(at_top) < 8.0);
 
     the_room_lies_where_the_picture_shows_it(&mut renderer, &scene, &away);
+    drop(renderer);
+
+    // The room alone in the app's frame: away from the models' masks, and where the models
+    // as the app poses them (the walk's first pose, not the picture's) draw nothing.
+    let room_alone = mask_of(width, height, |x, y| {
+        let (x_, y_) = (x as u32, y as u32);
+        let untouched = (0..3).all(|c| {
+            matching.get_pixel(x_, y_).0[c].abs_diff(backdrop.get_pixel(x_, y_).0[c]) <= DIFFERENT
+        });
+        if away.get(x, y) >= 1.0 && untouched {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    the_exported_scene_renders_as_the_app_does(&picture, &matching, &room_alone);
+}
+
+/// The tool's `compose` of the room scene, loaded by Bevy's glTF loader and rendered through
+/// the camera in the file: where the app's frame shows the room alone, the file's frame
+/// shows the picture as closely as the app's does (within 1 dB) and is the app's, and the
+/// books are drawn where the app draws them.
+fn the_exported_scene_renders_as_the_app_does(
+    picture: &RgbaImage,
+    in_app: &RgbaImage,
+    room_alone: &CoverageMask,
+) {
+    let folder = output_dir().join("cli");
+    std::fs::create_dir_all(&folder).unwrap();
+    let project = asset_dir().join(paths::ROOM_SCENE_PROJECT);
+    let out = folder.join("room_scene.glb");
+    let composed = std::process::Command::new(env!("CARGO_BIN_EXE_picture-character"))
+        .args(["compose", project.to_str().unwrap(), "--out"])
+        .arg(&out)
+        .arg("--force")
+        .output()
+        .unwrap();
+    assert!(
+        composed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&composed.stderr)
+    );
+
+    let settings = HeadlessSettings {
+        width: picture.width(),
+        height: picture.height(),
+        asset_folder: folder.display().to_string(),
+    };
+    let mut renderer = HeadlessRenderer::new(&settings, |app| {
+        app.add_systems(
+            Startup,
+            |mut commands: Commands, assets: Res<AssetServer>, target: Res<HeadlessTarget>| {
+                commands.spawn(WorldAssetRoot(
+                    assets.load(GltfAssetLabel::Scene(0).from_asset("room_scene.glb")),
+                ));
+                light_and_camera(&mut commands, &target);
+            },
+        );
+    })
+    .expect("start the headless renderer");
+    // The file and its textures loaded, and its camera spawned; the frame is seen as that
+    // camera sees it (its lens and its place), which then stands down.
+    let in_file = |world: &mut World| {
+        world
+            .query_filtered::<(Entity, &Projection, &GlobalTransform), Without<SceneCamera>>()
+            .iter(world)
+            .next()
+            .map(|(entity, projection, at)| (entity, projection.clone(), at.compute_transform()))
+    };
+    assert!(renderer.update_until(3_000, |world| {
+        let loaded = world.query::<&WorldAssetRoot>().iter(world).all(|root| {
+            world
+                .resource::<AssetServer>()
+                .is_loaded_with_dependencies(&root.0)
+        });
+        loaded && in_file(world).is_some_and(|(_, _, at)| at != Transform::IDENTITY)
+    }));
+    let (camera, projection, transform) = in_file(renderer.world_mut()).unwrap();
+    renderer.world_mut().entity_mut(camera).despawn();
+    place_camera(&mut renderer, (projection, transform));
+    let psnr_of = |frame: &RgbaImage| masked_psnr(frame, picture, room_alone, |_| true).0;
+    let mut exported = renderer.capture().unwrap();
+    for _ in 0..MATCHING_TRIES {
+        if drawn_over(&exported, in_app, room_alone) < 0.01 {
+            break;
+        }
+        exported = renderer.capture().unwrap();
+    }
+    exported
+        .save(output_dir().join("compose_exported.png"))
+        .unwrap();
+    let (app_psnr, file_psnr) = (psnr_of(in_app), psnr_of(&exported));
+    let (between, _) = masked_psnr(&exported, in_app, room_alone, |_| true);
+    eprintln!(
+        "the exported scene through its camera: the room {file_psnr:.1} dB from the picture, the app's {app_psnr:.1} dB; the two {between:.1} dB apart"
+    );
+    assert!(
+        file_psnr >= app_psnr - 1.0 && between > 40.0,
+        "file {file_psnr:.1} dB, app {app_psnr:.1} dB, {between:.1} dB apart"
+    );
+    // The books, drawn by both, in the same place.
+    let books = interior(&mask("books_mask.png"), 3);
+    let (books_psnr, _) = masked_psnr(&exported, in_app, &books, |_| true);
+    eprintln!("the exported scene: the books {books_psnr:.1} dB from the app's");
+    assert!(
+        books_psnr > 20.0,
+        "the books {books_psnr:.1} dB from the app's"
+    );
 }
 
 /// The floor's and the wall's probe colours, and whether a frame's pixel shows either.

@@ -245,6 +245,13 @@ impl Room {
         surface
     }
 
+    /// The matching camera's near and far planes' distances: far enough to see the wall and
+    /// the ground behind it, near enough for the floor at the picture's foot.
+    pub fn depth_range(&self) -> (f32, f32) {
+        let far = 4.0 * (self.camera.eye.z - self.wall_depth);
+        (far * 1e-4, far)
+    }
+
     /// The width of the wall (metres).
     fn wall_width(&self) -> f32 {
         let width = self.camera.picture_size.0 as f32;

@@ -8,10 +8,11 @@
 
 use super::bake::bake;
 use super::glb::{
-    GlbAnimation, GlbExportError, GlbJoint, GlbMaterial, GlbMesh, GlbModel, GlbSkin,
-    append_animation, write_glb,
+    GlbAnimation, GlbCamera, GlbExportError, GlbJoint, GlbMaterial, GlbMesh, GlbModel, GlbSkin,
+    append_animation, write_glb, write_scene,
 };
-use crate::core::job::FinishedJob;
+use crate::core::job::{Backdrop, FinishedJob};
+use crate::core::room::Room;
 use crate::core::template::{
     Skeleton, TemplateError, TemplateModel, TemplateOptions, choose_skin, template_from_slice,
     world_transforms,
@@ -22,7 +23,8 @@ use crate::motion::bvh::Motion;
 use crate::motion::clip::{ClipError, JointCurves, retarget_onto};
 use crate::motion::mapping::JointMapOverrides;
 use crate::motion::retarget::Retargeted;
-use bevy::math::{Mat4, Vec2};
+use bevy::color::{Color, ColorToComponents};
+use bevy::math::{Mat4, Vec2, Vec3};
 use image::ImageEncoder;
 use thiserror::Error;
 
@@ -42,6 +44,36 @@ pub enum CharacterExportError {
 /// A finished job's character as a `.glb` file's bytes, named `name`: the fitted mesh with
 /// its texture, skeleton and skin, and each retargeted motion as an animation of its name.
 pub fn character_glb(name: &str, job: &FinishedJob) -> Result<Vec<u8>, CharacterExportError> {
+    Ok(write_glb(&character_with_motions(name, job)?)?)
+}
+
+/// A finished job's whole scene as a `.glb` file's bytes, named `name`: the character with
+/// its motions and its props and, where the job laid its room out, the room (the picture's
+/// wall and floor, and the plain wall and ground around them, unlit: the picture as drawn)
+/// and the matching camera that sees it all as the picture.
+pub fn scene_glb(name: &str, job: &FinishedJob) -> Result<Vec<u8>, CharacterExportError> {
+    let mut models = vec![character_with_motions(name, job)?];
+    for (i, prop) in job.props.iter().enumerate() {
+        let prop_name = format!("{name}_prop_{i}");
+        models.push(character_model(
+            &prop_name,
+            &prop.prop.placed,
+            Some(&prop.texture),
+        )?);
+    }
+    let camera = match &job.backdrop {
+        Some(backdrop) => {
+            models.extend(room_models(name, backdrop)?);
+            Some(matching_camera(name, &backdrop.room))
+        }
+        None => None,
+    };
+    let models: Vec<&GlbModel> = models.iter().collect();
+    Ok(write_scene(name, &models, camera.as_ref())?)
+}
+
+/// The job's character, with each retargeted motion as an animation of its name.
+fn character_with_motions(name: &str, job: &FinishedJob) -> Result<GlbModel, CharacterExportError> {
     let model = &job.fitted().model;
     let mut glb = character_model(name, model, Some(&job.texture))?;
     if let Some(skeleton) = &model.skeleton {
@@ -51,7 +83,120 @@ pub fn character_glb(name: &str, job: &FinishedJob) -> Result<Vec<u8>, Character
                 .map(|(motion, moved)| motion_animation(motion, moved, skeleton)),
         );
     }
-    Ok(write_glb(&glb)?)
+    Ok(glb)
+}
+
+/// The room's models: its wall and floor in one mesh, textured by the completed picture,
+/// and the plain wall and ground in their colours.
+fn room_models(name: &str, backdrop: &Backdrop) -> Result<Vec<GlbModel>, CharacterExportError> {
+    let room = &backdrop.room;
+    let (wall, floor) = (room.wall(), room.floor());
+    let offset = wall.positions.len() as u32;
+    let drawn = GlbMesh {
+        name: format!("{name}_room_mesh"),
+        positions: [&wall.positions[..], &floor.positions].concat(),
+        normals: (wall.positions.iter().map(|_| wall.normal))
+            .chain(floor.positions.iter().map(|_| floor.normal))
+            .collect(),
+        uvs: [&wall.uvs[..], &floor.uvs].concat(),
+        indices: (wall.triangles.iter().flatten().copied())
+            .chain(floor.triangles.iter().flatten().map(|i| i + offset))
+            .collect(),
+    };
+    let [wall_colour, ground_colour] = backdrop.plain_colours;
+    Ok(vec![
+        unlit_model(
+            format!("{name}_room"),
+            drawn,
+            WHITE,
+            Some(png(&backdrop.picture)?),
+        ),
+        unlit_model(
+            format!("{name}_plain_wall"),
+            plain_quad(
+                format!("{name}_plain_wall_mesh"),
+                room.plain_wall(),
+                Vec3::Z,
+            ),
+            linear(wall_colour),
+            None,
+        ),
+        unlit_model(
+            format!("{name}_ground"),
+            plain_quad(format!("{name}_ground_mesh"), room.ground(), Vec3::Y),
+            linear(ground_colour),
+            None,
+        ),
+    ])
+}
+
+const WHITE: [f32; 4] = [1.0; 4];
+
+/// An sRGB colour as glTF's linear base colour factor.
+fn linear(image::Rgba([r, g, b, _]): image::Rgba<u8>) -> [f32; 4] {
+    Color::srgb_u8(r, g, b).to_linear().to_f32_array()
+}
+
+/// A model named `name` showing `mesh` in `colour` (times the `texture`'s where given),
+/// whatever the light.
+fn unlit_model(
+    name: String,
+    mesh: GlbMesh,
+    colour: [f32; 4],
+    texture: Option<Vec<u8>>,
+) -> GlbModel {
+    GlbModel {
+        material: GlbMaterial {
+            name: format!("{name}_material"),
+            base_color: colour,
+            metallic: 0.0,
+            roughness: 1.0,
+            base_color_texture: texture,
+            reflectance: None,
+            unlit: true,
+        },
+        name,
+        mesh,
+        skin: None,
+        animations: Vec::new(),
+    }
+}
+
+/// A rectangle facing `normal` (+Y: lying, its size along x and z; +Z: standing, along x
+/// and y) at `centre`, counter-clockwise seen from the side it faces.
+fn plain_quad(name: String, (centre, size): (Vec3, Vec2), normal: Vec3) -> GlbMesh {
+    let (across, up) = if normal == Vec3::Y {
+        (Vec3::X * size.x / 2.0, Vec3::NEG_Z * size.y / 2.0)
+    } else {
+        (Vec3::X * size.x / 2.0, Vec3::Y * size.y / 2.0)
+    };
+    GlbMesh {
+        name,
+        positions: vec![
+            centre - across - up,
+            centre + across - up,
+            centre + across + up,
+            centre - across + up,
+        ],
+        normals: vec![normal; 4],
+        uvs: vec![Vec2::ZERO; 4],
+        indices: vec![0, 1, 2, 0, 2, 3],
+    }
+}
+
+/// The room's matching camera as glTF's.
+fn matching_camera(name: &str, room: &Room) -> GlbCamera {
+    let (width, height) = room.camera.picture_size;
+    let (znear, zfar) = room.depth_range();
+    GlbCamera {
+        name: format!("{name}_camera"),
+        yfov: room.camera.vertical_fov(),
+        aspect_ratio: width as f32 / height as f32,
+        znear,
+        zfar,
+        translation: room.camera.eye,
+        rotation: room.camera.rotation(),
+    }
 }
 
 /// A motion retargeted onto `skeleton` as a glTF animation named `name`: the same key frames

@@ -309,12 +309,11 @@ impl FittedPictureCharacter {
         if let Some(room) = &self.room {
             let camera = &room.layout.camera;
             let (width, height) = camera.picture_size;
-            // Far enough to see the wall and the ground behind it.
-            let far = 4.0 * (camera.eye.z - room.layout.wall_depth);
+            let (near, far) = room.layout.depth_range();
             let projection = Projection::Perspective(PerspectiveProjection {
                 fov: camera.vertical_fov(),
                 aspect_ratio: width as f32 / height as f32,
-                near: far * 1e-4,
+                near,
                 far,
                 ..PerspectiveProjection::default()
             });

@@ -1,7 +1,8 @@
 //! `picture-character`: the fitting pipeline from the command line, for any engine that reads
 //! glTF. `fit` turns a picture and a template into a rigged, textured `.glb` (with retargeted
 //! motions, a JSON report of the fit's figures and timings); `retarget` adds a motion to such
-//! a file (or any skinned `.glb`); `render` draws such a file on a
+//! a file (or any skinned `.glb`); `compose` writes a project's whole scene (character,
+//! props, the room and its camera) as one `.glb`; `render` draws a character file on a
 //! lit stage to PNG frames; `inspect` shows a template's or a BVH file's skeleton and the joint
 //! map between the two.
 //!
@@ -29,6 +30,7 @@ use std::fmt::Display;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod compose;
 mod fit;
 mod render;
 
@@ -63,6 +65,7 @@ fn main() -> ExitCode {
         Some(("retarget", arguments)) => retarget_command(arguments),
         Some(("inspect", arguments)) => inspect_command(arguments),
         Some(("render", arguments)) => render_command(arguments),
+        Some(("compose", arguments)) => compose_command(arguments),
         _ => unreachable!("clap requires a subcommand"),
     };
     match result {
@@ -234,6 +237,27 @@ fn command() -> Command {
                 .arg(force("Replace frames that exist")),
         )
         .subcommand(
+            Command::new("compose")
+                .about(
+                    "Fit a project's character and props and write its whole scene as one .glb: \
+                     with the project's backdrop, the room and the camera that sees it as drawn",
+                )
+                .arg(
+                    Arg::new("project")
+                        .value_name("PROJECT")
+                        .required(true)
+                        .value_parser(value_parser!(PathBuf))
+                        .help("The project (.picchar.ron), as the plugin and the editor read it"),
+                )
+                .arg(path(
+                    "assets",
+                    "The asset folder the project's paths stay inside (default: the nearest \
+                     folder above the project named `assets`, or the project's own)",
+                ))
+                .arg(path("out", "Where to write the scene (.glb)").required(true))
+                .arg(force("Replace the output file if it exists")),
+        )
+        .subcommand(
             Command::new("inspect")
                 .about("Show a template's or a BVH file's skeleton, or the joint map between two")
                 .arg(
@@ -248,6 +272,17 @@ fn command() -> Command {
                     "A second file: show how the motion's joints map onto the template's",
                 )),
         )
+}
+
+/// `compose`: the project's scene as one `.glb`.
+fn compose_command(arguments: &ArgMatches) -> Result<(), Failure> {
+    let path = |name: &str| arguments.get_one::<PathBuf>(name).cloned();
+    compose::compose(
+        &path("project").expect("required"),
+        path("assets"),
+        &path("out").expect("required"),
+        arguments.get_flag("force"),
+    )
 }
 
 /// `retarget`: the character file with the motion added, named after the motion's file.

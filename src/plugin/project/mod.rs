@@ -39,7 +39,12 @@
 //!
 //! Spawn [`PictureCharacterProject`] with the project's handle: once the project has loaded,
 //! the entity gets its [`PictureCharacter`], and a change to the file on disk (with Bevy's
-//! file watcher) fits it again. [`project_text`] writes a character back as a project.
+//! file watcher) fits it again. [`project_text`] writes a character back as a project;
+//! [`project_job`] reads one from the files on disk into the core's job, as the tool does.
+
+mod files;
+
+pub use files::{ProjectJobError, project_job};
 
 use super::assets::{AnnotatedJoints, CorrespondenceSet};
 use super::components::{CharacterFitFailed, FitStatus, PictureCharacter, PictureProp};
