@@ -65,7 +65,7 @@
 //! far it has come. When it is done the entity has a
 //! [`FittedPictureCharacter`](plugin::FittedPictureCharacter): the skinned mesh, its named
 //! joints, the texture and material, a clip for each motion (the first one playing), the
-//! props and the backdrop, and the camera that sees it as the picture was drawn; a
+//! props and the room (below), and the camera that sees it as the picture was drawn; a
 //! [`CharacterFitted`](plugin::CharacterFitted) is sent and triggered on the entity, or a
 //! [`CharacterFitFailed`](plugin::CharacterFitFailed) that says which input was wrong.
 //! Changing the correspondences refits the character in place in the same frame (the motion
@@ -92,6 +92,22 @@
 //! ([`PictureCharacter::parts`](plugin::PictureCharacter::parts), `parts:` in a project
 //! file, the editor's brush) and it is fitted to what is marked in the same fit (§3,
 //! [`core::part`]).
+//!
+//! ## A composed picture
+//!
+//! With `backdrop` (a project's `backdrop: true`), the picture becomes the room its models
+//! stand in ([`core::room`]): it is completed where they were, split at the line where its
+//! floor meets its wall, and laid out as a floor lying on the ground under their feet and a
+//! wall standing behind them, with a plain wall and ground going on round the picture's.
+//! Seen through [`FittedPictureCharacter::matching_camera`](plugin::FittedPictureCharacter::matching_camera)
+//! the scene is the picture; seen from anywhere else the floor lies flat. The fit itself is
+//! orthographic, but a room's matching camera is a pinhole ([`core::room::PictureCamera`]):
+//! only a camera looking down on a floor from a height sees it as drawn. Its eye stands at
+//! the horizon the floor's lines recede to ([`core::horizon`]), at the distance that sees the
+//! fit's plane at the fit's scale; the room's surfaces are textured by projecting the picture
+//! from it, so they are seen exactly as drawn, and the models, thin against that distance,
+//! within a few pixels of their fit. Without a backdrop the matching camera stays
+//! orthographic and exact. `picture-character compose` writes such a scene as one `.glb`.
 //!
 //! ## Files from anyone
 //!
@@ -122,8 +138,10 @@
 //!   the paper is a function of its own.
 //! * [`motion`]: BVH files of any common dialect, mapped onto any humanoid skeleton,
 //!   retargeted, played as clips or fed live.
-//! * [`export`]: `.glb` files of a fitted character with its motions, and the fit's report.
-//! * [`draw`]: a fitted character as Bevy mesh, image and material assets.
+//! * [`export`]: `.glb` files of a fitted character with its motions, or of its whole scene,
+//!   and the fit's report.
+//! * [`draw`]: a fitted character as Bevy mesh, image and material assets, and the room's
+//!   material, which keeps the picture's colours and takes shadows.
 //! * `editor` (feature `editor`, on by default): the correspondence editor, its state and
 //!   actions apart from its egui panels and 3D view (correspondences dragged, added and
 //!   deleted; joints turned by hand; parts drawn in front marked with a brush; strokes
@@ -131,8 +149,8 @@
 //!   files (projects saved and opened, autosave and recovery, `.glb` export, motions
 //!   added); `cargo run --example studio` opens it.
 //! * [`render`]: headless rendering to PNG, for tests, examples and the tool.
-//! * The `picture-character` tool (`src/bin/`): `fit`, `retarget`, `render` and `inspect`
-//!   from the command line.
+//! * The `picture-character` tool (`src/bin/`): `fit`, `compose`, `retarget`, `render` and
+//!   `inspect` from the command line.
 
 pub mod core;
 pub mod defaults;
