@@ -285,6 +285,54 @@ fn compose_writes_the_room_scene_whole_and_refuses_a_project_that_leaves_its_fol
     assert_eq!(again.status.code(), Some(1));
     assert!(stderr(&again).contains("--force"), "{}", stderr(&again));
 
+    // Placed elsewhere: the skeleton under a node that moves it, the books' mesh moved.
+    let assets = cli_dir().join("compose_placed/assets");
+    for (from, to) in [
+        ("picture.png", "room/picture.png"),
+        ("character_mask.png", "room/character_mask.png"),
+        ("books_mask.png", "room/books_mask.png"),
+        ("char_cfg.yaml", "room/char_cfg.yaml"),
+    ] {
+        let to = assets.join(to);
+        std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+        std::fs::copy(asset_dir().join(paths::ROOM_SCENE).join(from), to).unwrap();
+    }
+    std::fs::create_dir_all(assets.join("templates")).unwrap();
+    for template in [paths::MANNEQUIN, paths::BOX] {
+        std::fs::copy(asset_dir().join(template), assets.join(template)).unwrap();
+    }
+    let placed_project = assets.join("room/placed.picchar.ron");
+    std::fs::write(
+        &placed_project,
+        r#"(picture: "picture.png", mask: Image("character_mask.png"),
+            template: "../templates/mannequin.glb", correspondences: Joints("char_cfg.yaml"),
+            props: [(mask: "books_mask.png", template: "../templates/box.glb",
+                     placement: (offset: (-1.0, 0.5)))],
+            backdrop: true, placement: (offset: (1.0, 0.0), turn: 90.0))"#,
+    )
+    .unwrap();
+    let placed_out = cli_dir().join("composed_placed.glb");
+    let output = tool(&[
+        "compose",
+        &text(&placed_project),
+        "--out",
+        &text(&placed_out),
+        "--force",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let (document, _, _) = gltf::import(&placed_out).unwrap();
+    let node = |name: &str| {
+        document
+            .nodes()
+            .find(|node| node.name() == Some(name))
+            .unwrap_or_else(|| panic!("no node {name}"))
+    };
+    let (_, turned, _) = node("composed_placed_placement").transform().decomposed();
+    let turned = Quat::from_array(turned);
+    assert!((turned * Vec3::Z).abs_diff_eq(Vec3::X, 1e-5), "{turned}");
+    let (moved, _, _) = node("composed_placed_prop_0_mesh").transform().decomposed();
+    assert!(Vec3::from(moved).abs_diff_eq(Vec3::new(-1.0, 0.0, 0.5), 1e-5));
+
     // A project whose picture is outside the asset folder: refused, naming the field.
     let folder = cli_dir().join("compose_bad/assets/scene");
     std::fs::create_dir_all(&folder).unwrap();

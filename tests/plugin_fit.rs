@@ -15,6 +15,7 @@ use bevy_picture_character::{
     core::{
         CorrespondenceSource, MaskSource,
         body::humanoid::{Limb, Side},
+        compose::Placement,
         contour::{DEFAULT_SPACING, contour_loop},
         job::{JobError, JobStage},
         mask::CoverageMask,
@@ -25,11 +26,12 @@ use bevy_picture_character::{
     plugin::{
         AnnotatedJoints, CharacterFitFailed, CharacterFitted, CharacterTemplate, CorrespondenceSet,
         FitProgress, FitStatus, FittedPictureCharacter, PictureCharacter, PictureCharacterError,
-        PictureCharacterProject,
+        PictureCharacterProject, PictureProp,
     },
     prelude::{CharacterMaterial, PlayMotion},
 };
 use std::path::Path;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// The messages the app sent, kept across frames.
@@ -80,6 +82,15 @@ pub(crate) fn settled(world: &World, entities: &[Entity]) -> bool {
             Some(FitStatus::Fitted | FitStatus::Failed(_))
         )
     })
+}
+
+/// Spawns `spec` and updates `app` until it is fitted (failing the test otherwise).
+fn spawn_fitted(app: &mut App, spec: PictureCharacter) -> Entity {
+    let entity = app.world_mut().spawn(spec).id();
+    assert!(update_until(app, |w| settled(w, &[entity])));
+    let status = app.world().get::<FitStatus>(entity);
+    assert!(matches!(status, Some(FitStatus::Fitted)), "{status:?}");
+    entity
 }
 
 pub(crate) fn load<A: Asset>(app: &App, path: &str) -> Handle<A> {
@@ -195,13 +206,8 @@ fn a_drawing_on_paper_is_fitted_with_the_mask_estimated_from_its_background() {
         mask: MaskSource::Automatic,
         ..cutout_character(&app, folder)
     };
-    let entity = app.world_mut().spawn(spec).id();
-    assert!(update_until(&mut app, |w| settled(w, &[entity])));
+    let entity = spawn_fitted(&mut app, spec);
     let world = app.world();
-    assert!(matches!(
-        world.get::<FitStatus>(entity),
-        Some(FitStatus::Fitted)
-    ));
     let (lo, hi) = world
         .get::<FittedPictureCharacter>(entity)
         .unwrap()
@@ -538,6 +544,86 @@ fn a_change_to_an_input_asset_fits_the_character_again() {
     assert_ne!(
         after.pinned, before.pinned,
         "the refit used the moved joints"
+    );
+}
+
+#[test]
+fn a_placed_character_and_prop_stand_where_placed_and_move_without_a_refit() {
+    let mut app = app_in(&asset_dir());
+    let room = paths::ROOM_SCENE;
+    let books = PictureProp {
+        mask: load(&app, &format!("{room}/books_mask.png")),
+        template: load(&app, paths::BOX),
+        placement: Placement {
+            offset: (-1.0, 0.5),
+            ..Placement::default()
+        },
+    };
+    let mut spec = PictureCharacter::new(
+        load(&app, &format!("{room}/picture.png")),
+        load::<CharacterTemplate>(&app, paths::MANNEQUIN),
+        CorrespondenceSource::Joints(load(&app, &format!("{room}/char_cfg.yaml"))),
+    )
+    .with_mask(load(&app, &format!("{room}/character_mask.png")))
+    .with_prop(books);
+    spec.placement = Placement {
+        offset: (0.8, -0.3),
+        turn: 90.0,
+        scale: 1.5,
+    };
+    let entity = spawn_fitted(&mut app, spec);
+    let world = app.world();
+    let fitted = world.get::<FittedPictureCharacter>(entity).unwrap().clone();
+    let lowest = |positions: &[Vec3]| positions.iter().map(|p| p.y).fold(f32::MAX, f32::min);
+    let placed = |app: &App, entity: Entity| *app.world().get::<Transform>(entity).unwrap();
+    // The character's feet moved along the ground, its lowest point still on the floor, and
+    // turned a quarter about them: its front (+z) faces +x.
+    let body = placed(&app, fitted.body);
+    let feet_before = lowest(&fitted.fit.model.mesh.positions);
+    let positions: Vec<Vec3> = fitted
+        .fit
+        .model
+        .mesh
+        .positions
+        .iter()
+        .map(|&p| body.transform_point(p))
+        .collect();
+    assert!((lowest(&positions) - feet_before).abs() < 1e-4);
+    assert!(
+        (body.rotation * Vec3::Z).abs_diff_eq(Vec3::X, 1e-5),
+        "{:?}",
+        body.rotation
+    );
+    assert!((body.scale - Vec3::splat(1.5)).length() < 1e-5);
+    let books = placed(&app, fitted.props[0]);
+    assert!(
+        books
+            .translation
+            .abs_diff_eq(Vec3::new(-1.0, 0.0, 0.5), 1e-4),
+        "{books:?}"
+    );
+
+    // Moved again: no fit, the character where it now stands.
+    let told = app.world().resource::<Seen>().fitted.len();
+    app.world_mut()
+        .get_mut::<PictureCharacter>(entity)
+        .unwrap()
+        .placement = Placement::default();
+    for _ in 0..3 {
+        app.update();
+    }
+    let world = app.world();
+    assert!(matches!(
+        world.get::<FitStatus>(entity),
+        Some(FitStatus::Fitted)
+    ));
+    let after = world.get::<FittedPictureCharacter>(entity).unwrap();
+    assert!(Arc::ptr_eq(&after.fit, &fitted.fit), "not fitted again");
+    assert_eq!(world.resource::<Seen>().fitted.len(), told);
+    assert!(
+        placed(&app, fitted.body)
+            .to_matrix()
+            .abs_diff_eq(Mat4::IDENTITY, 1e-5)
     );
 }
 

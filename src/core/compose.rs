@@ -9,7 +9,9 @@
 
 use super::template::TriMesh;
 use super::view::FittingView;
-use bevy::math::{Vec2, Vec3};
+use bevy::math::{Mat4, Vec2, Vec3};
+use bevy::reflect::{Reflect, std_traits::ReflectDefault};
+use serde::{Deserialize, Serialize};
 
 /// How far behind the deepest model the wall stands at the nearest, as a fraction of the
 /// picture's height: enough that no vertex reaches through it.
@@ -87,6 +89,74 @@ impl SceneLayout {
     }
 }
 
+/// Where a fitted model stands in its scene, against where the picture put it: moved along
+/// the ground, turned about the vertical through its feet and scaled about them, so that it
+/// stays standing on the floor however it is placed.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Reflect)]
+#[reflect(Default)]
+#[serde(default)]
+pub struct Placement {
+    /// Metres along the ground: to the right (x) and toward the picture's viewer (z).
+    pub offset: (f32, f32),
+    /// Degrees about the vertical, counter-clockwise seen from above.
+    pub turn: f32,
+    /// How much larger than drawn.
+    pub scale: f32,
+}
+
+impl Default for Placement {
+    fn default() -> Self {
+        Placement {
+            offset: (0.0, 0.0),
+            turn: 0.0,
+            scale: 1.0,
+        }
+    }
+}
+
+impl Placement {
+    /// Where the picture put it.
+    pub fn is_as_drawn(&self) -> bool {
+        *self == Placement::default()
+    }
+
+    /// The placement as a transform of a model whose feet are at `feet`: they go to `feet`
+    /// moved by the offset, and the model turns and grows about them.
+    pub fn transform(&self, feet: Vec3) -> Mat4 {
+        let moved = feet + Vec3::new(self.offset.0, 0.0, self.offset.1);
+        Mat4::from_translation(moved)
+            * Mat4::from_rotation_y(self.turn.to_radians())
+            * Mat4::from_scale(Vec3::splat(self.scale))
+            * Mat4::from_translation(-feet)
+    }
+}
+
+/// Where a scene's character and each of its props stand, against where the picture put
+/// them.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ScenePlacements {
+    pub character: Placement,
+    pub props: Vec<Placement>,
+}
+
+/// How far above a model's lowest point (pixels of the fitting view) its points still count
+/// as its feet.
+const FEET_BAND: f32 = 2.0;
+
+/// Where a model fitted in `view` stands: the middle of its lowest points, at the lowest's
+/// height.
+pub fn feet_of(positions: &[Vec3], view: &FittingView) -> Vec3 {
+    let band = FEET_BAND / view.scale;
+    let lowest = positions.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
+    let (lo, hi) = positions
+        .iter()
+        .filter(|p| p.y < lowest + band)
+        .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| {
+            (lo.min(p), hi.max(p))
+        });
+    ((lo + hi) / 2.0).with_y(lowest)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -97,6 +167,39 @@ mod tests {
             triangles: vec![[0, 1, 2]],
             ..TriMesh::default()
         }
+    }
+
+    #[test]
+    fn a_placed_model_keeps_its_feet_on_the_ground() {
+        let feet = Vec3::new(0.4, -0.2, 0.1);
+        let placement = Placement {
+            offset: (1.0, -2.0),
+            turn: 90.0,
+            scale: 2.0,
+        };
+        let placed = placement.transform(feet);
+        let moved = placed.transform_point3(feet);
+        assert!(
+            moved.abs_diff_eq(Vec3::new(1.4, -0.2, -1.9), 1e-5),
+            "{moved}"
+        );
+        // A head above the feet stays above them, twice as high; a toe in front of them
+        // turns to their right (counter-clockwise seen from above: +z to +x).
+        let head = placed.transform_point3(feet + Vec3::Y);
+        assert!(head.abs_diff_eq(moved + 2.0 * Vec3::Y, 1e-5), "{head}");
+        let toe = placed.transform_point3(feet + Vec3::Z * 0.1);
+        assert!(toe.abs_diff_eq(moved + Vec3::X * 0.2, 1e-5), "{toe}");
+        assert!(
+            Placement::default()
+                .transform(feet)
+                .abs_diff_eq(Mat4::IDENTITY, 1e-6)
+        );
+        let view = FittingView {
+            scale: 100.0,
+            origin: Vec2::ZERO,
+        };
+        let points = [Vec3::ZERO, Vec3::new(1.0, 0.01, 2.0), Vec3::Y];
+        assert_eq!(feet_of(&points, &view), Vec3::new(0.5, 0.0, 1.0));
     }
 
     #[test]

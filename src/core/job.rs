@@ -7,7 +7,7 @@
 
 use super::annotation::BodyPoints;
 use super::background::estimate_mask;
-use super::compose::SceneLayout;
+use super::compose::{SceneLayout, feet_of};
 use super::fitted::{FitError, FittedCharacter};
 use super::horizon::floor_horizon;
 use super::inpaint::{Hole, InpaintError, complete};
@@ -28,7 +28,6 @@ use crate::motion::bvh::Motion;
 use crate::motion::clip::{ClipError, retarget_onto};
 use crate::motion::mapping::JointMapOverrides;
 use crate::motion::retarget::Retargeted;
-use bevy::math::Vec3;
 use image::{GrayImage, Rgba, RgbaImage};
 use std::time::Instant;
 use thiserror::Error;
@@ -328,7 +327,7 @@ pub fn run_reporting(
     )?;
 
     starting(JobStage::Props);
-    let feet = lowest_point(&fitted.model.mesh.positions, 2.0 / fitted.view.scale);
+    let feet = feet_of(&fitted.model.mesh.positions, &fitted.view);
     let mut props = Vec::with_capacity(prop_jobs.len());
     for (index, (prop_job, prop_mask)) in prop_jobs.iter().zip(&prop_masks).enumerate() {
         let mut prop = fit_prop(&prop_job.template, prop_mask, &fitted.view)
@@ -547,17 +546,4 @@ fn complete_room(
         image::imageops::replace(&mut completed, &filled, 0, i64::from(top));
     }
     Ok(completed)
-}
-
-/// The middle of a character's lowest points (within `band` metres of the lowest): where it
-/// stands.
-fn lowest_point(positions: &[Vec3], band: f32) -> Vec3 {
-    let lowest = positions.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
-    let (lo, hi) = positions
-        .iter()
-        .filter(|p| p.y < lowest + band)
-        .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| {
-            (lo.min(p), hi.max(p))
-        });
-    ((lo + hi) / 2.0).with_y(lowest)
 }

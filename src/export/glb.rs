@@ -174,17 +174,18 @@ pub enum GlbExportError {
 
 /// Lays `model` out as a `.glb` file.
 pub fn write_glb(model: &GlbModel) -> Result<Vec<u8>, GlbExportError> {
-    write_scene(&model.name, &[model], None)
+    write_scene(&model.name, &[(model, Mat4::IDENTITY)], None)
 }
 
 /// Lays `models` out as one `.glb` file's scene named `name`, each with its own nodes (its
-/// mesh, and its skeleton where it has one), with `camera` where given.
+/// mesh, and its skeleton where it has one) placed by its transform, with `camera` where
+/// given.
 pub fn write_scene(
     name: &str,
-    models: &[&GlbModel],
+    models: &[(&GlbModel, Mat4)],
     camera: Option<&GlbCamera>,
 ) -> Result<Vec<u8>, GlbExportError> {
-    for model in models {
+    for (model, _) in models {
         validate(model)?;
     }
     let mut root = json::Root {
@@ -197,10 +198,10 @@ pub fn write_scene(
     };
     let mut bin = BinaryChunk::default();
     let mut scene_nodes = Vec::new();
-    for model in models {
-        scene_nodes.extend(push_model(&mut root, &mut bin, model));
+    for (model, placed) in models {
+        scene_nodes.extend(push_model(&mut root, &mut bin, model, *placed));
     }
-    let materials = || models.iter().map(|model| &model.material);
+    let materials = || models.iter().map(|(model, _)| &model.material);
     if materials().any(|material| material.reflectance.is_some()) {
         root.extensions_used.push(SPECULAR_EXTENSION.into());
     }
@@ -228,11 +229,13 @@ pub fn write_scene(
     glb_bytes(&root, bin)
 }
 
-/// Adds `model`'s mesh, material, skin and animations to `root`; returns its root nodes.
+/// Adds `model`'s mesh, material, skin and animations to `root`, placed by `placed`;
+/// returns its root nodes.
 fn push_model(
     root: &mut json::Root,
     bin: &mut BinaryChunk,
     model: &GlbModel,
+    placed: Mat4,
 ) -> Vec<Index<json::Node>> {
     let mesh = &model.mesh;
     let mut attributes = BTreeMap::new();
@@ -311,16 +314,37 @@ fn push_model(
         name: Some(mesh.name.clone()),
         ..Default::default()
     };
+    let (scale, rotation, translation) = placed.to_scale_rotation_translation();
+    let place = |node: &mut json::Node| {
+        node.translation = Some(translation.to_array());
+        node.rotation = Some(json::scene::UnitQuaternion(rotation.normalize().to_array()));
+        node.scale = Some(scale.to_array());
+    };
     if let Some(skin) = &model.skin {
         let (skin_index, skeleton_roots, first_joint) = push_skin(root, bin, skin);
         mesh_node.skin = Some(skin_index);
-        model_nodes.extend(skeleton_roots);
+        if placed == Mat4::IDENTITY {
+            model_nodes.extend(skeleton_roots);
+        } else {
+            // A skinned mesh goes where its joints go: the skeleton is placed, under a node
+            // of its own.
+            let mut placement = json::Node {
+                name: Some(format!("{}_placement", model.name)),
+                children: Some(skeleton_roots),
+                ..Default::default()
+            };
+            place(&mut placement);
+            model_nodes.push(root.push(placement));
+        }
         let nodes: Vec<u32> = (0..skin.joints.len() as u32)
             .map(|j| first_joint + j)
             .collect();
         for animation in &model.animations {
             push_animation(root, bin, animation, &nodes);
         }
+    }
+    if model.skin.is_none() && placed != Mat4::IDENTITY {
+        place(&mut mesh_node);
     }
     // The mesh and the skeleton are the scene's roots: a skinned mesh's parents would move
     // nothing (glTF 2.0 §3.7.3.3), so the validator asks that it have none.

@@ -11,11 +11,12 @@ use super::glb::{
     GlbAnimation, GlbCamera, GlbExportError, GlbJoint, GlbMaterial, GlbMesh, GlbModel, GlbSkin,
     append_animation, write_glb, write_scene,
 };
+use crate::core::compose::{Placement, ScenePlacements, feet_of};
 use crate::core::job::{Backdrop, FinishedJob};
 use crate::core::room::Room;
 use crate::core::template::{
-    Skeleton, TemplateError, TemplateModel, TemplateOptions, choose_skin, template_from_slice,
-    world_transforms,
+    Skeleton, TemplateError, TemplateModel, TemplateOptions, TriMesh, choose_skin,
+    template_from_slice, world_transforms,
 };
 use crate::core::texture::CharacterTexture;
 use crate::draw::PAINT_REFLECTANCE;
@@ -48,27 +49,43 @@ pub fn character_glb(name: &str, job: &FinishedJob) -> Result<Vec<u8>, Character
 }
 
 /// A finished job's whole scene as a `.glb` file's bytes, named `name`: the character with
-/// its motions and its props and, where the job laid its room out, the room (the picture's
-/// wall and floor, and the plain wall and ground around them, unlit: the picture as drawn)
-/// and the matching camera that sees it all as the picture.
-pub fn scene_glb(name: &str, job: &FinishedJob) -> Result<Vec<u8>, CharacterExportError> {
-    let mut models = vec![character_with_motions(name, job)?];
+/// its motions and its props, each where `placements` stand it, and, where the job laid its
+/// room out, the room (the picture's wall and floor, and the plain wall and ground around
+/// them, unlit: the picture as drawn) and the matching camera that sees it all as the
+/// picture.
+pub fn scene_glb(
+    name: &str,
+    job: &FinishedJob,
+    placements: &ScenePlacements,
+) -> Result<Vec<u8>, CharacterExportError> {
+    let view = &job.fitted().view;
+    let placed = |placement: Option<&Placement>, mesh: &TriMesh| {
+        let placement = placement.copied().unwrap_or_default();
+        placement.transform(feet_of(&mesh.positions, view))
+    };
+    let character = &job.fitted().model.mesh;
+    let mut models = vec![(
+        character_with_motions(name, job)?,
+        placed(Some(&placements.character), character),
+    )];
     for (i, prop) in job.props.iter().enumerate() {
-        let prop_name = format!("{name}_prop_{i}");
-        models.push(character_model(
-            &prop_name,
+        let model = character_model(
+            &format!("{name}_prop_{i}"),
             &prop.prop.placed,
             Some(&prop.texture),
-        )?);
+        )?;
+        let at = placed(placements.props.get(i), &prop.prop.placed.mesh);
+        models.push((model, at));
     }
     let camera = match &job.backdrop {
         Some(backdrop) => {
-            models.extend(room_models(name, backdrop)?);
+            let room = room_models(name, backdrop)?;
+            models.extend(room.into_iter().map(|model| (model, Mat4::IDENTITY)));
             Some(matching_camera(name, &backdrop.room))
         }
         None => None,
     };
-    let models: Vec<&GlbModel> = models.iter().collect();
+    let models: Vec<(&GlbModel, Mat4)> = models.iter().map(|(m, at)| (m, *at)).collect();
     Ok(write_scene(name, &models, camera.as_ref())?)
 }
 

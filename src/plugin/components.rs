@@ -4,8 +4,11 @@
 use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 use super::error::PictureCharacterError;
 use crate::core::{
-    CorrespondenceSource, FittedCharacter, MaskSource, PartSource, PoseTurns, compose::SceneLayout,
-    job::JobStage, room::Room, texture::paint::TexturePaint,
+    CorrespondenceSource, FittedCharacter, MaskSource, PartSource, PoseTurns,
+    compose::{Placement, SceneLayout},
+    job::JobStage,
+    room::Room,
+    texture::paint::TexturePaint,
 };
 use crate::draw::CharacterMaterial;
 use crate::motion::{bvh::Motion, clip::RootMotion};
@@ -37,6 +40,8 @@ pub struct PictureProp {
     pub mask: Handle<Image>,
     /// A template without a skin (the default box: `templates/box.glb`).
     pub template: Handle<CharacterTemplate>,
+    /// Where it stands in the scene, against where the picture put it.
+    pub placement: Placement,
 }
 
 /// A character to lift out of a picture. Spawned on an entity, it is fitted in the background
@@ -73,6 +78,9 @@ pub struct PictureCharacter {
     /// Whether to show the picture, completed where the character and props were, behind
     /// them, and a ground under their feet that takes their shadows.
     pub backdrop: bool,
+    /// Where the character stands in the scene, against where the picture put it: changed,
+    /// the character moves (its fit stays as it is).
+    pub placement: Placement,
 }
 
 impl PictureCharacter {
@@ -95,6 +103,7 @@ impl PictureCharacter {
             root_motion: false,
             props: Vec::new(),
             backdrop: false,
+            placement: Placement::default(),
         }
     }
 
@@ -119,8 +128,8 @@ impl PictureCharacter {
     }
 
     /// Whether this character can be refitted in place from a fit of `fitted`: it differs
-    /// from it in its correspondences, its turns by hand, its parts drawn in front and its
-    /// paint alone, so the fit re-solves for new pairs on the same pose (the same joints, the
+    /// from it in its correspondences, its turns by hand, its parts drawn in front, its
+    /// paint and where it and its props are placed alone, so the fit re-solves for new pairs on the same pose (the same joints, the
     /// joints found in both, or the rest pose in both), or (for new turns, joints or parts)
     /// fits a new session on the same template, picture and outline.
     pub fn refits_in_place_from(&self, fitted: &PictureCharacter) -> bool {
@@ -129,9 +138,14 @@ impl PictureCharacter {
             pose: self.pose.clone(),
             parts: self.parts.clone(),
             paint: self.paint.clone(),
+            placement: self.placement,
+            props: self.props.clone(),
             ..fitted.clone()
         };
-        same_but_correspondences == *self
+        let same_props = self.props.len() == fitted.props.len()
+            && (self.props.iter().zip(&fitted.props))
+                .all(|(prop, was)| prop.mask == was.mask && prop.template == was.template);
+        same_props && same_but_correspondences == *self
     }
 
     /// How its clips play: along the capture's path, or in place.

@@ -71,7 +71,7 @@ pub struct FitSettings {
 /// The fitting systems, in the order they run each frame in `Update`: projects applied,
 /// changed inputs marked, fits started, finished fits spawned (a frame after they finish, so
 /// that an input changed meanwhile is seen first), new sessions fitted in the background
-/// taken in, refits done in place.
+/// taken in, refits done in place, the characters and props placed.
 #[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
 pub struct PictureCharacterSystems;
 
@@ -91,6 +91,7 @@ impl Plugin for PictureCharacterPlugin {
                     fitting::finish_fits,
                     fitting::finish_refits,
                     fitting::refit_in_place,
+                    spawn::place_models,
                 )
                     .chain()
                     .in_set(PictureCharacterSystems),

@@ -1,13 +1,20 @@
 //! A finished fit as assets and entities, in two steps: `add_assets` adds its assets to
 //! their collections, `spawn_fit` spawns the entities that draw them — the skinned
 //! character under a body entity (its joints named and parented in the fitted rest pose, each
-//! with its animation target id), the props and the room (wall, floor and ground), all children of the
-//! [`super::PictureCharacter`]'s entity. A refit in place (`replace_character`) puts the
-//! character's new assets where the old ones were and moves the joints it already has.
+//! with its animation target id), the props and the room (wall, floor and ground), all
+//! children of the [`super::PictureCharacter`]'s entity. A refit in place (`replace_character`) puts the
+//! character's new assets where the old ones were and moves the joints it already has;
+//! `place_models` stands the character and its props where their placements say.
 
-use super::components::{FittedPictureCharacter, PictureRoom};
+use super::components::{FittedPictureCharacter, PictureCharacter, PictureRoom};
+use super::fitting::CharacterFit;
 use super::job::{CharacterParts, FitOutcome};
-use crate::core::{compose::SceneLayout, job::FinishedJob, room::Room, template::Skeleton};
+use crate::core::{
+    compose::{SceneLayout, feet_of},
+    job::FinishedJob,
+    room::Room,
+    template::Skeleton,
+};
 use crate::draw::{CharacterMaterial, PictureSurfaceMaterial, character_material, picture_surface};
 use crate::motion::{clip::joint_target, play::PlayMotion};
 use bevy::{
@@ -326,4 +333,39 @@ pub(crate) fn replace_character(
         }
     }
     character.fit = Arc::new(fitted.clone());
+}
+
+/// A fitted character: where it and its props are asked to stand, what stands for them, and
+/// their fit.
+type PlacedModels = (
+    &'static PictureCharacter,
+    &'static FittedPictureCharacter,
+    &'static CharacterFit,
+);
+
+/// A character whose placements or fit changed.
+type Moved = Or<(Changed<PictureCharacter>, Changed<FittedPictureCharacter>)>;
+
+/// Puts each fitted character and its props where their placements say, whenever the
+/// character or its fit changes: about the feet the fit gave them, so that however they are
+/// moved, turned or scaled they stand on the floor.
+pub(crate) fn place_models(
+    characters: Query<PlacedModels, Moved>,
+    mut transforms: Query<&mut Transform>,
+) {
+    for (spec, fitted, fit) in &characters {
+        let job = fit.job();
+        let body = (fitted.body, spec.placement, &job.fitted().model.mesh);
+        let props = (fitted.props.iter().zip(&spec.props).zip(&job.props))
+            .map(|((&entity, prop), fitted)| (entity, prop.placement, &fitted.prop.placed.mesh));
+        for (entity, placement, mesh) in std::iter::once(body).chain(props) {
+            let feet = feet_of(&mesh.positions, &fitted.layout.view);
+            let placed = Transform::from_matrix(placement.transform(feet));
+            if let Ok(mut transform) = transforms.get_mut(entity)
+                && *transform != placed
+            {
+                *transform = placed;
+            }
+        }
+    }
 }

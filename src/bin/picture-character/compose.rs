@@ -23,15 +23,16 @@ pub fn compose(
         return Err(failed(out, "exists; pass --force to replace it"));
     }
     let assets = assets.unwrap_or_else(|| asset_folder(project));
-    let job = project_job(project, &assets, FitOptions::default()).map_err(|e| match e {
-        ProjectJobError::OutsideAssetFolder { .. } => {
-            Failure::Usage(format!("{e} (with --assets)"))
-        }
-        other => Failure::Input(other.to_string()),
-    })?;
+    let (job, placements) =
+        project_job(project, &assets, FitOptions::default()).map_err(|e| match e {
+            ProjectJobError::OutsideAssetFolder { .. } => {
+                Failure::Usage(format!("{e} (with --assets)"))
+            }
+            other => Failure::Input(other.to_string()),
+        })?;
     let backdrop = job.backdrop;
     let finished = job::run(job).map_err(|e| failed(project, e))?;
-    let glb = scene_glb(&file_stem(out), &finished).map_err(|e| failed(out, e))?;
+    let glb = scene_glb(&file_stem(out), &finished, &placements).map_err(|e| failed(out, e))?;
     write_output(out, &glb, force)?;
     println!(
         "{}: the scene of {} ({} props{}, {} motions, {:.0} ms)",

@@ -6,6 +6,7 @@ use super::{Checked, ProjectError, read_project};
 use crate::core::{
     FitOptions,
     annotation::Annotation,
+    compose::ScenePlacements,
     correspondence_file::load_correspondences,
     job::{Job, PropJob},
     picture::read_picture,
@@ -47,14 +48,15 @@ fn input(path: &Path, error: impl Display) -> ProjectJobError {
     })
 }
 
-/// The job the project file at `project` describes, fitted with `options`: its inputs read
-/// from the asset folder `assets`, which the project is in and its paths stay inside. The
-/// motions are named by their files, as the plugin names them.
+/// The job the project file at `project` describes, fitted with `options`, and where it
+/// places its character and props: its inputs read from the asset folder `assets`, which the
+/// project is in and its paths stay inside. The motions are named by their files, as the
+/// plugin names them.
 pub fn project_job(
     project: &Path,
     assets: &Path,
     options: FitOptions,
-) -> Result<Job, ProjectJobError> {
+) -> Result<(Job, ScenePlacements), ProjectJobError> {
     let outside = || ProjectJobError::OutsideAssetFolder {
         project: project.display().to_string(),
         assets: assets.display().to_string(),
@@ -122,7 +124,16 @@ pub fn project_job(
             Ok((name, motion))
         })
         .collect::<Result<_, ProjectJobError>>()?;
-    Ok(Job {
+    let placements = ScenePlacements {
+        character: inputs.file.placement,
+        props: inputs
+            .file
+            .props
+            .iter()
+            .map(|prop| prop.placement)
+            .collect(),
+    };
+    let job = Job {
         picture: picture_at(&inputs.picture)?.to_rgba8(),
         mask: inputs
             .mask
@@ -149,5 +160,6 @@ pub fn project_job(
             })
             .collect::<Result<_, ProjectJobError>>()?,
         backdrop: inputs.file.backdrop,
-    })
+    };
+    Ok((job, placements))
 }

@@ -35,7 +35,10 @@
 //! body (an arm across the chest, §3), each with a mask of its own that the limb is fitted
 //! to, brush strokes painted over it (as `paint` lists them; their colours aside), or both:
 //! `parts: [(limb: Arm(Left), mask: "left_arm_mask.png")]` (`Head`, `Arm(Left|Right)`,
-//! `Leg(Left|Right)`). Motions play in place unless `root_motion: true`.
+//! `Leg(Left|Right)`). Motions play in place unless `root_motion: true`. `placement` moves
+//! the character in its scene from where the picture put it, and a prop's its prop (metres
+//! along the ground, degrees turned about the feet, a scale): `placement: (offset: (0.5,
+//! -1.0), turn: 30.0, scale: 1.0)`.
 //!
 //! Spawn [`PictureCharacterProject`] with the project's handle: once the project has loaded,
 //! the entity gets its [`PictureCharacter`], and a change to the file on disk (with Bevy's
@@ -54,6 +57,7 @@ use crate::core::{
     Correspondence, CorrespondenceSource, MaskSource, PartSource, PoseTurns,
     annotation::{BodyPoints, annotated_joints},
     body::humanoid::BodyJoint,
+    compose::Placement,
     correspondence_file::{CorrespondenceEntry, read_entries},
     texture::paint::{MAX_PAINT_WORK, TexturePaint},
 };
@@ -140,6 +144,8 @@ struct ProjectFile {
     props: Vec<PropEntry>,
     #[serde(default, skip_serializing_if = "is_false")]
     backdrop: bool,
+    #[serde(default, skip_serializing_if = "Placement::is_as_drawn")]
+    placement: Placement,
 }
 
 fn is_alpha(mask: &MaskSource<String>) -> bool {
@@ -154,6 +160,8 @@ fn is_false(flag: &bool) -> bool {
 struct PropEntry {
     mask: String,
     template: String,
+    #[serde(default, skip_serializing_if = "Placement::is_as_drawn")]
+    placement: Placement,
 }
 
 /// An input a project names by its file's path, or lists in itself.
@@ -412,9 +420,11 @@ impl AssetLoader for CharacterProjectLoader {
         character.props = inputs
             .props
             .into_iter()
-            .map(|(mask, template)| PictureProp {
+            .zip(&inputs.file.props)
+            .map(|((mask, template), entry)| PictureProp {
                 mask: context.load(mask),
                 template: context.load(template),
+                placement: entry.placement,
             })
             .collect();
         character.pose = inputs.file.pose;
@@ -425,6 +435,7 @@ impl AssetLoader for CharacterProjectLoader {
             .collect();
         character.paint = inputs.file.paint;
         character.backdrop = inputs.file.backdrop;
+        character.placement = inputs.file.placement;
         character.root_motion = inputs.file.root_motion;
         Ok(CharacterProject { character })
     }
@@ -487,10 +498,12 @@ pub fn project_text(
                 Ok(PropEntry {
                     mask: named(folder, "props.mask", &prop.mask)?,
                     template: named(folder, "props.template", &prop.template)?,
+                    placement: prop.placement,
                 })
             })
             .collect::<Result<_, ProjectError>>()?,
         backdrop: character.backdrop,
+        placement: character.placement,
     };
     // Each correspondence on a line of its own.
     let pretty = ron::ser::PrettyConfig::new()
@@ -579,6 +592,30 @@ mod tests {
             text.as_bytes(),
             &AssetPath::from("pictures/a/a.picchar.ron"),
         )
+    }
+
+    #[test]
+    fn a_project_places_its_character_and_props_and_says_nothing_of_them_as_drawn() {
+        let placed = read(
+            r#"placement: (offset: (0.5, -1.0), turn: 30.0),
+               props: [(mask: "books.png", template: "box.glb", placement: (scale: 2.0))]"#,
+        )
+        .unwrap();
+        let character = Placement {
+            offset: (0.5, -1.0),
+            turn: 30.0,
+            scale: 1.0,
+        };
+        assert_eq!(placed.file.placement, character);
+        assert_eq!(placed.file.props[0].placement.scale, 2.0);
+        // Written back, a placement as drawn is left out, and one that is not is kept.
+        let text = ron::ser::to_string(&placed.file).unwrap();
+        assert!(
+            text.contains("turn:30.0") && text.contains("scale:2.0"),
+            "{text}"
+        );
+        let drawn = ron::ser::to_string(&read("").unwrap().file).unwrap();
+        assert!(!drawn.contains("placement"), "{drawn}");
     }
 
     #[test]
