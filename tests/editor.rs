@@ -17,6 +17,7 @@ use bevy_picture_character::{
     core::{
         Correspondence, CorrespondenceSource, TemplatePoint,
         body::humanoid::{BodyJoint, Side},
+        compose::Placement,
         overlay::OverlayShapes,
         texture::paint::TexturePaint,
     },
@@ -24,7 +25,7 @@ use bevy_picture_character::{
     editor::{
         Brush, CharacterEditingPlugin, CharacterEditor, EditorAction, PictureJoint, Tool,
         overlay::{Overlay, PictureFrame},
-        panels::{TurnSlider, controls, pose_controls},
+        panels::{TurnSlider, controls, placement_controls, pose_controls},
     },
     plugin::{
         AnnotatedJoints, FitStatus, FittedPictureCharacter, PictureCharacter, project::project_text,
@@ -376,6 +377,67 @@ fn straightening_the_picked_joint_in_the_pose_panel_takes_its_turn_away() {
     }
     assert_eq!(editor(&app).pose().map(|p| p.is_empty()), Some(true));
     assert_ne!(mesh_positions(&app, entity), turned);
+}
+
+#[test]
+fn a_dragged_placement_moves_the_character_unfitted_is_saved_and_undone_in_one_step() {
+    let (mut app, entity) = editing_app();
+    let before = fitted(&app, entity);
+    let fits = |app: &App| app.world().resource::<Seen>().fitted.len();
+    let fits_before = fits(&app);
+    let body = |app: &App| *app.world().get::<Transform>(before.body).unwrap();
+    for step in 1..=3 {
+        let placing = Placement {
+            offset: (0.1 * step as f32, 0.0),
+            ..Placement::default()
+        };
+        act(&mut app, EditorAction::Placing(placing));
+        let moved = body(&app).translation.x;
+        assert!(
+            (moved - 0.1 * step as f32).abs() < 1e-5,
+            "step {step}: {moved}"
+        );
+    }
+    let placed = Placement {
+        offset: (0.3, -0.5),
+        turn: 45.0,
+        scale: 1.0,
+    };
+    act(&mut app, EditorAction::Place(placed));
+    assert_eq!(editor(&app).placement(), Some(placed));
+    let world = app.world();
+    assert_eq!(
+        world.get::<PictureCharacter>(entity).unwrap().placement,
+        placed
+    );
+    assert!(matches!(
+        world.get::<FitStatus>(entity),
+        Some(FitStatus::Fitted)
+    ));
+    assert_eq!(fits(&app), fits_before, "moved, not fitted");
+    assert_same_fit(&fitted(&app, entity), &before);
+    // The project says where it stands.
+    assert!(files_unsaved_text(&app, entity).contains("turn: 45.0"));
+    // The drag and its end, one step back.
+    act(&mut app, EditorAction::Undo);
+    assert_eq!(editor(&app).placement(), Some(Placement::default()));
+    assert!(body(&app).to_matrix().abs_diff_eq(Mat4::IDENTITY, 1e-5));
+    assert!(!editor(&app).can_undo());
+
+    // The panel's "As drawn" puts it back where the picture put it.
+    act(&mut app, EditorAction::Redo);
+    let mut harness = Harness::new_ui_state(
+        |ui, done: &mut Vec<EditorAction>| {
+            placement_controls(ui, app.world().resource::<CharacterEditor>(), done)
+        },
+        Vec::new(),
+    );
+    harness.get_by_label("As drawn").click();
+    harness.run();
+    assert_eq!(
+        harness.state().as_slice(),
+        [EditorAction::Place(Placement::default())]
+    );
 }
 
 /// The character's texture as the frame draws it.

@@ -25,13 +25,16 @@ use bevy::{
     winit::WinitPlugin,
 };
 use bevy_picture_character::{
-    core::body::humanoid::{BodyJoint, Side},
+    core::{
+        body::humanoid::{BodyJoint, Side},
+        compose::{Placement, feet_of},
+    },
     defaults::paths,
     editor::{
         Brush, CharacterEditor, EditorAction, EditorCamera, EditorFiles, Eye,
         PictureCharacterEditorPlugin, Shading, View3d, panels::PanelLayout,
     },
-    plugin::{FitStatus, FittedPictureCharacter, PictureCharacterProject},
+    plugin::{FitStatus, FittedPictureCharacter, PictureCharacter, PictureCharacterProject},
     prelude::PictureCharacterPlugins,
 };
 use std::path::PathBuf;
@@ -40,13 +43,14 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// The windows the script saves.
-const SHOTS: [&str; 6] = [
+const SHOTS: [&str; 7] = [
     "1-opened.png",
     "2-dragged.png",
     "3-undone.png",
     "4-painted.png",
     "5-wireframe.png",
     "6-through-the-picture.png",
+    "7-moved.png",
 ];
 
 fn shots() -> PathBuf {
@@ -85,6 +89,11 @@ struct Record {
     picture: Vec2,
     /// The joint a click on the left elbow in the 3D view picked.
     picked: Option<BodyJoint>,
+    /// Where a Shift-drag over the 3D view moved the character: its placement, and its
+    /// body's place and its feet's on screen before and after.
+    placement: Placement,
+    body_moved: Vec3,
+    feet_on_screen: (Vec2, Vec2),
 }
 
 /// The script: frames counted from when the character is ready, and what it recorded.
@@ -152,6 +161,21 @@ fn elbow_on_screen(world: &mut World, entity: Entity) -> Vec2 {
 }
 
 /// The 3D view's viewport (physical pixels).
+/// The character's feet (the middle of its lowest points, as posed now) in the window
+/// (logical pixels), as the 3D view's camera sees them.
+fn feet_on_screen(world: &mut World, entity: Entity) -> Vec2 {
+    let fitted = world.get::<FittedPictureCharacter>(entity).unwrap().clone();
+    let feet = feet_of(&fitted.fit.model.mesh.positions, &fitted.fit.view);
+    let body = *world.get::<GlobalTransform>(fitted.body).unwrap();
+    let (camera, eye) = world
+        .query_filtered::<(&Camera, &GlobalTransform), With<EditorCamera>>()
+        .single(world)
+        .unwrap();
+    camera
+        .world_to_viewport(eye, body.transform_point(feet))
+        .unwrap()
+}
+
 fn viewport(world: &mut World) -> Option<URect> {
     let camera = world
         .query_filtered::<&Camera, With<EditorCamera>>()
@@ -223,6 +247,7 @@ fn play(world: &mut World) {
             KeyCode::ControlLeft => Key::Control,
             KeyCode::KeyZ => Key::Character("z".into()),
             KeyCode::KeyB => Key::Character("b".into()),
+            KeyCode::ShiftLeft => Key::Shift,
             other => panic!("the script presses no {other:?}"),
         };
         world.write_message(KeyboardInput {
@@ -331,8 +356,34 @@ fn play(world: &mut World) {
         t if t == 55 + steps + strokes => button(world, ButtonState::Released),
         t if t == 58 + steps + strokes => {
             record.picked = world.resource::<CharacterEditor>().joint;
+            world.resource_mut::<View3d>().eye = Eye::Orbit;
         }
-        t if t > 58 + steps + strokes => {
+        // Shift and a drag over the 3D view, from the feet 60 px to the right.
+        t if t == 62 + steps + strokes => {
+            let at = feet_on_screen(world, entity);
+            record.feet_on_screen.0 = at;
+            pointer_on_screen(world, at);
+            key(world, KeyCode::ShiftLeft, ButtonState::Pressed);
+        }
+        t if t == 64 + steps + strokes => button(world, ButtonState::Pressed),
+        t if (65 + steps + strokes..71 + steps + strokes).contains(&t) => {
+            let step = (t - 64 - steps - strokes) as f32;
+            let at = record.feet_on_screen.0 + Vec2::X * 10.0 * step;
+            pointer_on_screen(world, at);
+        }
+        t if t == 72 + steps + strokes => {
+            button(world, ButtonState::Released);
+            key(world, KeyCode::ShiftLeft, ButtonState::Released);
+        }
+        t if t == 76 + steps + strokes => {
+            let fitted = world.get::<FittedPictureCharacter>(entity).unwrap();
+            let body = world.get::<Transform>(fitted.body).unwrap().translation;
+            record.body_moved = body;
+            record.placement = world.get::<PictureCharacter>(entity).unwrap().placement;
+            record.feet_on_screen.1 = feet_on_screen(world, entity);
+            screenshot(world, "7-moved.png");
+        }
+        t if t > 76 + steps + strokes => {
             let saved = SHOTS.iter().all(|name| shots().join(name).is_file());
             if saved || t > 200 + steps + strokes {
                 world.write_message(AppExit::Success);
@@ -414,6 +465,9 @@ fn window_child() {
         through_picture,
         picture,
         picked,
+        placement,
+        body_moved,
+        feet_on_screen,
     } = record;
     assert!(!before.pins.is_empty(), "the script ran");
 
@@ -471,6 +525,20 @@ fn window_child() {
     assert!(orbiting.contains(through.min) && orbiting.contains(through.max - UVec2::ONE));
     assert!(through.width() == orbiting.width() || through.height() == orbiting.height());
     assert_eq!(picked, Some(BodyJoint::LowerArm(Side::Left)));
+    // The Shift-drag moved the character along the ground, its feet following the pointer
+    // (60 px to the right), the camera where it was.
+    let (offset, along) = (
+        Vec2::from(placement.offset),
+        feet_on_screen.1 - feet_on_screen.0,
+    );
+    assert!(offset.length() > 0.05, "moved {offset}");
+    assert!(
+        (along.x - 60.0).abs() < 3.0 && along.y.abs() < 3.0,
+        "the feet went {along} on screen"
+    );
+    assert!(
+        Vec3::new(offset.x, 0.0, offset.y).abs_diff_eq(body_moved, 1e-4) || placement.turn != 0.0
+    );
     std::fs::write(
         shots().join("viewport.txt"),
         format!(

@@ -22,6 +22,7 @@ use super::history::Edits;
 use crate::core::{
     Correspondence, CorrespondenceSource, PartSource, PoseTurns, Refit, TemplatePoint,
     body::humanoid::{BodyJoint, Limb},
+    compose::Placement,
     landmark::OutlinePlace,
     metrics::FitFigures,
     overlay::OverlayShapes,
@@ -81,6 +82,12 @@ pub enum EditorAction {
         joint: BodyJoint,
         degrees: f32,
     },
+    /// Stands the character at `placement` in its scene (moved along the ground, turned and
+    /// scaled about its feet): it moves, unfitted. It ends a placement being dragged.
+    Place(Placement),
+    /// A step of a placement being dragged: as [`EditorAction::Place`], the whole drag one
+    /// step to undo with the `Place` that ends it.
+    Placing(Placement),
     /// What a press and a drag on the picture do from now on.
     SetTool(Tool),
     SetBrush(Brush),
@@ -147,7 +154,8 @@ pub enum EditorAction {
 }
 
 /// What the editor changes of a character: its correspondences and where they came from,
-/// the turns of its joints, its parts drawn in front and the strokes painted on its texture.
+/// the turns of its joints, its parts drawn in front, the strokes painted on its texture and
+/// where it stands in its scene.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CharacterEdit {
     pub correspondences: Vec<Correspondence>,
@@ -158,6 +166,7 @@ pub struct CharacterEdit {
     pub pose: PoseTurns,
     pub parts: Vec<CharacterPart>,
     pub paint: TexturePaint,
+    pub placement: Placement,
 }
 
 impl CharacterEdit {
@@ -301,6 +310,11 @@ impl CharacterEditor {
     /// The turns of the template's joints by hand, once a character is adopted.
     pub fn pose(&self) -> Option<&PoseTurns> {
         self.editing.as_ref().map(|e| &e.edits.current().pose)
+    }
+
+    /// Where the character stands in its scene, once a character is adopted.
+    pub fn placement(&self) -> Option<Placement> {
+        self.editing.as_ref().map(|e| e.edits.current().placement)
     }
 
     /// The strokes painted on the texture by hand, once a character is adopted.
@@ -507,6 +521,7 @@ pub(crate) fn follow_fits(
                     pose: spec.pose.clone(),
                     parts: spec.parts.clone(),
                     paint: spec.paint.clone(),
+                    placement: spec.placement,
                 }),
                 file,
                 refitting: false,
@@ -529,6 +544,24 @@ enum Change {
     Restored,
     /// None, but the set the drag re-solved for is fitted afresh: the drag ended.
     Settle,
+}
+
+/// `next` as a step of a slider's drag (`dragging`: the drag begun at its first step) or as
+/// the change that ends it: its last step and the drag, one step to undo. Without a drag,
+/// a change of its own.
+fn dragged_change(edits: &mut Edits<CharacterEdit>, next: CharacterEdit, dragging: bool) -> Change {
+    if dragging {
+        if !edits.is_dragging() {
+            edits.begin_drag();
+        }
+        Change::Drag(next)
+    } else if edits.is_dragging() {
+        edits.drag(next);
+        edits.end_drag();
+        Change::Restored
+    } else {
+        Change::Edit(next)
+    }
 }
 
 /// Applies the editor's actions: an edit that can be fitted changes the correspondences
@@ -660,21 +693,14 @@ pub(crate) fn apply_actions(
                     pose: edits.current().pose.with(joint, degrees),
                     ..edits.current().clone()
                 };
-                match action {
-                    EditorAction::Turning { .. } => {
-                        if !edits.is_dragging() {
-                            edits.begin_drag();
-                        }
-                        Change::Drag(next)
-                    }
-                    // The end of a dragged turn: its last step and the drag, one change.
-                    _ if edits.is_dragging() => {
-                        edits.drag(next);
-                        edits.end_drag();
-                        Change::Restored
-                    }
-                    _ => Change::Edit(next),
-                }
+                dragged_change(edits, next, matches!(action, EditorAction::Turning { .. }))
+            }
+            EditorAction::Place(placement) | EditorAction::Placing(placement) => {
+                let next = CharacterEdit {
+                    placement,
+                    ..edits.current().clone()
+                };
+                dragged_change(edits, next, matches!(action, EditorAction::Placing(_)))
             }
             EditorAction::SetTool(tool) => {
                 editor.tool = tool;
@@ -857,6 +883,10 @@ pub(crate) fn apply_actions(
         if spec.pose != edits.current().pose {
             spec.pose = edits.current().pose.clone();
             editing.refitting = true;
+        }
+        // A new placement moves the character; nothing is fitted.
+        if spec.placement != edits.current().placement {
+            spec.placement = edits.current().placement;
         }
         if spec.parts != edits.current().parts && !edits.is_dragging() {
             spec.parts = edits.current().parts.clone();

@@ -121,7 +121,13 @@ impl Plugin for PictureCharacterEditorPlugin {
             .add_systems(
                 Update,
                 (
-                    (shortcuts, dropped_files, view3d::pick_joint).before(CharacterEditorSystems),
+                    (
+                        shortcuts,
+                        dropped_files,
+                        view3d::pick_joint,
+                        view3d::move_on_ground,
+                    )
+                        .before(CharacterEditorSystems),
                     (
                         view3d::aim_at_character,
                         view3d::orbit,

@@ -11,6 +11,7 @@ use super::overlay::{Overlay, PictureFrame};
 use super::view3d::{Eye, Shading, View3d};
 use crate::core::{
     body::humanoid::{BodyJoint, Limb, Side},
+    compose,
     job::JobStage,
     texture::paint::TexturePaint,
 };
@@ -165,6 +166,8 @@ pub(crate) fn editor_panels(
                 part_controls(ui, &editor, !body.is_empty(), &mut done);
                 ui.separator();
                 paint_controls(ui, &editor, &mut done);
+                ui.separator();
+                placement_controls(ui, &editor, &mut done);
             });
         })
         .response
@@ -626,6 +629,53 @@ pub fn part_controls(
 /// The brush (§4.5's touch-up by hand): what a drag on the picture does (edit the
 /// correspondences, paint, or take a colour from the picture), the brush's colour and
 /// radius, and how many strokes are painted.
+/// Where the character stands in its scene: moved along the ground, turned and scaled about
+/// its feet, each dragged (the character moves as the value does, one step to undo) or typed;
+/// and back where the picture put it.
+pub fn placement_controls(ui: &mut Ui, editor: &CharacterEditor, done: &mut Vec<EditorAction>) {
+    ui.heading("Placement");
+    let Some(placement) = editor.placement() else {
+        return;
+    };
+    ui.label("Move, turn and scale the character in its scene; the fit stays as it is.");
+    let mut placed = placement;
+    let (across, toward) = &mut placed.offset;
+    let fields: [(&mut f32, &str, &str, f64); 4] = [
+        (across, "right", " m", 0.01),
+        (toward, "toward you", " m", 0.01),
+        (&mut placed.turn, "turn", "°", 1.0),
+        (&mut placed.scale, "scale", "×", 0.01),
+    ];
+    let mut asked = None;
+    for (value, name, unit, speed) in fields {
+        ui.horizontal(|ui| {
+            let mut field = egui::DragValue::new(value).speed(speed).suffix(unit);
+            if name == "scale" {
+                field = field.range(0.05..=20.0);
+            }
+            let response = ui.add(field);
+            ui.label(name);
+            if response.dragged() && response.changed() {
+                asked = Some(true);
+            } else if response.drag_stopped() || response.changed() {
+                asked = Some(false);
+            }
+        });
+    }
+    match asked {
+        Some(true) => done.push(EditorAction::Placing(placed)),
+        Some(false) => done.push(EditorAction::Place(placed)),
+        None => {}
+    }
+    if ui
+        .add_enabled(!placement.is_as_drawn(), egui::Button::new("As drawn"))
+        .on_hover_text("Stand the character where the picture put it")
+        .clicked()
+    {
+        done.push(EditorAction::Place(compose::Placement::default()));
+    }
+}
+
 pub fn paint_controls(ui: &mut Ui, editor: &CharacterEditor, done: &mut Vec<EditorAction>) {
     ui.heading("Texture");
     let Some(paint) = editor.paint() else {

@@ -2,12 +2,13 @@
 //! edited, textured, in plain clay or with its triangles' edges drawn over the clay, its
 //! skeleton drawn over it in green; seen by a camera that orbits it (drag over the view to
 //! turn round the character, scroll to come nearer), or through the picture's matching
-//! camera, where it stands as it was drawn, with the backdrop, the props and the shadows. A
-//! click on a joint picks it for the pose controls.
+//! camera, where it stands as it was drawn, with its room, its props and the shadows. A
+//! click on a joint picks it for the pose controls; Shift and a drag move the character
+//! along its ground.
 
 use super::edit::{CharacterEditor, EditorAction};
 use super::overlay::picked;
-use crate::core::body::Body;
+use crate::core::{body::Body, compose::Placement};
 use crate::draw::CharacterMaterial;
 use crate::plugin::{self, FittedPictureCharacter};
 use bevy::asset::RenderAssetUsages;
@@ -153,6 +154,7 @@ pub(crate) fn aim_at_character(
 /// pointer is over a panel.
 pub(crate) fn orbit(
     buttons: Res<ButtonInput<MouseButton>>,
+    keys: Res<ButtonInput<KeyCode>>,
     motion: Res<AccumulatedMouseMotion>,
     scroll: Res<AccumulatedMouseScroll>,
     egui: Res<EguiWantsInput>,
@@ -161,7 +163,7 @@ pub(crate) fn orbit(
     if egui.wants_pointer_input() || egui.is_pointer_over_area() {
         return;
     }
-    let turning = buttons.any_pressed([MouseButton::Left, MouseButton::Right]);
+    let turning = buttons.any_pressed([MouseButton::Left, MouseButton::Right]) && !moving(&keys);
     for mut camera in &mut cameras {
         if turning && motion.delta != Vec2::ZERO {
             camera.yaw -= motion.delta.x * 0.01;
@@ -178,24 +180,19 @@ pub(crate) fn orbit(
 const CLICK_SLOP: f32 = 4.0;
 
 /// The primary button's clicks outside the panels: a press and a release without a drag
-/// between (which turns the camera). The pointer is followed by its moves, as winit
-/// reports them.
+/// between (which turns the camera).
 #[derive(SystemParam)]
 pub(crate) struct Clicks<'w, 's> {
     buttons: Res<'w, ButtonInput<MouseButton>>,
     egui: Res<'w, EguiWantsInput>,
-    moves: MessageReader<'w, 's, CursorMoved>,
-    cursor: Local<'s, Option<Vec2>>,
+    pointer: Pointer<'w, 's>,
     pressed_at: Local<'s, Option<Vec2>>,
 }
 
 impl Clicks<'_, '_> {
     /// Where (logical window pixels) the button was clicked in this frame, if it was.
     fn clicked(&mut self) -> Option<Vec2> {
-        if let Some(moved) = self.moves.read().last() {
-            *self.cursor = Some(moved.position);
-        }
-        let cursor = (*self.cursor)?;
+        let cursor = self.pointer.position()?;
         if self.egui.wants_pointer_input() || self.egui.is_pointer_over_area() {
             *self.pressed_at = None;
             return None;
@@ -247,6 +244,125 @@ pub(crate) fn pick_joint(
     if let Some(joint) = nearest {
         actions.write(EditorAction::PickJoint(Some(joint)));
     }
+}
+
+/// A move of the character along its ground, as the pointer drags it: where the pointer's
+/// ray met the floor when it was grabbed (in the scene's own space), the placement then,
+/// and the placement the move has reached.
+#[derive(Clone, Copy)]
+pub(crate) struct Grab {
+    from: Vec3,
+    start: Placement,
+    now: Placement,
+}
+
+/// The pointer's window position (logical pixels), as winit reports its moves.
+#[derive(SystemParam)]
+pub(crate) struct Pointer<'w, 's> {
+    moves: MessageReader<'w, 's, CursorMoved>,
+    at: Local<'s, Option<Vec2>>,
+}
+
+impl Pointer<'_, '_> {
+    fn position(&mut self) -> Option<Vec2> {
+        if let Some(moved) = self.moves.read().last() {
+            *self.at = Some(moved.position);
+        }
+        *self.at
+    }
+}
+
+/// What a move along the ground reads: the buttons, the keys, whether the panels have the
+/// pointer, and where it is.
+#[derive(SystemParam)]
+pub(crate) struct MoveInput<'w, 's> {
+    buttons: Res<'w, ButtonInput<MouseButton>>,
+    keys: Res<'w, ButtonInput<KeyCode>>,
+    egui: Res<'w, EguiWantsInput>,
+    pointer: Pointer<'w, 's>,
+}
+
+/// Shift and a drag of the primary button over the 3D view move the character along its
+/// ground: the point of the floor under the pointer when it was grabbed follows the
+/// pointer. Each step moves it ([`EditorAction::Placing`], nothing fitted); letting go ends
+/// the move, one step to undo.
+pub(crate) fn move_on_ground(
+    mut input: MoveInput,
+    mut grab: Local<Option<Grab>>,
+    editor: Res<CharacterEditor>,
+    characters: Query<(&FittedPictureCharacter, &GlobalTransform)>,
+    cameras: Query<(&Camera, &GlobalTransform), With<EditorCamera>>,
+    mut actions: MessageWriter<EditorAction>,
+) {
+    let cursor = input.pointer.position();
+    let (buttons, keys, egui) = (&input.buttons, &input.keys, &input.egui);
+    if !buttons.pressed(MouseButton::Left) {
+        if let Some(ended) = grab.take() {
+            actions.write(EditorAction::Place(ended.now));
+        }
+        return;
+    }
+    let (Some(cursor), Some((character, placed))) =
+        (cursor, editor.target.and_then(|t| characters.get(t).ok()))
+    else {
+        return;
+    };
+    // Where the pointer's ray meets the floor, in the scene's own space.
+    let on_floor = || {
+        let (camera, eye) = cameras.iter().find(|(camera, _)| {
+            camera
+                .logical_viewport_rect()
+                .is_some_and(|rect| rect.contains(cursor))
+        })?;
+        let ray = camera.viewport_to_world(eye, cursor).ok()?;
+        let to_scene = placed.affine().inverse();
+        let (origin, direction) = (
+            to_scene.transform_point3(ray.origin),
+            to_scene.transform_vector3(*ray.direction),
+        );
+        let t = (character.layout.ground_height - origin.y) / direction.y;
+        (direction.y.abs() > 1e-6 && t > 0.0).then(|| origin + direction * t)
+    };
+    match *grab {
+        None => {
+            let over_panels = egui.wants_pointer_input() || egui.is_pointer_over_area();
+            if buttons.just_pressed(MouseButton::Left)
+                && moving(keys)
+                && !over_panels
+                && let (Some(from), Some(start)) = (on_floor(), editor.placement())
+            {
+                *grab = Some(Grab {
+                    from,
+                    start,
+                    now: start,
+                });
+            }
+        }
+        Some(Grab { from, start, now }) => {
+            let Some(at) = on_floor() else {
+                return;
+            };
+            let moved = at - from;
+            let next = Placement {
+                offset: (start.offset.0 + moved.x, start.offset.1 + moved.z),
+                ..start
+            };
+            if next != now {
+                actions.write(EditorAction::Placing(next));
+                *grab = Some(Grab {
+                    from,
+                    start,
+                    now: next,
+                });
+            }
+        }
+    }
+}
+
+/// Whether a drag over the 3D view moves the character along its ground
+/// ([`move_on_ground`]) rather than turning the camera: with Shift held.
+fn moving(keys: &ButtonInput<KeyCode>) -> bool {
+    keys.any_pressed([KeyCode::ShiftLeft, KeyCode::ShiftRight])
 }
 
 /// Puts each camera where its orbit (or the picture's matching camera) says, in the view
