@@ -627,6 +627,136 @@ fn a_placed_character_and_prop_stand_where_placed_and_move_without_a_refit() {
     );
 }
 
+/// The scene-space positions of `body`'s hips (its joint the clip translates) over `frames`
+/// frames of a thirtieth of a second each.
+fn hips_path(app: &mut App, hips: Entity, frames: usize) -> Vec<Vec3> {
+    (0..frames)
+        .map(|_| {
+            app.update();
+            app.world()
+                .get::<GlobalTransform>(hips)
+                .unwrap()
+                .translation()
+        })
+        .collect()
+}
+
+#[test]
+fn a_travelling_character_stops_at_a_props_side() {
+    use bevy::time::TimeUpdateStrategy;
+    let mut app = app_in(&asset_dir());
+    app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
+        1.0 / 30.0,
+    )));
+    // A box drawn beside the cut-out's feet, standing on the same floor.
+    let folder = paths::CHARACTERS[0];
+    let cutout = image::open(asset_dir().join(folder).join("cutout.png"))
+        .unwrap()
+        .to_rgba8();
+    let (width, height) = cutout.dimensions();
+    let drawn = |x: u32, y: u32| cutout.get_pixel(x, y).0[3] > 128;
+    let feet_row = (0..height)
+        .rev()
+        .find(|&y| (0..width).any(|x| drawn(x, y)))
+        .unwrap();
+    let right = (0..width)
+        .rev()
+        .find(|&x| (0..height).any(|y| drawn(x, y)))
+        .unwrap();
+    let box_mask = image::GrayImage::from_fn(width, height, |x, y| {
+        let inside = (right + 5..(right + 80).min(width)).contains(&x)
+            && (feet_row - 90..=feet_row).contains(&y);
+        image::Luma([if inside { 255 } else { 0 }])
+    });
+    let mask = app
+        .world_mut()
+        .resource_mut::<Assets<Image>>()
+        .add(Image::from_dynamic(
+            box_mask.into(),
+            true,
+            bevy::asset::RenderAssetUsages::all(),
+        ));
+    let mut spec = cutout_character(&app, folder)
+        .with_motion(load(&app, paths::WALK))
+        .with_prop(PictureProp {
+            mask,
+            template: load(&app, paths::BOX),
+            placement: Placement::default(),
+        });
+    spec.root_motion = true;
+    let entity = spawn_fitted(&mut app, spec);
+    let fitted = app
+        .world()
+        .get::<FittedPictureCharacter>(entity)
+        .unwrap()
+        .clone();
+    let skeleton = fitted.fit.model.skeleton.as_ref().unwrap();
+    let hips = skeleton
+        .joints
+        .iter()
+        .position(|j| j.name.contains("Hips") || j.name.contains("hips"))
+        .map(|j| fitted.joints[j])
+        .expect("a hips joint");
+
+    // Beside the path, the walk travels freely: the way it goes, and how far in a second.
+    let free = hips_path(&mut app, hips, 30);
+    let way = (free[29] - free[0]).with_y(0.0);
+    assert!(way.length() > 0.3, "the walk travels {way}");
+    let way = way.normalize();
+
+    // The box put in the path, 0.6 m ahead of where the hips are now.
+    let books_at = |app: &App| {
+        let mesh = &app.world().get::<Mesh3d>(fitted.props[0]).unwrap().0;
+        let mesh = app.world().resource::<Assets<Mesh>>().get(mesh).unwrap();
+        let Some(VertexAttributeValues::Float32x3(positions)) =
+            mesh.attribute(Mesh::ATTRIBUTE_POSITION)
+        else {
+            panic!("the box's positions");
+        };
+        let placed = app.world().get::<GlobalTransform>(fitted.props[0]).unwrap();
+        positions
+            .iter()
+            .map(|&p| placed.transform_point(Vec3::from(p)))
+            .fold((Vec2::MAX, Vec2::MIN), |(lo, hi), p| {
+                (lo.min(p.xz()), hi.max(p.xz()))
+            })
+    };
+    let (lo, hi) = books_at(&app);
+    let start = app
+        .world()
+        .get::<GlobalTransform>(hips)
+        .unwrap()
+        .translation();
+    let target = start + way * 0.6 + way * (hi - lo).max_element() / 2.0;
+    let moved = target.xz() - (lo + hi) / 2.0;
+    app.world_mut()
+        .get_mut::<PictureCharacter>(entity)
+        .unwrap()
+        .props[0]
+        .placement = Placement {
+        offset: (moved.x, moved.y),
+        ..Placement::default()
+    };
+    app.update();
+    let (lo, hi) = books_at(&app);
+    let blocked = hips_path(&mut app, hips, 45);
+    // The hips never went into the box, and came up to its side.
+    let inside = |p: &Vec3| p.x > lo.x && p.x < hi.x && p.z > lo.y && p.z < hi.y;
+    assert!(
+        !blocked.iter().any(inside),
+        "walked into the box at {lo}..{hi}"
+    );
+    let nearest = blocked
+        .iter()
+        .map(|p| {
+            let outside = (lo - p.xz()).max(p.xz() - hi).max(Vec2::ZERO);
+            outside.length()
+        })
+        .fold(f32::MAX, f32::min);
+    eprintln!("the walk stopped {nearest:.3} m from the box's side");
+    assert!(nearest < 0.3, "stopped {nearest} m short of the box");
+}
+
 #[test]
 fn a_failed_refit_keeps_the_last_good_fit() {
     let mut app = app_in(&asset_dir());

@@ -2,13 +2,15 @@
 //! ([`assets`], [`project`]); a [`PictureCharacter`] on an entity is fitted in the background
 //! (`fitting`, `job`) and becomes meshes, a skeleton, textures, materials and clips
 //! ([`spawn`]);
-//! motions play through [`crate::motion`]. No algorithm lives here.
+//! motions play through [`crate::motion`], a travelling character stopping at a prop's side
+//! (`obstacles`). No algorithm lives here.
 
 pub mod assets;
 pub mod components;
 pub mod error;
 mod fitting;
 mod job;
+mod obstacles;
 pub mod project;
 pub mod spawn;
 
@@ -95,6 +97,13 @@ impl Plugin for PictureCharacterPlugin {
                 )
                     .chain()
                     .in_set(PictureCharacterSystems),
+            )
+            // Where the frame's pose is: after the animation, before the transforms.
+            .add_systems(
+                PostUpdate,
+                obstacles::stop_at_props
+                    .after(bevy::app::AnimationSystems)
+                    .before(TransformSystems::Propagate),
             );
     }
 }

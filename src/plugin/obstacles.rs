@@ -1,0 +1,124 @@
+//! A character walking with its motion's travel ([`PictureCharacter::root_motion`]) stops at
+//! a prop's side rather than walk through it: each frame, after the animation has moved its
+//! hips, a step that would take them into a prop standing on the floor (its footprint
+//! widened by the character's own half-depth) is held back, so that the character walks on
+//! the spot there until its path turns away. A prop it stands on (whose top is at or below
+//! its feet) is no obstacle. The floor is level, so the feet stay on it as captured.
+
+use super::components::{FittedPictureCharacter, PictureCharacter};
+use super::fitting::CharacterFit;
+use crate::core::compose::feet_of;
+use bevy::math::Affine3A;
+use bevy::prelude::*;
+
+/// The travel a character's obstacles have held back, and where its motion put its hips the
+/// frame before (along the ground, in the scene's space).
+#[derive(Component, Default)]
+pub(crate) struct HeldBack {
+    held: Vec2,
+    last: Option<Vec2>,
+}
+
+/// A step longer than this (metres in a frame) is the motion starting again, not a step: it
+/// is taken whole, and what was held back is let go.
+const RESTART_STEP: f32 = 0.5;
+
+/// How far above the character's feet (metres) the top of a prop it stands on may be.
+const STANDING_ON: f32 = 0.02;
+
+/// A prop's footprint on the ground (least and greatest x and z), widened by `reach`.
+struct Footprint {
+    lo: Vec2,
+    hi: Vec2,
+}
+
+impl Footprint {
+    fn holds(&self, at: Vec2) -> bool {
+        at.cmpge(self.lo).all() && at.cmple(self.hi).all()
+    }
+}
+
+/// Holds back the steps of each travelling character that would take it into a prop.
+pub(crate) fn stop_at_props(
+    mut commands: Commands,
+    mut characters: Query<(
+        Entity,
+        &PictureCharacter,
+        &FittedPictureCharacter,
+        &CharacterFit,
+        Option<&mut HeldBack>,
+    )>,
+    mut transforms: Query<&mut Transform>,
+) {
+    for (entity, spec, fitted, fit, held_back) in &mut characters {
+        let job = fit.job();
+        let (Some((_, moved)), Some(skeleton)) =
+            (job.motions.first(), job.fitted().model.skeleton.as_ref())
+        else {
+            continue;
+        };
+        if !spec.root_motion || fitted.props.is_empty() {
+            continue;
+        }
+        let Some(mut held_back) = held_back else {
+            commands.entity(entity).insert(HeldBack::default());
+            continue;
+        };
+        let (Ok(body), Some(&hips)) = (transforms.get(fitted.body), fitted.joints.get(moved.hips))
+        else {
+            continue;
+        };
+        // The hips' translation is in their parent joint's rest frame (the parent stays at
+        // rest), and the joints' rests are in the body's space.
+        let parent = skeleton.joints[moved.hips]
+            .parent
+            .map_or(Mat4::IDENTITY, |p| skeleton.joints[p].rest);
+        let to_scene = Affine3A::from_mat4(body.to_matrix() * parent);
+        let mesh = &job.fitted().model.mesh;
+        let feet = body
+            .transform_point(feet_of(&mesh.positions, &job.fitted().view))
+            .y;
+        let (lo, hi) = mesh.bounds();
+        let reach = (hi.z - lo.z) / 2.0 * body.scale.z;
+        let footprints: Vec<Footprint> = (fitted.props.iter().zip(&job.props))
+            .filter_map(|(&prop, fitted_prop)| {
+                let placed = transforms.get(prop).ok()?;
+                let corners: Vec<Vec3> = (fitted_prop.prop.placed.mesh.positions.iter())
+                    .map(|&p| placed.transform_point(p))
+                    .collect();
+                let top = corners.iter().map(|p| p.y).fold(f32::MIN, f32::max);
+                (top > feet + STANDING_ON).then(|| {
+                    let (lo, hi) = corners.iter().fold(
+                        (Vec2::splat(f32::MAX), Vec2::splat(f32::MIN)),
+                        |(lo, hi), p| (lo.min(p.xz()), hi.max(p.xz())),
+                    );
+                    Footprint {
+                        lo: lo - reach,
+                        hi: hi + reach,
+                    }
+                })
+            })
+            .collect();
+        let Ok(mut hips_at) = transforms.get_mut(hips) else {
+            continue;
+        };
+        let raw = to_scene.transform_point3(hips_at.translation);
+        let now = raw.xz();
+        if let Some(last) = held_back.last {
+            let step = now - last;
+            if step.length() > RESTART_STEP {
+                held_back.held = Vec2::ZERO;
+            } else if footprints
+                .iter()
+                .any(|footprint| footprint.holds(now - held_back.held))
+            {
+                held_back.held += step;
+            }
+        }
+        held_back.last = Some(now);
+        if held_back.held != Vec2::ZERO {
+            let shown = raw - Vec3::new(held_back.held.x, 0.0, held_back.held.y);
+            hips_at.translation = to_scene.inverse().transform_point3(shown);
+        }
+    }
+}
