@@ -648,7 +648,8 @@ fn a_travelling_character_stops_at_a_props_side() {
     app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
         1.0 / 30.0,
     )));
-    // A box drawn beside the cut-out's feet, standing on the same floor.
+    // A box drawn beside the cut-out's feet, standing on the same floor (its mask made here,
+    // as linear data).
     let folder = paths::CHARACTERS[0];
     let cutout = image::open(asset_dir().join(folder).join("cutout.png"))
         .unwrap()
@@ -673,7 +674,7 @@ fn a_travelling_character_stops_at_a_props_side() {
         .resource_mut::<Assets<Image>>()
         .add(Image::from_dynamic(
             box_mask.into(),
-            true,
+            false,
             bevy::asset::RenderAssetUsages::all(),
         ));
     let mut spec = cutout_character(&app, folder)

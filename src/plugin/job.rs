@@ -19,6 +19,7 @@ use crate::motion::{
     clip::{RootMotion, clip_of},
 };
 use bevy::prelude::*;
+use bevy::render::render_resource::TextureFormat;
 use image::{DynamicImage, GrayImage};
 
 /// What a fit works on, copied out of the assets.
@@ -73,7 +74,13 @@ pub(crate) struct CharacterParts {
 }
 
 /// `image`'s pixels (the `input` named in errors).
-fn pixels(image: Image, input: &'static str) -> Result<DynamicImage, PictureCharacterError> {
+fn pixels(mut image: Image, input: &'static str) -> Result<DynamicImage, PictureCharacterError> {
+    // Bevy converts 8-bit colour only as sRGB; a mask made in code is often linear data of
+    // the same bytes, read as they are.
+    let format = &mut image.texture_descriptor.format;
+    if *format == TextureFormat::Rgba8Unorm {
+        *format = TextureFormat::Rgba8UnormSrgb;
+    }
     image
         .try_into_dynamic()
         .map_err(|e| PictureCharacterError::Pixels {
