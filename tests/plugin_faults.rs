@@ -121,6 +121,13 @@ fn faults_child() {
     let mut templates = app.world_mut().resource_mut::<Assets<CharacterTemplate>>();
     let box_template = templates.get(&rigid).unwrap().clone();
     templates.insert(template.id(), box_template).unwrap();
+    // A fit is delivered a frame after it lands, unless its inputs changed before it landed:
+    // told fitted in the first frame after the swap, it had landed before it (as the swap
+    // can come after a fit's end while the character still says it is fitting), and the
+    // failure must follow; told later, the old template's fit was delivered after the
+    // change, which must not be.
+    app.update();
+    let landed_before_the_swap = app.world().resource::<Seen>().fitted.contains(&replaced);
 
     let mut all = crowd.clone();
     all.extend([replaced, stranger]);
@@ -146,9 +153,16 @@ fn faults_child() {
     };
     assert!(error.to_string().contains("motion `stranger`"), "{error}");
     let seen = app.world().resource::<Seen>();
+    let fitted_first = usize::from(landed_before_the_swap);
+    assert_eq!(
+        seen.fitted.iter().filter(|&&e| e == replaced).count(),
+        fitted_first,
+        "the replaced template's character told fitted after the swap"
+    );
+    let expected = |e: Entity| 1 + if e == replaced { fitted_first } else { 0 };
     let twice: Vec<(Entity, usize, Vec<&String>)> = all
         .iter()
-        .filter(|&&e| messages(&app, e) != 1)
+        .filter(|&&e| messages(&app, e) != expected(e))
         .map(|&e| {
             let failures = seen.failed.iter().filter(|(f, _)| *f == e).map(|(_, m)| m);
             (

@@ -120,6 +120,12 @@ impl Placement {
         *self == Placement::default()
     }
 
+    /// Whether it places a model anywhere: its numbers finite, its scale positive.
+    pub fn is_sound(&self) -> bool {
+        let (x, z) = self.offset;
+        [x, z, self.turn, self.scale].iter().all(|v| v.is_finite()) && self.scale > 0.0
+    }
+
     /// The placement as a transform of a model whose feet are at `feet`: they go to `feet`
     /// moved by the offset, and the model turns and grows about them.
     pub fn transform(&self, feet: Vec3) -> Mat4 {
@@ -144,8 +150,11 @@ pub struct ScenePlacements {
 const FEET_BAND: f32 = 2.0;
 
 /// Where a model fitted in `view` stands: the middle of its lowest points, at the lowest's
-/// height.
+/// height (the origin, for a model of no points).
 pub fn feet_of(positions: &[Vec3], view: &FittingView) -> Vec3 {
+    if positions.is_empty() {
+        return Vec3::ZERO;
+    }
     let band = FEET_BAND / view.scale;
     let lowest = positions.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
     let (lo, hi) = positions
@@ -184,7 +193,7 @@ mod tests {
             "{moved}"
         );
         // A head above the feet stays above them, twice as high; a toe in front of them
-        // turns to their right (counter-clockwise seen from above: +z to +x).
+        // turns to the viewer's right (counter-clockwise seen from above: +z to +x).
         let head = placed.transform_point3(feet + Vec3::Y);
         assert!(head.abs_diff_eq(moved + 2.0 * Vec3::Y, 1e-5), "{head}");
         let toe = placed.transform_point3(feet + Vec3::Z * 0.1);

@@ -51,9 +51,9 @@ const WALL_ROW_STEP: f32 = 16.0;
 /// apart, too little to see.
 const PLAIN_DROP: f32 = 0.002;
 
-/// How much wider than the wall the plain ground and wall around the picture's are, how far
-/// the ground reaches past the camera (both as shares of the wall's width), and how much
-/// taller than the picture's wall the plain one is.
+/// How much wider than the picture's wall the plain wall and ground around it are, and how
+/// far the ground reaches past the camera (both as shares of the picture's wall's width);
+/// how much taller than the picture's wall the plain one is.
 const PLAIN_WIDTH: f32 = 2.0;
 const GROUND_BEHIND_CAMERA: f32 = 0.5;
 const PLAIN_WALL_HEIGHT: f32 = 1.5;
@@ -167,21 +167,24 @@ impl Room {
     /// horizon at row `horizon` (the picture's middle where it is not known).
     pub fn new(layout: &SceneLayout, ground_line: Option<f32>, horizon: Option<f32>) -> Self {
         let height = layout.picture_size.1 as f32;
-        let feet_row = layout.ground_row();
+        // Models drawn down to (or past) the picture's foot stand on its last row.
+        let feet_row = layout.ground_row().clamp(0.0, height);
         let ground_line = ground_line.unwrap_or(feet_row).min(feet_row);
         let horizon = horizon
             .unwrap_or(height / 2.0)
-            .min(ground_line - HORIZON_CLEARANCE * height)
-            .min(feet_row - HORIZON_CLEARANCE * height);
+            .min(ground_line - HORIZON_CLEARANCE * height);
         let camera = PictureCamera::over(layout, horizon);
         let floor_height = layout.ground_height;
         let middle = layout.picture_size.0 as f32 / 2.0;
         let drawn_depth = camera
             .on_level(Vec2::new(middle, ground_line), floor_height)
-            .map_or(f32::NEG_INFINITY, |p| p.z);
+            .map_or(layout.backdrop_depth, |p| p.z);
         let wall_depth = drawn_depth.min(layout.backdrop_depth);
         let seam = Vec3::new(camera.eye.x, floor_height, wall_depth);
-        let seam_row = camera.project(seam).map_or(ground_line, |p| p.y);
+        let seam_row = camera
+            .project(seam)
+            .map_or(ground_line, |p| p.y)
+            .clamp(0.0, height);
         Room {
             camera,
             floor_height,
@@ -190,9 +193,16 @@ impl Room {
         }
     }
 
-    /// The floor: the picture below the seam, lying on the ground plane.
+    /// The floor: the picture below the seam, lying on the ground plane (nothing, where the
+    /// seam is the picture's foot).
     pub fn floor(&self) -> ProjectedSurface {
         let height = self.camera.picture_size.1 as f32;
+        if self.seam_row >= height {
+            return ProjectedSurface {
+                normal: Vec3::Y,
+                ..ProjectedSurface::default()
+            };
+        }
         let rows = ((height - self.seam_row) / FLOOR_ROW_STEP).ceil().max(1.0) as u32;
         self.grid(self.seam_row, height, rows, Vec3::Y, |pixel| {
             self.camera
@@ -274,15 +284,14 @@ impl Room {
     pub fn ground(&self) -> (Vec3, Vec2) {
         let wall_width = self.wall_width();
         let near = self.camera.eye.z + GROUND_BEHIND_CAMERA * wall_width;
+        // From under the plain wall, which stands that much behind the picture's.
+        let far = self.wall_depth - self.plain_drop();
         let centre = Vec3::new(
             self.camera.eye.x,
             self.floor_height - self.plain_drop(),
-            (self.wall_depth + near) / 2.0,
+            (far + near) / 2.0,
         );
-        (
-            centre,
-            Vec2::new(PLAIN_WIDTH * wall_width, near - self.wall_depth),
-        )
+        (centre, Vec2::new(PLAIN_WIDTH * wall_width, near - far))
     }
 
     /// The plain wall around the picture's (centre and size along x and y): a little behind
@@ -290,10 +299,12 @@ impl Room {
     /// picture the room goes on.
     pub fn plain_wall(&self) -> (Vec3, Vec2) {
         let top = self.camera.on_upright(Vec2::ZERO, self.wall_depth).y;
-        let height = PLAIN_WALL_HEIGHT * (top - self.floor_height);
+        // Down to the plain ground, which lies that much below the floor.
+        let bottom = self.floor_height - self.plain_drop();
+        let height = PLAIN_WALL_HEIGHT * (top - bottom);
         let centre = Vec3::new(
             self.camera.eye.x,
-            self.floor_height + height / 2.0,
+            bottom + height / 2.0,
             self.wall_depth - self.plain_drop(),
         );
         (centre, Vec2::new(PLAIN_WIDTH * self.wall_width(), height))
@@ -304,8 +315,10 @@ impl Room {
     pub fn plain_colours(&self, picture: &RgbaImage) -> [Rgba<u8>; 2] {
         let seam = (self.seam_row.round().max(0.0) as u32).min(picture.height());
         [0..seam, seam..picture.height()].map(|rows| {
-            let [r, g, b] = mean_colour(picture, None, rows).unwrap_or([128.0; 3]);
-            Rgba([r as u8, g as u8, b as u8, 255])
+            let [r, g, b] = mean_colour(picture, None, rows)
+                .unwrap_or([128.0; 3])
+                .map(|c| c.round() as u8);
+            Rgba([r, g, b, 255])
         })
     }
 }

@@ -29,8 +29,8 @@ pub struct CaughtShadows {
     pub darkness: f32,
 }
 
-/// A shadow keeps this share of the colour it falls on: that of a sunlit room's floor in the
-/// shade, about half as bright as in the sun.
+/// The share of the colour a shadow takes away where it falls: a sunlit room's floor in the
+/// shade is about half as bright as in the sun.
 pub const SHADOW_DARKNESS: f32 = 0.45;
 
 impl MaterialExtension for CaughtShadows {

@@ -272,6 +272,10 @@ impl Pointer<'_, '_> {
     }
 }
 
+/// How far from the camera (in the character's heights) the floor may be met for a move
+/// along it: nearer than the horizon, where the floor under the pointer is well defined.
+const MOVE_REACH: f32 = 30.0;
+
 /// What a move along the ground reads: the buttons, the keys, whether the panels have the
 /// pointer, and where it is.
 #[derive(SystemParam)]
@@ -320,8 +324,16 @@ pub(crate) fn move_on_ground(
             to_scene.transform_point3(ray.origin),
             to_scene.transform_vector3(*ray.direction),
         );
+        // A ray nearly level meets the floor far off, where a small move of the pointer
+        // would send the character a long way: within a reach of the character's size.
+        if direction.y.abs() < 1e-6 {
+            return None;
+        }
+        let (lo, hi) = character.fit.model.mesh.bounds();
+        let reach = MOVE_REACH * (hi - lo).max_element();
         let t = (character.layout.ground_height - origin.y) / direction.y;
-        (direction.y.abs() > 1e-6 && t > 0.0).then(|| origin + direction * t)
+        let hit = origin + direction * t;
+        (t > 0.0 && hit.distance(origin) <= reach).then_some(hit)
     };
     match *grab {
         None => {

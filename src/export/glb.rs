@@ -22,7 +22,7 @@ const UNLIT_EXTENSION: &str = "KHR_materials_unlit";
 /// A mesh, its material and (for a character) its skeleton and skin, ready to be written.
 #[derive(Clone, Debug)]
 pub struct GlbModel {
-    /// Name of the scene.
+    /// The model's name: the scene's, written alone; its nodes' and errors' otherwise.
     pub name: String,
     pub mesh: GlbMesh,
     pub material: GlbMaterial,

@@ -133,14 +133,14 @@ fn room_models(name: &str, backdrop: &Backdrop) -> Result<Vec<GlbModel>, Charact
             plain_quad(
                 format!("{name}_plain_wall_mesh"),
                 room.plain_wall(),
-                Vec3::Z,
+                Facing::Front,
             ),
             linear(wall_colour),
             None,
         ),
         unlit_model(
             format!("{name}_ground"),
-            plain_quad(format!("{name}_ground_mesh"), room.ground(), Vec3::Y),
+            plain_quad(format!("{name}_ground_mesh"), room.ground(), Facing::Up),
             linear(ground_colour),
             None,
         ),
@@ -179,13 +179,22 @@ fn unlit_model(
     }
 }
 
-/// A rectangle facing `normal` (+Y: lying, its size along x and z; +Z: standing, along x
-/// and y) at `centre`, counter-clockwise seen from the side it faces.
-fn plain_quad(name: String, (centre, size): (Vec3, Vec2), normal: Vec3) -> GlbMesh {
-    let (across, up) = if normal == Vec3::Y {
-        (Vec3::X * size.x / 2.0, Vec3::NEG_Z * size.y / 2.0)
-    } else {
-        (Vec3::X * size.x / 2.0, Vec3::Y * size.y / 2.0)
+/// Which way a plain rectangle faces.
+#[derive(Clone, Copy)]
+enum Facing {
+    /// Lying, facing up: its size along x and z.
+    Up,
+    /// Standing, facing +Z (the picture's viewer): its size along x and y.
+    Front,
+}
+
+/// A rectangle at `centre` of `size`, facing `facing`, counter-clockwise seen from the side
+/// it faces.
+fn plain_quad(name: String, (centre, size): (Vec3, Vec2), facing: Facing) -> GlbMesh {
+    let across = Vec3::X * size.x / 2.0;
+    let (up, normal) = match facing {
+        Facing::Up => (Vec3::NEG_Z * size.y / 2.0, Vec3::Y),
+        Facing::Front => (Vec3::Y * size.y / 2.0, Vec3::Z),
     };
     GlbMesh {
         name,

@@ -3,7 +3,8 @@
 //! hips, a step that would take them into a prop standing on the floor (its footprint
 //! widened by the character's own half-depth) is held back, so that the character walks on
 //! the spot there until its path turns away. A prop it stands on (whose top is at or below
-//! its feet) is no obstacle. The floor is level, so the feet stay on it as captured.
+//! its feet) is no obstacle. A prop's footprint is its box along the scene's axes (a turned
+//! prop's is larger than the prop). The floor is level, so the feet stay on it as captured.
 
 use super::components::{FittedPictureCharacter, PictureCharacter};
 use super::fitting::CharacterFit;
@@ -11,12 +12,14 @@ use crate::core::compose::feet_of;
 use bevy::math::Affine3A;
 use bevy::prelude::*;
 
-/// The travel a character's obstacles have held back, and where its motion put its hips the
-/// frame before (along the ground, in the scene's space).
+/// The travel a character's obstacles have held back, where its motion put its hips the
+/// frame before (along the ground, in the scene's space), and the hips' translation as this
+/// system last left it (a frame the animation did not move them leaves it so).
 #[derive(Component, Default)]
 pub(crate) struct HeldBack {
     held: Vec2,
     last: Option<Vec2>,
+    written: Option<Vec3>,
 }
 
 /// A step longer than this (metres in a frame) is the motion starting again, not a step: it
@@ -102,23 +105,26 @@ pub(crate) fn stop_at_props(
         let Ok(mut hips_at) = transforms.get_mut(hips) else {
             continue;
         };
+        // Not moved by the animation this frame (paused, or stopped): nothing to hold.
+        if held_back.written == Some(hips_at.translation) {
+            continue;
+        }
         let raw = to_scene.transform_point3(hips_at.translation);
         let now = raw.xz();
         if let Some(last) = held_back.last {
             let step = now - last;
+            let inside = |at: Vec2| footprints.iter().any(|footprint| footprint.holds(at));
             if step.length() > RESTART_STEP {
                 held_back.held = Vec2::ZERO;
-            } else if footprints
-                .iter()
-                .any(|footprint| footprint.holds(now - held_back.held))
-            {
+            } else if inside(now - held_back.held) && !inside(last - held_back.held) {
+                // A step into a prop, not one within it (a character drawn against a prop
+                // may start inside the widened footprint) or out of it.
                 held_back.held += step;
             }
         }
         held_back.last = Some(now);
-        if held_back.held != Vec2::ZERO {
-            let shown = raw - Vec3::new(held_back.held.x, 0.0, held_back.held.y);
-            hips_at.translation = to_scene.inverse().transform_point3(shown);
-        }
+        let shown = raw - Vec3::new(held_back.held.x, 0.0, held_back.held.y);
+        hips_at.translation = to_scene.inverse().transform_point3(shown);
+        held_back.written = Some(hips_at.translation);
     }
 }

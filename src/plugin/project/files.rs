@@ -15,6 +15,7 @@ use crate::core::{
 use crate::motion::bvh::{Motion, MotionOptions};
 use bevy::asset::AssetPath;
 use std::fmt::Display;
+use std::io::Read;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -42,9 +43,10 @@ pub enum ProjectJobError {
 /// `error` reading the input at `path`, the path named once.
 fn input(path: &Path, error: impl Display) -> ProjectJobError {
     let (shown, reason) = (path.display().to_string(), error.to_string());
-    ProjectJobError::Input(match reason.contains(&shown) {
-        true => reason,
-        false => format!("{shown}: {reason}"),
+    ProjectJobError::Input(if reason.contains(&shown) {
+        reason
+    } else {
+        format!("{shown}: {reason}")
     })
 }
 
@@ -68,16 +70,17 @@ pub fn project_job(
     let relative = project_full
         .strip_prefix(&assets_full)
         .map_err(|_| outside())?;
-    let size = std::fs::metadata(project)
-        .map_err(|e| input(project, e))?
-        .len();
-    if size > MAX_PROJECT_BYTES {
+    // Read to one byte past the most a project may hold, however the file grows meanwhile.
+    let mut bytes = Vec::new();
+    std::fs::File::open(project)
+        .and_then(|file| file.take(MAX_PROJECT_BYTES + 1).read_to_end(&mut bytes))
+        .map_err(|e| input(project, e))?;
+    if bytes.len() as u64 > MAX_PROJECT_BYTES {
         return Err(input(
             project,
-            format!("{size} bytes, more than the {MAX_PROJECT_BYTES} a project file may hold"),
+            format!("more than the {MAX_PROJECT_BYTES} bytes a project file may hold"),
         ));
     }
-    let bytes = std::fs::read(project).map_err(|e| input(project, e))?;
     let inputs = read_project(&bytes, &AssetPath::from_path(relative)).map_err(|source| {
         ProjectJobError::Project {
             path: project.display().to_string(),

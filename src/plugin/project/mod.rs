@@ -121,6 +121,10 @@ pub enum ProjectError {
         "{field}: it was made in the app, not loaded from a file, so a project cannot name it; save it in the asset folder and load it from there"
     )]
     NotAFile { field: &'static str },
+    #[error(
+        "{field}: its offset and turn must be finite numbers and its scale a positive one; `placement: (offset: (0.5, -1.0), turn: 30.0, scale: 1.0)` moves, turns and scales a model"
+    )]
+    BadPlacement { field: &'static str },
 }
 
 #[derive(Serialize, Deserialize)]
@@ -311,6 +315,16 @@ pub(crate) fn read_project(
         let work = paint.work();
         if work > MAX_PAINT_WORK {
             return Err(ProjectError::TooMuchPaint { field, work });
+        }
+    }
+    let placements = std::iter::once(("placement", &file.placement)).chain(
+        file.props
+            .iter()
+            .map(|prop| ("props.placement", &prop.placement)),
+    );
+    for (field, placement) in placements {
+        if !placement.is_sound() {
+            return Err(ProjectError::BadPlacement { field });
         }
     }
     let picture = checked("picture", &file.picture)?;
@@ -616,6 +630,24 @@ mod tests {
         );
         let drawn = ron::ser::to_string(&read("").unwrap().file).unwrap();
         assert!(!drawn.contains("placement"), "{drawn}");
+    }
+
+    #[test]
+    fn a_placement_that_is_not_a_placement_is_refused_by_field() {
+        for (extra, field) in [
+            ("placement: (scale: 0.0)", "placement"),
+            ("placement: (turn: NaN)", "placement"),
+            (
+                r#"props: [(mask: "b.png", template: "box.glb", placement: (offset: (inf, 0.0)))]"#,
+                "props.placement",
+            ),
+        ] {
+            let error = read(extra).err().unwrap();
+            assert!(
+                matches!(error, ProjectError::BadPlacement { field: f } if f == field),
+                "{extra}: {error}"
+            );
+        }
     }
 
     #[test]
