@@ -272,7 +272,11 @@ fn a_project_file_gives_the_character_its_motions_and_the_scene_its_props() {
     // floor, the floor under the box.
     let room = world.get::<FittedPictureCharacter>(scene).unwrap();
     assert_eq!(room.props.len(), 1);
-    let laid_out = room.room.expect("the room").layout;
+    let spawned = room.room.expect("the room");
+    let laid_out = spawned.layout;
+    // Each of the room's entities is among the fit's parts, which a new fit despawns.
+    let parts: Vec<Entity> = room.parts().collect();
+    assert!(spawned.entities().iter().all(|e| parts.contains(e)));
     let books = world.get::<Mesh3d>(room.props[0]).unwrap();
     let books_mesh = world.resource::<Assets<Mesh>>().get(&books.0).unwrap();
     let Some(VertexAttributeValues::Float32x3(books)) =

@@ -129,9 +129,10 @@ impl PictureCharacter {
 
     /// Whether this character can be refitted in place from a fit of `fitted`: it differs
     /// from it in its correspondences, its turns by hand, its parts drawn in front, its
-    /// paint and where it and its props are placed alone, so the fit re-solves for new pairs on the same pose (the same joints, the
-    /// joints found in both, or the rest pose in both), or (for new turns, joints or parts)
-    /// fits a new session on the same template, picture and outline.
+    /// paint and where it and its props are placed alone, so the fit re-solves for new pairs
+    /// on the same pose (the same joints, the joints found in both, or the rest pose in
+    /// both), or (for new turns, joints or parts) fits a new session on the same template,
+    /// picture and outline.
     pub fn refits_in_place_from(&self, fitted: &PictureCharacter) -> bool {
         let same_but_correspondences = PictureCharacter {
             correspondences: self.correspondences.clone(),
@@ -302,16 +303,19 @@ pub struct PictureRoom {
     pub layout: Room,
 }
 
+impl PictureRoom {
+    /// Every entity that draws the room.
+    pub fn entities(&self) -> [Entity; 4] {
+        [self.wall, self.floor, self.plain_wall, self.ground]
+    }
+}
+
 impl FittedPictureCharacter {
     /// Every entity this fit spawned (each with its children).
     pub fn parts(&self) -> impl Iterator<Item = Entity> + '_ {
         std::iter::once(self.body)
             .chain(self.props.iter().copied())
-            .chain(
-                self.room
-                    .iter()
-                    .flat_map(|room| [room.wall, room.floor, room.ground]),
-            )
+            .chain(self.room.iter().flat_map(PictureRoom::entities))
     }
 
     /// The camera that sees the scene as the picture was drawn, in the [`PictureCharacter`]

@@ -2,8 +2,9 @@
 //! their collections, `spawn_fit` spawns the entities that draw them — the skinned
 //! character under a body entity (its joints named and parented in the fitted rest pose, each
 //! with its animation target id), the props and the room (wall, floor and ground), all
-//! children of the [`super::PictureCharacter`]'s entity. A refit in place (`replace_character`) puts the
-//! character's new assets where the old ones were and moves the joints it already has;
+//! children of the [`super::PictureCharacter`]'s entity. A refit in place
+//! (`replace_character`) puts the character's new assets where the old ones were and moves
+//! the joints it already has;
 //! `place_models` stands the character and its props where their placements say.
 
 use super::components::{FittedPictureCharacter, PictureCharacter, PictureRoom};
