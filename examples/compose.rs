@@ -7,10 +7,12 @@
 //! ```text
 //! cargo run --release --example compose
 //! cargo run --release --example compose -- --headless --out frames/ [--frames 24]
+//! cargo run --release --example compose -- --project pictures/room_pair/pair.picchar.ron
 //! ```
 //!
 //! With `--headless` no window opens: the frames go to `--out` as PNGs, the first one the
-//! picture's own view.
+//! picture's own view. `--project` composes another project (an asset path): the room with
+//! two characters, for one.
 
 use bevy::{
     core_pipeline::tonemapping::Tonemapping, prelude::*, time::TimeUpdateStrategy,
@@ -52,10 +54,14 @@ struct Scene;
 #[derive(Component)]
 struct SceneCamera;
 
-fn setup(mut commands: Commands, assets: Res<AssetServer>) {
+/// The project composed: an asset path.
+#[derive(Resource)]
+struct Project(String);
+
+fn setup(mut commands: Commands, assets: Res<AssetServer>, project: Res<Project>) {
     commands.spawn((
         Scene,
-        PictureCharacterProject(assets.load(paths::ROOM_SCENE_PROJECT)),
+        PictureCharacterProject(assets.load(project.0.clone())),
     ));
     // Sunlight from the upper left, a little from the front: the character's shadow falls on
     // the books and on the floor to their right.
@@ -167,8 +173,9 @@ fn move_camera(
     (*projection, *transform) = view_at(scene, time.elapsed_secs() - start);
 }
 
-fn add_scene(app: &mut App) {
-    app.add_plugins(PictureCharacterPlugins)
+fn add_scene(app: &mut App, project: &str) {
+    app.insert_resource(Project(project.into()))
+        .add_plugins(PictureCharacterPlugins)
         .add_systems(Startup, setup)
         .add_systems(Update, (on_fitted, move_camera).chain());
 }
@@ -177,6 +184,7 @@ struct Options {
     headless: bool,
     out: PathBuf,
     frames: u32,
+    project: String,
 }
 
 fn parse(mut args: impl Iterator<Item = String>) -> Option<Options> {
@@ -184,12 +192,14 @@ fn parse(mut args: impl Iterator<Item = String>) -> Option<Options> {
         headless: false,
         out: PathBuf::from("target/compose"),
         frames: 24,
+        project: paths::ROOM_SCENE_PROJECT.into(),
     };
     while let Some(arg) = args.next() {
         match arg.as_str() {
             "--headless" => options.headless = true,
             "--out" => options.out = PathBuf::from(args.next()?),
             "--frames" => options.frames = args.next()?.parse().ok()?,
+            "--project" => options.project = args.next()?,
             _ => return None,
         }
     }
@@ -203,7 +213,7 @@ fn headless(options: &Options) -> Result<(), String> {
         asset_folder: ASSETS.into(),
     };
     let mut renderer = HeadlessRenderer::new(&settings, |app| {
-        add_scene(app);
+        add_scene(app, &options.project);
         // Time steps of a fixed length, whatever the renderer's speed: long ones, so that a
         // few frames see the whole circle.
         app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
@@ -237,7 +247,7 @@ fn headless(options: &Options) -> Result<(), String> {
 
 fn main() -> ExitCode {
     let Some(options) = parse(std::env::args().skip(1)) else {
-        eprintln!("usage: compose [--headless] [--out DIR] [--frames N]");
+        eprintln!("usage: compose [--headless] [--out DIR] [--frames N] [--project ASSET_PATH]");
         return ExitCode::from(2);
     };
     if options.headless {
@@ -265,7 +275,7 @@ fn main() -> ExitCode {
                 ..default()
             }),
     );
-    add_scene(&mut app);
+    add_scene(&mut app, &options.project);
     app.run();
     ExitCode::SUCCESS
 }

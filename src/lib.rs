@@ -109,6 +109,17 @@
 //! within a few pixels of their fit. Without a backdrop the matching camera stays
 //! orthographic and exact. `picture-character compose` writes such a scene as one `.glb`.
 //!
+//! A picture of several characters gives each its mask, template, correspondences and
+//! motions ([`PictureCharacter::companions`](plugin::PictureCharacter::companions),
+//! `companions:` in a project): the job fits them beside the first character, on threads of
+//! its own, each in a view of its own, then stands each where the picture shows it
+//! ([`core::standing`]): scaled about the room camera's eye, which sees it exactly as
+//! before, until its feet meet the floor, or the top of the prop under them — a character
+//! drawn lower in the picture stands nearer the viewer. Who hides whom comes from where
+//! each meets the floor, and what a nearer model covers of one behind is completed in its
+//! texture. Without a room they stand as drawn. The editor edits the first character; its
+//! companions are fitted again when the project changes.
+//!
 //! ## Files from anyone
 //!
 //! Every reader answers a file with what it holds or an error that says what is wrong

@@ -28,7 +28,8 @@ use bevy_picture_character::{
         panels::{TurnSlider, controls, placement_controls, pose_controls},
     },
     plugin::{
-        AnnotatedJoints, FitStatus, FittedPictureCharacter, PictureCharacter, project::project_text,
+        AnnotatedJoints, CorrespondenceSet, FitStatus, FittedPictureCharacter, ListedInputs,
+        PictureCharacter, project::project_text,
     },
 };
 use egui_kittest::{Harness, kittest::Queryable};
@@ -278,17 +279,11 @@ fn turning_a_joint_refits_on_the_turned_template_and_undo_restores_the_fit_exact
 fn files_unsaved_text(app: &App, entity: Entity) -> String {
     let spec = app.world().get::<PictureCharacter>(entity).unwrap();
     let at = AssetPath::from("pictures/arms_out/turned.picchar.ron");
-    let joints = spec
-        .correspondences
-        .joints()
-        .and_then(|j| app.world().resource::<Assets<AnnotatedJoints>>().get(j));
-    project_text(
-        spec,
-        Some(editor(app).correspondences()),
-        joints.map(|j| &j.0),
-        &at,
-    )
-    .unwrap()
+    let listed = ListedInputs {
+        pairs: app.world().resource::<Assets<CorrespondenceSet>>(),
+        joints: app.world().resource::<Assets<AnnotatedJoints>>(),
+    };
+    project_text(spec, Some(editor(app).correspondences()), &listed, &at).unwrap()
 }
 
 /// A turn dragged on the slider is fitted as it goes: each step waits for the fit before it

@@ -131,6 +131,7 @@ fn a_picture_wider_than_the_limit_is_refused_by_the_job_and_the_limit_can_be_rai
         paint: TexturePaint::default(),
         options,
         motions: Vec::new(),
+        companions: Vec::new(),
         props: Vec::new(),
         backdrop: false,
     };

@@ -9,6 +9,7 @@ static ALLOCATOR: bevy_picture_character::fuzz::BoundedAllocator =
 mod cli;
 mod common;
 mod core_background;
+mod core_companions;
 mod core_contour;
 mod core_depth;
 mod core_drag;

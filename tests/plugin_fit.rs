@@ -8,6 +8,7 @@
 use crate::common::{FOX, PIG, asset_app_with, asset_dir, height_under, output_dir, testdata};
 use bevy::{
     animation::AnimationTargetId,
+    asset::AssetPath,
     mesh::{VertexAttributeValues, skinning::SkinnedMesh},
     prelude::*,
 };
@@ -25,8 +26,8 @@ use bevy_picture_character::{
     defaults::paths,
     plugin::{
         AnnotatedJoints, CharacterFitFailed, CharacterFitted, CharacterTemplate, CorrespondenceSet,
-        FitProgress, FitStatus, FittedPictureCharacter, PictureCharacter, PictureCharacterError,
-        PictureCharacterProject, PictureProp,
+        FitProgress, FitStatus, FittedPictureCharacter, ListedInputs, PictureCharacter,
+        PictureCharacterError, PictureCharacterProject, PictureProp, project::project_text,
     },
     prelude::{CharacterMaterial, PlayMotion},
 };
@@ -319,6 +320,75 @@ fn a_project_file_gives_the_character_its_motions_and_the_scene_its_props() {
             .iter()
             .all(|p| p.z > z_backdrop)
     );
+}
+
+/// The room with two characters, from its project: both fitted, the friend spawned with its
+/// joints playing its own motion and standing on the floor; moved by its placement alone,
+/// without a refit; and the character written back as a project holds both.
+#[test]
+fn a_project_of_two_characters_fits_both_and_writes_both_back() {
+    let mut app = app_in(&asset_dir());
+    let project = load(&app, paths::ROOM_PAIR_PROJECT);
+    let entity = app.world_mut().spawn(PictureCharacterProject(project)).id();
+    assert!(update_until(&mut app, |w| settled(w, &[entity])));
+    let world = app.world();
+    assert_eq!(world.resource::<Seen>().failed, vec![]);
+    let fitted = world.get::<FittedPictureCharacter>(entity).unwrap().clone();
+    let [friend] = &fitted.companions[..] else {
+        panic!("{} companions", fitted.companions.len());
+    };
+    let names: Vec<&str> = friend.clips.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["wave"]);
+    assert!(world.get::<PlayMotion>(friend.body).is_some());
+    assert!(fitted.parts().any(|part| part == friend.body));
+    let drawn = world.get::<Transform>(friend.body).unwrap().translation;
+    // Nearer the viewer than the first character, who stands on the books.
+    assert!(drawn.z > 0.5, "{drawn}");
+
+    let fits_before = world.resource::<Seen>().fitted.len();
+    app.world_mut()
+        .get_mut::<PictureCharacter>(entity)
+        .unwrap()
+        .companions[0]
+        .placement
+        .offset = (0.5, 0.0);
+    app.update();
+    app.update();
+    let world = app.world();
+    let moved = world.get::<Transform>(friend.body).unwrap().translation;
+    assert!(
+        moved.abs_diff_eq(drawn + Vec3::X * 0.5, 1e-4),
+        "{drawn} → {moved}"
+    );
+    assert_eq!(world.resource::<Seen>().fitted.len(), fits_before);
+    assert!(matches!(
+        world.get::<FitStatus>(entity),
+        Some(FitStatus::Fitted)
+    ));
+
+    let listed = ListedInputs {
+        pairs: world.resource::<Assets<CorrespondenceSet>>(),
+        joints: world.resource::<Assets<AnnotatedJoints>>(),
+    };
+    let spec = world.get::<PictureCharacter>(entity).unwrap();
+    let text = project_text(
+        spec,
+        None,
+        &listed,
+        &AssetPath::from(paths::ROOM_PAIR_PROJECT),
+    )
+    .unwrap();
+    for part in [
+        "friend_mask.png",
+        "friend_cfg.yaml",
+        "../../motions/wave.bvh",
+        "offset:(0.5,0.0)",
+    ] {
+        assert!(
+            text.replace([' ', '\n'], "").contains(part),
+            "{part} missing from {text}"
+        );
+    }
 }
 
 /// A folder of bad inputs beside copies of the good ones they go with.

@@ -24,11 +24,49 @@ const SUN: Vec3 = Vec3::new(0.6, -1.0, -0.3);
 #[derive(Component)]
 struct SceneCamera;
 
-fn setup(mut commands: Commands, assets: Res<AssetServer>, target: Res<HeadlessTarget>) {
-    commands.spawn(PictureCharacterProject(
-        assets.load(paths::ROOM_SCENE_PROJECT),
-    ));
-    light_and_camera(&mut commands, &target);
+/// The picture in `folder` (under the asset folder) and its `project` (an asset path) fitted
+/// by the plugin in a headless renderer, with the sunlight and the scene camera: time
+/// stands still, so the motions hold their first poses, the same in every frame.
+fn fitted_scene(
+    folder: &str,
+    project: &'static str,
+) -> (RgbaImage, HeadlessRenderer, FittedPictureCharacter) {
+    let picture = image::open(asset_dir().join(folder).join("picture.png"))
+        .unwrap()
+        .to_rgba8();
+    let settings = HeadlessSettings {
+        width: picture.width(),
+        height: picture.height(),
+        asset_folder: asset_dir().display().to_string(),
+    };
+    let setup =
+        move |mut commands: Commands, assets: Res<AssetServer>, target: Res<HeadlessTarget>| {
+            commands.spawn(PictureCharacterProject(assets.load(project)));
+            light_and_camera(&mut commands, &target);
+        };
+    let mut renderer = HeadlessRenderer::new(&settings, |app| {
+        app.add_plugins(PictureCharacterPlugins)
+            .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::ZERO))
+            .add_systems(Startup, setup);
+    })
+    .expect("start the headless renderer");
+    assert!(renderer.update_until(3_000, |world| {
+        world
+            .query::<&FitStatus>()
+            .iter(world)
+            .any(FitStatus::is_settled)
+    }));
+    let scene = {
+        let world = renderer.world_mut();
+        let status = world.query::<&FitStatus>().single(world).unwrap().clone();
+        assert!(matches!(status, FitStatus::Fitted), "{status:?}");
+        world
+            .query::<&FittedPictureCharacter>()
+            .single(world)
+            .unwrap()
+            .clone()
+    };
+    (picture, renderer, scene)
 }
 
 /// The sunlight, the ambient light and the scene camera (no tone mapping, so that the room
@@ -198,8 +236,9 @@ fn mask_of(width: u32, height: u32, value: impl Fn(i64, i64) -> f32) -> Coverage
     CoverageMask::from_values(width, height, values)
 }
 
-fn mask(name: &str) -> CoverageMask {
-    let path = asset_dir().join(paths::ROOM_SCENE).join(name);
+/// The mask `name` of the picture in `folder` (under the asset folder).
+fn mask(folder: &str, name: &str) -> CoverageMask {
+    let path = asset_dir().join(folder).join(name);
     CoverageMask::from_gray(&image::open(path).unwrap().to_luma8())
 }
 
@@ -209,102 +248,33 @@ fn the_composed_scene_shows_the_picture_and_the_characters_shadow() {
     if !gpu_or_skip("the_composed_scene_shows_the_picture_and_the_characters_shadow") {
         return;
     }
-    let picture = image::open(asset_dir().join(paths::ROOM_SCENE).join("picture.png"))
-        .unwrap()
-        .to_rgba8();
-    let settings = HeadlessSettings {
-        width: picture.width(),
-        height: picture.height(),
-        asset_folder: asset_dir().display().to_string(),
-    };
-    let mut renderer = HeadlessRenderer::new(&settings, |app| {
-        // Time stands still: the walk holds its first pose, the same in every frame.
-        app.add_plugins(PictureCharacterPlugins)
-            .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::ZERO))
-            .add_systems(Startup, setup);
-    })
-    .expect("start the headless renderer");
-    let fitted = renderer.update_until(3_000, |world| {
-        world
-            .query::<&FitStatus>()
-            .iter(world)
-            .any(|s| matches!(s, FitStatus::Fitted | FitStatus::Failed(_)))
-    });
-    assert!(fitted);
-    let scene = {
-        let world = renderer.world_mut();
-        let status = world.query::<&FitStatus>().single(world).unwrap().clone();
-        assert!(matches!(status, FitStatus::Fitted), "{status:?}");
-        world
-            .query::<&FittedPictureCharacter>()
-            .single(world)
-            .unwrap()
-            .clone()
-    };
+    let (picture, mut renderer, scene) = fitted_scene(paths::ROOM_SCENE, paths::ROOM_SCENE_PROJECT);
 
     // Through the matching camera the character and the books stand where the picture shows
-    // them. Their meshes and textures reach the GPU some frames after the fit, so the frame
-    // is compared with one of the backdrop alone (the character and props hidden), and read
-    // again until most of the books and of the character's trunk are drawn over it.
-    place_camera(&mut renderer, scene.matching_camera());
-    // The character's mesh is a child of its body, which has no visibility of its own.
-    let body_parts: Vec<Entity> = renderer
-        .world_mut()
-        .get::<Children>(scene.body)
-        .map(|children| children.iter().collect())
-        .unwrap_or_default();
+    // them, and the room around them is the picture.
+    let body_parts = drawn_by(&mut renderer, scene.body);
     let fitted_parts: Vec<Entity> = body_parts
         .into_iter()
         .chain(scene.props.iter().copied())
         .collect();
-    let show = |renderer: &mut HeadlessRenderer, visibility: Visibility| {
-        for &part in &fitted_parts {
-            renderer.world_mut().entity_mut(part).insert(visibility);
-        }
-    };
-    // Away from the character and the books, the frame is the picture.
-    let (width, height) = picture.dimensions();
-    let near = [mask("character_mask.png"), mask("books_mask.png")].map(|m| Hole::around(&m, 6));
-    let away = mask_of(width, height, |x, y| {
-        let near = near.iter().any(|h| h.contains(x as u32, y as u32));
-        if near { 0.0 } else { 1.0 }
-    });
-    // The room alone, once its picture has reached the GPU.
-    show(&mut renderer, Visibility::Hidden);
-    let mut backdrop = renderer.capture().unwrap();
-    for _ in 0..MATCHING_TRIES {
-        if masked_psnr(&backdrop, &picture, &away, |_| true).0 > 25.0 {
-            break;
-        }
-        backdrop = renderer.capture().unwrap();
-    }
-    show(&mut renderer, Visibility::Inherited);
+    place_camera(&mut renderer, scene.matching_camera());
+    let (character, books) = (
+        mask(paths::ROOM_SCENE, "character_mask.png"),
+        mask(paths::ROOM_SCENE, "books_mask.png"),
+    );
+    let away = away_from(&[&character, &books]);
     let regions = [
-        ("books", interior(&mask("books_mask.png"), 3)),
-        ("trunk", trunk(&interior(&mask("character_mask.png"), 3))),
+        ("books", interior(&books, 3)),
+        ("trunk", trunk(&interior(&character, 3))),
     ];
-    let drawn = |frame: &RgbaImage| {
-        regions
-            .each_ref()
-            .map(|(_, r)| drawn_over(frame, &backdrop, r))
-    };
-    let mut matching = renderer.capture().unwrap();
-    for _ in 0..MATCHING_TRIES {
-        if drawn(&matching).iter().all(|&share| share > DRAWN) {
-            break;
-        }
-        matching = renderer.capture().unwrap();
-    }
-    matching
-        .save(output_dir().join("compose_matching.png"))
-        .unwrap();
-    for ((name, _), share) in regions.iter().zip(drawn(&matching)) {
-        eprintln!("matching view: {:.0}% of the {name} drawn", share * 100.0);
-        assert!(share > DRAWN, "{:.0}% of the {name} drawn", share * 100.0);
-    }
-    let (psnr, pixels) = masked_psnr(&matching, &picture, &away, |_| true);
-    eprintln!("matching view: backdrop PSNR {psnr:.1} dB over {pixels} pixels");
-    assert!(psnr > 30.0, "backdrop PSNR {psnr:.1} dB");
+    let (backdrop, matching) = matching_view(
+        &mut renderer,
+        &picture,
+        &fitted_parts,
+        (&away, &regions),
+        "compose_matching.png",
+    );
+    let (width, height) = picture.dimensions();
 
     // From above, in front and to the right, with and without the character's shadow.
     let (lo, hi) = scene.fit.model.mesh.bounds();
@@ -428,35 +398,307 @@ fn the_composed_scene_shows_the_picture_and_the_characters_shadow() {
     the_room_lies_where_the_picture_shows_it(&mut renderer, &scene, &away);
     drop(renderer);
 
-    // The room alone in the app's frame: away from the models' masks, and where the models
-    // as the app poses them (the walk's first pose, not the picture's) draw nothing.
-    let room_alone = mask_of(width, height, |x, y| {
-        let (x_, y_) = (x as u32, y as u32);
-        let untouched = (0..3).all(|c| {
-            matching.get_pixel(x_, y_).0[c].abs_diff(backdrop.get_pixel(x_, y_).0[c]) <= DIFFERENT
-        });
-        if away.get(x, y) >= 1.0 && untouched {
+    let room_alone = room_alone(&matching, &backdrop, &away);
+    the_exported_scene_renders_as_the_app_does(
+        paths::ROOM_SCENE_PROJECT,
+        &picture,
+        &matching,
+        &room_alone,
+    );
+}
+
+/// The pixels farther than a few from every one of `masks`.
+fn away_from(masks: &[&CoverageMask]) -> CoverageMask {
+    let near: Vec<Hole> = masks.iter().map(|m| Hole::around(m, 6)).collect();
+    let (width, height) = (masks[0].width, masks[0].height);
+    mask_of(width, height, |x, y| {
+        let near = near.iter().any(|h| h.contains(x as u32, y as u32));
+        if near { 0.0 } else { 1.0 }
+    })
+}
+
+/// Through the matching camera (placed already), the room alone and the frame with the
+/// `models` drawn over it (saved as `name`). Their meshes and textures reach the GPU some
+/// frames after the fit, so the room alone is read (the models hidden) until it is the
+/// picture `away` from the models, and then the whole frame until most of each of the
+/// `regions` is drawn over it; each must be, and `away` from the models the frame is the
+/// picture (PSNR above 30 dB).
+fn matching_view(
+    renderer: &mut HeadlessRenderer,
+    picture: &RgbaImage,
+    models: &[Entity],
+    (away, regions): (&CoverageMask, &[(&str, CoverageMask)]),
+    name: &str,
+) -> (RgbaImage, RgbaImage) {
+    let show = |renderer: &mut HeadlessRenderer, visibility: Visibility| {
+        for &part in models {
+            renderer.world_mut().entity_mut(part).insert(visibility);
+        }
+    };
+    show(renderer, Visibility::Hidden);
+    let mut backdrop = renderer.capture().unwrap();
+    for _ in 0..MATCHING_TRIES {
+        if masked_psnr(&backdrop, picture, away, |_| true).0 > 25.0 {
+            break;
+        }
+        backdrop = renderer.capture().unwrap();
+    }
+    show(renderer, Visibility::Inherited);
+    let drawn = |frame: &RgbaImage| -> Vec<f64> {
+        (regions.iter())
+            .map(|(_, r)| drawn_over(frame, &backdrop, r))
+            .collect()
+    };
+    let mut matching = renderer.capture().unwrap();
+    for _ in 0..MATCHING_TRIES {
+        if drawn(&matching).iter().all(|&share| share > DRAWN) {
+            break;
+        }
+        matching = renderer.capture().unwrap();
+    }
+    matching.save(output_dir().join(name)).unwrap();
+    for ((region, _), share) in regions.iter().zip(drawn(&matching)) {
+        eprintln!("{name}: {:.0}% of the {region} drawn", share * 100.0);
+        assert!(
+            share > DRAWN,
+            "{name}: {:.0}% of the {region} drawn",
+            share * 100.0
+        );
+    }
+    let (psnr, pixels) = masked_psnr(&matching, picture, away, |_| true);
+    eprintln!("{name}: backdrop PSNR {psnr:.1} dB over {pixels} pixels");
+    assert!(psnr > 30.0, "{name}: backdrop PSNR {psnr:.1} dB");
+    (backdrop, matching)
+}
+
+/// The room alone in the app's frame `matching`: away from the models' masks, and where the
+/// models as the app poses them (the motions' first poses, not the picture's) draw nothing
+/// over the `backdrop`.
+fn room_alone(matching: &RgbaImage, backdrop: &RgbaImage, away: &CoverageMask) -> CoverageMask {
+    let different = differing(matching, backdrop);
+    mask_of(matching.width(), matching.height(), |x, y| {
+        if away.get(x, y) >= 1.0 && different.get(x, y) == 0.0 {
             1.0
         } else {
             0.0
         }
-    });
-    the_exported_scene_renders_as_the_app_does(&picture, &matching, &room_alone);
+    })
 }
 
-/// The tool's `compose` of the room scene, loaded by Bevy's glTF loader and rendered through
-/// the camera in the file: where the app's frame shows the room alone, the file's frame
-/// shows the picture as closely as the app's does (within 1 dB) and is the app's, and the
-/// books are drawn where the app draws them.
+/// The entities that draw a body (its meshes are children of it; it has no visibility of
+/// its own).
+fn drawn_by(renderer: &mut HeadlessRenderer, body: Entity) -> Vec<Entity> {
+    let world = renderer.world_mut();
+    world
+        .get::<Children>(body)
+        .map(|children| {
+            (children.iter())
+                .filter(|&e| world.get::<Mesh3d>(e).is_some())
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// Gives `entities` the component `add`, or takes it away.
+fn with<C: Component + Default>(renderer: &mut HeadlessRenderer, entities: &[Entity], add: bool) {
+    for &entity in entities {
+        let mut entity = renderer.world_mut().entity_mut(entity);
+        if add {
+            entity.insert(C::default());
+        } else {
+            entity.remove::<C>();
+        }
+    }
+}
+
+/// The pixels in which two frames differ.
+fn differing(a: &RgbaImage, b: &RgbaImage) -> CoverageMask {
+    mask_of(a.width(), a.height(), |x, y| {
+        let (p, q) = (
+            a.get_pixel(x as u32, y as u32),
+            b.get_pixel(x as u32, y as u32),
+        );
+        if (0..3).any(|c| p.0[c].abs_diff(q.0[c]) > DIFFERENT) {
+            1.0
+        } else {
+            0.0
+        }
+    })
+}
+
+/// The pixels `shadowed` shows darker than `unshadowed` (where that is lit at all), inside
+/// `region` where one is given.
+fn darkened(shadowed: &RgbaImage, unshadowed: &RgbaImage, region: Option<&CoverageMask>) -> usize {
+    let (width, height) = shadowed.dimensions();
+    (0..height)
+        .flat_map(|y| (0..width).map(move |x| (x, y)))
+        .filter(|&(x, y)| region.is_none_or(|r| r.get(x.into(), y.into()) >= 1.0))
+        .filter(|&(x, y)| {
+            let (with, without) = (luminance(shadowed, x, y), luminance(unshadowed, x, y));
+            with < 0.85 * without && without > 20.0
+        })
+        .count()
+}
+
+/// The room with two characters, rendered by Bevy through the plugin: through the matching
+/// camera both characters and the books are drawn where the picture shows them and the
+/// room around them is the picture; the friend's shadow falls on the floor, and with the
+/// sun low behind the friend, on the first character; the tool's scene of it renders as
+/// the app's.
+#[test]
+fn two_characters_of_one_picture_are_drawn_as_it_shows_them_and_shadow_each_other() {
+    let _lock = RENDER_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    if !gpu_or_skip(
+        "two_characters_of_one_picture_are_drawn_as_it_shows_them_and_shadow_each_other",
+    ) {
+        return;
+    }
+    let folder = paths::ROOM_PAIR;
+    let (picture, mut renderer, scene) = fitted_scene(folder, paths::ROOM_PAIR_PROJECT);
+    let [friend] = &scene.companions[..] else {
+        panic!("{} companions spawned", scene.companions.len());
+    };
+    assert!(!friend.joints.is_empty() && !friend.clips.is_empty());
+    let (main_drawn, friend_drawn) = (
+        drawn_by(&mut renderer, scene.body),
+        drawn_by(&mut renderer, friend.body),
+    );
+    let models: Vec<Entity> = (main_drawn.iter().chain(&friend_drawn).copied())
+        .chain(scene.props.iter().copied())
+        .collect();
+
+    // Through the matching camera both characters and the books stand where the picture
+    // shows them, and the room around them is the picture.
+    place_camera(&mut renderer, scene.matching_camera());
+    let (width, height) = picture.dimensions();
+    let masks =
+        ["character_mask.png", "friend_mask.png", "books_mask.png"].map(|m| mask(folder, m));
+    let away = away_from(&masks.each_ref());
+    let regions = [
+        ("first character's trunk", trunk(&interior(&masks[0], 3))),
+        ("friend's trunk", trunk(&interior(&masks[1], 3))),
+        ("books", interior(&masks[2], 3)),
+    ];
+    let (backdrop, matching) = matching_view(
+        &mut renderer,
+        &picture,
+        &models,
+        (&away, &regions),
+        "compose_pair_matching.png",
+    );
+
+    // The friend's shadow: the frame with it casting one, without, and with the friend
+    // hidden (which differs from the second where the friend itself is drawn).
+    let friend_shadow = |renderer: &mut HeadlessRenderer, name: &str| {
+        let shadowed = renderer
+            .capture_png(&output_dir().join(format!("compose_pair_{name}.png")))
+            .unwrap();
+        with::<NotShadowCaster>(renderer, &friend_drawn, true);
+        let unshadowed = renderer.capture().unwrap();
+        for &part in &friend_drawn {
+            renderer
+                .world_mut()
+                .entity_mut(part)
+                .insert(Visibility::Hidden);
+        }
+        let hidden = renderer.capture().unwrap();
+        for &part in &friend_drawn {
+            renderer
+                .world_mut()
+                .entity_mut(part)
+                .insert(Visibility::Inherited);
+        }
+        with::<NotShadowCaster>(renderer, &friend_drawn, false);
+        let off_friend = differing(&unshadowed, &hidden);
+        let off_friend = mask_of(width, height, |x, y| 1.0 - off_friend.get(x, y));
+        (shadowed, unshadowed, off_friend)
+    };
+    // From above, in front and to the left, in the sunlight from the upper left: on the
+    // floor.
+    let (lo, hi) = scene.fit.model.mesh.bounds();
+    let focus = ((lo + hi) / 2.0).with_y(scene.layout.ground_height);
+    let eye = focus
+        + Quat::from_euler(EulerRot::YXZ, -0.3, -0.6, 0.0)
+            * Vec3::new(0.0, 0.0, 1.2 * (hi.y - lo.y) * 3.0);
+    place_camera(
+        &mut renderer,
+        (
+            Projection::Perspective(default()),
+            Transform::from_translation(eye).looking_at(focus, Vec3::Y),
+        ),
+    );
+    let (shadowed, unshadowed, off_friend) = friend_shadow(&mut renderer, "above");
+    let on_floor = darkened(&shadowed, &unshadowed, Some(&off_friend));
+    eprintln!("from above: {on_floor} pixels darkened by the friend's shadow");
+    assert!(on_floor > 500, "{on_floor} pixels in the friend's shadow");
+
+    // The sun low behind the friend, toward the first character's chest: the friend's
+    // shadow on it, seen through the matching camera.
+    let friend_top = {
+        let world = renderer.world_mut();
+        (friend.joints.iter())
+            .map(|&joint| world.get::<GlobalTransform>(joint).unwrap().translation())
+            .reduce(|a, b| if b.y > a.y { b } else { a })
+            .unwrap()
+    };
+    let posed = posed_positions(&mut renderer, &scene);
+    let chest = posed.iter().sum::<Vec3>() / posed.len() as f32;
+    {
+        let world = renderer.world_mut();
+        let mut suns = world.query_filtered::<&mut Transform, With<DirectionalLight>>();
+        for mut sun in suns.iter_mut(world) {
+            *sun = Transform::default().looking_to(chest - friend_top, Vec3::Y);
+        }
+    }
+    place_camera(&mut renderer, scene.matching_camera());
+    let (shadowed, unshadowed, _) = friend_shadow(&mut renderer, "friend_shadow_on_first");
+    let on_screen: Vec<Option<Vec2>> = posed.iter().map(|&p| pixel_of(&mut renderer, p)).collect();
+    let triangles: Vec<[Vec2; 3]> = (scene.fit.model.mesh.triangles.iter())
+        .filter_map(|t| {
+            let [a, b, c] = t.map(|v| on_screen[v as usize]);
+            Some([a?, b?, c?])
+        })
+        .collect();
+    let first = triangle_coverage(width, height, &triangles);
+    let first = interior(&mask_of(width, height, |x, y| first.get(x, y).floor()), 1);
+    let on_first = darkened(&shadowed, &unshadowed, Some(&first));
+    eprintln!("the friend's shadow darkens {on_first} pixels of the first character");
+    assert!(
+        on_first > 200,
+        "{on_first} pixels of the first character in the friend's shadow"
+    );
+    drop(renderer);
+
+    let room_alone = room_alone(&matching, &backdrop, &away);
+    the_exported_scene_renders_as_the_app_does(
+        paths::ROOM_PAIR_PROJECT,
+        &picture,
+        &matching,
+        &room_alone,
+    );
+}
+
+/// The tool's `compose` of the room scene's `project` (an asset path), loaded by Bevy's glTF
+/// loader and rendered through the camera in the file: where the app's frame shows the room
+/// alone, the file's frame shows the picture as closely as the app's does (within 1 dB) and
+/// is the app's, and the books are drawn where the app draws them.
 fn the_exported_scene_renders_as_the_app_does(
+    project: &str,
     picture: &RgbaImage,
     in_app: &RgbaImage,
     room_alone: &CoverageMask,
 ) {
     let folder = output_dir().join("cli");
     std::fs::create_dir_all(&folder).unwrap();
-    let project = asset_dir().join(paths::ROOM_SCENE_PROJECT);
-    let out = folder.join("room_scene.glb");
+    let name = std::path::Path::new(project)
+        .file_name()
+        .unwrap()
+        .to_string_lossy()
+        .replace(".picchar.ron", "");
+    let glb = format!("{name}.glb");
+    let out = folder.join(&glb);
+    let folder_of_project = std::path::Path::new(project).parent().unwrap();
+    let project = asset_dir().join(project);
     let composed = std::process::Command::new(env!("CARGO_BIN_EXE_picture-character"))
         .args(["compose", project.to_str().unwrap(), "--out"])
         .arg(&out)
@@ -477,9 +719,9 @@ fn the_exported_scene_renders_as_the_app_does(
     let mut renderer = HeadlessRenderer::new(&settings, |app| {
         app.add_systems(
             Startup,
-            |mut commands: Commands, assets: Res<AssetServer>, target: Res<HeadlessTarget>| {
+            move |mut commands: Commands, assets: Res<AssetServer>, target: Res<HeadlessTarget>| {
                 commands.spawn(WorldAssetRoot(
-                    assets.load(GltfAssetLabel::Scene(0).from_asset("room_scene.glb")),
+                    assets.load(GltfAssetLabel::Scene(0).from_asset(glb.clone())),
                 ));
                 light_and_camera(&mut commands, &target);
             },
@@ -515,7 +757,7 @@ fn the_exported_scene_renders_as_the_app_does(
         exported = renderer.capture().unwrap();
     }
     exported
-        .save(output_dir().join("compose_exported.png"))
+        .save(output_dir().join(format!("compose_{name}_exported.png")))
         .unwrap();
     let (app_psnr, file_psnr) = (psnr_of(in_app), psnr_of(&exported));
     let (between, _) = masked_psnr(&exported, in_app, room_alone, |_| true);
@@ -527,7 +769,10 @@ fn the_exported_scene_renders_as_the_app_does(
         "file {file_psnr:.1} dB, app {app_psnr:.1} dB, {between:.1} dB apart"
     );
     // The books, drawn by both, in the same place.
-    let books = interior(&mask("books_mask.png"), 3);
+    let books = interior(
+        &mask(folder_of_project.to_str().unwrap(), "books_mask.png"),
+        3,
+    );
     let (books_psnr, _) = masked_psnr(&exported, in_app, &books, |_| true);
     eprintln!("the exported scene: the books {books_psnr:.1} dB from the app's");
     assert!(

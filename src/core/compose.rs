@@ -137,11 +137,12 @@ impl Placement {
     }
 }
 
-/// Where a scene's character and each of its props stand, against where the picture put
-/// them.
+/// Where a scene's character, each of its companions (the picture's other characters) and
+/// each of its props stand, against where the picture put them.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ScenePlacements {
     pub character: Placement,
+    pub companions: Vec<Placement>,
     pub props: Vec<Placement>,
 }
 

@@ -2,12 +2,13 @@
 //! picture into a character: the sources read into a [`Job`], then [`run`] finds the
 //! character's coverage (given, from alpha, or estimated), fits the template (§3–4.4) in a
 //! [`FitSession`] that is kept for re-solves, makes its texture (§4.5), retargets each
-//! motion onto the fitted skeleton, fits the props beside it (Fig. 6) and completes the
-//! picture behind them for a backdrop.
+//! motion onto the fitted skeleton, fits the other characters of the picture beside it (each
+//! to its own mask, in parallel) and the props (Fig. 6), stands them all where the picture
+//! shows them ([`super::standing`]) and completes the picture behind them for a backdrop.
 
 use super::annotation::BodyPoints;
 use super::background::estimate_mask;
-use super::compose::{SceneLayout, feet_of};
+use super::compose::{Placement, SceneLayout, feet_of};
 use super::fitted::{FitError, FittedCharacter};
 use super::horizon::floor_horizon;
 use super::inpaint::{Hole, InpaintError, complete};
@@ -20,14 +21,17 @@ use super::request::{
     PartSource,
 };
 use super::room::{Room, find_ground_line};
-use super::session::{FitSession, Refit};
+use super::session::{FitSession, Refit, fit};
+use super::standing::{Standing, Support, into_scene, stood_at};
 use super::stick_figure::{StickFigure, StickFigureError};
-use super::template::TemplateModel;
+use super::template::{TemplateModel, TriMesh};
 use super::texture::{CharacterTexture, TextureCrop, paint::TexturePaint, transfer_texture_behind};
+use super::view::FittingView;
 use crate::motion::bvh::Motion;
 use crate::motion::clip::{ClipError, retarget_onto};
 use crate::motion::mapping::JointMapOverrides;
 use crate::motion::retarget::Retargeted;
+use bevy::math::{Mat4, Vec3};
 use image::{GrayImage, Rgba, RgbaImage};
 use std::time::Instant;
 use thiserror::Error;
@@ -52,10 +56,39 @@ pub struct Job {
     pub options: FitOptions,
     /// Each motion's name and capture, to retarget onto the fitted character.
     pub motions: Vec<(String, Motion)>,
+    /// The other characters drawn in the picture, each fitted to its own mask.
+    pub companions: Vec<CompanionJob>,
     /// The rigid objects in the picture to fit beside the character.
     pub props: Vec<PropJob>,
     /// Whether to complete the picture where the character and props were, for a backdrop.
     pub backdrop: bool,
+}
+
+/// Another character drawn in the picture: its coverage (a grey mask of the picture's size),
+/// its template, how the template is matched to its outline, and its motions. It is fitted
+/// as the first character is, without turns by hand, parts drawn in front or paint. (A
+/// front end holds its mask as it reads images, until the job reads the pixels: `Mask`.)
+#[derive(Clone, Debug)]
+pub struct CompanionJob<Mask = GrayImage> {
+    pub mask: Mask,
+    pub template: TemplateModel,
+    pub correspondences: CorrespondenceSource<Vec<Correspondence>, BodyPoints>,
+    pub motions: Vec<(String, Motion)>,
+}
+
+impl<Mask> CompanionJob<Mask> {
+    /// The same companion, its mask read by `read`.
+    pub fn try_map_mask<M, E>(
+        self,
+        read: impl FnOnce(Mask) -> Result<M, E>,
+    ) -> Result<CompanionJob<M>, E> {
+        Ok(CompanionJob {
+            mask: read(self.mask)?,
+            template: self.template,
+            correspondences: self.correspondences,
+            motions: self.motions,
+        })
+    }
 }
 
 /// A rigid object in the picture: its coverage (a grey mask of the picture's size) and a
@@ -94,6 +127,8 @@ pub enum JobError {
     },
     #[error("prop {index}: {source}")]
     Prop { index: usize, source: FitError },
+    #[error("companion {index} (the picture's other characters, counted from 0): {source}")]
+    Companion { index: usize, source: Box<JobError> },
     #[error(
         "the picture is {width}×{height} pixels, more than the {max_side} a side a fit takes; scale it down, or raise FitOptions::picture if it must be this large"
     )]
@@ -132,6 +167,8 @@ pub struct FinishedJob {
     pub texture_crop: TextureCrop,
     /// Each motion's name and its retargeted frames, in the job's order.
     pub motions: Vec<(String, Retargeted)>,
+    /// The picture's other characters, fitted and stood in the scene.
+    pub companions: Vec<FittedCompanion>,
     pub props: Vec<TexturedProp>,
     pub layout: SceneLayout,
     /// The picture with the character and props taken out, completed, and the colour of the
@@ -139,6 +176,36 @@ pub struct FinishedJob {
     pub backdrop: Option<Backdrop>,
     /// How long the texture took (milliseconds); the fit's own stages are in its timings.
     pub texture_ms: f64,
+}
+
+/// Another character of the picture, fitted in a view of its own and stood in the scene.
+pub struct FittedCompanion {
+    /// The fit, in the companion's own space (its fitting view's).
+    pub fitted: FittedCharacter,
+    pub mask: CoverageMask,
+    /// The joints it was posed to, annotated or estimated.
+    pub joints: Option<BodyPoints>,
+    /// Its texture (without what stands in front of it).
+    pub texture: CharacterTexture,
+    /// Each motion's name and its retargeted frames, in the job's order.
+    pub motions: Vec<(String, Retargeted)>,
+    /// From its own space into the scene's: a uniform scale and a move.
+    pub to_scene: Mat4,
+    /// What it stands on, where the scene has a room; without one it stands as drawn.
+    pub support: Option<Support>,
+}
+
+impl FittedCompanion {
+    /// Where it stands in the scene's space: the middle of its lowest points.
+    pub fn feet(&self) -> Vec3 {
+        let feet = feet_of(&self.fitted.model.mesh.positions, &self.fitted.view);
+        self.to_scene.transform_point3(feet)
+    }
+
+    /// The transform from its own space to where `placement` stands it in the scene.
+    pub fn placed(&self, placement: &Placement) -> Mat4 {
+        placement.transform(self.feet()) * self.to_scene
+    }
 }
 
 /// A prop fitted and textured (without what stands in front of it).
@@ -214,14 +281,14 @@ pub fn character_coverage(
 pub enum JobStage {
     /// The character's coverage: given, from the picture's alpha, or estimated.
     Coverage,
-    /// The template fitted to it (§3–4.4).
+    /// The template fitted to it (§3–4.4), and the picture's other characters to theirs.
     Fit,
-    /// Its texture (§4.5).
-    Texture,
     /// The motions retargeted onto the fitted skeleton.
     Motions,
-    /// The props fitted and textured.
+    /// The props fitted, and every model stood where the picture shows it.
     Props,
+    /// The textures (§4.5), each without what stands in front of it.
+    Texture,
     /// The picture completed behind the character and props.
     Backdrop,
 }
@@ -230,9 +297,9 @@ impl JobStage {
     pub const ALL: [JobStage; 6] = [
         JobStage::Coverage,
         JobStage::Fit,
-        JobStage::Texture,
         JobStage::Motions,
         JobStage::Props,
+        JobStage::Texture,
         JobStage::Backdrop,
     ];
 
@@ -241,9 +308,9 @@ impl JobStage {
         match self {
             JobStage::Coverage => "finding the character",
             JobStage::Fit => "fitting the template",
-            JobStage::Texture => "texturing",
             JobStage::Motions => "retargeting the motions",
             JobStage::Props => "fitting the props",
+            JobStage::Texture => "texturing",
             JobStage::Backdrop => "completing the picture behind",
         }
     }
@@ -270,6 +337,7 @@ pub fn run_reporting(
         paint,
         options,
         motions,
+        companions: companion_jobs,
         props: prop_jobs,
         backdrop,
     } = job;
@@ -283,11 +351,19 @@ pub fn run_reporting(
         });
     }
     starting(JobStage::Coverage);
+    let size = picture.dimensions();
     let mask = character_coverage(&mask, &picture)?;
-    let parts = occluding_parts(&parts, picture.dimensions())?;
+    let parts = occluding_parts(&parts, size)?;
     let prop_masks = prop_jobs
         .iter()
-        .map(|prop| coverage(&prop.mask, "prop mask", picture.dimensions()))
+        .map(|prop| coverage(&prop.mask, "prop mask", size))
+        .collect::<Result<Vec<_>, _>>()?;
+    let companion_masks = companion_jobs
+        .iter()
+        .enumerate()
+        .map(|(index, companion)| {
+            coverage(&companion.mask, "companion mask", size).map_err(|e| in_companion(index, e))
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let estimate = match correspondences {
         CorrespondenceSource::Automatic | CorrespondenceSource::AutomaticPosed { .. } => {
@@ -311,15 +387,29 @@ pub fn run_reporting(
         options,
     };
     starting(JobStage::Fit);
-    let session = FitSession::start(&request)?;
+    // The job already runs off the frame (on Bevy's async compute pool, or in the tool); the
+    // other characters are fitted beside the first on threads of its own, so that a picture
+    // of several takes about as long as its slowest fit.
+    let (session, companions) = std::thread::scope(|scope| {
+        let fits: Vec<_> = (companion_jobs.iter().zip(&companion_masks))
+            .map(|(companion, mask)| scope.spawn(move || fit_companion(companion, mask, options)))
+            .collect();
+        let session = FitSession::start(&request);
+        let companions: Vec<_> = fits
+            .into_iter()
+            .map(|fit| {
+                fit.join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            })
+            .collect();
+        (session, companions)
+    });
+    let session = session?;
+    let companions = (companions.into_iter().enumerate())
+        .map(|(index, fitted)| fitted.map_err(|e| in_companion(index, e)))
+        .collect::<Result<Vec<_>, _>>()?;
     let fitted = session.fitted();
-    starting(JobStage::Texture);
-    let started = Instant::now();
-    let mut texture_crop = TextureCrop::new(&picture, &mask, None);
-    texture_crop.hide_behind(&request.parts);
-    texture_crop.set_paint(&paint);
-    let texture = texture_crop.texture(fitted);
-    let texture_ms = started.elapsed().as_secs_f64() * 1e3;
+    let view = fitted.view;
     starting(JobStage::Motions);
     let motions = retarget_motions(
         motions.iter().map(|(name, motion)| (name.as_str(), motion)),
@@ -327,36 +417,96 @@ pub fn run_reporting(
     )?;
 
     starting(JobStage::Props);
-    let feet = feet_of(&fitted.model.mesh.positions, &fitted.view);
+    let feet = feet_of(&fitted.model.mesh.positions, &view);
     let mut props = Vec::with_capacity(prop_jobs.len());
+    // The height each prop carries a character at, once it does.
+    let mut carried = Vec::with_capacity(prop_jobs.len());
     for (index, (prop_job, prop_mask)) in prop_jobs.iter().zip(&prop_masks).enumerate() {
-        let mut prop = fit_prop(&prop_job.template, prop_mask, &fitted.view)
+        let mut prop = fit_prop(&prop_job.template, prop_mask, &view)
             .map_err(|source| JobError::Prop { index, source })?;
-        prop.carry(feet, &fitted.view);
-        // The character stands in front of its props: what it hides of them is not theirs.
-        let texture = transfer_texture_behind(&picture, prop_mask, Some(&mask), &prop.fitted);
-        props.push(TexturedProp { prop, texture });
+        carried.push(prop.carry(feet, &view).then_some(feet.y));
+        props.push(prop);
     }
-    let models: Vec<_> = std::iter::once(&fitted.model.mesh)
-        .chain(props.iter().map(|p| &p.prop.placed.mesh))
-        .collect();
-    let layout = SceneLayout::new(fitted.view, picture.dimensions(), &models);
-
-    starting(JobStage::Backdrop);
-    let backdrop = if backdrop {
-        let holes: Vec<&CoverageMask> = std::iter::once(&mask).chain(&prop_masks).collect();
+    let first_support = carried.iter().position(Option::is_some);
+    let layout = scene_layout(fitted, &props, &[], size);
+    let backdrop_room = backdrop.then(|| {
+        let holes: Vec<&CoverageMask> = (std::iter::once(&mask))
+            .chain(&companion_masks)
+            .chain(&prop_masks)
+            .collect();
         let feet_row = layout.ground_row();
         let ground_line = find_ground_line(&picture, &holes, feet_row);
         let horizon = floor_horizon(&picture, &holes, ground_line.unwrap_or(feet_row));
-        let room = Room::new(&layout, ground_line, horizon);
-        let completed = complete_room(&picture, &holes, room.seam_row)?;
-        Some(Backdrop {
-            plain_colours: room.plain_colours(&completed),
-            picture: completed,
-            room,
+        (
+            ground_line,
+            horizon,
+            Room::new(&layout, ground_line, horizon).camera.eye,
+        )
+    });
+    let eye = backdrop_room.map(|(_, _, eye)| eye);
+    let floor = layout.ground_height;
+    let stood: Vec<_> = (companions.iter())
+        .map(|(fitted, ..)| stand_companion(fitted, &mut props, &mut carried, floor, eye, &view))
+        .collect();
+    let placed: Vec<_> = (companions.iter().zip(&stood))
+        .map(|((fitted, ..), (to_scene, _))| placed_mesh(&fitted.model.mesh, to_scene))
+        .collect();
+    let layout = scene_layout(fitted, &props, &placed, size);
+
+    starting(JobStage::Texture);
+    let started = Instant::now();
+    let supports: Vec<_> = stood.iter().map(|(_, support)| *support).collect();
+    let standing = depth_order(
+        (&mask, first_support),
+        &prop_masks,
+        (&companion_masks, &supports),
+    );
+    let hidden = |model: usize| standing[model].hidden_by(&standing);
+    let mut texture_crop = TextureCrop::new(&picture, &mask, hidden(0).as_ref());
+    texture_crop.hide_behind(&request.parts);
+    texture_crop.set_paint(&paint);
+    let texture = texture_crop.texture(fitted);
+    let texture_ms = started.elapsed().as_secs_f64() * 1e3;
+    let props: Vec<_> = (props.into_iter().zip(&prop_masks).enumerate())
+        .map(|(i, (prop, prop_mask))| {
+            let texture =
+                transfer_texture_behind(&picture, prop_mask, hidden(1 + i).as_ref(), &prop.fitted);
+            TexturedProp { prop, texture }
         })
-    } else {
-        None
+        .collect();
+    let first_companion = 1 + props.len();
+    let companions: Vec<_> = (companions.into_iter().zip(stood).enumerate())
+        .map(|(i, ((fitted, joints, motions), (to_scene, support)))| {
+            let mask = &companion_masks[i];
+            let hidden = hidden(first_companion + i);
+            FittedCompanion {
+                texture: transfer_texture_behind(&picture, mask, hidden.as_ref(), &fitted),
+                fitted,
+                mask: mask.clone(),
+                joints,
+                motions,
+                to_scene,
+                support,
+            }
+        })
+        .collect();
+
+    starting(JobStage::Backdrop);
+    let backdrop = match backdrop_room {
+        Some((ground_line, horizon, _)) => {
+            let holes: Vec<&CoverageMask> = (std::iter::once(&mask))
+                .chain(companions.iter().map(|c| &c.mask))
+                .chain(&prop_masks)
+                .collect();
+            let room = Room::new(&layout, ground_line, horizon);
+            let completed = complete_room(&picture, &holes, room.seam_row)?;
+            Some(Backdrop {
+                plain_colours: room.plain_colours(&completed),
+                picture: completed,
+                room,
+            })
+        }
+        None => None,
     };
     Ok(FinishedJob {
         joints: request.joints,
@@ -371,11 +521,145 @@ pub fn run_reporting(
         texture,
         texture_crop,
         motions,
+        companions,
         props,
         layout,
         backdrop,
         texture_ms,
     })
+}
+
+/// `error` of the companion at `index`.
+fn in_companion(index: usize, error: JobError) -> JobError {
+    JobError::Companion {
+        index,
+        source: Box::new(error),
+    }
+}
+
+/// A companion fitted in its own view, with the joints it was posed to and its motions
+/// retargeted: before it is stood in the scene and textured.
+type CompanionFit = (
+    FittedCharacter,
+    Option<BodyPoints>,
+    Vec<(String, Retargeted)>,
+);
+
+/// Fits another character of the picture (covering `mask`) in its own view, and retargets
+/// its motions; it is stood in the scene and textured once every model is fitted.
+fn fit_companion(
+    job: &CompanionJob,
+    mask: &CoverageMask,
+    options: FitOptions,
+) -> Result<CompanionFit, JobError> {
+    let joints = match &job.correspondences {
+        CorrespondenceSource::Automatic | CorrespondenceSource::AutomaticPosed { .. } => {
+            Some(StickFigure::for_template(mask, &job.template)?.body_points())
+        }
+        source => source.joints().cloned(),
+    };
+    let fitted = fit(&FitRequest {
+        template: job.template.clone(),
+        mask: mask.clone(),
+        correspondences: job.correspondences.pairs().cloned().unwrap_or_default(),
+        joints: joints.clone(),
+        pose: PoseTurns::default(),
+        parts: Vec::new(),
+        view: None,
+        options,
+    })?;
+    let motions = retarget_motions(
+        job.motions
+            .iter()
+            .map(|(name, motion)| (name.as_str(), motion)),
+        &fitted,
+    )?;
+    Ok((fitted, joints, motions))
+}
+
+/// Where a companion fitted as `fitted` stands in the scene seen through `view`: brought
+/// into it, and, where the scene has a room seen from `eye`, stood on the prop under its
+/// feet (carried by it at their height, unless it carries a character already) or on the
+/// floor at `floor`. Its transform from its own space into the scene's, and what it stands
+/// on.
+fn stand_companion(
+    fitted: &FittedCharacter,
+    props: &mut [FittedProp],
+    carried: &mut [Option<f32>],
+    floor: f32,
+    eye: Option<Vec3>,
+    view: &FittingView,
+) -> (Mat4, Option<Support>) {
+    let to_scene = into_scene(&fitted.view, view);
+    let Some(eye) = eye else {
+        return (to_scene, None);
+    };
+    let feet = to_scene.transform_point3(feet_of(&fitted.model.mesh.positions, &fitted.view));
+    let (support, level) = match props.iter().position(|prop| prop.is_under(feet, view)) {
+        Some(index) => {
+            let level = *carried[index].get_or_insert_with(|| {
+                props[index].carry(feet, view);
+                feet.y
+            });
+            (Support::Prop(index), level)
+        }
+        None => (Support::Floor, floor),
+    };
+    match stood_at(eye, feet, level) {
+        Some(stood) => (stood * to_scene, Some(support)),
+        None => (to_scene, None),
+    }
+}
+
+/// `mesh` moved by `transform`.
+fn placed_mesh(mesh: &TriMesh, transform: &Mat4) -> TriMesh {
+    let mut placed = mesh.clone();
+    for p in &mut placed.positions {
+        *p = transform.transform_point3(*p);
+    }
+    placed
+}
+
+/// Every model's place in the depth order, the first character first (its coverage and the
+/// prop it stands on), then the props, then the companions (their coverage and what they
+/// stand on): each prop and each character on the floor where its coverage reaches lowest,
+/// each character on a prop just in front of it.
+fn depth_order<'a>(
+    (mask, first_support): (&'a CoverageMask, Option<usize>),
+    prop_masks: &'a [CoverageMask],
+    (companion_masks, supports): (&'a [CoverageMask], &[Option<Support>]),
+) -> Vec<Standing<'a>> {
+    let props: Vec<Standing> = prop_masks.iter().map(Standing::on_floor).collect();
+    let character = |mask: &'a CoverageMask, support: Option<usize>| match support {
+        Some(prop) => Standing::on(mask, &props[prop]),
+        None => Standing::on_floor(mask),
+    };
+    let companions = companion_masks.iter().zip(supports).map(|(mask, support)| {
+        let on = match support {
+            Some(Support::Prop(index)) => Some(*index),
+            _ => None,
+        };
+        character(mask, on)
+    });
+    std::iter::once(character(mask, first_support))
+        .chain(props.iter().copied())
+        .chain(companions)
+        .collect()
+}
+
+/// The layout of a picture of `size` pixels with the fitted character, `props` and the
+/// companions' `placed` meshes (each in the scene's space) in it.
+fn scene_layout(
+    fitted: &FittedCharacter,
+    props: &[FittedProp],
+    placed: &[TriMesh],
+    size: (u32, u32),
+) -> SceneLayout {
+    let models: Vec<_> = std::iter::once(&fitted.model.mesh)
+        .chain(props.iter().map(|p| &p.placed.mesh))
+        .chain(placed)
+        .collect();
+    SceneLayout::new(fitted.view, size, &models)
 }
 
 impl FinishedJob {

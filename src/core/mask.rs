@@ -54,6 +54,25 @@ impl CoverageMask {
         &self.values
     }
 
+    /// The lowest row (the largest y) any pixel of which is covered, if any is.
+    pub fn lowest_row(&self) -> Option<u32> {
+        let width = self.width.max(1) as usize;
+        (self.values.iter().rposition(|&v| v >= THRESHOLD)).map(|i| (i / width) as u32)
+    }
+
+    /// The coverage of any of `masks` (of one size) at each pixel: nothing where none is
+    /// given.
+    pub fn union(masks: &[&CoverageMask]) -> Option<CoverageMask> {
+        let (first, rest) = masks.split_first()?;
+        let mut union = (*first).clone();
+        for mask in rest {
+            for (u, &v) in union.values.iter_mut().zip(&mask.values) {
+                *u = u.max(v);
+            }
+        }
+        Some(union)
+    }
+
     /// Coverage at pixel `(x, y)`; zero outside the picture.
     pub fn get(&self, x: i64, y: i64) -> f32 {
         if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 {

@@ -55,6 +55,7 @@ pub mod room;
 pub mod session;
 pub mod silhouette;
 pub mod solve;
+pub mod standing;
 pub mod stick_figure;
 pub mod subdivide;
 pub mod template;

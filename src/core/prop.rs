@@ -112,6 +112,18 @@ const STANDING_TOLERANCE: f32 = 3.0;
 const BACK_RISE: f32 = 0.15;
 
 impl FittedProp {
+    /// Whether feet at `feet` (in `scene`'s space) stand on the prop, as the picture shows
+    /// them: over it, and in the band of its drawn top (feet lower than that stand in front
+    /// of it).
+    pub fn is_under(&self, feet: Vec3, scene: &FittingView) -> bool {
+        let view = self.fitted.view;
+        let feet = view.unproject(scene.project(feet));
+        let (lo, hi) = self.fitted.model.mesh.bounds();
+        let height = hi.y - lo.y;
+        (lo.x..=hi.x).contains(&feet.x)
+            && (hi.y - TOP_BAND * height..=hi.y + STANDING_TOLERANCE / view.scale).contains(&feet.y)
+    }
+
     /// Lets the prop carry a character whose lowest point, `feet` (in `scene`'s space), is
     /// over it. A box drawn a little from above shows its top face as a band above its front,
     /// and the feet stand inside that band; the fitted box's top, level with the band's back
@@ -121,14 +133,11 @@ impl FittedProp {
     /// unchanged, its texture taken through the same view), and in 3D the character stands on
     /// it. Returns whether the feet were over the prop.
     pub fn carry(&mut self, feet: Vec3, scene: &FittingView) -> bool {
+        let over = self.is_under(feet, scene);
         let view = self.fitted.view;
         let feet = view.unproject(scene.project(feet));
         let (lo, hi) = self.fitted.model.mesh.bounds();
         let height = hi.y - lo.y;
-        // Feet lower than the top's band stand in front of the prop, not on it.
-        let over = (lo.x..=hi.x).contains(&feet.x)
-            && (hi.y - TOP_BAND * height..=hi.y + STANDING_TOLERANCE / view.scale)
-                .contains(&feet.y);
         let rise = BACK_RISE * (hi.z - lo.z);
         if !over || feet.y >= hi.y || rise <= f32::EPSILON {
             return over;

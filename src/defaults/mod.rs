@@ -46,6 +46,11 @@ pub mod paths {
     /// The same character, its arm marked by two strokes of the editor's brush.
     pub const ARM_BRUSHED_PROJECT: &str = "pictures/arm_across/arm_brushed.picchar.ron";
     pub const ROOM_SCENE_PROJECT: &str = "pictures/room_scene/scene.picchar.ron";
+    /// The room scene with a second character on the floor in front of the books (the
+    /// files of `ROOM_SCENE`, and `friend_mask.png` and `friend_cfg.yaml`: its mask and
+    /// joints), and its project: both characters fitted, each to its own mask.
+    pub const ROOM_PAIR: &str = "pictures/room_pair";
+    pub const ROOM_PAIR_PROJECT: &str = "pictures/room_pair/pair.picchar.ron";
 }
 
 /// One generated file: its path under the asset folder and its contents.

@@ -14,7 +14,8 @@ use crate::export::model::character_glb;
 use crate::motion::bvh::{Motion, MotionOptions};
 use crate::plugin::{
     AnnotatedJoints, CharacterFit, CharacterFitFailed, CharacterFitted, CharacterTemplate,
-    PictureCharacter, PictureCharacterProject, project::project_text,
+    CorrespondenceSet, ListedInputs, PictureCharacter, PictureCharacterProject,
+    project::project_text,
 };
 use bevy::asset::AssetPath;
 use bevy::ecs::system::SystemParam;
@@ -302,6 +303,7 @@ pub(crate) fn follow_opening(
 #[derive(SystemParam)]
 pub(crate) struct FilesRead<'w, 's> {
     fits: Query<'w, 's, &'static CharacterFit>,
+    pairs: Res<'w, Assets<CorrespondenceSet>>,
     joints: Res<'w, Assets<AnnotatedJoints>>,
 }
 
@@ -316,19 +318,22 @@ pub(crate) fn apply_file_actions(
     read: FilesRead,
     server: Res<AssetServer>,
 ) {
-    let joints = &*read.joints;
+    let listed = ListedInputs {
+        pairs: &read.pairs,
+        joints: &read.joints,
+    };
     for action in actions.read() {
         let edited = editor.edited();
         let spec = edited.and_then(|e| characters.get(e).ok());
         let done = match action {
             EditorAction::Open(path) => open(&mut commands, &mut files, path, spec, &server),
             EditorAction::Save => match files.project.clone() {
-                Some(project) => save(&mut files, &editor, spec, joints, &project),
+                Some(project) => save(&mut files, &editor, spec, &listed, &project),
                 None => Err("there is nothing to save yet".into()),
             },
             EditorAction::SaveAs(path) => files
                 .asset_path(path)
-                .and_then(|project| save(&mut files, &editor, spec, joints, &project)),
+                .and_then(|project| save(&mut files, &editor, spec, &listed, &project)),
             EditorAction::Recover => recover(&mut commands, &mut files, &server),
             EditorAction::DiscardRecovery => discard_recovery(&mut files),
             EditorAction::Export(path) => {
@@ -413,14 +418,14 @@ fn save(
     files: &mut EditorFiles,
     editor: &CharacterEditor,
     spec: Option<&PictureCharacter>,
-    joints: &Assets<AnnotatedJoints>,
+    listed: &ListedInputs,
     project: &str,
 ) -> Result<String, String> {
     if !project.ends_with(PROJECT) {
         return Err(format!("{project}: a project's name ends in {PROJECT}"));
     }
     let spec = spec.ok_or("there is nothing to save yet")?;
-    let text = text_of(spec, editor.correspondences(), joints, project)
+    let text = text_of(spec, editor.correspondences(), listed, project)
         .map_err(|e| format!("{project} was not saved: {e}"))?;
     // The project it was opened from is saved over; another is replaced only if asked twice.
     let existing = if files.project.as_deref() == Some(project) {
@@ -445,21 +450,17 @@ fn save(
 }
 
 /// The edited character's project text, its correspondences listed, and its joints too
-/// where they were moved in the editor.
+/// where they were moved in the editor (as `listed` holds them).
 fn text_of(
     spec: &PictureCharacter,
     correspondences: &[Correspondence],
-    joints: &Assets<AnnotatedJoints>,
+    listed: &ListedInputs,
     project: &str,
 ) -> Result<String, String> {
-    let moved = spec
-        .correspondences
-        .joints()
-        .and_then(|handle| joints.get(handle));
     project_text(
         spec,
         Some(correspondences),
-        moved.map(|joints| &joints.0),
+        listed,
         &AssetPath::parse(project),
     )
     .map_err(|e| e.to_string())
@@ -591,8 +592,13 @@ pub(crate) fn keep_project(
     mut files: ResMut<EditorFiles>,
     editor: Res<CharacterEditor>,
     characters: Query<(Ref<PictureCharacter>, Option<&PictureCharacterProject>)>,
+    pairs: Res<Assets<CorrespondenceSet>>,
     joints: Res<Assets<AnnotatedJoints>>,
 ) {
+    let listed = ListedInputs {
+        pairs: &pairs,
+        joints: &joints,
+    };
     let edited = editor.edited();
     let Some((spec, project_of)) = edited.and_then(|e| characters.get(e).ok()) else {
         return;
@@ -614,7 +620,7 @@ pub(crate) fn keep_project(
         };
         match origin {
             Origin::Project => {
-                files.saved = text_of(&spec, editor.correspondences(), &joints, &project).ok();
+                files.saved = text_of(&spec, editor.correspondences(), &listed, &project).ok();
                 files.remember(&project);
             }
             Origin::Picture => files.saved = None,
@@ -632,7 +638,7 @@ pub(crate) fn keep_project(
         return;
     };
     if !set_up || editor.is_changed() || spec.is_changed() || files.current.is_none() {
-        match text_of(&spec, editor.correspondences(), &joints, &project) {
+        match text_of(&spec, editor.correspondences(), &listed, &project) {
             Ok(text) => files.current = Some(text),
             Err(error) => {
                 files.current = None;

@@ -11,6 +11,7 @@ use super::glb::{
     GlbAnimation, GlbCamera, GlbExportError, GlbJoint, GlbMaterial, GlbMesh, GlbModel, GlbSkin,
     append_animation, write_glb, write_scene,
 };
+use crate::core::FittedCharacter;
 use crate::core::compose::{Placement, ScenePlacements, feet_of};
 use crate::core::job::{Backdrop, FinishedJob};
 use crate::core::room::Room;
@@ -45,7 +46,8 @@ pub enum CharacterExportError {
 /// A finished job's character as a `.glb` file's bytes, named `name`: the fitted mesh with
 /// its texture, skeleton and skin, and each retargeted motion as an animation of its name.
 pub fn character_glb(name: &str, job: &FinishedJob) -> Result<Vec<u8>, CharacterExportError> {
-    Ok(write_glb(&character_with_motions(name, job)?)?)
+    let character = character_with_motions(name, job.fitted(), &job.texture, &job.motions)?;
+    Ok(write_glb(&character)?)
 }
 
 /// A finished job's whole scene as a `.glb` file's bytes, named `name`: the character with
@@ -65,9 +67,19 @@ pub fn scene_glb(
     };
     let character = &job.fitted().model.mesh;
     let mut models = vec![(
-        character_with_motions(name, job)?,
+        character_with_motions(name, job.fitted(), &job.texture, &job.motions)?,
         placed(Some(&placements.character), character),
     )];
+    for (i, companion) in job.companions.iter().enumerate() {
+        let model = character_with_motions(
+            &format!("{name}_companion_{i}"),
+            &companion.fitted,
+            &companion.texture,
+            &companion.motions,
+        )?;
+        let placement = placements.companions.get(i).copied().unwrap_or_default();
+        models.push((model, companion.placed(&placement)));
+    }
     for (i, prop) in job.props.iter().enumerate() {
         let model = character_model(
             &format!("{name}_prop_{i}"),
@@ -89,13 +101,19 @@ pub fn scene_glb(
     Ok(write_scene(name, &models, camera.as_ref())?)
 }
 
-/// The job's character, with each retargeted motion as an animation of its name.
-fn character_with_motions(name: &str, job: &FinishedJob) -> Result<GlbModel, CharacterExportError> {
-    let model = &job.fitted().model;
-    let mut glb = character_model(name, model, Some(&job.texture))?;
+/// A fitted character with its texture, and each retargeted motion as an animation of its
+/// name.
+fn character_with_motions(
+    name: &str,
+    fitted: &FittedCharacter,
+    texture: &CharacterTexture,
+    motions: &[(String, Retargeted)],
+) -> Result<GlbModel, CharacterExportError> {
+    let model = &fitted.model;
+    let mut glb = character_model(name, model, Some(texture))?;
     if let Some(skeleton) = &model.skeleton {
         glb.animations.extend(
-            job.motions
+            motions
                 .iter()
                 .map(|(motion, moved)| motion_animation(motion, moved, skeleton)),
         );

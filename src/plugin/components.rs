@@ -44,10 +44,25 @@ pub struct PictureProp {
     pub placement: Placement,
 }
 
+/// Another character drawn in the same picture as a [`PictureCharacter`], fitted to its own
+/// mask beside it (in parallel), and stood where the picture shows it: on the floor of the
+/// picture's room, or on the prop under its feet ([`crate::core::standing`]).
+#[derive(Clone, Debug, PartialEq, Reflect)]
+pub struct PictureCompanion {
+    /// Its coverage: a grey mask of the picture's size.
+    pub mask: Handle<Image>,
+    pub template: Handle<CharacterTemplate>,
+    pub correspondences: CharacterCorrespondences,
+    /// BVH motions, retargeted onto its fitted skeleton; the first one plays, in place.
+    pub motions: Vec<Handle<Motion>>,
+    /// Where it stands in the scene, against where the picture put it.
+    pub placement: Placement,
+}
+
 /// A character to lift out of a picture. Spawned on an entity, it is fitted in the background
 /// (see [`FitStatus`]); when the fit is done the entity gets a [`FittedPictureCharacter`]
 /// and children that draw it: the skinned, textured character (playing the first motion),
-/// the props, and — with [`PictureCharacter::backdrop`] — the completed picture behind them
+/// the picture's other characters ([`PictureCharacter::companions`]), the props, and — with [`PictureCharacter::backdrop`] — the completed picture behind them
 /// and a ground under them. The entity's transform places the whole picture in the world.
 ///
 /// Changing the component, or one of its input assets (a file edited while Bevy watches the
@@ -74,6 +89,8 @@ pub struct PictureCharacter {
     /// Whether motions carry the character across the scene as they were captured; by
     /// default they play in place, where the character was drawn.
     pub root_motion: bool,
+    /// The other characters drawn in the picture, each fitted to its own mask.
+    pub companions: Vec<PictureCompanion>,
     pub props: Vec<PictureProp>,
     /// Whether to show the picture, completed where the character and props were, behind
     /// them, and a ground under their feet that takes their shadows.
@@ -101,6 +118,7 @@ impl PictureCharacter {
             paint: TexturePaint::default(),
             motions: Vec::new(),
             root_motion: false,
+            companions: Vec::new(),
             props: Vec::new(),
             backdrop: false,
             placement: Placement::default(),
@@ -117,6 +135,11 @@ impl PictureCharacter {
         self
     }
 
+    pub fn with_companion(mut self, companion: PictureCompanion) -> Self {
+        self.companions.push(companion);
+        self
+    }
+
     pub fn with_prop(mut self, prop: PictureProp) -> Self {
         self.props.push(prop);
         self
@@ -129,7 +152,8 @@ impl PictureCharacter {
 
     /// Whether this character can be refitted in place from a fit of `fitted`: it differs
     /// from it in its correspondences, its turns by hand, its parts drawn in front, its
-    /// paint and where it and its props are placed alone, so the fit re-solves for new pairs
+    /// paint and where it, its companions and its props are placed alone, so the fit re-solves
+    /// for new pairs
     /// on the same pose (the same joints, the joints found in both, or the rest pose in
     /// both), or (for new turns, joints or parts) fits a new session on the same template,
     /// picture and outline.
@@ -141,12 +165,20 @@ impl PictureCharacter {
             paint: self.paint.clone(),
             placement: self.placement,
             props: self.props.clone(),
+            companions: self.companions.clone(),
             ..fitted.clone()
         };
         let same_props = self.props.len() == fitted.props.len()
             && (self.props.iter().zip(&fitted.props))
                 .all(|(prop, was)| prop.mask == was.mask && prop.template == was.template);
-        same_props && same_but_correspondences == *self
+        let same_companions = self.companions.len() == fitted.companions.len()
+            && (self.companions.iter().zip(&fitted.companions)).all(|(companion, was)| {
+                PictureCompanion {
+                    placement: was.placement,
+                    ..companion.clone()
+                } == *was
+            });
+        same_props && same_companions && same_but_correspondences == *self
     }
 
     /// How its clips play: along the capture's path, or in place.
@@ -164,16 +196,10 @@ impl PictureCharacter {
             MaskSource::Image(mask) => Some(mask.id().untyped()),
             MaskSource::Alpha | MaskSource::Automatic => None,
         };
-        let correspondences = [
-            self.correspondences.pairs().map(|file| file.id().untyped()),
-            self.correspondences
-                .joints()
-                .map(|joints| joints.id().untyped()),
-        ];
         [self.picture.id().untyped(), self.template.id().untyped()]
             .into_iter()
             .chain(mask)
-            .chain(correspondences.into_iter().flatten())
+            .chain(correspondence_inputs(&self.correspondences))
             .chain(
                 self.parts
                     .iter()
@@ -186,6 +212,26 @@ impl PictureCharacter {
                     .iter()
                     .flat_map(|p| [p.mask.id().untyped(), p.template.id().untyped()]),
             )
+            .chain(self.companions.iter().flat_map(PictureCompanion::inputs))
+    }
+}
+
+/// The correspondence file and the joints file `correspondences` reads, where it reads them.
+fn correspondence_inputs(
+    correspondences: &CharacterCorrespondences,
+) -> impl Iterator<Item = UntypedAssetId> {
+    let pairs = correspondences.pairs().map(|file| file.id().untyped());
+    let joints = correspondences.joints().map(|joints| joints.id().untyped());
+    pairs.into_iter().chain(joints)
+}
+
+impl PictureCompanion {
+    /// Every asset its fit reads.
+    fn inputs(&self) -> impl Iterator<Item = UntypedAssetId> + '_ {
+        [self.mask.id().untyped(), self.template.id().untyped()]
+            .into_iter()
+            .chain(correspondence_inputs(&self.correspondences))
+            .chain(self.motions.iter().map(|m| m.id().untyped()))
     }
 }
 
@@ -280,6 +326,8 @@ pub struct FittedPictureCharacter {
     pub inverse_bindposes: Option<Handle<SkinnedMeshInverseBindposes>>,
     /// Each motion's name and clip, in the order given.
     pub clips: Vec<(String, Handle<AnimationClip>)>,
+    /// The picture's other characters, in the order of [`PictureCharacter::companions`].
+    pub companions: Vec<CompanionBody>,
     pub props: Vec<Entity>,
     /// The room the picture shows, where it is composed with a backdrop.
     #[reflect(ignore)]
@@ -289,6 +337,16 @@ pub struct FittedPictureCharacter {
     /// The fit itself: view, contour, silhouette, correspondences and timings.
     #[reflect(ignore)]
     pub fit: Arc<FittedCharacter>,
+}
+
+/// Another character of the picture, as spawned: the entity holding its joints and skinned
+/// mesh (a child of the [`PictureCharacter`]'s entity, which plays its first motion), its
+/// joints in its skeleton's order, and each motion's name and clip.
+#[derive(Clone, Debug, Reflect)]
+pub struct CompanionBody {
+    pub body: Entity,
+    pub joints: Vec<Entity>,
+    pub clips: Vec<(String, Handle<AnimationClip>)>,
 }
 
 /// A composed picture's room, as spawned: its layout and the entities that draw its wall,
@@ -314,6 +372,7 @@ impl FittedPictureCharacter {
     /// Every entity this fit spawned (each with its children).
     pub fn parts(&self) -> impl Iterator<Item = Entity> + '_ {
         std::iter::once(self.body)
+            .chain(self.companions.iter().map(|companion| companion.body))
             .chain(self.props.iter().copied())
             .chain(self.room.iter().flat_map(PictureRoom::entities))
     }

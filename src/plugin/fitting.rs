@@ -14,15 +14,17 @@
 use super::FitSettings;
 use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 use super::components::{
-    CharacterFitFailed, CharacterFitted, FitProgress, FitStatus, FittedPictureCharacter,
-    PictureCharacter,
+    CharacterCorrespondences, CharacterFitFailed, CharacterFitted, FitProgress, FitStatus,
+    FittedPictureCharacter, PictureCharacter,
 };
 use super::error::PictureCharacterError;
 use super::job::{self, CharacterParts, FitJob, FitOutcome, character_parts};
 use super::spawn::{SceneAssets, add_assets, replace_character, spawn_fit};
 use crate::core::{
-    Correspondence, FitOptions, FitRequest, FitSession, OffOutline, PartSource, PosedTo, Refit,
-    job::{self as core_job, FinishedJob, JobError},
+    Correspondence, CorrespondenceSource, FitOptions, FitRequest, FitSession, OffOutline,
+    PartSource, PosedTo, Refit,
+    annotation::BodyPoints,
+    job::{self as core_job, CompanionJob, FinishedJob, JobError},
     stick_figure::StickFigure,
 };
 use crate::motion::bvh::Motion;
@@ -149,9 +151,32 @@ impl LoadedInputs<'_> {
         }
     }
 
-    /// Each of `spec`'s motions, named by its file, once loaded.
-    fn motions(&self, spec: &PictureCharacter) -> Result<Vec<(String, &Motion)>, NotYet> {
-        spec.motions
+    /// `source`'s pairs and joints, once loaded.
+    fn correspondences(
+        &self,
+        source: &CharacterCorrespondences,
+    ) -> Result<CorrespondenceSource<Vec<Correspondence>, BodyPoints>, NotYet> {
+        source.try_map(
+            |file| {
+                let file = self.ready(&self.correspondences, file, "correspondence file")?;
+                Ok::<_, NotYet>(file.0.clone())
+            },
+            |joints| Ok(self.ready(&self.joints, joints, "joints file")?.0.clone()),
+        )
+    }
+
+    /// Each of `motions`, named by its file, copied out of its asset once loaded.
+    fn owned_motions(&self, motions: &[Handle<Motion>]) -> Result<Vec<(String, Motion)>, NotYet> {
+        Ok(self
+            .motions(motions)?
+            .into_iter()
+            .map(|(name, motion)| (name, motion.clone()))
+            .collect())
+    }
+
+    /// Each of `motions`, named by its file, once loaded.
+    fn motions(&self, motions: &[Handle<Motion>]) -> Result<Vec<(String, &Motion)>, NotYet> {
+        motions
             .iter()
             .enumerate()
             .map(|(i, handle)| {
@@ -253,7 +278,7 @@ impl LoadedInputs<'_> {
                 false => Ok(Refitted::Nothing),
             };
         }
-        let motions = self.motions(spec)?;
+        let motions = self.motions(&spec.motions)?;
         fit.job
             .refit(correspondences, how, by_name(&motions))
             .map_err(PictureCharacterError::from)?;
@@ -270,7 +295,7 @@ impl LoadedInputs<'_> {
         (session, request, found): Reposed,
         fit: &mut CharacterFit,
     ) -> Result<CharacterParts, NotYet> {
-        let motions = self.motions(spec)?;
+        let motions = self.motions(&spec.motions)?;
         let carried = session.first_correspondences().to_vec();
         fit.job
             .adopt(session, request, found, by_name(&motions))
@@ -301,27 +326,8 @@ impl FitInputs<'_> {
         let template = self
             .loaded
             .ready(&self.templates, &spec.template, "template")?;
-        let correspondences = spec.correspondences.try_map(
-            |file| {
-                let file =
-                    self.loaded
-                        .ready(&self.loaded.correspondences, file, "correspondence file")?;
-                Ok::<_, NotYet>(file.0.clone())
-            },
-            |joints| {
-                Ok(self
-                    .loaded
-                    .ready(&self.loaded.joints, joints, "joints file")?
-                    .0
-                    .clone())
-            },
-        )?;
-        let motions = self
-            .loaded
-            .motions(spec)?
-            .into_iter()
-            .map(|(name, motion)| (name, motion.clone()))
-            .collect();
+        let correspondences = self.loaded.correspondences(&spec.correspondences)?;
+        let motions = self.loaded.owned_motions(&spec.motions)?;
         let parts = self.loaded.parts(&self.images, spec)?;
         let mut props = Vec::with_capacity(spec.props.len());
         for prop in &spec.props {
@@ -334,6 +340,23 @@ impl FitInputs<'_> {
                 .ready(&self.templates, &prop.template, "prop template")?;
             props.push((mask, template.0.clone()));
         }
+        let companions = spec
+            .companions
+            .iter()
+            .map(|companion| {
+                Ok(CompanionJob {
+                    mask: (self.loaded)
+                        .ready(&self.images, &companion.mask, "companion mask")?
+                        .clone(),
+                    template: (self.loaded)
+                        .ready(&self.templates, &companion.template, "companion template")?
+                        .0
+                        .clone(),
+                    correspondences: self.loaded.correspondences(&companion.correspondences)?,
+                    motions: self.loaded.owned_motions(&companion.motions)?,
+                })
+            })
+            .collect::<Result<_, NotYet>>()?;
         Ok(FitJob {
             picture,
             mask,
@@ -352,6 +375,7 @@ impl FitInputs<'_> {
                 ..self.settings.options
             },
             motions,
+            companions,
             props,
             backdrop: spec.backdrop,
             root: spec.root(),

@@ -9,14 +9,15 @@ use super::error::PictureCharacterError;
 use crate::core::{
     Correspondence, CorrespondenceSource, FitOptions, MaskSource, PartSource, PoseTurns,
     annotation::BodyPoints,
-    job::{self, FinishedJob, Job, PropJob},
+    job::{self, CompanionJob, FinishedJob, Job, PropJob},
     template::TemplateModel,
-    texture::paint::TexturePaint,
+    texture::{CharacterTexture, paint::TexturePaint},
 };
 use crate::draw::{character_mesh, skinned_character_mesh, surface_mesh, texture_image};
 use crate::motion::{
     bvh::Motion,
     clip::{RootMotion, clip_of},
+    retarget::Retargeted,
 };
 use bevy::prelude::*;
 use bevy::render::render_resource::TextureFormat;
@@ -35,6 +36,8 @@ pub(crate) struct FitJob {
     pub options: FitOptions,
     /// Each motion's name and capture.
     pub motions: Vec<(String, Motion)>,
+    /// The picture's other characters, each with its mask image.
+    pub companions: Vec<CompanionJob<Image>>,
     /// Each prop's mask image and template.
     pub props: Vec<(Image, TemplateModel)>,
     pub backdrop: bool,
@@ -51,6 +54,8 @@ pub(crate) struct PropParts {
 pub(crate) struct FitOutcome {
     pub job: FinishedJob,
     pub character: CharacterParts,
+    /// The picture's other characters' meshes (in their own spaces), textures and clips.
+    pub companions: Vec<CharacterParts>,
     pub props: Vec<PropParts>,
     /// The room laid out behind and under the models.
     pub room: Option<RoomParts>,
@@ -132,6 +137,9 @@ pub(crate) fn run(
         })
         .collect::<Result<Vec<_>, PictureCharacterError>>()?;
     let parts = grey_parts(job.parts)?;
+    let companions = (job.companions.into_iter())
+        .map(|companion| companion.try_map_mask(|mask| grey(mask, "companion mask")))
+        .collect::<Result<_, _>>()?;
     let finished = job::run_reporting(
         Job {
             picture: pixels(job.picture, "picture")?.to_rgba8(),
@@ -143,12 +151,24 @@ pub(crate) fn run(
             paint: job.paint,
             options: job.options,
             motions: job.motions,
+            companions,
             props,
             backdrop: job.backdrop,
         },
         |stage| progress.starting(stage),
     )?;
     let character = character_parts(&finished, root)?;
+    let companions = (finished.companions.iter())
+        .map(|companion| {
+            let motions = &companion.motions;
+            body_parts(
+                &companion.fitted.model,
+                &companion.texture,
+                motions,
+                RootMotion::InPlace,
+            )
+        })
+        .collect::<Result<_, _>>()?;
     let props = finished
         .props
         .iter()
@@ -177,6 +197,7 @@ pub(crate) fn run(
     Ok(FitOutcome {
         job: finished,
         character,
+        companions,
         props,
         room,
     })
@@ -188,16 +209,25 @@ pub(crate) fn character_parts(
     job: &FinishedJob,
     root: RootMotion,
 ) -> Result<CharacterParts, PictureCharacterError> {
-    let model = &job.fitted().model;
-    let mut mesh = skinned_character_mesh(model, Some(&job.texture));
+    body_parts(&job.fitted().model, &job.texture, &job.motions, root)
+}
+
+/// A fitted `model`'s mesh (skinned, with bounds that follow its joints), with `texture`,
+/// and its `motions` as clips that play as `root` says.
+fn body_parts(
+    model: &TemplateModel,
+    texture: &CharacterTexture,
+    motions: &[(String, Retargeted)],
+    root: RootMotion,
+) -> Result<CharacterParts, PictureCharacterError> {
+    let mut mesh = skinned_character_mesh(model, Some(texture));
     if model.skin.is_some() {
         // Bounds that follow the joints, so that a moving character is never culled.
         mesh.generate_skinned_mesh_bounds()
             .map_err(|e| PictureCharacterError::SkinBounds(e.to_string()))?;
     }
     let clips = match &model.skeleton {
-        Some(skeleton) => job
-            .motions
+        Some(skeleton) => motions
             .iter()
             .map(|(name, moved)| (name.clone(), clip_of(moved, skeleton, root)))
             .collect(),
@@ -205,7 +235,7 @@ pub(crate) fn character_parts(
     };
     Ok(CharacterParts {
         mesh,
-        texture: texture_image(&job.texture),
+        texture: texture_image(texture),
         clips,
     })
 }

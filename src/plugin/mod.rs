@@ -17,11 +17,12 @@ pub mod spawn;
 pub use assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 pub use components::{
     CharacterCorrespondences, CharacterFitFailed, CharacterFitted, CharacterMask, CharacterPart,
-    FitProgress, FitStatus, FittedPictureCharacter, PictureCharacter, PictureProp, PictureRoom,
+    CompanionBody, FitProgress, FitStatus, FittedPictureCharacter, PictureCharacter,
+    PictureCompanion, PictureProp, PictureRoom,
 };
 pub use error::PictureCharacterError;
 pub(crate) use fitting::{CharacterFit, RefitInPlace, modified};
-pub use project::{CharacterProject, PictureCharacterProject};
+pub use project::{CharacterProject, ListedInputs, PictureCharacterProject};
 
 use crate::core::FitOptions;
 use crate::draw::CharacterMaterialPlugin;

@@ -7,10 +7,11 @@
 //! the joints it already has;
 //! `place_models` stands the character and its props where their placements say.
 
-use super::components::{FittedPictureCharacter, PictureCharacter, PictureRoom};
+use super::components::{CompanionBody, FittedPictureCharacter, PictureCharacter, PictureRoom};
 use super::fitting::CharacterFit;
 use super::job::{CharacterParts, FitOutcome};
 use crate::core::{
+    FittedCharacter,
     compose::{SceneLayout, feet_of},
     job::FinishedJob,
     room::Room,
@@ -87,6 +88,7 @@ pub fn spawn_skeleton(commands: &mut Commands, skeleton: &Skeleton, parent: Enti
 /// A fit's assets, added to their collections.
 pub(crate) struct FitAssets {
     character: CharacterAssets,
+    companions: Vec<CharacterAssets>,
     props: Vec<(Handle<Mesh>, Handle<CharacterMaterial>)>,
     /// The room's wall, floor and ground: their meshes and materials, and its layout.
     room: Option<(RoomAssets, Room)>,
@@ -124,6 +126,34 @@ fn inverse_bindposes(skeleton: &Skeleton) -> SkinnedMeshInverseBindposes {
     )
 }
 
+/// A fitted character's `parts` added to their collections, with the bind poses of its
+/// `skeleton`.
+fn character_assets(
+    CharacterParts {
+        mesh,
+        texture,
+        clips,
+    }: CharacterParts,
+    skeleton: Option<&Skeleton>,
+    assets: &mut SceneAssets,
+) -> CharacterAssets {
+    let texture_size = texture.size();
+    let texture = assets.images.add(texture);
+    CharacterAssets {
+        mesh: assets.meshes.add(mesh),
+        material: assets
+            .character_materials
+            .add(character_material(texture.clone(), texture_size)),
+        texture,
+        inverse_bindposes: skeleton
+            .map(|skeleton| assets.inverse_bindposes.add(inverse_bindposes(skeleton))),
+        clips: clips
+            .into_iter()
+            .map(|(name, clip)| (name, assets.clips.add(clip)))
+            .collect(),
+    }
+}
+
 /// Adds `outcome`'s assets to their collections; gives them back with the fit they came
 /// from.
 pub(crate) fn add_assets(
@@ -132,34 +162,17 @@ pub(crate) fn add_assets(
 ) -> (FitAssets, FinishedJob) {
     let FitOutcome {
         job,
-        character:
-            CharacterParts {
-                mesh,
-                texture,
-                clips,
-            },
+        character,
+        companions,
         props,
         room,
     } = outcome;
-    let texture_size = texture.size();
-    let texture = assets.images.add(texture);
-    let character = CharacterAssets {
-        mesh: assets.meshes.add(mesh),
-        material: assets
-            .character_materials
-            .add(character_material(texture.clone(), texture_size)),
-        texture,
-        inverse_bindposes: job
-            .fitted()
-            .model
-            .skeleton
-            .as_ref()
-            .map(|skeleton| assets.inverse_bindposes.add(inverse_bindposes(skeleton))),
-        clips: clips
-            .into_iter()
-            .map(|(name, clip)| (name, assets.clips.add(clip)))
-            .collect(),
-    };
+    let character = character_assets(character, job.fitted().model.skeleton.as_ref(), assets);
+    let companions = (companions.into_iter().zip(&job.companions))
+        .map(|(parts, companion)| {
+            character_assets(parts, companion.fitted.model.skeleton.as_ref(), assets)
+        })
+        .collect();
     let props = props
         .into_iter()
         .map(|prop| {
@@ -194,6 +207,7 @@ pub(crate) fn add_assets(
     });
     let fit_assets = FitAssets {
         character,
+        companions,
         props,
         room,
         layout,
@@ -210,39 +224,28 @@ pub(crate) fn spawn_fit(
 ) -> FittedPictureCharacter {
     let FitAssets {
         character,
+        companions,
         props,
         room,
         layout,
     } = fit_assets;
-    let body = commands
-        .spawn((Name::new("picture character"), Transform::default()))
-        .id();
-    commands.entity(root).add_child(body);
-    let drawn = commands
-        .spawn((
-            Mesh3d(character.mesh.clone()),
-            MeshMaterial3d(character.material.clone()),
-        ))
-        .id();
-    commands.entity(body).add_child(drawn);
     let fitted = job.fitted();
-    let joints = match (&fitted.model.skeleton, &character.inverse_bindposes) {
-        (Some(skeleton), Some(inverse_bindposes)) => {
-            let joints = spawn_skeleton(commands, skeleton, body);
-            commands.entity(drawn).insert((
-                SkinnedMesh {
-                    inverse_bindposes: inverse_bindposes.clone(),
-                    joints: joints.clone(),
-                },
-                DynamicSkinnedMeshBounds,
-            ));
-            joints
-        }
-        _ => Vec::new(),
-    };
-    if let (Some((_, clip)), false) = (character.clips.first(), joints.is_empty()) {
-        commands.entity(body).insert(PlayMotion::new(clip.clone()));
-    }
+    let (body, joints) = spawn_body(commands, root, "picture character", &character, fitted);
+    let companions = (companions.into_iter().zip(&job.companions))
+        .enumerate()
+        .map(|(i, (assets, companion))| {
+            let name = format!("companion {i}");
+            let (body, joints) = spawn_body(commands, root, &name, &assets, &companion.fitted);
+            // As drawn, until its placement stands it ([`place_models`]).
+            let drawn = Transform::from_matrix(companion.to_scene);
+            commands.entity(body).insert(drawn);
+            CompanionBody {
+                body,
+                joints,
+                clips: assets.clips,
+            }
+        })
+        .collect();
 
     let props = props
         .into_iter()
@@ -290,11 +293,53 @@ pub(crate) fn spawn_fit(
         material: character.material,
         inverse_bindposes: character.inverse_bindposes,
         clips: character.clips,
+        companions,
         props,
         room,
         layout,
         fit: Arc::new(fitted.clone()),
     }
+}
+
+/// Spawns the entity named `name` below `root` that draws a character fitted as `fitted`
+/// with `assets`: its skinned mesh, and its joints (given back in the skeleton's order),
+/// playing its first clip.
+fn spawn_body(
+    commands: &mut Commands,
+    root: Entity,
+    name: &str,
+    assets: &CharacterAssets,
+    fitted: &FittedCharacter,
+) -> (Entity, Vec<Entity>) {
+    let body = commands
+        .spawn((Name::new(name.to_owned()), Transform::default()))
+        .id();
+    commands.entity(root).add_child(body);
+    let drawn = commands
+        .spawn((
+            Mesh3d(assets.mesh.clone()),
+            MeshMaterial3d(assets.material.clone()),
+        ))
+        .id();
+    commands.entity(body).add_child(drawn);
+    let joints = match (&fitted.model.skeleton, &assets.inverse_bindposes) {
+        (Some(skeleton), Some(inverse_bindposes)) => {
+            let joints = spawn_skeleton(commands, skeleton, body);
+            commands.entity(drawn).insert((
+                SkinnedMesh {
+                    inverse_bindposes: inverse_bindposes.clone(),
+                    joints: joints.clone(),
+                },
+                DynamicSkinnedMeshBounds,
+            ));
+            joints
+        }
+        _ => Vec::new(),
+    };
+    if let (Some((_, clip)), false) = (assets.clips.first(), joints.is_empty()) {
+        commands.entity(body).insert(PlayMotion::new(clip.clone()));
+    }
+    (body, joints)
 }
 
 /// Puts a refit's `parts` where `character`'s assets were (the same handles, so everything
@@ -359,9 +404,20 @@ pub(crate) fn place_models(
         let body = (fitted.body, spec.placement, &job.fitted().model.mesh);
         let props = (fitted.props.iter().zip(&spec.props).zip(&job.props))
             .map(|((&entity, prop), fitted)| (entity, prop.placement, &fitted.prop.placed.mesh));
-        for (entity, placement, mesh) in std::iter::once(body).chain(props) {
-            let feet = feet_of(&mesh.positions, &fitted.layout.view);
-            let placed = Transform::from_matrix(placement.transform(feet));
+        let models = std::iter::once(body)
+            .chain(props)
+            .map(|(entity, placement, mesh)| {
+                let feet = feet_of(&mesh.positions, &fitted.layout.view);
+                (entity, placement.transform(feet))
+            });
+        let companions = (fitted
+            .companions
+            .iter()
+            .zip(&spec.companions)
+            .zip(&job.companions))
+        .map(|((spawned, companion), fit)| (spawned.body, fit.placed(&companion.placement)));
+        for (entity, matrix) in models.chain(companions) {
+            let placed = Transform::from_matrix(matrix);
             if let Ok(mut transform) = transforms.get_mut(entity)
                 && *transform != placed
             {

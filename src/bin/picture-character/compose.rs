@@ -35,15 +35,30 @@ pub fn compose(
     let glb = scene_glb(&file_stem(out), &finished, &placements).map_err(|e| failed(out, e))?;
     write_output(out, &glb, force)?;
     println!(
-        "{}: the scene of {} ({} props{}, {} motions, {:.0} ms)",
+        "{}: the scene of {} ({}, {}{}, {}, {:.0} ms)",
         out.display(),
         project.display(),
-        finished.props.len(),
+        counted(1 + finished.companions.len(), "character"),
+        counted(finished.props.len(), "prop"),
         if backdrop { ", the room" } else { "" },
-        finished.motions.len(),
+        counted(
+            finished.motions.len()
+                + (finished.companions.iter())
+                    .map(|companion| companion.motions.len())
+                    .sum::<usize>(),
+            "motion"
+        ),
         finished.milliseconds()
     );
     Ok(())
+}
+
+/// `count` of `noun`, in the plural but for one.
+fn counted(count: usize, noun: &str) -> String {
+    match count {
+        1 => format!("1 {noun}"),
+        _ => format!("{count} {noun}s"),
+    }
 }
 
 /// The asset folder a project's paths are relative to, where none is given: the nearest

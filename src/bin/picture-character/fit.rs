@@ -139,6 +139,7 @@ pub fn fit_drawing(
         paint: TexturePaint::default(),
         options: shared.options,
         motions,
+        companions: Vec::new(),
         props: Vec::new(),
         backdrop: false,
     })

@@ -143,7 +143,7 @@ impl TextureCrop {
             // What stands in front is cut out of the crop and completed from the rest of it
             // (exemplar inpainting): the object's own colours and strokes carry on under it.
             // Were none of the object to be seen, there would be nothing of it to complete
-            // from.
+            // from; were none of it hidden, nothing to complete.
             let hidden: Vec<bool> = (0..size.0 * size.1)
                 .map(|i| {
                     let (x, y) = (i % size.0 + origin.0, i / size.0 + origin.1);
@@ -151,7 +151,11 @@ impl TextureCrop {
                 })
                 .collect();
             let seen = known.iter().zip(&hidden).any(|(&k, &h)| k && !h);
-            if seen && let Ok(done) = complete(&image, &Hole::from_pixels(size.0, size.1, hidden)) {
+            let covered = known.iter().zip(&hidden).any(|(&k, &h)| k && h);
+            if seen
+                && covered
+                && let Ok(done) = complete(&image, &Hole::from_pixels(size.0, size.1, hidden))
+            {
                 image = done;
             }
         }

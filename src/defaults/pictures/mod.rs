@@ -1,7 +1,8 @@
 //! The generated pictures: three characters (each as a cut-out with alpha, and as an opaque
 //! drawing on paper with a separate mask, with AnimatedDrawings-style joint annotations; one
 //! with an arm drawn across its body, which has a mask of its own) and a room scene with a
-//! character standing on a stack of books.
+//! character standing on a stack of books, and the same room with a second character standing
+//! on the floor in front of them.
 
 mod canvas;
 mod characters;
@@ -53,41 +54,56 @@ pub fn pictures() -> Vec<GeneratedFile> {
     }
 
     let scene = scene::scene();
+    let main = ("character", &scene.character, "char_cfg.yaml");
+    files.extend(scene_files(super::paths::ROOM_SCENE, &scene, &[main]));
+    let friend = ("friend", &scene.friend, "friend_cfg.yaml");
+    files.extend(scene_files(
+        super::paths::ROOM_PAIR,
+        &scene,
+        &[main, friend],
+    ));
+    files.extend(projects());
+    files
+}
+
+/// The files of the room scene with `characters` in it (each with the name of its mask and
+/// of its joints' file, drawn in that order, later ones in front) under `dir`: the picture,
+/// a mask for the books and for each character, and each character's joints.
+fn scene_files(
+    dir: &str,
+    scene: &scene::Scene,
+    characters: &[(&str, &Character, &str)],
+) -> Vec<GeneratedFile> {
     let mut picture = Canvas::transparent(scene::WIDTH, scene::HEIGHT);
-    let mut masks = Vec::new();
-    for (part, layers) in [
-        ("books", &scene.books),
-        ("character", &scene.character.layers),
-    ] {
+    picture.draw(&scene.room);
+    let mut files = Vec::new();
+    let parts = std::iter::once(("books", &scene.books))
+        .chain(characters.iter().map(|(name, c, _)| (*name, &c.layers)));
+    for (part, layers) in parts {
         let mut alone = Canvas::transparent(scene::WIDTH, scene::HEIGHT);
         alone.draw(layers);
-        masks.push((part, alone));
-    }
-    picture.draw(&scene.room);
-    picture.draw(&scene.books);
-    picture.draw(&scene.character.layers);
-    let dir = "pictures/room_scene";
-    files.push(GeneratedFile::new(
-        format!("{dir}/picture.png"),
-        png_rgba(&picture),
-    ));
-    for (part, alone) in masks {
+        picture.draw(layers);
         files.push(GeneratedFile::new(
             format!("{dir}/{part}_mask.png"),
             png_mask(&alone),
         ));
     }
     files.push(GeneratedFile::new(
-        format!("{dir}/char_cfg.yaml"),
-        annotation(&scene.character, scene::WIDTH, scene::HEIGHT).into_bytes(),
+        format!("{dir}/picture.png"),
+        png_rgba(&picture),
     ));
-    files.extend(projects());
+    for (_, character, joints) in characters {
+        files.push(GeneratedFile::new(
+            format!("{dir}/{joints}"),
+            annotation(character, scene::WIDTH, scene::HEIGHT).into_bytes(),
+        ));
+    }
     files
 }
 
 /// Project files for the plugin: the arms-out cut-out walking, the character with its arm
-/// across its body waving, and the room scene's character walking on the stack of books in
-/// front of the completed picture.
+/// across its body waving, the room scene's character walking on the stack of books in
+/// front of the completed picture, and the room with two characters.
 fn projects() -> Vec<GeneratedFile> {
     let arms_out = r#"// The arms-out cut-out (its alpha is the mask), fitted by its joints, walking.
 (
@@ -119,7 +135,29 @@ fn projects() -> Vec<GeneratedFile> {
     backdrop: true,
 )
 "#;
+    let pair = r#"// The room scene with two characters: the one on the books walking, its friend in
+// front of them on the floor waving, each fitted by its own joints to its own mask.
+(
+    picture: "picture.png",
+    mask: Image("character_mask.png"),
+    template: "../../templates/mannequin.glb",
+    correspondences: Joints("char_cfg.yaml"),
+    motions: ["../../motions/walk.bvh"],
+    companions: [(
+        mask: "friend_mask.png",
+        template: "../../templates/mannequin.glb",
+        correspondences: Joints("friend_cfg.yaml"),
+        motions: ["../../motions/wave.bvh"],
+    )],
+    props: [(mask: "books_mask.png", template: "../../templates/box.glb")],
+    backdrop: true,
+)
+"#;
     vec![
+        GeneratedFile::new(
+            super::paths::ROOM_PAIR_PROJECT.into(),
+            pair.as_bytes().to_vec(),
+        ),
         GeneratedFile::new(
             super::paths::ARMS_OUT_PROJECT.into(),
             arms_out.as_bytes().to_vec(),

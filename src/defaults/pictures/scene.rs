@@ -1,5 +1,6 @@
 //! The generated scene: a room with a window and a framed picture, a stack of books on the
-//! wooden floor, and the arms-out character standing on the books.
+//! wooden floor, and the arms-out character standing on the books; in its second version,
+//! a second character stands on the floor in front of the books.
 
 use super::canvas::{Layer, Paint, Shape, rgb};
 use super::characters::{self, Character};
@@ -17,6 +18,8 @@ pub struct Scene {
     pub room: Vec<Layer>,
     pub books: Vec<Layer>,
     pub character: Character,
+    /// A second character, in the room with two characters only.
+    pub friend: Character,
 }
 
 fn v(x: f32, y: f32) -> Vec2 {
@@ -202,15 +205,8 @@ fn books() -> Vec<Layer> {
     layers
 }
 
-/// The arms-out character, scaled to stand with its soles on the middle of the stack's top.
-fn character() -> Character {
-    let mut character = characters::arms_out();
-    let scale = 0.55;
-    let soles = 594.0;
-    let offset = v(
-        STACK_CENTRE_X - characters::WIDTH as f32 / 2.0 * scale,
-        stack_top() - TOP_DEPTH / 2.0 - soles * scale,
-    );
+/// `character` scaled by `scale` and moved by `offset` (pixels), joints and all.
+fn placed(mut character: Character, scale: f32, offset: Vec2) -> Character {
     character.layers = character
         .layers
         .iter()
@@ -222,10 +218,33 @@ fn character() -> Character {
     character
 }
 
+/// The arms-out character, scaled to stand with its soles on the middle of the stack's top.
+fn character() -> Character {
+    let scale = 0.55;
+    let soles = 594.0;
+    let offset = v(
+        STACK_CENTRE_X - characters::WIDTH as f32 / 2.0 * scale,
+        stack_top() - TOP_DEPTH / 2.0 - soles * scale,
+    );
+    placed(characters::arms_out(), scale, offset)
+}
+
+/// The stepping character, standing on the floor in front of the stack and to its left:
+/// lower in the picture, so nearer, and drawn over the stack's left end.
+fn friend() -> Character {
+    let scale = 0.6;
+    // The soles of the foot stepping forward, and where they stand in the picture.
+    let soles = 617.0;
+    let standing = v(390.0, 700.0);
+    let offset = standing - v(characters::WIDTH as f32 / 2.0, soles) * scale;
+    placed(characters::step_forward(), scale, offset)
+}
+
 pub fn scene() -> Scene {
     Scene {
         room: room(),
         books: books(),
         character: character(),
+        friend: friend(),
     }
 }

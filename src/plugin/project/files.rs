@@ -2,13 +2,13 @@
 //! loader checks them (every one inside the asset folder), then each input read from the
 //! asset folder into the core's [`Job`], as the plugin reads it from its assets.
 
-use super::{Checked, ProjectError, read_project};
+use super::{Checked, CheckedCorrespondences, ProjectError, read_project};
 use crate::core::{
     FitOptions,
     annotation::Annotation,
     compose::ScenePlacements,
     correspondence_file::load_correspondences,
-    job::{Job, PropJob},
+    job::{CompanionJob, Job, PropJob},
     picture::read_picture,
     template::{TemplateOptions, load_template},
 };
@@ -96,35 +96,50 @@ pub fn project_job(
         let path = file(path);
         load_template(&path, &TemplateOptions::default()).map_err(|e| input(&path, e))
     };
-    let correspondences = inputs.correspondences.try_map(
-        |pairs| match pairs {
-            Checked::File(path) => {
+    let correspondences_of = |checked: &CheckedCorrespondences| {
+        checked.try_map(
+            |pairs| match pairs {
+                Checked::File(path) => {
+                    let path = file(path);
+                    load_correspondences(&path).map_err(|e| input(&path, e))
+                }
+                Checked::Listed(set) => Ok(set.0.clone()),
+            },
+            |joints| match joints {
+                Checked::File(path) => {
+                    let path = file(path);
+                    Annotation::load(&path)
+                        .and_then(|annotation| annotation.body_points())
+                        .map_err(|e| input(&path, e))
+                }
+                Checked::Listed(joints) => Ok(joints.0.clone()),
+            },
+        )
+    };
+    let motions_at = |paths: &[AssetPath]| {
+        paths
+            .iter()
+            .map(|path| {
                 let path = file(path);
-                load_correspondences(&path).map_err(|e| input(&path, e))
-            }
-            Checked::Listed(set) => Ok(set.0.clone()),
-        },
-        |joints| match joints {
-            Checked::File(path) => {
-                let path = file(path);
-                Annotation::load(&path)
-                    .and_then(|annotation| annotation.body_points())
-                    .map_err(|e| input(&path, e))
-            }
-            Checked::Listed(joints) => Ok(joints.0.clone()),
-        },
-    )?;
-    let motions = inputs
-        .motions
+                let motion =
+                    Motion::load(&path, &MotionOptions::default()).map_err(|e| input(&path, e))?;
+                let name = path
+                    .file_stem()
+                    .map_or_else(String::new, |s| s.to_string_lossy().into());
+                Ok((name, motion))
+            })
+            .collect::<Result<Vec<_>, ProjectJobError>>()
+    };
+    let companions = inputs
+        .companions
         .iter()
-        .map(|path| {
-            let path = file(path);
-            let motion =
-                Motion::load(&path, &MotionOptions::default()).map_err(|e| input(&path, e))?;
-            let name = path
-                .file_stem()
-                .map_or_else(String::new, |s| s.to_string_lossy().into());
-            Ok((name, motion))
+        .map(|companion| {
+            Ok(CompanionJob {
+                mask: picture_at(&companion.mask)?.to_luma8(),
+                template: template_at(&companion.template)?,
+                correspondences: correspondences_of(&companion.correspondences)?,
+                motions: motions_at(&companion.motions)?,
+            })
         })
         .collect::<Result<_, ProjectJobError>>()?;
     let placements = ScenePlacements {
@@ -135,13 +150,16 @@ pub fn project_job(
             .iter()
             .map(|prop| prop.placement)
             .collect(),
+        companions: (inputs.file.companions.iter())
+            .map(|companion| companion.placement)
+            .collect(),
     };
     let job = Job {
         picture: picture_at(&inputs.picture)?.to_rgba8(),
         mask: inputs
             .mask
             .try_map(|path| Ok::<_, ProjectJobError>(picture_at(path)?.to_luma8()))?,
-        correspondences,
+        correspondences: correspondences_of(&inputs.correspondences)?,
         template: template_at(&inputs.template)?,
         pose: inputs.file.pose,
         parts: inputs
@@ -151,7 +169,8 @@ pub fn project_job(
             .collect::<Result<_, _>>()?,
         paint: inputs.file.paint,
         options,
-        motions,
+        motions: motions_at(&inputs.motions)?,
+        companions,
         props: inputs
             .props
             .iter()

@@ -35,7 +35,11 @@
 //! body (an arm across the chest, §3), each with a mask of its own that the limb is fitted
 //! to, brush strokes painted over it (as `paint` lists them; their colours aside), or both:
 //! `parts: [(limb: Arm(Left), mask: "left_arm_mask.png")]` (`Head`, `Arm(Left|Right)`,
-//! `Leg(Left|Right)`). Motions play in place unless `root_motion: true`. `placement` moves
+//! `Leg(Left|Right)`). `companions` lists the other characters drawn in the picture, each
+//! with its own mask, template, correspondences (as above), motions and placement:
+//! `companions: [(mask: "friend_mask.png", template: "../../templates/mannequin.glb",
+//! correspondences: Joints("friend_cfg.yaml"), motions: ["../../motions/wave.bvh"])]`.
+//! Motions play in place unless `root_motion: true`. `placement` moves
 //! the character in its scene from where the picture put it, and a prop's its prop (metres
 //! along the ground, degrees turned about the feet, a scale): `placement: (offset: (0.5,
 //! -1.0), turn: 30.0, scale: 1.0)`.
@@ -50,17 +54,21 @@ mod files;
 pub use files::{ProjectJobError, project_job};
 
 use super::assets::{AnnotatedJoints, CorrespondenceSet};
-use super::components::{CharacterFitFailed, FitStatus, PictureCharacter, PictureProp};
+use super::components::{
+    CharacterCorrespondences, CharacterFitFailed, FitStatus, PictureCharacter, PictureCompanion,
+    PictureProp,
+};
 use super::error::PictureCharacterError;
 use super::fitting::{self, fail};
 use crate::core::{
     Correspondence, CorrespondenceSource, MaskSource, PartSource, PoseTurns,
-    annotation::{BodyPoints, annotated_joints},
+    annotation::annotated_joints,
     body::humanoid::BodyJoint,
     compose::Placement,
     correspondence_file::{CorrespondenceEntry, read_entries},
     texture::paint::{MAX_PAINT_WORK, TexturePaint},
 };
+use crate::motion::bvh::Motion;
 use bevy::asset::{
     AssetLoader, AssetPath, LoadContext, LoadState,
     io::{AssetSourceId, Reader},
@@ -102,9 +110,12 @@ pub enum ProjectError {
     #[error("{field}: the listed correspondences are not valid: {reason}")]
     Correspondences { field: &'static str, reason: String },
     #[error(
-        "correspondences: the listed joints have no {missing:?}; list the hips, chest, neck and the shoulders, elbows, hands, hips, knees and feet of both sides"
+        "{field}: the listed joints have no {missing:?}; list the hips, chest, neck and the shoulders, elbows, hands, hips, knees and feet of both sides"
     )]
-    MissingJoint { missing: BodyJoint },
+    MissingJoint {
+        field: &'static str,
+        missing: BodyJoint,
+    },
     #[error(
         "{field}: {count} entries, more than the {max} a project may list; a character has a few"
     )]
@@ -145,6 +156,8 @@ struct ProjectFile {
     #[serde(default, skip_serializing_if = "is_false")]
     root_motion: bool,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    companions: Vec<CompanionEntry>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     props: Vec<PropEntry>,
     #[serde(default, skip_serializing_if = "is_false")]
     backdrop: bool,
@@ -164,6 +177,17 @@ fn is_false(flag: &bool) -> bool {
 struct PropEntry {
     mask: String,
     template: String,
+    #[serde(default, skip_serializing_if = "Placement::is_as_drawn")]
+    placement: Placement,
+}
+
+#[derive(Serialize, Deserialize)]
+struct CompanionEntry {
+    mask: String,
+    template: String,
+    correspondences: CorrespondenceSource<ProjectPairs, ProjectJoints>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    motions: Vec<String>,
     #[serde(default, skip_serializing_if = "Placement::is_as_drawn")]
     placement: Placement,
 }
@@ -223,7 +247,7 @@ enum Checked<A> {
 
 impl<A: Asset> Checked<A> {
     /// The input as an asset: the file's, or the project's own, labelled `label`.
-    fn load(self, context: &mut LoadContext, label: &'static str) -> Handle<A> {
+    fn load(self, context: &mut LoadContext, label: String) -> Handle<A> {
         match self {
             Checked::File(path) => context.load(path),
             Checked::Listed(asset) => context.add_labeled_asset(label, asset),
@@ -231,9 +255,15 @@ impl<A: Asset> Checked<A> {
     }
 }
 
-/// The labels of a project's own correspondences and joints, where it lists them.
+/// The labels of a project's own correspondences and joints, where it lists them: its
+/// character's, and a companion's after the companion's label.
 const PAIRS: &str = "correspondences";
 const JOINTS: &str = "joints";
+
+/// A companion's label, which its own listed correspondences and joints are labelled after.
+fn companion_label(index: usize) -> String {
+    format!("companions/{index}/")
+}
 
 /// Reads `.picchar.ron` files into [`CharacterProject`]s.
 #[derive(Default, TypePath)]
@@ -272,6 +302,20 @@ fn resolve(
 pub const MAX_PROJECT_MOTIONS: usize = 64;
 pub const MAX_PROJECT_PROPS: usize = 16;
 pub const MAX_PROJECT_PARTS: usize = 8;
+/// The most other characters a project's picture may hold: each is fitted beside the first.
+pub const MAX_PROJECT_COMPANIONS: usize = 8;
+
+/// A project's correspondences, checked: files inside the asset folder, listed ones whole.
+type CheckedCorrespondences =
+    CorrespondenceSource<Checked<CorrespondenceSet>, Checked<AnnotatedJoints>>;
+
+/// Another character of a project's picture, every path checked.
+struct CompanionInputs {
+    mask: AssetPath<'static>,
+    template: AssetPath<'static>,
+    correspondences: CheckedCorrespondences,
+    motions: Vec<AssetPath<'static>>,
+}
 
 /// A project file read, every path in it checked, before any of its inputs is asked for.
 pub(crate) struct ProjectInputs {
@@ -279,10 +323,71 @@ pub(crate) struct ProjectInputs {
     picture: AssetPath<'static>,
     template: AssetPath<'static>,
     mask: MaskSource<AssetPath<'static>>,
-    correspondences: CorrespondenceSource<Checked<CorrespondenceSet>, Checked<AnnotatedJoints>>,
+    correspondences: CheckedCorrespondences,
     motions: Vec<AssetPath<'static>>,
     parts: Vec<PartSource<AssetPath<'static>>>,
+    companions: Vec<CompanionInputs>,
     props: Vec<(AssetPath<'static>, AssetPath<'static>)>,
+}
+
+/// `source` with each file's path checked by `checked` and listed pairs and joints read
+/// whole.
+fn check_correspondences(
+    source: &CorrespondenceSource<ProjectPairs, ProjectJoints>,
+    field: &'static str,
+    checked: impl Fn(&'static str, &str) -> Result<AssetPath<'static>, ProjectError>,
+) -> Result<CheckedCorrespondences, ProjectError> {
+    source.try_map(
+        |pairs| match pairs {
+            FileOrListed::File(path) => Ok(Checked::File(checked(field, path)?)),
+            FileOrListed::Listed(entries) => read_entries(entries, "the project")
+                .map(|pairs| Checked::Listed(CorrespondenceSet(pairs)))
+                .map_err(|e| ProjectError::Correspondences {
+                    field,
+                    reason: e.to_string(),
+                }),
+        },
+        |joints| match joints {
+            FileOrListed::File(path) => Ok(Checked::File(checked(field, path)?)),
+            FileOrListed::Listed(points) => {
+                if let Some(missing) = annotated_joints().find(|j| !points.contains_key(j)) {
+                    return Err(ProjectError::MissingJoint { field, missing });
+                }
+                Ok(Checked::Listed(AnnotatedJoints(
+                    points
+                        .iter()
+                        .map(|(&joint, &(x, y))| (joint, Vec2::new(x, y)))
+                        .collect(),
+                )))
+            }
+        },
+    )
+}
+
+/// `correspondences` as assets: each file's, or the project's own, labelled after `prefix`.
+fn load_correspondences(
+    correspondences: CheckedCorrespondences,
+    context: &mut LoadContext,
+    prefix: &str,
+) -> CharacterCorrespondences {
+    let pairs = format!("{prefix}{PAIRS}");
+    let joints_label = format!("{prefix}{JOINTS}");
+    match correspondences {
+        CorrespondenceSource::Pairs(set) => CorrespondenceSource::Pairs(set.load(context, pairs)),
+        CorrespondenceSource::Joints(joints) => {
+            CorrespondenceSource::Joints(joints.load(context, joints_label))
+        }
+        CorrespondenceSource::Posed { joints, pairs: set } => CorrespondenceSource::Posed {
+            joints: joints.load(context, joints_label),
+            pairs: set.load(context, pairs),
+        },
+        CorrespondenceSource::Automatic => CorrespondenceSource::Automatic,
+        CorrespondenceSource::AutomaticPosed { pairs: set } => {
+            CorrespondenceSource::AutomaticPosed {
+                pairs: set.load(context, pairs),
+            }
+        }
+    }
 }
 
 /// Reads the project file `bytes`, found at `project`, and checks what it names: every
@@ -301,6 +406,7 @@ pub(crate) fn read_project(
         ("motions", file.motions.len(), MAX_PROJECT_MOTIONS),
         ("props", file.props.len(), MAX_PROJECT_PROPS),
         ("parts", file.parts.len(), MAX_PROJECT_PARTS),
+        ("companions", file.companions.len(), MAX_PROJECT_COMPANIONS),
     ] {
         if count > max {
             return Err(ProjectError::TooMany { field, count, max });
@@ -317,11 +423,17 @@ pub(crate) fn read_project(
             return Err(ProjectError::TooMuchPaint { field, work });
         }
     }
-    let placements = std::iter::once(("placement", &file.placement)).chain(
-        file.props
-            .iter()
-            .map(|prop| ("props.placement", &prop.placement)),
-    );
+    let placements = std::iter::once(("placement", &file.placement))
+        .chain(
+            file.props
+                .iter()
+                .map(|prop| ("props.placement", &prop.placement)),
+        )
+        .chain(
+            file.companions
+                .iter()
+                .map(|companion| ("companions.placement", &companion.placement)),
+        );
     for (field, placement) in placements {
         if !placement.is_sound() {
             return Err(ProjectError::BadPlacement { field });
@@ -330,31 +442,7 @@ pub(crate) fn read_project(
     let picture = checked("picture", &file.picture)?;
     let template = checked("template", &file.template)?;
     let mask = file.mask.try_map(|path| checked("mask", path))?;
-    let correspondences = file.correspondences.try_map(
-        |pairs| match pairs {
-            FileOrListed::File(path) => Ok(Checked::File(checked("correspondences", path)?)),
-            FileOrListed::Listed(entries) => read_entries(entries, "the project")
-                .map(|pairs| Checked::Listed(CorrespondenceSet(pairs)))
-                .map_err(|e| ProjectError::Correspondences {
-                    field: "correspondences",
-                    reason: e.to_string(),
-                }),
-        },
-        |joints| match joints {
-            FileOrListed::File(path) => Ok(Checked::File(checked("correspondences", path)?)),
-            FileOrListed::Listed(points) => {
-                if let Some(missing) = annotated_joints().find(|j| !points.contains_key(j)) {
-                    return Err(ProjectError::MissingJoint { missing });
-                }
-                Ok(Checked::Listed(AnnotatedJoints(
-                    points
-                        .iter()
-                        .map(|(&joint, &(x, y))| (joint, Vec2::new(x, y)))
-                        .collect(),
-                )))
-            }
-        },
-    )?;
+    let correspondences = check_correspondences(&file.correspondences, "correspondences", checked)?;
     let motions = file
         .motions
         .iter()
@@ -375,6 +463,24 @@ pub(crate) fn read_project(
             ))
         })
         .collect::<Result<Vec<_>, ProjectError>>()?;
+    let companions = file
+        .companions
+        .iter()
+        .map(|companion| {
+            Ok(CompanionInputs {
+                mask: checked("companions.mask", &companion.mask)?,
+                template: checked("companions.template", &companion.template)?,
+                correspondences: check_correspondences(
+                    &companion.correspondences,
+                    "companions.correspondences",
+                    checked,
+                )?,
+                motions: (companion.motions.iter())
+                    .map(|path| checked("companions.motions", path))
+                    .collect::<Result<_, _>>()?,
+            })
+        })
+        .collect::<Result<Vec<_>, ProjectError>>()?;
     Ok(ProjectInputs {
         file,
         picture,
@@ -383,6 +489,7 @@ pub(crate) fn read_project(
         correspondences,
         motions,
         parts,
+        companions,
         props,
     })
 }
@@ -403,27 +510,11 @@ impl AssetLoader for CharacterProjectLoader {
         let inputs = read_project(&bytes, context.path())?;
 
         // Every path checked: now ask for the inputs.
+        let correspondences = load_correspondences(inputs.correspondences, context, "");
         let mut character = PictureCharacter::new(
             context.load(inputs.picture),
             context.load(inputs.template),
-            match inputs.correspondences {
-                CorrespondenceSource::Pairs(pairs) => {
-                    CorrespondenceSource::Pairs(pairs.load(context, PAIRS))
-                }
-                CorrespondenceSource::Joints(joints) => {
-                    CorrespondenceSource::Joints(joints.load(context, JOINTS))
-                }
-                CorrespondenceSource::Posed { joints, pairs } => CorrespondenceSource::Posed {
-                    joints: joints.load(context, JOINTS),
-                    pairs: pairs.load(context, PAIRS),
-                },
-                CorrespondenceSource::Automatic => CorrespondenceSource::Automatic,
-                CorrespondenceSource::AutomaticPosed { pairs } => {
-                    CorrespondenceSource::AutomaticPosed {
-                        pairs: pairs.load(context, PAIRS),
-                    }
-                }
-            },
+            correspondences,
         );
         character.mask = inputs.mask.map(|path| context.load(path.clone()));
         character.motions = inputs
@@ -438,6 +529,22 @@ impl AssetLoader for CharacterProjectLoader {
             .map(|((mask, template), entry)| PictureProp {
                 mask: context.load(mask),
                 template: context.load(template),
+                placement: entry.placement,
+            })
+            .collect();
+        character.companions = (inputs.companions.into_iter().zip(&inputs.file.companions))
+            .enumerate()
+            .map(|(i, (companion, entry))| PictureCompanion {
+                mask: context.load(companion.mask),
+                template: context.load(companion.template),
+                correspondences: load_correspondences(
+                    companion.correspondences,
+                    context,
+                    &companion_label(i),
+                ),
+                motions: (companion.motions.into_iter())
+                    .map(|motion| context.load(motion))
+                    .collect(),
                 placement: entry.placement,
             })
             .collect();
@@ -459,39 +566,43 @@ impl AssetLoader for CharacterProjectLoader {
     }
 }
 
+/// The correspondences and joints that a character may hold as assets made in the app, not
+/// loaded from a file (listed in its project, or moved in the editor): a project lists them
+/// in itself.
+#[derive(Clone, Copy)]
+pub struct ListedInputs<'a> {
+    pub pairs: &'a Assets<CorrespondenceSet>,
+    pub joints: &'a Assets<AnnotatedJoints>,
+}
+
 /// `character` as a project file at `at` (an asset path) holds it: each input by its path
 /// relative to the project, `pairs`, where given, listed in the project in place of the
-/// correspondence file, and `joints`, where given, listed in place of joints that are not
-/// a file (moved in the editor). Loading the text from `at` gives the same character. What
+/// character's correspondence file, and correspondences and joints that are not a file
+/// listed as `listed` holds them. Loading the text from `at` gives the same character. What
 /// the editor saves (atomically: [`crate::core::atomic_file::write_atomically`]).
 pub fn project_text(
     character: &PictureCharacter,
     pairs: Option<&[Correspondence]>,
-    joints: Option<&BodyPoints>,
+    listed: &ListedInputs,
     at: &AssetPath,
 ) -> Result<String, ProjectError> {
     let folder = at.path().parent().unwrap_or(Path::new(""));
-    let pairs_of = |file: &Handle<CorrespondenceSet>| {
-        Ok(match pairs {
-            Some(pairs) => FileOrListed::Listed(pairs.iter().map(Into::into).collect()),
-            None => FileOrListed::File(named(folder, "correspondences", file)?),
-        })
+    let motions = |field, motions: &[Handle<Motion>]| {
+        (motions.iter())
+            .map(|motion| named(folder, field, motion))
+            .collect::<Result<Vec<_>, _>>()
     };
-    let joints_of =
-        |file: &Handle<AnnotatedJoints>| match (named(folder, "correspondences", file), joints) {
-            (Err(ProjectError::NotAFile { .. }), Some(joints)) => Ok(FileOrListed::Listed(
-                joints
-                    .iter()
-                    .map(|(&joint, at)| (joint, (at.x, at.y)))
-                    .collect(),
-            )),
-            (named, _) => named.map(FileOrListed::File),
-        };
     let file = ProjectFile {
         picture: named(folder, "picture", &character.picture)?,
         mask: character.mask.try_map(|mask| named(folder, "mask", mask))?,
         template: named(folder, "template", &character.template)?,
-        correspondences: character.correspondences.try_map(pairs_of, joints_of)?,
+        correspondences: written_correspondences(
+            &character.correspondences,
+            pairs,
+            listed,
+            folder,
+            "correspondences",
+        )?,
         pose: character.pose.clone(),
         parts: character
             .parts
@@ -499,12 +610,27 @@ pub fn project_text(
             .map(|part| part.try_map(|mask| named(folder, "parts.mask", mask)))
             .collect::<Result<_, _>>()?,
         paint: character.paint.clone(),
-        motions: character
-            .motions
-            .iter()
-            .map(|motion| named(folder, "motions", motion))
-            .collect::<Result<_, _>>()?,
+        motions: motions("motions", &character.motions)?,
         root_motion: character.root_motion,
+        companions: character
+            .companions
+            .iter()
+            .map(|companion| {
+                Ok(CompanionEntry {
+                    mask: named(folder, "companions.mask", &companion.mask)?,
+                    template: named(folder, "companions.template", &companion.template)?,
+                    correspondences: written_correspondences(
+                        &companion.correspondences,
+                        None,
+                        listed,
+                        folder,
+                        "companions.correspondences",
+                    )?,
+                    motions: motions("companions.motions", &companion.motions)?,
+                    placement: companion.placement,
+                })
+            })
+            .collect::<Result<_, ProjectError>>()?,
         props: character
             .props
             .iter()
@@ -528,6 +654,49 @@ pub fn project_text(
     Ok(format!(
         "// A picture character (bevy_picture_character's project file).\n{text}\n"
     ))
+}
+
+/// `source` as a project in `folder` writes it (`field` named in errors): `pairs`, where
+/// given, listed in place of its pairs, and pairs and joints that are not a file listed as
+/// `listed` holds them.
+fn written_correspondences(
+    source: &CharacterCorrespondences,
+    pairs: Option<&[Correspondence]>,
+    listed: &ListedInputs,
+    folder: &Path,
+    field: &'static str,
+) -> Result<CorrespondenceSource<ProjectPairs, ProjectJoints>, ProjectError> {
+    let entries = |pairs: &[Correspondence]| pairs.iter().map(Into::into).collect();
+    source.try_map(
+        |file| match pairs {
+            Some(pairs) => Ok(FileOrListed::Listed(entries(pairs))),
+            None => file_or_listed(folder, field, file, |set| {
+                listed.pairs.get(set).map(|set| entries(&set.0))
+            }),
+        },
+        |file| {
+            file_or_listed(folder, field, file, |joints| {
+                (listed.joints.get(joints))
+                    .map(|joints| joints.0.iter().map(|(&j, at)| (j, (at.x, at.y))).collect())
+            })
+        },
+    )
+}
+
+/// `handle`'s file as a project in `folder` names it, or, where it is not a file, what it
+/// holds (`contents`), listed.
+fn file_or_listed<A: Asset, T>(
+    folder: &Path,
+    field: &'static str,
+    handle: &Handle<A>,
+    contents: impl FnOnce(&Handle<A>) -> Option<T>,
+) -> Result<FileOrListed<T>, ProjectError> {
+    match named(folder, field, handle) {
+        Err(ProjectError::NotAFile { field }) => contents(handle)
+            .map(FileOrListed::Listed)
+            .ok_or(ProjectError::NotAFile { field }),
+        named => named.map(FileOrListed::File),
+    }
 }
 
 /// The path of `handle`'s file as a project in `folder` names it: relative to the folder,
@@ -630,6 +799,78 @@ mod tests {
         );
         let drawn = ron::ser::to_string(&read("").unwrap().file).unwrap();
         assert!(!drawn.contains("placement"), "{drawn}");
+    }
+
+    #[test]
+    fn a_projects_companions_are_read_and_checked_as_its_character_is() {
+        let companion = |fields: &str| {
+            format!(
+                r#"companions: [(mask: "friend.png", template: "../../templates/mannequin.glb",
+                   correspondences: Joints("friend.yaml"), {fields})]"#
+            )
+        };
+        let read_one = read(&companion(r#"motions: ["../../motions/wave.bvh"]"#)).unwrap();
+        let [friend] = &read_one.companions[..] else {
+            panic!("{} companions", read_one.companions.len());
+        };
+        assert_eq!(friend.mask.path(), Path::new("pictures/a/friend.png"));
+        assert_eq!(friend.motions[0].path(), Path::new("motions/wave.bvh"));
+        assert!(matches!(
+            &friend.correspondences,
+            CorrespondenceSource::Joints(Checked::File(path)) if path.path() == Path::new("pictures/a/friend.yaml")
+        ));
+        let outside = r#"companions: [(mask: "../../../friend.png", template: "m.glb",
+                          correspondences: Automatic)]"#;
+        let error = read(outside).err().unwrap();
+        assert!(
+            matches!(
+                error,
+                ProjectError::OutsideAssetFolder {
+                    field: "companions.mask",
+                    ..
+                }
+            ),
+            "{error}"
+        );
+        let error = read(&companion("placement: (scale: -1.0)")).err().unwrap();
+        assert!(
+            matches!(
+                error,
+                ProjectError::BadPlacement {
+                    field: "companions.placement"
+                }
+            ),
+            "{error}"
+        );
+        let listed = r#"companions: [(mask: "f.png", template: "m.glb",
+                         correspondences: Joints({Hips: (1.0, 2.0)}))]"#;
+        let error = read(listed).err().unwrap();
+        assert!(
+            matches!(
+                error,
+                ProjectError::MissingJoint {
+                    field: "companions.correspondences",
+                    ..
+                }
+            ),
+            "{error}"
+        );
+        let many = format!(
+            "companions: [{}]",
+            r#"(mask: "f.png", template: "m.glb", correspondences: Automatic),"#
+                .repeat(MAX_PROJECT_COMPANIONS + 1)
+        );
+        let error = read(&many).err().unwrap();
+        assert!(
+            matches!(
+                error,
+                ProjectError::TooMany {
+                    field: "companions",
+                    ..
+                }
+            ),
+            "{error}"
+        );
     }
 
     #[test]

@@ -1,0 +1,83 @@
+height: 720
+skeleton:
+- loc:
+  - 560
+  - 331
+  name: root
+  parent: null
+- loc:
+  - 560
+  - 331
+  name: hip
+  parent: root
+- loc:
+  - 560
+  - 281
+  name: torso
+  parent: hip
+- loc:
+  - 560
+  - 237
+  name: neck
+  parent: torso
+- loc:
+  - 531
+  - 256
+  name: right_shoulder
+  parent: torso
+- loc:
+  - 494
+  - 266
+  name: right_elbow
+  parent: right_shoulder
+- loc:
+  - 459
+  - 276
+  name: right_hand
+  parent: right_elbow
+- loc:
+  - 589
+  - 256
+  name: left_shoulder
+  parent: torso
+- loc:
+  - 626
+  - 266
+  name: left_elbow
+  parent: left_shoulder
+- loc:
+  - 661
+  - 276
+  name: left_hand
+  parent: left_elbow
+- loc:
+  - 544
+  - 336
+  name: right_hip
+  parent: root
+- loc:
+  - 536
+  - 396
+  name: right_knee
+  parent: right_hip
+- loc:
+  - 533
+  - 449
+  name: right_foot
+  parent: right_knee
+- loc:
+  - 576
+  - 336
+  name: left_hip
+  parent: root
+- loc:
+  - 584
+  - 396
+  name: left_knee
+  parent: left_hip
+- loc:
+  - 588
+  - 449
+  name: left_foot
+  parent: left_knee
+width: 960

@@ -1,0 +1,83 @@
+height: 720
+skeleton:
+- loc:
+  - 390
+  - 567
+  name: root
+  parent: null
+- loc:
+  - 390
+  - 567
+  name: hip
+  parent: root
+- loc:
+  - 390
+  - 505
+  name: torso
+  parent: hip
+- loc:
+  - 390
+  - 435
+  name: neck
+  parent: torso
+- loc:
+  - 361
+  - 456
+  name: right_shoulder
+  parent: torso
+- loc:
+  - 338
+  - 510
+  name: right_elbow
+  parent: right_shoulder
+- loc:
+  - 331
+  - 561
+  name: right_hand
+  parent: right_elbow
+- loc:
+  - 419
+  - 456
+  name: left_shoulder
+  parent: torso
+- loc:
+  - 442
+  - 510
+  name: left_elbow
+  parent: left_shoulder
+- loc:
+  - 449
+  - 561
+  name: left_hand
+  parent: left_elbow
+- loc:
+  - 376
+  - 571
+  name: right_hip
+  parent: root
+- loc:
+  - 374
+  - 624
+  name: right_knee
+  parent: right_hip
+- loc:
+  - 371
+  - 675
+  name: right_foot
+  parent: right_knee
+- loc:
+  - 404
+  - 571
+  name: left_hip
+  parent: root
+- loc:
+  - 416
+  - 620
+  name: left_knee
+  parent: left_hip
+- loc:
+  - 428
+  - 685
+  name: left_foot
+  parent: left_knee
+width: 960
