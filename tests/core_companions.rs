@@ -8,7 +8,7 @@ use crate::common::asset_dir;
 use bevy::math::{Vec2, Vec3};
 use bevy_picture_character::{
     core::{
-        FitOptions,
+        CorrespondenceSource, FitOptions,
         compose::feet_of,
         job::{self, FittedCompanion},
         mask::CoverageMask,
@@ -62,7 +62,7 @@ fn two_characters_of_one_picture_stand_where_it_shows_them_and_the_nearer_hides_
     let [friend] = &finished.companions[..] else {
         panic!("{} companions", finished.companions.len());
     };
-    assert_eq!(friend.support, Some(Support::Floor));
+    assert_eq!(friend.support, Support::Floor);
     let room = finished.backdrop.as_ref().expect("a room").room;
     let camera = &room.camera;
 
@@ -149,4 +149,38 @@ fn two_characters_of_one_picture_stand_where_it_shows_them_and_the_nearer_hides_
         share * 100.0
     );
     assert!(overlap > 200 && share < 0.1, "{overlap} {share}");
+}
+
+/// The friend's joints found in its outline rather than read from its `friend_cfg.yaml`: it
+/// is fitted and stood on the floor all the same.
+#[test]
+fn a_companion_fitted_automatically_stands_on_the_floor() {
+    let assets = asset_dir();
+    let (mut job, _) = project_job(
+        &assets.join(paths::ROOM_PAIR_PROJECT),
+        &assets,
+        FitOptions::default(),
+    )
+    .unwrap();
+    job.companions[0].correspondences = CorrespondenceSource::Automatic;
+    let finished = job::run(job).unwrap();
+    let friend = &finished.companions[0];
+    assert_eq!(friend.support, Support::Floor);
+    let room = finished.backdrop.as_ref().unwrap().room;
+    let lowest = in_scene(friend)
+        .into_iter()
+        .reduce(|a, b| if b.y < a.y { b } else { a })
+        .unwrap();
+    let camera = &room.camera;
+    let gap = (camera.project(lowest).unwrap())
+        .distance(camera.project(lowest.with_y(room.floor_height)).unwrap());
+    let mesh = &friend.fitted.model.mesh;
+    let projected: Vec<Vec2> = (mesh.positions.iter())
+        .map(|&p| friend.fitted.view.project_xy(p))
+        .collect();
+    let fitted = silhouette_iou(&mask("friend_mask.png"), &projected, &mesh.triangles);
+    eprintln!(
+        "the friend fitted by the joints found: IoU {fitted:.3}, {gap:.3} pixels off the floor"
+    );
+    assert!(friend.joints.is_some() && fitted > 0.95 && gap <= 1.0);
 }

@@ -17,7 +17,7 @@ use bevy_picture_character::{
     core::{
         Correspondence, CorrespondenceSource, TemplatePoint,
         body::humanoid::{BodyJoint, Side},
-        compose::Placement,
+        compose::{Placement, SceneModel},
         overlay::OverlayShapes,
         texture::paint::TexturePaint,
     },
@@ -29,7 +29,7 @@ use bevy_picture_character::{
     },
     plugin::{
         AnnotatedJoints, CorrespondenceSet, FitStatus, FittedPictureCharacter, ListedInputs,
-        PictureCharacter, project::project_text,
+        PictureCharacter, PictureCharacterProject, project::project_text,
     },
 };
 use egui_kittest::{Harness, kittest::Queryable};
@@ -386,7 +386,10 @@ fn a_dragged_placement_moves_the_character_unfitted_is_saved_and_undone_in_one_s
             offset: (0.1 * step as f32, 0.0),
             ..Placement::default()
         };
-        act(&mut app, EditorAction::Placing(placing));
+        act(
+            &mut app,
+            EditorAction::Placing(SceneModel::Character, placing),
+        );
         let moved = body(&app).translation.x;
         assert!(
             (moved - 0.1 * step as f32).abs() < 1e-5,
@@ -398,7 +401,7 @@ fn a_dragged_placement_moves_the_character_unfitted_is_saved_and_undone_in_one_s
         turn: 45.0,
         scale: 1.0,
     };
-    act(&mut app, EditorAction::Place(placed));
+    act(&mut app, EditorAction::Place(SceneModel::Character, placed));
     assert_eq!(editor(&app).placement(), Some(placed));
     let world = app.world();
     assert_eq!(
@@ -431,7 +434,93 @@ fn a_dragged_placement_moves_the_character_unfitted_is_saved_and_undone_in_one_s
     harness.run();
     assert_eq!(
         harness.state().as_slice(),
-        [EditorAction::Place(Placement::default())]
+        [EditorAction::Place(
+            SceneModel::Character,
+            Placement::default()
+        )]
+    );
+}
+
+/// In the room with two characters, the placement controls pick the friend or the books as
+/// well as the character: each is moved alone, unfitted, kept in the project, and undone.
+#[test]
+fn the_placement_controls_move_each_model_of_a_picture_alone() {
+    let mut app = app_with(&asset_dir(), |app| {
+        app.add_plugins(CharacterEditingPlugin);
+    });
+    let project = load(&app, paths::ROOM_PAIR_PROJECT);
+    let entity = app.world_mut().spawn(PictureCharacterProject(project)).id();
+    assert!(update_until(&mut app, |w| {
+        let fitted = matches!(w.get::<FitStatus>(entity), Some(FitStatus::Fitted));
+        fitted && w.resource::<CharacterEditor>().placements().is_some()
+    }));
+    let scene = fitted(&app, entity);
+    let fits_before = app.world().resource::<Seen>().fitted.len();
+    let at = |app: &App, e: Entity| *app.world().get::<Transform>(e).unwrap();
+    let (books, friend, body) = (scene.props[0], scene.companions[0].body, scene.body);
+    let (books_before, friend_before, body_before) =
+        (at(&app, books), at(&app, friend), at(&app, body));
+
+    // The panel lists the three and picks one.
+    let mut harness = Harness::new_ui_state(
+        |ui, done: &mut Vec<EditorAction>| {
+            placement_controls(ui, app.world().resource::<CharacterEditor>(), done)
+        },
+        Vec::new(),
+    );
+    harness.get_by_label("Prop 1").click();
+    harness.run();
+    assert_eq!(
+        harness.state().as_slice(),
+        [EditorAction::PickModel(SceneModel::Prop(0))]
+    );
+    drop(harness);
+
+    let moved = Placement {
+        offset: (0.4, 0.0),
+        ..Placement::default()
+    };
+    act(&mut app, EditorAction::Place(SceneModel::Prop(0), moved));
+    assert_eq!(editor(&app).model, SceneModel::Prop(0));
+    assert_eq!(editor(&app).placement(), Some(moved));
+    let turned = Placement {
+        turn: 30.0,
+        ..Placement::default()
+    };
+    act(
+        &mut app,
+        EditorAction::Place(SceneModel::Companion(0), turned),
+    );
+    let books_now = at(&app, books).translation;
+    assert!(
+        books_now.abs_diff_eq(books_before.translation + Vec3::X * 0.4, 1e-4),
+        "{} → {books_now}",
+        books_before.translation
+    );
+    let friend_now = at(&app, friend);
+    let turn = friend_now.rotation * friend_before.rotation.inverse();
+    assert!(
+        (turn.to_axis_angle().1.to_degrees() - 30.0).abs() < 0.1,
+        "{turn}"
+    );
+    assert_eq!(at(&app, body), body_before, "the character stays");
+    let world = app.world();
+    let spec = world.get::<PictureCharacter>(entity).unwrap();
+    assert_eq!(spec.props[0].placement, moved);
+    assert_eq!(spec.companions[0].placement, turned);
+    assert_eq!(
+        world.resource::<Seen>().fitted.len(),
+        fits_before,
+        "moved, not fitted"
+    );
+    // Each move one step back.
+    act(&mut app, EditorAction::Undo);
+    assert_eq!(at(&app, friend), friend_before);
+    act(&mut app, EditorAction::Undo);
+    assert!(
+        at(&app, books)
+            .translation
+            .abs_diff_eq(books_before.translation, 1e-5)
     );
 }
 

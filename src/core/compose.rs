@@ -146,6 +146,48 @@ pub struct ScenePlacements {
     pub props: Vec<Placement>,
 }
 
+/// One of a scene's models: its character, one of the picture's other characters, or a prop.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum SceneModel {
+    #[default]
+    Character,
+    Companion(usize),
+    Prop(usize),
+}
+
+impl ScenePlacements {
+    /// Where `model` stands (as drawn, for a model the scene does not have).
+    pub fn of(&self, model: SceneModel) -> Placement {
+        let placed = match model {
+            SceneModel::Character => Some(&self.character),
+            SceneModel::Companion(i) => self.companions.get(i),
+            SceneModel::Prop(i) => self.props.get(i),
+        };
+        placed.copied().unwrap_or_default()
+    }
+
+    /// Every model the scene has: its character, then its companions, then its props.
+    pub fn models(&self) -> impl Iterator<Item = SceneModel> + use<> {
+        let companions = (0..self.companions.len()).map(SceneModel::Companion);
+        let props = (0..self.props.len()).map(SceneModel::Prop);
+        std::iter::once(SceneModel::Character)
+            .chain(companions)
+            .chain(props)
+    }
+
+    /// Stands `model` at `placement` (nothing, for a model the scene does not have).
+    pub fn set(&mut self, model: SceneModel, placement: Placement) {
+        let placed = match model {
+            SceneModel::Character => Some(&mut self.character),
+            SceneModel::Companion(i) => self.companions.get_mut(i),
+            SceneModel::Prop(i) => self.props.get_mut(i),
+        };
+        if let Some(placed) = placed {
+            *placed = placement;
+        }
+    }
+}
+
 /// How far above a model's lowest point (pixels of the fitting view) its points still count
 /// as its feet.
 const FEET_BAND: f32 = 2.0;

@@ -8,7 +8,7 @@
 
 use super::annotation::BodyPoints;
 use super::background::estimate_mask;
-use super::compose::{Placement, SceneLayout, feet_of};
+use super::compose::{Placement, SceneLayout, SceneModel, ScenePlacements, feet_of};
 use super::fitted::{FitError, FittedCharacter};
 use super::horizon::floor_horizon;
 use super::inpaint::{Hole, InpaintError, complete};
@@ -191,8 +191,9 @@ pub struct FittedCompanion {
     pub motions: Vec<(String, Retargeted)>,
     /// From its own space into the scene's: a uniform scale and a move.
     pub to_scene: Mat4,
-    /// What it stands on, where the scene has a room; without one it stands as drawn.
-    pub support: Option<Support>,
+    /// What it stands on: where the scene has a room, it is stood on that; without one it
+    /// stays as drawn.
+    pub support: Support,
 }
 
 impl FittedCompanion {
@@ -429,21 +430,22 @@ pub fn run_reporting(
     }
     let first_support = carried.iter().position(Option::is_some);
     let layout = scene_layout(fitted, &props, &[], size);
+    // Every model's coverage: the holes the backdrop is completed in.
+    let holes: Vec<&CoverageMask> = (std::iter::once(&mask))
+        .chain(&companion_masks)
+        .chain(&prop_masks)
+        .collect();
     let backdrop_room = backdrop.then(|| {
-        let holes: Vec<&CoverageMask> = (std::iter::once(&mask))
-            .chain(&companion_masks)
-            .chain(&prop_masks)
-            .collect();
         let feet_row = layout.ground_row();
         let ground_line = find_ground_line(&picture, &holes, feet_row);
         let horizon = floor_horizon(&picture, &holes, ground_line.unwrap_or(feet_row));
         (
             ground_line,
             horizon,
-            Room::new(&layout, ground_line, horizon).camera.eye,
+            Room::new(&layout, ground_line, horizon).camera,
         )
     });
-    let eye = backdrop_room.map(|(_, _, eye)| eye);
+    let eye = backdrop_room.map(|(_, _, camera)| camera.eye);
     let floor = layout.ground_height;
     let stood: Vec<_> = (companions.iter())
         .map(|(fitted, ..)| stand_companion(fitted, &mut props, &mut carried, floor, eye, &view))
@@ -493,12 +495,11 @@ pub fn run_reporting(
 
     starting(JobStage::Backdrop);
     let backdrop = match backdrop_room {
-        Some((ground_line, horizon, _)) => {
-            let holes: Vec<&CoverageMask> = (std::iter::once(&mask))
-                .chain(companions.iter().map(|c| &c.mask))
-                .chain(&prop_masks)
-                .collect();
+        Some((ground_line, horizon, camera)) => {
+            // The models stood on the floor have their lowest points on it: the floor, the
+            // horizon and so the camera are those the companions were stood by.
             let room = Room::new(&layout, ground_line, horizon);
+            debug_assert!(room.camera.eye.abs_diff_eq(camera.eye, 1e-4));
             let completed = complete_room(&picture, &holes, room.seam_row)?;
             Some(Backdrop {
                 plain_colours: room.plain_colours(&completed),
@@ -578,10 +579,10 @@ fn fit_companion(
 }
 
 /// Where a companion fitted as `fitted` stands in the scene seen through `view`: brought
-/// into it, and, where the scene has a room seen from `eye`, stood on the prop under its
-/// feet (carried by it at their height, unless it carries a character already) or on the
-/// floor at `floor`. Its transform from its own space into the scene's, and what it stands
-/// on.
+/// into it, on the prop under its feet (carried by it at their height, unless it carries a
+/// character already) or on the floor at `floor`, and, where the scene has a room seen from
+/// `eye`, stood on that. Its transform from its own space into the scene's, and what it
+/// stands on.
 fn stand_companion(
     fitted: &FittedCharacter,
     props: &mut [FittedProp],
@@ -589,11 +590,8 @@ fn stand_companion(
     floor: f32,
     eye: Option<Vec3>,
     view: &FittingView,
-) -> (Mat4, Option<Support>) {
+) -> (Mat4, Support) {
     let to_scene = into_scene(&fitted.view, view);
-    let Some(eye) = eye else {
-        return (to_scene, None);
-    };
     let feet = to_scene.transform_point3(feet_of(&fitted.model.mesh.positions, &fitted.view));
     let (support, level) = match props.iter().position(|prop| prop.is_under(feet, view)) {
         Some(index) => {
@@ -605,10 +603,9 @@ fn stand_companion(
         }
         None => (Support::Floor, floor),
     };
-    match stood_at(eye, feet, level) {
-        Some(stood) => (stood * to_scene, Some(support)),
-        None => (to_scene, None),
-    }
+    // Where it cannot be stood (no room, or drawn above the horizon) it stays as drawn.
+    let stood = eye.and_then(|eye| stood_at(eye, feet, level));
+    (stood.map_or(to_scene, |stood| stood * to_scene), support)
 }
 
 /// `mesh` moved by `transform`.
@@ -627,7 +624,7 @@ fn placed_mesh(mesh: &TriMesh, transform: &Mat4) -> TriMesh {
 fn depth_order<'a>(
     (mask, first_support): (&'a CoverageMask, Option<usize>),
     prop_masks: &'a [CoverageMask],
-    (companion_masks, supports): (&'a [CoverageMask], &[Option<Support>]),
+    (companion_masks, supports): (&'a [CoverageMask], &[Support]),
 ) -> Vec<Standing<'a>> {
     let props: Vec<Standing> = prop_masks.iter().map(Standing::on_floor).collect();
     let character = |mask: &'a CoverageMask, support: Option<usize>| match support {
@@ -636,8 +633,8 @@ fn depth_order<'a>(
     };
     let companions = companion_masks.iter().zip(supports).map(|(mask, support)| {
         let on = match support {
-            Some(Support::Prop(index)) => Some(*index),
-            _ => None,
+            Support::Prop(index) => Some(*index),
+            Support::Floor => None,
         };
         character(mask, on)
     });
@@ -668,7 +665,30 @@ impl FinishedJob {
         self.session.fitted()
     }
 
-    /// How long the fit and its texture took (milliseconds).
+    /// Each of the scene's models — the character, its companions, its props — with its
+    /// mesh (in its own space) and the transform that stands it where `placements` say.
+    pub fn placed_models<'a>(
+        &'a self,
+        placements: &'a ScenePlacements,
+    ) -> impl Iterator<Item = (SceneModel, &'a TriMesh, Mat4)> + 'a {
+        let view = &self.fitted().view;
+        let about_feet = move |model, mesh: &'a TriMesh| {
+            let feet = feet_of(&mesh.positions, view);
+            (model, mesh, placements.of(model).transform(feet))
+        };
+        let character = about_feet(SceneModel::Character, &self.fitted().model.mesh);
+        let companions = self.companions.iter().enumerate().map(|(i, companion)| {
+            let model = SceneModel::Companion(i);
+            let placed = companion.placed(&placements.of(model));
+            (model, &companion.fitted.model.mesh, placed)
+        });
+        let props = (self.props.iter().enumerate())
+            .map(move |(i, prop)| about_feet(SceneModel::Prop(i), &prop.prop.placed.mesh));
+        std::iter::once(character).chain(companions).chain(props)
+    }
+
+    /// How long the character's fit and its texture took (milliseconds); the companions are
+    /// fitted beside it, the props and their textures after.
     pub fn milliseconds(&self) -> f64 {
         self.fitted().timings.total + self.texture_ms
     }

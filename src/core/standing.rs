@@ -8,10 +8,11 @@
 //! the plane z = 0 at the height it was drawn at. In a room, that is not on the floor: a
 //! character drawn lower in the picture than the first stands nearer the viewer, one drawn
 //! higher farther off. The matching camera is a pinhole ([`super::room::PictureCamera`]),
-//! and a model scaled about its eye is seen exactly as before; so each character is scaled
-//! about the eye by the ratio that brings its feet down (or up) to the floor, or to the top
-//! of the prop it stands on ([`stood_at`]): the picture unchanged, the character standing,
-//! nearer and smaller or farther and larger as the picture's perspective says.
+//! and a model scaled about its eye is seen exactly as before; so each of the other
+//! characters is scaled about the eye by the ratio that brings its feet down (or up) to the
+//! floor, or to the top of the prop it stands on ([`stood_at`]): the picture unchanged, the
+//! character standing, nearer and smaller or farther and larger as the picture's perspective
+//! says. (The first character sets the floor's height, or stands on its prop, as fitted.)
 //!
 //! Who hides whom follows from where each model meets the floor in the picture: the lower
 //! that row, the nearer the model ([`Standing`]); a character stands just in front of the
@@ -90,7 +91,9 @@ impl<'a> Standing<'a> {
         }
     }
 
-    /// What the models nearer the viewer than this one cover of the picture, if any is.
+    /// What the models nearer the viewer than this one cover of the picture, if any is. Two
+    /// that meet the floor at the same row (two characters on one prop) hide nothing of
+    /// each other.
     pub fn hidden_by(&self, models: &[Standing]) -> Option<CoverageMask> {
         let nearer: Vec<&CoverageMask> = models
             .iter()

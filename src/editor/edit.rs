@@ -22,7 +22,7 @@ use super::history::Edits;
 use crate::core::{
     Correspondence, CorrespondenceSource, PartSource, PoseTurns, Refit, TemplatePoint,
     body::humanoid::{BodyJoint, Limb},
-    compose::Placement,
+    compose::{Placement, SceneModel, ScenePlacements},
     landmark::OutlinePlace,
     metrics::FitFigures,
     overlay::OverlayShapes,
@@ -82,12 +82,16 @@ pub enum EditorAction {
         joint: BodyJoint,
         degrees: f32,
     },
-    /// Stands the character at `placement` in its scene (moved along the ground, turned and
-    /// scaled about its feet): it moves, unfitted. It ends a placement being dragged.
-    Place(Placement),
+    /// Stands a model of the scene (the character, a companion or a prop) at `placement`
+    /// (moved along the ground, turned and scaled about its feet): it moves, unfitted. It
+    /// ends a placement being dragged, and the model is the one the placement controls move
+    /// from then on.
+    Place(SceneModel, Placement),
     /// A step of a placement being dragged: as [`EditorAction::Place`], the whole drag one
     /// step to undo with the `Place` that ends it.
-    Placing(Placement),
+    Placing(SceneModel, Placement),
+    /// Which model the placement controls move.
+    PickModel(SceneModel),
     /// What a press and a drag on the picture do from now on.
     SetTool(Tool),
     SetBrush(Brush),
@@ -166,7 +170,8 @@ pub struct CharacterEdit {
     pub pose: PoseTurns,
     pub parts: Vec<CharacterPart>,
     pub paint: TexturePaint,
-    pub placement: Placement,
+    /// Where the character, its companions and its props stand.
+    pub placements: ScenePlacements,
 }
 
 impl CharacterEdit {
@@ -250,6 +255,8 @@ pub struct CharacterEditor {
     pub selected: Option<usize>,
     /// The joint the pose controls turn.
     pub joint: Option<BodyJoint>,
+    /// The model the placement controls move.
+    pub model: SceneModel,
     pub tool: Tool,
     pub brush: Brush,
     /// Why the last edit was refused, or the last fit failed; cleared by the next edit made.
@@ -312,9 +319,16 @@ impl CharacterEditor {
         self.editing.as_ref().map(|e| &e.edits.current().pose)
     }
 
-    /// Where the character stands in its scene, once a character is adopted.
+    /// Where the model the placement controls move stands in its scene, once a character is
+    /// adopted.
     pub fn placement(&self) -> Option<Placement> {
-        self.editing.as_ref().map(|e| e.edits.current().placement)
+        self.placements()
+            .map(|placements| placements.of(self.model))
+    }
+
+    /// Where every model of the scene stands, once a character is adopted.
+    pub fn placements(&self) -> Option<&ScenePlacements> {
+        self.editing.as_ref().map(|e| &e.edits.current().placements)
     }
 
     /// The strokes painted on the texture by hand, once a character is adopted.
@@ -521,7 +535,7 @@ pub(crate) fn follow_fits(
                     pose: spec.pose.clone(),
                     parts: spec.parts.clone(),
                     paint: spec.paint.clone(),
-                    placement: spec.placement,
+                    placements: spec.placements(),
                 }),
                 file,
                 refitting: false,
@@ -695,12 +709,15 @@ pub(crate) fn apply_actions(
                 };
                 dragged_change(edits, next, matches!(action, EditorAction::Turning { .. }))
             }
-            EditorAction::Place(placement) | EditorAction::Placing(placement) => {
-                let next = CharacterEdit {
-                    placement,
-                    ..edits.current().clone()
-                };
-                dragged_change(edits, next, matches!(action, EditorAction::Placing(_)))
+            EditorAction::Place(model, placement) | EditorAction::Placing(model, placement) => {
+                editor.model = model;
+                let mut next = edits.current().clone();
+                next.placements.set(model, placement);
+                dragged_change(edits, next, matches!(action, EditorAction::Placing(..)))
+            }
+            EditorAction::PickModel(model) => {
+                editor.model = model;
+                Change::None
             }
             EditorAction::SetTool(tool) => {
                 editor.tool = tool;
@@ -884,9 +901,12 @@ pub(crate) fn apply_actions(
             spec.pose = edits.current().pose.clone();
             editing.refitting = true;
         }
-        // A new placement moves the character; nothing is fitted.
-        if spec.placement != edits.current().placement {
-            spec.placement = edits.current().placement;
+        // A new placement moves the model; nothing is fitted.
+        let placements = &edits.current().placements;
+        if spec.placements() != *placements {
+            for model in placements.models() {
+                spec.place(model, placements.of(model));
+            }
         }
         if spec.parts != edits.current().parts && !edits.is_dragging() {
             spec.parts = edits.current().parts.clone();

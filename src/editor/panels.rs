@@ -626,18 +626,40 @@ pub fn part_controls(
     }
 }
 
-/// The brush (§4.5's touch-up by hand): what a drag on the picture does (edit the
-/// correspondences, paint, or take a colour from the picture), the brush's colour and
-/// radius, and how many strokes are painted.
-/// Where the character stands in its scene: moved along the ground, turned and scaled about
-/// its feet, each dragged (the character moves as the value does, one step to undo) or typed;
-/// and back where the picture put it.
+/// What the placement controls call a model of the scene.
+fn model_name(model: compose::SceneModel) -> String {
+    match model {
+        compose::SceneModel::Character => "Character".into(),
+        compose::SceneModel::Companion(i) => format!("Companion {}", i + 1),
+        compose::SceneModel::Prop(i) => format!("Prop {}", i + 1),
+    }
+}
+
+/// Where a model of the scene stands (the character, or, in a picture of several, the one
+/// picked): moved along the ground, turned and scaled about its feet, each dragged (the
+/// model moves as the value does, one step to undo) or typed; and back where the picture put
+/// it.
 pub fn placement_controls(ui: &mut Ui, editor: &CharacterEditor, done: &mut Vec<EditorAction>) {
     ui.heading("Placement");
-    let Some(placement) = editor.placement() else {
+    let (Some(placement), Some(placements)) = (editor.placement(), editor.placements()) else {
         return;
     };
-    ui.label("Move, turn and scale the character in its scene; the fit stays as it is.");
+    let model = editor.model;
+    if placements.models().nth(1).is_some() {
+        // A picture of several models: which one the controls (and a Shift-drag off every
+        // model) move; a Shift-drag on one picks it.
+        ui.horizontal_wrapped(|ui| {
+            for each in placements.models() {
+                if ui
+                    .selectable_label(each == model, model_name(each))
+                    .clicked()
+                {
+                    done.push(EditorAction::PickModel(each));
+                }
+            }
+        });
+    }
+    ui.label("Move, turn and scale it in its scene (Shift and a drag in the 3D view moves what is under the pointer); the fit stays as it is.");
     let mut placed = placement;
     let (across, toward) = &mut placed.offset;
     let fields: [(&mut f32, &str, &str, f64); 4] = [
@@ -663,19 +685,22 @@ pub fn placement_controls(ui: &mut Ui, editor: &CharacterEditor, done: &mut Vec<
         });
     }
     match asked {
-        Some(true) => done.push(EditorAction::Placing(placed)),
-        Some(false) => done.push(EditorAction::Place(placed)),
+        Some(true) => done.push(EditorAction::Placing(model, placed)),
+        Some(false) => done.push(EditorAction::Place(model, placed)),
         None => {}
     }
     if ui
         .add_enabled(!placement.is_as_drawn(), egui::Button::new("As drawn"))
-        .on_hover_text("Stand the character where the picture put it")
+        .on_hover_text("Stand it where the picture put it")
         .clicked()
     {
-        done.push(EditorAction::Place(compose::Placement::default()));
+        done.push(EditorAction::Place(model, compose::Placement::default()));
     }
 }
 
+/// The brush (§4.5's touch-up by hand): what a drag on the picture does (edit the
+/// correspondences, paint, or take a colour from the picture), the brush's colour and
+/// radius, and how many strokes are painted.
 pub fn paint_controls(ui: &mut Ui, editor: &CharacterEditor, done: &mut Vec<EditorAction>) {
     ui.heading("Texture");
     let Some(paint) = editor.paint() else {

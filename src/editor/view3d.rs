@@ -8,9 +8,13 @@
 
 use super::edit::{CharacterEditor, EditorAction};
 use super::overlay::picked;
-use crate::core::{body::Body, compose::Placement};
+use crate::core::{
+    body::Body,
+    compose::{Placement, SceneModel, ScenePlacements},
+    job::FinishedJob,
+};
 use crate::draw::CharacterMaterial;
-use crate::plugin::{self, FittedPictureCharacter};
+use crate::plugin::{self, CharacterFit, FittedPictureCharacter};
 use bevy::asset::RenderAssetUsages;
 use bevy::camera::{Viewport, visibility::NoFrustumCulling};
 use bevy::ecs::{query::QueryItem, system::SystemParam};
@@ -246,14 +250,53 @@ pub(crate) fn pick_joint(
     }
 }
 
-/// A move of the character along its ground, as the pointer drags it: where the pointer's
-/// ray met the floor when it was grabbed (in the scene's own space), the placement then,
-/// and the placement the move has reached.
+/// A move of a model along its ground, as the pointer drags it: the model, where the
+/// pointer's ray met the floor when it was grabbed (in the scene's own space), the placement
+/// then, and the placement the move has reached.
 #[derive(Clone, Copy)]
 pub(crate) struct Grab {
+    model: SceneModel,
     from: Vec3,
     start: Placement,
     now: Placement,
+}
+
+/// The model of the scene whose box (its mesh's bounds, where it now stands, in the scene's
+/// own space) the ray from `origin` along `direction` meets first, if any.
+fn model_under(
+    job: &FinishedJob,
+    placements: &ScenePlacements,
+    origin: Vec3,
+    direction: Vec3,
+) -> Option<SceneModel> {
+    job.placed_models(placements)
+        .filter_map(|(model, mesh, at)| {
+            let (lo, hi) = mesh.bounds();
+            let corners = (0..8).map(|i| {
+                let pick = |bit: usize, a: f32, b: f32| if i & bit == 0 { a } else { b };
+                let corner = Vec3::new(
+                    pick(1, lo.x, hi.x),
+                    pick(2, lo.y, hi.y),
+                    pick(4, lo.z, hi.z),
+                );
+                at.transform_point3(corner)
+            });
+            let (lo, hi) = corners.fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), c| {
+                (lo.min(c), hi.max(c))
+            });
+            entered_at(origin, direction, lo, hi).map(|t| (model, t))
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(model, _)| model)
+}
+
+/// How far along the ray from `origin` along `direction` it enters the box from `lo` to
+/// `hi` (the slab test), if it meets the box ahead.
+fn entered_at(origin: Vec3, direction: Vec3, lo: Vec3, hi: Vec3) -> Option<f32> {
+    let inverse = direction.recip();
+    let (a, b) = ((lo - origin) * inverse, (hi - origin) * inverse);
+    let (near, far) = (a.min(b).max_element(), a.max(b).min_element());
+    (near <= far && far > 0.0).then_some(near.max(0.0))
 }
 
 /// The pointer's window position (logical pixels), as winit reports its moves.
@@ -286,15 +329,16 @@ pub(crate) struct MoveInput<'w, 's> {
     pointer: Pointer<'w, 's>,
 }
 
-/// Shift and a drag of the primary button over the 3D view move the character along its
-/// ground: the point of the floor under the pointer when it was grabbed follows the
-/// pointer. Each step moves it ([`EditorAction::Placing`], nothing fitted); letting go ends
-/// the move, one step to undo.
+/// Shift and a drag of the primary button over the 3D view move a model of the scene along
+/// its ground: the one under the pointer (the character, a companion or a prop), or, off
+/// every model, the one the placement controls move. The point of the floor under the
+/// pointer when it was grabbed follows the pointer. Each step moves it
+/// ([`EditorAction::Placing`], nothing fitted); letting go ends the move, one step to undo.
 pub(crate) fn move_on_ground(
     mut input: MoveInput,
     mut grab: Local<Option<Grab>>,
     editor: Res<CharacterEditor>,
-    characters: Query<(&FittedPictureCharacter, &GlobalTransform)>,
+    characters: Query<(&FittedPictureCharacter, &GlobalTransform, &CharacterFit)>,
     cameras: Query<(&Camera, &GlobalTransform), With<EditorCamera>>,
     mut actions: MessageWriter<EditorAction>,
 ) {
@@ -302,17 +346,17 @@ pub(crate) fn move_on_ground(
     let (buttons, keys, egui) = (&input.buttons, &input.keys, &input.egui);
     if !buttons.pressed(MouseButton::Left) {
         if let Some(ended) = grab.take() {
-            actions.write(EditorAction::Place(ended.now));
+            actions.write(EditorAction::Place(ended.model, ended.now));
         }
         return;
     }
-    let (Some(cursor), Some((character, placed))) =
+    let (Some(cursor), Some((character, placed, fit))) =
         (cursor, editor.target.and_then(|t| characters.get(t).ok()))
     else {
         return;
     };
-    // Where the pointer's ray meets the floor, in the scene's own space.
-    let on_floor = || {
+    // The pointer's ray, in the scene's own space.
+    let ray = || {
         let (camera, eye) = cameras.iter().find(|(camera, _)| {
             camera
                 .logical_viewport_rect()
@@ -320,10 +364,14 @@ pub(crate) fn move_on_ground(
         })?;
         let ray = camera.viewport_to_world(eye, cursor).ok()?;
         let to_scene = placed.affine().inverse();
-        let (origin, direction) = (
+        Some((
             to_scene.transform_point3(ray.origin),
             to_scene.transform_vector3(*ray.direction),
-        );
+        ))
+    };
+    // Where it meets the floor.
+    let on_floor = || {
+        let (origin, direction) = ray()?;
         // A ray nearly level meets the floor far off, where a small move of the pointer
         // would send the character a long way: within a reach of the character's size.
         if direction.y.abs() < 1e-6 {
@@ -341,16 +389,27 @@ pub(crate) fn move_on_ground(
             if buttons.just_pressed(MouseButton::Left)
                 && moving(keys)
                 && !over_panels
-                && let (Some(from), Some(start)) = (on_floor(), editor.placement())
+                && let (Some(from), Some(placements)) = (on_floor(), editor.placements())
             {
+                let under = ray().and_then(|(origin, direction)| {
+                    model_under(fit.job(), placements, origin, direction)
+                });
+                let model = under.unwrap_or(editor.model);
+                let start = placements.of(model);
                 *grab = Some(Grab {
+                    model,
                     from,
                     start,
                     now: start,
                 });
             }
         }
-        Some(Grab { from, start, now }) => {
+        Some(Grab {
+            model,
+            from,
+            start,
+            now,
+        }) => {
             let Some(at) = on_floor() else {
                 return;
             };
@@ -360,8 +419,9 @@ pub(crate) fn move_on_ground(
                 ..start
             };
             if next != now {
-                actions.write(EditorAction::Placing(next));
+                actions.write(EditorAction::Placing(model, next));
                 *grab = Some(Grab {
+                    model,
                     from,
                     start,
                     now: next,
@@ -598,5 +658,21 @@ pub(crate) fn draw_skeleton(
         if let Ok((from, _)) = joints.get(parent.parent()) {
             gizmos.line(from.translation(), at.translation(), green);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_ray_enters_a_box_it_points_at_and_misses_one_beside_or_behind_it() {
+        let (lo, hi) = (Vec3::new(-1.0, 0.0, -1.0), Vec3::new(1.0, 2.0, 1.0));
+        let eye = Vec3::new(0.0, 1.0, 10.0);
+        assert_eq!(entered_at(eye, Vec3::NEG_Z, lo, hi), Some(9.0));
+        assert_eq!(entered_at(eye, Vec3::new(0.5, 0.0, -1.0), lo, hi), None);
+        assert_eq!(entered_at(eye, Vec3::Z, lo, hi), None);
+        // From inside, at once.
+        assert_eq!(entered_at(Vec3::Y, Vec3::X, lo, hi), Some(0.0));
     }
 }

@@ -12,12 +12,12 @@ use super::glb::{
     append_animation, write_glb, write_scene,
 };
 use crate::core::FittedCharacter;
-use crate::core::compose::{Placement, ScenePlacements, feet_of};
+use crate::core::compose::{SceneModel, ScenePlacements};
 use crate::core::job::{Backdrop, FinishedJob};
 use crate::core::room::Room;
 use crate::core::template::{
-    Skeleton, TemplateError, TemplateModel, TemplateOptions, TriMesh, choose_skin,
-    template_from_slice, world_transforms,
+    Skeleton, TemplateError, TemplateModel, TemplateOptions, choose_skin, template_from_slice,
+    world_transforms,
 };
 use crate::core::texture::CharacterTexture;
 use crate::draw::PAINT_REFLECTANCE;
@@ -50,8 +50,9 @@ pub fn character_glb(name: &str, job: &FinishedJob) -> Result<Vec<u8>, Character
     Ok(write_glb(&character)?)
 }
 
-/// A finished job's whole scene as a `.glb` file's bytes, named `name`: the character with
-/// its motions and its props, each where `placements` stand it, and, where the job laid its
+/// A finished job's whole scene as a `.glb` file's bytes, named `name`: the character and
+/// its companions with their motions, and its props, each where `placements` stand it
+/// ([`FinishedJob::placed_models`]), and, where the job laid its
 /// room out, the room (the picture's wall and floor, and the plain wall and ground around
 /// them, unlit: the picture as drawn) and the matching camera that sees it all as the
 /// picture.
@@ -60,34 +61,29 @@ pub fn scene_glb(
     job: &FinishedJob,
     placements: &ScenePlacements,
 ) -> Result<Vec<u8>, CharacterExportError> {
-    let view = &job.fitted().view;
-    let placed = |placement: Option<&Placement>, mesh: &TriMesh| {
-        let placement = placement.copied().unwrap_or_default();
-        placement.transform(feet_of(&mesh.positions, view))
-    };
-    let character = &job.fitted().model.mesh;
-    let mut models = vec![(
-        character_with_motions(name, job.fitted(), &job.texture, &job.motions)?,
-        placed(Some(&placements.character), character),
-    )];
-    for (i, companion) in job.companions.iter().enumerate() {
-        let model = character_with_motions(
-            &format!("{name}_companion_{i}"),
-            &companion.fitted,
-            &companion.texture,
-            &companion.motions,
-        )?;
-        let placement = placements.companions.get(i).copied().unwrap_or_default();
-        models.push((model, companion.placed(&placement)));
-    }
-    for (i, prop) in job.props.iter().enumerate() {
-        let model = character_model(
-            &format!("{name}_prop_{i}"),
-            &prop.prop.placed,
-            Some(&prop.texture),
-        )?;
-        let at = placed(placements.props.get(i), &prop.prop.placed.mesh);
-        models.push((model, at));
+    let mut models = Vec::new();
+    for (model, _, at) in job.placed_models(placements) {
+        let glb = match model {
+            SceneModel::Character => {
+                character_with_motions(name, job.fitted(), &job.texture, &job.motions)?
+            }
+            SceneModel::Companion(i) => {
+                let companion = &job.companions[i];
+                let name = format!("{name}_companion_{i}");
+                character_with_motions(
+                    &name,
+                    &companion.fitted,
+                    &companion.texture,
+                    &companion.motions,
+                )?
+            }
+            SceneModel::Prop(i) => {
+                let prop = &job.props[i];
+                let name = format!("{name}_prop_{i}");
+                character_model(&name, &prop.prop.placed, Some(&prop.texture))?
+            }
+        };
+        models.push((glb, at));
     }
     let camera = match &job.backdrop {
         Some(backdrop) => {

@@ -5,7 +5,7 @@ use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 use super::error::PictureCharacterError;
 use crate::core::{
     CorrespondenceSource, FittedCharacter, MaskSource, PartSource, PoseTurns,
-    compose::{Placement, SceneLayout},
+    compose::{Placement, SceneLayout, SceneModel, ScenePlacements},
     job::JobStage,
     room::Room,
     texture::paint::TexturePaint,
@@ -152,11 +152,10 @@ impl PictureCharacter {
 
     /// Whether this character can be refitted in place from a fit of `fitted`: it differs
     /// from it in its correspondences, its turns by hand, its parts drawn in front, its
-    /// paint and where it, its companions and its props are placed alone, so the fit re-solves
-    /// for new pairs
-    /// on the same pose (the same joints, the joints found in both, or the rest pose in
-    /// both), or (for new turns, joints or parts) fits a new session on the same template,
-    /// picture and outline.
+    /// paint and where it, its companions and its props are placed alone, so the fit
+    /// re-solves for new pairs on the same pose (the same joints, the joints found in both,
+    /// or the rest pose in both), or (for new turns, joints or parts) fits a new session on
+    /// the same template, picture and outline.
     pub fn refits_in_place_from(&self, fitted: &PictureCharacter) -> bool {
         let same_but_correspondences = PictureCharacter {
             correspondences: self.correspondences.clone(),
@@ -179,6 +178,27 @@ impl PictureCharacter {
                 } == *was
             });
         same_props && same_companions && same_but_correspondences == *self
+    }
+
+    /// Where it, its companions and its props stand in the scene.
+    pub fn placements(&self) -> ScenePlacements {
+        ScenePlacements {
+            character: self.placement,
+            companions: self.companions.iter().map(|c| c.placement).collect(),
+            props: self.props.iter().map(|p| p.placement).collect(),
+        }
+    }
+
+    /// Stands `model` at `placement` (nothing, for a model it does not have).
+    pub fn place(&mut self, model: SceneModel, placement: Placement) {
+        let placed = match model {
+            SceneModel::Character => Some(&mut self.placement),
+            SceneModel::Companion(i) => self.companions.get_mut(i).map(|c| &mut c.placement),
+            SceneModel::Prop(i) => self.props.get_mut(i).map(|p| &mut p.placement),
+        };
+        if let Some(placed) = placed {
+            *placed = placement;
+        }
     }
 
     /// How its clips play: along the capture's path, or in place.
@@ -227,7 +247,7 @@ fn correspondence_inputs(
 
 impl PictureCompanion {
     /// Every asset its fit reads.
-    fn inputs(&self) -> impl Iterator<Item = UntypedAssetId> + '_ {
+    pub fn inputs(&self) -> impl Iterator<Item = UntypedAssetId> + '_ {
         [self.mask.id().untyped(), self.template.id().untyped()]
             .into_iter()
             .chain(correspondence_inputs(&self.correspondences))
@@ -369,6 +389,15 @@ impl PictureRoom {
 }
 
 impl FittedPictureCharacter {
+    /// The entity that draws `model`, if the fit has it.
+    pub fn entity_of(&self, model: SceneModel) -> Option<Entity> {
+        match model {
+            SceneModel::Character => Some(self.body),
+            SceneModel::Companion(i) => self.companions.get(i).map(|c| c.body),
+            SceneModel::Prop(i) => self.props.get(i).copied(),
+        }
+    }
+
     /// Every entity this fit spawned (each with its children).
     pub fn parts(&self) -> impl Iterator<Item = Entity> + '_ {
         std::iter::once(self.body)

@@ -15,7 +15,7 @@ use super::FitSettings;
 use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
 use super::components::{
     CharacterCorrespondences, CharacterFitFailed, CharacterFitted, FitProgress, FitStatus,
-    FittedPictureCharacter, PictureCharacter,
+    FittedPictureCharacter, PictureCharacter, PictureCompanion,
 };
 use super::error::PictureCharacterError;
 use super::job::{self, CharacterParts, FitJob, FitOutcome, character_parts};
@@ -464,7 +464,12 @@ pub(crate) fn refit_changed_inputs(
         return;
     }
     for (entity, mut spec, status, fit) in &mut characters {
-        if spec.inputs().any(|id| others.contains(&id)) {
+        // A companion is fitted only with the whole picture: its correspondences changed
+        // fit it all afresh, as its other inputs do.
+        let companions_changed = (spec.companions.iter())
+            .flat_map(PictureCompanion::inputs)
+            .any(|id| correspondences.contains(&id));
+        if companions_changed || spec.inputs().any(|id| others.contains(&id)) {
             // The kept fit is of the old picture or template: fitted afresh.
             commands.entity(entity).remove::<CharacterFit>();
             spec.set_changed();

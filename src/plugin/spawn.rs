@@ -1,21 +1,17 @@
 //! A finished fit as assets and entities, in two steps: `add_assets` adds its assets to
 //! their collections, `spawn_fit` spawns the entities that draw them — the skinned
 //! character under a body entity (its joints named and parented in the fitted rest pose, each
-//! with its animation target id), the props and the room (wall, floor and ground), all
-//! children of the [`super::PictureCharacter`]'s entity. A refit in place
-//! (`replace_character`) puts the character's new assets where the old ones were and moves
-//! the joints it already has;
-//! `place_models` stands the character and its props where their placements say.
+//! with its animation target id), each companion likewise, the props and the room (wall,
+//! floor and ground), all children of the [`super::PictureCharacter`]'s entity. A refit in
+//! place (`replace_character`) puts the character's new assets where the old ones were and
+//! moves the joints it already has; `place_models` stands the character, its companions and
+//! its props where their placements say.
 
 use super::components::{CompanionBody, FittedPictureCharacter, PictureCharacter, PictureRoom};
 use super::fitting::CharacterFit;
 use super::job::{CharacterParts, FitOutcome};
 use crate::core::{
-    FittedCharacter,
-    compose::{SceneLayout, feet_of},
-    job::FinishedJob,
-    room::Room,
-    template::Skeleton,
+    FittedCharacter, compose::SceneLayout, job::FinishedJob, room::Room, template::Skeleton,
 };
 use crate::draw::{CharacterMaterial, PictureSurfaceMaterial, character_material, picture_surface};
 use crate::motion::{clip::joint_target, play::PlayMotion};
@@ -236,9 +232,10 @@ pub(crate) fn spawn_fit(
         .map(|(i, (assets, companion))| {
             let name = format!("companion {i}");
             let (body, joints) = spawn_body(commands, root, &name, &assets, &companion.fitted);
-            // As drawn, until its placement stands it ([`place_models`]).
-            let drawn = Transform::from_matrix(companion.to_scene);
-            commands.entity(body).insert(drawn);
+            // Stood where the picture shows it, until its placement moves it
+            // ([`place_models`], in the same frame).
+            let stood = Transform::from_matrix(companion.to_scene);
+            commands.entity(body).insert(stood);
             CompanionBody {
                 body,
                 joints,
@@ -392,33 +389,19 @@ type PlacedModels = (
 /// A character whose placements or fit changed.
 type Moved = Or<(Changed<PictureCharacter>, Changed<FittedPictureCharacter>)>;
 
-/// Puts each fitted character and its props where their placements say, whenever the
-/// character or its fit changes: about the feet the fit gave them, so that however they are
-/// moved, turned or scaled they stand on the floor.
+/// Puts each fitted character, its companions and its props where their placements say,
+/// whenever the character or its fit changes: about the feet the fit gave them, so that
+/// however they are moved, turned or scaled they stand on the floor.
 pub(crate) fn place_models(
     characters: Query<PlacedModels, Moved>,
     mut transforms: Query<&mut Transform>,
 ) {
     for (spec, fitted, fit) in &characters {
-        let job = fit.job();
-        let body = (fitted.body, spec.placement, &job.fitted().model.mesh);
-        let props = (fitted.props.iter().zip(&spec.props).zip(&job.props))
-            .map(|((&entity, prop), fitted)| (entity, prop.placement, &fitted.prop.placed.mesh));
-        let models = std::iter::once(body)
-            .chain(props)
-            .map(|(entity, placement, mesh)| {
-                let feet = feet_of(&mesh.positions, &fitted.layout.view);
-                (entity, placement.transform(feet))
-            });
-        let companions = (fitted
-            .companions
-            .iter()
-            .zip(&spec.companions)
-            .zip(&job.companions))
-        .map(|((spawned, companion), fit)| (spawned.body, fit.placed(&companion.placement)));
-        for (entity, matrix) in models.chain(companions) {
+        let placements = spec.placements();
+        for (model, _, matrix) in fit.job().placed_models(&placements) {
             let placed = Transform::from_matrix(matrix);
-            if let Ok(mut transform) = transforms.get_mut(entity)
+            if let Some(entity) = fitted.entity_of(model)
+                && let Ok(mut transform) = transforms.get_mut(entity)
                 && *transform != placed
             {
                 *transform = placed;

@@ -402,12 +402,20 @@ pub(crate) fn read_project(
         .from_bytes(bytes)
         .map_err(|e| ProjectError::Syntax(e.to_string()))?;
     let checked = |field, path: &str| resolve(project, field, path);
-    for (field, count, max) in [
+    let lists = [
         ("motions", file.motions.len(), MAX_PROJECT_MOTIONS),
         ("props", file.props.len(), MAX_PROJECT_PROPS),
         ("parts", file.parts.len(), MAX_PROJECT_PARTS),
         ("companions", file.companions.len(), MAX_PROJECT_COMPANIONS),
-    ] {
+    ];
+    let companion_motions = (file.companions.iter()).map(|companion| {
+        (
+            "companions.motions",
+            companion.motions.len(),
+            MAX_PROJECT_MOTIONS,
+        )
+    });
+    for (field, count, max) in lists.into_iter().chain(companion_motions) {
         if count > max {
             return Err(ProjectError::TooMany { field, count, max });
         }
