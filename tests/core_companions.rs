@@ -4,7 +4,7 @@
 //! books' top, on the floor), the friend nearer the viewer, and what the friend hides of the
 //! books is not the books' texture.
 
-use crate::common::asset_dir;
+use crate::common::{asset_dir, height_under};
 use bevy::math::{Vec2, Vec3};
 use bevy_picture_character::{
     core::{
@@ -17,6 +17,7 @@ use bevy_picture_character::{
         standing::Support,
     },
     defaults::paths,
+    draw::character_mesh,
     plugin::project::project_job,
 };
 
@@ -116,6 +117,14 @@ fn two_characters_of_one_picture_stand_where_it_shows_them_and_the_nearer_hides_
         .map(|p| p.y)
         .fold(f32::INFINITY, f32::min);
     assert!(main_lowest > room.floor_height + 0.1);
+    let under = feet_of(&main.positions, &finished.fitted().view);
+    let books_mesh = character_mesh(&finished.props[0].prop.placed, None);
+    let top = height_under(&books_mesh, under.x, under.z).expect("the books under the feet");
+    let top_gap = (main_lowest - top) * finished.fitted().view.scale;
+    eprintln!(
+        "the first character's lowest point is {top_gap:.3} picture pixels above the books' top"
+    );
+    assert!(top_gap.abs() <= 1.0, "{top_gap}");
     let main_feet = feet_of(&main.positions, &finished.fitted().view).z;
     assert!(
         friend.feet().z > main_feet,

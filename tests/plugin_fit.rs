@@ -285,9 +285,8 @@ fn a_project_file_gives_the_character_its_motions_and_the_scene_its_props() {
     else {
         panic!("the books' positions");
     };
-    // The character stands on the books: their top, at the depth of its feet, is within a few
-    // pixels of its lowest point (3.7: the fitted mesh keeps inside the drawn soles, and the
-    // box fitted to the books' outline puts its top that far below them at their depth).
+    // The character stands on the books: their top, at the depth of its feet, is within a
+    // picture pixel of its lowest point.
     let pixel = 1.0 / room.layout.view.scale;
     let character = &room.fit.model.mesh.positions;
     let lowest = character.iter().map(|p| p.y).fold(f32::MAX, f32::min);
@@ -303,7 +302,7 @@ fn a_project_file_gives_the_character_its_motions_and_the_scene_its_props() {
     let top =
         height_under(books_mesh, under_feet.x, under_feet.z).expect("the books under the feet");
     assert!(
-        (lowest - top).abs() < 4.0 * pixel,
+        (lowest - top).abs() < pixel,
         "feet at {lowest}, the books' top under them at {top} ({pixel} m a pixel)"
     );
     // The floor is under the books, the wall behind everything.

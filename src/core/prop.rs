@@ -137,17 +137,19 @@ impl FittedProp {
         let view = self.fitted.view;
         let feet = view.unproject(scene.project(feet));
         let (lo, hi) = self.fitted.model.mesh.bounds();
-        let height = hi.y - lo.y;
         let rise = BACK_RISE * (hi.z - lo.z);
         if !over || feet.y >= hi.y || rise <= f32::EPSILON {
             return over;
         }
-        let level = (feet.y - lo.y) / height;
         for p in &mut self.fitted.model.mesh.positions {
-            // 1 at the back edge, 0 from the end of the rise to the front.
+            // 1 at the back edge, 0 from the end of the rise to the front. What the fit left
+            // above the feet comes down to them (the fitted top sags a little between its
+            // edges, so it is brought to their level, not scaled toward it); what is below
+            // stays.
             let back = ((lo.z + rise - p.z) / rise).clamp(0.0, 1.0);
-            let squeeze = level + (1.0 - level) * back;
-            p.y = lo.y + (p.y - lo.y) * squeeze;
+            if p.y > feet.y {
+                p.y = feet.y + (p.y - feet.y) * back;
+            }
         }
         self.placed = placed_in(&self.fitted, scene);
         true
