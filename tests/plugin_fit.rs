@@ -16,7 +16,7 @@ use bevy_picture_character::{
     core::{
         CorrespondenceSource, MaskSource,
         body::humanoid::{Limb, Side},
-        compose::Placement,
+        compose::{Placement, SceneModel},
         contour::{DEFAULT_SPACING, contour_loop},
         job::{JobError, JobStage},
         mask::CoverageMask,
@@ -772,22 +772,33 @@ fn a_travelling_character_stops_at_a_props_side() {
         .map(|j| fitted.joints[j])
         .expect("a hips joint");
 
+    let stopped = walks_up_to_the_prop(&mut app, entity, SceneModel::Prop(0), hips);
+    eprintln!("the walk stopped {stopped:.3} m from the box's side");
+}
+
+/// How near the hips of a body walking with its motion's travel come to the side of the
+/// prop `model` of `entity`'s scene, once the prop is placed 0.6 m ahead of them in the way
+/// the walk goes; they must never go into it, and must come within 0.3 m of it.
+fn walks_up_to_the_prop(app: &mut App, entity: Entity, model: SceneModel, hips: Entity) -> f32 {
+    let prop = (app.world().get::<FittedPictureCharacter>(entity))
+        .and_then(|fitted| fitted.entity_of(model))
+        .unwrap();
     // Beside the path, the walk travels freely: the way it goes, and how far in a second.
-    let free = hips_path(&mut app, hips, 30);
+    let free = hips_path(app, hips, 30);
     let way = (free[29] - free[0]).with_y(0.0);
     assert!(way.length() > 0.3, "the walk travels {way}");
     let way = way.normalize();
 
     // The box put in the path, 0.6 m ahead of where the hips are now.
     let books_at = |app: &App| {
-        let mesh = &app.world().get::<Mesh3d>(fitted.props[0]).unwrap().0;
+        let mesh = &app.world().get::<Mesh3d>(prop).unwrap().0;
         let mesh = app.world().resource::<Assets<Mesh>>().get(mesh).unwrap();
         let Some(VertexAttributeValues::Float32x3(positions)) =
             mesh.attribute(Mesh::ATTRIBUTE_POSITION)
         else {
             panic!("the box's positions");
         };
-        let placed = app.world().get::<GlobalTransform>(fitted.props[0]).unwrap();
+        let placed = app.world().get::<GlobalTransform>(prop).unwrap();
         positions
             .iter()
             .map(|&p| placed.transform_point(Vec3::from(p)))
@@ -795,7 +806,7 @@ fn a_travelling_character_stops_at_a_props_side() {
                 (lo.min(p.xz()), hi.max(p.xz()))
             })
     };
-    let (lo, hi) = books_at(&app);
+    let (lo, hi) = books_at(app);
     let start = app
         .world()
         .get::<GlobalTransform>(hips)
@@ -806,14 +817,16 @@ fn a_travelling_character_stops_at_a_props_side() {
     app.world_mut()
         .get_mut::<PictureCharacter>(entity)
         .unwrap()
-        .props[0]
-        .placement = Placement {
-        offset: (moved.x, moved.y),
-        ..Placement::default()
-    };
+        .place(
+            model,
+            Placement {
+                offset: (moved.x, moved.y),
+                ..Placement::default()
+            },
+        );
     app.update();
-    let (lo, hi) = books_at(&app);
-    let blocked = hips_path(&mut app, hips, 45);
+    let (lo, hi) = books_at(app);
+    let blocked = hips_path(app, hips, 45);
     // The hips never went into the box, and came up to its side.
     let inside = |p: &Vec3| p.x > lo.x && p.x < hi.x && p.z > lo.y && p.z < hi.y;
     assert!(
@@ -827,8 +840,49 @@ fn a_travelling_character_stops_at_a_props_side() {
             outside.length()
         })
         .fold(f32::MAX, f32::min);
-    eprintln!("the walk stopped {nearest:.3} m from the box's side");
     assert!(nearest < 0.3, "stopped {nearest} m short of the box");
+    nearest
+}
+
+/// The friend of the room with two characters, walking with its motion's travel, stops at
+/// the books' side as the first character would.
+#[test]
+fn a_travelling_companion_stops_at_a_props_side() {
+    use bevy::time::TimeUpdateStrategy;
+    let mut app = app_in(&asset_dir());
+    app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
+        1.0 / 30.0,
+    )));
+    let project = load(&app, paths::ROOM_PAIR_PROJECT);
+    let entity = app.world_mut().spawn(PictureCharacterProject(project)).id();
+    assert!(update_until(&mut app, |w| settled(w, &[entity])));
+    let walk = load(&app, paths::WALK);
+    let mut spec = app.world().get::<PictureCharacter>(entity).unwrap().clone();
+    spec.root_motion = true;
+    spec.companions[0].motions = vec![walk];
+    app.world_mut().entity_mut(entity).insert(spec);
+    assert!(update_until(&mut app, |w| {
+        settled(w, &[entity]) && w.resource::<Seen>().fitted.len() == 2
+    }));
+    let friend = app
+        .world()
+        .get::<FittedPictureCharacter>(entity)
+        .unwrap()
+        .companions[0]
+        .clone();
+    let hips = (friend.joints.iter().copied())
+        .find(|&joint| {
+            let name = app
+                .world()
+                .get::<Name>(joint)
+                .unwrap()
+                .as_str()
+                .to_lowercase();
+            name.contains("hips")
+        })
+        .expect("a hips joint");
+    let stopped = walks_up_to_the_prop(&mut app, entity, SceneModel::Prop(0), hips);
+    eprintln!("the friend's walk stopped {stopped:.3} m from the books' side");
 }
 
 #[test]

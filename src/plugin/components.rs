@@ -53,7 +53,8 @@ pub struct PictureCompanion {
     pub mask: Handle<Image>,
     pub template: Handle<CharacterTemplate>,
     pub correspondences: CharacterCorrespondences,
-    /// BVH motions, retargeted onto its fitted skeleton; the first one plays, in place.
+    /// BVH motions, retargeted onto its fitted skeleton; the first one plays, in place or
+    /// travelling as the [`PictureCharacter::root_motion`] says.
     pub motions: Vec<Handle<Motion>>,
     /// Where it stands in the scene, against where the picture put it.
     pub placement: Placement,

@@ -161,12 +161,7 @@ pub(crate) fn run(
     let companions = (finished.companions.iter())
         .map(|companion| {
             let motions = &companion.motions;
-            body_parts(
-                &companion.fitted.model,
-                &companion.texture,
-                motions,
-                RootMotion::InPlace,
-            )
+            body_parts(&companion.fitted.model, &companion.texture, motions, root)
         })
         .collect::<Result<_, _>>()?;
     let props = finished
