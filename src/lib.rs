@@ -117,8 +117,11 @@
 //! before, until its feet meet the floor, or the top of the prop under them — a character
 //! drawn lower in the picture stands nearer the viewer. Who hides whom comes from where
 //! each meets the floor, and what a nearer model covers of one behind is completed in its
-//! texture. Without a room they stand as drawn. The editor edits the first character; its
-//! companions are fitted again when the project changes.
+//! texture. Without a room they stand as drawn. They walk with their motions' travel as the
+//! first character does ([`PictureCharacter::root_motion`](plugin::PictureCharacter::root_motion)),
+//! stopping at a prop's side. The editor edits the first character's fit, and moves, turns
+//! and scales every model of the scene; the companions are fitted again when the project
+//! changes.
 //!
 //! ## Files from anyone
 //!
