@@ -36,6 +36,7 @@ mod editor_window;
 mod export_character;
 mod input_limits;
 mod motion_bvh;
+mod motion_live;
 mod motion_play;
 mod motion_retarget;
 mod plugin_faults;

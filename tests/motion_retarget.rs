@@ -173,14 +173,14 @@ fn a_joint_map_can_be_checked_and_overridden_by_name() {
 }
 
 /// The project's walk, mapped and retargeted onto the mannequin.
-struct Walk {
-    motion: Motion,
-    template: TemplateModel,
-    map: JointMap,
-    moved: Retargeted,
+pub(crate) struct Walk {
+    pub motion: Motion,
+    pub template: TemplateModel,
+    pub map: JointMap,
+    pub moved: Retargeted,
 }
 
-fn walk_on_the_mannequin() -> Walk {
+pub(crate) fn walk_on_the_mannequin() -> Walk {
     let motion = Motion::load(&asset_dir().join(paths::WALK), &MotionOptions::default()).unwrap();
     let template = load(&asset_dir().join(paths::MANNEQUIN));
     let (map, moved) = map_and_retarget(&motion, &template);
@@ -247,7 +247,19 @@ fn a_motion_stream_poses_the_joints_as_the_clip_does() {
         .push(motion.frame(frame).to_vec());
     app.update();
 
-    let world = app.world();
+    assert_posed_as_the_clip(app.world(), &entities, skeleton, &moved, frame);
+}
+
+/// The joint `entities` of `skeleton` posed as the clip `moved` poses them in `frame`: the
+/// same rotations, the hips in the same place along the ground.
+pub(crate) fn assert_posed_as_the_clip(
+    world: &bevy::prelude::World,
+    entities: &[bevy::prelude::Entity],
+    skeleton: &bevy_picture_character::core::template::Skeleton,
+    moved: &Retargeted,
+    frame: usize,
+) {
+    use bevy::prelude::*;
     for (j, &entity) in entities.iter().enumerate() {
         let rotation = world.get::<Transform>(entity).unwrap().rotation;
         let expected = moved.local_rotations(frame)[j];

@@ -146,6 +146,77 @@ pub struct Motion {
     poses: Vec<JointPose>,
     /// Things that were wrong but could be mended (a header frame count that disagreed).
     pub warnings: Vec<String>,
+    /// How a row of the file's channel values becomes a frame: what reads frames of the same
+    /// hierarchy streamed live ([`super::live`]).
+    pub layout: FrameLayout,
+}
+
+/// A rotation or position channel of a BVH joint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Channel {
+    RotationX,
+    RotationY,
+    RotationZ,
+    PositionX,
+    PositionY,
+    PositionZ,
+}
+
+/// How one row of a BVH hierarchy's channel values becomes each joint's local pose in Y-up
+/// metres: each joint's channels (and where each is in the row), the row's length, the
+/// file's unit and its up axis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameLayout {
+    channels: Vec<Vec<(Channel, usize)>>,
+    values: usize,
+    scale: f32,
+    to_y_up: Quat,
+}
+
+impl FrameLayout {
+    /// How many values a row holds.
+    pub fn values(&self) -> usize {
+        self.values
+    }
+
+    /// Each of `joints`' local pose (`joints` being the motion's own, in Y-up metres) for
+    /// one row of channel `values`; `None` for a row of another length, or with a value
+    /// that is not a finite number.
+    pub fn frame(&self, joints: &[MotionJoint], values: &[f32]) -> Option<Vec<JointPose>> {
+        if values.len() != self.values || !values.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let length = |v: Vec3| self.to_y_up * v * self.scale;
+        let poses = (joints.iter().zip(&self.channels)).map(|(joint, joint_channels)| {
+            let mut translation = joint.offset;
+            let mut file_translation: Option<Vec3> = None;
+            let mut rotation = Quat::IDENTITY;
+            for &(kind, index) in joint_channels {
+                let value = values[index];
+                let angle = value.to_radians();
+                // Rotations compose in the listed order, each about the joint's own axes.
+                match kind {
+                    Channel::RotationX => rotation *= Quat::from_rotation_x(angle),
+                    Channel::RotationY => rotation *= Quat::from_rotation_y(angle),
+                    Channel::RotationZ => rotation *= Quat::from_rotation_z(angle),
+                    Channel::PositionX => file_translation.get_or_insert(Vec3::NAN).x = value,
+                    Channel::PositionY => file_translation.get_or_insert(Vec3::NAN).y = value,
+                    Channel::PositionZ => file_translation.get_or_insert(Vec3::NAN).z = value,
+                }
+            }
+            if let Some(given) = file_translation {
+                // Axes without a position channel keep the offset's (in the file's frame).
+                let offset = self.to_y_up.inverse() * translation / self.scale;
+                let file = Vec3::select(given.is_nan_mask(), offset, given);
+                translation = length(file);
+            }
+            JointPose {
+                translation,
+                rotation: (self.to_y_up * rotation * self.to_y_up.inverse()).normalize(),
+            }
+        });
+        Some(poses.collect())
+    }
 }
 
 impl Motion {
@@ -519,7 +590,7 @@ fn convert(
     // bvh_anim's vectors are mint's, which turn into arrays.
     let vector = |v: [f32; 3]| Vec3::from_array(v);
     let mut joints: Vec<MotionJoint> = Vec::new();
-    let mut channels: Vec<Vec<(ChannelType, usize)>> = Vec::new();
+    let mut channels: Vec<Vec<(Channel, usize)>> = Vec::new();
     for joint in bvh.joints() {
         let data = joint.data();
         joints.push(MotionJoint {
@@ -528,10 +599,18 @@ fn convert(
             offset: vector((*data.offset()).into()),
             end_site: data.end_site().map(|&e| vector(e.into())),
         });
+        let channel = |kind| match kind {
+            ChannelType::RotationX => Channel::RotationX,
+            ChannelType::RotationY => Channel::RotationY,
+            ChannelType::RotationZ => Channel::RotationZ,
+            ChannelType::PositionX => Channel::PositionX,
+            ChannelType::PositionY => Channel::PositionY,
+            ChannelType::PositionZ => Channel::PositionZ,
+        };
         channels.push(
             data.channels()
                 .iter()
-                .map(|c| (c.channel_type(), c.motion_index()))
+                .map(|c| (channel(c.channel_type()), c.motion_index()))
                 .collect(),
         );
     }
@@ -570,55 +649,31 @@ fn convert(
     } else {
         Quat::IDENTITY
     };
-    let length = |v: Vec3| to_y_up * v * scale;
     for joint in &mut joints {
-        joint.offset = length(joint.offset);
-        joint.end_site = joint.end_site.map(length);
+        joint.offset = to_y_up * joint.offset * scale;
+        joint.end_site = joint.end_site.map(|e| to_y_up * e * scale);
     }
+    let layout = FrameLayout {
+        values: channels.iter().map(Vec::len).sum(),
+        channels,
+        scale,
+        to_y_up,
+    };
 
     let mut poses = Vec::with_capacity(joints.len() * bvh.num_frames());
     for frame in bvh.frames() {
-        let values = frame.as_slice();
-        for (j, joint_channels) in channels.iter().enumerate() {
-            let mut translation = joints[j].offset;
-            let mut file_translation: Option<Vec3> = None;
-            let mut rotation = Quat::IDENTITY;
-            for &(kind, index) in joint_channels {
-                let value = values[index];
-                let angle = value.to_radians();
-                // Rotations compose in the listed order, each about the joint's own axes.
-                match kind {
-                    ChannelType::RotationX => rotation *= Quat::from_rotation_x(angle),
-                    ChannelType::RotationY => rotation *= Quat::from_rotation_y(angle),
-                    ChannelType::RotationZ => rotation *= Quat::from_rotation_z(angle),
-                    ChannelType::PositionX => {
-                        file_translation.get_or_insert(Vec3::NAN).x = value;
-                    }
-                    ChannelType::PositionY => {
-                        file_translation.get_or_insert(Vec3::NAN).y = value;
-                    }
-                    ChannelType::PositionZ => {
-                        file_translation.get_or_insert(Vec3::NAN).z = value;
-                    }
-                }
-            }
-            if let Some(given) = file_translation {
-                // Axes without a position channel keep the offset's (in the file's frame).
-                let offset = to_y_up.inverse() * translation / scale;
-                let file = Vec3::select(given.is_nan_mask(), offset, given);
-                translation = length(file);
-            }
-            poses.push(JointPose {
-                translation,
-                rotation: (to_y_up * rotation * to_y_up.inverse()).normalize(),
-            });
-        }
+        // The checking pass let through only rows of finite values, one per channel.
+        let frame = layout
+            .frame(&joints, frame.as_slice())
+            .ok_or_else(|| MotionError::Reader("a frame row does not fit its hierarchy".into()))?;
+        poses.extend(frame);
     }
     Ok(Motion {
         joints,
         frame_time: bvh.frame_time().as_secs_f32(),
         poses,
         warnings,
+        layout,
     })
 }
 

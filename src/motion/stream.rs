@@ -4,6 +4,7 @@
 //! character's joints — the same joints, by name, that its clips drive.
 
 use super::bvh::{JointPose, Motion, MotionJoint, world_pose};
+use super::live::feed_live_streams;
 use super::mapping::JointMap;
 use super::retarget::{RetargetError, Retargeter};
 use crate::core::template::Skeleton;
@@ -57,13 +58,14 @@ impl MotionStream {
     }
 }
 
-/// Registers the system that poses streamed characters.
+/// Registers the systems that feed streams from live sources ([`super::live`]) and pose
+/// streamed characters.
 #[derive(Default)]
 pub struct MotionStreamPlugin;
 
 impl Plugin for MotionStreamPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(Update, drive_streams);
+        app.add_systems(Update, (feed_live_streams, drive_streams).chain());
     }
 }
 
