@@ -31,8 +31,8 @@ use bevy_picture_character::{
     },
     defaults::paths,
     editor::{
-        Brush, CharacterEditor, EditorAction, EditorCamera, EditorFiles, Eye,
-        PictureCharacterEditorPlugin, Shading, View3d, panels::PanelLayout,
+        Brush, CharacterEditor, CharacterEditorSystems, EditorAction, EditorCamera, EditorFiles,
+        Eye, PictureCharacterEditorPlugin, Shading, View3d, panels::PanelLayout,
     },
     plugin::{FitStatus, FittedPictureCharacter, PictureCharacter, PictureCharacterProject},
     prelude::PictureCharacterPlugins,
@@ -450,7 +450,10 @@ fn window_child() {
             stroke: Vec::new(),
         })
         .add_systems(Startup, setup)
-        .add_systems(Update, play)
+        // After the editor's input systems, as input from the window comes between frames:
+        // what the script sends in a frame is read in the next (in an order of its own, a
+        // press and the move after it could be read in one frame).
+        .add_systems(Update, play.after(CharacterEditorSystems))
         .run();
     assert_eq!(exit, AppExit::Success);
     let record = record.lock().unwrap().clone();

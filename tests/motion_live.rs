@@ -100,7 +100,7 @@ fn streamed_frames_pose_the_joints_as_the_files_frames_do() {
         assert_eq!(status.frames, sent as u64 + 1, "{status:?}");
         // The frame that brought it in handed it over; the next poses the joints with it.
         app.update();
-        assert_posed_as_the_clip(app.world(), &joints, skeleton, &walk.moved, frame);
+        assert_posed_as_the_clip(app.world(), &joints, skeleton, &walk.moved, (10, frame));
     }
     let status = app.world().get::<LiveStatus>(character).unwrap();
     assert!(status.connected && status.dropped == 0, "{status:?}");

@@ -247,17 +247,20 @@ fn a_motion_stream_poses_the_joints_as_the_clip_does() {
         .push(motion.frame(frame).to_vec());
     app.update();
 
-    assert_posed_as_the_clip(app.world(), &entities, skeleton, &moved, frame);
+    assert_posed_as_the_clip(app.world(), &entities, skeleton, &moved, (frame, frame));
 }
 
-/// The joint `entities` of `skeleton` posed as the clip `moved` poses them in `frame`: the
-/// same rotations, the hips in the same place along the ground.
+/// The joint `entities` of `skeleton`, streamed from `first` (the stream's first frame) to
+/// `frame`, posed as the clip `moved` poses them in `frame`: the same rotations; the hips
+/// gone as far from where they started as the clip's went from its `first` frame (a stream
+/// starts where the character stands), at the clip's height (both stand the walk's planted
+/// foot on the ground, within a centimetre).
 pub(crate) fn assert_posed_as_the_clip(
     world: &bevy::prelude::World,
     entities: &[bevy::prelude::Entity],
     skeleton: &bevy_picture_character::core::template::Skeleton,
     moved: &Retargeted,
-    frame: usize,
+    (first, frame): (usize, usize),
 ) {
     use bevy::prelude::*;
     for (j, &entity) in entities.iter().enumerate() {
@@ -277,9 +280,13 @@ pub(crate) fn assert_posed_as_the_clip(
     let parent = skeleton.joints[moved.hips]
         .parent
         .map_or(Mat4::IDENTITY, |p| skeleton.joints[p].rest.inverse());
-    let clip_hips = parent.transform_point3(moved.hips_position(frame));
+    let rest = skeleton.joints[moved.hips].rest.w_axis.truncate();
+    let started = (moved.hips_position(first) - rest).with_y(0.0);
+    let clip_hips = parent.transform_point3(moved.hips_position(frame) - started);
     assert!(
-        (hips.x - clip_hips.x).abs() < 1e-4 && (hips.z - clip_hips.z).abs() < 1e-4,
+        (hips.x - clip_hips.x).abs() < 1e-4
+            && (hips.z - clip_hips.z).abs() < 1e-4
+            && (hips.y - clip_hips.y).abs() < 0.01,
         "{hips} against {clip_hips}"
     );
 }

@@ -351,8 +351,13 @@ impl Retargeter {
             .collect()
     }
 
+    /// How far the pose's hips have travelled from the template's rest hips.
+    pub fn travel(&self, pose: &RetargetedPose) -> Vec3 {
+        pose.hips_at - self.target.positions[self.hips.1]
+    }
+
     /// How far the pose's lowest foot is above the template's rest foot height.
-    fn lowest_foot(&self, pose: &RetargetedPose) -> f32 {
+    pub fn lowest_foot(&self, pose: &RetargetedPose) -> f32 {
         let placed = self
             .target
             .positions_for(&pose.world, self.hips.1, pose.hips_at);

@@ -2,6 +2,12 @@
 //! source (a capture suit, a network feed) as they come, in the source skeleton's joint
 //! order; each update the newest frame is retargeted ([`Retargeter`]) and poses the
 //! character's joints — the same joints, by name, that its clips drive.
+//!
+//! A clip is known whole, so its feet are stood on the ground by its lowest foot over all
+//! its frames; a stream's are by the lowest its feet have gone so far (the first frame's, at
+//! first), so that a jump leaves the ground. And the performer may stand anywhere in the
+//! capture's space: the character starts where it stands, and travels as the performer does
+//! from where the first frame found them.
 
 use super::bvh::{JointPose, Motion, MotionJoint, world_pose};
 use super::live::feed_live_streams;
@@ -20,6 +26,10 @@ pub struct MotionStream {
     /// From model space to the hips' parent joint's frame (at rest).
     to_hips_parent: Mat4,
     newest: Option<Vec<JointPose>>,
+    /// The lowest the feet have gone, above the template's rest foot height: its ground.
+    lowest_foot: f32,
+    /// The travel over the ground the first frame found the performer at.
+    start: Option<Vec3>,
 }
 
 impl MotionStream {
@@ -40,6 +50,8 @@ impl MotionStream {
             names: template.joints.iter().map(|j| j.name.clone()).collect(),
             retargeter,
             newest: None,
+            lowest_foot: f32::INFINITY,
+            start: None,
         })
     }
 
@@ -80,7 +92,12 @@ fn drive_streams(
         let Some(frame) = stream.newest.take() else {
             continue;
         };
-        let pose = stream.retargeter.pose(&world_pose(&stream.source, &frame));
+        let mut pose = stream.retargeter.pose(&world_pose(&stream.source, &frame));
+        let lowest_foot = stream.lowest_foot.min(stream.retargeter.lowest_foot(&pose));
+        let travel = stream.retargeter.travel(&pose).with_y(0.0);
+        let start = *stream.start.get_or_insert(travel);
+        stream.lowest_foot = lowest_foot;
+        pose.hips_at -= start + Vec3::Y * lowest_foot;
         let local = stream.retargeter.local_rotations(&pose);
         let hips = stream.retargeter.hips();
         for joint in children.iter_descendants(character) {
