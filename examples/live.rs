@@ -177,14 +177,16 @@ fn on_fitted(
             &JointMapOverrides::default(),
         )
         .map_err(|e| e.to_string());
-        match map.and_then(|map| {
-            MotionStream::new(&stream.hierarchy, skeleton, &map).map_err(|e| e.to_string())
-        }) {
-            Ok(motion_stream) => {
-                commands.entity(character.body).insert((
-                    motion_stream,
-                    BvhTcpSource::connect(stream.address, &stream.hierarchy),
-                ));
+        let driven = map.and_then(|map| {
+            let motion_stream =
+                MotionStream::new(&stream.hierarchy, skeleton, &map).map_err(|e| e.to_string())?;
+            let source = BvhTcpSource::connect(stream.address, &stream.hierarchy)
+                .map_err(|e| e.to_string())?;
+            Ok((motion_stream, source))
+        });
+        match driven {
+            Ok(driven) => {
+                commands.entity(character.body).insert(driven);
             }
             Err(e) => error!("the stream cannot drive this character: {e}"),
         }

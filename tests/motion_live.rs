@@ -58,7 +58,7 @@ fn streamed_character(walk: &Walk, address: SocketAddr) -> (App, Entity, Vec<Ent
     let character = world
         .spawn((
             MotionStream::new(&walk.motion, skeleton, &walk.map).unwrap(),
-            BvhTcpSource::connect(address, &walk.motion),
+            BvhTcpSource::connect(address, &walk.motion).unwrap(),
         ))
         .id();
     let joints = spawn_joints(world, skeleton, character);

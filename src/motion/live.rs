@@ -11,7 +11,8 @@
 //! A line that is not a frame (cut short, too long, not numbers, a number that is not
 //! finite) is dropped and counted; a connection that ends or cannot be made is tried again
 //! every [`RECONNECT_EVERY`]; the source's [`LiveStatus`] says how it goes. Dropping the
-//! component stops the thread within [`READ_WAIT`].
+//! component stops the thread: within [`READ_WAIT`] while connected, within
+//! [`CONNECT_WAIT`] and [`RECONNECT_EVERY`] while it tries to connect.
 
 use super::bvh::{FrameLayout, JointPose, Motion, MotionJoint};
 use super::stream::MotionStream;
@@ -56,6 +57,15 @@ struct Shared {
     arrivals: std::collections::VecDeque<Instant>,
 }
 
+impl Shared {
+    /// Forgets the arrivals more than a second before `now`.
+    fn forget_arrivals_before(&mut self, now: Instant) {
+        while (self.arrivals.front()).is_some_and(|&at| now - at > Duration::from_secs(1)) {
+            self.arrivals.pop_front();
+        }
+    }
+}
+
 /// Put beside a character's [`MotionStream`] (made from the same hierarchy): frames of BVH
 /// over TCP from `address` drive it.
 #[derive(Component)]
@@ -67,8 +77,8 @@ pub struct BvhTcpSource {
 
 impl BvhTcpSource {
     /// Starts reading frames of `hierarchy`'s skeleton from `address`, connecting (and
-    /// reconnecting) on a thread of its own.
-    pub fn connect(address: SocketAddr, hierarchy: &Motion) -> Self {
+    /// reconnecting) on a thread of its own; an error where no thread can be started.
+    pub fn connect(address: SocketAddr, hierarchy: &Motion) -> std::io::Result<Self> {
         let shared = Arc::new(Mutex::new(Shared::default()));
         let stop = Arc::new(AtomicBool::new(false));
         let reader = Reader {
@@ -79,22 +89,14 @@ impl BvhTcpSource {
         };
         std::thread::Builder::new()
             .name(format!("BVH over TCP from {address}"))
-            .spawn(move || reader.run(address))
-            .expect("a thread for the live source");
-        BvhTcpSource { shared, stop }
+            .spawn(move || reader.run(address))?;
+        Ok(BvhTcpSource { shared, stop })
     }
 
     /// The newest frame not yet taken, and the status now.
     pub fn take(&self) -> (Option<Vec<JointPose>>, LiveStatus) {
         let mut shared = self.shared.lock().unwrap_or_else(PoisonError::into_inner);
-        let now = Instant::now();
-        while shared
-            .arrivals
-            .front()
-            .is_some_and(|&at| now - at > Duration::from_secs(1))
-        {
-            shared.arrivals.pop_front();
-        }
+        shared.forget_arrivals_before(Instant::now());
         shared.status.frames_per_second = shared.arrivals.len() as f32;
         (shared.newest.take(), shared.status.clone())
     }
@@ -194,9 +196,12 @@ impl Reader {
         let mut shared = self.shared();
         match frame {
             Some(frame) => {
+                let now = Instant::now();
                 shared.newest = Some(frame);
                 shared.status.frames += 1;
-                shared.arrivals.push_back(Instant::now());
+                // Kept to a second's worth, however seldom the frame asks.
+                shared.forget_arrivals_before(now);
+                shared.arrivals.push_back(now);
             }
             None => shared.status.dropped += 1,
         }
