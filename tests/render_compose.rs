@@ -292,17 +292,8 @@ fn the_composed_scene_shows_the_picture_and_the_characters_shadow() {
     let shadowed = renderer
         .capture_png(&output_dir().join("compose_above.png"))
         .unwrap();
-    let drawn = {
-        let world = renderer.world_mut();
-        let body = world.get::<Children>(scene.body).unwrap();
-        body.iter()
-            .find(|&e| world.get::<Mesh3d>(e).is_some())
-            .unwrap()
-    };
-    renderer
-        .world_mut()
-        .entity_mut(drawn)
-        .insert(NotShadowCaster);
+    let drawn = drawn_by(&mut renderer, scene.body);
+    with::<NotShadowCaster>(&mut renderer, &drawn, true);
     let unshadowed = renderer
         .capture_png(&output_dir().join("compose_above_no_shadow.png"))
         .unwrap();

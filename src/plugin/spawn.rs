@@ -231,11 +231,9 @@ pub(crate) fn spawn_fit(
         .enumerate()
         .map(|(i, (assets, companion))| {
             let name = format!("companion {i}");
+            // Stood by its placement as the character and the props are ([`place_models`],
+            // later in the same frame).
             let (body, joints) = spawn_body(commands, root, &name, &assets, &companion.fitted);
-            // Stood where the picture shows it, until its placement moves it
-            // ([`place_models`], in the same frame).
-            let stood = Transform::from_matrix(companion.to_scene);
-            commands.entity(body).insert(stood);
             CompanionBody {
                 body,
                 joints,
