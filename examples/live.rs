@@ -1,19 +1,25 @@
 //! A drawn character driven live by motion capture over the network: the arms-out drawing,
-//! fitted by its joints, posed frame by frame from BVH over TCP as a mocap suite broadcasts
-//! it. A small sender plays a BVH file as such a stream, so that the whole loop runs on one
-//! machine:
+//! fitted by its joints, posed frame by frame from a VMC stream (as VSeeFace, Virtual
+//! Motion Capture and other trackers send it) or from BVH over TCP (as a mocap suite
+//! broadcasts it). A small sender plays a BVH file as either stream, so that the whole loop
+//! runs on one machine:
 //!
 //! ```text
+//! cargo run --release --example live -- --send assets/motions/walk.bvh --vmc 39539
+//! cargo run --release --example live -- --vmc 39539
 //! cargo run --release --example live -- --send assets/motions/walk.bvh --bvh-tcp 127.0.0.1:7001
-//! cargo run --release --example live -- --bvh-tcp 127.0.0.1:7001
 //! cargo run --release --example live -- --bvh-tcp 127.0.0.1:7001 --headless --frames 30 --out frames/
 //! ```
 //!
-//! The sender listens at the address and plays the file to whoever connects, at its frame
-//! rate, round and round. The character's side connects to it (and again whenever it goes
-//! away); the stream's hierarchy is `--hierarchy FILE.bvh`, the project's walk (the
-//! mannequin's skeleton) by default. With `--headless` no window opens: `--frames` frames go
-//! to `--out` as PNGs, and the stream's status is printed.
+//! `--vmc PORT` listens on that UDP port of every interface (a tracker on a phone sends to
+//! this machine's address); its sender sends to the port on this machine. `--bvh-tcp`'s
+//! sender listens at the address and plays the file to whoever connects; the character's
+//! side connects to it (and again whenever it goes away), and reads the stream's hierarchy
+//! from `--hierarchy FILE.bvh`, the project's walk (the mannequin's skeleton) by default.
+//! Either sender plays the file at its frame rate, round and round. `--record FILE.bvh`
+//! records the stream on the character's skeleton, written when the example ends. With
+//! `--headless` no window opens: `--frames` frames go to `--out` as PNGs, and the stream's
+//! status is printed.
 
 use bevy::prelude::*;
 use bevy_picture_character::{
@@ -21,18 +27,23 @@ use bevy_picture_character::{
     defaults::paths,
     motion::{
         bvh::{Motion, MotionOptions},
-        live::{BvhTcpSource, LiveStatus},
-        mapping::{JointMapOverrides, map_joints},
-        stream::MotionStream,
+        live::{
+            LiveStatus,
+            bvh_tcp::BvhTcpSource,
+            vmc::{VmcEncoder, VmcSource},
+        },
+        mapping::JointMapOverrides,
+        record::MotionRecording,
+        stream::StreamTarget,
     },
     prelude::*,
     render::{HeadlessRenderer, HeadlessSettings, HeadlessTarget, sunlight},
 };
 use std::io::Write;
-use std::net::{SocketAddr, TcpListener};
+use std::net::{Ipv4Addr, SocketAddr, TcpListener, UdpSocket};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// The project's asset folder, wherever the example is run from.
 const ASSETS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets");
@@ -40,21 +51,32 @@ const ASSETS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets");
 /// The frame's size: the drawing's.
 const SIZE: (u32, u32) = (512, 640);
 
+/// Where the frames come from.
+#[derive(Clone, Copy, Debug)]
+enum Live {
+    /// VMC to this UDP port.
+    Vmc(u16),
+    /// BVH over TCP from (or, sending, at) this address.
+    BvhTcp(SocketAddr),
+}
+
 struct Arguments {
     send: Option<PathBuf>,
-    address: SocketAddr,
+    live: Live,
     hierarchy: PathBuf,
+    record: Option<PathBuf>,
     headless: bool,
     frames: u32,
     out: PathBuf,
 }
 
 fn arguments() -> Result<Arguments, String> {
-    let mut address = None;
+    let mut live = None;
     let mut parsed = Arguments {
         send: None,
-        address: SocketAddr::from(([127, 0, 0, 1], 7001)),
+        live: Live::Vmc(0),
         hierarchy: Path::new(ASSETS).join(paths::WALK),
+        record: None,
         headless: false,
         frames: 30,
         out: PathBuf::from("live-frames"),
@@ -65,45 +87,73 @@ fn arguments() -> Result<Arguments, String> {
         match arg.as_str() {
             "--send" => parsed.send = Some(value()?.into()),
             "--hierarchy" => parsed.hierarchy = value()?.into(),
+            "--record" => parsed.record = Some(value()?.into()),
             "--out" => parsed.out = value()?.into(),
             "--headless" => parsed.headless = true,
-            "--bvh-tcp" | "--frames" => {
+            "--vmc" | "--bvh-tcp" | "--frames" => {
                 let given = value()?;
-                let takes = if arg == "--frames" {
-                    "a whole number"
-                } else {
-                    "HOST:PORT"
-                };
-                let wrong = || format!("{arg}: `{given}` is not {takes}");
-                if arg == "--frames" {
-                    parsed.frames = given.parse().map_err(|_| wrong())?;
-                } else {
-                    address = Some(given.parse().map_err(|_| wrong())?);
+                let wrong = |takes: &str| format!("{arg}: `{given}` is not {takes}");
+                match arg.as_str() {
+                    "--frames" => {
+                        parsed.frames = given.parse().map_err(|_| wrong("a whole number"))?
+                    }
+                    "--vmc" => live = Some(Live::Vmc(given.parse().map_err(|_| wrong("a port"))?)),
+                    _ => {
+                        let address = given.parse().map_err(|_| wrong("HOST:PORT"))?;
+                        live = Some(Live::BvhTcp(address));
+                    }
                 }
             }
             other => return Err(format!("unknown argument {other}")),
         }
     }
-    parsed.address = address.ok_or("--bvh-tcp HOST:PORT is needed")?;
+    parsed.live = live.ok_or("--vmc PORT or --bvh-tcp HOST:PORT is needed")?;
     Ok(parsed)
 }
 
-/// Plays `file`'s frames at its frame rate, round and round, to each connection made to
-/// `address`, one at a time.
-fn send(file: &Path, address: SocketAddr) -> Result<(), String> {
+/// Plays `file`'s frames at its frame rate, round and round, as `live` says: to each
+/// connection made to its address, one at a time, or as VMC to its port on this machine.
+fn send(file: &Path, live: Live) -> Result<(), String> {
     let motion = Motion::load(file, &MotionOptions::default()).map_err(|e| e.to_string())?;
+    let every = Duration::from_secs_f32(motion.frame_time.max(1e-3));
+    println!(
+        "sending {} ({} frames, {:.0} a second) {live:?}",
+        file.display(),
+        motion.frame_count(),
+        1.0 / every.as_secs_f32()
+    );
+    match live {
+        Live::Vmc(port) => send_vmc(&motion, every, port),
+        Live::BvhTcp(address) => send_bvh_tcp(file, every, address),
+    }
+}
+
+fn send_vmc(motion: &Motion, every: Duration, port: u16) -> Result<(), String> {
+    let encoder = VmcEncoder::new(&motion.joints).map_err(|e| e.to_string())?;
+    let left_out = encoder.left_out(&motion.joints);
+    if !left_out.is_empty() {
+        println!("not humanoid bones, so not sent: {}", left_out.join(", "));
+    }
+    let socket = UdpSocket::bind((Ipv4Addr::LOCALHOST, 0)).map_err(|e| e.to_string())?;
+    let to = SocketAddr::from((Ipv4Addr::LOCALHOST, port));
+    let started = Instant::now();
+    loop {
+        for f in 0..motion.frame_count() {
+            let clock = started.elapsed().as_secs_f32();
+            let packet = encoder.packet(&motion.joints, motion.frame(f), clock);
+            // Nobody listening yet is no failure: VMC is sent whether or not anyone hears.
+            let _ = socket.send_to(&packet, to);
+            std::thread::sleep(every);
+        }
+    }
+}
+
+fn send_bvh_tcp(file: &Path, every: Duration, address: SocketAddr) -> Result<(), String> {
     let text = std::fs::read_to_string(file).map_err(|e| e.to_string())?;
     let mut lines = text.lines();
     lines.by_ref().find(|line| line.starts_with("Frame Time:"));
     let rows: Vec<&str> = lines.filter(|line| !line.trim().is_empty()).collect();
     let listener = TcpListener::bind(address).map_err(|e| format!("{address}: {e}"))?;
-    let every = Duration::from_secs_f32(motion.frame_time.max(1e-3));
-    println!(
-        "sending {} ({} frames, {:.0} a second) to whoever connects to {address}",
-        file.display(),
-        rows.len(),
-        1.0 / every.as_secs_f32()
-    );
     for connection in listener.incoming() {
         let Ok(mut connection) = connection else {
             continue;
@@ -122,11 +172,13 @@ fn send(file: &Path, address: SocketAddr) -> Result<(), String> {
     Ok(())
 }
 
-/// The stream's hierarchy, read before the app starts, and where its frames come from.
+/// Where the frames come from (for BVH over TCP, with the hierarchy read before the app
+/// starts), and where they are recorded.
 #[derive(Resource)]
 struct Stream {
-    hierarchy: Motion,
-    address: SocketAddr,
+    live: Live,
+    hierarchy: Option<Motion>,
+    record: Option<PathBuf>,
 }
 
 #[derive(Component)]
@@ -149,7 +201,8 @@ fn setup(mut commands: Commands, assets: Res<AssetServer>) {
     });
 }
 
-/// Once the drawing is fitted: the camera that sees it as drawn, and the stream on its body.
+/// Once the drawing is fitted: the camera that sees it as drawn, and the live source (and
+/// the recording) on its body.
 fn on_fitted(
     mut commands: Commands,
     mut fitted: MessageReader<CharacterFitted>,
@@ -166,27 +219,41 @@ fn on_fitted(
         if let Some(target) = &target {
             camera.insert(target.render_target());
         }
-        let Some(skeleton) = character.fit.model.skeleton.as_ref() else {
+        let Some(skeleton) = character.fit.model.skeleton.clone() else {
             error!("the fitted character has no skeleton to drive");
             continue;
         };
-        let map = map_joints(
-            &stream.hierarchy.skeleton(),
+        let driven = StreamTarget {
             skeleton,
-            character.fit.model.skin.as_ref(),
-            &JointMapOverrides::default(),
-        )
-        .map_err(|e| e.to_string());
-        let driven = map.and_then(|map| {
-            let motion_stream =
-                MotionStream::new(&stream.hierarchy, skeleton, &map).map_err(|e| e.to_string())?;
-            let source = BvhTcpSource::connect(stream.address, &stream.hierarchy)
-                .map_err(|e| e.to_string())?;
-            Ok((motion_stream, source))
-        });
-        match driven {
-            Ok(driven) => {
-                commands.entity(character.body).insert(driven);
+            skin: character.fit.model.skin.clone(),
+            overrides: JointMapOverrides::default(),
+        };
+        let mut body = commands.entity(character.body);
+        let started = match (stream.live, &stream.hierarchy) {
+            (Live::Vmc(port), _) => {
+                let address = SocketAddr::from((Ipv4Addr::UNSPECIFIED, port));
+                VmcSource::listen(address, driven)
+                    .map(|source| {
+                        body.insert(source);
+                    })
+                    .map_err(|e| format!("UDP port {port}: {e}"))
+            }
+            (Live::BvhTcp(address), Some(hierarchy)) => driven
+                .stream(&hierarchy.joints)
+                .map_err(|e| e.to_string())
+                .and_then(|motion_stream| {
+                    let source =
+                        BvhTcpSource::connect(address, hierarchy).map_err(|e| e.to_string())?;
+                    body.insert((motion_stream, source));
+                    Ok(())
+                }),
+            (Live::BvhTcp(_), None) => Err("BVH over TCP needs its hierarchy".into()),
+        };
+        match started {
+            Ok(()) => {
+                if let Some(path) = &stream.record {
+                    body.insert(MotionRecording::to(path));
+                }
             }
             Err(e) => error!("the stream cannot drive this character: {e}"),
         }
@@ -204,11 +271,25 @@ fn report(time: Res<Time>, mut last: Local<f32>, sources: Query<&LiveStatus>) {
     }
 }
 
+/// As the app ends, its recordings are finished (written).
+fn finish_recordings(
+    mut commands: Commands,
+    mut exits: MessageReader<AppExit>,
+    recordings: Query<Entity, With<MotionRecording>>,
+) {
+    if exits.read().next().is_some() {
+        for entity in &recordings {
+            commands.entity(entity).remove::<MotionRecording>();
+        }
+    }
+}
+
 fn add_scene(app: &mut App, stream: Stream) {
     app.insert_resource(stream)
         .add_plugins(PictureCharacterPlugins)
         .add_systems(Startup, setup)
-        .add_systems(Update, (on_fitted, report));
+        .add_systems(Update, (on_fitted, report))
+        .add_systems(Last, finish_recordings);
 }
 
 fn headless(args: &Arguments, stream: Stream) -> Result<(), String> {
@@ -227,8 +308,8 @@ fn headless(args: &Arguments, stream: Stream) -> Result<(), String> {
     });
     if !streaming {
         return Err(format!(
-            "no frame came from {} (is the sender running?)",
-            args.address
+            "no frame came {:?} (is the sender running?)",
+            args.live
         ));
     }
     for frame in 0..args.frames {
@@ -243,6 +324,12 @@ fn headless(args: &Arguments, stream: Stream) -> Result<(), String> {
             args.out.display()
         );
     }
+    let recording: Vec<Entity> = (world.query_filtered::<Entity, With<MotionRecording>>())
+        .iter(world)
+        .collect();
+    for entity in recording {
+        world.entity_mut(entity).remove::<MotionRecording>();
+    }
     Ok(())
 }
 
@@ -251,13 +338,13 @@ fn main() -> ExitCode {
         Ok(args) => args,
         Err(e) => {
             eprintln!(
-                "{e}\nusage: live --bvh-tcp HOST:PORT [--send FILE.bvh | --hierarchy FILE.bvh] [--headless --frames N --out DIR]"
+                "{e}\nusage: live (--vmc PORT | --bvh-tcp HOST:PORT) [--send FILE.bvh | --hierarchy FILE.bvh] [--record FILE.bvh] [--headless --frames N --out DIR]"
             );
             return ExitCode::from(2);
         }
     };
     if let Some(file) = &args.send {
-        return match send(file, args.address) {
+        return match send(file, args.live) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("{e}");
@@ -265,16 +352,20 @@ fn main() -> ExitCode {
             }
         };
     }
-    let hierarchy = match Motion::load(&args.hierarchy, &MotionOptions::default()) {
-        Ok(hierarchy) => hierarchy,
-        Err(e) => {
-            eprintln!("{}: {e}", args.hierarchy.display());
-            return ExitCode::FAILURE;
-        }
+    let hierarchy = match args.live {
+        Live::Vmc(_) => None,
+        Live::BvhTcp(_) => match Motion::load(&args.hierarchy, &MotionOptions::default()) {
+            Ok(hierarchy) => Some(hierarchy),
+            Err(e) => {
+                eprintln!("{}: {e}", args.hierarchy.display());
+                return ExitCode::FAILURE;
+            }
+        },
     };
     let stream = Stream {
+        live: args.live,
         hierarchy,
-        address: args.address,
+        record: args.record.clone(),
     };
     if args.headless {
         return match headless(&args, stream) {

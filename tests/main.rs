@@ -39,6 +39,8 @@ mod motion_bvh;
 mod motion_live;
 mod motion_play;
 mod motion_retarget;
+mod motion_stream;
+mod motion_vmc;
 mod plugin_faults;
 mod plugin_fit;
 mod reader_fuzz;

@@ -8,7 +8,10 @@ use bevy::prelude::*;
 use bevy_picture_character::{
     defaults::paths,
     motion::{
-        live::{BvhTcpSource, LiveStatus, MAX_LINE},
+        live::{
+            LiveStatus,
+            bvh_tcp::{BvhTcpSource, MAX_LINE},
+        },
         stream::{MotionStream, MotionStreamPlugin},
     },
 };
@@ -19,7 +22,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 /// The longest any test waits for what it sent to arrive.
-const PATIENCE: Duration = Duration::from_secs(10);
+pub(crate) const PATIENCE: Duration = Duration::from_secs(10);
 
 /// The walk's frame rows as its file holds them, one per frame.
 fn walk_rows() -> Vec<String> {
@@ -57,7 +60,7 @@ fn streamed_character(walk: &Walk, address: SocketAddr) -> (App, Entity, Vec<Ent
     let world = app.world_mut();
     let character = world
         .spawn((
-            MotionStream::new(&walk.motion, skeleton, &walk.map).unwrap(),
+            MotionStream::new(&walk.motion.joints, skeleton, &walk.map).unwrap(),
             BvhTcpSource::connect(address, &walk.motion).unwrap(),
         ))
         .id();
@@ -67,7 +70,7 @@ fn streamed_character(walk: &Walk, address: SocketAddr) -> (App, Entity, Vec<Ent
 
 /// Updates `app` until `done` says its character's status is as awaited, for at most
 /// [`PATIENCE`].
-fn update_until(
+pub(crate) fn update_until(
     app: &mut App,
     character: Entity,
     done: impl Fn(&LiveStatus) -> bool,
@@ -108,11 +111,11 @@ fn streamed_frames_pose_the_joints_as_the_files_frames_do() {
     thread.join().unwrap();
 }
 
-/// A small seeded generator of the corruptions, so that every run sends the same lines.
-struct Corruptions(u64);
+/// A small seeded generator of the network's misdeeds, so that every run sends the same.
+pub(crate) struct Corruptions(pub u64);
 
 impl Corruptions {
-    fn next(&mut self, below: usize) -> usize {
+    pub(crate) fn next(&mut self, below: usize) -> usize {
         self.0 = self
             .0
             .wrapping_mul(6364136223846793005)

@@ -13,14 +13,8 @@ use bevy_picture_character::{
 };
 use std::time::Duration;
 
-#[test]
-fn changing_the_clip_cross_fades_to_the_new_one() {
-    let template = load(&asset_dir().join(paths::MANNEQUIN));
-    let skeleton = template.skeleton.as_ref().unwrap();
-    let clip = |file| {
-        let motion = Motion::load(&asset_dir().join(file), &MotionOptions::default()).unwrap();
-        clip_for_template(&motion, &template, &Default::default(), RootMotion::Travel).unwrap()
-    };
+/// An app that plays clips, each update a thirtieth of a second on.
+pub(crate) fn clip_app() -> App {
     let mut app = App::new();
     app.add_plugins((
         MinimalPlugins,
@@ -31,6 +25,18 @@ fn changing_the_clip_cross_fades_to_the_new_one() {
     .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
         1.0 / 30.0,
     )));
+    app
+}
+
+#[test]
+fn changing_the_clip_cross_fades_to_the_new_one() {
+    let template = load(&asset_dir().join(paths::MANNEQUIN));
+    let skeleton = template.skeleton.as_ref().unwrap();
+    let clip = |file| {
+        let motion = Motion::load(&asset_dir().join(file), &MotionOptions::default()).unwrap();
+        clip_for_template(&motion, &template, &Default::default(), RootMotion::Travel).unwrap()
+    };
+    let mut app = clip_app();
     let (walk, wave) = {
         let mut clips = app.world_mut().resource_mut::<Assets<AnimationClip>>();
         (clips.add(clip(paths::WALK)), clips.add(clip(paths::WAVE)))

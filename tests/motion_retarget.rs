@@ -237,7 +237,7 @@ fn a_motion_stream_poses_the_joints_as_the_clip_does() {
     app.add_plugins((MinimalPlugins, MotionStreamPlugin));
     let world = app.world_mut();
     let character = world
-        .spawn(MotionStream::new(&motion, skeleton, &map).unwrap())
+        .spawn(MotionStream::new(&motion.joints, skeleton, &map).unwrap())
         .id();
     let entities = spawn_joints(world, skeleton, character);
     let frame = 10;

@@ -1,13 +1,14 @@
 //! The generated motions, in BVH on the mannequin's skeleton: a walk cycle whose stance foot
 //! stays planted on the ground, and a wave of the right hand.
 //!
-//! Poses are built as local joint rotations (quaternions), then written as BVH's Euler angles
-//! in the channel order `Zrotation Xrotation Yrotation` (R = Rz·Rx·Ry), centimetres.
+//! Poses are built as local joint rotations (quaternions), then written as BVH by
+//! [`crate::motion::bvh_writer`].
 
 use super::mannequin::skeleton::{self, JOINTS, index::*};
-use bevy::math::{EulerRot, Mat4, Quat, Vec3};
+use crate::motion::bvh::{JointPose, MotionJoint};
+use crate::motion::bvh_writer::bvh_text;
+use bevy::math::{Mat4, Quat, Vec3};
 use std::f32::consts::{PI, TAU};
-use std::fmt::Write;
 
 /// Frames per second of the generated motions.
 const FPS: f32 = 30.0;
@@ -180,79 +181,34 @@ fn smoothstep(edge0: f32, edge1: f32, x: f32) -> f32 {
     t * t * (3.0 - 2.0 * t)
 }
 
-/// Centimetres per metre: BVH files are customarily in centimetres.
-const CM: f32 = 100.0;
-
 /// Writes `poses` as a BVH file on the mannequin's skeleton.
 fn to_bvh(poses: &[Pose]) -> String {
-    let mut bvh = String::from("HIERARCHY\n");
-    write_joint(&mut bvh, HIPS, 0);
-    writeln!(
-        bvh,
-        "MOTION\nFrames: {}\nFrame Time: {:.7}",
-        poses.len(),
-        1.0 / FPS
-    )
-    .unwrap();
-    for pose in poses {
-        let mut values = (pose.root * CM).to_array().to_vec();
-        for rotation in &pose.rotations {
-            let (z, x, y) = rotation.to_euler(EulerRot::ZXY);
-            values.extend([z, x, y].map(f32::to_degrees));
-        }
-        let line: Vec<String> = values
-            .iter()
-            .map(|v| format!("{:.4}", clean_zero(*v)))
-            .collect();
-        writeln!(bvh, "{}", line.join(" ")).unwrap();
-    }
-    bvh
-}
-
-/// `-0.0000` reads oddly; write it as `0.0000`.
-fn clean_zero(v: f32) -> f32 {
-    if v.abs() < 5e-5 { 0.0 } else { v }
-}
-
-fn write_joint(bvh: &mut String, joint: usize, depth: usize) {
-    let indent = "\t".repeat(depth);
-    let offset = if joint == HIPS {
-        Vec3::ZERO
-    } else {
-        skeleton::local_offset(joint) * CM
-    };
-    let keyword = if joint == HIPS { "ROOT" } else { "JOINT" };
-    writeln!(bvh, "{indent}{keyword} {}\n{indent}{{", JOINTS[joint].name).unwrap();
-    writeln!(
-        bvh,
-        "{indent}\tOFFSET {:.4} {:.4} {:.4}",
-        offset.x, offset.y, offset.z
-    )
-    .unwrap();
-    if joint == HIPS {
-        writeln!(
-            bvh,
-            "{indent}\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation"
-        )
-        .unwrap();
-    } else {
-        writeln!(bvh, "{indent}\tCHANNELS 3 Zrotation Xrotation Yrotation").unwrap();
-    }
-    for child in skeleton::children(joint) {
-        write_joint(bvh, child, depth + 1);
-    }
-    if let Some(end) = skeleton::end_site(joint) {
-        let end = end * CM;
-        writeln!(bvh, "{indent}\tEnd Site\n{indent}\t{{").unwrap();
-        writeln!(
-            bvh,
-            "{indent}\t\tOFFSET {:.4} {:.4} {:.4}",
-            end.x, end.y, end.z
-        )
-        .unwrap();
-        writeln!(bvh, "{indent}\t}}").unwrap();
-    }
-    writeln!(bvh, "{indent}}}").unwrap();
+    let joints: Vec<MotionJoint> = (JOINTS.iter().enumerate())
+        .map(|(j, joint)| MotionJoint {
+            name: joint.name.into(),
+            parent: joint.parent,
+            // The root's place is its position channels'.
+            offset: match joint.parent {
+                None => Vec3::ZERO,
+                Some(_) => skeleton::local_offset(j),
+            },
+            end_site: skeleton::end_site(j),
+        })
+        .collect();
+    let frames: Vec<Vec<JointPose>> = (poses.iter())
+        .map(|pose| {
+            (joints.iter().zip(pose.rotations))
+                .map(|(joint, rotation)| JointPose {
+                    translation: match joint.parent {
+                        None => pose.root,
+                        Some(_) => joint.offset,
+                    },
+                    rotation,
+                })
+                .collect()
+        })
+        .collect();
+    bvh_text(&joints, 1.0 / FPS, &frames)
 }
 
 /// The walk and the wave, as BVH text.
@@ -266,16 +222,6 @@ pub fn motions() -> Vec<super::GeneratedFile> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn zxy_euler_angles_compose_as_bvh_reads_them() {
-        let q =
-            Quat::from_rotation_y(0.4) * Quat::from_rotation_x(-0.7) * Quat::from_rotation_z(1.1);
-        let (z, x, y) = q.to_euler(EulerRot::ZXY);
-        // BVH's "Zrotation Xrotation Yrotation": v' = Rz · Rx · Ry · v.
-        let bvh = Quat::from_rotation_z(z) * Quat::from_rotation_x(x) * Quat::from_rotation_y(y);
-        assert!(bvh.dot(q).abs() > 1.0 - 1e-6, "{bvh} vs {q}");
-    }
 
     #[test]
     fn walk_keeps_a_foot_on_the_ground_without_sliding() {

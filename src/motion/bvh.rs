@@ -271,34 +271,43 @@ impl Motion {
 
     /// Each joint's position in the rest pose (offsets only, no rotation), metres.
     pub fn rest_positions(&self) -> Vec<Vec3> {
-        let mut positions: Vec<Vec3> = Vec::with_capacity(self.joints.len());
-        for joint in &self.joints {
-            let base = joint.parent.map_or(Vec3::ZERO, |p| positions[p]);
-            positions.push(base + joint.offset);
-        }
-        positions
+        rest_positions(&self.joints)
     }
 
-    /// The skeleton in its rest pose (offsets, no rotation) as the fitting core's type, so
-    /// that the same classifier reads its body parts.
+    /// The skeleton in its rest pose as the fitting core's type ([`skeleton_of`]).
     pub fn skeleton(&self) -> Skeleton {
-        Skeleton {
-            joints: self
-                .joints
-                .iter()
-                .zip(self.rest_positions())
-                .map(|(joint, position)| Joint {
-                    name: joint.name.clone(),
-                    parent: joint.parent,
-                    rest: Mat4::from_translation(position),
-                })
-                .collect(),
-        }
+        skeleton_of(&self.joints)
     }
 
     /// Each joint's model-space rotation and position in frame `f`.
     pub fn world_pose(&self, f: usize) -> Vec<(Quat, Vec3)> {
         world_pose(&self.joints, self.frame(f))
+    }
+}
+
+/// Each of `joints`' position in the rest pose (offsets only, no rotation), metres.
+pub fn rest_positions(joints: &[MotionJoint]) -> Vec<Vec3> {
+    let mut positions: Vec<Vec3> = Vec::with_capacity(joints.len());
+    for joint in joints {
+        let base = joint.parent.map_or(Vec3::ZERO, |p| positions[p]);
+        positions.push(base + joint.offset);
+    }
+    positions
+}
+
+/// A motion skeleton in its rest pose (offsets, no rotation) as the fitting core's type, so
+/// that the same classifier reads its body parts.
+pub fn skeleton_of(joints: &[MotionJoint]) -> Skeleton {
+    Skeleton {
+        joints: joints
+            .iter()
+            .zip(rest_positions(joints))
+            .map(|(joint, position)| Joint {
+                name: joint.name.clone(),
+                parent: joint.parent,
+                rest: Mat4::from_translation(position),
+            })
+            .collect(),
     }
 }
 

@@ -112,6 +112,22 @@ impl RestPose {
         }
     }
 
+    /// Joint `j`'s parent.
+    pub fn parent(&self, j: usize) -> Option<usize> {
+        self.parents[j]
+    }
+
+    /// Model-space rotations for rotations `local` relative to each joint's parent.
+    pub fn world_rotations(&self, local: &[Quat]) -> Vec<Quat> {
+        let mut world = local.to_vec();
+        for &j in &self.order {
+            if let Some(p) = self.parents[j] {
+                world[j] = world[p] * local[j];
+            }
+        }
+        world
+    }
+
     /// Model-space positions for world rotations `world` with the hips at `hips_at`:
     /// forward kinematics over the rest offsets; joints above the hips keep their rest
     /// places.

@@ -1,20 +1,31 @@
 //! Motion capture at run time: a [`MotionStream`] on a character is fed the frames of a live
 //! source (a capture suit, a network feed) as they come, in the source skeleton's joint
-//! order; each update the newest frame is retargeted ([`Retargeter`]) and poses the
-//! character's joints — the same joints, by name, that its clips drive.
+//! order; each frame the newest is retargeted ([`Retargeter`]) and poses the character's
+//! joints — the same joints, by name, that its clips drive.
 //!
 //! A clip is known whole, so its feet are stood on the ground by its lowest foot over all
 //! its frames; a stream's are by the lowest its feet have gone so far (the first frame's, at
 //! first), so that a jump leaves the ground. And the performer may stand anywhere in the
 //! capture's space: the character starts where it stands, and travels as the performer does
 //! from where the first frame found them.
+//!
+//! The stream poses the joints after the clips have (in `PostUpdate`, after Bevy's
+//! animation), so a live performer takes a character over from whatever it plays. A stream
+//! that stops leaves the character in its last pose for [`MotionStream::hold`], then eases
+//! it back over [`MotionStream::ease`] into its clip, which played on beneath all along
+//! (and the joints no clip moves into their rest).
 
-use super::bvh::{JointPose, Motion, MotionJoint, world_pose};
-use super::live::feed_live_streams;
-use super::mapping::JointMap;
-use super::retarget::{RetargetError, Retargeter};
-use crate::core::template::Skeleton;
+use super::bvh::{JointPose, MotionJoint, rest_positions, skeleton_of, world_pose};
+use super::live::add_feeds;
+use super::mapping::{JointMap, JointMapOverrides, MappingError, map_joints};
+use super::record::{MotionRecording, write_recording};
+use super::retarget::{RestPose, RetargetError, Retargeter};
+use crate::core::template::{Skeleton, SkinWeights};
+use bevy::app::AnimationSystems;
 use bevy::prelude::*;
+use bevy::transform::TransformSystems;
+use std::time::Duration;
+use thiserror::Error;
 
 /// A live source of frames for the character below this entity.
 #[derive(Component)]
@@ -30,28 +41,67 @@ pub struct MotionStream {
     lowest_foot: f32,
     /// The travel over the ground the first frame found the performer at.
     start: Option<Vec3>,
+    /// The last frame's pose of the character, and when it came.
+    held: Option<HeldPose>,
+    /// Each template joint's entity below the character, found by name on the first frame.
+    joints: Vec<(usize, Entity)>,
+    /// Each template joint's rest rotation relative to its parent, and the hips' rest
+    /// translation: what the character eases back to where no clip moves a joint.
+    rest: (Vec<Quat>, Vec3),
+    /// How long the last pose is held after the stream stops.
+    pub hold: Duration,
+    /// How long the character then takes to ease back into its clip.
+    pub ease: Duration,
+}
+
+/// The pose the last frame gave, kept for the frames after it.
+struct HeldPose {
+    /// Each template joint's rotation relative to its parent.
+    local: Vec<Quat>,
+    /// The hips' translation in their parent's frame.
+    hips: Vec3,
+    came: Duration,
+    /// Whether the character has eased all the way back from it.
+    released: bool,
 }
 
 impl MotionStream {
-    /// A stream whose frames come on `source`'s skeleton (its poses are not used), to drive
-    /// `template`'s joints through `map`.
+    /// A stream whose frames come on the `source` skeleton, to drive `template`'s joints
+    /// through `map`.
     pub fn new(
-        source: &Motion,
+        source: &[MotionJoint],
         template: &Skeleton,
         map: &JointMap,
     ) -> Result<Self, RetargetError> {
-        let retargeter = Retargeter::new(&source.rest_positions(), template, map)?;
+        let retargeter = Retargeter::new(&rest_positions(source), template, map)?;
         let hips = &template.joints[retargeter.hips()];
+        let to_hips_parent = hips
+            .parent
+            .map_or(Mat4::IDENTITY, |p| template.joints[p].rest.inverse());
+        let rest_local = (template.joints.iter())
+            .map(|joint| {
+                let parent = joint
+                    .parent
+                    .map_or(Mat4::IDENTITY, |p| template.joints[p].rest);
+                let (_, rotation, _) =
+                    (parent.inverse() * joint.rest).to_scale_rotation_translation();
+                rotation.normalize()
+            })
+            .collect();
+        let rest_hips = to_hips_parent.transform_point3(hips.rest.w_axis.truncate());
         Ok(MotionStream {
-            source: source.joints.clone(),
-            to_hips_parent: hips
-                .parent
-                .map_or(Mat4::IDENTITY, |p| template.joints[p].rest.inverse()),
+            source: source.to_vec(),
+            to_hips_parent,
+            rest: (rest_local, rest_hips),
             names: template.joints.iter().map(|j| j.name.clone()).collect(),
             retargeter,
             newest: None,
             lowest_foot: f32::INFINITY,
             start: None,
+            held: None,
+            joints: Vec::new(),
+            hold: Duration::from_secs(1),
+            ease: Duration::from_millis(500),
         })
     }
 
@@ -68,51 +118,183 @@ impl MotionStream {
             );
         }
     }
+
+    /// The template's rest pose, and its joints' names.
+    pub fn template(&self) -> (&RestPose, &[String]) {
+        (self.retargeter.rest(), &self.names)
+    }
+
+    /// The template's hips joint.
+    pub fn hips(&self) -> usize {
+        self.retargeter.hips()
+    }
+
+    /// Retargets `frame` onto the template, stood on the stream's ground and started where
+    /// the character stands: each template joint's local rotation and the hips' model-space
+    /// position.
+    fn retarget(&mut self, frame: &[JointPose]) -> (Vec<Quat>, Vec3) {
+        let mut pose = self.retargeter.pose(&world_pose(&self.source, frame));
+        let lowest_foot = self.lowest_foot.min(self.retargeter.lowest_foot(&pose));
+        let travel = self.retargeter.travel(&pose).with_y(0.0);
+        let start = *self.start.get_or_insert(travel);
+        self.lowest_foot = lowest_foot;
+        pose.hips_at -= start + Vec3::Y * lowest_foot;
+        (self.retargeter.local_rotations(&pose), pose.hips_at)
+    }
+
+    /// How much of the held pose is laid over the clip at `now`: all of it until
+    /// [`Self::hold`] after the last frame, then less and less, smoothly, to none after
+    /// [`Self::ease`] more.
+    fn weight(&self, held: &HeldPose, now: Duration) -> f32 {
+        let quiet = now.saturating_sub(held.came);
+        let Some(easing) = quiet.checked_sub(self.hold) else {
+            return 1.0;
+        };
+        let t = (easing.as_secs_f32() / self.ease.as_secs_f32().max(1e-6)).min(1.0);
+        1.0 - t * t * (3.0 - 2.0 * t)
+    }
+
+    /// Each template joint's entity below `character`, by name.
+    fn find_joints(
+        &mut self,
+        character: Entity,
+        children: &Query<&Children>,
+        names: &Query<&Name>,
+    ) {
+        self.joints = children
+            .iter_descendants(character)
+            .filter_map(|entity| {
+                let name = names.get(entity).ok()?;
+                let j = self.names.iter().position(|n| n == name.as_str())?;
+                Some((j, entity))
+            })
+            .collect();
+    }
 }
 
-/// Registers the systems that feed streams from live sources ([`super::live`]) and pose
-/// streamed characters.
+/// The character a stream is to drive, for sources whose skeleton is known only once they
+/// send (VMC's performer): its skeleton, the skin that helps recognise its body parts, and
+/// any pairs of the joint map to change.
+#[derive(Clone, Debug)]
+pub struct StreamTarget {
+    pub skeleton: Skeleton,
+    pub skin: Option<SkinWeights>,
+    pub overrides: JointMapOverrides,
+}
+
+/// Why a stream's skeleton cannot drive a character.
+#[derive(Debug, Error)]
+pub enum StreamError {
+    #[error(transparent)]
+    Mapping(#[from] MappingError),
+    #[error(transparent)]
+    Retarget(#[from] RetargetError),
+}
+
+impl StreamTarget {
+    /// A stream of frames on `source`'s skeleton driving this character, through the
+    /// joint map made as for motion files.
+    pub fn stream(&self, source: &[MotionJoint]) -> Result<MotionStream, StreamError> {
+        let map = map_joints(
+            &skeleton_of(source),
+            &self.skeleton,
+            self.skin.as_ref(),
+            &self.overrides,
+        )?;
+        Ok(MotionStream::new(source, &self.skeleton, &map)?)
+    }
+}
+
+/// Registers the systems that feed streams from live sources ([`super::live`]), pose
+/// streamed characters and record them ([`super::record`]).
 #[derive(Default)]
 pub struct MotionStreamPlugin;
 
 impl Plugin for MotionStreamPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(Update, (feed_live_streams, drive_streams).chain());
+        add_feeds(app);
+        app.add_systems(
+            PostUpdate,
+            drive_streams
+                .after(AnimationSystems)
+                .before(TransformSystems::Propagate),
+        )
+        .add_observer(write_recording);
     }
 }
 
-/// Poses every streamed character from its newest frame.
+/// Poses every streamed character from its newest frame, or from the last one held.
 fn drive_streams(
-    mut streams: Query<(Entity, &mut MotionStream)>,
+    time: Res<Time>,
+    mut streams: Query<(Entity, &mut MotionStream, Option<&mut MotionRecording>)>,
     children: Query<&Children>,
     names: Query<&Name>,
     mut transforms: Query<&mut Transform>,
 ) {
-    for (character, mut stream) in &mut streams {
-        let Some(frame) = stream.newest.take() else {
+    let now = time.elapsed();
+    for (character, mut stream, recording) in &mut streams {
+        if let Some(frame) = stream.newest.take() {
+            let (local, hips_at) = stream.retarget(&frame);
+            if let Some(mut recording) = recording {
+                recording.add(now, &local, hips_at);
+            }
+            let hips = stream.to_hips_parent.transform_point3(hips_at);
+            stream.held = Some(HeldPose {
+                local,
+                hips,
+                came: now,
+                released: false,
+            });
+        }
+        let Some(held) = &stream.held else {
             continue;
         };
-        let mut pose = stream.retargeter.pose(&world_pose(&stream.source, &frame));
-        let lowest_foot = stream.lowest_foot.min(stream.retargeter.lowest_foot(&pose));
-        let travel = stream.retargeter.travel(&pose).with_y(0.0);
-        let start = *stream.start.get_or_insert(travel);
-        stream.lowest_foot = lowest_foot;
-        pose.hips_at -= start + Vec3::Y * lowest_foot;
-        let local = stream.retargeter.local_rotations(&pose);
-        let hips = stream.retargeter.hips();
-        for joint in children.iter_descendants(character) {
-            let Ok(name) = names.get(joint) else {
+        let weight = stream.weight(held, now);
+        if weight <= 0.0 && held.released {
+            // The clip (or the rest) has the joints.
+            continue;
+        }
+        if stream.joints.is_empty() {
+            stream.find_joints(character, &children, &names);
+        }
+        let mut gone = false;
+        let (hips, Some(held)) = (stream.hips(), &stream.held) else {
+            continue;
+        };
+        let (rest_local, rest_hips) = &stream.rest;
+        for &(j, entity) in &stream.joints {
+            let Ok(mut transform) = transforms.get_mut(entity) else {
+                gone = true;
                 continue;
             };
-            let Some(j) = stream.names.iter().position(|n| n == name.as_str()) else {
-                continue;
-            };
-            if let Ok(mut transform) = transforms.get_mut(joint) {
-                transform.rotation = local[j];
+            if weight >= 1.0 {
+                transform.rotation = held.local[j];
                 if j == hips {
-                    transform.translation = stream.to_hips_parent.transform_point3(pose.hips_at);
+                    transform.translation = held.hips;
                 }
+                continue;
             }
+            // What the joint eases back to: the clip's pose, where the clip moved it this
+            // frame (this system's own writes of the last frame do not count as changes);
+            // its rest, where nothing did.
+            let moved = transform.is_changed();
+            let (rotation, translation) = match moved {
+                true => (transform.rotation, transform.translation),
+                false => (rest_local[j], *rest_hips),
+            };
+            transform.rotation = rotation.slerp(held.local[j], weight);
+            if j == hips {
+                transform.translation = translation.lerp(held.hips, weight);
+            }
+        }
+        if let Some(held) = &mut stream.held {
+            // Eased all the way back: the joints were given their clip's pose or their
+            // rest this once, and are left to the clip from now.
+            held.released = weight <= 0.0;
+        }
+        if gone {
+            // A joint was despawned (the character respawned): found again next frame.
+            stream.joints.clear();
         }
     }
 }

@@ -1,0 +1,178 @@
+//! The VMC protocol (OSC over UDP), what VSeeFace, Virtual Motion Capture, Waidayo and
+//! other trackers send: each frame a bundle of the avatar's humanoid bones
+//! (`/VMC/Ext/Bone/Pos`, by Unity name), its root (`/VMC/Ext/Root/Pos`), the sender's clock
+//! (`/VMC/Ext/T`) and whether its avatar is loaded (`/VMC/Ext/OK`). Protocol:
+//! <https://protocol.vmc.info/english>.
+//!
+//! A [`VmcSource`] listens on a UDP port, on a small thread of its own. Each datagram is
+//! read whole or dropped ([`message`]): cut short, malformed or nested past reason, it is
+//! counted in the [`LiveStatus`] and changes nothing. A datagram whose clock is not past
+//! the newest seen came late or twice, and is dropped too; a sender silent for
+//! [`SILENCE`] is taken as gone, and whatever clock it comes back with is taken. The bones
+//! make the performer's skeleton ([`performer`]), which the source retargets onto its
+//! [`StreamTarget`] by the same humanoid mapping as files: the character's
+//! [`MotionStream`] is made (and made again, should the avatar change) from the first
+//! frame of each skeleton.
+
+mod message;
+mod performer;
+mod send;
+mod unity;
+
+pub use performer::{PerformerSkeleton, VmcFrame};
+pub use send::VmcEncoder;
+pub use unity::HUMAN_BONES;
+
+use super::LiveStatus;
+use super::feed::{Feed, FeedWriter};
+use crate::motion::stream::{MotionStream, StreamTarget};
+use bevy::prelude::*;
+use performer::Performer;
+use std::io::ErrorKind;
+use std::net::{SocketAddr, UdpSocket};
+use std::time::{Duration, Instant};
+
+/// The port a VMC performer (a tracker) sends to by default.
+pub const DEFAULT_PORT: u16 = 39539;
+
+/// How long a sender may be silent before it is taken as gone.
+pub const SILENCE: Duration = Duration::from_secs(1);
+
+/// How long the reading thread waits for a datagram before it looks whether it should stop.
+pub const READ_WAIT: Duration = Duration::from_millis(50);
+
+/// Put on a character (its body entity, above its joints): the VMC stream sent to
+/// `address` drives it.
+#[derive(Component)]
+#[require(LiveStatus)]
+pub struct VmcSource {
+    feed: Feed<VmcFrame>,
+    address: SocketAddr,
+    target: StreamTarget,
+    /// The skeleton the character's stream was made for, and what stopped one being made.
+    driving: Option<u64>,
+    problem: Option<String>,
+}
+
+impl VmcSource {
+    /// Listens at `address` (`0.0.0.0:39539` for trackers on other machines) for a stream
+    /// to drive `target`; an error where the port cannot be had (another program listens
+    /// there) or no thread can be started.
+    pub fn listen(address: SocketAddr, target: StreamTarget) -> std::io::Result<Self> {
+        let socket = UdpSocket::bind(address)?;
+        socket.set_read_timeout(Some(READ_WAIT))?;
+        let address = socket.local_addr()?;
+        let feed = Feed::start(format!("VMC at {address}"), move |feed| {
+            receive(&socket, &feed)
+        })?;
+        Ok(VmcSource {
+            feed,
+            address,
+            target,
+            driving: None,
+            problem: None,
+        })
+    }
+
+    /// Where it listens (the port the system gave, where it was asked for port 0).
+    pub fn address(&self) -> SocketAddr {
+        self.address
+    }
+
+    /// Drives the character with `frame`, making its stream first where the frame's
+    /// skeleton is new.
+    fn drive(
+        &mut self,
+        frame: VmcFrame,
+        stream: Option<Mut<MotionStream>>,
+        mut insert: impl FnMut(MotionStream),
+    ) {
+        let generation = frame.skeleton.generation;
+        if self.driving == Some(generation) {
+            if let Some(mut stream) = stream {
+                stream.push(frame.poses);
+            }
+            return;
+        }
+        self.driving = Some(generation);
+        match self.target.stream(&frame.skeleton.joints) {
+            Ok(mut made) => {
+                self.problem = None;
+                made.push(frame.poses);
+                match stream {
+                    Some(mut stream) => *stream = made,
+                    None => insert(made),
+                }
+            }
+            Err(e) => self.problem = Some(format!("the VMC performer's skeleton: {e}")),
+        }
+    }
+}
+
+/// The reading thread: datagrams until the source is dropped.
+fn receive(socket: &UdpSocket, feed: &FeedWriter<VmcFrame>) {
+    let mut datagram = vec![0u8; 1 << 16];
+    let mut performer = Performer::default();
+    let mut newest_clock: Option<f32> = None;
+    let mut last_heard: Option<Instant> = None;
+    while !feed.stopped() {
+        let size = match socket.recv_from(&mut datagram) {
+            Ok((size, _)) => size,
+            Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => {
+                if last_heard.is_some_and(|heard| heard.elapsed() > SILENCE) {
+                    feed.connected(false);
+                }
+                continue;
+            }
+            // Some systems report an earlier send's refusal on the next receive.
+            Err(_) => continue,
+        };
+        let back_from_silence = last_heard.is_none_or(|heard| heard.elapsed() > SILENCE);
+        last_heard = Some(Instant::now());
+        feed.connected(true);
+        let Some(updates) = message::read_packet(&datagram[..size]) else {
+            feed.dropped();
+            continue;
+        };
+        let clock = updates.iter().find_map(|update| match update {
+            message::Update::Time(t) => Some(*t),
+            _ => None,
+        });
+        if let Some(clock) = clock {
+            let late = newest_clock.is_some_and(|newest| clock <= newest);
+            if late && !back_from_silence {
+                feed.dropped();
+                continue;
+            }
+            newest_clock = Some(clock);
+        }
+        if performer.apply(&updates)
+            && let Some(frame) = performer.frame()
+        {
+            feed.arrived(frame);
+        }
+    }
+}
+
+/// Hands each VMC source's newest frame to its character's stream (making the stream where
+/// the performer's skeleton is new), and its status to its [`LiveStatus`].
+pub(super) fn feed_vmc_streams(
+    mut commands: Commands,
+    mut sources: Query<(
+        Entity,
+        &mut VmcSource,
+        Option<&mut MotionStream>,
+        &mut LiveStatus,
+    )>,
+) {
+    for (entity, mut source, stream, mut status) in &mut sources {
+        let (frame, mut now) = source.feed.take();
+        if let Some(frame) = frame {
+            source.drive(frame, stream, |made| {
+                commands.entity(entity).insert(made);
+            });
+        }
+        now.problem.clone_from(&source.problem);
+        status.set_if_neq(now);
+    }
+}
