@@ -151,7 +151,8 @@
 //!   [`core::FitSession`] re-solves moved correspondences in milliseconds, and each stage of
 //!   the paper is a function of its own.
 //! * [`motion`]: BVH files of any common dialect, mapped onto any humanoid skeleton,
-//!   retargeted, played as clips or fed live.
+//!   retargeted, played as clips or fed live from the network (VMC, BVH over TCP) and
+//!   recorded as BVH.
 //! * [`export`]: `.glb` files of a fitted character with its motions, or of its whole scene,
 //!   and the fit's report.
 //! * [`draw`]: a fitted character as Bevy mesh, image and material assets, and the room's

@@ -43,8 +43,11 @@ pub struct MotionStream {
     start: Option<Vec3>,
     /// The last frame's pose of the character, and when it came.
     held: Option<HeldPose>,
-    /// Each template joint's entity below the character, found by name on the first frame.
-    joints: Vec<(usize, Entity)>,
+    /// How much of the held pose the joints take this frame; `None` where they are left to
+    /// the clip.
+    weight: Option<f32>,
+    /// Whether the character's joints were found and linked to the stream ([`StreamJoint`]).
+    linked: bool,
     /// Each template joint's rest rotation relative to its parent, and the hips' rest
     /// translation: what the character eases back to where no clip moves a joint.
     rest: (Vec<Quat>, Vec3),
@@ -99,7 +102,8 @@ impl MotionStream {
             lowest_foot: f32::INFINITY,
             start: None,
             held: None,
-            joints: Vec::new(),
+            weight: None,
+            linked: false,
             hold: Duration::from_secs(1),
             ease: Duration::from_millis(500),
         })
@@ -154,22 +158,69 @@ impl MotionStream {
         1.0 - t * t * (3.0 - 2.0 * t)
     }
 
-    /// Each template joint's entity below `character`, by name.
-    fn find_joints(
-        &mut self,
-        character: Entity,
-        children: &Query<&Children>,
-        names: &Query<&Name>,
-    ) {
-        self.joints = children
-            .iter_descendants(character)
-            .filter_map(|entity| {
-                let name = names.get(entity).ok()?;
-                let j = self.names.iter().position(|n| n == name.as_str())?;
-                Some((j, entity))
-            })
-            .collect();
+    /// Takes the newest frame, if one came, and says how much of the held pose the joints
+    /// take this frame.
+    fn advance(&mut self, now: Duration, recording: Option<Mut<MotionRecording>>) {
+        if let Some(frame) = self.newest.take() {
+            let (local, hips_at) = self.retarget(&frame);
+            if let Some(mut recording) = recording {
+                recording.add(now, &local, hips_at);
+            }
+            let hips = self.to_hips_parent.transform_point3(hips_at);
+            self.held = Some(HeldPose {
+                local,
+                hips,
+                came: now,
+                released: false,
+            });
+        }
+        let weight = self.held.as_ref().map(|held| self.weight(held, now));
+        let Some(held) = &mut self.held else {
+            return;
+        };
+        self.weight = match weight {
+            // Eased all the way back: the joints are given their clip's pose or their rest
+            // this once, and are left to the clip from then on.
+            Some(weight) if weight <= 0.0 && held.released => None,
+            weight => weight,
+        };
+        held.released = weight.is_some_and(|w| w <= 0.0);
     }
+
+    /// Poses template joint `j`'s `transform` with the held pose, as much of it as this
+    /// frame's weight says.
+    fn pose(&self, j: usize, transform: &mut Mut<Transform>) {
+        let (Some(held), Some(weight)) = (&self.held, self.weight) else {
+            return;
+        };
+        let is_hips = j == self.hips();
+        if weight >= 1.0 {
+            transform.rotation = held.local[j];
+            if is_hips {
+                transform.translation = held.hips;
+            }
+            return;
+        }
+        // What the joint eases back to: the clip's pose, where the clip moved it this
+        // frame (this system's own writes of the last frame do not count as changes); its
+        // rest, where nothing did.
+        let (rest_local, rest_hips) = &self.rest;
+        let (rotation, translation) = match transform.is_changed() {
+            true => (transform.rotation, transform.translation),
+            false => (rest_local[j], *rest_hips),
+        };
+        transform.rotation = rotation.slerp(held.local[j], weight);
+        if is_hips {
+            transform.translation = translation.lerp(held.hips, weight);
+        }
+    }
+}
+
+/// On a joint below a streamed character: which stream poses it, as which template joint.
+#[derive(Component, Clone, Copy, Debug)]
+pub struct StreamJoint {
+    pub stream: Entity,
+    pub joint: usize,
 }
 
 /// The character a stream is to drive, for sources whose skeleton is known only once they
@@ -215,7 +266,8 @@ impl Plugin for MotionStreamPlugin {
         add_feeds(app);
         app.add_systems(
             PostUpdate,
-            drive_streams
+            (link_stream_joints, advance_streams, pose_stream_joints)
+                .chain()
                 .after(AnimationSystems)
                 .before(TransformSystems::Propagate),
         )
@@ -223,78 +275,53 @@ impl Plugin for MotionStreamPlugin {
     }
 }
 
-/// Poses every streamed character from its newest frame, or from the last one held.
-fn drive_streams(
-    time: Res<Time>,
-    mut streams: Query<(Entity, &mut MotionStream, Option<&mut MotionRecording>)>,
+/// Links each new stream's template joints, found by name below its character, to it.
+fn link_stream_joints(
+    mut commands: Commands,
+    mut streams: Query<(Entity, &mut MotionStream)>,
     children: Query<&Children>,
     names: Query<&Name>,
-    mut transforms: Query<&mut Transform>,
 ) {
-    let now = time.elapsed();
-    for (character, mut stream, recording) in &mut streams {
-        if let Some(frame) = stream.newest.take() {
-            let (local, hips_at) = stream.retarget(&frame);
-            if let Some(mut recording) = recording {
-                recording.add(now, &local, hips_at);
-            }
-            let hips = stream.to_hips_parent.transform_point3(hips_at);
-            stream.held = Some(HeldPose {
-                local,
-                hips,
-                came: now,
-                released: false,
-            });
-        }
-        let Some(held) = &stream.held else {
-            continue;
-        };
-        let weight = stream.weight(held, now);
-        if weight <= 0.0 && held.released {
-            // The clip (or the rest) has the joints.
+    for (character, mut stream) in &mut streams {
+        if stream.linked {
             continue;
         }
-        if stream.joints.is_empty() {
-            stream.find_joints(character, &children, &names);
-        }
-        let mut gone = false;
-        let (hips, Some(held)) = (stream.hips(), &stream.held) else {
-            continue;
-        };
-        let (rest_local, rest_hips) = &stream.rest;
-        for &(j, entity) in &stream.joints {
-            let Ok(mut transform) = transforms.get_mut(entity) else {
-                gone = true;
+        for entity in children.iter_descendants(character) {
+            let Ok(name) = names.get(entity) else {
                 continue;
             };
-            if weight >= 1.0 {
-                transform.rotation = held.local[j];
-                if j == hips {
-                    transform.translation = held.hips;
-                }
-                continue;
+            if let Some(joint) = stream.names.iter().position(|n| n == name.as_str()) {
+                let link = StreamJoint {
+                    stream: character,
+                    joint,
+                };
+                commands.entity(entity).insert(link);
+                stream.linked = true;
             }
-            // What the joint eases back to: the clip's pose, where the clip moved it this
-            // frame (this system's own writes of the last frame do not count as changes);
-            // its rest, where nothing did.
-            let moved = transform.is_changed();
-            let (rotation, translation) = match moved {
-                true => (transform.rotation, transform.translation),
-                false => (rest_local[j], *rest_hips),
-            };
-            transform.rotation = rotation.slerp(held.local[j], weight);
-            if j == hips {
-                transform.translation = translation.lerp(held.hips, weight);
-            }
-        }
-        if let Some(held) = &mut stream.held {
-            // Eased all the way back: the joints were given their clip's pose or their
-            // rest this once, and are left to the clip from now.
-            held.released = weight <= 0.0;
-        }
-        if gone {
-            // A joint was despawned (the character respawned): found again next frame.
-            stream.joints.clear();
         }
     }
+}
+
+/// Retargets every stream's newest frame, where one came, on the task pool's threads.
+fn advance_streams(
+    time: Res<Time>,
+    mut streams: Query<(&mut MotionStream, Option<&mut MotionRecording>)>,
+) {
+    let now = time.elapsed();
+    streams
+        .par_iter_mut()
+        .for_each(|(mut stream, recording)| stream.advance(now, recording));
+}
+
+/// Poses every streamed joint from its stream's held pose, on the task pool's threads (as
+/// Bevy's animation poses its targets).
+fn pose_stream_joints(
+    streams: Query<&MotionStream>,
+    mut joints: Query<(&StreamJoint, &mut Transform)>,
+) {
+    joints.par_iter_mut().for_each(|(link, mut transform)| {
+        if let Ok(stream) = streams.get(link.stream) {
+            stream.pose(link.joint, &mut transform);
+        }
+    });
 }

@@ -2,8 +2,8 @@
 //! poses, the sender's clock and whether its avatar is loaded. Every other address (blend
 //! shapes, cameras, trackers) is left alone. A packet is read whole or not at all: one
 //! message that is not as the protocol says (too few arguments, a number that is not
-//! finite, a rotation of no length) makes the whole packet malformed, so a frame is never
-//! half from a broken packet.
+//! finite, a rotation of no length, a place kilometres away) makes the whole packet
+//! malformed, so a frame is never half from a broken packet.
 
 use super::unity::{bone_index, mirrored_position, mirrored_rotation};
 use bevy::math::{Quat, Vec3};
@@ -26,6 +26,10 @@ pub enum Update {
     /// `/VMC/Ext/OK`: whether the sender's avatar is loaded.
     Loaded(bool),
 }
+
+/// The farthest a bone or root may be from its parent or the sender's origin (metres): a
+/// tracking space is a room, a stage at most; farther is a broken number.
+const FARTHEST: f32 = 1.0e4;
 
 /// How deep bundles and argument arrays may nest. A VMC sender nests a bundle or two;
 /// `rosc` decodes (and Rust drops) nested ones recursively, so a datagram of thousands of
@@ -111,12 +115,16 @@ fn pose(args: &[OscType]) -> Option<(Vec3, Quat)> {
         *number_out = number(arg)?;
     }
     let [px, py, pz, qx, qy, qz, qw] = numbers;
+    let position = Vec3::new(px, py, pz);
+    // A rotation of no length has no direction; one whose length overflows has none left
+    // once normalised.
     let rotation = Quat::from_xyzw(qx, qy, qz, qw);
-    if rotation.length_squared() < 1e-12 {
+    let length = rotation.length_squared();
+    if position.abs().max_element() > FARTHEST || !(1e-12..f32::INFINITY).contains(&length) {
         return None;
     }
     Some((
-        mirrored_position(Vec3::new(px, py, pz)),
+        mirrored_position(position),
         mirrored_rotation(rotation.normalize()),
     ))
 }
@@ -239,6 +247,55 @@ mod tests {
             assert_eq!(read_packet(&encode(packet)), None);
         }
         assert_eq!(read_packet(b"/VMC/Ext/T\0\0,f"), None);
+    }
+
+    #[test]
+    fn a_packet_with_any_of_its_bytes_changed_is_read_or_refused_never_a_panic() {
+        let turn = [0.1, 0.2, 0.3, 0.9];
+        let packet = encode(bundle(vec![
+            message("/VMC/Ext/OK", vec![OscType::Int(1)]),
+            message("/VMC/Ext/T", vec![OscType::Float(3.0)]),
+            bone("Hips", [0.0, 0.9, 0.0, turn[0], turn[1], turn[2], turn[3]]),
+            bone(
+                "LeftUpperArm",
+                [0.2, 0.0, 0.0, turn[0], turn[1], turn[2], turn[3]],
+            ),
+        ]));
+        // A small seeded generator, so that every run changes the same bytes.
+        let mut state = 2026u64;
+        let mut next = |below: usize| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 33) % below as u64) as usize
+        };
+        let (mut read, mut refused) = (0, 0);
+        for _ in 0..5000 {
+            let mut changed = packet.clone();
+            for _ in 0..1 + next(4) {
+                let at = next(changed.len());
+                changed[at] = next(256) as u8;
+            }
+            match read_packet(&changed) {
+                Some(updates) => {
+                    read += 1;
+                    // What is read is as the protocol says: finite, and turns of unit length.
+                    for update in updates {
+                        if let Update::Bone {
+                            position, rotation, ..
+                        } = update
+                        {
+                            assert!(position.is_finite() && rotation.is_normalized());
+                        }
+                    }
+                }
+                None => refused += 1,
+            }
+        }
+        assert!(
+            read > 100 && refused > 100,
+            "{read} read, {refused} refused"
+        );
     }
 
     #[test]
