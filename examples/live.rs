@@ -271,25 +271,11 @@ fn report(time: Res<Time>, mut last: Local<f32>, sources: Query<&LiveStatus>) {
     }
 }
 
-/// As the app ends, its recordings are finished (written).
-fn finish_recordings(
-    mut commands: Commands,
-    mut exits: MessageReader<AppExit>,
-    recordings: Query<Entity, With<MotionRecording>>,
-) {
-    if exits.read().next().is_some() {
-        for entity in &recordings {
-            commands.entity(entity).remove::<MotionRecording>();
-        }
-    }
-}
-
 fn add_scene(app: &mut App, stream: Stream) {
     app.insert_resource(stream)
         .add_plugins(PictureCharacterPlugins)
         .add_systems(Startup, setup)
-        .add_systems(Update, (on_fitted, report))
-        .add_systems(Last, finish_recordings);
+        .add_systems(Update, (on_fitted, report));
 }
 
 fn headless(args: &Arguments, stream: Stream) -> Result<(), String> {
@@ -324,6 +310,7 @@ fn headless(args: &Arguments, stream: Stream) -> Result<(), String> {
             args.out.display()
         );
     }
+    // The headless renderer does not exit as an app does: the recording is finished here.
     let recording: Vec<Entity> = (world.query_filtered::<Entity, With<MotionRecording>>())
         .iter(world)
         .collect();

@@ -46,10 +46,17 @@ fn rotations(app: &App, joints: &[Entity]) -> Vec<Quat> {
         .collect()
 }
 
+/// The angle between two rotations, read from the turn between them: its axis part's
+/// length is the sine of half the angle, which keeps small angles that an arc cosine would
+/// round to a milliradian.
+fn angle(a: Quat, b: Quat) -> f32 {
+    2.0 * (a.inverse() * b).xyz().length().min(1.0).asin()
+}
+
 /// The largest angle between two poses' joint rotations.
 fn farthest(a: &[Quat], b: &[Quat]) -> f32 {
     (a.iter().zip(b))
-        .map(|(a, b)| a.angle_between(*b))
+        .map(|(a, b)| angle(*a, *b))
         .fold(0.0, f32::max)
 }
 
@@ -96,8 +103,8 @@ fn a_stream_takes_over_from_the_clip_holds_its_last_pose_then_eases_back_into_th
         app.update();
         let (now, clip) = (rotations(&app, &joints), rotations(&app, &clip_joints));
         let share: Vec<f32> = (0..joints.len())
-            .filter(|&j| held[j].angle_between(clip[j]) > 0.2)
-            .map(|j| now[j].angle_between(clip[j]) / held[j].angle_between(clip[j]))
+            .filter(|&j| angle(held[j], clip[j]) > 0.2)
+            .map(|j| angle(now[j], clip[j]) / angle(held[j], clip[j]))
             .collect();
         assert!(!share.is_empty(), "the wave and the walk differ");
         let (low, high) = (
@@ -108,34 +115,41 @@ fn a_stream_takes_over_from_the_clip_holds_its_last_pose_then_eases_back_into_th
         shares.push(high);
     }
     eprintln!("the held pose's share while easing back: {shares:?}");
-    assert!(shares.windows(2).all(|s| s[1] <= s[0] + 2e-3), "{shares:?}");
+    assert!(shares.windows(2).all(|s| s[1] <= s[0] + 1e-4), "{shares:?}");
     assert!(
         shares[0] > 0.9 && shares[8] < 0.8 && shares[8] > 0.2,
         "{shares:?}"
     );
-    // …until the clip has the joints again, where it is now (to the rounding of f32's
-    // arc cosine near 1).
+    // …until the clip has the joints again, where it is now.
     let left = farthest(&rotations(&app, &joints), &rotations(&app, &clip_joints));
-    assert!(left < 1e-3, "{left} rad from the clip");
+    assert!(left < 1e-5, "{left} rad from the clip");
+}
+
+/// An app streaming the walk's first `frames` frames to a character recording them to
+/// `file` in the tests' output folder (not written yet); the character and the path.
+fn recorded_walk(walk: &Walk, file: &str, frames: usize) -> (App, Entity, std::path::PathBuf) {
+    let skeleton = walk.template.skeleton.as_ref().unwrap();
+    let path = crate::common::output_dir().join(file);
+    let _ = std::fs::remove_file(&path);
+    let mut app = app();
+    let world = app.world_mut();
+    let character = world
+        .spawn((stream_of(walk), MotionRecording::to(&path)))
+        .id();
+    spawn_joints(world, skeleton, character);
+    for frame in 0..frames {
+        push(&mut app, character, walk, frame);
+        app.update();
+    }
+    (app, character, path)
 }
 
 #[test]
 fn a_recorded_stream_is_a_bvh_file_on_the_characters_skeleton_that_plays_as_it_was_streamed() {
     let walk = walk_on_the_mannequin();
     let skeleton = walk.template.skeleton.as_ref().unwrap();
-    let path = crate::common::output_dir().join("recorded_walk.bvh");
-    let _ = std::fs::remove_file(&path);
-    let mut app = app();
-    let world = app.world_mut();
-    let character = world
-        .spawn((stream_of(&walk), MotionRecording::to(&path)))
-        .id();
-    spawn_joints(world, skeleton, character);
     let frames = 30;
-    for frame in 0..frames {
-        push(&mut app, character, &walk, frame);
-        app.update();
-    }
+    let (mut app, character, path) = recorded_walk(&walk, "recorded_walk.bvh", frames);
     app.world_mut()
         .entity_mut(character)
         .remove::<MotionRecording>();
@@ -163,11 +177,22 @@ fn a_recorded_stream_is_a_bvh_file_on_the_characters_skeleton_that_plays_as_it_w
         worst = worst.max(farthest(a, b));
     }
     eprintln!("recorded against streamed: {worst:.2e} rad at worst");
-    assert!(worst < 1e-3, "{worst}");
+    assert!(worst < 1e-4, "{worst}");
     // Its hips travel as the stream's did from where it started.
     let travel = |m: &bevy_picture_character::motion::retarget::Retargeted, f: usize| {
         m.hips_position(f) - m.hips_position(0)
     };
     let drift = travel(&played, frames - 1).distance(travel(&walk.moved, frames - 1));
     assert!(drift < 1e-3, "{drift} m");
+}
+
+#[test]
+fn a_recording_is_written_when_the_app_exits() {
+    let walk = walk_on_the_mannequin();
+    let (mut app, _, path) = recorded_walk(&walk, "recorded_on_exit.bvh", 4);
+    assert!(!path.exists(), "written before the end");
+    app.world_mut().write_message(AppExit::Success);
+    app.update();
+    let recorded = Motion::load(&path, &MotionOptions::default()).unwrap();
+    assert_eq!(recorded.frame_count(), 4);
 }

@@ -101,7 +101,7 @@ fn datagrams_lost_late_twice_cut_short_or_malformed_are_dropped_and_counted() {
     let mut clock = 0.0f32;
     for i in 0..300 {
         let frame = walk.motion.frame(network.next(walk.motion.frame_count()));
-        clock += 1.0;
+        clock += 1.0 / 60.0;
         let packet = tracker.packet(&walk, frame, clock);
         match network.next(10) {
             // Lost: never sent; its clock passes.
@@ -138,7 +138,7 @@ fn datagrams_lost_late_twice_cut_short_or_malformed_are_dropped_and_counted() {
             }
             // Overtaken by the next: it comes after a newer one, and is late.
             5 => {
-                clock += 1.0;
+                clock += 1.0 / 60.0;
                 tracker.send(&tracker.packet(&walk, frame, clock));
                 tracker.send(&packet);
                 frames += 1;
@@ -190,6 +190,26 @@ fn a_tracker_that_goes_quiet_is_followed_again_when_it_comes_back_with_its_clock
         "{status:?}"
     );
     assert_eq!(status.dropped, 0, "{status:?}");
+}
+
+#[test]
+fn a_tracker_started_again_without_a_pause_is_followed_from_its_new_clock() {
+    let walk = walk_on_the_mannequin();
+    let (mut app, character, _, address) = vmc_character(&walk);
+    let tracker = Tracker::new(&walk, address);
+    let clocks = [50.0, 50.5, 51.0, 0.0, 0.5, 1.0];
+    for (f, clock) in clocks.into_iter().enumerate() {
+        tracker.send(&tracker.packet(&walk, walk.motion.frame(f), clock));
+        let status = update_until(&mut app, character, |s| s.frames == f as u64 + 1);
+        assert_eq!(status.frames, f as u64 + 1, "{status:?}");
+    }
+    // But a frame only a little older than the newest came late, and is dropped.
+    tracker.send(&tracker.packet(&walk, walk.motion.frame(6), 0.75));
+    let status = update_until(&mut app, character, |s| s.dropped == 1);
+    assert_eq!(
+        (status.frames, status.dropped, status.connections),
+        (6, 1, 1)
+    );
 }
 
 #[test]

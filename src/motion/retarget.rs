@@ -74,6 +74,7 @@ impl Retargeted {
 
 /// A skeleton's rest pose as rotations and positions in model space, and each joint's
 /// offset from its parent in the parent's frame.
+#[derive(Clone, Debug)]
 pub struct RestPose {
     pub rotations: Vec<Quat>,
     pub positions: Vec<Vec3>,

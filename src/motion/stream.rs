@@ -18,7 +18,7 @@
 use super::bvh::{JointPose, MotionJoint, rest_positions, skeleton_of, world_pose};
 use super::live::add_feeds;
 use super::mapping::{JointMap, JointMapOverrides, MappingError, map_joints};
-use super::record::{MotionRecording, write_recording};
+use super::record::{MotionRecording, finish_recordings_on_exit, write_recording};
 use super::retarget::{RestPose, RetargetError, Retargeter};
 use crate::core::template::{Skeleton, SkinWeights};
 use bevy::app::AnimationSystems;
@@ -58,6 +58,7 @@ pub struct MotionStream {
 }
 
 /// The pose the last frame gave, kept for the frames after it.
+#[derive(Clone)]
 struct HeldPose {
     /// Each template joint's rotation relative to its parent.
     local: Vec<Quat>,
@@ -123,6 +124,20 @@ impl MotionStream {
         }
     }
 
+    /// Carries on from `old`, a stream of another skeleton driving the same character (a
+    /// performer's new avatar): its settings, its ground and start, its held pose and its
+    /// joints.
+    pub fn continue_from(&mut self, old: &MotionStream) {
+        self.hold = old.hold;
+        self.ease = old.ease;
+        self.lowest_foot = old.lowest_foot;
+        self.start = old.start;
+        if self.names == old.names {
+            self.held = old.held.clone();
+            self.linked = old.linked;
+        }
+    }
+
     /// The template's rest pose, and its joints' names.
     pub fn template(&self) -> (&RestPose, &[String]) {
         (self.retargeter.rest(), &self.names)
@@ -164,7 +179,7 @@ impl MotionStream {
         if let Some(frame) = self.newest.take() {
             let (local, hips_at) = self.retarget(&frame);
             if let Some(mut recording) = recording {
-                recording.add(now, &local, hips_at);
+                recording.add(now, &local, hips_at, self);
             }
             let hips = self.to_hips_parent.transform_point3(hips_at);
             self.held = Some(HeldPose {
@@ -187,9 +202,25 @@ impl MotionStream {
         held.released = weight.is_some_and(|w| w <= 0.0);
     }
 
+    /// Whether the character eases back into its clip at `now`: its joints are given their
+    /// rest before the clip poses them, so that what the clip leaves alone eases back to
+    /// it.
+    fn easing(&self, now: Duration) -> bool {
+        (self.held.as_ref()).is_some_and(|held| !held.released && self.weight(held, now) < 1.0)
+    }
+
+    /// Template joint `j`'s rest.
+    fn unpose(&self, j: usize, transform: &mut Transform) {
+        let (rest_local, rest_hips) = &self.rest;
+        transform.rotation = rest_local[j];
+        if j == self.hips() {
+            transform.translation = *rest_hips;
+        }
+    }
+
     /// Poses template joint `j`'s `transform` with the held pose, as much of it as this
-    /// frame's weight says.
-    fn pose(&self, j: usize, transform: &mut Mut<Transform>) {
+    /// frame's weight says, over what the clip (or the rest) made of it.
+    fn pose(&self, j: usize, transform: &mut Transform) {
         let (Some(held), Some(weight)) = (&self.held, self.weight) else {
             return;
         };
@@ -201,17 +232,9 @@ impl MotionStream {
             }
             return;
         }
-        // What the joint eases back to: the clip's pose, where the clip moved it this
-        // frame (this system's own writes of the last frame do not count as changes); its
-        // rest, where nothing did.
-        let (rest_local, rest_hips) = &self.rest;
-        let (rotation, translation) = match transform.is_changed() {
-            true => (transform.rotation, transform.translation),
-            false => (rest_local[j], *rest_hips),
-        };
-        transform.rotation = rotation.slerp(held.local[j], weight);
+        transform.rotation = transform.rotation.slerp(held.local[j], weight);
         if is_hips {
-            transform.translation = translation.lerp(held.hips, weight);
+            transform.translation = transform.translation.lerp(held.hips, weight);
         }
     }
 }
@@ -266,26 +289,37 @@ impl Plugin for MotionStreamPlugin {
         add_feeds(app);
         app.add_systems(
             PostUpdate,
-            (link_stream_joints, advance_streams, pose_stream_joints)
-                .chain()
-                .after(AnimationSystems)
-                .before(TransformSystems::Propagate),
+            (
+                (link_stream_joints, unpose_easing_joints)
+                    .chain()
+                    .before(AnimationSystems),
+                (advance_streams, pose_stream_joints)
+                    .chain()
+                    .after(AnimationSystems)
+                    .before(TransformSystems::Propagate),
+            ),
         )
+        .add_systems(Last, finish_recordings_on_exit)
         .add_observer(write_recording);
     }
 }
 
-/// Links each new stream's template joints, found by name below its character, to it.
+/// Links each new stream's template joints, found by name below its character, to it; and
+/// every stream's again where named entities were spawned (a character's model spawned
+/// again, say).
 fn link_stream_joints(
     mut commands: Commands,
     mut streams: Query<(Entity, &mut MotionStream)>,
     children: Query<&Children>,
     names: Query<&Name>,
+    named: Query<(), Added<Name>>,
 ) {
+    let spawned = !named.is_empty();
     for (character, mut stream) in &mut streams {
-        if stream.linked {
+        if stream.linked && !spawned {
             continue;
         }
+        let hips = stream.hips();
         for entity in children.iter_descendants(character) {
             let Ok(name) = names.get(entity) else {
                 continue;
@@ -296,15 +330,33 @@ fn link_stream_joints(
                     joint,
                 };
                 commands.entity(entity).insert(link);
-                stream.linked = true;
+                // Linked once the hips are: those the stream moves the character by.
+                stream.linked |= joint == hips;
             }
         }
     }
 }
 
+/// Gives the joints of every character easing back into its clip their rest, before the
+/// clip poses them.
+fn unpose_easing_joints(
+    time: Res<Time<Real>>,
+    streams: Query<&MotionStream>,
+    mut joints: Query<(&StreamJoint, &mut Transform)>,
+) {
+    let now = time.elapsed();
+    joints.par_iter_mut().for_each(|(link, mut transform)| {
+        if let Ok(stream) = streams.get(link.stream)
+            && stream.easing(now)
+        {
+            stream.unpose(link.joint, &mut transform);
+        }
+    });
+}
+
 /// Retargets every stream's newest frame, where one came, on the task pool's threads.
 fn advance_streams(
-    time: Res<Time>,
+    time: Res<Time<Real>>,
     mut streams: Query<(&mut MotionStream, Option<&mut MotionRecording>)>,
 ) {
     let now = time.elapsed();
@@ -320,7 +372,10 @@ fn pose_stream_joints(
     mut joints: Query<(&StreamJoint, &mut Transform)>,
 ) {
     joints.par_iter_mut().for_each(|(link, mut transform)| {
-        if let Ok(stream) = streams.get(link.stream) {
+        // Only what is posed is touched: a joint left to its clip is not marked changed.
+        if let Ok(stream) = streams.get(link.stream)
+            && stream.weight.is_some()
+        {
             stream.pose(link.joint, &mut transform);
         }
     });

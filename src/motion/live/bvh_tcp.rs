@@ -8,20 +8,18 @@
 //! come, and parses each into a frame the hierarchy's way ([`FrameLayout`]). A line that is
 //! not a frame (cut short, too long, not numbers, a number that is not finite) is dropped
 //! and counted; a connection that ends or cannot be made is tried again every
-//! [`RECONNECT_EVERY`]. Dropping the component stops the thread: within [`READ_WAIT`] while
-//! connected, within [`CONNECT_WAIT`] and [`RECONNECT_EVERY`] while it tries to connect.
+//! [`RECONNECT_EVERY`]. Dropping the component stops the thread: within
+//! [`super::READ_WAIT`] while connected, within [`CONNECT_WAIT`] and [`RECONNECT_EVERY`]
+//! while it tries to connect.
 
 use super::LiveStatus;
-use super::feed::{Feed, FeedWriter};
+use super::feed::{Feed, FeedWriter, READ_WAIT};
 use crate::motion::bvh::{FrameLayout, JointPose, Motion, MotionJoint};
 use crate::motion::stream::MotionStream;
 use bevy::prelude::*;
 use std::io::{ErrorKind, Read};
 use std::net::{SocketAddr, TcpStream};
 use std::time::Duration;
-
-/// How long the reading thread waits for bytes before it looks whether it should stop.
-pub const READ_WAIT: Duration = Duration::from_millis(50);
 
 /// How long a connection may take to be made, and how long after one fails or ends the
 /// next is tried.
@@ -165,11 +163,10 @@ pub(super) fn feed_bvh_tcp_streams(
     mut sources: Query<(&BvhTcpSource, &mut MotionStream, &mut LiveStatus)>,
 ) {
     for (source, mut stream, mut status) in &mut sources {
-        let (frame, now) = source.feed.take();
-        if let Some(frame) = frame {
+        if let Some(frame) = source.feed.take() {
             stream.push(frame);
         }
-        status.set_if_neq(now);
+        source.feed.report(&mut status, None);
     }
 }
 

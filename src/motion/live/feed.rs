@@ -3,6 +3,7 @@
 //! [`Feed`]; dropping the component tells the thread to stop.
 
 use super::LiveStatus;
+use bevy::prelude::{DetectChangesMut, Mut};
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
@@ -23,6 +24,9 @@ impl<F> Shared<F> {
         }
     }
 }
+
+/// How long a reading thread waits for bytes before it looks whether it should stop.
+pub const READ_WAIT: Duration = Duration::from_millis(50);
 
 fn lock<F>(shared: &Mutex<Shared<F>>) -> MutexGuard<'_, Shared<F>> {
     shared.lock().unwrap_or_else(PoisonError::into_inner)
@@ -51,18 +55,35 @@ impl<F: Send + 'static> Feed<F> {
             shared: Arc::clone(&shared),
             stop: Arc::clone(&stop),
         };
-        std::thread::Builder::new()
-            .name(name)
-            .spawn(move || read(writer))?;
+        let on_fault = Arc::clone(&shared);
+        std::thread::Builder::new().name(name).spawn(move || {
+            // Should the reader meet a fault of its own, the source says so rather than go
+            // quiet looking connected.
+            if std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| read(writer))).is_err() {
+                let status = &mut lock(&on_fault).status;
+                status.connected = false;
+                status.problem = Some("the source's reading thread stopped on a fault".into());
+            }
+        })?;
         Ok(Feed { shared, stop })
     }
 
-    /// The newest frame not yet taken, and the status now.
-    pub fn take(&self) -> (Option<F>, LiveStatus) {
+    /// The newest frame not yet taken.
+    pub fn take(&self) -> Option<F> {
+        lock(&self.shared).newest.take()
+    }
+
+    /// The status now, into `status`: with `problem` (the frame's side's) where the reader
+    /// has none.
+    pub fn report(&self, status: &mut Mut<LiveStatus>, problem: Option<&String>) {
         let mut shared = lock(&self.shared);
         shared.forget_arrivals_before(Instant::now());
         shared.status.frames_per_second = shared.arrivals.len() as f32;
-        (shared.newest.take(), shared.status.clone())
+        let mut now = shared.status.clone();
+        if now.problem.is_none() {
+            now.problem = problem.cloned();
+        }
+        status.set_if_neq(now);
     }
 }
 

@@ -17,6 +17,8 @@ pub mod bvh_tcp;
 mod feed;
 pub mod vmc;
 
+pub use feed::READ_WAIT;
+
 use bevy::prelude::*;
 
 /// How a live source is doing: whether its sender is there, how many frames it has taken

@@ -180,18 +180,12 @@ fn arrays_nest_within(message: &[u8], levels: usize) -> bool {
 
 #[cfg(test)]
 mod tests {
+    use super::super::send::message;
     use super::*;
     use rosc::{OscBundle, OscTime};
 
     fn encode(packet: OscPacket) -> Vec<u8> {
         rosc::encoder::encode(&packet).unwrap()
-    }
-
-    fn message(addr: &str, args: Vec<OscType>) -> OscPacket {
-        OscPacket::Message(OscMessage {
-            addr: addr.into(),
-            args,
-        })
     }
 
     fn bone(name: &str, values: [f32; 7]) -> OscPacket {

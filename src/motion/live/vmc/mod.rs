@@ -7,8 +7,10 @@
 //! A [`VmcSource`] listens on a UDP port, on a small thread of its own. Each datagram is
 //! read whole or dropped ([`message`]): cut short, malformed or nested past reason, it is
 //! counted in the [`LiveStatus`] and changes nothing. A datagram whose clock is not past
-//! the newest seen came late or twice, and is dropped too; a sender silent for
-//! [`SILENCE`] is taken as gone, and whatever clock it comes back with is taken. The bones
+//! the newest seen came late or twice, and is dropped too (a clock gone back by more than
+//! [`RESTARTED`] is a sender started again, and followed); a sender silent for [`SILENCE`]
+//! is taken as gone, and whatever clock it comes back with is taken. A port is free again
+//! [`READ_WAIT`] after its source is dropped. The bones
 //! make the performer's skeleton ([`performer`]), which the source retargets onto its
 //! [`StreamTarget`] by the same humanoid mapping as files: the character's
 //! [`MotionStream`] is made (and made again, should the avatar change) from the first
@@ -24,7 +26,7 @@ pub use send::VmcEncoder;
 pub use unity::HUMAN_BONES;
 
 use super::LiveStatus;
-use super::feed::{Feed, FeedWriter};
+use super::feed::{Feed, FeedWriter, READ_WAIT};
 use crate::motion::stream::{MotionStream, StreamTarget};
 use bevy::prelude::*;
 use performer::Performer;
@@ -38,8 +40,10 @@ pub const DEFAULT_PORT: u16 = 39539;
 /// How long a sender may be silent before it is taken as gone.
 pub const SILENCE: Duration = Duration::from_secs(1);
 
-/// How long the reading thread waits for a datagram before it looks whether it should stop.
-pub const READ_WAIT: Duration = Duration::from_millis(50);
+/// How far a sender's clock may go back and still be its own, a datagram overtaken on the
+/// way; farther back, the sender started again (or its clock wrapped), and is followed from
+/// there.
+pub const RESTARTED: f32 = 0.5;
 
 /// Put on a character (its body entity, above its joints): the VMC stream sent to
 /// `address` drives it.
@@ -88,23 +92,28 @@ impl VmcSource {
         mut insert: impl FnMut(MotionStream),
     ) {
         let generation = frame.skeleton.generation;
-        if self.driving == Some(generation) {
-            if let Some(mut stream) = stream {
-                stream.push(frame.poses);
-            }
-            return;
-        }
-        self.driving = Some(generation);
-        match self.target.stream(&frame.skeleton.joints) {
-            Ok(mut made) => {
-                self.problem = None;
-                made.push(frame.poses);
-                match stream {
-                    Some(mut stream) => *stream = made,
-                    None => insert(made),
+        match stream {
+            Some(mut stream) if self.driving == Some(generation) => stream.push(frame.poses),
+            // A skeleton that could not drive the character is not tried again until the
+            // avatar changes.
+            None if self.driving == Some(generation) && self.problem.is_some() => {}
+            stream => {
+                self.driving = Some(generation);
+                match self.target.stream(&frame.skeleton.joints) {
+                    Ok(mut made) => {
+                        self.problem = None;
+                        made.push(frame.poses);
+                        match stream {
+                            Some(mut stream) => {
+                                made.continue_from(&stream);
+                                *stream = made;
+                            }
+                            None => insert(made),
+                        }
+                    }
+                    Err(e) => self.problem = Some(format!("the VMC performer's skeleton: {e}")),
                 }
             }
-            Err(e) => self.problem = Some(format!("the VMC performer's skeleton: {e}")),
         }
     }
 }
@@ -127,19 +136,21 @@ fn receive(socket: &UdpSocket, feed: &FeedWriter<VmcFrame>) {
             // Some systems report an earlier send's refusal on the next receive.
             Err(_) => continue,
         };
-        let back_from_silence = last_heard.is_none_or(|heard| heard.elapsed() > SILENCE);
-        last_heard = Some(Instant::now());
-        feed.connected(true);
         let Some(updates) = message::read_packet(&datagram[..size]) else {
             feed.dropped();
             continue;
         };
+        // Only VMC counts as the sender being there (not a port scanner's probe).
+        let back_from_silence = last_heard.is_none_or(|heard| heard.elapsed() > SILENCE);
+        last_heard = Some(Instant::now());
+        feed.connected(true);
         let clock = updates.iter().find_map(|update| match update {
             message::Update::Time(t) => Some(*t),
             _ => None,
         });
         if let Some(clock) = clock {
-            let late = newest_clock.is_some_and(|newest| clock <= newest);
+            let late =
+                newest_clock.is_some_and(|newest| clock <= newest && newest - clock < RESTARTED);
             if late && !back_from_silence {
                 feed.dropped();
                 continue;
@@ -166,13 +177,11 @@ pub(super) fn feed_vmc_streams(
     )>,
 ) {
     for (entity, mut source, stream, mut status) in &mut sources {
-        let (frame, mut now) = source.feed.take();
-        if let Some(frame) = frame {
+        if let Some(frame) = source.feed.take() {
             source.drive(frame, stream, |made| {
                 commands.entity(entity).insert(made);
             });
         }
-        now.problem.clone_from(&source.problem);
-        status.set_if_neq(now);
+        source.feed.report(&mut status, source.problem.as_ref());
     }
 }

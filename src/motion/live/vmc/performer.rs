@@ -11,9 +11,11 @@ use crate::motion::bvh::{JointPose, MotionJoint};
 use bevy::math::{Quat, Vec3};
 use std::sync::Arc;
 
-/// How far a bone's offset may move (metres) before it is another avatar's: well above a
-/// sender's rounding, well below any two avatars' difference.
-const SAME_OFFSET: f32 = 1e-3;
+/// How far a bone's offset may move before it is another avatar's: 2 mm, or 2% of the
+/// bone's length, whichever is more; well above a sender's rounding and a calibration's
+/// small stretches, well below any two avatars' difference.
+const SAME_OFFSET: f32 = 2e-3;
+const SAME_OFFSET_SHARE: f32 = 0.02;
 
 /// The skeleton a stream's bones make: motion joints (parents first) and the bone each is.
 #[derive(Debug, PartialEq)]
@@ -80,29 +82,29 @@ impl Performer {
     /// The pose now, on the skeleton the bones sent so far make; `None` until the hips
     /// came.
     pub fn frame(&mut self) -> Option<VmcFrame> {
-        let hips = self.bones[0]?;
+        self.bones[0]?;
         if !self.skeleton.as_ref().is_some_and(|s| self.fits(s)) {
             self.generations += 1;
             self.skeleton = Some(Arc::new(self.learned(self.generations)));
         }
         let skeleton = Arc::clone(self.skeleton.as_ref()?);
         let (root_at, root_turn) = self.root;
+        // Every bone of the skeleton is there: it fits them.
         let poses = (skeleton.joints.iter().zip(&skeleton.bones))
             .map(|(joint, &bone)| {
-                let (position, rotation) = self.bones[bone].unwrap_or(hips);
-                if bone == 0 {
-                    JointPose {
+                let (position, rotation) = self.bones[bone]?;
+                Some(match bone {
+                    0 => JointPose {
                         translation: root_at + root_turn * position,
                         rotation: root_turn * rotation,
-                    }
-                } else {
-                    JointPose {
+                    },
+                    _ => JointPose {
                         translation: joint.offset,
                         rotation,
-                    }
-                }
+                    },
+                })
             })
-            .collect();
+            .collect::<Option<Vec<JointPose>>>()?;
         Some(VmcFrame { skeleton, poses })
     }
 
@@ -113,7 +115,8 @@ impl Performer {
         present == skeleton.bones.len()
             && (skeleton.joints.iter().zip(&skeleton.bones)).all(|(joint, &bone)| {
                 self.bones[bone].is_some_and(|(position, _)| {
-                    bone == 0 || position.distance(joint.offset) <= SAME_OFFSET
+                    let within = SAME_OFFSET.max(SAME_OFFSET_SHARE * joint.offset.length());
+                    bone == 0 || position.distance(joint.offset) <= within
                 })
             })
     }

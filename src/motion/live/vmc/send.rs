@@ -5,7 +5,7 @@
 
 use super::unity::{mirrored_position, mirrored_rotation};
 use crate::core::body::humanoid::{BodyJoint, Humanoid, HumanoidError, Side};
-use crate::motion::bvh::{JointPose, MotionJoint, skeleton_of};
+use crate::motion::bvh::{JointPose, MotionJoint, rest_positions, skeleton_of, world_pose};
 use bevy::math::{Quat, Vec3};
 use rosc::{OscBundle, OscMessage, OscPacket, OscTime, OscType};
 
@@ -16,8 +16,8 @@ pub struct VmcEncoder {
 }
 
 impl VmcEncoder {
-    /// Names `joints`' humanoid bones, as the retargeting recognises them (a spine of more
-    /// than three joints sends its lowest and its highest two).
+    /// Names `joints`' humanoid bones, as the retargeting recognises them (of a spine of
+    /// more than three joints, its lowest and its highest two are sent).
     pub fn new(joints: &[MotionJoint]) -> Result<Self, HumanoidError> {
         let skeleton = skeleton_of(joints);
         let humanoid = Humanoid::classify(&skeleton, None)?;
@@ -34,6 +34,10 @@ impl VmcEncoder {
         while let Some(j) = joint.filter(|&j| j != hips) {
             spine.push(j);
             joint = joints[j].parent;
+        }
+        // A neck that does not hang from the hips has no spine to name.
+        if joint.is_none() {
+            spine.clear();
         }
         spine.reverse();
         for &j in &spine {
@@ -65,27 +69,27 @@ impl VmcEncoder {
     }
 
     /// One frame as a VMC bundle: `frame` holds each of `joints`' local pose (as a
-    /// [`crate::motion::bvh::Motion`]'s frames do) and `time` is the sender's clock.
+    /// [`crate::motion::bvh::Motion`]'s frames do) and `time` is the sender's clock. A bone
+    /// is sent local to the nearest bone sent above it: where joints between are left out,
+    /// its offset is the rest's from that bone, and its rotation the turn between the two
+    /// (the left-out joints' own turns bend it no more).
     pub fn packet(&self, joints: &[MotionJoint], frame: &[JointPose], time: f32) -> Vec<u8> {
+        let world = world_pose(joints, frame);
+        let rest = rest_positions(joints);
         let mut content = vec![
             message("/VMC/Ext/OK", vec![OscType::Int(1)]),
             message("/VMC/Ext/T", vec![OscType::Float(time)]),
             pose_message("/VMC/Ext/Root/Pos", "root", Vec3::ZERO, Quat::IDENTITY),
         ];
-        for ((joint, pose), name) in joints.iter().zip(frame).zip(&self.names) {
+        for (j, name) in self.names.iter().enumerate() {
             let Some(name) = name else {
                 continue;
             };
-            let position = match joint.parent {
-                None => pose.translation,
-                Some(_) => joint.offset,
+            let (position, rotation) = match self.sent_parent(joints, j) {
+                Some(p) => (rest[j] - rest[p], world[p].0.inverse() * world[j].0),
+                None => (world[j].1, world[j].0),
             };
-            content.push(pose_message(
-                "/VMC/Ext/Bone/Pos",
-                name,
-                position,
-                pose.rotation,
-            ));
+            content.push(pose_message("/VMC/Ext/Bone/Pos", name, position, rotation));
         }
         let bundle = OscPacket::Bundle(OscBundle {
             timetag: OscTime::from((0, 1)),
@@ -95,7 +99,22 @@ impl VmcEncoder {
     }
 }
 
-fn message(addr: &str, args: Vec<OscType>) -> OscPacket {
+impl VmcEncoder {
+    /// The nearest of joint `j`'s ancestors that is sent.
+    fn sent_parent(&self, joints: &[MotionJoint], j: usize) -> Option<usize> {
+        let mut parent = joints[j].parent;
+        while let Some(p) = parent {
+            if self.names[p].is_some() {
+                return Some(p);
+            }
+            parent = joints[p].parent;
+        }
+        None
+    }
+}
+
+/// An OSC message.
+pub(super) fn message(addr: &str, args: Vec<OscType>) -> OscPacket {
     OscPacket::Message(OscMessage {
         addr: addr.into(),
         args,
