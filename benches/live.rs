@@ -7,8 +7,8 @@
 //!   (the sending, the reading threads' decoding and as many updates as it takes).
 //! * **Per-frame cost**: one update of the app, every character given a new frame since the
 //!   last (sent, and read by its source's thread, before the timed update; or handed to its
-//!   stream in code), against one update of the clips, each update [`BETWEEN_UPDATES`]
-//!   after the last.
+//!   stream in code), against one update of the clips, each after what a game does between
+//!   updates ([`between_updates`]).
 //!
 //! ```text
 //! cargo bench --bench live --profile dev
@@ -37,9 +37,21 @@ use std::time::{Duration, Instant};
 const PATIENCE: Duration = Duration::from_secs(5);
 
 /// The time between two timed updates (most of a frame at 60 a second, as a game spends
-/// rendering and on everything else), in which the streamed characters' frames come. Every
-/// case waits it, so that each update finds its caches as cold as the others do.
+/// rendering and on everything else), in which the streamed characters' frames come.
 const BETWEEN_UPDATES: Duration = Duration::from_millis(12);
+
+/// What a game does between two updates, for every case alike: waits [`BETWEEN_UPDATES`]
+/// and goes through more memory than the caches hold (as rendering does), so that each
+/// timed update finds its caches as cold as a game's does, and as the others' do.
+fn between_updates(elsewhere: &mut [u8]) {
+    std::thread::sleep(BETWEEN_UPDATES);
+    for byte in elsewhere.iter_mut().step_by(64) {
+        *byte = byte.wrapping_add(1);
+    }
+}
+
+/// Larger than the machine's caches.
+const ELSEWHERE: usize = 64 << 20;
 
 struct Crowd {
     app: App,
@@ -203,6 +215,7 @@ fn latency(c: &mut Criterion, template: &TemplateModel, walk: &Motion) {
 fn per_frame(c: &mut Criterion, template: &TemplateModel, walk: &Motion) {
     let mut group = c.benchmark_group("live: one update of 100 characters");
     group.sample_size(30);
+    let mut elsewhere = vec![0u8; ELSEWHERE];
     let mut streamed = crowd(100, true, template, walk);
     let taken_before = streamed.frames_taken();
     let mut updates = 0u64;
@@ -212,7 +225,7 @@ fn per_frame(c: &mut Criterion, template: &TemplateModel, walk: &Motion) {
             for _ in 0..iterations {
                 streamed.send();
                 // Read by the sources' threads before the update is timed.
-                std::thread::sleep(BETWEEN_UPDATES);
+                between_updates(&mut elsewhere);
                 let started = Instant::now();
                 streamed.app.update();
                 total += started.elapsed();
@@ -242,7 +255,7 @@ fn per_frame(c: &mut Criterion, template: &TemplateModel, walk: &Motion) {
                 for mut stream in world.query::<&mut MotionStream>().iter_mut(world) {
                     stream.push(frame.clone());
                 }
-                std::thread::sleep(BETWEEN_UPDATES);
+                between_updates(&mut elsewhere);
                 let started = Instant::now();
                 streamed.app.update();
                 total += started.elapsed();
@@ -256,7 +269,7 @@ fn per_frame(c: &mut Criterion, template: &TemplateModel, walk: &Motion) {
             let mut total = Duration::ZERO;
             for _ in 0..iterations {
                 // As long between updates as the streamed characters have.
-                std::thread::sleep(BETWEEN_UPDATES);
+                between_updates(&mut elsewhere);
                 let started = Instant::now();
                 playing.app.update();
                 total += started.elapsed();

@@ -233,6 +233,7 @@ impl Mapped<'_> {
 
 /// Everything about two skeletons a pose needs to go from one to the other: prepared once,
 /// then used for each frame of a clip or of a live stream.
+#[derive(Clone)]
 pub struct Retargeter {
     target: RestPose,
     /// The motion's rest joint positions.

@@ -1,7 +1,8 @@
 //! Motion capture at run time: a [`MotionStream`] on a character is fed the frames of a live
 //! source (a capture suit, a network feed) as they come, in the source skeleton's joint
-//! order; each frame the newest is retargeted ([`Retargeter`]) and poses the character's
-//! joints — the same joints, by name, that its clips drive.
+//! order; each frame the newest is retargeted ([`StreamRetargeting`]) and poses the
+//! character's joints — the same joints, by name, that its clips drive. A source may
+//! retarget its frames itself, on its own thread, and hand the stream poses.
 //!
 //! A clip is known whole, so its feet are stood on the ground by its lowest foot over all
 //! its frames; a stream's are by the lowest its feet have gone so far (the first frame's, at
@@ -27,20 +28,76 @@ use bevy::transform::TransformSystems;
 use std::time::Duration;
 use thiserror::Error;
 
-/// A live source of frames for the character below this entity.
-#[derive(Component)]
-pub struct MotionStream {
+/// Frames of a source skeleton made poses of a template: retargeted ([`Retargeter`]), stood
+/// on the stream's ground and started where the character stands. A [`MotionStream`] holds
+/// one for the frames handed to it; a live source may hold its own, to retarget on its
+/// reading thread, off the frame.
+#[derive(Clone)]
+pub struct StreamRetargeting {
     source: Vec<MotionJoint>,
     retargeter: Retargeter,
-    /// The template's joint names, in its order.
-    names: Vec<String>,
-    /// From model space to the hips' parent joint's frame (at rest).
-    to_hips_parent: Mat4,
-    newest: Option<Vec<JointPose>>,
     /// The lowest the feet have gone, above the template's rest foot height: its ground.
     lowest_foot: f32,
     /// The travel over the ground the first frame found the performer at.
     start: Option<Vec3>,
+}
+
+/// One frame made a pose of the template: each template joint's rotation relative to its
+/// parent, and the hips' model-space position.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StreamPose {
+    pub local: Vec<Quat>,
+    pub hips_at: Vec3,
+}
+
+impl StreamRetargeting {
+    /// Frames on the `source` skeleton made poses of `template` through `map`.
+    pub fn new(
+        source: &[MotionJoint],
+        template: &Skeleton,
+        map: &JointMap,
+    ) -> Result<Self, RetargetError> {
+        Ok(StreamRetargeting {
+            source: source.to_vec(),
+            retargeter: Retargeter::new(&rest_positions(source), template, map)?,
+            lowest_foot: f32::INFINITY,
+            start: None,
+        })
+    }
+
+    /// `frame` (each source joint's local pose, in the source's order) as the template's
+    /// pose.
+    pub fn pose(&mut self, frame: &[JointPose]) -> StreamPose {
+        let retargeter = &self.retargeter;
+        let mut pose = retargeter.pose(&world_pose(&self.source, frame));
+        let lowest_foot = self.lowest_foot.min(retargeter.lowest_foot(&pose));
+        let travel = retargeter.travel(&pose).with_y(0.0);
+        let start = *self.start.get_or_insert(travel);
+        self.lowest_foot = lowest_foot;
+        pose.hips_at -= start + Vec3::Y * lowest_foot;
+        StreamPose {
+            local: retargeter.local_rotations(&pose),
+            hips_at: pose.hips_at,
+        }
+    }
+
+    /// Carries on from `old`'s ground and start (a performer's new avatar, on the same
+    /// template).
+    pub fn continue_from(&mut self, old: &StreamRetargeting) {
+        self.lowest_foot = old.lowest_foot;
+        self.start = old.start;
+    }
+}
+
+/// A live source of frames for the character below this entity.
+#[derive(Component)]
+pub struct MotionStream {
+    retargeting: StreamRetargeting,
+    /// The template's joint names, in its order.
+    names: Vec<String>,
+    /// From model space to the hips' parent joint's frame (at rest).
+    to_hips_parent: Mat4,
+    newest: Option<Incoming>,
     /// The last frame's pose of the character, and when it came.
     held: Option<HeldPose>,
     /// How much of the held pose the joints take this frame; `None` where they are left to
@@ -55,6 +112,14 @@ pub struct MotionStream {
     pub hold: Duration,
     /// How long the character then takes to ease back into its clip.
     pub ease: Duration,
+}
+
+/// The newest of what a stream was handed.
+enum Incoming {
+    /// A frame of the source skeleton, to retarget.
+    Frame(Vec<JointPose>),
+    /// A frame retargeted already.
+    Posed(StreamPose),
 }
 
 /// The pose the last frame gave, kept for the frames after it.
@@ -77,8 +142,16 @@ impl MotionStream {
         template: &Skeleton,
         map: &JointMap,
     ) -> Result<Self, RetargetError> {
-        let retargeter = Retargeter::new(&rest_positions(source), template, map)?;
-        let hips = &template.joints[retargeter.hips()];
+        Ok(MotionStream::of(
+            StreamRetargeting::new(source, template, map)?,
+            template,
+        ))
+    }
+
+    /// A stream driving `template`'s joints with `retargeting`'s poses (`retargeting` being
+    /// made for `template`).
+    pub fn of(retargeting: StreamRetargeting, template: &Skeleton) -> Self {
+        let hips = &template.joints[retargeting.retargeter.hips()];
         let to_hips_parent = hips
             .parent
             .map_or(Mat4::IDENTITY, |p| template.joints[p].rest.inverse());
@@ -93,33 +166,44 @@ impl MotionStream {
             })
             .collect();
         let rest_hips = to_hips_parent.transform_point3(hips.rest.w_axis.truncate());
-        Ok(MotionStream {
-            source: source.to_vec(),
+        MotionStream {
+            retargeting,
             to_hips_parent,
             rest: (rest_local, rest_hips),
             names: template.joints.iter().map(|j| j.name.clone()).collect(),
-            retargeter,
             newest: None,
-            lowest_foot: f32::INFINITY,
-            start: None,
             held: None,
             weight: None,
             linked: false,
             hold: Duration::from_secs(1),
             ease: Duration::from_millis(500),
-        })
+        }
     }
 
     /// Hands the stream a frame: each source joint's local pose, in the source's joint
     /// order. Frames that arrive faster than updates replace one another: the newest wins.
     pub fn push(&mut self, frame: Vec<JointPose>) {
-        if frame.len() == self.source.len() {
-            self.newest = Some(frame);
+        let joints = self.retargeting.source.len();
+        if frame.len() == joints {
+            self.newest = Some(Incoming::Frame(frame));
         } else {
             warn!(
-                "a motion stream frame has {} joints; its skeleton has {}: dropped",
-                frame.len(),
-                self.source.len()
+                "a motion stream frame has {} joints; its skeleton has {joints}: dropped",
+                frame.len()
+            );
+        }
+    }
+
+    /// Hands the stream a frame retargeted already (by a [`StreamRetargeting`] onto the
+    /// same template, on another thread): the newest wins.
+    pub fn push_posed(&mut self, pose: StreamPose) {
+        if pose.local.len() == self.names.len() {
+            self.newest = Some(Incoming::Posed(pose));
+        } else {
+            warn!(
+                "a posed motion stream frame has {} joints; the template has {}: dropped",
+                pose.local.len(),
+                self.names.len()
             );
         }
     }
@@ -130,8 +214,7 @@ impl MotionStream {
     pub fn continue_from(&mut self, old: &MotionStream) {
         self.hold = old.hold;
         self.ease = old.ease;
-        self.lowest_foot = old.lowest_foot;
-        self.start = old.start;
+        self.retargeting.continue_from(&old.retargeting);
         if self.names == old.names {
             self.held = old.held.clone();
             self.linked = old.linked;
@@ -140,25 +223,12 @@ impl MotionStream {
 
     /// The template's rest pose, and its joints' names.
     pub fn template(&self) -> (&RestPose, &[String]) {
-        (self.retargeter.rest(), &self.names)
+        (self.retargeting.retargeter.rest(), &self.names)
     }
 
     /// The template's hips joint.
     pub fn hips(&self) -> usize {
-        self.retargeter.hips()
-    }
-
-    /// Retargets `frame` onto the template, stood on the stream's ground and started where
-    /// the character stands: each template joint's local rotation and the hips' model-space
-    /// position.
-    fn retarget(&mut self, frame: &[JointPose]) -> (Vec<Quat>, Vec3) {
-        let mut pose = self.retargeter.pose(&world_pose(&self.source, frame));
-        let lowest_foot = self.lowest_foot.min(self.retargeter.lowest_foot(&pose));
-        let travel = self.retargeter.travel(&pose).with_y(0.0);
-        let start = *self.start.get_or_insert(travel);
-        self.lowest_foot = lowest_foot;
-        pose.hips_at -= start + Vec3::Y * lowest_foot;
-        (self.retargeter.local_rotations(&pose), pose.hips_at)
+        self.retargeting.retargeter.hips()
     }
 
     /// How much of the held pose is laid over the clip at `now`: all of it until
@@ -176,8 +246,11 @@ impl MotionStream {
     /// Takes the newest frame, if one came, and says how much of the held pose the joints
     /// take this frame.
     fn advance(&mut self, now: Duration, recording: Option<Mut<MotionRecording>>) {
-        if let Some(frame) = self.newest.take() {
-            let (local, hips_at) = self.retarget(&frame);
+        if let Some(incoming) = self.newest.take() {
+            let StreamPose { local, hips_at } = match incoming {
+                Incoming::Frame(frame) => self.retargeting.pose(&frame),
+                Incoming::Posed(pose) => pose,
+            };
             if let Some(mut recording) = recording {
                 recording.add(now, &local, hips_at, self);
             }
@@ -269,13 +342,19 @@ impl StreamTarget {
     /// A stream of frames on `source`'s skeleton driving this character, through the
     /// joint map made as for motion files.
     pub fn stream(&self, source: &[MotionJoint]) -> Result<MotionStream, StreamError> {
+        Ok(MotionStream::of(self.retargeting(source)?, &self.skeleton))
+    }
+
+    /// Frames on `source`'s skeleton made poses of this character, through the joint map
+    /// made as for motion files.
+    pub fn retargeting(&self, source: &[MotionJoint]) -> Result<StreamRetargeting, StreamError> {
         let map = map_joints(
             &skeleton_of(source),
             &self.skeleton,
             self.skin.as_ref(),
             &self.overrides,
         )?;
-        Ok(MotionStream::new(source, &self.skeleton, &map)?)
+        Ok(StreamRetargeting::new(source, &self.skeleton, &map)?)
     }
 }
 

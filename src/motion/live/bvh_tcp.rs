@@ -166,7 +166,7 @@ pub(super) fn feed_bvh_tcp_streams(
         if let Some(frame) = source.feed.take() {
             stream.push(frame);
         }
-        source.feed.report(&mut status, None);
+        source.feed.report(&mut status);
     }
 }
 

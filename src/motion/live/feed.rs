@@ -73,17 +73,12 @@ impl<F: Send + 'static> Feed<F> {
         lock(&self.shared).newest.take()
     }
 
-    /// The status now, into `status`: with `problem` (the frame's side's) where the reader
-    /// has none.
-    pub fn report(&self, status: &mut Mut<LiveStatus>, problem: Option<&String>) {
+    /// The status now, into `status`.
+    pub fn report(&self, status: &mut Mut<LiveStatus>) {
         let mut shared = lock(&self.shared);
         shared.forget_arrivals_before(Instant::now());
         shared.status.frames_per_second = shared.arrivals.len() as f32;
-        let mut now = shared.status.clone();
-        if now.problem.is_none() {
-            now.problem = problem.cloned();
-        }
-        status.set_if_neq(now);
+        status.set_if_neq(shared.status.clone());
     }
 }
 
@@ -119,6 +114,11 @@ impl<F> FeedWriter<F> {
     /// Something came that is not a frame, or not one to take.
     pub fn dropped(&self) {
         lock(&self.shared).status.dropped += 1;
+    }
+
+    /// What stops the stream from driving the character, or that nothing does now.
+    pub fn problem(&self, problem: Option<String>) {
+        lock(&self.shared).status.problem = problem;
     }
 
     /// The sender is there, or has gone; its coming back counts a connection.

@@ -11,25 +11,24 @@
 //! [`RESTARTED`] is a sender started again, and followed); a sender silent for [`SILENCE`]
 //! is taken as gone, and whatever clock it comes back with is taken. A port is free again
 //! [`READ_WAIT`] after its source is dropped. The bones
-//! make the performer's skeleton ([`performer`]), which the source retargets onto its
-//! [`StreamTarget`] by the same humanoid mapping as files: the character's
-//! [`MotionStream`] is made (and made again, should the avatar change) from the first
-//! frame of each skeleton.
+//! make the performer's skeleton ([`performer`]), which the reading thread retargets onto
+//! the source's [`StreamTarget`] by the same humanoid mapping as files, so that the frame
+//! has only to pose the joints: the character's [`MotionStream`] is made (and made again,
+//! should the avatar change) with the first frame of each skeleton.
 
 mod message;
 mod performer;
 mod send;
 mod unity;
 
-pub use performer::{PerformerSkeleton, VmcFrame};
 pub use send::VmcEncoder;
 pub use unity::HUMAN_BONES;
 
 use super::LiveStatus;
 use super::feed::{Feed, FeedWriter, READ_WAIT};
-use crate::motion::stream::{MotionStream, StreamTarget};
+use crate::motion::stream::{MotionStream, StreamPose, StreamRetargeting, StreamTarget};
 use bevy::prelude::*;
-use performer::Performer;
+use performer::{Performer, PerformerFrame};
 use std::io::ErrorKind;
 use std::net::{SocketAddr, UdpSocket};
 use std::time::{Duration, Instant};
@@ -45,6 +44,13 @@ pub const SILENCE: Duration = Duration::from_secs(1);
 /// there.
 pub const RESTARTED: f32 = 0.5;
 
+/// A frame of the stream, retargeted onto the character on the reading thread; with the
+/// retargeting itself where the performer's skeleton is new.
+struct VmcFrame {
+    pose: StreamPose,
+    retargeting: Option<StreamRetargeting>,
+}
+
 /// Put on a character (its body entity, above its joints): the VMC stream sent to
 /// `address` drives it.
 #[derive(Component)]
@@ -53,9 +59,8 @@ pub struct VmcSource {
     feed: Feed<VmcFrame>,
     address: SocketAddr,
     target: StreamTarget,
-    /// The skeleton the character's stream was made for, and what stopped one being made.
-    driving: Option<u64>,
-    problem: Option<String>,
+    /// The retargeting of the performer's skeleton now, whose stream the character has.
+    retargeting: Option<StreamRetargeting>,
 }
 
 impl VmcSource {
@@ -66,15 +71,18 @@ impl VmcSource {
         let socket = UdpSocket::bind(address)?;
         socket.set_read_timeout(Some(READ_WAIT))?;
         let address = socket.local_addr()?;
+        let mut receiver = Receiver {
+            target: target.clone(),
+            retargeting: None,
+        };
         let feed = Feed::start(format!("VMC at {address}"), move |feed| {
-            receive(&socket, &feed)
+            receiver.receive(&socket, &feed)
         })?;
         Ok(VmcSource {
             feed,
             address,
             target,
-            driving: None,
-            problem: None,
+            retargeting: None,
         })
     }
 
@@ -83,85 +91,130 @@ impl VmcSource {
         self.address
     }
 
-    /// Drives the character with `frame`, making its stream first where the frame's
-    /// skeleton is new.
+    /// Drives the character with `frame`, making its stream first where the performer's
+    /// skeleton is new (or the stream was taken away).
     fn drive(
         &mut self,
         frame: VmcFrame,
         stream: Option<Mut<MotionStream>>,
-        mut insert: impl FnMut(MotionStream),
+        insert: impl FnOnce(MotionStream),
     ) {
-        let generation = frame.skeleton.generation;
+        let new = frame.retargeting.is_some();
+        if let Some(retargeting) = frame.retargeting {
+            self.retargeting = Some(retargeting);
+        }
         match stream {
-            Some(mut stream) if self.driving == Some(generation) => stream.push(frame.poses),
-            // A skeleton that could not drive the character is not tried again until the
-            // avatar changes.
-            None if self.driving == Some(generation) && self.problem.is_some() => {}
+            Some(mut stream) if !new => stream.push_posed(frame.pose),
             stream => {
-                self.driving = Some(generation);
-                match self.target.stream(&frame.skeleton.joints) {
-                    Ok(mut made) => {
-                        self.problem = None;
-                        made.push(frame.poses);
-                        match stream {
-                            Some(mut stream) => {
-                                made.continue_from(&stream);
-                                *stream = made;
-                            }
-                            None => insert(made),
-                        }
+                let Some(retargeting) = &self.retargeting else {
+                    return;
+                };
+                let mut made = MotionStream::of(retargeting.clone(), &self.target.skeleton);
+                made.push_posed(frame.pose);
+                match stream {
+                    Some(mut stream) => {
+                        made.continue_from(&stream);
+                        *stream = made;
                     }
-                    Err(e) => self.problem = Some(format!("the VMC performer's skeleton: {e}")),
+                    None => insert(made),
                 }
             }
         }
     }
 }
 
-/// The reading thread: datagrams until the source is dropped.
-fn receive(socket: &UdpSocket, feed: &FeedWriter<VmcFrame>) {
-    let mut datagram = vec![0u8; 1 << 16];
-    let mut performer = Performer::default();
-    let mut newest_clock: Option<f32> = None;
-    let mut last_heard: Option<Instant> = None;
-    while !feed.stopped() {
-        let size = match socket.recv_from(&mut datagram) {
-            Ok((size, _)) => size,
-            Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => {
-                if last_heard.is_some_and(|heard| heard.elapsed() > SILENCE) {
-                    feed.connected(false);
+/// The reading thread's side.
+struct Receiver {
+    target: StreamTarget,
+    /// The performer's skeleton's generation and its retargeting onto the character (none
+    /// where it cannot drive the character).
+    retargeting: Option<(u64, Option<StreamRetargeting>)>,
+}
+
+impl Receiver {
+    /// Datagrams until the source is dropped.
+    fn receive(&mut self, socket: &UdpSocket, feed: &FeedWriter<VmcFrame>) {
+        let mut datagram = vec![0u8; 1 << 16];
+        let mut performer = Performer::default();
+        let mut newest_clock: Option<f32> = None;
+        let mut last_heard: Option<Instant> = None;
+        while !feed.stopped() {
+            let size = match socket.recv_from(&mut datagram) {
+                Ok((size, _)) => size,
+                Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => {
+                    if last_heard.is_some_and(|heard| heard.elapsed() > SILENCE) {
+                        feed.connected(false);
+                    }
+                    continue;
                 }
-                continue;
-            }
-            // Some systems report an earlier send's refusal on the next receive.
-            Err(_) => continue,
-        };
-        let Some(updates) = message::read_packet(&datagram[..size]) else {
-            feed.dropped();
-            continue;
-        };
-        // Only VMC counts as the sender being there (not a port scanner's probe).
-        let back_from_silence = last_heard.is_none_or(|heard| heard.elapsed() > SILENCE);
-        last_heard = Some(Instant::now());
-        feed.connected(true);
-        let clock = updates.iter().find_map(|update| match update {
-            message::Update::Time(t) => Some(*t),
-            _ => None,
-        });
-        if let Some(clock) = clock {
-            let late =
-                newest_clock.is_some_and(|newest| clock <= newest && newest - clock < RESTARTED);
-            if late && !back_from_silence {
+                // Some systems report an earlier send's refusal on the next receive.
+                Err(_) => continue,
+            };
+            let Some(updates) = message::read_packet(&datagram[..size]) else {
                 feed.dropped();
                 continue;
+            };
+            // Only VMC counts as the sender being there (not a port scanner's probe).
+            let back_from_silence = last_heard.is_none_or(|heard| heard.elapsed() > SILENCE);
+            last_heard = Some(Instant::now());
+            feed.connected(true);
+            let clock = updates.iter().find_map(|update| match update {
+                message::Update::Time(t) => Some(*t),
+                _ => None,
+            });
+            if let Some(clock) = clock {
+                let late = newest_clock
+                    .is_some_and(|newest| clock <= newest && newest - clock < RESTARTED);
+                if late && !back_from_silence {
+                    feed.dropped();
+                    continue;
+                }
+                newest_clock = Some(clock);
             }
-            newest_clock = Some(clock);
+            if performer.apply(&updates)
+                && let Some(frame) = performer.frame()
+                && let Some(frame) = self.retarget(frame, feed)
+            {
+                feed.arrived(frame);
+            }
         }
-        if performer.apply(&updates)
-            && let Some(frame) = performer.frame()
+    }
+
+    /// The performer's frame retargeted onto the character, learning the retargeting of a
+    /// new skeleton first; `None` where the skeleton cannot drive the character (which the
+    /// status says).
+    fn retarget(&mut self, frame: PerformerFrame, feed: &FeedWriter<VmcFrame>) -> Option<VmcFrame> {
+        let generation = frame.skeleton.generation;
+        let mut made = None;
+        if self
+            .retargeting
+            .as_ref()
+            .is_none_or(|(g, _)| *g != generation)
         {
-            feed.arrived(frame);
+            let old = self.retargeting.take().and_then(|(_, old)| old);
+            let new = match self.target.retargeting(&frame.skeleton.joints) {
+                Ok(mut new) => {
+                    if let Some(old) = &old {
+                        new.continue_from(old);
+                    }
+                    feed.problem(None);
+                    made = Some(new.clone());
+                    Some(new)
+                }
+                Err(e) => {
+                    feed.problem(Some(format!("the VMC performer's skeleton: {e}")));
+                    None
+                }
+            };
+            self.retargeting = Some((generation, new));
         }
+        let (_, Some(retargeting)) = self.retargeting.as_mut()? else {
+            return None;
+        };
+        Some(VmcFrame {
+            pose: retargeting.pose(&frame.poses),
+            retargeting: made,
+        })
     }
 }
 
@@ -182,6 +235,6 @@ pub(super) fn feed_vmc_streams(
                 commands.entity(entity).insert(made);
             });
         }
-        source.feed.report(&mut status, source.problem.as_ref());
+        source.feed.report(&mut status);
     }
 }

@@ -28,7 +28,7 @@ pub struct PerformerSkeleton {
 
 /// One frame of a VMC stream: each of its skeleton's joints' local pose.
 #[derive(Debug)]
-pub struct VmcFrame {
+pub struct PerformerFrame {
     pub skeleton: Arc<PerformerSkeleton>,
     pub poses: Vec<JointPose>,
 }
@@ -81,7 +81,7 @@ impl Performer {
 
     /// The pose now, on the skeleton the bones sent so far make; `None` until the hips
     /// came.
-    pub fn frame(&mut self) -> Option<VmcFrame> {
+    pub fn frame(&mut self) -> Option<PerformerFrame> {
         self.bones[0]?;
         if !self.skeleton.as_ref().is_some_and(|s| self.fits(s)) {
             self.generations += 1;
@@ -105,7 +105,7 @@ impl Performer {
                 })
             })
             .collect::<Option<Vec<JointPose>>>()?;
-        Some(VmcFrame { skeleton, poses })
+        Some(PerformerFrame { skeleton, poses })
     }
 
     /// Whether `skeleton` is the one the bones now make: the same bones, at the same
