@@ -92,6 +92,27 @@ fn vmc_frames_pose_the_joints_as_the_files_frames_do() {
 }
 
 #[test]
+fn frames_that_come_faster_than_updates_are_followed_from_the_first_update_on() {
+    let walk = walk_on_the_mannequin();
+    let (mut app, character, joints, address) = vmc_character(&walk);
+    let tracker = Tracker::new(&walk, address);
+    let skeleton = walk.template.skeleton.as_ref().unwrap();
+    // Three frames before the app has looked: only the newest is taken, and it is the
+    // first the character's stream is made with.
+    for (sent, frame) in [3usize, 8, 20].into_iter().enumerate() {
+        tracker.send(&tracker.packet(&walk, walk.motion.frame(frame), sent as f32 / 60.0));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    app.update();
+    let status = app.world().get::<LiveStatus>(character).unwrap().clone();
+    assert_eq!(status.frames, 3, "{status:?}");
+    assert!(app.world().get::<MotionStream>(character).is_some());
+    // The performer started where the first frame found them, which the source's thread
+    // saw.
+    assert_posed_as_the_clip(app.world(), &joints, skeleton, &walk.moved, (3, 20));
+}
+
+#[test]
 fn datagrams_lost_late_twice_cut_short_or_malformed_are_dropped_and_counted() {
     let walk = walk_on_the_mannequin();
     let (mut app, character, _, address) = vmc_character(&walk);

@@ -31,6 +31,7 @@ use bevy::prelude::*;
 use performer::{Performer, PerformerFrame};
 use std::io::ErrorKind;
 use std::net::{SocketAddr, UdpSocket};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// The port a VMC performer (a tracker) sends to by default.
@@ -45,10 +46,13 @@ pub const SILENCE: Duration = Duration::from_secs(1);
 pub const RESTARTED: f32 = 0.5;
 
 /// A frame of the stream, retargeted onto the character on the reading thread; with the
-/// retargeting itself where the performer's skeleton is new.
+/// retargeting it was made by (as it was made), for the character's stream to be made from
+/// where the performer's skeleton is new. Every frame carries it: the newest frame wins, so
+/// the first of a skeleton may never be taken.
 struct VmcFrame {
     pose: StreamPose,
-    retargeting: Option<StreamRetargeting>,
+    generation: u64,
+    retargeting: Arc<StreamRetargeting>,
 }
 
 /// Put on a character (its body entity, above its joints): the VMC stream sent to
@@ -59,8 +63,8 @@ pub struct VmcSource {
     feed: Feed<VmcFrame>,
     address: SocketAddr,
     target: StreamTarget,
-    /// The retargeting of the performer's skeleton now, whose stream the character has.
-    retargeting: Option<StreamRetargeting>,
+    /// The performer's skeleton whose stream the character has.
+    driving: Option<u64>,
 }
 
 impl VmcSource {
@@ -82,7 +86,7 @@ impl VmcSource {
             feed,
             address,
             target,
-            retargeting: None,
+            driving: None,
         })
     }
 
@@ -99,17 +103,13 @@ impl VmcSource {
         stream: Option<Mut<MotionStream>>,
         insert: impl FnOnce(MotionStream),
     ) {
-        let new = frame.retargeting.is_some();
-        if let Some(retargeting) = frame.retargeting {
-            self.retargeting = Some(retargeting);
-        }
+        let new = self.driving != Some(frame.generation);
         match stream {
             Some(mut stream) if !new => stream.push_posed(frame.pose),
             stream => {
-                let Some(retargeting) = &self.retargeting else {
-                    return;
-                };
-                let mut made = MotionStream::of(retargeting.clone(), &self.target.skeleton);
+                self.driving = Some(frame.generation);
+                let retargeting = StreamRetargeting::clone(&frame.retargeting);
+                let mut made = MotionStream::of(retargeting, &self.target.skeleton);
                 made.push_posed(frame.pose);
                 match stream {
                     Some(mut stream) => {
@@ -128,7 +128,14 @@ struct Receiver {
     target: StreamTarget,
     /// The performer's skeleton's generation and its retargeting onto the character (none
     /// where it cannot drive the character).
-    retargeting: Option<(u64, Option<StreamRetargeting>)>,
+    retargeting: Option<(u64, Option<Learned>)>,
+}
+
+/// The retargeting of a performer's skeleton, as it goes (its ground and start move on)
+/// and as it was made (for the character's stream).
+struct Learned {
+    going: StreamRetargeting,
+    made: Arc<StreamRetargeting>,
 }
 
 impl Receiver {
@@ -185,7 +192,6 @@ impl Receiver {
     /// status says).
     fn retarget(&mut self, frame: PerformerFrame, feed: &FeedWriter<VmcFrame>) -> Option<VmcFrame> {
         let generation = frame.skeleton.generation;
-        let mut made = None;
         if self
             .retargeting
             .as_ref()
@@ -193,13 +199,13 @@ impl Receiver {
         {
             let old = self.retargeting.take().and_then(|(_, old)| old);
             let new = match self.target.retargeting(&frame.skeleton.joints) {
-                Ok(mut new) => {
+                Ok(mut going) => {
                     if let Some(old) = &old {
-                        new.continue_from(old);
+                        going.continue_from(&old.going);
                     }
                     feed.problem(None);
-                    made = Some(new.clone());
-                    Some(new)
+                    let made = Arc::new(going.clone());
+                    Some(Learned { going, made })
                 }
                 Err(e) => {
                     feed.problem(Some(format!("the VMC performer's skeleton: {e}")));
@@ -208,12 +214,13 @@ impl Receiver {
             };
             self.retargeting = Some((generation, new));
         }
-        let (_, Some(retargeting)) = self.retargeting.as_mut()? else {
+        let (_, Some(learned)) = self.retargeting.as_mut()? else {
             return None;
         };
         Some(VmcFrame {
-            pose: retargeting.pose(&frame.poses),
-            retargeting: made,
+            pose: learned.going.pose(&frame.poses),
+            generation,
+            retargeting: Arc::clone(&learned.made),
         })
     }
 }
