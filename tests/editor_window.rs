@@ -575,7 +575,11 @@ fn a_pointer_drag_in_the_window_refits_and_ctrl_z_restores_it() {
         return;
     };
     let _render = RENDER_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let number = 90 + std::process::id() % 400;
+    // A display no server holds (one killed earlier may have left its lock behind).
+    let number = (0..400)
+        .map(|k| 90 + (std::process::id() + k) % 400)
+        .find(|n| !PathBuf::from(format!("/tmp/.X{n}-lock")).exists())
+        .expect("a free X display number");
     let display = format!(":{number}");
     let mut server = Command::new(xvfb)
         .args([&display, "-screen", "0", "1440x900x24", "-nolisten", "tcp"])
@@ -583,9 +587,12 @@ fn a_pointer_drag_in_the_window_refits_and_ctrl_z_restores_it() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
+    // Ready once it takes a connection: its socket is there a little before it listens.
     let socket = PathBuf::from(format!("/tmp/.X11-unix/X{number}"));
     let start = Instant::now();
-    while !socket.exists() && start.elapsed() < Duration::from_secs(10) {
+    while std::os::unix::net::UnixStream::connect(&socket).is_err()
+        && start.elapsed() < Duration::from_secs(10)
+    {
         std::thread::sleep(Duration::from_millis(50));
     }
     let mut child = Command::new(std::env::current_exe().unwrap())
@@ -609,7 +616,14 @@ fn a_pointer_drag_in_the_window_refits_and_ctrl_z_restores_it() {
         std::thread::sleep(Duration::from_millis(100));
     };
     let output = child.wait_with_output().unwrap();
-    let _ = server.kill();
+    // Asked to end, the server takes its lock and socket away with it (killed, it leaves
+    // them for a later run to trip on).
+    let asked = Command::new("kill")
+        .args(["-TERM", &server.id().to_string()])
+        .status();
+    if !asked.is_ok_and(|s| s.success()) {
+        let _ = server.kill();
+    }
     let _ = server.wait();
     let shown = format!(
         "{}\n{}",

@@ -112,6 +112,53 @@ fn frames_that_come_faster_than_updates_are_followed_from_the_first_update_on() 
     assert_posed_as_the_clip(app.world(), &joints, skeleton, &walk.moved, (3, 20));
 }
 
+/// The tracker's bundle for `frame`, its avatar unloaded first (so that the bones it holds
+/// are a new skeleton's) and, with `legless`, without the legs.
+fn new_avatar(walk: &Walk, tracker: &Tracker, frame: usize, clock: f32, legless: bool) -> Vec<u8> {
+    use rosc::{OscMessage, OscPacket, OscType, decoder::decode_udp, encoder::encode};
+    let packet = tracker.packet(walk, walk.motion.frame(frame), clock);
+    let Ok((_, OscPacket::Bundle(mut bundle))) = decode_udp(&packet) else {
+        panic!("the tracker sends bundles");
+    };
+    let is_leg = |name: &str| ["Leg", "Foot", "Toes"].iter().any(|w| name.contains(w));
+    bundle.content.retain(|element| match element {
+        OscPacket::Message(message) => {
+            !legless
+                || !(message.args.iter())
+                    .any(|arg| arg.clone().string().is_some_and(|n| is_leg(&n)))
+        }
+        OscPacket::Bundle(_) => true,
+    });
+    let unloaded = OscPacket::Message(OscMessage {
+        addr: "/VMC/Ext/OK".into(),
+        args: vec![OscType::Int(0)],
+    });
+    bundle.content.insert(0, unloaded);
+    encode(&OscPacket::Bundle(bundle)).unwrap()
+}
+
+#[test]
+fn an_avatar_that_cannot_drive_the_character_leaves_the_performers_place_to_the_next() {
+    let walk = walk_on_the_mannequin();
+    let (mut app, character, joints, address) = vmc_character(&walk);
+    let tracker = Tracker::new(&walk, address);
+    let skeleton = walk.template.skeleton.as_ref().unwrap();
+    tracker.send(&tracker.packet(&walk, walk.motion.frame(3), 0.0));
+    update_until(&mut app, character, |s| s.frames == 1);
+    // A legless avatar: a problem, no frame…
+    tracker.send(&new_avatar(&walk, &tracker, 10, 0.1, true));
+    let status = update_until(&mut app, character, |s| s.problem.is_some());
+    assert!(status.problem.is_some(), "{status:?}");
+    // …then a whole one again, which carries on from where the first found the performer.
+    tracker.send(&new_avatar(&walk, &tracker, 40, 0.2, false));
+    let status = update_until(&mut app, character, |s| {
+        s.frames == 2 && s.problem.is_none()
+    });
+    assert!(status.frames == 2 && status.problem.is_none(), "{status:?}");
+    app.update();
+    assert_posed_as_the_clip(app.world(), &joints, skeleton, &walk.moved, (3, 40));
+}
+
 #[test]
 fn datagrams_lost_late_twice_cut_short_or_malformed_are_dropped_and_counted() {
     let walk = walk_on_the_mannequin();
@@ -235,24 +282,11 @@ fn a_tracker_started_again_without_a_pause_is_followed_from_its_new_clock() {
 
 #[test]
 fn a_performer_without_legs_is_a_problem_the_status_names() {
-    use rosc::{OscPacket, decoder::decode_udp, encoder::encode};
     let walk = walk_on_the_mannequin();
     let (mut app, character, _, address) = vmc_character(&walk);
     let tracker = Tracker::new(&walk, address);
     // Upper body only, as a webcam tracker might send it: the walk's bundle without a leg.
-    let packet = tracker.packet(&walk, walk.motion.frame(0), 1.0);
-    let Ok((_, OscPacket::Bundle(mut bundle))) = decode_udp(&packet) else {
-        panic!("the tracker sends bundles");
-    };
-    bundle.content.retain(|element| match element {
-        OscPacket::Message(message) => !message.args.iter().any(|arg| {
-            arg.clone()
-                .string()
-                .is_some_and(|name| ["Leg", "Foot", "Toes"].iter().any(|w| name.contains(w)))
-        }),
-        OscPacket::Bundle(_) => true,
-    });
-    tracker.send(&encode(&OscPacket::Bundle(bundle)).unwrap());
+    tracker.send(&new_avatar(&walk, &tracker, 0, 1.0, true));
     let status = update_until(&mut app, character, |s| s.problem.is_some());
     let problem = status.problem.unwrap_or_default();
     assert!(

@@ -149,8 +149,8 @@ impl MotionStream {
     }
 
     /// A stream driving `template`'s joints with `retargeting`'s poses (`retargeting` being
-    /// made for `template`).
-    pub fn of(retargeting: StreamRetargeting, template: &Skeleton) -> Self {
+    /// made for `template`, as [`StreamTarget`]'s are).
+    pub(crate) fn of(retargeting: StreamRetargeting, template: &Skeleton) -> Self {
         let hips = &template.joints[retargeting.retargeter.hips()];
         let to_hips_parent = hips
             .parent
@@ -209,8 +209,9 @@ impl MotionStream {
     }
 
     /// Carries on from `old`, a stream of another skeleton driving the same character (a
-    /// performer's new avatar): its settings, its ground and start, its held pose and its
-    /// joints.
+    /// performer's new avatar): its settings, its held pose and its joints, and the ground
+    /// and start of the frames it retargeted itself (a source that hands it poses keeps
+    /// those on its own side).
     pub fn continue_from(&mut self, old: &MotionStream) {
         self.hold = old.hold;
         self.ease = old.ease;

@@ -77,7 +77,9 @@ impl VmcSource {
         let address = socket.local_addr()?;
         let mut receiver = Receiver {
             target: target.clone(),
-            retargeting: None,
+            generation: None,
+            usable: false,
+            learned: None,
         };
         let feed = Feed::start(format!("VMC at {address}"), move |feed| {
             receiver.receive(&socket, &feed)
@@ -96,7 +98,8 @@ impl VmcSource {
     }
 
     /// Drives the character with `frame`, making its stream first where the performer's
-    /// skeleton is new (or the stream was taken away).
+    /// skeleton is new (or the stream was taken away: the new one carries on from where
+    /// the performer is, the reading thread keeping the ground and start).
     fn drive(
         &mut self,
         frame: VmcFrame,
@@ -126,9 +129,12 @@ impl VmcSource {
 /// The reading thread's side.
 struct Receiver {
     target: StreamTarget,
-    /// The performer's skeleton's generation and its retargeting onto the character (none
-    /// where it cannot drive the character).
-    retargeting: Option<(u64, Option<Learned>)>,
+    /// The performer's skeleton now, and whether it drives the character.
+    generation: Option<u64>,
+    usable: bool,
+    /// The last skeleton's retargeting that did: kept through one that does not, so that
+    /// the next carries on from its ground and start.
+    learned: Option<Learned>,
 }
 
 /// The retargeting of a performer's skeleton, as it goes (its ground and start move on)
@@ -192,31 +198,25 @@ impl Receiver {
     /// status says).
     fn retarget(&mut self, frame: PerformerFrame, feed: &FeedWriter<VmcFrame>) -> Option<VmcFrame> {
         let generation = frame.skeleton.generation;
-        if self
-            .retargeting
-            .as_ref()
-            .is_none_or(|(g, _)| *g != generation)
-        {
-            let old = self.retargeting.take().and_then(|(_, old)| old);
-            let new = match self.target.retargeting(&frame.skeleton.joints) {
+        if self.generation != Some(generation) {
+            self.generation = Some(generation);
+            match self.target.retargeting(&frame.skeleton.joints) {
                 Ok(mut going) => {
-                    if let Some(old) = &old {
+                    if let Some(old) = &self.learned {
                         going.continue_from(&old.going);
                     }
                     feed.problem(None);
                     let made = Arc::new(going.clone());
-                    Some(Learned { going, made })
+                    self.learned = Some(Learned { going, made });
+                    self.usable = true;
                 }
                 Err(e) => {
                     feed.problem(Some(format!("the VMC performer's skeleton: {e}")));
-                    None
+                    self.usable = false;
                 }
-            };
-            self.retargeting = Some((generation, new));
+            }
         }
-        let (_, Some(learned)) = self.retargeting.as_mut()? else {
-            return None;
-        };
+        let learned = self.learned.as_mut().filter(|_| self.usable)?;
         Some(VmcFrame {
             pose: learned.going.pose(&frame.poses),
             generation,
