@@ -385,18 +385,22 @@ impl Plugin for MotionStreamPlugin {
 }
 
 /// Links each new stream's template joints, found by name below its character, to it; and
-/// every stream's again where named entities were spawned (a character's model spawned
-/// again, say).
+/// a stream's again where named entities were spawned below its character (its model
+/// spawned again, say).
 fn link_stream_joints(
     mut commands: Commands,
     mut streams: Query<(Entity, &mut MotionStream)>,
     children: Query<&Children>,
+    parents: Query<&ChildOf>,
     names: Query<&Name>,
-    named: Query<(), Added<Name>>,
+    named: Query<Entity, Added<Name>>,
 ) {
-    let spawned = !named.is_empty();
+    let respawned: Vec<Entity> = (named.iter())
+        .flat_map(|entity| parents.iter_ancestors(entity))
+        .filter(|&ancestor| streams.contains(ancestor))
+        .collect();
     for (character, mut stream) in &mut streams {
-        if stream.linked && !spawned {
+        if stream.linked && !respawned.contains(&character) {
             continue;
         }
         let hips = stream.hips();

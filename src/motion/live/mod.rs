@@ -7,10 +7,10 @@
 //!
 //! Each source reads on a small thread of its own, never in a frame ([`feed`]): the newest
 //! frame wins, and the frame's systems hand it to the stream. A VMC source retargets its
-//! frames there too, so that the frame has only to pose the joints. Whatever comes that is not a
-//! frame is dropped and counted, never a panic; a sender that goes away is picked up again
-//! when it comes back. The source's [`LiveStatus`] says how it goes, for the editor and
-//! games to show.
+//! frames there too, so that the frame has only to pose the joints. Whatever comes that is
+//! not a frame is dropped and counted, never a panic; a sender that goes away is picked up
+//! again when it comes back. The source's [`LiveStatus`] says how it goes, for the editor
+//! and games to show.
 //!
 //! [`MotionStream`]: super::stream::MotionStream
 

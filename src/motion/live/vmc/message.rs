@@ -130,9 +130,8 @@ fn pose(args: &[OscType]) -> Option<(Vec3, Quat)> {
 }
 
 /// Whether the bundles of `bytes` nest at most `levels` deep (and each message's argument
-/// arrays at most [`MAX_NESTING`]), read from
-/// their sizes and type tags without decoding; what cannot be read is left for the
-/// decoder to refuse.
+/// arrays at most [`MAX_NESTING`]), read from their sizes and type tags without decoding;
+/// what cannot be read is left for the decoder to refuse.
 fn nests_within(bytes: &[u8], levels: usize) -> bool {
     const BUNDLE: &[u8] = b"#bundle\0";
     if !bytes.starts_with(BUNDLE) {

@@ -10,11 +10,12 @@
 //! the newest seen came late or twice, and is dropped too (a clock gone back by more than
 //! [`RESTARTED`] is a sender started again, and followed); a sender silent for [`SILENCE`]
 //! is taken as gone, and whatever clock it comes back with is taken. A port is free again
-//! [`READ_WAIT`] after its source is dropped. The bones
-//! make the performer's skeleton ([`performer`]), which the reading thread retargets onto
-//! the source's [`StreamTarget`] by the same humanoid mapping as files, so that the frame
-//! has only to pose the joints: the character's [`MotionStream`] is made (and made again,
-//! should the avatar change) with the first frame of each skeleton.
+//! [`READ_WAIT`] after its source is dropped.
+//!
+//! The bones make the performer's skeleton ([`performer`]), which the reading thread
+//! retargets onto the source's [`StreamTarget`] by the same humanoid mapping as files, so
+//! that the frame has only to pose the joints: the character's [`MotionStream`] is made
+//! (and made again, should the avatar change) with the first frame of each skeleton.
 
 mod message;
 mod performer;
@@ -22,7 +23,6 @@ mod send;
 mod unity;
 
 pub use send::VmcEncoder;
-pub use unity::HUMAN_BONES;
 
 use super::LiveStatus;
 use super::feed::{Feed, FeedWriter, READ_WAIT};

@@ -13,6 +13,15 @@ use rosc::{OscBundle, OscMessage, OscPacket, OscTime, OscType};
 pub struct VmcEncoder {
     /// Each joint's Unity bone name, where it is one.
     names: Vec<Option<&'static str>>,
+    sent: Vec<SentBone>,
+}
+
+/// A bone sent: its joint, its Unity name, and the nearest joint sent above it with its rest
+/// offset from that joint (none for the root of what is sent).
+struct SentBone {
+    joint: usize,
+    name: &'static str,
+    parent: Option<(usize, Vec3)>,
 }
 
 impl VmcEncoder {
@@ -56,7 +65,28 @@ impl VmcEncoder {
         for (&j, &name) in picked.iter().zip(spine_names) {
             names[j] = Some(name);
         }
-        Ok(VmcEncoder { names })
+        let rest = rest_positions(joints);
+        // The nearest of joint `j`'s ancestors that is sent.
+        let sent_parent = |j: usize| {
+            let mut parent = joints[j].parent;
+            while let Some(p) = parent {
+                if names[p].is_some() {
+                    return Some(p);
+                }
+                parent = joints[p].parent;
+            }
+            None
+        };
+        let sent = (names.iter().enumerate())
+            .filter_map(|(j, name)| {
+                Some(SentBone {
+                    joint: j,
+                    name: (*name)?,
+                    parent: sent_parent(j).map(|p| (p, rest[j] - rest[p])),
+                })
+            })
+            .collect();
+        Ok(VmcEncoder { names, sent })
     }
 
     /// The joints that are no humanoid bone, and so are not sent (a twist bone, a finger,
@@ -75,41 +105,29 @@ impl VmcEncoder {
     /// (the left-out joints' own turns bend it no more).
     pub fn packet(&self, joints: &[MotionJoint], frame: &[JointPose], time: f32) -> Vec<u8> {
         let world = world_pose(joints, frame);
-        let rest = rest_positions(joints);
         let mut content = vec![
             message("/VMC/Ext/OK", vec![OscType::Int(1)]),
             message("/VMC/Ext/T", vec![OscType::Float(time)]),
             pose_message("/VMC/Ext/Root/Pos", "root", Vec3::ZERO, Quat::IDENTITY),
         ];
-        for (j, name) in self.names.iter().enumerate() {
-            let Some(name) = name else {
-                continue;
-            };
-            let (position, rotation) = match self.sent_parent(joints, j) {
-                Some(p) => (rest[j] - rest[p], world[p].0.inverse() * world[j].0),
+        for bone in &self.sent {
+            let j = bone.joint;
+            let (position, rotation) = match bone.parent {
+                Some((p, offset)) => (offset, world[p].0.inverse() * world[j].0),
                 None => (world[j].1, world[j].0),
             };
-            content.push(pose_message("/VMC/Ext/Bone/Pos", name, position, rotation));
+            content.push(pose_message(
+                "/VMC/Ext/Bone/Pos",
+                bone.name,
+                position,
+                rotation,
+            ));
         }
         let bundle = OscPacket::Bundle(OscBundle {
             timetag: OscTime::from((0, 1)),
             content,
         });
         rosc::encoder::encode(&bundle).expect("a bundle of plain messages encodes")
-    }
-}
-
-impl VmcEncoder {
-    /// The nearest of joint `j`'s ancestors that is sent.
-    fn sent_parent(&self, joints: &[MotionJoint], j: usize) -> Option<usize> {
-        let mut parent = joints[j].parent;
-        while let Some(p) = parent {
-            if self.names[p].is_some() {
-                return Some(p);
-            }
-            parent = joints[p].parent;
-        }
-        None
     }
 }
 
