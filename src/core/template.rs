@@ -11,7 +11,9 @@ use bevy::math::{Mat4, Vec3};
 use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::{Mode, Semantic};
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
+// Bevy's hash map (foldhash): the weld and the bridges look up a cell for every vertex, many
+// times over, where the standard SipHash took a third of loading a template.
+use bevy::platform::collections::HashMap;
 use std::path::Path;
 use thiserror::Error;
 

@@ -6,7 +6,7 @@
 //! own colours in the same image, and no triangle where the part meets the body spans two
 //! copies of the picture (which would smear the whole crop across it).
 
-use super::nearest_marked;
+use super::{chessboard_distance, nearest_marked};
 use crate::core::body::Region;
 use crate::core::fitted::FittedCharacter;
 use crate::core::mask::THRESHOLD;
@@ -52,18 +52,9 @@ impl BehindParts {
         // ink a mask painted over the part holds). Not by the character's measured stroke:
         // that is the widest band along the outline, which on a drawing with bands of
         // colour at its edge (a sleeve's) is far wider than a line of ink.
-        let reach = nearest_marked(width, height, &covered);
-        let within_margin = |i: u32, j: Option<u32>| {
-            j.is_some_and(|j| {
-                let (dx, dy) = (
-                    (i % width).abs_diff(j % width),
-                    (i / width).abs_diff(j / width),
-                );
-                dx.max(dy) <= MARGIN
-            })
-        };
-        let hidden: Vec<bool> = (0..width * height)
-            .map(|i| within_margin(i, reach[i as usize]))
+        let hidden: Vec<bool> = chessboard_distance(width, height, &covered)
+            .into_iter()
+            .map(|d| d <= MARGIN)
             .collect();
         let body: Vec<bool> = inside.iter().zip(&hidden).map(|(&i, &h)| i && !h).collect();
         let nearest = nearest_marked(width, height, &body);

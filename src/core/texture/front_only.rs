@@ -9,7 +9,7 @@
 //! back of the head is the head's outline colours already ([`super::head`]).
 
 use super::head::Crop;
-use super::{back_vertices, nearest_marked};
+use super::{back_vertices, chessboard_distance, nearest_marked_for};
 use crate::core::body::{Body, humanoid::Limb};
 use crate::core::regions::{NO_PIECE, pieces};
 use crate::core::template::TemplateModel;
@@ -88,17 +88,8 @@ impl FrontOnly {
             return none;
         }
         // With the soft edge round each, by the distance to the nearest feature pixel.
-        let nearest = nearest_marked(width, height, &marked);
-        let features = (0..width * height)
-            .map(|i| {
-                nearest[i as usize].is_some_and(|j| {
-                    (i % width)
-                        .abs_diff(j % width)
-                        .max((i / width).abs_diff(j / width))
-                        <= SOFT_EDGE
-                })
-            })
-            .collect();
+        let distance = chessboard_distance(width, height, &marked);
+        let features = distance.iter().map(|&d| d <= SOFT_EDGE).collect();
         FrontOnly { features }
     }
 
@@ -134,16 +125,20 @@ impl FrontOnly {
             .zip(&self.features)
             .map(|(&inside, &feature)| inside && !feature)
             .collect();
-        let nearest = nearest_marked(crop.width, crop.height, &plain);
         let limbs = body.humanoid().vertex_limbs(skeleton, skin);
         let back = back_vertices(&model.mesh);
-        (0..model.mesh.positions.len())
+        let on_features: Vec<(u32, usize)> = (0..model.mesh.positions.len())
             .filter(|&v| back[v] && limbs[v] == Limb::Torso)
             .filter_map(|v| {
                 let at = crop.pixel_at(view.project_xy(model.mesh.positions[v]) - crop.origin)?;
-                let texel = nearest[at].filter(|_| self.features[at])?;
-                Some((v as u32, crop.uv_of(texel)))
+                self.features[at].then_some((v as u32, at))
             })
+            .collect();
+        let wanted = on_features.iter().map(|&(_, at)| at);
+        let nearest = nearest_marked_for(crop.width, crop.height, &plain, wanted);
+        on_features
+            .into_iter()
+            .filter_map(|(v, at)| Some((v, crop.uv_of(nearest[at]?))))
             .collect()
     }
 }

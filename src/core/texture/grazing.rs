@@ -10,7 +10,7 @@
 //! where it is.
 
 use super::head::Crop;
-use super::nearest_marked;
+use super::nearest_marked_for;
 use crate::core::raster::sample_spans;
 use crate::core::template::TriMesh;
 use bevy::math::Vec2;
@@ -49,19 +49,29 @@ pub fn well_seen_uvs(mesh: &TriMesh, uvs: &[Vec2], crop: &Crop) -> Vec<Vec2> {
     if !well_seen.iter().any(|&w| w) {
         return uvs.to_vec();
     }
-    let nearest = nearest_marked(crop.width, crop.height, &well_seen);
-    uvs.iter()
+    // Each vertex's share of the way to the well-seen texel, and its own texel.
+    let moving: Vec<(f32, usize)> = uvs
+        .iter()
         .zip(&normals)
         .map(|(&uv, normal)| {
             let share = ((SQUARE - normal.z.abs()) / (SQUARE - GRAZING)).clamp(0.0, 1.0);
-            if share == 0.0 {
-                return uv;
-            }
             let texel = (uv * size).floor().clamp(Vec2::ZERO, size - 1.0);
-            match nearest[(texel.y as u32 * crop.width + texel.x as u32) as usize] {
-                Some(t) => uv.lerp(crop.uv_of(t), share),
-                None => uv,
-            }
+            (
+                share,
+                (texel.y as u32 * crop.width + texel.x as u32) as usize,
+            )
+        })
+        .collect();
+    let wanted = moving
+        .iter()
+        .filter(|&&(share, _)| share > 0.0)
+        .map(|&(_, texel)| texel);
+    let nearest = nearest_marked_for(crop.width, crop.height, &well_seen, wanted);
+    uvs.iter()
+        .zip(moving)
+        .map(|(&uv, (share, texel))| match nearest[texel] {
+            Some(t) if share > 0.0 => uv.lerp(crop.uv_of(t), share),
+            _ => uv,
         })
         .collect()
 }

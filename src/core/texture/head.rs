@@ -5,7 +5,7 @@
 //! not outline. The head is found from the skin: the vertices
 //! weighted mostly to the head joint and the joints below it.
 
-use super::{back_vertices, faces_viewer, nearest_marked};
+use super::{back_vertices, faces_viewer, nearest_marked_for};
 use crate::core::body::Body;
 use crate::core::raster::sample_spans;
 use crate::core::template::TemplateModel;
@@ -106,15 +106,16 @@ pub fn back_of_head(
     if !edge.iter().any(|&e| e) {
         return Vec::new();
     }
-    let nearest = nearest_marked(crop.width, crop.height, &edge);
-
     let back = back_vertices(mesh);
-    (0..mesh.positions.len() as u32)
+    let on_the_back: Vec<(u32, usize)> = (0..mesh.positions.len() as u32)
         .filter(|&v| is_head[v as usize] && back[v as usize])
-        .filter_map(|v| {
-            let texel = nearest[crop.pixel_at(place(v))?]?;
-            Some((v, crop.uv_of(texel)))
-        })
+        .filter_map(|v| Some((v, crop.pixel_at(place(v))?)))
+        .collect();
+    let wanted = on_the_back.iter().map(|&(_, at)| at);
+    let nearest = nearest_marked_for(crop.width, crop.height, &edge, wanted);
+    on_the_back
+        .into_iter()
+        .filter_map(|(v, at)| Some((v, crop.uv_of(nearest[at]?))))
         .collect()
 }
 

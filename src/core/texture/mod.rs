@@ -19,6 +19,7 @@ pub mod behind;
 pub mod front_only;
 pub mod grazing;
 pub mod head;
+mod nearest;
 pub mod paint;
 pub mod stroke;
 
@@ -34,6 +35,7 @@ use behind::BehindParts;
 use bevy::math::{Vec2, Vec3};
 use front_only::FrontOnly;
 use image::{Rgba, RgbaImage};
+use nearest::{chessboard_distance, nearest_marked, nearest_marked_for};
 use paint::TexturePaint;
 
 /// How far (pixels) the character's colours are carried past its outline, and the crop's
@@ -305,40 +307,55 @@ impl TextureCrop {
 }
 
 /// Gives `rings` rings of pixels around the `known` ones the mean colour of their known
-/// 8-neighbours, ring by ring.
+/// 8-neighbours, ring by ring. Each ring is the unknown pixels next to the last one's (the
+/// first's, next to the known ones), so that only the rings are visited, not the whole crop
+/// for each.
 fn carry_colours_out(image: &mut RgbaImage, mut known: Vec<bool>, rings: u32) {
     let (w, h) = (image.width() as i64, image.height() as i64);
+    let neighbours = move |i: usize| {
+        let (x, y) = (i as i64 % w, i as i64 / w);
+        NEIGHBOURS.iter().filter_map(move |&(dx, dy)| {
+            let (nx, ny) = (x + dx, y + dy);
+            (nx >= 0 && ny >= 0 && nx < w && ny < h).then_some((ny * w + nx) as usize)
+        })
+    };
+    let mut ring: Vec<usize> = (0..known.len())
+        .filter(|&i| !known[i] && neighbours(i).any(|n| known[n]))
+        .collect();
+    let mut queued = vec![false; known.len()];
     for _ in 0..rings {
-        let mut next: Vec<(u32, u32, Rgba<u8>)> = Vec::new();
-        for y in 0..h {
-            for x in 0..w {
-                if known[(y * w + x) as usize] {
-                    continue;
-                }
+        if ring.is_empty() {
+            break;
+        }
+        let colours: Vec<Rgba<u8>> = ring
+            .iter()
+            .map(|&i| {
                 let (mut sum, mut count) = ([0u32; 3], 0u32);
-                for (dx, dy) in NEIGHBOURS {
-                    let (nx, ny) = (x + dx, y + dy);
-                    if nx >= 0 && ny >= 0 && nx < w && ny < h && known[(ny * w + nx) as usize] {
-                        let p = image.get_pixel(nx as u32, ny as u32).0;
-                        for (total, &c) in sum.iter_mut().zip(&p) {
-                            *total += c as u32;
-                        }
-                        count += 1;
+                for n in neighbours(i).filter(|&n| known[n]) {
+                    let p = image.as_raw()[4 * n..4 * n + 3].iter();
+                    for (total, &c) in sum.iter_mut().zip(p) {
+                        *total += c as u32;
                     }
+                    count += 1;
                 }
-                if count > 0 {
-                    let mean = sum.map(|s| (s / count) as u8);
-                    next.push((x as u32, y as u32, Rgba([mean[0], mean[1], mean[2], 255])));
+                let mean = sum.map(|s| (s / count) as u8);
+                Rgba([mean[0], mean[1], mean[2], 255])
+            })
+            .collect();
+        for (&i, colour) in ring.iter().zip(colours) {
+            image.put_pixel((i as i64 % w) as u32, (i as i64 / w) as u32, colour);
+            known[i] = true;
+        }
+        let mut next = Vec::new();
+        for &i in &ring {
+            for n in neighbours(i) {
+                if !known[n] && !queued[n] {
+                    queued[n] = true;
+                    next.push(n);
                 }
             }
         }
-        if next.is_empty() {
-            break;
-        }
-        for (x, y, colour) in next {
-            image.put_pixel(x, y, colour);
-            known[(y as i64 * w + x as i64) as usize] = true;
-        }
+        ring = next;
     }
 }
 
@@ -374,49 +391,12 @@ fn faces_viewer(mesh: &TriMesh, triangle: &[u32; 3]) -> bool {
 /// The `known` pixels at least `inset` pixels (chessboard) from any unknown one.
 pub fn inset_region(known: &[bool], width: u32, height: u32, inset: u32) -> Vec<bool> {
     let unknown: Vec<bool> = known.iter().map(|&k| !k).collect();
-    let nearest = nearest_marked(width, height, &unknown);
-    (0..width * height)
-        .map(|i| {
-            known[i as usize]
-                && nearest[i as usize].is_none_or(|j| {
-                    let (dx, dy) = (j % width, j / width);
-                    let (x, y) = (i % width, i / width);
-                    dx.abs_diff(x).max(dy.abs_diff(y)) >= inset
-                })
-        })
+    let distance = chessboard_distance(width, height, &unknown);
+    known
+        .iter()
+        .zip(&distance)
+        .map(|(&k, &d)| k && d >= inset)
         .collect()
-}
-
-/// For every pixel of a `width` × `height` grid, the nearest `marked` pixel (chessboard
-/// distance, by a breadth-first search outward from all of them at once), or `None` where
-/// none is marked.
-fn nearest_marked(width: u32, height: u32, marked: &[bool]) -> Vec<Option<u32>> {
-    let (w, h) = (width as i64, height as i64);
-    let mut nearest: Vec<Option<u32>> = (0..width * height)
-        .map(|i| marked[i as usize].then_some(i))
-        .collect();
-    let mut frontier: Vec<u32> = (0..width * height)
-        .filter(|&i| marked[i as usize])
-        .collect();
-    while !frontier.is_empty() {
-        let mut next = Vec::new();
-        for i in frontier {
-            let (x, y) = ((i % width) as i64, (i / width) as i64);
-            for (dx, dy) in NEIGHBOURS {
-                let (nx, ny) = (x + dx, y + dy);
-                if nx < 0 || ny < 0 || nx >= w || ny >= h {
-                    continue;
-                }
-                let n = (ny * w + nx) as usize;
-                if nearest[n].is_none() {
-                    nearest[n] = nearest[i as usize];
-                    next.push(n as u32);
-                }
-            }
-        }
-        frontier = next;
-    }
-    nearest
 }
 
 /// A pixel's eight neighbours' offsets.
@@ -580,13 +560,6 @@ mod tests {
         assert_eq!(image.get_pixel(1, 4).0, [200, 10, 10, 255]);
         assert_eq!(image.get_pixel(1, 1).0, [200, 10, 10, 255]);
         assert_eq!(image.get_pixel(0, 0).0, [0, 0, 255, 255]);
-    }
-
-    #[test]
-    fn the_nearest_marked_pixel_is_found() {
-        let nearest = nearest_marked(5, 1, &[false, false, true, false, false]);
-        assert_eq!(nearest, vec![Some(2); 5]);
-        assert_eq!(nearest_marked(2, 1, &[false, false]), vec![None, None]);
     }
 
     #[test]

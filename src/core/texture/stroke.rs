@@ -6,7 +6,7 @@
 //! paper outside them (the real drawings' masks do); the band is measured from the mask's
 //! edge, so those are counted in.
 
-use super::NEIGHBOURS;
+use super::chessboard_distance;
 use image::RgbaImage;
 
 /// The least width returned: the outline's own anti-aliased pixels.
@@ -21,18 +21,16 @@ const CONTRAST: f32 = 30.0;
 pub fn stroke_width(image: &RgbaImage, known: &[bool], height: u32) -> u32 {
     let limit = (height / 20).max(LEAST) as usize;
     let depth = depths(image.width(), image.height(), known, limit as u32);
-    let mut by_depth: Vec<Vec<u8>> = vec![Vec::new(); limit + 1];
+    // Each depth's luminances, counted: its median is read off the counts.
+    let mut by_depth: Vec<[u32; 256]> = vec![[0; 256]; limit + 1];
     for (p, &d) in image.pixels().zip(&depth) {
-        let [r, g, b, _] = p.0;
-        by_depth[d as usize].push((0.299 * r as f32 + 0.587 * g as f32 + 0.114 * b as f32) as u8);
+        if d > 0 {
+            let [r, g, b, _] = p.0;
+            let luminance = (0.299 * r as f32 + 0.587 * g as f32 + 0.114 * b as f32) as u8;
+            by_depth[d as usize][luminance as usize] += 1;
+        }
     }
-    let brightness: Vec<f32> = by_depth[1..]
-        .iter_mut()
-        .map(|values| {
-            values.sort_unstable();
-            values.get(values.len() / 2).map_or(f32::NAN, |&v| v as f32)
-        })
-        .collect();
+    let brightness: Vec<f32> = by_depth[1..].iter().map(median).collect();
     let Some(darkest) = (0..brightness.len())
         .filter(|&d| brightness[d].is_finite())
         .min_by(|&a, &b| brightness[a].total_cmp(&brightness[b]))
@@ -55,45 +53,37 @@ pub fn stroke_width(image: &RgbaImage, known: &[bool], height: u32) -> u32 {
     (end as u32).max(LEAST)
 }
 
+/// The median of the values `counts` counts (the upper of the middle two for an even
+/// number), or NaN for none.
+fn median(counts: &[u32; 256]) -> f32 {
+    let middle = counts.iter().sum::<u32>() / 2;
+    let mut below = 0;
+    for (value, &count) in counts.iter().enumerate() {
+        below += count;
+        if below > middle {
+            return value as f32;
+        }
+    }
+    f32::NAN
+}
+
 /// Each pixel's depth inside the `known` region: 1 for a known pixel with an unknown
 /// 8-neighbour (or on the image's edge), 2 for one next to those, and so on up to `limit`;
-/// 0 for unknown pixels and those deeper than `limit`.
+/// 0 for unknown pixels and those deeper than `limit`. A known pixel's depth is its
+/// chessboard distance to the nearest unknown one, or past the image's edge.
 fn depths(width: u32, height: u32, known: &[bool], limit: u32) -> Vec<u32> {
-    let (w, h) = (width as i64, height as i64);
-    let mut depth = vec![0u32; known.len()];
-    let mut frontier: Vec<usize> = Vec::new();
-    for y in 0..h {
-        for x in 0..w {
-            let i = (y * w + x) as usize;
-            let edge = NEIGHBOURS.iter().any(|&(dx, dy)| {
-                let (nx, ny) = (x + dx, y + dy);
-                nx < 0 || ny < 0 || nx >= w || ny >= h || !known[(ny * w + nx) as usize]
-            });
-            if known[i] && edge {
-                depth[i] = 1;
-                frontier.push(i);
-            }
-        }
-    }
-    for d in 2..=limit {
-        let mut next = Vec::new();
-        for i in frontier {
-            let (x, y) = ((i as i64) % w, (i as i64) / w);
-            for (dx, dy) in NEIGHBOURS {
-                let (nx, ny) = (x + dx, y + dy);
-                if nx < 0 || ny < 0 || nx >= w || ny >= h {
-                    continue;
-                }
-                let n = (ny * w + nx) as usize;
-                if known[n] && depth[n] == 0 {
-                    depth[n] = d;
-                    next.push(n);
-                }
-            }
-        }
-        frontier = next;
-    }
-    depth
+    let unknown: Vec<bool> = known.iter().map(|&k| !k).collect();
+    let (w, h) = (width as usize, height as usize);
+    chessboard_distance(width, height, &unknown)
+        .into_iter()
+        .enumerate()
+        .map(|(i, d)| {
+            let (x, y) = (i % w, i / w);
+            let past_edge = (x + 1).min(y + 1).min(w - x).min(h - y) as u32;
+            let depth = d.min(past_edge);
+            if depth <= limit { depth } else { 0 }
+        })
+        .collect()
 }
 
 #[cfg(test)]
