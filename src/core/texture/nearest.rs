@@ -8,14 +8,15 @@ const NONE: u32 = u32::MAX;
 
 /// For every pixel of a `width` × `height` grid, the nearest `marked` pixel, or `None` where
 /// none is marked: a breadth-first search outward from all of them at once, each pixel
-/// taking the nearest of the first pixel of the last ring to reach it (the rings, and the
-/// neighbours of each pixel, in [`NEIGHBOURS`]' order).
+/// taking the marked pixel of the first pixel of the ring before to reach it. Between marked
+/// pixels equally near, the order of the rings (the marked ones in index order) and then
+/// [`NEIGHBOURS`]' order decide, and the texture's coordinates depend on it: keep both.
 pub fn nearest_marked(width: u32, height: u32, marked: &[bool]) -> Vec<Option<u32>> {
     nearest_marked_to(width, height, marked, None)
 }
 
-/// [`nearest_marked`] for the `wanted` pixels: the search stops at the first ring that has
-/// reached them all (the pixels it has not reached are `None`). The texture asks for the
+/// [`nearest_marked`] for the `wanted` pixels: the search stops after the ring that reaches
+/// the last of them (the pixels it has not reached are `None`). The texture asks for the
 /// pixels under a few thousand vertices near the character, where the whole search would
 /// cover the crop's background too.
 pub fn nearest_marked_for(
@@ -47,7 +48,7 @@ fn nearest_marked_to(
         .filter(|&i| marked[i as usize])
         .collect();
     let mut next = Vec::new();
-    // Each neighbour's offset in the pixels, for pixels off the grid's edge.
+    // Each neighbour's offset in the pixels, for pixels not on the grid's edge.
     let steps = NEIGHBOURS.map(|(dx, dy)| dy as isize * w as isize + dx as isize);
     let mut unreached = wanted.as_ref().map(|wanted| {
         (0..w * h)
@@ -128,8 +129,8 @@ pub fn chessboard_distance(width: u32, height: u32, marked: &[bool]) -> Vec<u32>
 }
 
 /// Each pixel of `row` no farther than a step past the nearest of its three neighbours in
-/// the row `beside` it (above or below). The middle pixels go as whole slices, which the
-/// compiler turns into vector instructions.
+/// the row `beside` it (above or below). The middle pixels go as whole slices, so that
+/// the compiler can vectorise them.
 fn relax_from(row: &mut [u32], beside: &[u32]) {
     let w = row.len();
     if w < 3 {
@@ -169,6 +170,24 @@ mod tests {
         let marked = [false, false, false, true, false, false, false];
         let near = nearest_marked_for(7, 1, &marked, [2]);
         assert_eq!(near, [None, None, Some(3), Some(3), Some(3), None, None]);
+    }
+
+    #[test]
+    fn wanted_pixels_marked_or_given_twice_stop_the_search_as_soon() {
+        let marked = [false, false, false, true, false, false, false];
+        let near = nearest_marked_for(7, 1, &marked, [3, 4, 4]);
+        assert_eq!(near, [None, None, Some(3), Some(3), Some(3), None, None]);
+        assert_eq!(
+            nearest_marked_for(7, 1, &marked, [3]),
+            marked.map(|m| m.then_some(3))
+        );
+    }
+
+    #[test]
+    fn an_empty_grid_has_no_distances() {
+        assert_eq!(chessboard_distance(0, 4, &[]), Vec::<u32>::new());
+        assert_eq!(chessboard_distance(4, 0, &[]), Vec::<u32>::new());
+        assert_eq!(chessboard_distance(1, 1, &[false]), [u32::MAX]);
     }
 
     proptest! {
