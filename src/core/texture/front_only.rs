@@ -9,7 +9,7 @@
 //! back of the head is the head's outline colours already ([`super::head`]).
 
 use super::head::Crop;
-use super::{back_vertices, chessboard_distance, nearest_marked_for};
+use super::{back_vertices, chessboard_distance};
 use crate::core::body::{Body, humanoid::Limb};
 use crate::core::regions::{NO_PIECE, pieces};
 use crate::core::template::TemplateModel;
@@ -134,12 +134,7 @@ impl FrontOnly {
                 self.features[at].then_some((v as u32, at))
             })
             .collect();
-        let wanted = on_features.iter().map(|&(_, at)| at);
-        let nearest = nearest_marked_for(crop.width, crop.height, &plain, wanted);
-        on_features
-            .into_iter()
-            .filter_map(|(v, at)| Some((v, crop.uv_of(nearest[at]?))))
-            .collect()
+        crop.nearest_uvs(&plain, on_features)
     }
 }
 

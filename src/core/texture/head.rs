@@ -33,6 +33,17 @@ impl Crop<'_> {
             .then(|| (y as u32 * self.width + x as u32) as usize)
     }
 
+    /// For each vertex and the crop's pixel under it, the texture coordinates of the
+    /// `marked` pixel nearest that one; vertices with none marked are left out.
+    pub fn nearest_uvs(&self, marked: &[bool], pixels: Vec<(u32, usize)>) -> Vec<(u32, Vec2)> {
+        let wanted = pixels.iter().map(|&(_, at)| at);
+        let nearest = nearest_marked_for(self.width, self.height, marked, wanted);
+        pixels
+            .into_iter()
+            .filter_map(|(v, at)| Some((v, self.uv_of(nearest[at]?))))
+            .collect()
+    }
+
     /// The texture coordinates of the centre of the crop's pixel `index`.
     pub fn uv_of(&self, index: u32) -> Vec2 {
         let centre = Vec2::new((index % self.width) as f32, (index / self.width) as f32) + 0.5;
@@ -111,12 +122,7 @@ pub fn back_of_head(
         .filter(|&v| is_head[v as usize] && back[v as usize])
         .filter_map(|v| Some((v, crop.pixel_at(place(v))?)))
         .collect();
-    let wanted = on_the_back.iter().map(|&(_, at)| at);
-    let nearest = nearest_marked_for(crop.width, crop.height, &edge, wanted);
-    on_the_back
-        .into_iter()
-        .filter_map(|(v, at)| Some((v, crop.uv_of(nearest[at]?))))
-        .collect()
+    crop.nearest_uvs(&edge, on_the_back)
 }
 
 /// The marked pixels with an unmarked (or missing) 4-neighbour.
