@@ -9,7 +9,10 @@ use crate::common::{
     FOX, PIG, RENDER_LOCK, asset_dir, first_primitive, gpu_or_skip, output_dir, png_files, testdata,
 };
 use bevy::math::{Mat4, Quat, Vec3};
-use bevy_picture_character::defaults::paths;
+use bevy_picture_character::{
+    core::{subdivide::subdivide, template::load_template},
+    defaults::paths,
+};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -95,6 +98,19 @@ fn fit_drawing(name: &str, folder: &Path) -> serde_json::Value {
     let problem = cli_dir().join(format!("{name}_problem"));
     let obj = std::fs::read_to_string(problem.join("mesh.obj")).unwrap();
     let vertices = obj.lines().filter(|l| l.starts_with("v ")).count();
+    // The bridges between the template's touching pieces, as lines between its vertices.
+    let bridges: Vec<Vec<usize>> = obj
+        .lines()
+        .filter_map(|l| l.strip_prefix("l "))
+        .map(|l| l.split(' ').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let template = load_template(&asset_dir().join(paths::MANNEQUIN), &Default::default()).unwrap();
+    assert_eq!(bridges.len(), template.mesh.bridges.len(), "{name}");
+    assert!(
+        bridges
+            .iter()
+            .all(|b| b.len() == 2 && b.iter().all(|&v| (1..=vertices).contains(&v)))
+    );
     let constraints: serde_json::Value =
         serde_json::from_slice(&std::fs::read(problem.join("constraints.json")).unwrap()).unwrap();
     let pinned = constraints["pinned"].as_array().unwrap();
@@ -209,7 +225,14 @@ fn bad_input_and_bad_usage_are_told_apart() {
     // Usage: automatic correspondences as well as joints, a file of no known kind.
     let mut both = fit_arguments(&picture, &template, &joints, &fresh).to_vec();
     both.push("--auto");
-    for arguments in [both, vec!["inspect", &picture], vec!["transmogrify"]] {
+    let mut too_fine = fit_arguments(&picture, &template, &joints, &fresh).to_vec();
+    too_fine.extend(["--subdivide", "9"]);
+    for arguments in [
+        both,
+        too_fine,
+        vec!["inspect", &picture],
+        vec!["transmogrify"],
+    ] {
         let output = tool(&arguments);
         assert_eq!(
             output.status.code(),
@@ -218,6 +241,44 @@ fn bad_input_and_bad_usage_are_told_apart() {
             stderr(&output)
         );
     }
+}
+
+#[test]
+fn a_template_subdivided_on_request_is_fitted_as_finely() {
+    let folder = asset_dir().join(paths::CHARACTERS[0]);
+    let mannequin = asset_dir().join(paths::MANNEQUIN);
+    let (out, report) = (cli_dir().join("fine.glb"), cli_dir().join("fine.json"));
+    let [picture, mask, joints, template, out_text, report_text] = [
+        &folder.join("texture.png"),
+        &folder.join("mask.png"),
+        &folder.join("char_cfg.yaml"),
+        &mannequin,
+        &out,
+        &report,
+    ]
+    .map(|path| text(path));
+    let mut arguments = fit_arguments(&picture, &template, &joints, &out_text).to_vec();
+    arguments.extend([
+        "--mask",
+        &mask,
+        "--report",
+        &report_text,
+        "--subdivide",
+        "2",
+        "--force",
+    ]);
+    let output = tool(&arguments);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let expected = subdivide(&load_template(&mannequin, &Default::default()).unwrap(), 2);
+    let report = read_json(&report);
+    assert_eq!(
+        report["vertices"].as_u64().unwrap() as usize,
+        expected.mesh.positions.len()
+    );
+    // The character written is the subdivided one (its seams may split vertices).
+    let (positions, _) = first_primitive(&out);
+    assert!(positions.len() >= expected.mesh.positions.len());
+    assert!(report["silhouette_iou"].as_f64().unwrap() > 0.95);
 }
 
 #[test]

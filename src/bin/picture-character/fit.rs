@@ -12,6 +12,7 @@ use bevy_picture_character::{
         job::{self, Job, JobError},
         metrics::FitFigures,
         picture::read_picture,
+        solve::REGULARISATION,
         template::TemplateModel,
         texture::paint::TexturePaint,
     },
@@ -252,12 +253,15 @@ pub fn summary_table(results: &[Outcome]) -> String {
 }
 
 /// The skin fit's problem (§4.2) as the fit posed it: the template after pose adjustment
-/// projected into the picture (x, y in pixels, depth in pixels) as OBJ, and the silhouette
-/// vertices pinned to their places on the contour as JSON (vertex indices from 0).
+/// projected into the picture (x, y in pixels, depth in pixels) as OBJ, with the bridges
+/// between touching pieces as its lines (each a term |z_a − z_b|²), and as JSON the energy,
+/// the regularisation's weight and the silhouette vertices pinned to their places on the
+/// contour (vertex indices from 0).
 fn dump_problem(folder: &Path, fitted: &FittedCharacter, force: bool) -> Result<(), Failure> {
     #[derive(Serialize)]
     struct Constraints<'a> {
         energy: &'static str,
+        regularisation: f64,
         pinned: &'a [u32],
         targets: Vec<[f32; 2]>,
     }
@@ -276,9 +280,13 @@ fn dump_problem(folder: &Path, fitted: &FittedCharacter, force: bool) -> Result<
     for t in &fitted.posed.mesh.triangles {
         obj += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
     }
+    for b in &fitted.posed.mesh.bridges {
+        obj += &format!("l {} {}\n", b[0] + 1, b[1] + 1);
+    }
     write_output(&obj_path, obj.as_bytes(), force)?;
     let constraints = Constraints {
         energy: FitOptions::default().energy.name(),
+        regularisation: REGULARISATION,
         pinned: &fitted.silhouette.vertices,
         targets: fitted
             .silhouette_targets

@@ -15,6 +15,7 @@ use bevy_picture_character::{
         atomic_file::{Existing, write_atomically},
         body::humanoid::Humanoid,
         deform::depth::DepthRule,
+        subdivide::subdivide,
         template::{Skeleton, TemplateModel, TemplateOptions, load_template},
     },
     export::model::add_motion,
@@ -158,6 +159,18 @@ fn command() -> Command {
                             "How deep each part is made: by what it is (limbs round, feet in \
                              the template's proportions, hands with their arms, head and trunk \
                              bounded), or by its width ratio as the paper's §4.4",
+                        ),
+                )
+                .arg(
+                    Arg::new("subdivide")
+                        .long("subdivide")
+                        .value_name("PARTS")
+                        .value_parser(value_parser!(u32).range(1..=8))
+                        .default_value("1")
+                        .help(
+                            "Split each of the template's edges into PARTS before fitting (about \
+                             PARTS² times the vertices): a coarse template's skin then follows \
+                             the outline more finely",
                         ),
                 )
                 .arg(
@@ -357,6 +370,10 @@ fn fit_command(arguments: &ArgMatches) -> Result<(), Failure> {
     let template_path = path("template").expect("required");
     let template = load_template(&template_path, &TemplateOptions::default())
         .map_err(|e| failed(&template_path, e))?;
+    let template = match *arguments.get_one::<u32>("subdivide").expect("defaulted") {
+        1 => template,
+        parts => subdivide(&template, parts),
+    };
     let motions = arguments
         .get_many::<PathBuf>("motion")
         .into_iter()

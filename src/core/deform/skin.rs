@@ -168,6 +168,11 @@ impl SkinSystem {
         })
     }
 
+    /// The bytes of the factors' values, which each solve reads.
+    pub fn factor_bytes(&self) -> usize {
+        self.first.factor_bytes() + self.rigid.as_ref().map_or(0, |r| r.edges.factor_bytes())
+    }
+
     /// Every vertex's fitted position, given the pinned vertices' positions and the held
     /// vertices' places (each in the order given).
     pub fn solve(

@@ -16,6 +16,11 @@ use thiserror::Error;
 /// triangle corner): strong enough to keep the vertex within a pixel or so of its place.
 pub const HOLD_WEIGHT: f64 = 10.0;
 
+/// The weight of every vertex's pull toward its rest position, ε·|z − z_rest|²: it keeps
+/// H_ff positive definite where a piece of the mesh touches no pinned vertex (the piece then
+/// stays where it was), and is far too small to move anything else.
+pub const REGULARISATION: f64 = 1e-9;
+
 /// Why a system could not be set up or solved.
 #[derive(Debug, Error, PartialEq)]
 pub enum SolveError {

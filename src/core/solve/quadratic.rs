@@ -27,7 +27,7 @@
 //! adjustment's) shares the pattern and its analysis too ([`EnergyMatrix::with_energy`]).
 
 use super::supernodal::{NarrowFactor, SolvePlan};
-use super::{HOLD_WEIGHT, SolveError};
+use super::{HOLD_WEIGHT, REGULARISATION, SolveError};
 use crate::core::buckets::Buckets;
 use bevy::math::Vec2;
 use faer::{
@@ -47,10 +47,6 @@ use faer::{
 };
 use rayon::prelude::*;
 use std::sync::Arc;
-
-/// Keeps H_ff positive definite where a piece of the mesh touches no pinned vertex (it then
-/// stays where it was); far too small to move anything else.
-const REGULARISATION: f64 = 1e-9;
 
 /// The fewest vertices for which a right-hand side is built and positions are read back on
 /// two threads: below that, handing work to another thread costs more than it saves.
@@ -465,6 +461,14 @@ impl FactoredEnergy {
     /// The energy these factors came from, to factor again with other held places.
     pub fn matrix(&self) -> &Arc<EnergyMatrix> {
         &self.matrix
+    }
+
+    /// The bytes of the factor's values: what each solve reads, once forward and once back.
+    pub fn factor_bytes(&self) -> usize {
+        match &self.factor {
+            FactorValues::Simplicial(l) => std::mem::size_of_val(l.as_slice()),
+            FactorValues::Supernodal(l) => l.bytes(),
+        }
     }
 
     /// The energy factored with `held` places: where they are these factors' holds and at

@@ -135,6 +135,11 @@ impl NarrowFactor {
         }
     }
 
+    /// The bytes of its values: what each solve reads, once forward and once back.
+    pub fn bytes(&self) -> usize {
+        std::mem::size_of_val(self.values.as_slice())
+    }
+
     /// The groups of supernode s, in order.
     pub fn groups(&self, s: usize) -> impl DoubleEndedIterator<Item = Group<'_>> {
         let (first, width) = (self.first_group[s], self.widths[s]);
