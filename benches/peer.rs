@@ -3,9 +3,10 @@
 //! ratios): for each folder in `PICCHAR_PROBLEMS` (separated as `PATH` is), the
 //! factorisation of its energy for its pinned vertices and one re-solve for their targets.
 //! The solution is written beside the problem (`solution-rust.txt`, x y per vertex) so that
-//! the peer's can be checked against it, and the factor's size (`factor-rust.json`) for the
-//! re-solve's bound: the factor read twice at the memory's read bandwidth, which is timed
-//! too (a buffer far larger than the caches summed on two threads, as the solve reads).
+//! the peer's can be checked against it, with the factor's size (`sizes-rust.json`): the
+//! time to read it twice from memory bounds a large problem's re-solve, at the read
+//! bandwidth timed here too (a buffer far larger than the caches summed on two threads, as
+//! the solve reads).
 //!
 //! ```text
 //! PICCHAR_PROBLEMS=/tmp/char1-18k cargo bench --bench peer
@@ -44,21 +45,35 @@ impl Problem {
         let obj = std::fs::read_to_string(folder.join("mesh.obj")).expect("mesh.obj");
         let (mut positions, mut triangles, mut bridges) = (Vec::new(), Vec::new(), Vec::new());
         for line in obj.lines() {
-            let Some((kind, rest)) = line.split_once(' ') else {
-                continue;
-            };
-            let words = || rest.split_whitespace();
+            let mut words = line.split_whitespace();
+            let kind = words.next();
+            let values: Vec<&str> = words.collect();
             // OBJ counts vertices from 1.
-            let indices = || words().map(|w| w.parse::<u32>().expect("an index") - 1);
+            let indices = || {
+                values
+                    .iter()
+                    .map(|w| w.parse::<u32>().ok().and_then(|i| i.checked_sub(1)))
+                    .map(|i| i.expect("a vertex index, counted from 1"))
+            };
             match kind {
-                "v" => positions.push(Vec3::from_array(first(
-                    words().map(|w| w.parse().expect("a coordinate")),
+                Some("v") => positions.push(Vec3::from_array(exactly(
+                    values.iter().map(|w| w.parse().expect("a coordinate")),
                 ))),
-                "f" => triangles.push(first(indices())),
-                "l" => bridges.push(first(indices())),
+                Some("f") => triangles.push(exactly(indices())),
+                Some("l") => bridges.push(exactly(indices())),
                 _ => {}
             }
         }
+        let count = positions.len() as u32;
+        assert!(
+            triangles
+                .iter()
+                .flatten()
+                .chain(bridges.iter().flatten())
+                .all(|&v| v < count),
+            "{}: an index past the last vertex",
+            folder.display()
+        );
         let json = std::fs::read(folder.join("constraints.json")).expect("constraints.json");
         let constraints: Constraints = serde_json::from_slice(&json).expect("the constraints");
         assert_eq!(
@@ -82,13 +97,17 @@ impl Problem {
     }
 }
 
-/// The first N of a line's values.
-fn first<T, const N: usize>(mut values: impl Iterator<Item = T>) -> [T; N] {
-    std::array::from_fn(|_| values.next().expect("enough values on the line"))
+/// A line's values, which must be N.
+fn exactly<T: std::fmt::Debug, const N: usize>(values: impl Iterator<Item = T>) -> [T; N] {
+    let values: Vec<T> = values.collect();
+    values
+        .try_into()
+        .unwrap_or_else(|v: Vec<T>| panic!("{N} values on a line, not {v:?}"))
 }
 
-/// The buffer whose reading times the memory's bandwidth.
+/// The buffer whose reading times the memory's bandwidth, and its benchmark.
 const READ_BYTES: usize = 1 << 29;
+const READ_BENCH: &str = "read bandwidth";
 
 fn peer(c: &mut Criterion) {
     let Some(folders) = std::env::var_os("PICCHAR_PROBLEMS") else {
@@ -98,7 +117,7 @@ fn peer(c: &mut Criterion) {
     let buffer = vec![1u64; READ_BYTES / 8];
     let (left, right) = buffer.split_at(buffer.len() / 2);
     let sum = |half: &[u64]| half.iter().fold(0u64, |a, &b| a.wrapping_add(b));
-    c.bench_function("read bandwidth, 512 MiB", |b| {
+    c.bench_function(READ_BENCH, |b| {
         b.iter(|| rayon::join(|| sum(black_box(left)), || sum(black_box(right))))
     });
     drop(buffer);
@@ -137,8 +156,12 @@ fn time_problem(c: &mut Criterion, folder: &Path) {
         .map(|p| format!("{} {}\n", p.x, p.y))
         .collect();
     std::fs::write(folder.join("solution-rust.txt"), text).expect("the solution written");
-    let size = format!("{{\"factor_bytes\": {}}}\n", system.factor_bytes());
-    std::fs::write(folder.join("factor-rust.json"), size).expect("the factor's size written");
+    let sizes = serde_json::json!({
+        "factor_bytes": system.factor_bytes(),
+        "read_bench": READ_BENCH,
+        "read_bytes": READ_BYTES,
+    });
+    std::fs::write(folder.join("sizes-rust.json"), sizes.to_string()).expect("the sizes written");
 }
 
 criterion_group!(benches, peer);

@@ -1,27 +1,32 @@
 """The skin fit's factorisation and re-solve beside libigl's, on the project's own problems
 (issue 27), in one run: char1 (AnimatedDrawings) fitted by the tool to the Quaternius
-mannequin (7k vertices) and to the project's mannequin at its own density (18k) and
+mannequin (7.4k vertices) and to the project's mannequin at its own density (18k) and
 subdivided (--subdivide 2 and 4: 72k and 290k; with --largest 8 as well: 1.16M), each fit's
-problem dumped; then, in turns for each round, `cargo bench --bench peer` on all of them and
-libigl (`libigl.py`, in a virtual environment made here on the first run) on the same. Prints
-a Markdown table of the medians, their ratios, and our re-solve's bound: the factor read
-twice at the memory's read bandwidth as the benchmark timed it.
+first skin problem dumped (the pinned vertices, before any hold); then, in turns for each
+round, `cargo bench --bench peer` on all of them and libigl (`libigl.py`, in a virtual
+environment made here on the first run) on the same. Prints a Markdown table of the medians,
+the re-solves' ratio, and the time our factor takes to be read twice from memory at the read
+bandwidth the benchmark measured (a bound for the large problems; the small ones' factors
+fit in the caches).
 
-    PICCHAR_TESTDATA=../shared/testdata python3 benches/peer/compare.py
+    python3 benches/peer/compare.py --largest   # PICCHAR_TESTDATA defaults to ../shared/testdata
 
-Our crate is built at opt-level 3 in the dev profile (its dependencies are already), as
-release would build it; the build is not timed.
+Our crate is built at opt-level 3 in the dev profile, whose dependencies are already at that
+level (debug assertions stay on, as in the README's other figures); the build is not timed.
+Our factorisation's time includes assembling the energy and ordering it; libigl's precompute
+is given the energy assembled. Our re-solve runs on two threads above 64k vertices, libigl's
+on one.
 """
 
 import argparse
 import json
 import os
 import subprocess
-import sys
 import venv
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+TOOL = "picture-character"
 PEER_PACKAGES = ["libigl==2.6.3", "scipy==1.17.1", "numpy==2.4.6"]
 # (problem name, template, subdivision) on char1.
 PROBLEMS = [
@@ -31,26 +36,31 @@ PROBLEMS = [
     ("char1-mannequin-x4", None, 4),
 ]
 LARGEST = ("char1-mannequin-x8", None, 8)
-BANDWIDTH_BENCH = ("read bandwidth, 512 MiB", 1 << 29)
 
 
 def target_dir():
-    return Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    metadata = subprocess.run(
+        ["cargo", "metadata", "--format-version", "1", "--no-deps"],
+        cwd=ROOT, check=True, capture_output=True, text=True,
+    ).stdout
+    return Path(json.loads(metadata)["target_directory"])
 
 
-def cargo(*arguments, env=None, capture=False):
+def cargo(*arguments, env=None):
+    """Runs cargo in the dev profile at opt-level 3; returns what it printed on stdout."""
     build_env = dict(os.environ, CARGO_PROFILE_DEV_OPT_LEVEL="3", **(env or {}))
     return subprocess.run(
         ["cargo", *arguments, "--profile", "dev"],
-        cwd=ROOT, env=build_env, check=True, capture_output=capture, text=True,
+        cwd=ROOT, env=build_env, check=True, stdout=subprocess.PIPE, text=True,
     ).stdout
 
 
 def peer_python(cache):
-    """The virtual environment with libigl, made on first use."""
+    """The virtual environment with libigl, made (or mended) on first use."""
     home = cache / "peer-venv"
     python = home / "bin" / "python"
-    if not python.exists():
+    usable = python.exists() and subprocess.run([python, "-c", "import igl, scipy"]).returncode == 0
+    if not usable:
         venv.create(home, with_pip=True)
         subprocess.run([python, "-m", "pip", "install", "-q", *PEER_PACKAGES], check=True)
     return python
@@ -59,15 +69,14 @@ def peer_python(cache):
 def dump_problems(testdata, work, problems):
     # Built with the benchmark, so that both use the library as one build of it (a
     # benchmark's build turns on the development features).
-    messages = cargo(
-        "build", "--bin", "picture-character", "--bench", "peer", "--message-format=json",
-        capture=True,
-    )
-    tool = next(
+    messages = cargo("build", "--bin", TOOL, "--bench", "peer", "--message-format=json")
+    tools = [
         message["executable"]
         for message in map(json.loads, messages.splitlines())
-        if message.get("target", {}).get("kind") == ["bin"] and message.get("executable")
-    )
+        if message.get("target", {}).get("name") == TOOL and message.get("executable")
+    ]
+    if not tools:
+        raise SystemExit(f"cargo built no {TOOL} executable")
     char1 = testdata / "characters" / "animated-drawings" / "char1"
     folders = []
     for name, template, parts in problems:
@@ -75,7 +84,7 @@ def dump_problems(testdata, work, problems):
         folder = work / name
         subprocess.run(
             [
-                tool, "fit",
+                tools[0], "fit",
                 "--picture", char1 / "texture.png",
                 "--mask", char1 / "mask.png",
                 "--joints", char1 / "char_cfg.yaml",
@@ -91,53 +100,58 @@ def dump_problems(testdata, work, problems):
     return folders
 
 
-def criterion_median(*names):
-    estimates = target_dir().joinpath("criterion", *names, "new", "estimates.json")
+def criterion_median(target, *names):
+    estimates = target.joinpath("criterion", *names, "new", "estimates.json")
     return json.loads(estimates.read_text())["median"]["point_estimate"] * 1e-9
 
 
-def milliseconds(seconds):
+def duration(seconds):
     return f"{seconds * 1e3:.3g} ms" if seconds < 1 else f"{seconds:.3g} s"
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--rounds", type=int, default=2)
-    parser.add_argument("--work", type=Path, default=target_dir() / "peer")
+    parser.add_argument("--work", type=Path, help="where the problems go (default: target/peer)")
     parser.add_argument("--largest", action="store_true", help="add the 1.16M-vertex problem")
     arguments = parser.parse_args()
+    target = target_dir()
+    work = (arguments.work or target / "peer").resolve()
     testdata = Path(os.environ.get("PICCHAR_TESTDATA", ROOT.parent / "shared" / "testdata"))
     cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "bevy_picture_character"
     python = peer_python(cache)
-    arguments.work.mkdir(parents=True, exist_ok=True)
+    work.mkdir(parents=True, exist_ok=True)
     problems = PROBLEMS + [LARGEST] if arguments.largest else PROBLEMS
-    folders = dump_problems(testdata.resolve(), arguments.work.resolve(), problems)
+    folders = dump_problems(testdata.resolve(), work, problems)
     rows = []
-    for round in range(1, arguments.rounds + 1):
+    for turn in range(1, arguments.rounds + 1):
         cargo("bench", "--bench", "peer", env={"PICCHAR_PROBLEMS": os.pathsep.join(map(str, folders))})
         peer = subprocess.run(
             [python, Path(__file__).with_name("libigl.py"), *folders],
-            check=True, capture_output=True, text=True,
+            check=True, stdout=subprocess.PIPE, text=True,
         )
-        bench, size = BANDWIDTH_BENCH
-        bandwidth = size / criterion_median(bench)
         for line in peer.stdout.splitlines():
             theirs = json.loads(line)
             name = theirs["problem"]
-            factor_bytes = json.loads((arguments.work / name / "factor-rust.json").read_text())["factor_bytes"]
-            ours = [criterion_median(f"peer, {name}", step) for step in ("factor", "re-solve")]
-            rows.append((round, theirs, *ours, 2 * factor_bytes / bandwidth, bandwidth))
-    print("| round | problem | vertices | pinned | factor: ours | libigl | re-solve: ours | libigl | ratio | bound | largest difference |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-    for round, theirs, factor, resolve, bound, bandwidth in rows:
+            sizes = json.loads((work / name / "sizes-rust.json").read_text())
+            bandwidth = sizes["read_bytes"] / criterion_median(target, sizes["read_bench"])
+            ours = [criterion_median(target, f"peer, {name}", step) for step in ("factor", "re-solve")]
+            rows.append((turn, theirs, *ours, 2 * sizes["factor_bytes"] / bandwidth, bandwidth))
+    print(
+        "| round | problem | vertices | pinned | factor: ours | libigl | re-solve: ours | libigl "
+        "| re-solve, ours / libigl | factor read twice | re-solve / that | largest difference |"
+    )
+    print("| --- " * 12 + "|")
+    for turn, theirs, factor, resolve, read_twice, bandwidth in rows:
         print(
-            f"| {round} | {theirs['problem']} | {theirs['vertices']} | {theirs['pinned']} "
-            f"| {milliseconds(factor)} | {milliseconds(theirs['factor_s'])} "
-            f"| {milliseconds(resolve)} | {milliseconds(theirs['resolve_s'])} "
-            f"| {resolve / theirs['resolve_s']:.2f} | {milliseconds(bound)} at {bandwidth / 1e9:.1f} GB/s "
+            f"| {turn} | {theirs['problem']} | {theirs['vertices']} | {theirs['pinned']} "
+            f"| {duration(factor)} | {duration(theirs['factor_s'])} "
+            f"| {duration(resolve)} | {duration(theirs['resolve_s'])} "
+            f"| {resolve / theirs['resolve_s']:.2f} "
+            f"| {duration(read_twice)} at {bandwidth / 1e9:.1f} GB/s | {resolve / read_twice:.1f} "
             f"| {theirs.get('max_difference_px', float('nan')):.2g} px |"
         )
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    main()

@@ -252,11 +252,11 @@ pub fn summary_table(results: &[Outcome]) -> String {
     table
 }
 
-/// The skin fit's problem (§4.2) as the fit posed it: the template after pose adjustment
-/// projected into the picture (x, y in pixels, depth in pixels) as OBJ, with the bridges
-/// between touching pieces as its lines (each a term |z_a − z_b|²), and as JSON the energy,
-/// the regularisation's weight and the silhouette vertices pinned to their places on the
-/// contour (vertex indices from 0).
+/// The skin fit's problem (§4.2) as the fit first posed it, before any vertex is held inside
+/// the outline: the template after pose adjustment projected into the picture (x, y in
+/// pixels, depth in pixels) as OBJ, with the bridges between touching pieces as its lines
+/// (each a term |z_a − z_b|²), and as JSON the energy, the regularisation's weight and the
+/// silhouette vertices pinned to their places on the contour (vertex indices from 0).
 fn dump_problem(folder: &Path, fitted: &FittedCharacter, force: bool) -> Result<(), Failure> {
     #[derive(Serialize)]
     struct Constraints<'a> {

@@ -168,7 +168,8 @@ impl SkinSystem {
         })
     }
 
-    /// The bytes of the factors' values, which each solve reads.
+    /// The bytes of the factors' values: a solve reads the first factor forward and back,
+    /// and the as-rigid-as-possible energy's edge factor as well in each round.
     pub fn factor_bytes(&self) -> usize {
         self.first.factor_bytes() + self.rigid.as_ref().map_or(0, |r| r.edges.factor_bytes())
     }
