@@ -1,9 +1,10 @@
 //! Does the app keep its frame rate while a character is fitted? An app with the plugin (and
 //! Bevy's default plugins but no renderer) fits the mannequin (18k vertices) to the arms-out
-//! picture by its joints, again and again (each time the component changes, as a drag would
-//! change it), and times
-//! every update: the longest frame while a fit runs in the background, and the frame that
-//! turns a finished fit into assets and entities. Target: under 20 ms apart from rendering.
+//! and the step-forward pictures by their joints, in turns (each fit given the other
+//! picture, as a player bringing in a new one would), and times every update: the longest
+//! frame while a fit runs in the background, the frame that turns a finished fit into assets
+//! and entities (target: under 20 ms apart from rendering), and the time from a new picture
+//! to its character on screen (issue 27's target: 150 ms).
 //!
 //! ```text
 //! cargo bench --bench frames
@@ -26,14 +27,16 @@ const FITS: usize = 8;
 fn main() {
     let mut app = headless_app(|_| {});
     let server = app.world().resource::<AssetServer>().clone();
-    let spec = PictureCharacter::new(
-        server.load(format!("{}/cutout.png", paths::CHARACTERS[0])),
-        server.load::<CharacterTemplate>(paths::MANNEQUIN),
-        CorrespondenceSource::Joints(
-            server.load::<AnnotatedJoints>(format!("{}/char_cfg.yaml", paths::CHARACTERS[0])),
-        ),
-    );
-    let entity = app.world_mut().spawn(spec.clone()).id();
+    let specs = paths::CHARACTERS.map(|folder| {
+        PictureCharacter::new(
+            server.load(format!("{folder}/cutout.png")),
+            server.load::<CharacterTemplate>(paths::MANNEQUIN),
+            CorrespondenceSource::Joints(
+                server.load::<AnnotatedJoints>(format!("{folder}/char_cfg.yaml")),
+            ),
+        )
+    });
+    let entity = app.world_mut().spawn(specs[0].clone()).id();
 
     let (mut while_fitting, mut arriving, mut fit_times) = (Vec::new(), Vec::new(), Vec::new());
     let mut started = Instant::now();
@@ -48,8 +51,9 @@ fn main() {
                 arriving.push(took);
                 fit_times.push(started.elapsed());
                 fits += 1;
-                // Fit again, as a change to the component (a drag in the editor) would.
-                app.world_mut().entity_mut(entity).insert(spec.clone());
+                // The other picture on the same character.
+                let next = specs[fits % specs.len()].clone();
+                app.world_mut().entity_mut(entity).insert(next);
                 started = Instant::now();
             }
             Some(FitStatus::Failed(error)) => panic!("the fit failed: {error}"),
@@ -76,7 +80,7 @@ fn main() {
         median(&mut arriving)
     );
     println!(
-        "from a change to the fitted character on screen: median {:.0} ms",
+        "from a new picture to its fitted character on screen: median {:.0} ms",
         median(&mut fit_times)
     );
 }
