@@ -14,8 +14,9 @@ fit in the caches).
 Our crate is built at opt-level 3 in the dev profile, whose dependencies are already at that
 level (debug assertions stay on, as in the README's other figures); the build is not timed.
 Our factorisation's time includes assembling the energy and ordering it; libigl's precompute
-is given the energy assembled. Our re-solve runs on two threads above 64k vertices, libigl's
-on one.
+is given the energy assembled. libigl's re-solve runs on one thread; ours builds its
+right-hand side and reads its positions back on two above 64k vertices, and solves a
+supernodal factor (290k and 1.16M here) on two as well.
 """
 
 import argparse
