@@ -11,6 +11,9 @@ use rayon::prelude::*;
 /// machine; a target on a band's edge takes its neighbour's match from the previous pass.
 const BANDS: usize = 8;
 
+/// What [`Matches`] holds for a pixel on which no target is centred.
+const NO_TARGET: u32 = u32::MAX;
+
 /// An odd multiplier that spreads consecutive target numbers over the seeds of random picks
 /// (the 64-bit golden ratio).
 const PICK: u64 = 0x9E37_79B9_7F4A_7C15;
@@ -29,8 +32,11 @@ pub(super) struct Matches {
     /// The known patches' centres, and whether each pixel is one.
     sources: Vec<(i32, i32)>,
     is_source: Vec<bool>,
-    /// Each pixel's target number, or `usize::MAX`.
-    target_at: Vec<usize>,
+    /// Each pixel's target number, or [`NO_TARGET`].
+    target_at: Vec<u32>,
+    /// Whether the distances are measured: the matches inherited from a coarser level
+    /// are not (they were measured there, on other pixels).
+    measured: bool,
     random: XorShift,
 }
 
@@ -41,9 +47,9 @@ impl Matches {
         for &(x, y) in &sources {
             is_source[level.index(x, y)] = true;
         }
-        let mut target_at = vec![usize::MAX; level.len()];
+        let mut target_at = vec![NO_TARGET; level.len()];
         for (k, &(x, y)) in targets.iter().enumerate() {
-            target_at[level.index(x, y)] = k;
+            target_at[level.index(x, y)] = k as u32;
         }
         Matches {
             pairs: targets
@@ -57,6 +63,7 @@ impl Matches {
             sources,
             is_source,
             target_at,
+            measured: false,
             random: XorShift(seed | 1),
         }
     }
@@ -85,8 +92,8 @@ impl Matches {
         matches.pairs.par_iter_mut().enumerate().for_each(|(k, m)| {
             let target = m.target;
             let parent = self.target_at[(target.1 / 2 * coarse_width + target.0 / 2) as usize];
-            let guess = (parent != usize::MAX).then(|| {
-                let s = self.pairs[parent].source;
+            let guess = (parent != NO_TARGET).then(|| {
+                let s = self.pairs[parent as usize].source;
                 (2 * s.0 + target.0 % 2, 2 * s.1 + target.1 % 2)
             });
             m.source = match guess {
@@ -96,8 +103,7 @@ impl Matches {
                     sources[XorShift((seed ^ k as u64).wrapping_mul(PICK) | 1).below(sources.len())]
                 }
             };
-            // Not yet measured: the first vote weighs every match alike.
-            m.distance = 0.0;
+            m.distance = f32::INFINITY;
         });
         matches
     }
@@ -114,6 +120,10 @@ impl Matches {
     /// Each match's vote weight, by target number: Wexler et al.'s similarity weight, whose
     /// scale is the matches' median distance.
     pub(super) fn weights(&self) -> Vec<f32> {
+        if !self.measured {
+            // A vote before any measure (a level's first) weighs every match alike.
+            return vec![1.0; self.pairs.len()];
+        }
         let mut distances: Vec<f32> = self.pairs.iter().map(|m| m.distance).collect();
         let middle = distances.len() / 2;
         let scale = if distances.is_empty() {
@@ -135,6 +145,7 @@ impl Matches {
         self.pairs.par_iter_mut().for_each(|m| {
             m.distance = level.distance(m.target, m.source, f32::INFINITY);
         });
+        self.measured = true;
     }
 
     /// One PatchMatch pass in scan order (or reversed), band by band in parallel: each
@@ -178,9 +189,10 @@ impl Matches {
                             continue;
                         }
                         let neighbour = target_at[level.index(nx, ny)];
-                        if neighbour == usize::MAX {
+                        if neighbour == NO_TARGET {
                             continue;
                         }
+                        let neighbour = neighbour as usize;
                         let s = match neighbour.checked_sub(start) {
                             Some(j) if j < count => pairs[j].source,
                             _ => before[neighbour],

@@ -102,10 +102,10 @@ impl Level {
 
     pub(super) fn halved(&self, rule: Halving) -> Level {
         let (width, height) = ((self.width + 1) / 2, (self.height + 1) / 2);
-        let mut colour = vec![Vec4::ZERO; (width * height) as usize];
-        let mut hole = vec![false; (width * height) as usize];
-        for y in 0..height {
-            for x in 0..width {
+        let (colour, hole) = (0..width * height)
+            .into_par_iter()
+            .map(|i| {
+                let (x, y) = (i % width, i / width);
                 let (mut all, mut known) = ((Vec4::ZERO, 0), (Vec4::ZERO, 0));
                 for (cx, cy) in
                     [(0, 0), (1, 0), (0, 1), (1, 1)].map(|(dx, dy)| (2 * x + dx, 2 * y + dy))
@@ -119,15 +119,14 @@ impl Level {
                         known = (known.0 + self.colour[c], known.1 + 1);
                     }
                 }
-                let i = (y * width + x) as usize;
-                hole[i] = match rule {
+                let hole = match rule {
                     Halving::KnownIfAny => known.1 == 0,
                     Halving::HoleIfAny => known.1 < all.1,
                 };
                 let (sum, count) = if known.1 == 0 { all } else { known };
-                colour[i] = sum / count as f32;
-            }
-        }
+                (sum / count as f32, hole)
+            })
+            .unzip();
         Level {
             width,
             height,
@@ -179,21 +178,24 @@ impl Level {
     pub(super) fn patches(&self) -> Patches {
         let near_hole = grown(&self.hole, self.width as usize, PATCH_RADIUS as usize);
         let r = PATCH_RADIUS;
-        let (sources, targets) = (0..self.height)
-            .into_par_iter()
-            .map(|y| {
-                let row = &near_hole[self.index(0, y)..][..self.width as usize];
-                let interior = (r..self.height - r).contains(&y);
-                let sources = (r..self.width - r)
-                    .filter(|&x| interior && !row[x as usize])
-                    .map(|x| (x, y));
-                let targets = (0..self.width).filter(|&x| row[x as usize]).map(|x| (x, y));
-                (sources.collect::<Vec<_>>(), targets.collect::<Vec<_>>())
-            })
-            .unzip::<_, _, Vec<_>, Vec<_>>();
+        let near = |y: i32, x: i32| near_hole[self.index(x, y)];
         Patches {
-            sources: sources.concat(),
-            targets: targets.concat(),
+            sources: (r..self.height - r)
+                .into_par_iter()
+                .flat_map_iter(|y| {
+                    (r..self.width - r)
+                        .filter(move |&x| !near(y, x))
+                        .map(move |x| (x, y))
+                })
+                .collect(),
+            targets: (0..self.height)
+                .into_par_iter()
+                .flat_map_iter(|y| {
+                    (0..self.width)
+                        .filter(move |&x| near(y, x))
+                        .map(move |x| (x, y))
+                })
+                .collect(),
         }
     }
 
