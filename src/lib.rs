@@ -69,8 +69,10 @@
 //! [`CharacterFitted`](plugin::CharacterFitted) is sent and triggered on the entity, or a
 //! [`CharacterFitFailed`](plugin::CharacterFitFailed) that says which input was wrong.
 //! Changing the correspondences refits the character in place in the same frame (the motion
-//! plays on): a drag's steps by re-solving, anything else by fitting the skin afresh, which
-//! gives the fit a first fit of those correspondences would. A new pose (turned by hand, or
+//! plays on) by re-solving; the skin is then fitted afresh for them in the background, which
+//! gives the fit a first fit of those correspondences would
+//! ([`FitStatus::Settling`](plugin::FitStatus::Settling) until it lands). The editor fits the
+//! skin afresh in the frame a drag ends in. A new pose (turned by hand, or
 //! other joints: given, moved in the editor or found afresh) or new parts drawn in front fit
 //! a new session on the same template and outline in the background, the fit before staying
 //! in place until it lands

@@ -128,6 +128,14 @@ pub(crate) fn open(app: &mut App, path: &str) {
         .resource::<EditorFiles>()
         .is_opening()));
     app.update();
+    // The editor takes the fit over with its own correspondences: re-solved for them, then
+    // settled in the background.
+    assert!(update_until(app, |w| {
+        let edited = w.resource::<CharacterEditor>().edited();
+        edited
+            .and_then(|entity| w.get::<FitStatus>(entity))
+            .is_none_or(FitStatus::is_settled)
+    }));
 }
 
 #[test]

@@ -964,7 +964,7 @@ fn a_change_of_correspondences_refits_a_playing_character_in_place() {
         },
         ..spec
     });
-    // Refitted in the frame of the change.
+    // Re-solved in the frame of the change (nothing factored), the mesh asset holding it.
     app.update();
     let refitted = |app: &App| {
         app.world()
@@ -972,18 +972,45 @@ fn a_change_of_correspondences_refits_a_playing_character_in_place() {
             .unwrap()
             .clone()
     };
-    let second = refitted(&app);
+    let resolved = refitted(&app);
     assert!(matches!(
         app.world().get::<FitStatus>(entity),
-        Some(FitStatus::Fitted)
+        Some(FitStatus::Settling)
     ));
-    assert_eq!(app.world().resource::<Seen>().fitted, [entity, entity]);
-    assert_eq!(app.world().resource::<Observed>().0, [entity, entity]);
     assert_ne!(
-        second.fit.pinned, first.fit.pinned,
+        resolved.fit.pinned, first.fit.pinned,
         "the moved pair was used"
     );
-    // The skin fitted afresh, on the outline and silhouette loop of the first fit.
+    let timings = resolved.fit.timings;
+    assert_eq!(
+        (timings.contour, timings.silhouette, timings.factor),
+        (0.0, 0.0, 0.0)
+    );
+    assert!(timings.solve > 0.0);
+    let meshes = app.world().resource::<Assets<Mesh>>();
+    let Some(VertexAttributeValues::Float32x3(positions)) = meshes
+        .get(&resolved.mesh)
+        .unwrap()
+        .attribute(Mesh::ATTRIBUTE_POSITION)
+    else {
+        panic!("the mesh's positions");
+    };
+    assert!(
+        (resolved.fit.model.mesh.positions.iter().zip(positions))
+            .all(|(p, q)| p.distance(Vec3::from(*q)) < 1e-6),
+        "the mesh asset holds the re-solved vertices"
+    );
+    assert_eq!(app.world().resource::<Observed>().0, [entity]);
+    // Then the skin fitted afresh in the background, on the outline and silhouette loop of
+    // the first fit, in its place: one message for the refit.
+    assert!(update_until(&mut app, |w| matches!(
+        w.get::<FitStatus>(entity),
+        Some(FitStatus::Fitted)
+    )));
+    let second = refitted(&app);
+    assert_eq!(app.world().resource::<Seen>().fitted, [entity, entity]);
+    assert_eq!(app.world().resource::<Observed>().0, [entity, entity]);
+    assert_eq!(second.fit.pinned, resolved.fit.pinned);
     let timings = second.fit.timings;
     assert_eq!((timings.contour, timings.silhouette), (0.0, 0.0));
     assert!(timings.factor > 0.0 && timings.solve > 0.0);
@@ -1052,6 +1079,77 @@ fn a_change_of_correspondences_refits_a_playing_character_in_place() {
     assert_eq!((third.body, &third.mesh), (first.body, &first.mesh));
     assert_eq!(third.fit.timings.contour, 0.0);
     assert!(third.fit.pinned[0].1.distance(moved_back) < 1e-3);
+}
+
+#[test]
+fn correspondences_changed_frame_after_frame_are_each_re_solved_and_the_last_set_settled() {
+    let mut app = app_in(&asset_dir());
+    let spec = cutout_character(&app, paths::CHARACTERS[0]);
+    let entity = spawn_fitted(&mut app, spec.clone());
+    let first = app
+        .world()
+        .get::<FittedPictureCharacter>(entity)
+        .unwrap()
+        .fit
+        .clone();
+    let joints = spec.correspondences.joints().unwrap().clone();
+    let contour = &first.contour;
+    let mut pairs = first.pinned_correspondences();
+    let start = contour.arc_position(pairs[0].picture);
+    let mut last = None;
+    // A game moving one correspondence 3 px a frame, as fast as the settles can't keep up.
+    for step in 1..=4 {
+        pairs[0].picture = contour.point_at(start + 3.0 * step as f32);
+        let file = app
+            .world_mut()
+            .resource_mut::<Assets<CorrespondenceSet>>()
+            .add(CorrespondenceSet(pairs.clone()));
+        let moved = PictureCharacter {
+            correspondences: CorrespondenceSource::Posed {
+                joints: joints.clone(),
+                pairs: file,
+            },
+            ..spec.clone()
+        };
+        app.world_mut().entity_mut(entity).insert(moved.clone());
+        app.update();
+        let world = app.world();
+        assert!(matches!(
+            world.get::<FitStatus>(entity),
+            Some(FitStatus::Settling)
+        ));
+        let fit = &world.get::<FittedPictureCharacter>(entity).unwrap().fit;
+        let target = fit.pinned.iter().map(|p| p.1);
+        assert!(
+            target.clone().any(|t| t.distance(pairs[0].picture) < 1e-3),
+            "step {step} re-solved in its frame"
+        );
+        last = Some(moved);
+    }
+    assert!(update_until(&mut app, |w| matches!(
+        w.get::<FitStatus>(entity),
+        Some(FitStatus::Fitted)
+    )));
+    let settled = app
+        .world()
+        .get::<FittedPictureCharacter>(entity)
+        .unwrap()
+        .fit
+        .clone();
+    assert!(settled.timings.factor > 0.0, "the skin fitted afresh");
+    assert!(
+        app.world().resource::<Seen>().fitted.len() == 2,
+        "one message for the moves"
+    );
+    // What settles is what a first fit of the last set gives, vertex for vertex.
+    let fresh = spawn_fitted(&mut app, last.unwrap());
+    let fresh = &app
+        .world()
+        .get::<FittedPictureCharacter>(fresh)
+        .unwrap()
+        .fit;
+    assert_eq!(settled.pinned, fresh.pinned);
+    assert_eq!(settled.model.mesh.positions, fresh.model.mesh.positions);
 }
 
 /// Issue 22's four-legged drawing in the plugin: the pig fitted by the Fox from the joints

@@ -756,9 +756,21 @@ impl FinishedJob {
             self.estimate = found;
             self.joints = request.joints;
         }
-        self.session = session;
         self.pose = request.pose;
         self.parts = request.parts;
+        self.take_session(session, motions)
+    }
+
+    /// Takes `session` in place of its own (one fitted afresh in the background: for a new
+    /// pose, or a copy of its own settled there for new correspondences), textures it on the
+    /// same crop of the picture and retargets `motions` anew: as [`FinishedJob::refit`]
+    /// settling would have left the job.
+    pub fn take_session<'a>(
+        &mut self,
+        session: FitSession,
+        motions: impl IntoIterator<Item = (&'a str, &'a Motion)>,
+    ) -> Result<(), JobError> {
+        self.session = session;
         let started = Instant::now();
         let texture = self.texture_crop.texture(self.session.fitted());
         self.retextured(texture, started, motions)

@@ -67,6 +67,7 @@ fn milliseconds(since: Instant) -> f64 {
 ///     Ok(())
 /// }
 /// ```
+#[derive(Clone)]
 pub struct FitSession {
     mask: CoverageMask,
     spacing: SilhouetteSpacing,
@@ -756,6 +757,7 @@ impl Shape {
 /// What the skeleton and thickness stages (§4.3–4.4) need of the posed template, found once
 /// per session: where each joint is anchored in the projected mesh, and each bone's distance
 /// to the silhouette before the fit.
+#[derive(Clone)]
 struct Rig {
     parents: Vec<Option<usize>>,
     anchors: Vec<JointAnchor>,

@@ -345,6 +345,12 @@ pub fn controls(
         Some(FitStatus::Fitted) => {
             ui.label("Fitted.");
         }
+        Some(FitStatus::Settling) => {
+            ui.horizontal(|ui| {
+                ui.spinner();
+                ui.label("Re-solved; fitting the skin afresh.");
+            });
+        }
         Some(FitStatus::Refitting) => {
             ui.horizontal(|ui| {
                 ui.spinner();

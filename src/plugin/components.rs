@@ -271,6 +271,10 @@ pub enum FitStatus {
     /// Fitted, and being fitted afresh in the background for a new pose by hand or new
     /// parts drawn in front; the fit before stays in place until the new one lands.
     Refitting,
+    /// Re-solved for new correspondences in the frame they changed in, and its skin being
+    /// fitted afresh for them in the background (as a first fit of them would be), which
+    /// takes the re-solve's place when it lands.
+    Settling,
     /// The last fit failed (the one before it, if any, stays in place).
     Failed(Arc<PictureCharacterError>),
 }
@@ -282,10 +286,10 @@ impl FitStatus {
     }
 
     /// Whether a change of correspondences, pose, parts or paint alone can be fitted in
-    /// place: the character is settled, or being refitted for a pose or parts (a newer
-    /// pose or parts start again; new correspondences wait for it).
+    /// place: the character is settled, settling, or being refitted for a pose or parts (a
+    /// newer pose or parts start again; new correspondences wait for it).
     pub fn refits_in_place(&self) -> bool {
-        self.is_settled() || matches!(self, FitStatus::Refitting)
+        self.is_settled() || matches!(self, FitStatus::Refitting | FitStatus::Settling)
     }
 }
 

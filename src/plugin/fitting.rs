@@ -4,9 +4,12 @@
 //! fit drops that fit's task (latest wins), so only the newest inputs ever reach the scene.
 //!
 //! The finished job is kept on the entity ([`CharacterFit`]): when the correspondences alone
-//! change (a new correspondence file named, or the file edited), its fit session re-solves in
-//! the frame of the change and the character's assets and joints are updated where they are
-//! (`refit_in_place`). A new pose (by hand, or new joints: given, moved, or found afresh in
+//! change (a new correspondence file named, or the file edited), its fit session re-solves
+//! for them in the frame of the change and the character's assets and joints are updated
+//! where they are (`refit_in_place`); a copy of the session then fits the skin afresh for
+//! them in the background (`SettleTask`: as a first fit of those correspondences would), and
+//! takes the session's place when it lands. An editor asks for the re-solve or the fit
+//! afresh itself, in the frame. A new pose (by hand, or new joints: given, moved, or found afresh in
 //! the outline) or new parts drawn in front start a new session on the same template and
 //! outline in the background (`RefitTask`), the fit before staying in place until it lands;
 //! any other change fits it afresh.
@@ -77,6 +80,35 @@ pub(crate) struct RefitTask {
     inputs: PictureCharacter,
 }
 
+/// A copy of a character's session fitting the skin afresh in the background for the
+/// correspondences the character was just re-solved for: it takes the session's place when
+/// it lands, unless the character has been settled since, and settles the newest
+/// correspondences instead where they changed while it ran.
+#[derive(Component)]
+pub(crate) struct SettleTask {
+    task: Landing<FitSession>,
+    /// What it settles.
+    pairs: Vec<Correspondence>,
+}
+
+impl SettleTask {
+    /// Fits the skin of a copy of `job`'s session afresh for `pairs`, in the background.
+    fn start(job: &FinishedJob, pairs: Vec<Correspondence>) -> SettleTask {
+        let mut session = job.session.clone();
+        let settling = pairs.clone();
+        let task = AsyncComputeTaskPool::get().spawn(async move {
+            session
+                .set_correspondences(&settling, Refit::Settle)
+                .map_err(|e| PictureCharacterError::from(JobError::from(e)))?;
+            Ok(session)
+        });
+        SettleTask {
+            task: Landing::new(task),
+            pairs,
+        }
+    }
+}
+
 /// A new session fitted in the background, the request it fitted, and the joints it found in
 /// the outline where it was posed to those.
 type Reposed = (FitSession, FitRequest, Option<StickFigure>);
@@ -87,6 +119,9 @@ enum Refitted {
     Nothing,
     /// The character's new assets.
     Assets(Box<CharacterParts>),
+    /// The character's new assets, re-solved for these correspondences: its skin is to be
+    /// fitted afresh for them in the background.
+    Resolved(Box<CharacterParts>, Vec<Correspondence>),
     /// A new session started in the background.
     Started(Box<RefitTask>),
 }
@@ -259,8 +294,10 @@ impl LoadedInputs<'_> {
         if repainted {
             fit.job.repaint(&spec.paint);
         }
+        // A change the editor did not ask for is re-solved in the frame; its skin is fitted
+        // afresh in the background.
         let how = match mark {
-            RefitInPlace::Changed => Refit::Settle,
+            RefitInPlace::Changed => Refit::Resolve,
             RefitInPlace::Asked(how) => how,
         };
         // Without pairs of its own the fit keeps those its joints gave it.
@@ -283,8 +320,11 @@ impl LoadedInputs<'_> {
             .refit(correspondences, how, by_name(&motions))
             .map_err(PictureCharacterError::from)?;
         fit.fitted_to = Some((correspondences.clone(), how));
-        let parts = character_parts(&fit.job, spec.root())?;
-        Ok(Refitted::Assets(Box::new(parts)))
+        let parts = Box::new(character_parts(&fit.job, spec.root())?);
+        Ok(match mark {
+            RefitInPlace::Changed => Refitted::Resolved(parts, correspondences.clone()),
+            RefitInPlace::Asked(_) => Refitted::Assets(parts),
+        })
     }
 
     /// Takes the new session a [`RefitTask`] fitted for `spec` into `fit`, fitted to the
@@ -430,8 +470,9 @@ impl CharacterFit {
 /// in the frame the mark is applied.
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub(crate) enum RefitInPlace {
-    /// Its correspondence file (or the source naming it) changed: the skin is fitted afresh
-    /// for the set, unless the character is fitted to that set already.
+    /// Its correspondence file (or the source naming it) changed: the skin is re-solved for
+    /// the set (and then fitted afresh for it in the background), unless the character is
+    /// fitted to that set already.
     Changed,
     /// As an editor asks, as it changes the correspondences (rather than wait for the
     /// asset's change to be announced a frame later): a drag's step re-solves; a settle fits
@@ -510,7 +551,7 @@ pub(crate) fn start_fits(
             }
             commands
                 .entity(entity)
-                .remove::<(FitTask, FitProgress, RefitInPlace, RefitTask)>();
+                .remove::<(FitTask, FitProgress, RefitInPlace, RefitTask, SettleTask)>();
             *status = FitStatus::Queued;
         }
         if !matches!(*status, FitStatus::Queued) {
@@ -577,6 +618,42 @@ pub(crate) fn finish_fits(
     }
 }
 
+/// What a refit in place changes: the character's assets and joints, and the messages that
+/// tell of it.
+#[derive(SystemParam)]
+pub(crate) struct InPlace<'w, 's> {
+    assets: SceneAssets<'w>,
+    joints: Query<'w, 's, &'static mut Transform>,
+    fitted: MessageWriter<'w, CharacterFitted>,
+    failures: MessageWriter<'w, CharacterFitFailed>,
+}
+
+impl InPlace<'_, '_> {
+    /// Puts `parts` (of `job`) in place of `character`'s own, where they are.
+    fn replace(
+        &mut self,
+        character: &mut FittedPictureCharacter,
+        parts: CharacterParts,
+        job: &FinishedJob,
+    ) {
+        replace_character(character, parts, job, &mut self.assets, &mut self.joints);
+    }
+
+    fn succeed(&mut self, entity: Entity, commands: &mut Commands, status: &mut FitStatus) {
+        succeed(entity, commands, status, &mut self.fitted);
+    }
+
+    fn fail(
+        &mut self,
+        entity: Entity,
+        error: PictureCharacterError,
+        commands: &mut Commands,
+        status: &mut FitStatus,
+    ) {
+        fail(entity, error, commands, status, &mut self.failures);
+    }
+}
+
 /// A character marked for a refit in place: what the refit reads and changes.
 type MarkedForRefit = (
     Entity,
@@ -585,11 +662,14 @@ type MarkedForRefit = (
     &'static mut FittedPictureCharacter,
     &'static mut FitStatus,
     &'static RefitInPlace,
+    Has<SettleTask>,
 );
 
 /// Refits in place each character whose correspondences alone changed: its fit session
-/// re-solves (nothing is factored again), and its mesh, texture, clips and joints are
-/// updated where they are, so a playing motion goes on through the refit. A new pose or new
+/// re-solves for them (nothing is factored again; a copy of it then fits the skin afresh in
+/// the background, [`SettleTask`]), or does what an editor asks, and its mesh, texture,
+/// clips and joints are updated where they are, so a playing motion goes on through the
+/// refit. A new pose or new
 /// parts start a new session in the background ([`RefitTask`]); any change made while one
 /// runs waits for it to land, so that a pose dragged through many turns is fitted at each
 /// turn the fits can keep up with, and the last.
@@ -602,17 +682,14 @@ pub(crate) fn refit_in_place(
         Without<RefitTask>,
     >,
     inputs: LoadedInputs,
-    mut assets: SceneAssets,
-    mut joints: Query<&mut Transform>,
-    mut fitted: MessageWriter<CharacterFitted>,
-    mut failures: MessageWriter<CharacterFitFailed>,
+    mut in_place: InPlace,
 ) {
-    for (entity, spec, mut fit, mut character, mut status, refit) in &mut characters {
+    for (entity, spec, mut fit, mut character, mut status, refit, settling) in &mut characters {
         if !spec.refits_in_place_from(&fit.inputs) {
             commands.entity(entity).remove::<RefitInPlace>();
             continue;
         }
-        let result = inputs.refit(assets.images(), spec, *refit, &mut fit);
+        let result = inputs.refit(in_place.assets.images(), spec, *refit, &mut fit);
         if matches!(result, Err(NotYet::Loading)) {
             continue;
         }
@@ -620,39 +697,49 @@ pub(crate) fn refit_in_place(
         match result {
             Ok(Refitted::Nothing) => fit.inputs = spec.clone(),
             Ok(Refitted::Assets(parts)) => {
-                replace_character(&mut character, *parts, &fit.job, &mut assets, &mut joints);
+                in_place.replace(&mut character, *parts, &fit.job);
                 fit.inputs = spec.clone();
-                succeed(entity, &mut commands, &mut status, &mut fitted);
+                in_place.succeed(entity, &mut commands, &mut status);
+            }
+            Ok(Refitted::Resolved(parts, pairs)) => {
+                in_place.replace(&mut character, *parts, &fit.job);
+                fit.inputs = spec.clone();
+                // One settle at a time (a running one cannot be stopped): one in flight
+                // settles these pairs after its own when it lands.
+                if !settling {
+                    commands
+                        .entity(entity)
+                        .insert(SettleTask::start(&fit.job, pairs));
+                }
+                *status = FitStatus::Settling;
             }
             Ok(Refitted::Started(task)) => {
-                commands.entity(entity).insert(*task);
+                commands.entity(entity).insert(*task).remove::<SettleTask>();
                 *status = FitStatus::Refitting;
             }
             Err(NotYet::Loading) => {}
-            Err(NotYet::Failed(error)) => {
-                fail(entity, error, &mut commands, &mut status, &mut failures)
-            }
+            Err(NotYet::Failed(error)) => in_place.fail(entity, error, &mut commands, &mut status),
         }
     }
 }
+
+/// A fitted character with a task in the background: what its landing reads and changes.
+type Landed<Task> = (
+    Entity,
+    &'static mut Task,
+    &'static mut CharacterFit,
+    &'static mut FittedPictureCharacter,
+    &'static mut FitStatus,
+);
 
 /// Takes each new session fitted in the background for a new pose or new parts in place of
 /// the character's own, a frame after it finished ([`Landing`]), and updates its assets and
 /// joints where they are.
 pub(crate) fn finish_refits(
     mut commands: Commands,
-    mut characters: Query<(
-        Entity,
-        &mut RefitTask,
-        &mut CharacterFit,
-        &mut FittedPictureCharacter,
-        &mut FitStatus,
-    )>,
+    mut characters: Query<Landed<RefitTask>>,
     inputs: LoadedInputs,
-    mut assets: SceneAssets,
-    mut joints: Query<&mut Transform>,
-    mut fitted: MessageWriter<CharacterFitted>,
-    mut failures: MessageWriter<CharacterFitFailed>,
+    mut in_place: InPlace,
 ) {
     for (entity, mut task, mut fit, mut character, mut status) in &mut characters {
         let Some(result) = task.task.delivered() else {
@@ -665,17 +752,67 @@ pub(crate) fn finish_refits(
             .and_then(|new| inputs.adopt(spec, new, &mut fit))
         {
             Ok(parts) => {
-                replace_character(&mut character, parts, &fit.job, &mut assets, &mut joints);
+                in_place.replace(&mut character, parts, &fit.job);
                 fit.inputs = spec.clone();
-                succeed(entity, &mut commands, &mut status, &mut fitted);
+                in_place.succeed(entity, &mut commands, &mut status);
             }
             // A motion it read was taken away and is loading again: it starts again.
             Err(NotYet::Loading) => {
                 commands.entity(entity).insert(RefitInPlace::Changed);
             }
-            Err(NotYet::Failed(error)) => {
-                fail(entity, error, &mut commands, &mut status, &mut failures)
+            Err(NotYet::Failed(error)) => in_place.fail(entity, error, &mut commands, &mut status),
+        }
+    }
+}
+
+/// Takes each session settled in the background ([`SettleTask`]) in place of the
+/// character's own, a frame after it finished ([`Landing`]), where the character is still
+/// re-solved for what it settled; where it was re-solved for newer correspondences since,
+/// those are settled next; where it was settled since (an editor asked), it is dropped.
+pub(crate) fn finish_settles(
+    mut commands: Commands,
+    mut characters: Query<(Landed<SettleTask>, &PictureCharacter)>,
+    inputs: LoadedInputs,
+    mut in_place: InPlace,
+) {
+    for ((entity, mut task, mut fit, mut character, mut status), spec) in &mut characters {
+        let Some(result) = task.task.delivered() else {
+            continue;
+        };
+        commands.entity(entity).remove::<SettleTask>();
+        let resolved = match &fit.fitted_to {
+            Some((pairs, Refit::Resolve)) => pairs.clone(),
+            _ => continue,
+        };
+        if resolved != task.pairs {
+            commands
+                .entity(entity)
+                .insert(SettleTask::start(&fit.job, resolved));
+            continue;
+        }
+        let settled = result.map_err(NotYet::Failed).and_then(|session| {
+            let motions = inputs.motions(&spec.motions)?;
+            fit.job
+                .take_session(session, by_name(&motions))
+                .map_err(PictureCharacterError::from)?;
+            Ok(character_parts(&fit.job, spec.root())?)
+        });
+        match settled {
+            Ok(parts) => {
+                in_place.replace(&mut character, parts, &fit.job);
+                fit.fitted_to = Some((resolved, Refit::Settle));
+                // A change that failed since keeps its failure.
+                if matches!(*status, FitStatus::Settling) {
+                    in_place.succeed(entity, &mut commands, &mut status);
+                }
             }
+            // A motion it read was taken away and is loading again: it settles again.
+            Err(NotYet::Loading) => {
+                commands
+                    .entity(entity)
+                    .insert(SettleTask::start(&fit.job, resolved));
+            }
+            Err(NotYet::Failed(error)) => in_place.fail(entity, error, &mut commands, &mut status),
         }
     }
 }

@@ -93,6 +93,7 @@ impl Plugin for PictureCharacterPlugin {
                     fitting::start_fits,
                     fitting::finish_fits,
                     fitting::finish_refits,
+                    fitting::finish_settles,
                     fitting::refit_in_place,
                     spawn::place_models,
                 )

@@ -54,6 +54,7 @@ const MOVED: f32 = 0.1;
 const TOLERANCE: f32 = 1.0;
 
 /// The skin fit with the vertices it holds inside the outline.
+#[derive(Clone)]
 pub struct HeldSkin {
     /// The last system factored: a drag re-solves it.
     pub system: SkinSystem,

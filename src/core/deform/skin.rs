@@ -78,6 +78,7 @@ pub struct SkinMesh<'a> {
 
 /// The factored skin-fitting system for one mesh, one energy and one set of pinned and held
 /// vertices.
+#[derive(Clone)]
 pub struct SkinSystem {
     /// The scale-free step, or the cotangent energy.
     first: FactoredEnergy,

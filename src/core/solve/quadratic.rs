@@ -443,6 +443,7 @@ fn hold_terms([a, b]: [u32; 2]) -> Vec<(u32, f64)> {
 }
 
 /// The energy factored for one set of held places.
+#[derive(Clone)]
 pub struct FactoredEnergy {
     matrix: Arc<EnergyMatrix>,
     held: Vec<[u32; 2]>,
@@ -452,6 +453,7 @@ pub struct FactoredEnergy {
 
 /// A factor's values: faer's simplicial ones, or its supernodal ones narrowed for our
 /// solves (a supernodal factor is never updated, only factored again).
+#[derive(Clone)]
 enum FactorValues {
     Simplicial(Vec<c64>),
     Supernodal(NarrowFactor),

@@ -24,6 +24,7 @@ const ZERO: c32 = c32 { re: 0.0, im: 0.0 };
 /// triangle is solved column by column, saved little time and put the positions much
 /// farther off: the products with the inverse cancel, and lose what single precision
 /// keeps.)
+#[derive(Clone)]
 pub struct NarrowFactor {
     /// Each supernode's width: its columns.
     widths: Vec<usize>,
