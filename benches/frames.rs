@@ -74,13 +74,16 @@ fn main() {
     // The last fit's picture, as it stands.
     let mut current = specs[(FITS - 1) % specs.len()].clone();
     let changes = correspondence_changes(&mut app, entity, &mut current);
-    let moved = Instant::now();
+    // The settle lands in the longest frame of the wait: its texture is made, its motions
+    // retargeted and its assets replaced there.
+    let (moved, mut landing) = (Instant::now(), Duration::ZERO);
     while !matches!(
         app.world().get::<FitStatus>(entity),
         Some(FitStatus::Fitted)
     ) {
         let frame = Instant::now();
         app.update();
+        landing = landing.max(frame.elapsed());
         std::thread::sleep(Duration::from_millis(16).saturating_sub(frame.elapsed()));
     }
     let settled = moved.elapsed();
@@ -112,8 +115,9 @@ fn main() {
         median(&mut changes)
     );
     println!(
-        "the last move's skin fitted afresh in the background and in place {:.0} ms after it",
-        ms(&settled)
+        "the last move's skin fitted afresh in the background and in place {:.0} ms after it, in a frame of {:.2} ms",
+        ms(&settled),
+        ms(&landing)
     );
 }
 

@@ -71,8 +71,9 @@
 //! Changing the correspondences refits the character in place in the same frame (the motion
 //! plays on) by re-solving; the skin is then fitted afresh for them in the background, which
 //! gives the fit a first fit of those correspondences would
-//! ([`FitStatus::Settling`](plugin::FitStatus::Settling) until it lands). The editor fits the
-//! skin afresh in the frame a drag ends in. A new pose (turned by hand, or
+//! ([`FitStatus::Settling`](plugin::FitStatus::Settling) until it lands). The editor asks
+//! for its own refits, in the frame: a drag's steps re-solve, and its end, like any other of
+//! its edits to the correspondences, fits the skin afresh. A new pose (turned by hand, or
 //! other joints: given, moved in the editor or found afresh) or new parts drawn in front fit
 //! a new session on the same template and outline in the background, the fit before staying
 //! in place until it lands

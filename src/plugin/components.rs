@@ -321,7 +321,9 @@ impl FitProgress {
 }
 
 /// Sent, and triggered on the character's entity (for its observers), when a
-/// [`PictureCharacter`]'s fit has replaced its parts or refitted them in place.
+/// [`PictureCharacter`]'s fit has replaced its parts or refitted them in place. A change of
+/// correspondences is told once, when its skin has been fitted afresh (its re-solve in the
+/// frame of the change is not), and each step of an editor's drag once.
 #[derive(Message, EntityEvent, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct CharacterFitted {
     pub entity: Entity,

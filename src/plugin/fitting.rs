@@ -9,9 +9,10 @@
 //! where they are (`refit_in_place`); a copy of the session then fits the skin afresh for
 //! them in the background (`SettleTask`: as a first fit of those correspondences would), and
 //! takes the session's place when it lands. An editor asks for the re-solve or the fit
-//! afresh itself, in the frame. A new pose (by hand, or new joints: given, moved, or found afresh in
-//! the outline) or new parts drawn in front start a new session on the same template and
-//! outline in the background (`RefitTask`), the fit before staying in place until it lands;
+//! afresh itself, in the frame. A new pose (by hand, or new joints: given, moved, or found
+//! afresh in the outline) or new parts drawn in front start a new session on the same
+//! template and outline in the background (`RefitTask`), the fit before staying in place
+//! until it lands;
 //! any other change fits it afresh.
 
 use super::FitSettings;
@@ -119,9 +120,9 @@ enum Refitted {
     Nothing,
     /// The character's new assets.
     Assets(Box<CharacterParts>),
-    /// The character's new assets, re-solved for these correspondences: its skin is to be
-    /// fitted afresh for them in the background.
-    Resolved(Box<CharacterParts>, Vec<Correspondence>),
+    /// The character's new assets, re-solved for new correspondences: its skin is to be
+    /// fitted afresh for them in the background ([`CharacterFit::settle_owed`]).
+    Resolved(Box<CharacterParts>),
     /// A new session started in the background.
     Started(Box<RefitTask>),
 }
@@ -320,11 +321,29 @@ impl LoadedInputs<'_> {
             .refit(correspondences, how, by_name(&motions))
             .map_err(PictureCharacterError::from)?;
         fit.fitted_to = Some((correspondences.clone(), how));
+        // The editor settles its own edits, in the frame.
+        fit.settle_owed = (mark == RefitInPlace::Changed).then(|| correspondences.clone());
         let parts = Box::new(character_parts(&fit.job, spec.root())?);
         Ok(match mark {
-            RefitInPlace::Changed => Refitted::Resolved(parts, correspondences.clone()),
+            RefitInPlace::Changed => Refitted::Resolved(parts),
             RefitInPlace::Asked(_) => Refitted::Assets(parts),
         })
+    }
+
+    /// Takes the session a [`SettleTask`] settled for `fit`'s owed correspondences into
+    /// `fit`, and gives the character's new assets.
+    fn take_settled(
+        &self,
+        spec: &PictureCharacter,
+        session: FitSession,
+        fit: &mut CharacterFit,
+    ) -> Result<CharacterParts, NotYet> {
+        let motions = self.motions(&spec.motions)?;
+        fit.job
+            .take_session(session, by_name(&motions))
+            .map_err(PictureCharacterError::from)?;
+        fit.fitted_to = fit.settle_owed.take().map(|pairs| (pairs, Refit::Settle));
+        Ok(character_parts(&fit.job, spec.root())?)
     }
 
     /// Takes the new session a [`RefitTask`] fitted for `spec` into `fit`, fitted to the
@@ -341,6 +360,7 @@ impl LoadedInputs<'_> {
             .adopt(session, request, found, by_name(&motions))
             .map_err(PictureCharacterError::from)?;
         fit.fitted_to = Some((carried, Refit::Settle));
+        fit.settle_owed = None;
         Ok(character_parts(&fit.job, spec.root())?)
     }
 }
@@ -452,6 +472,10 @@ pub(crate) struct CharacterFit {
     /// same set (the file saved unchanged, or an edit the editor has refitted already) does
     /// nothing, unless it settles a set only re-solved.
     fitted_to: Option<(Vec<Correspondence>, Refit)>,
+    /// The correspondences a change re-solved it for, whose skin is still to be fitted
+    /// afresh in the background ([`SettleTask`]); none once settled, or once an editor's
+    /// refit took over.
+    settle_owed: Option<Vec<Correspondence>>,
 }
 
 impl CharacterFit {
@@ -609,6 +633,7 @@ pub(crate) fn finish_fits(
                         job,
                         inputs,
                         fitted_to: None,
+                        settle_owed: None,
                     },
                 ));
                 succeed(entity, &mut commands, &mut status, &mut fitted);
@@ -669,8 +694,8 @@ type MarkedForRefit = (
 /// re-solves for them (nothing is factored again; a copy of it then fits the skin afresh in
 /// the background, [`SettleTask`]), or does what an editor asks, and its mesh, texture,
 /// clips and joints are updated where they are, so a playing motion goes on through the
-/// refit. A new pose or new
-/// parts start a new session in the background ([`RefitTask`]); any change made while one
+/// refit. A new pose or new parts start a new session in the background ([`RefitTask`]);
+/// any change made while one
 /// runs waits for it to land, so that a pose dragged through many turns is fitted at each
 /// turn the fits can keep up with, and the last.
 pub(crate) fn refit_in_place(
@@ -699,17 +724,18 @@ pub(crate) fn refit_in_place(
             Ok(Refitted::Assets(parts)) => {
                 in_place.replace(&mut character, *parts, &fit.job);
                 fit.inputs = spec.clone();
-                in_place.succeed(entity, &mut commands, &mut status);
+                // New paint on a character still settling: the settle's landing ends it.
+                if fit.settle_owed.is_none() {
+                    in_place.succeed(entity, &mut commands, &mut status);
+                }
             }
-            Ok(Refitted::Resolved(parts, pairs)) => {
+            Ok(Refitted::Resolved(parts)) => {
                 in_place.replace(&mut character, *parts, &fit.job);
                 fit.inputs = spec.clone();
                 // One settle at a time (a running one cannot be stopped): one in flight
-                // settles these pairs after its own when it lands.
+                // settles the newest pairs after its own when it lands.
                 if !settling {
-                    commands
-                        .entity(entity)
-                        .insert(SettleTask::start(&fit.job, pairs));
+                    start_owed_settle(&mut commands, entity, &fit);
                 }
                 *status = FitStatus::Settling;
             }
@@ -760,15 +786,20 @@ pub(crate) fn finish_refits(
             Err(NotYet::Loading) => {
                 commands.entity(entity).insert(RefitInPlace::Changed);
             }
-            Err(NotYet::Failed(error)) => in_place.fail(entity, error, &mut commands, &mut status),
+            Err(NotYet::Failed(error)) => {
+                in_place.fail(entity, error, &mut commands, &mut status);
+                // The session stays, re-solved for pairs still to be settled.
+                start_owed_settle(&mut commands, entity, &fit);
+            }
         }
     }
 }
 
 /// Takes each session settled in the background ([`SettleTask`]) in place of the
-/// character's own, a frame after it finished ([`Landing`]), where the character is still
-/// re-solved for what it settled; where it was re-solved for newer correspondences since,
-/// those are settled next; where it was settled since (an editor asked), it is dropped.
+/// character's own, a frame after it finished ([`Landing`]), where the character still owes
+/// the settle of what it settled; where it was re-solved for newer correspondences since
+/// (in this frame too: this runs after [`refit_in_place`]), those are settled next; where
+/// nothing is owed (an editor settled it, or took over), it is dropped.
 pub(crate) fn finish_settles(
     mut commands: Commands,
     mut characters: Query<(Landed<SettleTask>, &PictureCharacter)>,
@@ -780,40 +811,38 @@ pub(crate) fn finish_settles(
             continue;
         };
         commands.entity(entity).remove::<SettleTask>();
-        let resolved = match &fit.fitted_to {
-            Some((pairs, Refit::Resolve)) => pairs.clone(),
-            _ => continue,
+        // Settled since, or taken over by an editor: nothing is owed.
+        let Some(owed) = fit.settle_owed.clone() else {
+            continue;
         };
-        if resolved != task.pairs {
-            commands
-                .entity(entity)
-                .insert(SettleTask::start(&fit.job, resolved));
+        if owed != task.pairs {
+            start_owed_settle(&mut commands, entity, &fit);
             continue;
         }
-        let settled = result.map_err(NotYet::Failed).and_then(|session| {
-            let motions = inputs.motions(&spec.motions)?;
-            fit.job
-                .take_session(session, by_name(&motions))
-                .map_err(PictureCharacterError::from)?;
-            Ok(character_parts(&fit.job, spec.root())?)
-        });
+        let settled = result
+            .map_err(NotYet::Failed)
+            .and_then(|session| inputs.take_settled(spec, session, &mut fit));
         match settled {
             Ok(parts) => {
                 in_place.replace(&mut character, parts, &fit.job);
-                fit.fitted_to = Some((resolved, Refit::Settle));
                 // A change that failed since keeps its failure.
                 if matches!(*status, FitStatus::Settling) {
                     in_place.succeed(entity, &mut commands, &mut status);
                 }
             }
             // A motion it read was taken away and is loading again: it settles again.
-            Err(NotYet::Loading) => {
-                commands
-                    .entity(entity)
-                    .insert(SettleTask::start(&fit.job, resolved));
-            }
+            Err(NotYet::Loading) => start_owed_settle(&mut commands, entity, &fit),
             Err(NotYet::Failed(error)) => in_place.fail(entity, error, &mut commands, &mut status),
         }
+    }
+}
+
+/// Starts the settle `fit` owes, if it owes one.
+fn start_owed_settle(commands: &mut Commands, entity: Entity, fit: &CharacterFit) {
+    if let Some(pairs) = &fit.settle_owed {
+        commands
+            .entity(entity)
+            .insert(SettleTask::start(&fit.job, pairs.clone()));
     }
 }
 

@@ -93,8 +93,8 @@ impl Plugin for PictureCharacterPlugin {
                     fitting::start_fits,
                     fitting::finish_fits,
                     fitting::finish_refits,
-                    fitting::finish_settles,
                     fitting::refit_in_place,
+                    fitting::finish_settles,
                     spawn::place_models,
                 )
                     .chain()

@@ -7,8 +7,8 @@ use super::level::{Level, Patches};
 use rayon::prelude::*;
 
 /// The targets are matched in this many bands of consecutive targets at once. It is fixed,
-/// not the number of cores, so that the field (and the picture) come out the same on every
-/// machine; a target on a band's edge takes its neighbour's match from the previous pass.
+/// not the number of cores, so that the field (and the picture) come out the same whatever
+/// the number of cores; a target on a band's edge takes its neighbour's match from the previous pass.
 const BANDS: usize = 8;
 
 /// What [`Matches`] holds for a pixel on which no target is centred.

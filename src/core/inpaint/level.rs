@@ -19,7 +19,6 @@ const PATCH_WIDTH: i32 = 2 * PATCH_RADIUS + 1;
 /// Colours and the hole. A colour is linear in the picture's 0–1 values, with a fourth lane
 /// of one: a pixel is one SIMD vector, the lane adds nothing to a distance, and a weighted
 /// sum of colours carries its total weight in it.
-#[derive(Clone)]
 pub(super) struct Level {
     width: i32,
     height: i32,
@@ -36,7 +35,7 @@ pub(super) struct Patches {
 }
 
 /// How a coarser level's hole is made from a finer one's.
-#[derive(Clone, Copy, PartialEq)]
+#[derive(Clone, Copy)]
 pub(super) enum Halving {
     /// Known where any finer pixel is known (the colour is their mean): for the membrane.
     KnownIfAny,
@@ -259,7 +258,8 @@ impl Level {
 
     /// Each hole pixel becomes the weighted mean of what the matched patches covering it put
     /// there; a match counts more the closer it is (Wexler et al.'s similarity weight, with
-    /// its scale the matches' median distance). The picture's rows are voted on in bands at
+    /// its scale the matches' median distance), but in a level's first vote, before its
+    /// inherited matches are measured, all count alike. The picture's rows are voted on in bands at
     /// once, each band spreading into its rows the patches that reach them (a colour's
     /// fourth lane, one, sums their weight).
     pub(super) fn vote(&mut self, matches: &Matches) {
@@ -338,7 +338,8 @@ fn squared_difference(a: &[Vec4], b: &[Vec4]) -> f32 {
 }
 
 /// `flags` (rows of `width`) grown by `radius` pixels: set where any flag within the square
-/// `2·radius + 1` pixels wide about the pixel is. Separable, each pass a running count.
+/// `2·radius + 1` pixels wide about the pixel is. Separable: along each row a running
+/// count, then each row the union of the rows within `radius`.
 pub(super) fn grown(flags: &[bool], width: usize, radius: usize) -> Vec<bool> {
     let height = flags.len() / width.max(1);
     let mut along_rows = vec![false; flags.len()];

@@ -7,8 +7,8 @@
 //! that each look like some patch of the known picture. It is solved coarse to fine over an
 //! image pyramid ([`level`]); at each level the nearest known patch of every patch touching
 //! the hole is found with PatchMatch ([`field`]: Barnes, Shechtman, Finkelstein and Goldman
-//! 2009), and each hole pixel becomes the similarity-weighted vote of the matched patches
-//! covering it. Stripes, edges and paper grain therefore continue into the hole instead of
+//! 2009), and each hole pixel becomes the vote of the matched patches covering it, weighted
+//! by their similarity once measured. Stripes, edges and paper grain therefore continue into the hole instead of
 //! blurring.
 //!
 //! [`diffusion_fill`] is the membrane (harmonic) fill — the smooth interpolation of the
@@ -20,7 +20,7 @@
 //! finer level inherits its matches and sharpens them in one pass, searching only near
 //! them; the finest, with four times the pixels of the one below, only votes. Matching and
 //! voting run on all cores, in bands whose number does not depend on theirs, so a picture
-//! completes the same way on any machine.
+//! completes the same way whatever the number of cores.
 
 mod field;
 mod level;
@@ -133,6 +133,11 @@ pub fn complete(picture: &RgbaImage, hole: &Hole) -> Result<RgbaImage, InpaintEr
     }
     let mut level = pyramid.pop().expect("at least the picture itself");
     level.fill_membrane();
+    if level.patches().sources.is_empty() {
+        // No patch of the picture is wholly known (it, or the strip given, is only a few
+        // pixels across): there is nothing to copy from, and the smooth fill stands.
+        return Ok(level.into_picture(picture));
+    }
     let mut matches = Matches::random(&level, 1);
     let whole_picture = level.width().max(level.height());
     level.refine(&mut matches, COARSEST_ROUNDS, 2, whole_picture);
@@ -253,6 +258,13 @@ mod tests {
         let one = on(1);
         assert_ne!(one, picture, "the hole was filled");
         assert!(on(3) == one, "three threads fill it as one does");
+    }
+
+    #[test]
+    fn a_picture_too_small_for_a_whole_patch_gets_the_smooth_fill() {
+        let picture = stripes(30, 5);
+        let hole = square_hole(30, 5, 1, 4);
+        assert_eq!(complete(&picture, &hole), diffusion_fill(&picture, &hole));
     }
 
     #[test]
