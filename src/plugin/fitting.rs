@@ -12,8 +12,7 @@
 //! afresh itself, in the frame. A new pose (by hand, or new joints: given, moved, or found
 //! afresh in the outline) or new parts drawn in front start a new session on the same
 //! template and outline in the background (`RefitTask`), the fit before staying in place
-//! until it lands;
-//! any other change fits it afresh.
+//! until it lands; any other change fits it afresh.
 
 use super::FitSettings;
 use super::assets::{AnnotatedJoints, CharacterTemplate, CorrespondenceSet};
@@ -695,9 +694,8 @@ type MarkedForRefit = (
 /// the background, [`SettleTask`]), or does what an editor asks, and its mesh, texture,
 /// clips and joints are updated where they are, so a playing motion goes on through the
 /// refit. A new pose or new parts start a new session in the background ([`RefitTask`]);
-/// any change made while one
-/// runs waits for it to land, so that a pose dragged through many turns is fitted at each
-/// turn the fits can keep up with, and the last.
+/// any change made while one runs waits for it to land, so that a pose dragged through many
+/// turns is fitted at each turn the fits can keep up with, and the last.
 pub(crate) fn refit_in_place(
     mut commands: Commands,
     mut characters: Query<
@@ -811,13 +809,14 @@ pub(crate) fn finish_settles(
             continue;
         };
         commands.entity(entity).remove::<SettleTask>();
-        // Settled since, or taken over by an editor: nothing is owed.
-        let Some(owed) = fit.settle_owed.clone() else {
-            continue;
-        };
-        if owed != task.pairs {
-            start_owed_settle(&mut commands, entity, &fit);
-            continue;
+        match &fit.settle_owed {
+            // Settled since, or taken over by an editor: nothing is owed.
+            None => continue,
+            Some(owed) if *owed != task.pairs => {
+                start_owed_settle(&mut commands, entity, &fit);
+                continue;
+            }
+            Some(_) => {}
         }
         let settled = result
             .map_err(NotYet::Failed)

@@ -68,13 +68,17 @@ impl Matches {
         }
     }
 
-    /// Every target matched to a random known patch.
-    pub(super) fn random(level: &Level, seed: u64) -> Matches {
+    /// Every target matched to a random known patch; none where the level has no known
+    /// patch to match to.
+    pub(super) fn random(level: &Level, seed: u64) -> Option<Matches> {
         let mut matches = Matches::empty(level, seed);
+        if matches.sources.is_empty() {
+            return None;
+        }
         for k in 0..matches.pairs.len() {
             matches.pairs[k].source = matches.random_source();
         }
-        matches
+        Some(matches)
     }
 
     fn random_source(&mut self) -> (i32, i32) {

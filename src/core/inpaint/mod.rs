@@ -133,12 +133,11 @@ pub fn complete(picture: &RgbaImage, hole: &Hole) -> Result<RgbaImage, InpaintEr
     }
     let mut level = pyramid.pop().expect("at least the picture itself");
     level.fill_membrane();
-    if level.patches().sources.is_empty() {
+    let Some(mut matches) = Matches::random(&level, 1) else {
         // No patch of the picture is wholly known (it, or the strip given, is only a few
         // pixels across): there is nothing to copy from, and the smooth fill stands.
         return Ok(level.into_picture(picture));
-    }
-    let mut matches = Matches::random(&level, 1);
+    };
     let whole_picture = level.width().max(level.height());
     level.refine(&mut matches, COARSEST_ROUNDS, 2, whole_picture);
     while let Some(mut finer) = pyramid.pop() {
