@@ -6,7 +6,7 @@ use super::body::{Body, humanoid::BodyJoint};
 use super::fitted::FittedCharacter;
 use super::geometry::Folds;
 use super::mask::CoverageMask;
-use super::raster::triangle_coverage;
+use super::raster::{polygon_coverage, triangle_coverage};
 use super::template::TemplateModel;
 use bevy::math::{Vec2, Vec3};
 
@@ -133,41 +133,13 @@ pub fn silhouette_iou(mask: &CoverageMask, projected: &[Vec2], triangles: &[[u32
     coverage_iou(mask, &tris)
 }
 
-/// Samples per pixel along each axis for [`polygon_iou`].
-const POLYGON_SAMPLES: usize = 4;
-
 /// The bound IoU: the polygon of the fitted silhouette loop against the mask, what the skin
 /// fit could reach at best. The polygon is filled by the even-odd rule on 4×4 samples a
 /// pixel, so concave outlines are right.
 pub fn polygon_iou(mask: &CoverageMask, polygon: &[Vec2]) -> f64 {
     let (shift, size) = frame_holding(mask, polygon.iter().copied());
-    let n = polygon.len();
-    let samples = POLYGON_SAMPLES;
-    // Where each sample row crosses the polygon's edges, sorted; filled for each row once.
-    let rows: Vec<Vec<f32>> = (0..size.y as usize * samples)
-        .map(|row| {
-            let py = (row as f32 + 0.5) / samples as f32 - shift.y;
-            let mut xs: Vec<f32> = (0..n)
-                .filter_map(|i| {
-                    let (a, b) = (polygon[i], polygon[(i + 1) % n]);
-                    ((a.y > py) != (b.y > py))
-                        .then(|| a.x + (py - a.y) / (b.y - a.y) * (b.x - a.x) + shift.x)
-                })
-                .collect();
-            xs.sort_by(f32::total_cmp);
-            xs
-        })
-        .collect();
-    iou_in_frame(mask, shift, size, |x, y| {
-        let mut covered = 0;
-        for row in &rows[y as usize * samples..(y as usize + 1) * samples] {
-            for s in 0..samples {
-                let px = x as f32 + (s as f32 + 0.5) / samples as f32;
-                covered += row.partition_point(|&c| c < px) % 2;
-            }
-        }
-        covered as f32 / (samples * samples) as f32
-    })
+    let shape = polygon_coverage(size.x as u32, size.y as u32, polygon, shift);
+    iou_in_frame(mask, shift, size, |x, y| shape.get(x, y))
 }
 
 /// Front-facing triangles (in the template's view) whose projected orientation flipped in the
