@@ -122,7 +122,9 @@ impl SampleRows {
         let n = SAMPLES as usize;
         let pixel = (1u64 << n) - 1;
         let mut values = Vec::with_capacity((self.width * self.height) as usize);
-        for lines in self.bits.chunks_exact(self.words * n) {
+        // By row index rather than chunks of the bits: a picture no pixel wide has no words.
+        for y in 0..self.height as usize {
+            let lines = &self.bits[y * n * self.words..(y + 1) * n * self.words];
             values.extend((0..self.width as usize).map(|x| {
                 let (word, shift) = (x * n / 64, x * n % 64);
                 let covered: u32 = lines
@@ -265,6 +267,16 @@ mod tests {
                 assert_eq!(coverage.get(x as i64, y as i64), expected, "({x}, {y})");
             }
         }
+    }
+
+    #[test]
+    fn a_picture_no_pixel_wide_is_covered_nowhere() {
+        let triangle = [[Vec2::ZERO, Vec2::new(4.0, 0.0), Vec2::new(0.0, 4.0)]];
+        let coverage = triangle_coverage(0, 3, &triangle);
+        assert_eq!((coverage.width, coverage.height), (0, 3));
+        assert_eq!(coverage.get(0, 0), 0.0);
+        let polygon = polygon_coverage(0, 3, &triangle[0], Vec2::ZERO);
+        assert_eq!((polygon.width, polygon.height), (0, 3));
     }
 
     #[test]
