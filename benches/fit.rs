@@ -2,10 +2,10 @@
 //! (18k vertices) and subdivided to 72k, 163k, 290k and 1.16M vertices (each edge split into
 //! 2, 3, 4 and 8 parts; the re-solve's target of 200k lies between the middle two): contour
 //! loop, silhouette loop, the skin system's factorisation and one re-solve for each energy,
-//! the whole fit, and a drag of one correspondence (the silhouette fit, a re-solve, the
-//! unfolding, skeleton and thickness). Above 100k vertices, where one factorisation takes
-//! most of a second or more, only the default energy's factorisation and re-solve and the
-//! silhouette loop are timed.
+//! the whole fit, a drag of one correspondence (the silhouette fit, a re-solve, the
+//! unfolding, skeleton and thickness) and the settling refit where a drag ends. Above 100k
+//! vertices, where one factorisation takes most of a second or more, only the default
+//! energy's factorisation and re-solve and the silhouette loop are timed.
 //!
 //! ```text
 //! cargo bench --bench fit
@@ -117,6 +117,11 @@ fn stages_at(c: &mut Criterion, template: &TemplateModel) {
                     .map(|_| ())
                     .expect("a drag that crosses no other correspondence")
             })
+        });
+        // Where a drag ends: the skin fitted afresh, its holds chosen anew, for where the
+        // correspondences now are.
+        group.bench_function("settle", |b| {
+            b.iter(|| session.settle().map(|_| ()).expect("the settled fit"))
         });
     }
     group.finish();

@@ -14,7 +14,9 @@
 //! inside it, but vertices the drag carries out are not held. When the drag ends, a refit
 //! that settles ([`Refit::Settle`]) fits the skin afresh and chooses the holds anew: the
 //! same fit, bit for bit, as a first fit of those correspondences, without the contour, the
-//! pose, the silhouette loop or the rig again.
+//! pose, the silhouette loop or the rig again, and from the skin system the first fit
+//! factored before it held anything (kept for this: its assembly, ordering and first
+//! factorisation were half a settle's time).
 
 use super::body::{Body, Region, four_legged::legs_drawn, humanoid::Limb};
 use super::contour::{ContourLoop, DEFAULT_SPACING, contour_loop};
@@ -27,7 +29,7 @@ use super::deform::{
     inside::{HeldSkin, fit_inside},
     silhouette::{SilhouetteSpacing, fit_silhouette},
     skeleton::{self, JointAnchor},
-    skin::{SkinEnergy, SkinMesh},
+    skin::{SkinEnergy, SkinMesh, SkinSystem},
     thickness,
     unfold::unfold,
 };
@@ -39,6 +41,7 @@ use super::silhouette::{SilhouetteLoop, silhouette_loop};
 use super::template::TemplateModel;
 use super::view::FittingView;
 use bevy::math::{Mat4, Vec2, Vec3};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Fits the template to the picture: a session's first fit, the session given up.
@@ -321,8 +324,11 @@ impl FitSession {
             contour: &setup.contour,
             regions: regions.as_deref(),
         };
-        let (skin, skin_positions) =
-            skin.fit(&PartPins::after(&targets, &part_pins.targets), &mut timings)?;
+        let (skin, skin_positions) = skin.fit(
+            None,
+            &PartPins::after(&targets, &part_pins.targets),
+            &mut timings,
+        )?;
 
         // The skeleton's anchors, and the bones' distances to the outline for the thickness
         // stage, found once for the session.
@@ -526,7 +532,8 @@ impl FitSession {
                     regions: self.regions.as_deref(),
                 };
                 let pinned = PartPins::after(&targets, &self.part_pins.targets);
-                let (skin, positions) = skin.fit(&pinned, &mut timings)?;
+                let unheld = Arc::clone(&self.skin.unheld);
+                let (skin, positions) = skin.fit(Some(unheld), &pinned, &mut timings)?;
                 self.skin = skin;
                 positions
             }
@@ -584,16 +591,23 @@ struct HeldFit<'a> {
 
 impl HeldFit<'_> {
     /// The skin fitted with the pinned vertices at `targets`: its factored system and
-    /// holds, and its positions; timed into `timings`.
+    /// holds, and its positions; timed into `timings`. It starts from the `unheld` system
+    /// where an earlier fit of the session factored it (nothing it depends on changes in a
+    /// session), and factors it otherwise.
     fn fit(
         &self,
+        unheld: Option<Arc<SkinSystem>>,
         targets: &[Vec2],
         timings: &mut StageTimings,
     ) -> Result<(HeldSkin, Vec<Vec2>), FitError> {
         let stage = Instant::now();
+        let unheld = match unheld {
+            Some(unheld) => unheld,
+            None => Arc::new(SkinSystem::factor(&self.mesh, self.energy, self.pinned)?),
+        };
         let mut skin = fit_inside(
+            unheld,
             &self.mesh,
-            self.energy,
             self.pinned,
             targets,
             self.mask,
@@ -803,5 +817,51 @@ impl Rig {
             bone_distances_before,
             depth,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::raster::triangle_coverage;
+    use crate::core::request::FitOptions;
+    use crate::core::template::{TemplateOptions, load_template};
+    use crate::defaults::paths;
+
+    #[test]
+    fn a_settle_starts_from_the_skin_system_the_first_fit_factored_before_holding() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets");
+        let template = load_template(&root.join(paths::MANNEQUIN), &TemplateOptions::default())
+            .expect("the mannequin");
+        // The mannequin fitted to its own projection, 300 px tall.
+        let view = FittingView {
+            scale: 300.0 / 1.78,
+            origin: Vec2::new(200.0, 330.0),
+        };
+        let mesh = &template.mesh;
+        let at = |v: u32| view.project_xy(mesh.positions[v as usize]);
+        let triangles: Vec<[Vec2; 3]> = mesh.triangles.iter().map(|t| t.map(at)).collect();
+        let silhouette = silhouette_loop(mesh, &view).expect("a silhouette");
+        let n = silhouette.vertices.len();
+        let correspondences = (0..12)
+            .map(|k| silhouette.vertices[k * n / 12])
+            .map(|v| Correspondence::vertex(v, at(v)))
+            .collect();
+        let request = FitRequest {
+            mask: triangle_coverage(400, 350, &triangles),
+            template: template.clone(),
+            correspondences,
+            joints: None,
+            pose: Default::default(),
+            parts: Vec::new(),
+            view: Some(view),
+            options: FitOptions::default(),
+        };
+        let mut session = FitSession::start(&request).expect("the fit");
+        let unheld = Arc::clone(&session.skin.unheld);
+        let first = session.fitted().model.mesh.positions.clone();
+        session.settle().expect("the settled fit");
+        assert!(Arc::ptr_eq(&unheld, &session.skin.unheld));
+        assert_eq!(session.fitted().model.mesh.positions, first);
     }
 }

@@ -28,7 +28,7 @@
 //! test drawings this raised the IoU of the fits of both the project's mannequin and a
 //! low-poly one, at a small cost in time (see docs/findings.md).
 
-use super::skin::{SkinEnergy, SkinMesh, SkinSystem};
+use super::skin::{SkinMesh, SkinSystem};
 use crate::core::body::Region;
 use crate::core::contour::ContourLoop;
 use crate::core::geometry::{Folds, mesh_edges};
@@ -36,7 +36,9 @@ use crate::core::mask::{CoverageMask, THRESHOLD};
 use crate::core::point_grid::PointGrid;
 use crate::core::solve::SolveError;
 use bevy::math::Vec2;
+use std::borrow::Cow;
 use std::collections::HashMap;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// The most rounds of holding; each that adds holds costs one numeric factorisation (or,
@@ -56,6 +58,11 @@ const TOLERANCE: f32 = 1.0;
 /// The skin fit with the vertices it holds inside the outline.
 #[derive(Clone)]
 pub struct HeldSkin {
+    /// The system factored without holds, which every fit of this mesh with these pinned
+    /// vertices starts from: kept, so that fitting the skin afresh for other targets (a
+    /// settling refit, [`crate::core::Refit::Settle`]) repeats none of its assembly,
+    /// ordering and factorisation.
+    pub unheld: Arc<SkinSystem>,
     /// The last system factored: a drag re-solves it.
     pub system: SkinSystem,
     /// The held vertices (`[v, v]`) and edge middles (`[a, b]`), and their places (pixels).
@@ -67,12 +74,13 @@ pub struct HeldSkin {
     pub solve_ms: f64,
 }
 
-/// The skin fit (§4.2) of `mesh` with `energy` and `pinned` vertices at `targets`, then
-/// rounds of holding inside `mask` the free vertices and the middles of the edges that came
-/// out of it and, from the second round, the free corners of folded triangles.
+/// The skin fit (§4.2) of `mesh` with `pinned` vertices at `targets`, from its `unheld`
+/// system (factored for those pinned vertices, [`SkinSystem::factor`]), then rounds of
+/// holding inside `mask` the free vertices and the middles of the edges that came out of it
+/// and, from the second round, the free corners of folded triangles.
 pub fn fit_inside(
+    unheld: Arc<SkinSystem>,
     mesh: &SkinMesh,
-    energy: SkinEnergy,
     pinned: &[u32],
     targets: &[Vec2],
     mask: &CoverageMask,
@@ -86,7 +94,7 @@ pub fn fit_inside(
     let pinned_vertex = is_constrained.clone();
     let mut held: Vec<[u32; 2]> = Vec::new();
     let mut places: Vec<Vec2> = Vec::new();
-    let mut system = SkinSystem::factor(mesh, energy, pinned)?;
+    let mut system = Cow::Borrowed(&*unheld);
     let timed_solve = |system: &SkinSystem, places: &[Vec2]| {
         let start = Instant::now();
         system
@@ -184,11 +192,13 @@ pub fn fit_inside(
         }
         // Only new holds change the matrix; moved places are only a new right-hand side.
         if held.len() > before {
-            system = system.with_holds(&held)?;
+            system = Cow::Owned(system.with_holds(&held)?);
         }
         (fitted, solve_ms) = timed_solve(&system, &places)?;
     }
+    let system = system.into_owned();
     Ok(HeldSkin {
+        unheld,
         system,
         held,
         places,
