@@ -65,9 +65,15 @@ impl FitFigures {
                 .collect();
             joint_error(&pairs, hi.y - lo.y)
         });
+        // The two coverages, each of the whole picture on 4 × 4 samples a pixel, on two
+        // threads.
+        let (iou, bound_iou) = rayon::join(
+            || silhouette_iou(mask, &after, triangles),
+            || polygon_iou(mask, &fitted.silhouette_targets),
+        );
         FitFigures {
-            iou: silhouette_iou(mask, &after, triangles),
-            bound_iou: polygon_iou(mask, &fitted.silhouette_targets),
+            iou,
+            bound_iou,
             folded_triangles,
             folded_fraction,
             joints_inside,

@@ -109,14 +109,21 @@ pub fn fit_drawing(
     outputs.check()?;
     let picture_path = &drawing.picture;
     let limits = shared.options.picture;
-    let picture = read_picture(picture_path, &limits)
+    // The picture and its mask decoded on two threads.
+    let (picture, mask) = rayon::join(
+        || read_picture(picture_path, &limits),
+        || {
+            drawing.mask.try_map(|mask_path| {
+                read_picture(mask_path, &limits)
+                    .map(|mask| mask.to_luma8())
+                    .map_err(|e| Failure::Input(e.to_string()))
+            })
+        },
+    );
+    let picture = picture
         .map_err(|e| Failure::Input(e.to_string()))?
         .to_rgba8();
-    let mask = drawing.mask.try_map(|mask_path| {
-        read_picture(mask_path, &limits)
-            .map(|mask| mask.to_luma8())
-            .map_err(|e| Failure::Input(e.to_string()))
-    })?;
+    let mask = mask?;
     let correspondences = drawing.correspondences.try_map(
         |pairs| load_correspondences(pairs).map_err(|e| failed(pairs, e)),
         |joints| {
@@ -155,13 +162,17 @@ pub fn fit_drawing(
     })?;
 
     let out = &outputs.glb;
-    let glb = character_glb(&file_stem(out), &finished).map_err(|e| failed(out, e))?;
+    let fitted = finished.fitted();
+    // The figures are measured while the `.glb` is made (its texture compressed as PNG).
+    let (glb, figures) = rayon::join(
+        || character_glb(&file_stem(out), &finished),
+        || FitFigures::measure(fitted, &finished.mask, finished.joints.as_ref()),
+    );
+    let glb = glb.map_err(|e| failed(out, e))?;
     write_output(out, &glb, outputs.force)?;
     if let Some(folder) = &outputs.problem {
-        dump_problem(folder, finished.fitted(), outputs.force)?;
+        dump_problem(folder, fitted, outputs.force)?;
     }
-    let fitted = finished.fitted();
-    let figures = FitFigures::measure(fitted, &finished.mask, finished.joints.as_ref());
     if let Some(report_path) = &outputs.report {
         let report = FitReport::new(&finished, &figures);
         let json = serde_json::to_vec_pretty(&report).map_err(|e| failed(report_path, e))?;
