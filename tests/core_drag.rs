@@ -214,7 +214,7 @@ fn a_settled_refit_is_a_first_fit_of_its_correspondences_bit_for_bit() {
     let settled = session.settle().unwrap().clone();
     let t = settled.timings;
     assert_eq!((t.contour, t.pose, t.silhouette), (0.0, 0.0, 0.0));
-    assert!(t.factor > 0.0, "the skin is factored afresh");
+    assert!(t.factor > 0.0, "the skin fitted afresh");
 
     // The same correspondences fitted from the start, on the same pose.
     let first = fit(&FitRequest {

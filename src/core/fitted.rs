@@ -51,7 +51,9 @@ impl FittedCharacter {
 }
 
 /// Milliseconds spent in each stage. After a re-solve (a drag, new correspondences), the
-/// stages it does not repeat (contour, pose, silhouette loop, factorisation) are zero.
+/// stages it does not repeat (contour, pose, silhouette loop, factorisation) are zero. A
+/// first fit anchors the skeleton while it fits the skin, on another thread, so its stages
+/// can add up to more than its `total`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StageTimings {
     /// The contour loop C (§3).
@@ -64,7 +66,8 @@ pub struct StageTimings {
     pub correspond: f64,
     /// Spreading the other silhouette vertices along the contour (§4.1).
     pub silhouette_fit: f64,
-    /// Factoring the skin system (§4.2), every holding round's but the last solve.
+    /// Factoring the skin system (§4.2), every holding round's but the last solve; after a
+    /// settle, only the rounds' (the system without holds is the first fit's).
     pub factor: f64,
     /// One solve of the factored system (the heart of a drag,
     /// [`super::FitSession::drag`]): the fit's last, or the one a re-solve made.

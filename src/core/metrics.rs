@@ -65,8 +65,8 @@ impl FitFigures {
                 .collect();
             joint_error(&pairs, hi.y - lo.y)
         });
-        // The two coverages, each of the whole picture on 4 × 4 samples a pixel, on two
-        // threads.
+        // The two coverages, each over a frame holding the picture on 4 × 4 samples a pixel,
+        // on two threads.
         let (iou, bound_iou) = rayon::join(
             || silhouette_iou(mask, &after, triangles),
             || polygon_iou(mask, &fitted.silhouette_targets),

@@ -25,7 +25,8 @@ pub fn triangle_coverage(width: u32, height: u32, triangles: &[[Vec2; 3]]) -> Co
 }
 
 /// The fewest triangles [`centre_bitmap`] splits between two threads: a template's
-/// silhouette is traced from tens of thousands, a part's outline from far fewer.
+/// silhouette is found on a raster of tens of thousands, a prop's (a box's twelve) of far
+/// fewer.
 const PARALLEL_FROM: usize = 8192;
 
 /// Whether each pixel's centre is covered, row by row: a sixteenth of the work of
@@ -348,7 +349,8 @@ mod tests {
 
     #[test]
     fn many_triangles_split_between_threads_cover_what_they_cover_one_by_one() {
-        // Small triangles scattered over a 120 × 90 raster, more than one thread is given.
+        // Small triangles scattered over a 120 × 90 raster, enough to be split between two
+        // threads.
         let count = 2 * PARALLEL_FROM + 7;
         let triangles: Vec<[Vec2; 3]> = (0..count)
             .map(|k| {

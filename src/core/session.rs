@@ -577,8 +577,9 @@ pub enum Refit {
     /// One solve of the factored skin, its holds kept where they are: a drag's step, in
     /// milliseconds.
     Resolve,
-    /// The skin factored and fitted afresh, its holds chosen anew: the fit a first fit of
-    /// the same correspondences gives, bit for bit.
+    /// The skin fitted afresh from the system the first fit factored before holding
+    /// anything, its holds chosen (and factored) anew: the fit a first fit of the same
+    /// correspondences gives, bit for bit.
     Settle,
 }
 

@@ -109,7 +109,8 @@ pub fn fit_drawing(
     outputs.check()?;
     let picture_path = &drawing.picture;
     let limits = shared.options.picture;
-    // The picture and its mask decoded on two threads.
+    // The picture and its mask decoded on two threads (both at once in memory, each within
+    // the picture limits).
     let (picture, mask) = rayon::join(
         || read_picture(picture_path, &limits),
         || {

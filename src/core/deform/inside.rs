@@ -58,13 +58,14 @@ const TOLERANCE: f32 = 1.0;
 /// The skin fit with the vertices it holds inside the outline.
 #[derive(Clone)]
 pub struct HeldSkin {
-    /// The system factored without holds, which every fit of this mesh with these pinned
+    /// The system factored without holds, which every fit of this mesh, energy and pinned
     /// vertices starts from: kept, so that fitting the skin afresh for other targets (a
     /// settling refit, [`crate::core::Refit::Settle`]) repeats none of its assembly,
     /// ordering and factorisation.
     pub unheld: Arc<SkinSystem>,
-    /// The last system factored: a drag re-solves it.
-    pub system: SkinSystem,
+    /// The last system factored (`unheld` itself where nothing was held): a drag re-solves
+    /// it.
+    pub system: Arc<SkinSystem>,
     /// The held vertices (`[v, v]`) and edge middles (`[a, b]`), and their places (pixels).
     pub held: Vec<[u32; 2]>,
     pub places: Vec<Vec2>,
@@ -75,9 +76,10 @@ pub struct HeldSkin {
 }
 
 /// The skin fit (§4.2) of `mesh` with `pinned` vertices at `targets`, from its `unheld`
-/// system (factored for those pinned vertices, [`SkinSystem::factor`]), then rounds of
-/// holding inside `mask` the free vertices and the middles of the edges that came out of it
-/// and, from the second round, the free corners of folded triangles.
+/// system, then rounds of holding inside `mask` the free vertices and the middles of the
+/// edges that came out of it and, from the second round, the free corners of folded
+/// triangles. `unheld` must be [`SkinSystem::factor`] of this `mesh` and these `pinned`
+/// vertices (with any energy); nothing here checks it.
 pub fn fit_inside(
     unheld: Arc<SkinSystem>,
     mesh: &SkinMesh,
@@ -196,7 +198,10 @@ pub fn fit_inside(
         }
         (fitted, solve_ms) = timed_solve(&system, &places)?;
     }
-    let system = system.into_owned();
+    let system = match system {
+        Cow::Owned(held) => Arc::new(held),
+        Cow::Borrowed(_) => Arc::clone(&unheld),
+    };
     Ok(HeldSkin {
         unheld,
         system,
