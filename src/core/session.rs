@@ -854,7 +854,7 @@ mod tests {
             .collect();
         let request = FitRequest {
             mask: triangle_coverage(400, 350, &triangles),
-            template: template.clone(),
+            template,
             correspondences,
             joints: None,
             pose: Default::default(),
