@@ -213,8 +213,6 @@ fn memory_child() {
 
 const ROUNDS: usize = 10;
 const PER_ROUND: usize = 20;
-/// The rounds that fill the app's working set.
-const WARM_UP: usize = 3;
 
 fn resident_mib() -> f64 {
     let statm = std::fs::read_to_string("/proc/self/statm").expect("Linux's /proc");
@@ -223,12 +221,9 @@ fn resident_mib() -> f64 {
 }
 
 /// Fitting and despawning 200 characters, 20 at a time, leaves the resident memory within
-/// 10% of the most it reached in the first three rounds (what they leave is the app's
-/// working set: the shared template, picture and caches, the allocator's arenas; a fit
-/// that hands some of its stages to other threads fills their arenas over a round or two
-/// more, to the same level: 572, 617 and 675 MiB, then 669–682, where fits on one thread
-/// gave 681–696 from the first). In a process of its own, so no other test's memory is
-/// counted.
+/// 10% of where it was after the first 20 (what the first round leaves is the app's
+/// working set: the shared template, picture and caches, the allocator's arenas). In a
+/// process of its own, so no other test's memory is counted.
 #[test]
 fn fitted_and_despawned_characters_give_their_memory_back() {
     let stdout = run_child("memory_child", &folder("memory"));
@@ -239,8 +234,7 @@ fn fitted_and_despawned_characters_give_their_memory_back() {
         .collect();
     eprintln!("resident memory after each round of {PER_ROUND}: {curve:?} MiB");
     assert_eq!(curve.len(), ROUNDS, "{stdout}");
-    let first = curve[..WARM_UP].iter().copied().fold(0.0, f64::max);
-    let last = curve[ROUNDS - 1];
+    let (first, last) = (curve[0], curve[ROUNDS - 1]);
     assert!(
         last <= first * 1.1,
         "resident memory grew from {first:.1} to {last:.1} MiB over {} characters",

@@ -51,9 +51,7 @@ impl FittedCharacter {
 }
 
 /// Milliseconds spent in each stage. After a re-solve (a drag, new correspondences), the
-/// stages it does not repeat (contour, pose, silhouette loop, factorisation) are zero. A
-/// first fit anchors the skeleton while it fits the skin, on another thread, so its stages
-/// can add up to more than its `total`.
+/// stages it does not repeat (contour, pose, silhouette loop, factorisation) are zero.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StageTimings {
     /// The contour loop C (§3).

@@ -24,31 +24,14 @@ pub fn triangle_coverage(width: u32, height: u32, triangles: &[[Vec2; 3]]) -> Co
     samples.coverage()
 }
 
-/// The fewest triangles [`centre_bitmap`] splits between two threads: a template's
-/// silhouette is found on a raster of tens of thousands, a prop's (a box's twelve) of far
-/// fewer.
-const PARALLEL_FROM: usize = 8192;
-
 /// Whether each pixel's centre is covered, row by row: a sixteenth of the work of
-/// [`triangle_coverage`], for outlines that only have to be found, not measured. Many
-/// triangles are rasterised in two halves on two threads, and the halves' pixels joined.
+/// [`triangle_coverage`], for outlines that only have to be found, not measured.
 pub fn centre_bitmap(width: u32, height: u32, triangles: &[[Vec2; 3]]) -> Vec<bool> {
-    let fill = |triangles: &[[Vec2; 3]]| {
-        let mut covered = vec![false; (width * height) as usize];
-        sample_spans(width, height, triangles, 1, |_, row, first, last| {
-            let line = (row * width) as usize;
-            covered[line + first as usize..=line + last as usize].fill(true);
-        });
-        covered
-    };
-    if triangles.len() < PARALLEL_FROM {
-        return fill(triangles);
-    }
-    let (left, right) = triangles.split_at(triangles.len() / 2);
-    let (mut covered, other) = rayon::join(|| fill(left), || fill(right));
-    for (pixel, &also) in covered.iter_mut().zip(&other) {
-        *pixel |= also;
-    }
+    let mut covered = vec![false; (width * height) as usize];
+    sample_spans(width, height, triangles, 1, |_, row, first, last| {
+        let line = (row * width) as usize;
+        covered[line + first as usize..=line + last as usize].fill(true);
+    });
     covered
 }
 
@@ -345,28 +328,5 @@ mod tests {
         let at = |x: usize, y: usize| covered[y * 4 + x];
         assert!(at(0, 0) && at(2, 0) && at(1, 2));
         assert!(!at(3, 3) && !at(2, 2));
-    }
-
-    #[test]
-    fn many_triangles_split_between_threads_cover_what_they_cover_one_by_one() {
-        // Small triangles scattered over a 120 × 90 raster, enough to be split between two
-        // threads.
-        let count = 2 * PARALLEL_FROM + 7;
-        let triangles: Vec<[Vec2; 3]> = (0..count)
-            .map(|k| {
-                let at = Vec2::new((k * 37 % 113) as f32, (k * 53 % 83) as f32 + 0.3);
-                let size = 1.0 + (k % 5) as f32;
-                [at, at + Vec2::new(size, 0.5), at + Vec2::new(0.25, size)]
-            })
-            .collect();
-        let mut expected = vec![false; 120 * 90];
-        for chunk in triangles.chunks(1000) {
-            for (pixel, covered) in expected.iter_mut().zip(centre_bitmap(120, 90, chunk)) {
-                *pixel |= covered;
-            }
-        }
-        let found = centre_bitmap(120, 90, &triangles);
-        assert_eq!(found, expected);
-        assert!(found.iter().any(|&c| c) && !found.iter().all(|&c| c));
     }
 }

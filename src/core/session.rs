@@ -324,26 +324,22 @@ impl FitSession {
             contour: &setup.contour,
             regions: regions.as_deref(),
         };
+        let (skin, skin_positions) = skin.fit(
+            None,
+            &PartPins::after(&targets, &part_pins.targets),
+            &mut timings,
+        )?;
+
         // The skeleton's anchors, and the bones' distances to the outline for the thickness
-        // stage, found once for the session: on another thread while the skin is fitted, as
-        // they do not depend on it.
-        let skin_targets = PartPins::after(&targets, &part_pins.targets);
-        let outline_before = PartPins::after(&setup.outline, &part_pins.before);
-        let (skin, (rig, rig_ms)) = rayon::join(
-            || skin.fit(None, &skin_targets, &mut timings),
-            || {
-                let stage = Instant::now();
-                let rig = Rig::new(
-                    template,
-                    (&setup.view, setup.body.as_ref(), request.options.depth),
-                    &projected,
-                    (&pinned, &outline_before),
-                );
-                (rig, milliseconds(stage))
-            },
+        // stage, found once for the session.
+        let stage = Instant::now();
+        let rig = Rig::new(
+            template,
+            (&setup.view, setup.body.as_ref(), request.options.depth),
+            &projected,
+            (&pinned, &PartPins::after(&setup.outline, &part_pins.before)),
         );
-        let (skin, skin_positions) = skin?;
-        timings.skeleton = rig_ms;
+        timings.skeleton = milliseconds(stage);
         let frame = Frame {
             posed: template,
             view: &setup.view,
