@@ -31,7 +31,7 @@ use super::deform::{
     skeleton::{self, JointAnchor},
     skin::{SkinEnergy, SkinMesh, SkinSystem},
     thickness,
-    unfold::unfold,
+    unfold::Unfolding,
 };
 use super::fitted::{FitError, FittedCharacter, StageTimings};
 use super::mask::CoverageMask;
@@ -95,6 +95,8 @@ pub struct FitSession {
     skin: HeldSkin,
     /// The skeleton's anchors and the thickness stage's measures before the fit.
     rig: Option<Rig>,
+    /// What the unfolding knows of the posed mesh (shared by the session's copies).
+    unfolding: Arc<Unfolding>,
     fitted: FittedCharacter,
 }
 
@@ -266,6 +268,7 @@ struct Frame<'a> {
     projected: &'a [Vec3],
     rig: Option<&'a Rig>,
     part_pins: &'a PartPins,
+    unfolding: &'a Unfolding,
 }
 
 /// The fitted shape: where the template's vertices and joints went.
@@ -340,6 +343,9 @@ impl FitSession {
             (&pinned, &PartPins::after(&setup.outline, &part_pins.before)),
         );
         timings.skeleton = milliseconds(stage);
+        let stage = Instant::now();
+        let unfolding = Unfolding::new(&skin_mesh(template, &projected));
+        let unfolding_ms = milliseconds(stage);
         let frame = Frame {
             posed: template,
             view: &setup.view,
@@ -349,8 +355,10 @@ impl FitSession {
             projected: &projected,
             rig: rig.as_ref(),
             part_pins: &part_pins,
+            unfolding: &unfolding,
         };
         let shape = frame.shape(skin_positions, &setup.pairs, &arcs, &mut timings);
+        timings.unfold += unfolding_ms;
         let mut model = setup.template.clone();
         shape.apply_to(&mut model);
         in_front(&mut model, setup.body.as_ref(), regions.as_deref(), &parts);
@@ -381,6 +389,7 @@ impl FitSession {
             part_pins,
             skin,
             rig,
+            unfolding: Arc::new(unfolding),
             fitted,
         })
     }
@@ -547,6 +556,7 @@ impl FitSession {
             projected: &self.projected,
             rig: self.rig.as_ref(),
             part_pins: &self.part_pins,
+            unfolding: &self.unfolding,
         };
         let shape = frame.shape(skin_positions, &pairs, &arcs, &mut timings);
         self.pairs = pairs;
@@ -685,9 +695,8 @@ impl Frame<'_> {
         timings: &mut StageTimings,
     ) -> Shape {
         let stage = Instant::now();
-        let targets = unfold(
-            &skin_mesh(self.posed, self.projected),
-            &mut skin_positions,
+        let targets = self.unfolding.unfold(
+            (&self.posed.mesh.triangles, &mut skin_positions),
             (self.silhouette, &self.part_pins.vertices),
             pairs,
             (self.contour, self.mask),

@@ -5,7 +5,7 @@
 //! piece from the next; with a silhouette vertex or a correspondence among them, they stay).
 
 use super::skin::SkinMesh;
-use super::untangle::{Freedom, Moves, Track, untangle};
+use super::untangle::{Freedom, Moves, RestFacing, Track, untangle};
 use crate::core::contour::ContourLoop;
 use crate::core::correspond::LoopPair;
 use crate::core::mask::{CoverageMask, THRESHOLD};
@@ -14,59 +14,76 @@ use crate::core::template::connected_pieces;
 use bevy::math::Vec2;
 use std::collections::HashMap;
 
-/// Unfolds what the skin fit left folded in `fitted`, the silhouette vertices starting at
-/// contour arc lengths `loop_arc` (in silhouette order) and the `fixed` vertices (pinned
-/// inside the outline: a part's, drawn in front) staying, inside `mask`; returns where the
-/// silhouette vertices end (pixels, in silhouette order).
-pub fn unfold(
-    mesh: &SkinMesh,
-    fitted: &mut [Vec2],
-    (silhouette, fixed): (&SilhouetteLoop, &[u32]),
-    pairs: &[LoopPair],
-    (contour, mask): (&ContourLoop, &CoverageMask),
-    loop_arc: &[f32],
-) -> Vec<Vec2> {
-    let track = Track::new(contour);
-    let mut freedom = vec![Freedom::Free; fitted.len()];
-    let mut arc = vec![0.0; fitted.len()];
-    let n = silhouette.vertices.len();
-    for (k, &v) in silhouette.vertices.iter().enumerate() {
-        arc[v as usize] = loop_arc[k];
-        freedom[v as usize] = Freedom::Along {
-            previous: silhouette.vertices[(k + n - 1) % n],
-            next: silhouette.vertices[(k + 1) % n],
-        };
-    }
-    for pair in pairs {
-        freedom[silhouette.vertices[pair.silhouette] as usize] = Freedom::Fixed;
-    }
-    for &v in fixed {
-        freedom[v as usize] = Freedom::Fixed;
-    }
-    let groups = bridged_groups(fitted.len(), mesh.bridges);
-    for (g, group) in groups.iter().enumerate() {
-        let free = group.iter().all(|&v| freedom[v as usize] == Freedom::Free);
-        for &v in group {
-            freedom[v as usize] = if free {
-                Freedom::Together(g)
-            } else {
-                Freedom::Fixed
-            };
+/// What the unfolding knows of the posed mesh before any fit: its triangles' rest facing
+/// and the vertices that bridges tie together. A session's fits all start from the same
+/// posed mesh, so it finds this once.
+pub struct Unfolding {
+    rest: RestFacing,
+    groups: Vec<Vec<u32>>,
+}
+
+impl Unfolding {
+    pub fn new(mesh: &SkinMesh) -> Unfolding {
+        let rest: Vec<Vec2> = mesh.positions.iter().map(|p| p.truncate()).collect();
+        Unfolding {
+            rest: RestFacing::new(&rest, mesh.triangles),
+            groups: bridged_groups(rest.len(), mesh.bridges),
         }
     }
-    let rest: Vec<Vec2> = mesh.positions.iter().map(|p| p.truncate()).collect();
-    let inside = |p: Vec2| mask.get(p.x.floor() as i64, p.y.floor() as i64) >= THRESHOLD;
-    let moves = Moves {
-        freedom: &freedom,
-        track: &track,
-        groups: &groups,
-    };
-    untangle(&rest, fitted, mesh.triangles, &moves, &mut arc, inside);
-    silhouette
-        .vertices
-        .iter()
-        .map(|&v| fitted[v as usize])
-        .collect()
+
+    /// Unfolds what the skin fit left folded in `fitted` (a fit of the mesh of `triangles`
+    /// this was found for), the silhouette vertices starting at contour arc lengths
+    /// `loop_arc` (in silhouette order) and the `fixed` vertices (pinned inside the outline:
+    /// a part's, drawn in front) staying, inside `mask`; returns where the silhouette
+    /// vertices end (pixels, in silhouette order).
+    pub fn unfold(
+        &self,
+        (triangles, fitted): (&[[u32; 3]], &mut [Vec2]),
+        (silhouette, fixed): (&SilhouetteLoop, &[u32]),
+        pairs: &[LoopPair],
+        (contour, mask): (&ContourLoop, &CoverageMask),
+        loop_arc: &[f32],
+    ) -> Vec<Vec2> {
+        let track = Track::new(contour);
+        let mut freedom = vec![Freedom::Free; fitted.len()];
+        let mut arc = vec![0.0; fitted.len()];
+        let n = silhouette.vertices.len();
+        for (k, &v) in silhouette.vertices.iter().enumerate() {
+            arc[v as usize] = loop_arc[k];
+            freedom[v as usize] = Freedom::Along {
+                previous: silhouette.vertices[(k + n - 1) % n],
+                next: silhouette.vertices[(k + 1) % n],
+            };
+        }
+        for pair in pairs {
+            freedom[silhouette.vertices[pair.silhouette] as usize] = Freedom::Fixed;
+        }
+        for &v in fixed {
+            freedom[v as usize] = Freedom::Fixed;
+        }
+        for (g, group) in self.groups.iter().enumerate() {
+            let free = group.iter().all(|&v| freedom[v as usize] == Freedom::Free);
+            for &v in group {
+                freedom[v as usize] = if free {
+                    Freedom::Together(g)
+                } else {
+                    Freedom::Fixed
+                };
+            }
+        }
+        let inside = |p: Vec2| mask.get(p.x.floor() as i64, p.y.floor() as i64) >= THRESHOLD;
+        let moves = Moves {
+            freedom: &freedom,
+            track: &track,
+            groups: &self.groups,
+        };
+        untangle((&self.rest, triangles), fitted, &moves, &mut arc, inside);
+        silhouette
+            .vertices
+            .iter()
+            .map(|&v| fitted[v as usize])
+            .collect()
+    }
 }
 
 /// The vertices that `bridges` tie together, each group in increasing order (groups of two

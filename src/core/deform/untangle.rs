@@ -141,9 +141,8 @@ pub struct Untangled {
 /// only to places `inside` the outline, or if it is outside, no farther from the contour:
 /// unfolding must not spill the mesh across a hollow.
 pub fn untangle(
-    rest: &[Vec2],
+    (rest, triangles): (&RestFacing, &[[u32; 3]]),
     fitted: &mut [Vec2],
-    triangles: &[[u32; 3]],
     moves: &Moves,
     arc: &mut [f32],
     inside: impl Fn(Vec2) -> bool,
@@ -154,12 +153,14 @@ pub fn untangle(
         groups,
     } = *moves;
     assert!(
-        rest.len() == fitted.len() && freedom.len() == fitted.len() && arc.len() == fitted.len(),
-        "one rest place, freedom and arc length per vertex"
+        rest.star.offsets.len() == fitted.len() + 1
+            && rest.facing.len() == triangles.len()
+            && freedom.len() == fitted.len()
+            && arc.len() == fitted.len(),
+        "the rest facing of these triangles, one freedom and arc length per vertex"
     );
-    let mesh = Facing::new(rest, fitted, triangles);
     let is_folded =
-        |p: &[Vec2], t: usize| mesh.facing[t] < 0.0 && twice_signed_area_of(p, triangles[t]) >= 0.0;
+        |p: &[Vec2], t: usize| rest.facing[t] < 0.0 && twice_signed_area_of(p, triangles[t]) >= 0.0;
     let mut sweeps = 0;
     let mut reach = 1;
     let mut stalled = 0;
@@ -169,19 +170,34 @@ pub fn untangle(
     let mut clock = 0usize;
     let mut moved = vec![0usize; fitted.len()];
     let mut looked = vec![0usize; fitted.len()];
-    let folded_list =
-        |p: &[Vec2]| -> Vec<usize> { (0..triangles.len()).filter(|&t| is_folded(p, t)).collect() };
-    let mut folded = folded_list(fitted);
+    // One look at every triangle: those folded, and the fitted mesh's scale against the
+    // rest's for the areas a folded one is given back.
+    let mut folded = Vec::new();
+    let mut total = 0.0;
+    for (t, &tri) in triangles.iter().enumerate() {
+        let area = twice_signed_area_of(fitted, tri);
+        total += area.abs();
+        if rest.facing[t] < 0.0 && area >= 0.0 {
+            folded.push(t);
+        }
+    }
+    let mesh = Facing {
+        rest,
+        triangles,
+        kept_share: KEPT_AREA * (total / rest.total.max(f32::MIN_POSITIVE)),
+    };
     let folded_before = folded.len();
     while !folded.is_empty() && sweeps < SWEEPS && stalled < STALLS {
         sweeps += 1;
+        // The vertices this sweep moves.
+        let mut moved_now: Vec<u32> = Vec::new();
         let mut group_seen = vec![false; groups.len()];
         // A place a free vertex may go to: inside the outline, or if it is outside, no
         // farther from the contour.
         let may_go = |from: Vec2, to: Vec2| {
             inside(to) || !inside(from) && track.distance(to) <= track.distance(from)
         };
-        for v in mesh.star.around(&folded, triangles, reach) {
+        for v in mesh.rest.star.around(&folded, triangles, reach) {
             let i = v as usize;
             let neighbours = match freedom[i] {
                 Freedom::Fixed => continue,
@@ -197,6 +213,7 @@ pub fn untangle(
                         for &u in &groups[g] {
                             fitted[u as usize] += step;
                             moved[u as usize] = clock;
+                            moved_now.push(u);
                         }
                     }
                     continue;
@@ -206,6 +223,7 @@ pub fn untangle(
             };
             let unchanged = looked[i] > 0
                 && mesh
+                    .rest
                     .star
                     .of(v)
                     .iter()
@@ -236,10 +254,21 @@ pub fn untangle(
                 fitted[i] = place;
                 clock += 1;
                 moved[i] = clock;
+                moved_now.push(v);
             }
         }
         let before = folded.len();
-        folded = folded_list(fitted);
+        // Only a triangle with a corner that moved can have turned: those and the ones
+        // folded before are all that need looking at again (the same list a look at every
+        // triangle gives, in the same order, for a small part of its time on a large mesh).
+        let mut again = folded;
+        for &v in &moved_now {
+            again.extend(mesh.rest.star.of(v).iter().map(|&t| t as usize));
+        }
+        again.sort_unstable();
+        again.dedup();
+        again.retain(|&t| is_folded(fitted, t));
+        folded = again;
         if folded.len() >= before {
             reach += 1;
             stalled += 1;
@@ -254,43 +283,49 @@ pub fn untangle(
     }
 }
 
-/// The mesh as the sweeps see it: which way each triangle faced at rest, the area a folded
-/// one is given back, and each vertex's triangles.
-struct Facing<'a> {
-    triangles: &'a [[u32; 3]],
+/// The posed mesh as the sweeps see it before any fit: which way each triangle faces at
+/// rest and how large it is there, and each vertex's triangles. None of it changes in a
+/// session (its fits all start from the same posed mesh), so a session finds it once.
+pub struct RestFacing {
     /// −1 toward the viewer, +1 away, 0 for a triangle with no area.
     facing: Vec<f32>,
-    kept: Vec<f32>,
+    /// Twice each triangle's area at rest, unsigned.
+    areas: Vec<f32>,
+    /// Their sum.
+    total: f32,
     star: Star,
 }
 
-impl<'a> Facing<'a> {
-    fn new(rest: &[Vec2], fitted: &[Vec2], triangles: &'a [[u32; 3]]) -> Self {
-        let rest_areas: Vec<f32> = triangles
+impl RestFacing {
+    pub fn new(rest: &[Vec2], triangles: &[[u32; 3]]) -> RestFacing {
+        let signed: Vec<f32> = triangles
             .iter()
             .map(|&t| twice_signed_area_of(rest, t))
             .collect();
-        let facing = rest_areas
-            .iter()
-            .map(|&a| if a == 0.0 { 0.0 } else { a.signum() })
-            .collect();
-        // The fitted mesh's scale against the rest, for the kept areas.
-        let total = |p: &[Vec2]| -> f32 {
-            triangles
+        RestFacing {
+            facing: signed
                 .iter()
-                .map(|&t| twice_signed_area_of(p, t).abs())
-                .sum()
-        };
-        let scale = total(fitted) / total(rest).max(f32::MIN_POSITIVE);
-        Facing {
-            triangles,
-            facing,
-            kept: rest_areas
-                .iter()
-                .map(|a| KEPT_AREA * scale * a.abs())
+                .map(|&a| if a == 0.0 { 0.0 } else { a.signum() })
                 .collect(),
-            star: Star::new(fitted.len(), triangles),
+            total: signed.iter().map(|a| a.abs()).sum(),
+            areas: signed.into_iter().map(f32::abs).collect(),
+            star: Star::new(rest.len(), triangles),
         }
+    }
+}
+
+/// The mesh as one fit's sweeps see it: its rest facing, and the share of its rest area a
+/// folded triangle is given back, in the fitted scale.
+struct Facing<'a> {
+    rest: &'a RestFacing,
+    triangles: &'a [[u32; 3]],
+    kept_share: f32,
+}
+
+impl Facing<'_> {
+    /// The area (doubled) triangle `t` is given back, or left, at the least.
+    fn kept(&self, t: usize) -> f32 {
+        self.kept_share * self.rest.areas[t]
     }
 
     /// The step that moves every vertex of `group` best, as [`Constraints::best_place`]
@@ -300,7 +335,7 @@ impl<'a> Facing<'a> {
     fn group_step(&self, group: &[u32], fitted: &[Vec2]) -> Option<Vec2> {
         let mut seen: Vec<u32> = group
             .iter()
-            .flat_map(|&u| self.star.of(u))
+            .flat_map(|&u| self.rest.star.of(u))
             .copied()
             .collect();
         let count = seen.len();
@@ -333,9 +368,9 @@ impl<'a> Facing<'a> {
         let mut sides = Vec::new();
         let mut areas = Vec::new();
         let mut reach: f32 = 0.0;
-        for &t in self.star.of(v) {
+        for &t in self.rest.star.of(v) {
             let tri = self.triangles[t as usize];
-            let s = self.facing[t as usize];
+            let s = self.rest.facing[t as usize];
             if s == 0.0 {
                 continue;
             }
@@ -360,9 +395,9 @@ impl<'a> Facing<'a> {
             // back-facing triangle already turned over is not the viewer's concern.
             let now = g.dot(here) + h;
             let least = if now > 0.0 {
-                now.min(self.kept[t as usize])
+                now.min(self.kept(t as usize))
             } else if s < 0.0 {
-                self.kept[t as usize]
+                self.kept(t as usize)
             } else {
                 continue;
             };
@@ -550,32 +585,30 @@ impl Star {
     /// increasing order.
     fn around(&self, seeds: &[usize], triangles: &[[u32; 3]], reach: usize) -> Vec<u32> {
         let mut near = vec![false; self.offsets.len() - 1];
-        let mut ring: Vec<u32> = Vec::new();
+        let mut found: Vec<u32> = Vec::new();
         for &t in seeds {
             for v in triangles[t] {
-                if !near[v as usize] {
-                    near[v as usize] = true;
-                    ring.push(v);
+                if !std::mem::replace(&mut near[v as usize], true) {
+                    found.push(v);
                 }
             }
         }
+        let mut ring = 0..found.len();
         for _ in 1..reach {
-            let mut next = Vec::new();
-            for &v in &ring {
-                for &t in self.of(v) {
+            let next = found.len();
+            for k in ring {
+                for &t in self.of(found[k]) {
                     for w in triangles[t as usize] {
-                        if !near[w as usize] {
-                            near[w as usize] = true;
-                            next.push(w);
+                        if !std::mem::replace(&mut near[w as usize], true) {
+                            found.push(w);
                         }
                     }
                 }
             }
-            ring = next;
+            ring = next..found.len();
         }
-        (0..near.len() as u32)
-            .filter(|&v| near[v as usize])
-            .collect()
+        found.sort_unstable();
+        found
     }
 }
 
@@ -625,9 +658,8 @@ mod tests {
             groups: &[],
         };
         untangle(
-            rest,
+            (&RestFacing::new(rest, triangles), triangles),
             fitted,
-            triangles,
             &moves,
             &mut vec![0.0; rest.len()],
             inside,
@@ -724,9 +756,8 @@ mod tests {
             Freedom::Fixed,
         ];
         let result = untangle(
-            &rest,
+            (&RestFacing::new(&rest, &triangles), &triangles),
             &mut fitted,
-            &triangles,
             &Moves {
                 freedom: &freedom,
                 track: &track,
@@ -765,9 +796,8 @@ mod tests {
         freedom[7] = Freedom::Together(0);
         let contour = contour_square();
         let result = untangle(
-            &rest,
+            (&RestFacing::new(&rest, &triangles), &triangles),
             &mut fitted,
-            &triangles,
             &Moves {
                 freedom: &freedom,
                 track: &Track::new(&contour),
