@@ -169,6 +169,23 @@ impl SkinSystem {
         })
     }
 
+    /// [`SkinSystem::with_holds`], updating this system's factors where they are rather
+    /// than copies of them.
+    pub fn into_holds(self, held: &[[u32; 2]]) -> Result<SkinSystem, SolveError> {
+        let rigid = match self.rigid {
+            Some(rounds) => Some(RigidRounds {
+                edges: Arc::new(Arc::unwrap_or_clone(rounds.edges).into_holds(held)?),
+                ..rounds
+            }),
+            None => None,
+        };
+        Ok(SkinSystem {
+            first: self.first.into_holds(held)?,
+            linear: self.linear,
+            rigid,
+        })
+    }
+
     /// The bytes of the factors' values: a solve reads the first factor forward and back,
     /// and the as-rigid-as-possible energy's edge factor as well in each round.
     pub fn factor_bytes(&self) -> usize {

@@ -478,18 +478,24 @@ impl FactoredEnergy {
     /// supernodal, chosen for large meshes, is factored again), the factor is updated with
     /// each added hold (a rank-one change, w·|Σ c·z|²) rather than computed again.
     pub fn with_holds(&self, held: &[[u32; 2]]) -> Result<FactoredEnergy, SolveError> {
+        match self.updatable_with(held) {
+            Some(_) => self.clone().into_holds(held),
+            None => self.matrix.factor(held),
+        }
+    }
+
+    /// [`FactoredEnergy::with_holds`], updating this factor where it is rather than a copy
+    /// of it (a fit's holding rounds have no use for the factor before).
+    pub fn into_holds(mut self, held: &[[u32; 2]]) -> Result<FactoredEnergy, SolveError> {
         let structure = &self.matrix.structure;
-        let added = held.strip_prefix(self.held.as_slice());
-        let (Some(added), SymbolicCholeskyRaw::Simplicial(analysis), FactorValues::Simplicial(l)) =
-            (added, structure.analysis.raw(), &self.factor)
-        else {
+        let (Some(added), SymbolicCholeskyRaw::Simplicial(analysis), FactorValues::Simplicial(l)) = (
+            self.updatable_with(held),
+            structure.analysis.raw(),
+            &mut self.factor,
+        ) else {
             return self.matrix.factor(held);
         };
-        if added.len() > UPDATED_HOLDS {
-            return self.matrix.factor(held);
-        }
         let pattern = analysis.factor();
-        let mut factor = l.clone();
         let mut w = vec![c64::new(0.0, 0.0); structure.free.len()];
         for hold in added {
             let terms = structure.free_terms(*hold)?;
@@ -497,19 +503,18 @@ impl FactoredEnergy {
                 .iter()
                 .map(|&(i, c)| (i, HOLD_WEIGHT.sqrt() * c))
                 .collect();
-            add_rank_one(
-                &mut factor,
-                pattern.col_ptr(),
-                pattern.row_idx(),
-                &mut w,
-                &entries,
-            );
+            add_rank_one(l, pattern.col_ptr(), pattern.row_idx(), &mut w, &entries);
         }
-        Ok(FactoredEnergy {
-            matrix: Arc::clone(&self.matrix),
-            held: held.to_vec(),
-            factor: FactorValues::Simplicial(factor),
-        })
+        self.held = held.to_vec();
+        Ok(self)
+    }
+
+    /// The holds `held` adds to this factor's, where the factor can be updated with them:
+    /// it is simplicial, `held` starts with its holds, and adds at most `UPDATED_HOLDS`.
+    fn updatable_with<'h>(&self, held: &'h [[u32; 2]]) -> Option<&'h [[u32; 2]]> {
+        let added = held.strip_prefix(self.held.as_slice())?;
+        let simplicial = matches!(self.factor, FactorValues::Simplicial(_));
+        (simplicial && added.len() <= UPDATED_HOLDS).then_some(added)
     }
 
     /// Every vertex's position at the minimum, given the pinned vertices' positions, the held
