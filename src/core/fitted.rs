@@ -70,7 +70,8 @@ pub struct StageTimings {
     /// One solve of the factored system (the heart of a drag,
     /// [`super::FitSession::drag`]): the fit's last, or the one a re-solve made.
     pub solve: f64,
-    /// Unfolding what the skin fit left folded.
+    /// Unfolding what the skin fit left folded (on a first fit, finding the posed mesh's
+    /// rest facing too).
     pub unfold: f64,
     /// Anchoring (on a first fit) and placing the joints (§4.3).
     pub skeleton: f64,

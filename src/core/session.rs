@@ -696,7 +696,8 @@ impl Frame<'_> {
     ) -> Shape {
         let stage = Instant::now();
         let targets = self.unfolding.unfold(
-            (&self.posed.mesh.triangles, &mut skin_positions),
+            &skin_mesh(self.posed, self.projected),
+            &mut skin_positions,
             (self.silhouette, &self.part_pins.vertices),
             pairs,
             (self.contour, self.mask),

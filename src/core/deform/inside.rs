@@ -194,8 +194,8 @@ pub fn fit_inside(
         }
         // Only new holds change the matrix; moved places are only a new right-hand side.
         if held.len() > before {
-            // The first round's holds go on a copy of the unheld system (the session keeps
-            // it); later rounds' on the held one, where it is.
+            // The first holds go on a copy of the unheld system (the session keeps it),
+            // later ones on the held system, where it is.
             system = Cow::Owned(match system {
                 Cow::Borrowed(unheld) => unheld.with_holds(&held)?,
                 Cow::Owned(held_before) => held_before.into_holds(&held)?,

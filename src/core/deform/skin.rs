@@ -174,7 +174,10 @@ impl SkinSystem {
     pub fn into_holds(self, held: &[[u32; 2]]) -> Result<SkinSystem, SolveError> {
         let rigid = match self.rigid {
             Some(rounds) => Some(RigidRounds {
-                edges: Arc::new(Arc::unwrap_or_clone(rounds.edges).into_holds(held)?),
+                edges: Arc::new(match Arc::try_unwrap(rounds.edges) {
+                    Ok(alone) => alone.into_holds(held)?,
+                    Err(shared) => shared.with_holds(held)?,
+                }),
                 ..rounds
             }),
             None => None,

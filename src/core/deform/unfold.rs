@@ -1,4 +1,5 @@
-//! The unfolding stage of a fit: which vertices [`untangle`] may move, and how. Inner
+//! The unfolding stage of a fit ([`Unfolding`], found once a session for its posed mesh):
+//! which vertices [`untangle`] may move, and how. Inner
 //! vertices move freely; silhouette vertices slide along the contour between their
 //! neighbours on the loop (so the outline stays where it is), the correspondences stay, and
 //! the vertices that bridges tie together move together (alone, a vertex would tear its
@@ -23,6 +24,7 @@ pub struct Unfolding {
 }
 
 impl Unfolding {
+    /// What the unfolding of fits of `mesh` (the posed template in the fitting view) needs.
     pub fn new(mesh: &SkinMesh) -> Unfolding {
         let rest: Vec<Vec2> = mesh.positions.iter().map(|p| p.truncate()).collect();
         Unfolding {
@@ -31,14 +33,15 @@ impl Unfolding {
         }
     }
 
-    /// Unfolds what the skin fit left folded in `fitted` (a fit of the mesh of `triangles`
-    /// this was found for), the silhouette vertices starting at contour arc lengths
+    /// Unfolds what the skin fit left folded in `fitted` (a fit of the `mesh` this was found
+    /// for), the silhouette vertices starting at contour arc lengths
     /// `loop_arc` (in silhouette order) and the `fixed` vertices (pinned inside the outline:
     /// a part's, drawn in front) staying, inside `mask`; returns where the silhouette
     /// vertices end (pixels, in silhouette order).
     pub fn unfold(
         &self,
-        (triangles, fitted): (&[[u32; 3]], &mut [Vec2]),
+        mesh: &SkinMesh,
+        fitted: &mut [Vec2],
         (silhouette, fixed): (&SilhouetteLoop, &[u32]),
         pairs: &[LoopPair],
         (contour, mask): (&ContourLoop, &CoverageMask),
@@ -77,7 +80,13 @@ impl Unfolding {
             track: &track,
             groups: &self.groups,
         };
-        untangle((&self.rest, triangles), fitted, &moves, &mut arc, inside);
+        untangle(
+            (&self.rest, mesh.triangles),
+            fitted,
+            &moves,
+            &mut arc,
+            inside,
+        );
         silhouette
             .vertices
             .iter()

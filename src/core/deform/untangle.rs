@@ -136,8 +136,8 @@ pub struct Untangled {
 }
 
 /// Moves the vertices of `fitted` as `freedom` allows (a vertex that slides is at arc
-/// length `arc[v]` on `track`) so that the front-facing triangles — those facing the
-/// viewer in `rest` — face it in `fitted` too, where the sweeps can. A free vertex moves
+/// length `arc[v]` on `track`) so that the front-facing triangles — those `rest` says face
+/// the viewer — face it in `fitted` too, where the sweeps can. A free vertex moves
 /// only to places `inside` the outline, or if it is outside, no farther from the contour:
 /// unfolding must not spill the mesh across a hollow.
 pub fn untangle(
@@ -159,8 +159,9 @@ pub fn untangle(
             && arc.len() == fitted.len(),
         "the rest facing of these triangles, one freedom and arc length per vertex"
     );
-    let is_folded =
-        |p: &[Vec2], t: usize| rest.facing[t] < 0.0 && twice_signed_area_of(p, triangles[t]) >= 0.0;
+    // A triangle facing the viewer at rest, of doubled area `area` toward it now.
+    let folds = |t: usize, area: f32| rest.facing[t] < 0.0 && area >= 0.0;
+    let is_folded = |p: &[Vec2], t: usize| folds(t, twice_signed_area_of(p, triangles[t]));
     let mut sweeps = 0;
     let mut reach = 1;
     let mut stalled = 0;
@@ -173,18 +174,20 @@ pub fn untangle(
     // One look at every triangle: those folded, and the fitted mesh's scale against the
     // rest's for the areas a folded one is given back.
     let mut folded = Vec::new();
-    let mut total = 0.0;
+    let mut fitted_total = 0.0;
     for (t, &tri) in triangles.iter().enumerate() {
         let area = twice_signed_area_of(fitted, tri);
-        total += area.abs();
-        if rest.facing[t] < 0.0 && area >= 0.0 {
+        fitted_total += area.abs();
+        if folds(t, area) {
             folded.push(t);
         }
     }
     let mesh = Facing {
         rest,
         triangles,
-        kept_share: KEPT_AREA * (total / rest.total.max(f32::MIN_POSITIVE)),
+        // KEPT_AREA times the scale, then times each rest area: the kept areas as they were
+        // when each was found from its own product, to the last bit.
+        kept_share: KEPT_AREA * (fitted_total / rest.total.max(f32::MIN_POSITIVE)),
     };
     let folded_before = folded.len();
     while !folded.is_empty() && sweeps < SWEEPS && stalled < STALLS {
@@ -297,6 +300,7 @@ pub struct RestFacing {
 }
 
 impl RestFacing {
+    /// The mesh of `triangles` with its vertices at `rest` (the fitting view's pixels).
     pub fn new(rest: &[Vec2], triangles: &[[u32; 3]]) -> RestFacing {
         let signed: Vec<f32> = triangles
             .iter()

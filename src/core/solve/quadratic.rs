@@ -478,9 +478,10 @@ impl FactoredEnergy {
     /// supernodal, chosen for large meshes, is factored again), the factor is updated with
     /// each added hold (a rank-one change, w·|Σ c·z|²) rather than computed again.
     pub fn with_holds(&self, held: &[[u32; 2]]) -> Result<FactoredEnergy, SolveError> {
-        match self.updatable_with(held) {
-            Some(_) => self.clone().into_holds(held),
-            None => self.matrix.factor(held),
+        if self.updatable_with(held).is_some() {
+            self.clone().into_holds(held)
+        } else {
+            self.matrix.factor(held)
         }
     }
 
@@ -680,8 +681,17 @@ mod tests {
         // Vertex holds, an edge between free vertices and one from a free to a pinned one.
         let first = [[7, 7], [14, 15]];
         let all = [[7, 7], [14, 15], [21, 21], [8, 2], [27, 28]];
-        let updated = energy.factor(&first).unwrap().with_holds(&all).unwrap();
+        let held_first = energy.factor(&first).unwrap();
+        let updated = held_first.with_holds(&all).unwrap();
         let factored = energy.factor(&all).unwrap();
+        // Updated where it is, the factor is the copy's to the last bit.
+        let (FactorValues::Simplicial(copied), FactorValues::Simplicial(in_place)) = (
+            &updated.factor,
+            &held_first.into_holds(&all).unwrap().factor,
+        ) else {
+            panic!("simplicial factors");
+        };
+        assert_eq!(copied, in_place);
         let (FactorValues::Simplicial(a), FactorValues::Simplicial(b)) =
             (&updated.factor, &factored.factor)
         else {
