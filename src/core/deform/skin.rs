@@ -81,7 +81,7 @@ pub struct SkinMesh<'a> {
 #[derive(Clone)]
 pub struct SkinSystem {
     /// The scale-free step, or the cotangent energy.
-    first: FactoredEnergy,
+    first: Arc<FactoredEnergy>,
     /// The cotangent energy's linear term (its rest edges); empty for the others.
     linear: Vec<c64>,
     /// For as-rigid-as-possible: the edge energy of the scale adjustment.
@@ -93,6 +93,19 @@ struct RigidRounds {
     edges: Arc<FactoredEnergy>,
     rest: Arc<Vec<c64>>,
     triangles: Arc<Vec<[u32; 3]>>,
+}
+
+/// `factor` with `held` places: updated where it is when nothing else shares it, or else
+/// a copy of it updated (or the energy factored afresh, as [`FactoredEnergy::with_holds`]
+/// judges).
+fn holding(
+    factor: Arc<FactoredEnergy>,
+    held: &[[u32; 2]],
+) -> Result<Arc<FactoredEnergy>, SolveError> {
+    Ok(Arc::new(match Arc::try_unwrap(factor) {
+        Ok(alone) => alone.into_holds(held)?,
+        Err(shared) => shared.with_holds(held)?,
+    }))
 }
 
 impl SkinSystem {
@@ -127,7 +140,7 @@ impl SkinSystem {
                     })
                     .transpose()?;
                 SkinSystem {
-                    first,
+                    first: Arc::new(first),
                     linear: Vec::new(),
                     rigid,
                 }
@@ -143,7 +156,7 @@ impl SkinSystem {
                     b - a
                 };
                 SkinSystem {
-                    first: assemble(&|t| edge_block(weights[t]))?,
+                    first: Arc::new(assemble(&|t| edge_block(weights[t]))?),
                     linear: edge_linear_term(rest.len(), mesh.triangles, &weights, rest_edge),
                     rigid: None,
                 }
@@ -155,35 +168,22 @@ impl SkinSystem {
     /// toward places the solve will be given: only the numeric factorisation is repeated, or
     /// where `held` adds a few to this system's holds, the factor updated with them.
     pub fn with_holds(&self, held: &[[u32; 2]]) -> Result<SkinSystem, SolveError> {
-        let rigid = match &self.rigid {
-            Some(rounds) => Some(RigidRounds {
-                edges: Arc::new(rounds.edges.with_holds(held)?),
-                ..rounds.clone()
-            }),
-            None => None,
-        };
-        Ok(SkinSystem {
-            first: self.first.with_holds(held)?,
-            linear: self.linear.clone(),
-            rigid,
-        })
+        // The copy shares this system's factors: each is copied only where it is updated.
+        self.clone().into_holds(held)
     }
 
-    /// [`SkinSystem::with_holds`], updating this system's factors where they are rather
-    /// than copies of them.
+    /// [`SkinSystem::with_holds`], updating this system's factors where they are (where no
+    /// other system shares them) rather than copies of them.
     pub fn into_holds(self, held: &[[u32; 2]]) -> Result<SkinSystem, SolveError> {
         let rigid = match self.rigid {
             Some(rounds) => Some(RigidRounds {
-                edges: Arc::new(match Arc::try_unwrap(rounds.edges) {
-                    Ok(alone) => alone.into_holds(held)?,
-                    Err(shared) => shared.with_holds(held)?,
-                }),
+                edges: holding(rounds.edges, held)?,
                 ..rounds
             }),
             None => None,
         };
         Ok(SkinSystem {
-            first: self.first.into_holds(held)?,
+            first: holding(self.first, held)?,
             linear: self.linear,
             rigid,
         })
